@@ -1,0 +1,39 @@
+"""Class labels for furniture models, from their names.
+
+Sweet Home 3D catalogues give only coarse categories ("Bedroom", "Living
+room"); the class of a model (bed, chair, sofa...) is in its name. The rules
+are data (``index/data/labels.json``): an ordered list of ``[label, patterns]``
+searched in the lower-cased name, first match wins, ``"other"`` when none does.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from functools import lru_cache
+from pathlib import Path
+
+__all__ = ["label_from_name", "label_rules", "OTHER"]
+
+OTHER = "other"
+RULES_PATH = Path(__file__).with_name("data") / "labels.json"
+
+
+@lru_cache(maxsize=1)
+def label_rules() -> tuple:
+    """The compiled rules: ``((label, (regex, ...)), ...)`` in priority order."""
+    data = json.loads(RULES_PATH.read_text())
+    return tuple((label, tuple(re.compile(p) for p in patterns)) for label, patterns in data["rules"])
+
+
+def label_from_name(name: str) -> str:
+    """Class label of a model from its (English) name, ``"other"`` when unknown.
+
+    >>> label_from_name("Bedside table"), label_from_name("Coffee table"), label_from_name("Armchair")
+    ('nightstand', 'coffee table', 'armchair')
+    """
+    text = " ".join(str(name).lower().replace("_", " ").split())
+    for label, patterns in label_rules():
+        if any(p.search(text) for p in patterns):
+            return label
+    return OTHER

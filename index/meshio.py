@@ -1,0 +1,101 @@
+"""Loading meshes from files and from archive members, with clear errors.
+
+trimesh does the parsing; this module turns whatever it returns (a mesh, a
+scene of parts, a point cloud, nothing) into one ``trimesh.Trimesh`` or a
+:class:`~index.errors.AssetError` naming the file and the reason. Materials
+and textures are skipped: furnish needs geometry only.
+"""
+
+from __future__ import annotations
+
+import io
+import warnings
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from .errors import AssetError
+from .safezip import SafeZip
+
+__all__ = ["MESH_SUFFIXES", "load_mesh_file", "load_mesh_bytes", "read_member", "open_zip"]
+
+#: File suffixes read as meshes, mapped to trimesh file types.
+MESH_SUFFIXES = {".obj": "obj", ".glb": "glb", ".gltf": "gltf", ".ply": "ply", ".stl": "stl", ".off": "off"}
+
+
+@lru_cache(maxsize=16)
+def open_zip(path: str) -> SafeZip:
+    """A cached :class:`SafeZip` for ``path`` (archives are opened once)."""
+    return SafeZip(path)
+
+
+def read_member(archive: str, member: str):
+    """Bytes of ``member`` in ``archive`` and nothing to resolve materials by."""
+    return open_zip(str(archive)).read(member), None
+
+
+def _to_trimesh(loaded, name: str):
+    import trimesh
+
+    if isinstance(loaded, trimesh.Scene):
+        parts = [g for g in loaded.dump() if isinstance(g, trimesh.Trimesh) and len(g.faces)]
+        if not parts:
+            kinds = sorted({type(g).__name__ for g in loaded.geometry.values()})
+            raise AssetError(f"{name}: holds no triangle faces (found {kinds or 'nothing'}); a point cloud or empty file?")
+        loaded = trimesh.util.concatenate(parts)
+    if not isinstance(loaded, trimesh.Trimesh):
+        raise AssetError(f"{name}: not a triangle mesh (trimesh read a {type(loaded).__name__})")
+    if len(loaded.faces) == 0 or len(loaded.vertices) == 0:
+        raise AssetError(f"{name}: mesh is empty (0 faces)")
+    return loaded
+
+
+def load_mesh_bytes(data: bytes, file_type: str, resolver=None, name: str = "<bytes>"):
+    """Parse mesh bytes of ``file_type`` into one ``trimesh.Trimesh``.
+
+    Raises
+    ------
+    AssetError
+        Unreadable, empty or faceless data, naming ``name``.
+    """
+    import trimesh
+
+    if not data:
+        raise AssetError(f"{name}: file is empty")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            kwargs = {"skip_materials": True} if file_type == "obj" else {}
+            loaded = trimesh.load(io.BytesIO(data), file_type=file_type, resolver=resolver, process=False, **kwargs)
+    except (ValueError, KeyError, IndexError, TypeError, AttributeError, UnicodeDecodeError, OSError) as exc:
+        raise AssetError(f"{name}: could not be read as {file_type} ({type(exc).__name__}: {exc})") from None
+    return _to_trimesh(loaded, name)
+
+
+def load_mesh_file(path, file_type: str | None = None):
+    """Load a mesh file (OBJ with MTL, GLB/glTF, PLY, STL, OFF).
+
+    Raises
+    ------
+    AssetError
+        Missing file, unknown suffix, unreadable or faceless content.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise AssetError(f"{path}: no such file")
+    if file_type is None:
+        file_type = MESH_SUFFIXES.get(path.suffix.lower())
+        if file_type is None:
+            raise AssetError(f"{path}: unknown mesh suffix {path.suffix!r}; expected one of {sorted(MESH_SUFFIXES)}")
+    import trimesh
+
+    if file_type == "gltf":  # needs its side files: let trimesh resolve them next to the file
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                loaded = trimesh.load(str(path), process=False)
+        except (ValueError, KeyError, IndexError, TypeError, AttributeError, OSError) as exc:
+            raise AssetError(f"{path}: could not be read as gltf ({type(exc).__name__}: {exc})") from None
+        return _to_trimesh(loaded, str(path))
+    return load_mesh_bytes(path.read_bytes(), file_type, name=str(path))

@@ -1,0 +1,15 @@
+"""Errors raised by corpus readers and synthesis."""
+
+from __future__ import annotations
+
+from index.errors import ArchiveError, AssetError, DataSourceError, FurnishError
+
+__all__ = ["FurnishError", "ArchiveError", "AssetError", "DataSourceError", "RoomError", "CorpusError"]
+
+
+class RoomError(FurnishError, ValueError):
+    """A room that cannot be built: bad polygon, bad opening."""
+
+
+class CorpusError(FurnishError, ValueError):
+    """A corpus file that cannot be read (names the file and the reason)."""

@@ -1,0 +1,1 @@
+"""Corpus readers: each converts one source into :class:`synthesis.room.Room` objects."""

@@ -1,0 +1,219 @@
+"""The in-memory room model every reader produces and every stage consumes.
+
+Coordinates (``../shared/METHOD.md``, the one convention everywhere): metres,
+right-handed, **y up**, the floor is the x-z plane. ``yaw`` is a rotation about
++y in radians wrapped to [-pi, pi); an object's local front is +z, so yaw turns
+its front to world ``(sin yaw, 0, cos yaw)``. Floor polygons are ``(n, 2)``
+arrays of (x, z) vertices without a repeated closing vertex, ordered so that
+the shoelace area is **positive**. Readers convert their source's convention at
+load time and nowhere else.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import RoomError
+
+__all__ = [
+    "wrap_angle",
+    "shoelace_area",
+    "normalise_polygon",
+    "front_vector",
+    "PlacedObject",
+    "Opening",
+    "Wall",
+    "Room",
+]
+
+
+def wrap_angle(theta):
+    """Wrap angles (radians, scalar or array) to [-pi, pi)."""
+    return (np.asarray(theta, dtype=np.float64) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def shoelace_area(polygon) -> float:
+    """Signed area of an ``(n, 2)`` (x, z) polygon: ``sum(x_i z_i+1 - x_i+1 z_i) / 2``."""
+    p = np.asarray(polygon, dtype=np.float64)
+    x, z = p[:, 0], p[:, 1]
+    return float(np.sum(x * np.roll(z, -1) - np.roll(x, -1) * z) / 2.0)
+
+
+def normalise_polygon(polygon, name: str = "polygon", tol: float = 1e-9) -> np.ndarray:
+    """Return an ``(n, 2)`` float64 polygon with positive shoelace area.
+
+    Drops a repeated closing vertex and consecutive duplicates; accepts either
+    orientation.
+
+    Raises
+    ------
+    RoomError
+        Fewer than 3 distinct vertices, non-finite values or zero area.
+    """
+    p = np.asarray(polygon, dtype=np.float64)
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise RoomError(f"{name}: expected an (n, 2) array of (x, z) vertices, got shape {p.shape}")
+    if not np.isfinite(p).all():
+        raise RoomError(f"{name}: vertices hold NaN or infinite values")
+    keep = np.ones(len(p), dtype=bool)
+    keep[1:] = np.linalg.norm(np.diff(p, axis=0), axis=1) > tol
+    p = p[keep]
+    if len(p) > 1 and np.linalg.norm(p[0] - p[-1]) <= tol:
+        p = p[:-1]
+    if len(p) < 3:
+        raise RoomError(f"{name}: needs at least 3 distinct vertices, found {len(p)}")
+    area = shoelace_area(p)
+    if abs(area) <= tol:
+        raise RoomError(f"{name}: polygon has zero area")
+    return p[::-1].copy() if area < 0 else p
+
+
+def front_vector(yaw):
+    """World (x, z) of the front of objects with the given yaw: ``(..., 2)``."""
+    yaw = np.asarray(yaw, dtype=np.float64)
+    return np.stack([np.sin(yaw), np.cos(yaw)], axis=-1)
+
+
+@dataclass
+class PlacedObject:
+    """One piece of furniture in a room.
+
+    Attributes
+    ----------
+    asset_key : str
+        Model id (``eTeks#chair``, an AI2-THOR ``assetId``, a 3D-FRONT jid).
+    category : str
+        Category label in lower case (``chair``, ``bed``...): a source class
+        for AI2-THOR/3D-FRONT, the catalogue category for Sweet Home 3D.
+    position : (3,) float
+        World position of the footprint centre, y at the object's bottom.
+    yaw : float
+        Radians, [-pi, pi).
+    size : (3,) float
+        ``(width, height, depth)`` in metres in the object's own frame.
+    name : str
+        Human-readable name from the source.
+    parent : int or None
+        Index (in ``Room.objects``) of the object this one stands on.
+    extra : dict
+        Source-specific provenance (str -> str or float).
+    """
+
+    asset_key: str
+    category: str
+    position: np.ndarray
+    yaw: float
+    size: np.ndarray
+    name: str = ""
+    parent: int | None = None
+    extra: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        self.position = np.asarray(self.position, dtype=np.float64).reshape(3)
+        self.size = np.asarray(self.size, dtype=np.float64).reshape(3)
+        self.yaw = float(wrap_angle(self.yaw))
+
+    def footprint(self) -> np.ndarray:
+        """The ``(4, 2)`` (x, z) corners of the oriented footprint box."""
+        w, _, d = self.size / 2.0
+        local = np.array([[-w, -d], [w, -d], [w, d], [-w, d]])
+        c, s = np.cos(self.yaw), np.sin(self.yaw)
+        # rotation about +y by yaw: local x -> (c, -s), local z -> (s, c) in (x, z)
+        rot = np.array([[c, -s], [s, c]])
+        return local @ rot + self.position[[0, 2]]
+
+
+@dataclass
+class Opening:
+    """A door or a window: a fixed obstacle in the wall.
+
+    Attributes
+    ----------
+    kind : str
+        ``"door"`` or ``"window"``.
+    position : (3,) float
+        Centre of the opening's footprint, y at its bottom (sill height).
+    yaw : float
+        Orientation; its local +z is the opening's front.
+    size : (3,) float
+        ``(width, height, depth)``.
+    name, asset_key : str
+    """
+
+    kind: str
+    position: np.ndarray
+    yaw: float
+    size: np.ndarray
+    name: str = ""
+    asset_key: str = ""
+
+    def __post_init__(self):
+        if self.kind not in ("door", "window"):
+            raise RoomError(f"opening kind must be 'door' or 'window', got {self.kind!r}")
+        self.position = np.asarray(self.position, dtype=np.float64).reshape(3)
+        self.size = np.asarray(self.size, dtype=np.float64).reshape(3)
+        self.yaw = float(wrap_angle(self.yaw))
+
+
+@dataclass
+class Wall:
+    """A wall segment: ``start``/``end`` (x, z), thickness and height, metres."""
+
+    start: np.ndarray
+    end: np.ndarray
+    thickness: float = 0.1
+    height: float = 2.5
+
+    def __post_init__(self):
+        self.start = np.asarray(self.start, dtype=np.float64).reshape(2)
+        self.end = np.asarray(self.end, dtype=np.float64).reshape(2)
+
+
+@dataclass
+class Room:
+    """A room: floor polygon, height, openings, walls and placed objects.
+
+    Attributes
+    ----------
+    id : str
+        Unique within its corpus (``source/file/room-index``).
+    floor : (n, 2) float
+        Positive-area (x, z) polygon.
+    height : float
+        Ceiling height, metres.
+    room_type : str
+        ``bedroom``, ``living room``... (lower case; ``""`` when unknown).
+    source : str
+        Corpus name (``sh3d-homes``, ``ithor``, ``robothor``, ``3d-front``).
+    floor_y : float
+        World height of the floor.
+    doors, windows : list of Opening
+    walls : list of Wall
+    objects : list of PlacedObject
+    """
+
+    id: str
+    floor: np.ndarray
+    height: float = 2.5
+    room_type: str = ""
+    source: str = ""
+    floor_y: float = 0.0
+    doors: list = field(default_factory=list)
+    windows: list = field(default_factory=list)
+    walls: list = field(default_factory=list)
+    objects: list = field(default_factory=list)
+    extra: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        self.floor = normalise_polygon(self.floor, name=f"room {self.id!r} floor")
+
+    @property
+    def area(self) -> float:
+        """Floor area in square metres."""
+        return shoelace_area(self.floor)
+
+    def wall_segments(self) -> np.ndarray:
+        """The floor polygon's edges as ``(n, 2, 2)`` (start, end) x (x, z)."""
+        return np.stack([self.floor, np.roll(self.floor, -1, axis=0)], axis=1)
