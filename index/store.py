@@ -1,0 +1,444 @@
+"""The persistent asset index: a folder with a SQLite catalogue and a faiss index.
+
+Layout of an index folder (default ``$FURNISH_HOME/index``)::
+
+    catalogue.sqlite   assets, their full descriptors, metadata (source of truth)
+    vectors.faiss      faiss index over the descriptors (derived, rebuilt on demand)
+    faiss.json         which catalogue generation vectors.faiss was built from
+    .lock              inter-process write lock (filelock)
+
+Writes take the lock, run as one SQLite transaction and bump the catalogue's
+``generation``; the faiss file is then rewritten through a temporary file and
+a rename. A crash between the two leaves a faiss file of an older generation,
+which :class:`AssetIndex` notices on open and rebuilds from the catalogue, so
+the folder always reads as its last committed state.
+
+faiss index type (chosen from ``benchmarks/index_speed.py``): exact inner
+product over L2-normalised descriptors (``IndexFlatIP``) up to
+``IVF_THRESHOLD`` entries, an inverted file (``IndexIVFFlat``, ``nlist =
+4 sqrt(n)``, ``nprobe`` = ``NPROBE``) above it; descriptors longer than
+``PCA_DIM`` are reduced by a PCA fitted on the library first.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .asset import Asset
+from .catalogue import Catalogue
+from .errors import AssetError, FurnishError
+
+__all__ = ["AssetIndex", "Match", "AddReport", "default_index_path", "IVF_THRESHOLD", "PCA_DIM", "NPROBE"]
+
+IVF_THRESHOLD = 20_000
+PCA_DIM = 64
+NPROBE = 16
+
+
+def default_index_path() -> Path:
+    """``$FURNISH_HOME/index``."""
+    from .sources import furnish_home
+
+    return furnish_home() / "index"
+
+
+@dataclass(frozen=True)
+class Match:
+    """One result of :meth:`AssetIndex.similar`, best first."""
+
+    asset_id: str
+    score: float
+    category: str
+    label: str
+    name: str
+    source: str
+    size: tuple
+    distance: float
+
+
+@dataclass
+class AddReport:
+    """What :meth:`AssetIndex.add` did: ids added, ids already there, failures."""
+
+    added: list = field(default_factory=list)
+    unchanged: list = field(default_factory=list)
+    failed: list = field(default_factory=list)  # (asset id, reason)
+
+
+def _normalise(x: np.ndarray) -> np.ndarray:
+    x = np.asarray(x, dtype=np.float32)
+    n = np.linalg.norm(x, axis=-1, keepdims=True)
+    return x / np.maximum(n, 1e-12)
+
+
+def mesh_content_sha(asset: Asset) -> str | None:
+    """sha256 of the bytes the asset's mesh is read from (None without a mesh)."""
+    ref = asset.mesh
+    if ref is None:
+        return None
+    h = hashlib.sha256()
+    if ref.member is None:
+        h.update(Path(ref.path).read_bytes())
+    else:
+        from .meshio import open_zip
+
+        h.update(open_zip(str(ref.path)).read(ref.member))
+    # the same bytes with another pose or size are another asset
+    h.update(json.dumps([ref.rotation, ref.unit, ref.fit_size, ref.mirrored]).encode())
+    return h.hexdigest()
+
+
+class AssetIndex:
+    """A persistent, lockable index of furniture assets and their shape descriptors.
+
+    Open with :meth:`open`; query with :meth:`similar`; change with
+    :meth:`add` and :meth:`remove`.
+    """
+
+    def __init__(self, path: Path, describer):
+        self.path = Path(path)
+        self.path.mkdir(parents=True, exist_ok=True)
+        self.describer = describer
+        self.catalogue = Catalogue(self.path / "catalogue.sqlite")
+        from filelock import FileLock
+
+        self._lock = FileLock(str(self.path / ".lock"))
+        spec = self.catalogue.get_meta("descriptor")
+        if spec is None:
+            with self._lock, self.catalogue.transaction():
+                self.catalogue.set_meta("descriptor", {"version": describer.version, "dim": int(describer.dim)})
+        elif spec["version"] != describer.version:
+            raise FurnishError(
+                f"{self.path}: index built with descriptor {spec['version']!r}, this furnish computes "
+                f"{describer.version!r}; rebuild it with 'furnish index build --force'"
+            )
+        self._faiss = None
+        self._faiss_gen = None
+        self._pca = None
+
+    # -- opening ---------------------------------------------------------------------
+    @classmethod
+    def open(cls, path=None, describer=None) -> "AssetIndex":
+        """Open (creating when missing) the index folder at ``path``.
+
+        Parameters
+        ----------
+        path : str or Path, optional
+            Index folder; default :func:`default_index_path`.
+        describer : optional
+            Object with ``version``, ``dim`` and ``describe(vertices, faces,
+            size) -> (d,) float32``; default the shapesim descriptor.
+        """
+        if describer is None:
+            from shapesim import default_describer
+
+            describer = default_describer()
+        return cls(Path(path) if path is not None else default_index_path(), describer)
+
+    def __len__(self) -> int:
+        return len(self.catalogue)
+
+    def __contains__(self, asset_id: str) -> bool:
+        return self.catalogue.row_of(asset_id) is not None
+
+    def close(self) -> None:
+        self.catalogue.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # -- descriptors -----------------------------------------------------------------
+    def descriptor(self, mesh, size=None) -> np.ndarray:
+        """Descriptor ``(d,) float32`` of a mesh in the canonical asset frame.
+
+        ``mesh`` is a ``trimesh.Trimesh`` or ``(vertices, faces)``; ``size``
+        (w, h, d) metres defaults to the mesh's extent.
+        """
+        if isinstance(mesh, tuple):
+            vertices, faces = mesh
+        else:
+            vertices, faces = mesh.vertices, mesh.faces
+        vertices = np.asarray(vertices, dtype=np.float64)
+        faces = np.asarray(faces, dtype=np.int64)
+        if size is None and len(vertices):
+            size = vertices.max(axis=0) - vertices.min(axis=0)
+        return np.asarray(self.describer.describe(vertices, faces, size), dtype=np.float32)
+
+    # -- writing ---------------------------------------------------------------------
+    def add(self, assets, progress=None, replace: bool = False) -> AddReport:
+        """Add assets (one or many); returns an :class:`AddReport`.
+
+        An asset whose id is already indexed, or whose mesh bytes (with the
+        same pose and size) already are, is left alone (``unchanged``) unless
+        ``replace``. A mesh that fails to load or describe is listed in
+        ``failed`` with its reason; the rest are committed together, so a
+        crash midway leaves the index as it was.
+        """
+        if isinstance(assets, Asset):
+            assets = [assets]
+        report = AddReport()
+        staged = []
+        for asset in assets:
+            try:
+                if not replace and asset.id in self:
+                    report.unchanged.append(asset.id)
+                    continue
+                sha = mesh_content_sha(asset)
+                other = self.catalogue.id_of_sha(sha) if sha else None
+                if other is not None and not replace:
+                    report.unchanged.append(asset.id if other == asset.id else f"{asset.id} (same mesh as {other})")
+                    continue
+                mesh = asset.load_mesh()
+                vec = self.descriptor(mesh, asset.size)
+                if not np.isfinite(vec).all():
+                    raise AssetError(f"asset {asset.id!r}: descriptor is not finite")
+                staged.append((asset, vec, sha))
+            except FurnishError as exc:
+                report.failed.append((asset.id, str(exc)))
+            finally:
+                if progress is not None:
+                    progress(asset.id)
+        if staged:
+            with self._lock:
+                with self.catalogue.transaction():
+                    row = self.catalogue.next_row()
+                    for asset, vec, sha in staged:
+                        if replace:
+                            self.catalogue.delete(asset.id)
+                        self.catalogue.insert(row, asset, vec, self.describer.version, sha, asset.extra.get("pose"))
+                        report.added.append(asset.id)
+                        row += 1
+                    self.catalogue.bump_generation()
+                self._rebuild_faiss()
+        return report
+
+    def remove(self, asset_ids) -> list:
+        """Remove assets by id; returns the ids that were there."""
+        if isinstance(asset_ids, str):
+            asset_ids = [asset_ids]
+        removed = []
+        with self._lock:
+            with self.catalogue.transaction():
+                for aid in asset_ids:
+                    if self.catalogue.delete(aid) is not None:
+                        removed.append(aid)
+                if removed:
+                    self.catalogue.bump_generation()
+            if removed:
+                self._rebuild_faiss()
+        return removed
+
+    def get(self, asset_id: str) -> Asset:
+        """The indexed :class:`Asset` with this id (``KeyError`` when absent)."""
+        rec = self.catalogue.record(asset_id)
+        if rec is None:
+            raise KeyError(f"asset {asset_id!r} is not in the index at {self.path}")
+        return Catalogue.to_asset(rec)
+
+    def ids(self) -> list:
+        return [r["asset_id"] for r in self.catalogue.records()]
+
+    def info(self) -> dict:
+        """Size, descriptor, faiss type and a per-source count."""
+        from collections import Counter
+
+        recs = self.catalogue.records()
+        self._ensure_faiss()
+        return {
+            "path": str(self.path),
+            "assets": len(recs),
+            "descriptor": self.catalogue.get_meta("descriptor"),
+            "generation": self.catalogue.get_meta("generation"),
+            "faiss": type(self._faiss).__name__ if self._faiss is not None else None,
+            "sources": dict(Counter(r["source"] for r in recs).most_common()),
+            "labels": dict(Counter(r["label"] for r in recs).most_common(15)),
+        }
+
+    # -- faiss -----------------------------------------------------------------------
+    def _project(self, x: np.ndarray) -> np.ndarray:
+        x = _normalise(x)
+        if self._pca is not None:
+            mean, comps = self._pca
+            x = _normalise((x - mean) @ comps.T)
+        return np.ascontiguousarray(x, dtype=np.float32)
+
+    def _build(self, rows: np.ndarray, vecs: np.ndarray):
+        import faiss
+
+        self._pca = None
+        if len(rows) == 0:
+            return None
+        x = _normalise(vecs)
+        if x.shape[1] > PCA_DIM and len(rows) > IVF_THRESHOLD:
+            mean = x.mean(axis=0)
+            sample = x[np.random.default_rng(0).permutation(len(x))[:50_000]] - mean
+            _, _, vt = np.linalg.svd(sample, full_matrices=False)
+            self._pca = (mean.astype(np.float32), vt[:PCA_DIM].astype(np.float32))
+        x = self._project(vecs)
+        d = x.shape[1]
+        if len(rows) > IVF_THRESHOLD:
+            nlist = int(4 * np.sqrt(len(rows)))
+            quant = faiss.IndexFlatIP(d)
+            base = faiss.IndexIVFFlat(quant, d, nlist, faiss.METRIC_INNER_PRODUCT)
+            base.train(x[np.random.default_rng(0).permutation(len(x))[: max(nlist * 40, 10_000)]])
+            base.nprobe = NPROBE
+        else:
+            base = faiss.IndexFlatIP(d)
+        index = faiss.IndexIDMap2(base)
+        index.add_with_ids(x, rows.astype(np.int64))
+        return index
+
+    def _rebuild_faiss(self) -> None:
+        """Rebuild from the catalogue and write vectors.faiss atomically (caller holds the lock)."""
+        import faiss
+
+        rows, vecs = self.catalogue.vectors()
+        index = self._build(rows, vecs)
+        gen = self.catalogue.get_meta("generation")
+        target = self.path / "vectors.faiss"
+        if index is not None:
+            fd, tmp = tempfile.mkstemp(prefix=".vectors.", suffix=".part", dir=self.path)
+            os.close(fd)
+            try:
+                faiss.write_index(index, tmp)
+                os.replace(tmp, target)
+            finally:
+                Path(tmp).unlink(missing_ok=True)
+        else:
+            target.unlink(missing_ok=True)
+        side = {"generation": gen, "pca": None}
+        if self._pca is not None:
+            np.savez(self.path / ".pca.npz.part.npz", mean=self._pca[0], components=self._pca[1])
+            os.replace(self.path / ".pca.npz.part.npz", self.path / "pca.npz")
+            side["pca"] = "pca.npz"
+        from .sources import atomic_write_text
+
+        atomic_write_text(self.path / "faiss.json", json.dumps(side))
+        self._faiss, self._faiss_gen = index, gen
+
+    def _ensure_faiss(self) -> None:
+        import faiss
+
+        gen = self.catalogue.get_meta("generation")
+        if self._faiss_gen == gen:
+            return
+        try:
+            side = json.loads((self.path / "faiss.json").read_text())
+        except (OSError, ValueError):
+            side = None
+        if side and side.get("generation") == gen and (gen == 0 or len(self) == 0 or (self.path / "vectors.faiss").is_file()):
+            if len(self) == 0:
+                self._faiss = None
+            else:
+                self._faiss = faiss.read_index(str(self.path / "vectors.faiss"))
+            self._pca = None
+            if side.get("pca"):
+                with np.load(self.path / side["pca"], allow_pickle=False) as z:
+                    self._pca = (z["mean"], z["components"])
+            self._faiss_gen = gen
+            return
+        with self._lock:
+            self._rebuild_faiss()
+
+    # -- queries ---------------------------------------------------------------------
+    def _query_vector(self, query):
+        """(vector, size, own asset id or None) for an id, a mesh path or a mesh."""
+        import trimesh
+
+        if isinstance(query, str) and not os.path.exists(query):
+            vec = self.catalogue.vector(query)
+            if vec is None:
+                raise KeyError(f"{query!r} is neither an asset id in the index at {self.path} nor an existing mesh file")
+            rec = self.catalogue.record(query)
+            return vec, np.array([rec["width"], rec["height"], rec["depth"]]), query
+        if isinstance(query, (str, Path)):
+            from .meshfiles import assets_from_path
+
+            res = assets_from_path(query)
+            if not res.assets:
+                reason = res.failed[0][1] if res.failed else "no mesh found"
+                raise AssetError(f"{query}: cannot be used as a query ({reason})")
+            asset = res.assets[0]
+            return self.descriptor(asset.load_mesh(), asset.size), asset.size, None
+        if isinstance(query, trimesh.Trimesh):
+            size = query.extents if len(query.vertices) else None
+            return self.descriptor(query), size, None
+        raise TypeError(f"query must be an asset id, a mesh file path or a trimesh.Trimesh, got {type(query).__name__}")
+
+    def similar(self, query, k: int = 10, category: str | None = None, size_ratio: float | None = None) -> list:
+        """The ``k`` most similar indexed assets to ``query``, best first.
+
+        Parameters
+        ----------
+        query : str, Path or trimesh.Trimesh
+            An asset id in the index (excluded from its own results), a mesh
+            file, or a mesh in the canonical frame.
+        k : int
+        category : str, optional
+            Keep only matches whose category or label equals this.
+        size_ratio : float, optional
+            Keep only matches whose every side is within this factor of the
+            query's (e.g. 1.5).
+        """
+        return self.similar_batch([query], k=k, category=category, size_ratio=size_ratio)[0]
+
+    def similar_batch(self, queries, k: int = 10, category: str | None = None, size_ratio: float | None = None) -> list:
+        """:meth:`similar` for many queries at once (one faiss search)."""
+        if k < 1:
+            raise ValueError(f"k must be >= 1, got {k}")
+        if size_ratio is not None and size_ratio < 1:
+            raise ValueError(f"size_ratio must be >= 1 (a factor), got {size_ratio}")
+        self._ensure_faiss()
+        if self._faiss is None:
+            return [[] for _ in queries]
+        got = [self._query_vector(q) for q in queries]
+        x = self._project(np.stack([g[0] for g in got]))
+        n = len(self)
+        fetch = min(n, k + 1 if category is None and size_ratio is None else max(4 * k, 64))
+        results = [None] * len(got)
+        todo = list(range(len(got)))
+        while todo:
+            sims, rows = self._faiss.search(x[todo], fetch)
+            again = []
+            for qi, srow, rrow in zip(todo, sims, rows):
+                vec, qsize, own = got[qi]
+                recs = self.catalogue.records([r for r in rrow if r >= 0])
+                by_row = {r["row"]: r for r in recs}
+                out = []
+                for s, r in zip(srow, rrow):
+                    rec = by_row.get(int(r))
+                    if rec is None or rec["asset_id"] == own:
+                        continue
+                    if category is not None and category not in (rec["category"], rec["label"]):
+                        continue
+                    size = np.array([rec["width"], rec["height"], rec["depth"]])
+                    if size_ratio is not None and qsize is not None:
+                        ratio = np.maximum(size / qsize, qsize / size)
+                        if (ratio > size_ratio).any():
+                            continue
+                    dist = float(max(0.0, 2.0 - 2.0 * float(s)) ** 0.5)
+                    out.append(Match(rec["asset_id"], self._score(dist), rec["category"], rec["label"], rec["name"], rec["source"], tuple(size), dist))
+                    if len(out) == k:
+                        break
+                if len(out) < k and fetch < n:
+                    again.append(qi)
+                results[qi] = out
+            fetch = min(n, fetch * 4)
+            todo = again
+        return results
+
+    def _score(self, distance: float) -> float:
+        cal = getattr(self.describer, "score", None)
+        if cal is not None:
+            return float(cal(distance))
+        return float(max(0.0, 1.0 - distance / 2.0))

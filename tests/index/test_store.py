@@ -1,0 +1,166 @@
+"""The persistent asset index: add, remove, lookup, persistence, crash safety."""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+
+import numpy as np
+import pytest
+import trimesh
+
+from index.asset import Asset, MeshRef
+from index.store import AssetIndex
+
+
+class BoxDescriber:
+    """A tiny stand-in descriptor (proportions + face count), so these tests do
+    not depend on shapesim's choices."""
+
+    version = "test-box-1"
+    dim = 4
+
+    def describe(self, vertices, faces, size):
+        ext = np.ptp(vertices, axis=0)
+        return np.concatenate([ext / ext.sum(), [np.log1p(len(faces)) / 10]]).astype(np.float32)
+
+
+def _asset(tmp_path, name, extents, category="box", n_sub=0):
+    mesh = trimesh.creation.box(extents=extents)
+    for _ in range(n_sub):
+        mesh = mesh.subdivide()
+    path = tmp_path / f"{name}.obj"
+    mesh.export(path)
+    return Asset(id=f"test#{name}", name=name, category=category, source="test", licence="CC0",
+                 size=np.asarray(extents, float), mesh=MeshRef(path=str(path), file_type="obj"), extra={"label": category})
+
+
+@pytest.fixture
+def assets(tmp_path):
+    shapes = {
+        "cube": ([1, 1, 1], "box"), "cube2": ([1.1, 1.1, 1.1], "box"), "slab": ([2, 0.1, 1], "table"),
+        "slab2": ([2.1, 0.12, 1], "table"), "pole": ([0.1, 2, 0.1], "lamp"), "pole2": ([0.12, 2.2, 0.1], "lamp"),
+    }
+    return [_asset(tmp_path, n, e, c) for n, (e, c) in shapes.items()]
+
+
+def test_add_query_and_exclude_self(tmp_path, assets):
+    idx = AssetIndex.open(tmp_path / "idx", describer=BoxDescriber())
+    rep = idx.add(assets)
+    assert len(rep.added) == 6 and not rep.failed and len(idx) == 6
+    res = idx.similar("test#slab", k=3)
+    assert [m.asset_id for m in res][0] == "test#slab2"
+    assert all(m.asset_id != "test#slab" for m in res)
+    assert res[0].score >= res[1].score >= res[2].score
+    assert all(0.0 <= m.score <= 1.0 for m in res)
+
+
+def test_query_by_mesh_and_filters(tmp_path, assets):
+    idx = AssetIndex.open(tmp_path / "idx", describer=BoxDescriber())
+    idx.add(assets)
+    q = trimesh.creation.box(extents=[0.11, 2.1, 0.1])
+    assert idx.similar(q, k=1)[0].category == "lamp"
+    only_tables = idx.similar("test#cube", k=5, category="table")
+    assert {m.category for m in only_tables} == {"table"} and len(only_tables) == 2
+    near_size = idx.similar("test#cube", k=5, size_ratio=1.2)
+    assert [m.asset_id for m in near_size] == ["test#cube2"]
+    batch = idx.similar_batch(["test#pole", "test#cube"], k=1)
+    assert [b[0].asset_id for b in batch] == ["test#pole2", "test#cube2"]
+
+
+def test_readd_is_noop_and_remove(tmp_path, assets):
+    idx = AssetIndex.open(tmp_path / "idx", describer=BoxDescriber())
+    idx.add(assets)
+    gen = idx.catalogue.get_meta("generation")
+    rep = idx.add(assets[:2])
+    assert rep.added == [] and len(rep.unchanged) == 2
+    assert idx.catalogue.get_meta("generation") == gen
+    same_file = Asset(id="test#other-name", name="x", category="box", source="test", licence="CC0",
+                      size=assets[0].size, mesh=assets[0].mesh)
+    rep = idx.add(same_file)
+    assert rep.added == [] and "same mesh as test#cube" in rep.unchanged[0]
+    assert idx.remove(["test#cube2", "test#missing"]) == ["test#cube2"]
+    assert "test#cube2" not in idx
+    assert all(m.asset_id != "test#cube2" for m in idx.similar("test#cube", k=5))
+
+
+def test_persistence_and_stale_faiss_rebuilt(tmp_path, assets):
+    path = tmp_path / "idx"
+    idx = AssetIndex.open(path, describer=BoxDescriber())
+    idx.add(assets)
+    before = [m.asset_id for m in idx.similar("test#pole", k=5)]
+    idx.close()
+    again = AssetIndex.open(path, describer=BoxDescriber())
+    assert [m.asset_id for m in again.similar("test#pole", k=5)] == before
+    assert again.get("test#slab").size.tolist() == [2.0, 0.1, 1.0]
+    # simulate a crash after the catalogue commit but before the faiss write
+    (path / "vectors.faiss").unlink()
+    with again.catalogue.transaction():
+        again.catalogue.bump_generation()
+    again.close()
+    third = AssetIndex.open(path, describer=BoxDescriber())
+    assert [m.asset_id for m in third.similar("test#pole", k=5)] == before
+
+
+def test_failed_add_leaves_index_unchanged(tmp_path, assets):
+    idx = AssetIndex.open(tmp_path / "idx", describer=BoxDescriber())
+    idx.add(assets[:2])
+    bad_file = tmp_path / "broken.obj"
+    bad_file.write_text("this is not a mesh\n")
+    broken = Asset(id="test#broken", name="broken", category="box", source="test", licence="CC0",
+                   size=np.ones(3), mesh=MeshRef(path=str(bad_file)))
+    rep = idx.add([broken])
+    assert rep.added == [] and rep.failed and rep.failed[0][0] == "test#broken"
+    assert len(idx) == 2 and "test#broken" not in idx
+
+
+def test_crash_during_add_rolls_back(tmp_path, assets, monkeypatch):
+    idx = AssetIndex.open(tmp_path / "idx", describer=BoxDescriber())
+    idx.add(assets[:2])
+    calls = {"n": 0}
+    real = idx.catalogue.insert
+
+    def flaky(*a, **k):
+        calls["n"] += 1
+        if calls["n"] == 2:
+            raise KeyboardInterrupt("power cut")
+        return real(*a, **k)
+
+    monkeypatch.setattr(idx.catalogue, "insert", flaky)
+    with pytest.raises(KeyboardInterrupt):
+        idx.add(assets[2:])
+    assert len(idx) == 2 and sorted(idx.ids()) == ["test#cube", "test#cube2"]
+
+
+def test_wrong_descriptor_version_refused(tmp_path, assets):
+    path = tmp_path / "idx"
+    AssetIndex.open(path, describer=BoxDescriber()).add(assets[:1])
+
+    class Other(BoxDescriber):
+        version = "test-box-2"
+
+    with pytest.raises(Exception, match="rebuild"):
+        AssetIndex.open(path, describer=Other())
+
+
+def _worker(args):
+    path, files = args
+    idx = AssetIndex.open(path, describer=BoxDescriber())
+    rep = idx.add([Asset(id=f"p#{i}", name=str(i), category="box", source="p", licence="CC0",
+                         size=np.ones(3), mesh=MeshRef(path=f)) for i, f in files])
+    return len(rep.added)
+
+
+def test_two_processes_adding_at_once(tmp_path):
+    files = []
+    for i in range(16):
+        p = tmp_path / f"b{i}.obj"
+        trimesh.creation.box(extents=[1 + i / 10, 1, 1]).export(p)
+        files.append((i, str(p)))
+    path = str(tmp_path / "idx")
+    ctx = mp.get_context("spawn")
+    with ctx.Pool(2) as pool:
+        added = pool.map(_worker, [(path, files[:8]), (path, files[8:])])
+    assert sum(added) == 16
+    idx = AssetIndex.open(path, describer=BoxDescriber())
+    assert len(idx) == 16 and len(set(idx.catalogue.vectors()[0])) == 16
+    assert len(idx.similar("p#0", k=15)) == 15
