@@ -23,6 +23,8 @@ data_app = typer.Typer(no_args_is_help=True, help="Fetch and inspect the real da
 corpus_app = typer.Typer(no_args_is_help=True, help="Rooms and assets read from the fetched corpora.")
 app.add_typer(data_app, name="data")
 app.add_typer(corpus_app, name="corpus")
+index_app = typer.Typer(no_args_is_help=True, help="The asset library: a shape-descriptor index of furniture models.")
+app.add_typer(index_app, name="index")
 
 out = Console()
 err = Console(stderr=True)
@@ -122,6 +124,111 @@ def render_room_cmd(
         raise typer.BadParameter(str(exc.args[0]), param_hint="ROOM_ID") from None
     path = render_room(room, output, mesh_source=None if boxes else corpus_mesh_source(corpus))
     err.print(f"wrote {path}")
+
+
+def _progress(total: int, what: str):
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    bar = Progress(TextColumn(what), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(), console=err, transient=False)
+    task = bar.add_task(what, total=total)
+    return bar, (lambda _item: bar.advance(task))
+
+
+def _print_failures(failed) -> None:
+    for item, reason in failed:
+        err.print(f"[red]failed[/red] {item}: {reason}", highlight=False)
+
+
+@index_app.command("build")
+def index_build(
+    path: Optional[Path] = typer.Option(None, help="Index folder (default $FURNISH_HOME/index)."),
+    force: bool = typer.Option(False, help="Delete the index first and rebuild it."),
+):
+    """Index every fetched Sweet Home 3D catalogue model (default catalogue + .sh3f libraries)."""
+    import shutil
+
+    from index.sh3d_catalog import load_default_catalogs
+    from index.store import AssetIndex, default_index_path
+
+    folder = path or default_index_path()
+    if force and folder.exists():
+        shutil.rmtree(folder)
+    cat = load_default_catalogs()
+    _print_failures(cat.failed)
+    idx = AssetIndex.open(folder)
+    bar, tick = _progress(len(cat.assets), "indexing")
+    with bar:
+        rep = idx.add(cat.assets, progress=tick)
+    _print_failures(rep.failed)
+    err.print(f"added {len(rep.added)}, unchanged {len(rep.unchanged)}, failed {len(rep.failed) + len(cat.failed)}; index at {folder} holds {len(idx)} assets")
+
+
+@index_app.command("info")
+def index_info(path: Optional[Path] = typer.Option(None, help="Index folder."), json_out: bool = typer.Option(False, "--json")):
+    """What the index holds."""
+    from index.store import AssetIndex
+
+    info = AssetIndex.open(path).info()
+    if json_out:
+        print(json.dumps(info, indent=1))
+        return
+    for key, value in info.items():
+        out.print(f"[bold]{key}[/bold]: {value}", highlight=False)
+
+
+@app.command("add")
+def add_cmd(
+    paths: List[Path] = typer.Argument(..., help="Mesh files, folders of meshes, or .sh3f libraries."),
+    category: Optional[str] = typer.Option(None, help="Category for every added model."),
+    name: Optional[str] = typer.Option(None, help="Name (single file only)."),
+    unit: str = typer.Option("auto", help="m, cm, mm, in, a number of metres per unit, or auto."),
+    up: Optional[str] = typer.Option(None, help="Up axis of the files: x, y, z, -x, -y, -z (default: found by matching)."),
+    front: Optional[str] = typer.Option(None, help="Front axis of the files (default: found by matching)."),
+    index_path: Optional[Path] = typer.Option(None, "--index", help="Index folder."),
+):
+    """Add furniture models to the index."""
+    from index.importer import import_paths
+
+    rep = import_paths(paths, index_path=index_path, category=category, name=name, unit=unit, up=up, front=front, log=lambda m: err.print(m, highlight=False))
+    _print_failures(rep.failed)
+    err.print(f"added {len(rep.added)}, unchanged {len(rep.unchanged)}, failed {len(rep.failed)}")
+    if rep.failed and not rep.added:
+        raise typer.Exit(2)
+
+
+@app.command("similar")
+def similar_cmd(
+    query: str = typer.Argument(..., help="An asset id in the index, or a mesh file."),
+    k: int = typer.Option(10, "-k", help="How many matches."),
+    category: Optional[str] = typer.Option(None, help="Only matches of this category or label."),
+    size_ratio: Optional[float] = typer.Option(None, help="Only matches within this size factor per side."),
+    json_out: bool = typer.Option(False, "--json"),
+    image: Optional[Path] = typer.Option(None, help="Write a contact sheet PNG of the query and its matches."),
+    index_path: Optional[Path] = typer.Option(None, "--index", help="Index folder."),
+):
+    """The most similar indexed models, best first, with calibrated scores in [0, 1]."""
+    from index.store import AssetIndex
+
+    idx = AssetIndex.open(index_path)
+    try:
+        matches = idx.similar(query, k=k, category=category, size_ratio=size_ratio)
+    except KeyError as exc:
+        raise typer.BadParameter(str(exc.args[0]), param_hint="QUERY") from None
+    if json_out:
+        print(json.dumps([{"asset_id": m.asset_id, "score": round(m.score, 4), "category": m.category, "label": m.label,
+                           "name": m.name, "source": m.source, "size": [round(s, 4) for s in m.size]} for m in matches], indent=1))
+    else:
+        table = Table(title=f"models similar to {query}")
+        for col in ("#", "asset id", "score", "label", "category", "size w x h x d (m)", "library"):
+            table.add_column(col)
+        for i, m in enumerate(matches, 1):
+            table.add_row(str(i), m.asset_id, f"{m.score:.3f}", m.label, m.category, " x ".join(f"{s:.2f}" for s in m.size), m.source)
+        out.print(table)
+    if image is not None:
+        from index.contact_sheet import contact_sheet
+
+        contact_sheet(idx, query, matches, image)
+        err.print(f"wrote {image}")
 
 
 def main() -> None:
