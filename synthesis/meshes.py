@@ -1,49 +1,32 @@
 """Meshes for the objects of corpus rooms, for renders and collision proxies.
 
-A Sweet Home 3D piece refers to a catalogue model by ``asset_key``; its mesh is
-the catalogue asset's canonical mesh stretched per axis to the piece's own
-size (pieces can be resized in the editor) and mirrored when the piece is.
-Sources without meshes (iTHOR/RoboTHOR) give None, and callers fall back to
-the object's box.
+A Sweet Home 3D piece's mesh is its catalogue model run through the placement
+chain (:mod:`synthesis.readers.sh3d_place`: model rotation, stretch to the
+piece's size, mirroring, roll and pitch, yaw, position). Sources without
+meshes (iTHOR/RoboTHOR) give None, and callers fall back to the object's box.
 """
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 
-__all__ = ["corpus_mesh_source", "catalogue_assets"]
+from .errors import FurnishError
+
+__all__ = ["corpus_mesh_source"]
 
 
-@lru_cache(maxsize=1)
-def catalogue_assets() -> dict:
-    """``{asset id: Asset}`` of the fetched Sweet Home 3D catalogues."""
-    from index.sh3d_catalog import load_default_catalogs
+def _sh3d_world_mesh(obj):
+    from .readers.sh3d_place import piece_mesh, piece_world_vertices
 
-    return {a.id: a for a in load_default_catalogs().assets}
-
-
-@lru_cache(maxsize=512)
-def _canonical(asset_id: str):
-    mesh = catalogue_assets()[asset_id].load_mesh()
-    return np.asarray(mesh.vertices), np.asarray(mesh.faces)
-
-
-def _sh3d_mesh(obj):
-    asset = catalogue_assets().get(obj.asset_key)
-    if asset is None or asset.mesh is None:
+    try:
+        _, faces = piece_mesh(obj)
+        return piece_world_vertices(obj), np.asarray(faces, dtype=np.int64)
+    except (FurnishError, KeyError):
         return None
-    v, f = _canonical(obj.asset_key)
-    v = v * (obj.size / asset.size)
-    if str(obj.extra.get("modelMirrored", "false")).lower() == "true" or obj.extra.get("modelMirrored") is True:
-        v = v * np.array([-1.0, 1.0, 1.0])
-        f = f[:, ::-1]
-    return v, f
 
 
 def corpus_mesh_source(corpus: str):
-    """A ``mesh_source(obj)`` callable for objects of ``corpus``, or None."""
+    """A ``mesh_source(obj) -> (world vertices (n, 3), faces (m, 3)) or None`` for ``corpus``."""
     if corpus == "sh3d-homes":
-        return _sh3d_mesh
+        return _sh3d_world_mesh
     return None

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .footprint import box_footprint, mesh_footprint, place_vertices
+from .footprint import box_footprint, mesh_footprint
 from .room import Room
 
 __all__ = ["render_room", "object_footprint"]
@@ -22,14 +22,14 @@ __all__ = ["render_room", "object_footprint"]
 def object_footprint(obj, mesh_source=None):
     """World footprint of a placed object: mesh shadow if ``mesh_source`` gives a mesh.
 
-    ``mesh_source(obj)`` returns ``(vertices (n, 3), faces (m, 3))`` in the
-    object's canonical frame already at the object's size, or None.
+    ``mesh_source(obj)`` returns ``(vertices (n, 3), faces (m, 3))`` in
+    world coordinates (the object placed), or None.
     """
     if mesh_source is not None:
         got = mesh_source(obj)
         if got is not None:
             v, f = got
-            return mesh_footprint(place_vertices(v, obj.position, obj.yaw), f), True
+            return mesh_footprint(v, f), True
     return box_footprint(obj), False
 
 

@@ -22,6 +22,7 @@ __all__ = [
     "shoelace_area",
     "normalise_polygon",
     "front_vector",
+    "box_corners",
     "PlacedObject",
     "Opening",
     "Wall",
@@ -68,6 +69,20 @@ def normalise_polygon(polygon, name: str = "polygon", tol: float = 1e-9) -> np.n
     if abs(area) <= tol:
         raise RoomError(f"{name}: polygon has zero area")
     return p[::-1].copy() if area < 0 else p
+
+
+def box_corners(position, yaw: float, size) -> np.ndarray:
+    """The ``(4, 2)`` (x, z) corners of a box footprint centred at ``position``.
+
+    ``size`` is (width, height, depth): width along the local x axis, depth
+    along the local front (+z), turned by ``yaw`` about +y.
+    """
+    w, d = float(size[0]) / 2.0, float(size[2]) / 2.0
+    local = np.array([[-w, -d], [w, -d], [w, d], [-w, d]])
+    c, s = np.cos(yaw), np.sin(yaw)
+    # rotation about +y by yaw: local x -> (c, -s), local z -> (s, c) in (x, z)
+    rot = np.array([[c, -s], [s, c]])
+    return local @ rot + np.asarray(position, dtype=np.float64)[[0, 2]]
 
 
 def front_vector(yaw):
@@ -117,12 +132,7 @@ class PlacedObject:
 
     def footprint(self) -> np.ndarray:
         """The ``(4, 2)`` (x, z) corners of the oriented footprint box."""
-        w, _, d = self.size / 2.0
-        local = np.array([[-w, -d], [w, -d], [w, d], [-w, d]])
-        c, s = np.cos(self.yaw), np.sin(self.yaw)
-        # rotation about +y by yaw: local x -> (c, -s), local z -> (s, c) in (x, z)
-        rot = np.array([[c, -s], [s, c]])
-        return local @ rot + self.position[[0, 2]]
+        return box_corners(self.position, self.yaw, self.size)
 
 
 @dataclass
@@ -155,6 +165,10 @@ class Opening:
         self.position = np.asarray(self.position, dtype=np.float64).reshape(3)
         self.size = np.asarray(self.size, dtype=np.float64).reshape(3)
         self.yaw = float(wrap_angle(self.yaw))
+
+    def footprint(self) -> np.ndarray:
+        """The ``(4, 2)`` (x, z) corners of the opening's footprint box."""
+        return box_corners(self.position, self.yaw, self.size)
 
 
 @dataclass
