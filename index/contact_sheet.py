@@ -70,6 +70,11 @@ def contact_sheet(index, query, matches, path, cols: int = 4) -> Path:
         from .meshfiles import assets_from_path
 
         res = assets_from_path(query)
+        if not res.assets:
+            from .errors import AssetError
+
+            reason = res.failed[0][1] if res.failed else "no mesh found"
+            raise AssetError(f"{query}: cannot be drawn ({reason})")
         panels.append((res.assets[0].load_mesh(), f"query: {Path(query).name}"))
     else:
         panels.append((index.get(str(query)).load_mesh(), f"query: {query}"))

@@ -15,7 +15,24 @@ from .errors import CatalogueError
 __all__ = ["parse_properties", "decode_properties"]
 
 _ESCAPES = {"t": "\t", "n": "\n", "r": "\r", "f": "\f"}
-_SEP = re.compile(r"(?<!\\)[=:\s]")
+_LINES = re.compile(r"\r\n|\r|\n")  # Java's line terminators only (not U+0085, U+2028...)
+
+
+def _key_end(line: str) -> int:
+    """Index of the first unescaped ``=``, ``:`` or whitespace in ``line`` (len if none).
+
+    Walks escape pairs, so ``a\\\\=b`` ends the key after the escaped backslash.
+    """
+    i, n = 0, len(line)
+    while i < n:
+        c = line[i]
+        if c == "\\":
+            i += 2
+            continue
+        if c in "=: \t\f":
+            return i
+        i += 1
+    return n
 
 
 def decode_properties(data: bytes) -> str:
@@ -63,7 +80,7 @@ def parse_properties(text: str | bytes, where: str = "<properties>") -> dict[str
     if isinstance(text, bytes):
         text = decode_properties(text)
     props: dict[str, str] = {}
-    lines = text.splitlines()
+    lines = _LINES.split(text)
     i = 0
     while i < len(lines):
         line = lines[i].lstrip(" \t\f")
@@ -77,12 +94,12 @@ def parse_properties(text: str | bytes, where: str = "<properties>") -> dict[str
                 break
             line += lines[i].lstrip(" \t\f")
             i += 1
-        m = _SEP.search(line)
-        if m is None:
+        end = _key_end(line)
+        if end >= len(line):
             key, value = line, ""
         else:
-            key = line[: m.start()]
-            rest = line[m.start():].lstrip(" \t\f")
+            key = line[:end]
+            rest = line[end:].lstrip(" \t\f")
             if rest[:1] in ("=", ":"):
                 rest = rest[1:].lstrip(" \t\f")
             value = rest

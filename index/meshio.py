@@ -9,6 +9,7 @@ and textures are skipped: furnish needs geometry only.
 from __future__ import annotations
 
 import io
+import os
 import warnings
 from functools import lru_cache
 from pathlib import Path
@@ -25,9 +26,24 @@ MESH_SUFFIXES = {".obj": "obj", ".glb": "glb", ".gltf": "gltf", ".ply": "ply", "
 
 
 @lru_cache(maxsize=16)
-def open_zip(path: str) -> SafeZip:
-    """A cached :class:`SafeZip` for ``path`` (archives are opened once)."""
+def _open_zip(path: str, pid: int, mtime_ns: int, size: int) -> SafeZip:
     return SafeZip(path)
+
+
+def open_zip(path: str) -> SafeZip:
+    """A cached :class:`SafeZip` for ``path``.
+
+    Archives are opened once per process and per version of the file: the
+    cache key holds the process id (a handle inherited across ``fork`` shares
+    its file position with the parent) and the file's mtime and size (a file
+    rewritten in the same session is opened afresh).
+    """
+    path = str(path)
+    try:
+        st = os.stat(path)
+    except OSError:
+        return SafeZip(path)  # raises the clear "no such file" ArchiveError
+    return _open_zip(path, os.getpid(), st.st_mtime_ns, st.st_size)
 
 
 def read_member(archive: str, member: str):

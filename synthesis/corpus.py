@@ -50,6 +50,7 @@ def room_stats(result: ReaderResult, top: int = 10) -> dict:
         "room_types": dict(Counter(r.room_type for r in result.rooms).most_common()),
         "categories": len(cats),
         "top_categories": dict(cats.most_common(top)),
+        "in_source_files": dict(sorted(result.source_counts.items())),
         "skipped": len(result.skipped),
         "skipped_by_reason": result.skipped_by_reason(),
     }

@@ -42,10 +42,13 @@ class ReaderResult:
 
     rooms: list = field(default_factory=list)
     skipped: list = field(default_factory=list)
+    #: what the source files hold before any placement, e.g. ``{"furniture": 799}``
+    source_counts: Counter = field(default_factory=Counter)
 
     def extend(self, other: "ReaderResult") -> "ReaderResult":
         self.rooms.extend(other.rooms)
         self.skipped.extend(other.skipped)
+        self.source_counts.update(other.source_counts)
         return self
 
     def skip(self, source: str, item: str, reason: str, detail: str = "") -> None:

@@ -808,6 +808,8 @@ def _attach_opening(doc: HomeDocument, slots, rec: PieceRecord, position, yaw, s
 def convert_home(doc: HomeDocument, catalogue=None) -> ReaderResult:
     """Rooms (our convention) from a parsed :class:`HomeDocument`; see the module docstring."""
     result = ReaderResult(skipped=list(doc.skipped))
+    result.source_counts.update(p.kind for p in doc.pieces)
+    result.source_counts.update(rooms=len(doc.rooms), walls=len(doc.walls))
     slots = _build_rooms(doc, result)
     _attach_walls(doc, slots, result)
     _place(doc, slots, catalogue, result)

@@ -1,0 +1,154 @@
+"""Finding the up axis and the front of a model that arrives in any pose.
+
+A mesh from the wild may have z or y up and face any direction. The 24
+proper axis-aligned rotations are the candidates: 6 choices of the file axis
+that points up, times 4 quarter turns about it for the front. Each candidate
+is applied, the mesh re-centred in the canonical frame, described, and looked
+up in the asset index; the pose whose nearest known models are nearest wins
+(the library "votes" for the pose it recognises).
+
+``confidence`` in [0, 1] compares the best pose's distance with the best
+distance among poses that put a *different* geometry forward:
+``1 - d_best / d_second`` (0: a tie, 1: only one pose looks like anything
+known). Poses that leave the mesh geometrically unchanged (a round table
+turned a quarter) are not counted as rivals, so symmetric models are not
+reported as unsure just because they are symmetric.
+
+Axis names: ``"x"``, ``"-x"``, ``"y"``, ``"-y"``, ``"z"``, ``"-z"`` name
+directions in the file's own coordinates.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .asset import canonical_transform
+from .errors import AssetError
+
+__all__ = ["AXES", "rotation_from_axes", "candidate_rotations", "Pose", "recover_pose", "axes_of_rotation"]
+
+AXES = {
+    "x": np.array([1.0, 0.0, 0.0]), "-x": np.array([-1.0, 0.0, 0.0]),
+    "y": np.array([0.0, 1.0, 0.0]), "-y": np.array([0.0, -1.0, 0.0]),
+    "z": np.array([0.0, 0.0, 1.0]), "-z": np.array([0.0, 0.0, -1.0]),
+}
+
+
+def rotation_from_axes(up: str = "y", front: str = "z") -> np.ndarray:
+    """The ``(3, 3)`` rotation taking file axes ``up``/``front`` to canonical +y/+z.
+
+    Raises
+    ------
+    AssetError
+        Unknown axis names, or ``up`` and ``front`` not perpendicular.
+    """
+    try:
+        u, f = AXES[up], AXES[front]
+    except KeyError:
+        raise AssetError(f"up/front must be one of {sorted(AXES)}, got up={up!r} front={front!r}") from None
+    if abs(float(u @ f)) > 1e-9:
+        raise AssetError(f"up={up!r} and front={front!r} must be perpendicular axes")
+    return np.stack([np.cross(u, f), u, f])
+
+
+def axes_of_rotation(rot) -> tuple:
+    """Inverse of :func:`rotation_from_axes`: ``(up, front)`` names."""
+    rot = np.asarray(rot)
+    names = {tuple(v.astype(int)): k for k, v in AXES.items()}
+    return names[tuple(np.rint(rot[1]).astype(int))], names[tuple(np.rint(rot[2]).astype(int))]
+
+
+def candidate_rotations() -> list:
+    """The 24 proper axis-aligned rotations as ``[(up, front, (3, 3))]``."""
+    out = []
+    for up in AXES:
+        for front in AXES:
+            if abs(float(AXES[up] @ AXES[front])) < 0.5:
+                out.append((up, front, rotation_from_axes(up, front)))
+    return out
+
+
+@dataclass(frozen=True)
+class Pose:
+    """The pose chosen for an imported model."""
+
+    up: str
+    front: str
+    rotation: tuple  # row-major 3x3
+    confidence: float
+    distance: float
+    neighbour: str  # asset id of the nearest known model in that pose
+
+    def as_dict(self) -> dict:
+        return {"up": self.up, "front": self.front, "confidence": round(self.confidence, 4),
+                "distance": round(self.distance, 6), "neighbour": self.neighbour, "method": "index-vote"}
+
+
+def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = 3, exclude=()) -> Pose:
+    """Choose the up axis and front of a raw mesh by matching against ``index``.
+
+    Parameters
+    ----------
+    index : AssetIndex
+        A non-empty index in the current descriptor.
+    vertices : (n, 3) float
+        Raw file vertices.
+    faces : (m, 3) int
+    unit : float
+        Metres per file unit.
+    k : int
+        Nearest known models averaged per pose.
+    exclude : iterable of str
+        Asset ids not to vote (for held-out tests).
+    """
+    if len(index) == 0:
+        raise AssetError("cannot recover a pose against an empty index; pass up and front explicitly")
+    exclude = set(exclude)
+    cands = candidate_rotations()
+    descs, shapes = [], []
+    for up, front, rot in cands:
+        v, f = canonical_transform(vertices, faces, rotation=rot, unit=unit)
+        descs.append(index.descriptor((v, f), v.max(axis=0) - v.min(axis=0)))
+        shapes.append(v)
+    index._ensure_faiss()
+    x = index._project(np.stack(descs))
+    fetch = min(len(index), k + len(exclude))
+    sims, rows = index._faiss.search(x, fetch)
+    recs = {r["row"]: r["asset_id"] for r in index.catalogue.records(np.unique(rows[rows >= 0]))}
+    dist = np.full(len(cands), np.inf)
+    nearest = [""] * len(cands)
+    for c in range(len(cands)):
+        ds = [np.sqrt(max(0.0, 2 - 2 * s)) for s, r in zip(sims[c], rows[c]) if r >= 0 and recs.get(int(r)) not in exclude][:k]
+        ids = [recs.get(int(r)) for r in rows[c] if r >= 0 and recs.get(int(r)) not in exclude]
+        if ds:
+            dist[c] = float(np.mean(ds))
+            nearest[c] = ids[0]
+    best = int(np.argmin(dist))
+    # rivals: poses whose geometry differs from the best pose's (symmetry-aware)
+    ref = shapes[best]
+    scale = max(float(np.ptp(ref, axis=0).max()), 1e-9)
+    rival = []
+    for c in range(len(cands)):
+        if c == best:
+            continue
+        if np.ptp(shapes[c], axis=0).round(6).tolist() == np.ptp(ref, axis=0).round(6).tolist() and _same_shape(ref, shapes[c], scale):
+            continue
+        rival.append(dist[c])
+    second = min(rival) if rival else np.inf
+    conf = 1.0 if not np.isfinite(second) else float(np.clip(1.0 - dist[best] / max(second, 1e-12), 0.0, 1.0))
+    up, front, rot = cands[best]
+    return Pose(up, front, tuple(rot.ravel().tolist()), conf, float(dist[best]), nearest[best])
+
+
+def _same_shape(a: np.ndarray, b: np.ndarray, scale: float, tol: float = 0.01, n: int = 512) -> bool:
+    """True when point sets ``a`` and ``b`` coincide within ``tol * scale`` (symmetric Chamfer)."""
+    from scipy.spatial import cKDTree
+
+    rng = np.random.default_rng(0)
+    pa = a[rng.choice(len(a), min(n, len(a)), replace=False)]
+    pb = b[rng.choice(len(b), min(n, len(b)), replace=False)]
+    d1, _ = cKDTree(b).query(pa)
+    d2, _ = cKDTree(a).query(pb)
+    return max(float(np.mean(d1)), float(np.mean(d2))) < tol * scale
