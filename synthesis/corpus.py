@@ -56,13 +56,47 @@ def room_stats(result: ReaderResult, top: int = 10) -> dict:
     }
 
 
-def asset_stats(home: Path | None = None, check_meshes: bool = True) -> dict:
-    """Counts for the furniture catalogues, with every failure named."""
+MESH_CHECK_VERSION = 1
+
+
+def _checked_catalogs(home: Path | None, check_meshes: bool):
+    """``(catalogues, entries read)``, with the mesh check's failures cached.
+
+    Loading all ~920 meshes takes about half a minute, so the ids that fail
+    and their reasons are cached in ``$FURNISH_HOME/cache/`` keyed by the
+    sources' checksums and :data:`MESH_CHECK_VERSION`.
+    """
+    import json
+
+    from index import sources as S
     from index.sh3d_catalog import load_default_catalogs
 
-    res = load_default_catalogs(home=home, check_meshes=check_meshes)
+    res = load_default_catalogs(home=home)
+    n_read = len(res.assets)
+    if not check_meshes:
+        return res, n_read
+    key = "-".join(S.SOURCES[n].sha256[:12] for n in ("sweethome3d", "sweethome3d-furniture"))
+    cache = (home or S.furnish_home()) / "cache" / f"mesh-check-v{MESH_CHECK_VERSION}-{key}.json"
+    try:
+        failed = {k: v for k, v in json.loads(cache.read_text())}
+    except (OSError, ValueError):
+        from index.sh3d_catalog import verify_meshes
+
+        checked = verify_meshes(res)
+        known = {item for item, _ in res.failed}
+        failed = {item: reason for item, reason in checked.failed if item not in known}
+        S.atomic_write_text(cache, json.dumps(sorted(failed.items())))
+    res.failed.extend((i, r) for i, r in failed.items())
+    res.assets = [a for a in res.assets if a.id not in failed]
+    return res, n_read
+
+
+def asset_stats(home: Path | None = None, check_meshes: bool = True) -> dict:
+    """Counts for the furniture catalogues, with every failure named."""
+    res, n_read = _checked_catalogs(home, check_meshes)
     return {
-        "assets": len(res.assets),
+        "assets": n_read,
+        "usable": len(res.assets),
         "failed": len(res.failed),
         "libraries": dict(Counter(a.source for a in res.assets).most_common()),
         "top_categories": dict(Counter(a.category for a in res.assets).most_common(10)),
