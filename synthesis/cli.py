@@ -44,7 +44,7 @@ def data_fetch(
     for name in names:
         if quiet and not force and S.is_complete(name):
             continue
-        S.fetch(name, local=from_dir, force=force, log=lambda m: err.print(m, highlight=False))
+        S.fetch(name, local=from_dir, force=force, log=lambda m: err.print(m, highlight=False, markup=False))
     if not quiet:
         data_status(json_out=False, verify=False)
 
@@ -136,7 +136,7 @@ def _progress(total: int, what: str):
 
 def _print_failures(failed) -> None:
     for item, reason in failed:
-        err.print(f"[red]failed[/red] {item}: {reason}", highlight=False)
+        err.print(f"failed {item}: {reason}", highlight=False, markup=False, style="red")
 
 
 @index_app.command("build")
@@ -189,7 +189,7 @@ def add_cmd(
     """Add furniture models to the index."""
     from index.importer import import_paths
 
-    rep = import_paths(paths, index_path=index_path, category=category, name=name, unit=unit, up=up, front=front, log=lambda m: err.print(m, highlight=False))
+    rep = import_paths(paths, index_path=index_path, category=category, name=name, unit=unit, up=up, front=front, log=lambda m: err.print(m, highlight=False, markup=False))
     _print_failures(rep.failed)
     err.print(f"added {len(rep.added)}, unchanged {len(rep.unchanged)}, failed {len(rep.failed)}")
     if rep.failed and not rep.added:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from index.errors import ArchiveError, AssetError, DataSourceError, FurnishError
 
-__all__ = ["FurnishError", "ArchiveError", "AssetError", "DataSourceError", "RoomError", "CorpusError"]
+__all__ = ["FurnishError", "ArchiveError", "AssetError", "DataSourceError", "RoomError", "CorpusError", "PriorsError"]
 
 
 class RoomError(FurnishError, ValueError):
@@ -13,3 +13,7 @@ class RoomError(FurnishError, ValueError):
 
 class CorpusError(FurnishError, ValueError):
     """A corpus file that cannot be read (names the file and the reason)."""
+
+
+class PriorsError(FurnishError, ValueError):
+    """Layout priors that cannot be loaded (missing, other format, damaged)."""
