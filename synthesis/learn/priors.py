@@ -1,0 +1,516 @@
+"""Layout priors: the spatial-strength graph, density-peak templates, wall priors.
+
+:class:`LayoutPriors` is the offline stage of the paper as an estimator:
+``LayoutPriors(...).fit(rooms)`` returns self; :meth:`~LayoutPriors.pairs`
+yields one record per ordered class pair, :meth:`~LayoutPriors.template`
+gives a pair's de-noised exact samples, :meth:`~LayoutPriors.wall_prior` a
+class's wall distributions; :meth:`~LayoutPriors.save` / :meth:`load` keep
+them in a folder (JSON + ``npz`` loaded with ``allow_pickle=False``).
+
+Map / reduce
+------------
+Learning is a map over rooms (:func:`room_part`: a room's edges per class
+pair, their null references, its wall attributes, its class set) and a
+reduce per pair (:func:`test_pair`: the CSR tests and the clustering). With
+``scheduler=None`` both run in-process; with ``"threads"``, ``"processes"``
+or a Dask scheduler address (``tcp://host:8786``) they run as a Dask bag.
+Seeds are derived from the fit seed and the room id or the pair's keys, and
+each pair's samples are concatenated in room order, so every scheduler gives
+the same priors.
+
+The null of the strength test
+-----------------------------
+Offsets of objects placed independently of each other are not uniform in any
+window (differences of two uniform positions pile up near zero), so testing
+pooled offsets against uniform points calls almost every frequent pair
+"related". The default null is therefore ``"reference"``: for every edge
+(i, j), ``ref_per_edge`` points drawn uniformly on the floor of the room of
+(i, j), expressed in i's frame: where j would be if it ignored i. Every
+measure is calibrated against that null by Monte Carlo
+(:mod:`synthesis.learn.csr`) and reported as ``strength = -log10(p)`` on one
+scale, related when ``p < alpha`` (strength > 2). The paper's own angle
+d-value is kept raw (``angle_d``, related in the paper's sense when >= 1.628).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import zlib
+from collections import Counter, defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .csr import MEASURES, all_measures
+from .density_peaks import DensityPeaks, density_peaks_1d
+from .graph import class_keys, invert_samples, relative_transform, room_keys
+from .walls import WALL_FIELDS, wall_attributes
+
+__all__ = ["LayoutPriors", "Template", "room_part", "merge_parts", "test_pair", "uniform_in_polygon", "default_priors_path", "FORMAT_VERSION"]
+
+FORMAT_NAME = "furnish-layout-priors"
+FORMAT_VERSION = 1
+CODE_VERSION = "priors-1"
+
+
+def default_priors_path(name: str = "sh3d") -> Path:
+    """``$FURNISH_HOME/priors/<name>``."""
+    from index.sources import furnish_home
+
+    return furnish_home() / "priors" / name
+
+
+def _seed(*parts) -> int:
+    """A 32-bit seed from strings/ints, independent of Python's hash salt."""
+    return zlib.crc32("|".join(str(p) for p in parts).encode())
+
+
+def uniform_in_polygon(polygon, n: int, rng) -> np.ndarray:
+    """``(n, 2)`` points uniform in a polygon (rejection from its bounding box)."""
+    import shapely
+
+    poly = np.asarray(polygon, dtype=np.float64)
+    shape = shapely.Polygon(poly)
+    lo, hi = poly.min(axis=0), poly.max(axis=0)
+    frac = max(shape.area / max(float(np.prod(hi - lo)), 1e-12), 0.05)
+    out = []
+    have = 0
+    while have < n:
+        m = int((n - have) / frac * 1.3) + 8
+        cand = rng.uniform(lo, hi, size=(m, 2))
+        keep = cand[shapely.contains_xy(shape, cand[:, 0], cand[:, 1])]
+        out.append(keep)
+        have += len(keep)
+    return np.concatenate(out)[:n]
+
+
+def room_part(index: int, room, keymap: dict | None, by: str, ref_per_edge: int, seed: int) -> dict:
+    """Map step: everything one room contributes to the priors.
+
+    Every edge and every wall row carries a sort key drawn from a generator
+    seeded by the fit seed and the room id; the reduce keeps the
+    ``max_samples`` smallest keys per pair (a bottom-k sample), which is the
+    same whatever order or grouping the rooms are reduced in.
+
+    Returns
+    -------
+    dict with
+        ``edges``: ``{(a, b): (keys (n,), samples (n, 4), ref (n, ref_per_edge, 2))}``
+        (relative transforms and their null offsets);
+        ``walls``: ``{a: (keys (m,), table (m, len(WALL_FIELDS)))}``;
+        ``co``: Counter of pairs present; ``rooms``: 1.
+    """
+    keys = room_keys(room, keymap, by)
+    n = len(room.objects)
+    c = Counter(keys)
+    co = Counter({(a, b): 1 for a in c for b in c if a != b or c[a] >= 2})
+    part = {"edges": {}, "walls": {}, "co": co, "rooms": 1, "classes": set(keys)}
+    if n == 0:
+        return part
+    rng = np.random.default_rng(_seed(seed, "room", room.id))
+    att = wall_attributes(room)
+    table = np.stack([att[f] for f in WALL_FIELDS], axis=1)
+    wall_keys = rng.random(n)
+    groups = defaultdict(list)
+    for i, k in enumerate(keys):
+        groups[k].append(i)
+    part["walls"] = {k: (wall_keys[idx], table[idx]) for k, idx in groups.items()}
+    if n < 2:
+        return part
+    pos = np.stack([o.position for o in room.objects])
+    yaw = np.array([o.yaw for o in room.objects])
+    ii, jj = np.nonzero(~np.eye(n, dtype=bool))
+    rel = relative_transform(pos[ii], yaw[ii], pos[jj], yaw[jj])
+    edge_keys = rng.random(len(ii))
+    # null: uniform floor points seen from each object i
+    u = uniform_in_polygon(room.floor, n * ref_per_edge, rng).reshape(n, ref_per_edge, 2)
+    u3 = np.stack([u[..., 0], np.zeros(u.shape[:2]), u[..., 1]], axis=-1)
+    ref_i = relative_transform(pos[:, None, :], yaw[:, None], u3, np.zeros(u.shape[:2]))[..., [0, 2]]
+    by_pair = defaultdict(list)
+    karr = np.asarray(keys, dtype=object)
+    for e, (a, b) in enumerate(zip(karr[ii], karr[jj])):
+        by_pair[(a, b)].append(e)
+    for pair, es in by_pair.items():
+        es = np.asarray(es)
+        part["edges"][pair] = (edge_keys[es], rel[es], ref_i[ii[es]])
+    return part
+
+
+def _bottom_k(items, k: int):
+    """Concatenate ``(keys, *arrays)`` tuples and keep the k smallest keys, sorted."""
+    keys = np.concatenate([it[0] for it in items])
+    order = np.argsort(keys, kind="stable")[:k]
+    return (keys[order],) + tuple(np.concatenate([it[j] for it in items], axis=0)[order] for j in range(1, len(items[0])))
+
+
+def merge_parts(parts, max_samples: int) -> dict:
+    """Reduce step over rooms: combine parts (any order, any grouping) into one part.
+
+    Associative and commutative up to floating-point identity: pairs keep
+    their ``max_samples`` smallest-key edges, classes their smallest-key wall
+    rows, co-occurrence counts add up.
+    """
+    edges, walls = defaultdict(list), defaultdict(list)
+    co = Counter()
+    rooms = 0
+    classes = set()
+    for p in parts:
+        for pair, item in p["edges"].items():
+            edges[pair].append(item)
+        for k, item in p["walls"].items():
+            walls[k].append(item)
+        co.update(p["co"])
+        rooms += p["rooms"]
+        classes |= p["classes"]
+    return {
+        "edges": {pair: _bottom_k(items, max_samples) for pair, items in edges.items()},
+        "walls": {k: _bottom_k(items, max_samples) for k, items in walls.items()},
+        "co": co, "rooms": rooms, "classes": classes,
+    }
+
+
+def test_pair(pair, samples: np.ndarray, reference: np.ndarray, params: dict) -> dict:
+    """Reduce step for one ordered pair: every strength measure, and its template.
+
+    Returns a dict: the pair record (JSON-able) and, when related, the
+    template ``samples``/``labels`` arrays.
+    """
+    a, b = pair
+    p = params
+    rng = _seed(p["seed"], "pair", a, b)
+    samples = np.asarray(samples, dtype=np.float64)
+    # samples arrive in random (bottom-k key) order: a prefix is a random subsample
+    test = slice(0, p["max_test_events"])
+    pts = samples[test][:, [0, 2]]
+    reference = np.asarray(reference, dtype=np.float64)[test].reshape(-1, 2)
+    res = all_measures(pts, measures=p["measures"], rng=rng, r=p["r"], m_min=p["m_min"], alpha=p["alpha"],
+                       null=p["null"], reference=reference if p["null"] == "reference" else None, n_sim=p["n_sim"],
+                       sequential=p["null"] == "reference")
+    if "angle" in p["measures"]:
+        from .angle_test import angle_d_value
+
+        ang = angle_d_value(pts, m_min=p["m_min"], rng=rng)
+        angle_d = float(ang.d) if not ang.too_few else float("nan")
+    else:
+        angle_d = float("nan")
+    main = res[p["measure"]]
+    rec = {
+        "a": a, "b": b, "n_samples": int(len(samples)),
+        "d_value": float(main.strength), "related": bool(main.related), "too_few": bool(main.too_few),
+        "p_value": float(main.p_value), "z": float(main.z), "angle_d": angle_d,
+        "measures": {m: {"statistic": float(r.statistic), "p_value": float(r.p_value), "strength": float(r.strength),
+                         "z": float(r.z), "related": bool(r.related)} for m, r in res.items()},
+    }
+    out = {"record": rec}
+    if main.related:
+        dp = DensityPeaks(eta=p["eta"], angle_columns=(3,), angle_scale=p["angle_scale"], seed=rng).fit(samples)
+        keep = dp.labels_ >= 0
+        out["samples"] = samples[keep]
+        out["labels"] = dp.labels_[keep].astype(np.int64)
+        rec["n_template"] = int(keep.sum())
+        rec["n_clusters"] = int(dp.n_clusters_)
+    else:
+        rec["n_template"] = 0
+        rec["n_clusters"] = 0
+    return out
+
+
+def _wall_prior(key, table: np.ndarray, params: dict) -> dict:
+    """Discrete wall distributions of one class (distance, gap, orientation)."""
+    out = {"n": int(len(table))}
+    if len(table) < 3:
+        return out
+    rng = _seed(params["seed"], "wall", key)
+    for name, col, period in (("distance", 0, None), ("gap", 1, None), ("orientation", 2, 2 * np.pi)):
+        dist = density_peaks_1d(table[:, col], eta=max(params["eta"], 2.0 / len(table)), period=period, seed=rng)
+        out[name] = {"values": dist.values.tolist(), "weights": dist.weights.tolist(), "centers": np.asarray(dist.centers).tolist(),
+                     "n_noise": int(dist.n_noise)}
+    out["against_wall"] = float(np.mean(np.abs(table[:, 1]) < params.get("wall_gap", 0.1)))
+    return out
+
+
+@dataclass(frozen=True)
+class Template:
+    """The template E_p[a, b]: exact de-noised samples of b in a's frame.
+
+    Attributes
+    ----------
+    a, b : str
+        Dominant class and member class.
+    samples : (n, 4) float
+        ``(px, py, pz, ptheta)``.
+    labels : (n,) int
+        Cluster of each sample.
+    inverted : bool
+        True when the stored direction was (b, a) and this is its inverse.
+    """
+
+    a: str
+    b: str
+    samples: np.ndarray
+    labels: np.ndarray
+    inverted: bool = False
+
+
+class LayoutPriors:
+    """The offline stage as an estimator: fit on rooms, then query.
+
+    Parameters
+    ----------
+    measure : str
+        Default strength measure (one of ``MEASURES``); its strength is the
+        ``d_value`` of every pair record. See the README for the evidence.
+    measures : tuple of str
+        Every measure computed (reported by name).
+    by : str
+        ``"category"`` or ``"model"`` (model id where the corpus has enough
+        instances, see :func:`synthesis.learn.graph.class_keys`).
+    min_model_instances, min_model_rooms : int
+        The class-key rule for ``by="model"``.
+    m_min : int
+        Fewest distinct events to test a pair ("too few to test" below).
+    alpha : float
+        Related when p < alpha.
+    r : float
+        Radius of Ripley's L, metres.
+    null : str
+        ``"reference"`` (default, module docstring) or ``"uniform"``.
+    ref_per_edge : int
+        Null points per edge.
+    n_sim : int
+        Monte Carlo simulations per test.
+    eta, angle_scale : float
+        Density-peak cut-off quantile and metres per radian.
+    max_samples : int
+        Samples per pair kept for templates (a seeded bottom-k subsample above it).
+    max_test_events : int
+        Events per pair given to the CSR tests (a random subset of those kept).
+    seed : int
+    scheduler : None, "threads", "processes" or a Dask address
+    """
+
+    def __init__(self, measure="ripley_l", measures=MEASURES, by="category", min_model_instances=8, min_model_rooms=3,
+                 m_min=20, alpha=0.01, r=0.25, null="reference", ref_per_edge=4, n_sim=199, eta=0.015, angle_scale=0.5,
+                 max_samples=20_000, max_test_events=1_000, seed=0, scheduler=None):
+        self.measure = measure
+        self.measures = measures
+        self.by = by
+        self.min_model_instances = min_model_instances
+        self.min_model_rooms = min_model_rooms
+        self.m_min = m_min
+        self.alpha = alpha
+        self.r = r
+        self.null = null
+        self.ref_per_edge = ref_per_edge
+        self.n_sim = n_sim
+        self.eta = eta
+        self.angle_scale = angle_scale
+        self.max_samples = max_samples
+        self.max_test_events = max_test_events
+        self.seed = seed
+        self.scheduler = scheduler
+
+    def get_params(self) -> dict:
+        keys = ("measure", "measures", "by", "min_model_instances", "min_model_rooms", "m_min", "alpha", "r", "null",
+                "ref_per_edge", "n_sim", "eta", "angle_scale", "max_samples", "max_test_events", "seed")
+        return {k: (list(getattr(self, k)) if isinstance(getattr(self, k), tuple) else getattr(self, k)) for k in keys}
+
+    def _check(self):
+        if self.measure not in self.measures:
+            raise ValueError(f"measure: {self.measure!r} must be one of measures={list(self.measures)}")
+        if self.by not in ("category", "model"):
+            raise ValueError(f"by: expected 'category' or 'model', got {self.by!r}")
+        if self.null not in ("reference", "uniform"):
+            raise ValueError(f"null: expected 'reference' or 'uniform', got {self.null!r}")
+
+    # -- fitting -------------------------------------------------------------------
+    def _client(self):
+        from distributed import Client
+
+        if isinstance(self.scheduler, Client):
+            return self.scheduler, False
+        return Client(self.scheduler), True
+
+    def _reduce_rooms(self, rooms, keymap) -> dict:
+        """Map over rooms and reduce per pair (in-process or on Dask)."""
+        import functools
+
+        per_room = functools.partial(_part_of, keymap=keymap, by=self.by, ref_per_edge=self.ref_per_edge, seed=self.seed)
+        merge = functools.partial(_merge_list, max_samples=self.max_samples)
+        items = list(enumerate(rooms))
+        if self.scheduler is None:
+            merged = None
+            for chunk in range(0, len(items), 256):  # bounded memory: merge as we go
+                parts = [per_room(x) for x in items[chunk:chunk + 256]]
+                merged = merge(parts if merged is None else [merged, *parts])
+            return merged if merged is not None else merge([])
+        import dask.bag as db
+
+        bag = db.from_sequence(items, npartitions=max(1, min(len(items), 4 * (os.cpu_count() or 1), 256)))
+        graph = bag.reduction(lambda part: merge([per_room(x) for x in part]), merge)
+        if self.scheduler in ("threads", "processes", "sync", "synchronous"):
+            return graph.compute(scheduler=self.scheduler)
+        client, own = self._client()
+        try:
+            return graph.compute(scheduler=client)
+        finally:
+            if own:
+                client.close()
+
+    def _map_pairs(self, fn, items):
+        if self.scheduler is None:
+            return [fn(x) for x in items]
+        import dask.bag as db
+
+        bag = db.from_sequence(items, npartitions=max(1, min(len(items), 64)))
+        if self.scheduler in ("threads", "processes", "sync", "synchronous"):
+            return bag.map(fn).compute(scheduler=self.scheduler)
+        client, own = self._client()
+        try:
+            return bag.map(fn).compute(scheduler=client)
+        finally:
+            if own:
+                client.close()
+
+    def fit(self, rooms, corpus: str = "", progress=None) -> "LayoutPriors":
+        """Learn the priors from ``rooms`` (a list of :class:`~synthesis.room.Room`)."""
+        import functools
+
+        self._check()
+        rooms = list(rooms)
+        keymap = class_keys(rooms, self.min_model_instances, self.min_model_rooms) if self.by == "model" else None
+        merged = self._reduce_rooms(rooms, keymap)
+        params = self.get_params()
+        pairs = sorted(merged["edges"])
+        tester = functools.partial(_test_item, params=params)
+        results = self._map_pairs(tester, [(pair, merged["edges"][pair][1], merged["edges"][pair][2]) for pair in pairs])
+        self.records_ = {}
+        self.templates_ = {}
+        for pair, res in zip(pairs, results):
+            rec = res["record"]
+            rec["cooccurrence"] = int(merged["co"].get(pair, 0))
+            self.records_[pair] = rec
+            if "samples" in res:
+                self.templates_[pair] = (res["samples"], res["labels"])
+            if progress is not None:
+                progress(pair)
+        self.walls_ = {k: _wall_prior(k, merged["walls"][k][1], params) for k in sorted(merged["walls"])}
+        self.classes_ = sorted(merged["classes"])
+        self.keymap_ = dict(keymap or {})
+        self.corpus_ = {"name": corpus, "rooms": len(rooms), "objects": int(sum(len(r.objects) for r in rooms)),
+                        "room_ids_sha": hashlib.sha256("\n".join(r.id for r in rooms).encode()).hexdigest()[:16]}
+        return self
+
+    # -- queries -------------------------------------------------------------------
+    def _fitted(self):
+        if not hasattr(self, "records_"):
+            raise RuntimeError("LayoutPriors is not fitted: call fit(rooms) or LayoutPriors.load(path) first")
+
+    def pairs(self):
+        """One record per ordered class pair, sorted by pair: dicts with ``a``, ``b``,
+        ``d_value``, ``cooccurrence``, ``n_samples``, ``related``, ``too_few``,
+        ``p_value``, ``angle_d``, ``n_template``, ``n_clusters`` and ``measures``
+        (every measure by name)."""
+        self._fitted()
+        for pair in sorted(self.records_):
+            yield dict(self.records_[pair])
+
+    def related_pairs(self) -> list:
+        """``[(a, b)]`` of related ordered pairs."""
+        return [p for p, r in sorted(self.records_.items()) if r["related"]] if hasattr(self, "records_") else []
+
+    def template(self, a: str, b: str) -> Template | None:
+        """E_p[a, b], inverting a stored (b, a) template when only that exists; None if neither."""
+        self._fitted()
+        if (a, b) in self.templates_:
+            s, l = self.templates_[(a, b)]
+            return Template(a, b, s, l, False)
+        if (b, a) in self.templates_:
+            s, l = self.templates_[(b, a)]
+            return Template(a, b, invert_samples(s), l, True)
+        return None
+
+    def wall_prior(self, key: str) -> dict | None:
+        """Wall distributions of a class (``distance``, ``gap``, ``orientation``), or None."""
+        self._fitted()
+        return self.walls_.get(key)
+
+    def key_of(self, asset_key: str, category: str) -> str:
+        """The class key this priors set uses for an object."""
+        if self.by == "model":
+            return self.keymap_.get(asset_key, f"cat:{category}")
+        return f"cat:{category}"
+
+    # -- persistence ---------------------------------------------------------------
+    def save(self, path=None) -> Path:
+        """Write ``priors.json`` and ``templates.npz`` into folder ``path`` atomically."""
+        from index.sources import atomic_write_text
+
+        self._fitted()
+        folder = Path(path) if path is not None else default_priors_path()
+        folder.mkdir(parents=True, exist_ok=True)
+        keys = sorted(self.templates_)
+        arrays = {}
+        for i, pair in enumerate(keys):
+            s, l = self.templates_[pair]
+            arrays[f"s{i}"] = np.asarray(s, dtype=np.float64)
+            arrays[f"l{i}"] = np.asarray(l, dtype=np.int64)
+        tmp = folder / ".templates.part.npz"
+        np.savez_compressed(tmp, **arrays)
+        digest = hashlib.sha256(tmp.read_bytes()).hexdigest()
+        os.replace(tmp, folder / "templates.npz")
+        doc = {
+            "format": FORMAT_NAME, "version": FORMAT_VERSION, "code_version": CODE_VERSION,
+            "params": self.get_params(), "corpus": self.corpus_, "classes": self.classes_, "keymap": self.keymap_,
+            "pairs": [self.records_[p] for p in sorted(self.records_)],
+            "templates": [[a, b] for a, b in keys], "templates_sha256": digest, "walls": self.walls_,
+        }
+        atomic_write_text(folder / "priors.json", json.dumps(doc, allow_nan=True))
+        return folder
+
+    @classmethod
+    def load(cls, path=None) -> "LayoutPriors":
+        """Read priors saved by :meth:`save` (default ``$FURNISH_HOME/priors/sh3d``)."""
+        from ..errors import PriorsError
+
+        folder = Path(path) if path is not None else default_priors_path()
+        try:
+            doc = json.loads((folder / "priors.json").read_text())
+        except FileNotFoundError:
+            raise PriorsError(f"{folder}: no priors.json; run 'furnish learn' first") from None
+        except ValueError as exc:
+            raise PriorsError(f"{folder / 'priors.json'}: not valid JSON ({exc})") from None
+        if doc.get("format") != FORMAT_NAME or doc.get("version") != FORMAT_VERSION:
+            raise PriorsError(f"{folder}: expected {FORMAT_NAME} version {FORMAT_VERSION}, found "
+                              f"{doc.get('format')!r} version {doc.get('version')!r}; run 'furnish learn' again")
+        npz = folder / "templates.npz"
+        if hashlib.sha256(npz.read_bytes()).hexdigest() != doc["templates_sha256"]:
+            raise PriorsError(f"{npz}: does not match priors.json (interrupted write?); run 'furnish learn' again")
+        params = dict(doc["params"])
+        params["measures"] = tuple(params["measures"])
+        self = cls(**params)
+        self.records_ = {(r["a"], r["b"]): r for r in doc["pairs"]}
+        with np.load(npz, allow_pickle=False) as z:
+            self.templates_ = {(a, b): (z[f"s{i}"], z[f"l{i}"]) for i, (a, b) in enumerate(doc["templates"])}
+        self.walls_ = doc["walls"]
+        self.classes_ = doc["classes"]
+        self.keymap_ = doc["keymap"]
+        self.corpus_ = doc["corpus"]
+        return self
+
+
+def _part_of(item, keymap, by, ref_per_edge, seed):
+    index, room = item
+    return room_part(index, room, keymap, by, ref_per_edge, seed)
+
+
+def _merge_list(parts, max_samples):
+    return merge_parts(list(parts), max_samples)
+
+
+def _test_item(item, params):
+    pair, samples, reference = item
+    return test_pair(pair, samples, reference, params)
