@@ -23,10 +23,12 @@ data_app = typer.Typer(no_args_is_help=True, help="Fetch and inspect the real da
 corpus_app = typer.Typer(no_args_is_help=True, help="Rooms and assets read from the fetched corpora.")
 app.add_typer(data_app, name="data")
 app.add_typer(corpus_app, name="corpus")
+priors_app = typer.Typer(no_args_is_help=True, help="Look at learned layout priors.")
+app.add_typer(priors_app, name="priors")
 index_app = typer.Typer(no_args_is_help=True, help="The asset library: a shape-descriptor index of furniture models.")
 app.add_typer(index_app, name="index")
 
-out = Console()
+out = Console(width=None if sys.stdout.isatty() else 140)
 err = Console(stderr=True)
 
 
@@ -229,6 +231,103 @@ def similar_cmd(
 
         contact_sheet(idx, query, matches, image)
         err.print(f"wrote {image}")
+
+
+@app.command("learn")
+def learn_cmd(
+    sets: Optional[List[str]] = typer.Argument(None, help="Priors sets to fit: sh3d, sh3d-category, ithor (default all)."),
+    scheduler: Optional[str] = typer.Option(None, help="Dask scheduler: threads, processes, or a cluster address tcp://host:8786 (default in-process)."),
+    seed: int = typer.Option(0, help="Seed of every random choice."),
+):
+    """Learn layout priors (spatial-strength graph, templates, wall priors) from the fetched corpora."""
+    from .learn.defaults import DEFAULT_SETS, learn_default
+    from .learn.priors import default_priors_path
+
+    names = sets or list(DEFAULT_SETS)
+    for name in names:
+        if name not in DEFAULT_SETS:
+            raise typer.BadParameter(f"unknown priors set {name!r}; expected some of {list(DEFAULT_SETS)}", param_hint="SETS")
+        from rich.progress import BarColumn, Progress, TextColumn
+
+        with Progress(TextColumn(f"learning {name}"), BarColumn(), TextColumn("{task.completed} pairs"), console=err, transient=True) as bar:
+            task = bar.add_task(name, total=None)
+            got = learn_default([name], scheduler=scheduler, seed=seed, progress=lambda _p: bar.advance(task))
+        priors, seconds, n_rooms = got[name]
+        recs = list(priors.pairs())
+        tested = [r for r in recs if not r["too_few"]]
+        related = [r for r in tested if r["related"]]
+        table = Table(title=f"priors {name}: {n_rooms} rooms, {len(recs)} class pairs, {len(tested)} tested, "
+                            f"{len(related)} related, {len(priors.templates_)} templates, {seconds:.1f} s -> {default_priors_path(name)}")
+        for col in ("dominant", "member", "samples", "rooms", "strength", "z", "angle d", "clusters"):
+            table.add_column(col)
+        for r in sorted(related, key=lambda r: -r["z"])[:12]:
+            table.add_row(r["a"], r["b"], str(r["n_samples"]), str(r["cooccurrence"]), f"{r['d_value']:.2f}", f"{r['z']:.1f}",
+                          f"{r['angle_d']:.2f}", str(r["n_clusters"]))
+        out.print(table)
+
+
+def _load_priors(name: str):
+    from .learn.priors import LayoutPriors, default_priors_path
+
+    path = Path(name) if ("/" in name or Path(name).exists()) else default_priors_path(name)
+    return LayoutPriors.load(path)
+
+
+def _class_key(priors, name: str) -> str:
+    if name in priors.classes_:
+        return name
+    for prefix in ("cat:", "model:"):
+        if prefix + name in priors.classes_:
+            return prefix + name
+    near = [c for c in priors.classes_ if name.lower() in c.lower()][:8]
+    raise typer.BadParameter(f"no class {name!r} in these priors; for example {near or priors.classes_[:8]}")
+
+
+@priors_app.command("show")
+def priors_show(
+    a: str = typer.Argument(..., help="Dominant class (e.g. bed, or cat:bed, or model:eTeks#bed140x190)."),
+    b: str = typer.Argument(..., help="Member class."),
+    priors: str = typer.Option("sh3d", help="Priors set name or folder."),
+    output: Path = typer.Option(Path("out/template.png"), "--out", "-o"),
+):
+    """Write the template of a pair as a PNG (like the paper's Fig. 9)."""
+    from .learn.plots import plot_template
+
+    pr = _load_priors(priors)
+    ka, kb = _class_key(pr, a), _class_key(pr, b)
+    try:
+        plot_template(pr, ka, kb, output)
+    except KeyError as exc:
+        raise typer.BadParameter(str(exc.args[0])) from None
+    err.print(f"wrote {output}")
+
+
+@priors_app.command("graph")
+def priors_graph(
+    priors: str = typer.Option("sh3d", help="Priors set name or folder."),
+    output: Path = typer.Option(Path("out/priors-graph.png"), "--out", "-o"),
+):
+    """Draw the spatial-strength graph of the related pairs."""
+    from .learn.plots import plot_graph
+
+    plot_graph(_load_priors(priors), output)
+    err.print(f"wrote {output}")
+
+
+@priors_app.command("pairs")
+def priors_pairs(
+    priors: str = typer.Option("sh3d", help="Priors set name or folder."),
+    related_only: bool = typer.Option(True, help="Only related pairs."),
+    json_out: bool = typer.Option(False, "--json"),
+):
+    """List the pair records (every measure by name with --json)."""
+    pr = _load_priors(priors)
+    recs = [r for r in pr.pairs() if r["related"] or not related_only]
+    if json_out:
+        print(json.dumps(recs, indent=1))
+        return
+    for r in sorted(recs, key=lambda r: -(r["z"] if r["z"] == r["z"] else -1e9)):
+        print(f"{r['a']}\t{r['b']}\tn={r['n_samples']}\trooms={r['cooccurrence']}\tstrength={r['d_value']:.2f}\tz={r['z']:.1f}\trelated={r['related']}")
 
 
 def main() -> None:

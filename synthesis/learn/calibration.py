@@ -59,6 +59,9 @@ from .distance_tests import as_window, clark_evans, diggle_g_statistic, ripley_l
 
 __all__ = ["sequential_p_value", "MEASURES", "DIRECTIONAL", "ALTERNATIVES", "check_measure", "tail_of", "calibration_statistic", "simulate_null", "mc_p_value", "NullCache", "DEFAULT_CACHE"]
 
+#: floor of the null's standard deviation in z = (T - mean) / sd
+SD_FLOOR = 0.05
+
 MEASURES = ("ripley_l", "clark_evans", "diggle_g", "angle")
 DIRECTIONAL = ("ripley_l", "clark_evans")
 ALTERNATIVES = {"clustered": "upper", "regular": "lower", "two-sided": "two-sided"}
@@ -189,7 +192,10 @@ def mc_p_value(t_obs: float, null_sorted: np.ndarray, tail: str = "upper") -> tu
         p = min(1.0, 2.0 * min(p_hi, p_lo))
     else:
         raise ValueError(f"tail: expected 'upper', 'lower' or 'two-sided', got {tail!r}")
-    sd = float(null_sorted.std(ddof=1)) if n > 1 else 0.0
+    # T is standardised (about unit spread under CSR): a null with almost no
+    # spread (e.g. no null pair within r at all) would make z explode, so its
+    # spread is floored at SD_FLOOR
+    sd = max(float(null_sorted.std(ddof=1)) if n > 1 else 0.0, SD_FLOOR)
     mean = float(null_sorted.mean())
     z = (t_obs - mean) / sd if sd > 0 else (0.0 if t_obs == mean else math.copysign(math.inf, t_obs - mean))
     return p, z

@@ -100,7 +100,8 @@ def room_part(index: int, room, keymap: dict | None, by: str, ref_per_edge: int,
     dict with
         ``edges``: ``{(a, b): (keys (n,), samples (n, 4), ref (n, ref_per_edge, 2))}``
         (relative transforms and their null offsets);
-        ``walls``: ``{a: (keys (m,), table (m, len(WALL_FIELDS)))}``;
+        ``walls``: ``{a: (keys (m,), table (m, len(WALL_FIELDS) + 3))}``: wall
+        attributes then the object's size (w, h, d);
         ``co``: Counter of pairs present; ``rooms``: 1.
     """
     keys = room_keys(room, keymap, by)
@@ -112,7 +113,8 @@ def room_part(index: int, room, keymap: dict | None, by: str, ref_per_edge: int,
         return part
     rng = np.random.default_rng(_seed(seed, "room", room.id))
     att = wall_attributes(room)
-    table = np.stack([att[f] for f in WALL_FIELDS], axis=1)
+    sizes = np.stack([o.size for o in room.objects])
+    table = np.concatenate([np.stack([att[f] for f in WALL_FIELDS], axis=1), sizes], axis=1)
     wall_keys = rng.random(n)
     groups = defaultdict(list)
     for i, k in enumerate(keys):
@@ -172,8 +174,13 @@ def merge_parts(parts, max_samples: int) -> dict:
     }
 
 
-def test_pair(pair, samples: np.ndarray, reference: np.ndarray, params: dict) -> dict:
+def test_pair(pair, samples: np.ndarray, reference: np.ndarray, params: dict, rooms: int | None = None) -> dict:
     """Reduce step for one ordered pair: every strength measure, and its template.
+
+    A pair seen in fewer than ``params["min_rooms"]`` rooms is "too few to
+    test" whatever its number of edges: the edges of one room are one
+    arrangement, not independent events (six boxes stacked beside six
+    cabinets are 36 edges of a single decision).
 
     Returns a dict: the pair record (JSON-able) and, when related, the
     template ``samples``/``labels`` arrays.
@@ -182,6 +189,12 @@ def test_pair(pair, samples: np.ndarray, reference: np.ndarray, params: dict) ->
     p = params
     rng = _seed(p["seed"], "pair", a, b)
     samples = np.asarray(samples, dtype=np.float64)
+    if rooms is not None and rooms < p.get("min_rooms", 1):
+        nan = float("nan")
+        empty = {"statistic": nan, "p_value": nan, "strength": 0.0, "z": nan, "related": False}
+        return {"record": {"a": a, "b": b, "n_samples": int(len(samples)), "d_value": 0.0, "related": False, "too_few": True,
+                           "p_value": nan, "z": nan, "angle_d": nan, "measures": {m: dict(empty) for m in p["measures"]},
+                           "n_template": 0, "n_clusters": 0}}
     # samples arrive in random (bottom-k key) order: a prefix is a random subsample
     test = slice(0, p["max_test_events"])
     pts = samples[test][:, [0, 2]]
@@ -272,6 +285,8 @@ class LayoutPriors:
         The class-key rule for ``by="model"``.
     m_min : int
         Fewest distinct events to test a pair ("too few to test" below).
+    min_rooms : int
+        Fewest rooms holding the pair to test it (see :func:`test_pair`).
     alpha : float
         Related when p < alpha.
     r : float
@@ -293,7 +308,7 @@ class LayoutPriors:
     """
 
     def __init__(self, measure="ripley_l", measures=MEASURES, by="category", min_model_instances=8, min_model_rooms=3,
-                 m_min=20, alpha=0.01, r=0.25, null="reference", ref_per_edge=4, n_sim=199, eta=0.015, angle_scale=0.5,
+                 m_min=20, min_rooms=3, alpha=0.01, r=0.25, null="reference", ref_per_edge=4, n_sim=199, eta=0.015, angle_scale=0.5,
                  max_samples=20_000, max_test_events=1_000, seed=0, scheduler=None):
         self.measure = measure
         self.measures = measures
@@ -301,6 +316,7 @@ class LayoutPriors:
         self.min_model_instances = min_model_instances
         self.min_model_rooms = min_model_rooms
         self.m_min = m_min
+        self.min_rooms = min_rooms
         self.alpha = alpha
         self.r = r
         self.null = null
@@ -314,7 +330,7 @@ class LayoutPriors:
         self.scheduler = scheduler
 
     def get_params(self) -> dict:
-        keys = ("measure", "measures", "by", "min_model_instances", "min_model_rooms", "m_min", "alpha", "r", "null",
+        keys = ("measure", "measures", "by", "min_model_instances", "min_model_rooms", "m_min", "min_rooms", "alpha", "r", "null",
                 "ref_per_edge", "n_sim", "eta", "angle_scale", "max_samples", "max_test_events", "seed")
         return {k: (list(getattr(self, k)) if isinstance(getattr(self, k), tuple) else getattr(self, k)) for k in keys}
 
@@ -386,7 +402,7 @@ class LayoutPriors:
         params = self.get_params()
         pairs = sorted(merged["edges"])
         tester = functools.partial(_test_item, params=params)
-        results = self._map_pairs(tester, [(pair, merged["edges"][pair][1], merged["edges"][pair][2]) for pair in pairs])
+        results = self._map_pairs(tester, [(pair, merged["edges"][pair][1], merged["edges"][pair][2], merged["co"].get(pair, 0)) for pair in pairs])
         self.records_ = {}
         self.templates_ = {}
         for pair, res in zip(pairs, results):
@@ -398,6 +414,7 @@ class LayoutPriors:
             if progress is not None:
                 progress(pair)
         self.walls_ = {k: _wall_prior(k, merged["walls"][k][1], params) for k in sorted(merged["walls"])}
+        self.sizes_ = {k: np.median(merged["walls"][k][1][:, len(WALL_FIELDS):], axis=0).tolist() for k in sorted(merged["walls"])}
         self.classes_ = sorted(merged["classes"])
         self.keymap_ = dict(keymap or {})
         self.corpus_ = {"name": corpus, "rooms": len(rooms), "objects": int(sum(len(r.objects) for r in rooms)),
@@ -438,6 +455,12 @@ class LayoutPriors:
         self._fitted()
         return self.walls_.get(key)
 
+    def typical_size(self, key: str):
+        """Median (w, h, d) of a class in the corpus, or None."""
+        self._fitted()
+        got = self.sizes_.get(key)
+        return None if got is None else np.asarray(got)
+
     def key_of(self, asset_key: str, category: str) -> str:
         """The class key this priors set uses for an object."""
         if self.by == "model":
@@ -466,7 +489,7 @@ class LayoutPriors:
             "format": FORMAT_NAME, "version": FORMAT_VERSION, "code_version": CODE_VERSION,
             "params": self.get_params(), "corpus": self.corpus_, "classes": self.classes_, "keymap": self.keymap_,
             "pairs": [self.records_[p] for p in sorted(self.records_)],
-            "templates": [[a, b] for a, b in keys], "templates_sha256": digest, "walls": self.walls_,
+            "templates": [[a, b] for a, b in keys], "templates_sha256": digest, "walls": self.walls_, "sizes": self.sizes_,
         }
         atomic_write_text(folder / "priors.json", json.dumps(doc, allow_nan=True))
         return folder
@@ -496,6 +519,7 @@ class LayoutPriors:
         with np.load(npz, allow_pickle=False) as z:
             self.templates_ = {(a, b): (z[f"s{i}"], z[f"l{i}"]) for i, (a, b) in enumerate(doc["templates"])}
         self.walls_ = doc["walls"]
+        self.sizes_ = doc["sizes"]
         self.classes_ = doc["classes"]
         self.keymap_ = doc["keymap"]
         self.corpus_ = doc["corpus"]
@@ -512,5 +536,5 @@ def _merge_list(parts, max_samples):
 
 
 def _test_item(item, params):
-    pair, samples, reference = item
-    return test_pair(pair, samples, reference, params)
+    pair, samples, reference, rooms = item
+    return test_pair(pair, samples, reference, params, rooms=rooms)

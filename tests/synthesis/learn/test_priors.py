@@ -1,0 +1,131 @@
+"""LayoutPriors on synthetic rooms with known structure: strength, templates,
+wall priors, persistence, determinism, and Dask giving the same priors."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from synthesis.errors import PriorsError
+from synthesis.learn.graph import invert_samples
+from synthesis.learn.priors import LayoutPriors, merge_parts, room_part
+from synthesis.room import PlacedObject, Room
+
+
+def _same(a, b) -> bool:
+    """Record lists equal, NaN included (JSON text comparison)."""
+    return json.dumps(list(a), sort_keys=True) == json.dumps(list(b), sort_keys=True)
+
+
+def _bedrooms(n_rooms=40, seed=0):
+    """Rooms with a bed against the back wall, two nightstands beside it (related),
+    and a plant and a chair dropped uniformly (unrelated)."""
+    rng = np.random.default_rng(seed)
+    rooms = []
+    for r in range(n_rooms):
+        w, d = rng.uniform(3.5, 5.0), rng.uniform(3.5, 5.0)
+        bx = rng.uniform(1.2, w - 1.2)
+        bed = PlacedObject("bed#1", "bed", [bx, 0, 1.0], 0.0, [1.6, 0.5, 2.0])
+        objs = [bed]
+        for side in (-1, 1):
+            jitter = rng.normal(0, 0.02, 2)
+            objs.append(PlacedObject("ns#1", "nightstand", [bx + side * 1.1 + jitter[0], 0, 0.25 + jitter[1]], 0.0, [0.4, 0.5, 0.4]))
+        objs.append(PlacedObject("plant#1", "plant", [rng.uniform(0.2, w - 0.2), 0, rng.uniform(0.2, d - 0.2)], rng.uniform(-np.pi, np.pi), [0.3, 1, 0.3]))
+        objs.append(PlacedObject("chair#1", "chair", [rng.uniform(0.2, w - 0.2), 0, rng.uniform(0.2, d - 0.2)], rng.uniform(-np.pi, np.pi), [0.5, 0.9, 0.5]))
+        rooms.append(Room(f"synthetic/{r}", [[0, 0], [w, 0], [w, d], [0, d]], objects=objs))
+    return rooms
+
+
+@pytest.fixture(scope="module")
+def fitted():
+    return LayoutPriors(seed=3).fit(_bedrooms(), corpus="synthetic")
+
+
+def test_related_and_unrelated_pairs(fitted):
+    rec = {(r["a"], r["b"]): r for r in fitted.pairs()}
+    bn = rec[("cat:bed", "cat:nightstand")]
+    assert bn["related"] and bn["n_samples"] == 80 and bn["cooccurrence"] == 40
+    assert bn["d_value"] > 2 and bn["measures"]["ripley_l"]["related"]
+    for other in ("cat:plant", "cat:chair"):
+        assert not rec[("cat:bed", other)]["related"], other
+        assert rec[("cat:bed", other)]["cooccurrence"] == 40  # co-occurrence cannot tell them apart
+    assert set(rec[("cat:bed", "cat:plant")]["measures"]) == {"ripley_l", "clark_evans", "diggle_g", "angle"}
+
+
+def test_template_samples_are_exact_and_inverted_on_demand(fitted):
+    t = fitted.template("cat:bed", "cat:nightstand")
+    assert t is not None and not t.inverted and t.samples.shape[1] == 4
+    # exact de-noised samples: offsets are the real ones (about +-1.1 m beside, 0.75 m behind the bed centre)
+    assert np.all(np.abs(np.abs(t.samples[:, 0]) - 1.1) < 0.1)
+    assert np.all(np.abs(t.samples[:, 2] + 0.75) < 0.1)
+    stored = fitted.templates_.pop(("cat:nightstand", "cat:bed"))
+    try:
+        inv = fitted.template("cat:nightstand", "cat:bed")
+        assert inv.inverted
+        np.testing.assert_allclose(inv.samples, invert_samples(t.samples))
+    finally:
+        fitted.templates_[("cat:nightstand", "cat:bed")] = stored
+    assert fitted.template("cat:bed", "cat:plant") is None
+
+
+def test_wall_prior_of_beds(fitted):
+    wp = fitted.wall_prior("cat:bed")
+    assert wp["n"] == 40 and wp["against_wall"] == 1.0
+    centres = np.asarray(wp["gap"]["centers"])
+    assert np.min(np.abs(centres)) < 0.05
+    assert np.min(np.abs(np.asarray(wp["orientation"]["centers"]))) < 0.05
+
+
+def test_save_load_round_trip(tmp_path, fitted):
+    fitted.save(tmp_path / "p")
+    back = LayoutPriors.load(tmp_path / "p")
+    assert _same(back.pairs(), fitted.pairs())
+    np.testing.assert_array_equal(back.template("cat:bed", "cat:nightstand").samples, fitted.template("cat:bed", "cat:nightstand").samples)
+    assert back.get_params() == fitted.get_params()
+
+
+def test_load_refuses_damaged_or_foreign(tmp_path, fitted):
+    with pytest.raises(PriorsError, match="run 'furnish learn'"):
+        LayoutPriors.load(tmp_path / "missing")
+    folder = fitted.save(tmp_path / "p")
+    (folder / "templates.npz").write_bytes(b"damaged")
+    with pytest.raises(PriorsError, match="does not match"):
+        LayoutPriors.load(folder)
+    (folder / "priors.json").write_text(json.dumps({"format": "other", "version": 9}))
+    with pytest.raises(PriorsError, match="expected furnish-layout-priors"):
+        LayoutPriors.load(folder)
+
+
+def test_same_seed_same_priors_and_reduce_order_does_not_matter():
+    rooms = _bedrooms(12, seed=5)
+    a = LayoutPriors(seed=1).fit(rooms)
+    b = LayoutPriors(seed=1).fit(list(reversed(rooms)))
+    assert _same(a.pairs(), b.pairs())
+    parts = [room_part(i, r, None, "category", 4, 1) for i, r in enumerate(rooms)]
+    one = merge_parts(parts, 50)
+    two = merge_parts([merge_parts(parts[6:], 50), merge_parts(parts[:6], 50)], 50)
+    for pair in one["edges"]:
+        for x, y in zip(one["edges"][pair], two["edges"][pair]):
+            np.testing.assert_array_equal(x, y)
+    assert one["co"] == two["co"]
+
+
+def test_not_fitted_is_a_clear_error():
+    with pytest.raises(RuntimeError, match="not fitted"):
+        list(LayoutPriors().pairs())
+    with pytest.raises(ValueError, match="measure"):
+        LayoutPriors(measure="nope").fit([])
+
+
+def test_dask_local_cluster_gives_the_same_priors():
+    distributed = pytest.importorskip("distributed")
+    rooms = _bedrooms(16, seed=7)
+    here = LayoutPriors(seed=2, n_sim=99, alpha=0.02).fit(rooms)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            there = LayoutPriors(seed=2, n_sim=99, alpha=0.02, scheduler=client).fit(rooms)
+    assert _same(here.pairs(), there.pairs())
+    for pair in here.templates_:
+        np.testing.assert_array_equal(here.templates_[pair][0], there.templates_[pair][0])
