@@ -1,0 +1,71 @@
+"""priors show / graph / pairs on a small fitted priors folder, and learn on the real corpus."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from synthesis.cli import app
+from synthesis.learn.priors import LayoutPriors
+
+from test_priors import _bedrooms  # same folder (pytest puts it on sys.path)
+
+runner = CliRunner()
+
+
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory):
+    path = tmp_path_factory.mktemp("priors") / "synthetic"
+    LayoutPriors(seed=0).fit(_bedrooms(30), corpus="synthetic").save(path)
+    return path
+
+
+def _png(path):
+    data = path.read_bytes()
+    return data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000
+
+
+def test_priors_show_writes_the_template_picture(folder, tmp_path):
+    out = tmp_path / "t.png"
+    res = runner.invoke(app, ["priors", "show", "bed", "nightstand", "--priors", str(folder), "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert _png(out)
+
+
+def test_priors_show_unrelated_pair_is_a_clear_error(folder, tmp_path):
+    res = runner.invoke(app, ["priors", "show", "bed", "plant", "--priors", str(folder), "--out", str(tmp_path / "x.png")])
+    assert res.exit_code != 0 and "not related" in res.output
+    res = runner.invoke(app, ["priors", "show", "sofa", "bed", "--priors", str(folder), "--out", str(tmp_path / "x.png")])
+    assert res.exit_code != 0 and "no class 'sofa'" in res.output
+
+
+def test_priors_graph_and_pairs(folder, tmp_path):
+    out = tmp_path / "g.png"
+    assert runner.invoke(app, ["priors", "graph", "--priors", str(folder), "--out", str(out)]).exit_code == 0
+    assert _png(out)
+    res = runner.invoke(app, ["priors", "pairs", "--priors", str(folder), "--json"])
+    recs = json.loads(res.stdout)
+    assert {(r["a"], r["b"]) for r in recs} >= {("cat:bed", "cat:nightstand")}
+    assert all(r["related"] for r in recs)
+
+
+@pytest.mark.realdata
+def test_learn_on_the_real_corpus(tmp_path, monkeypatch):
+    from index import sources
+
+    # the priors go to a fresh home whose sources are the already fetched ones
+    real = sources.furnish_home()
+    for name in sources.SOURCES:
+        sources.ensure(name, home=real)
+    (tmp_path / "sources").symlink_to(real / "sources")
+    monkeypatch.setenv("FURNISH_HOME", str(tmp_path))
+    res = runner.invoke(app, ["learn", "sh3d"])
+    assert res.exit_code == 0, res.output
+    pr = LayoutPriors.load(tmp_path / "priors" / "sh3d")
+    recs = list(pr.pairs())
+    assert pr.corpus_["rooms"] == 90 and len(recs) > 100
+    related = [r for r in recs if r["related"]]
+    assert related and all(not r["too_few"] and r["cooccurrence"] >= 3 for r in related)
+    assert all(pr.template(r["a"], r["b"]) is not None for r in related)
