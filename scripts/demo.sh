@@ -15,4 +15,9 @@ echo "== furnish render-room"
 $F render-room "2BedroomApartment/0-bedroom" --out out/sh3d-2BedroomApartment-bedroom.png
 $F render-room "1BedroomApartmentWithRoundWall/1-living" --out out/sh3d-1Bedroom-living-room.png
 $F render-room "ithor/bedrooms/01" --corpus ithor --out out/ithor-bedroom-01.png
+echo "== furnish learn (layout priors from the real rooms)"
+$F learn
+$F priors show "dining table" chair --priors ithor --out out/template-ithor-dining-table-chair.png
+$F priors show bed "side table" --priors ithor --out out/template-ithor-bed-side-table.png
+$F priors graph --priors ithor --out out/priors-graph-ithor.png
 echo "demo done: see out/"

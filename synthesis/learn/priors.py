@@ -219,16 +219,41 @@ def test_pair(pair, samples: np.ndarray, reference: np.ndarray, params: dict, ro
     }
     out = {"record": rec}
     if main.related:
-        dp = DensityPeaks(eta=p["eta"], angle_columns=(3,), angle_scale=p["angle_scale"], seed=rng).fit(samples)
-        keep = dp.labels_ >= 0
+        labels = template_labels(samples, p, rng)
+        keep = labels >= 0
         out["samples"] = samples[keep]
-        out["labels"] = dp.labels_[keep].astype(np.int64)
+        out["labels"] = np.unique(labels[keep], return_inverse=True)[1].astype(np.int64)
         rec["n_template"] = int(keep.sum())
-        rec["n_clusters"] = int(dp.n_clusters_)
+        rec["n_clusters"] = int(len(np.unique(labels[keep])))
     else:
         rec["n_template"] = 0
         rec["n_clusters"] = 0
     return out
+
+
+def template_labels(samples: np.ndarray, params: dict, seed: int) -> np.ndarray:
+    """Cluster labels of a related pair's samples, ``-1`` = noise.
+
+    Density peaks on (x, y, z, theta) (theta embedded at ``angle_scale``
+    metres per radian, no cluster merging), then de-noising in two steps:
+    each cluster's halo (members whose density is below ``halo`` times their
+    centre's: Rodriguez & Laio's core/halo split, with the border density
+    replaced by a fraction of the centre's since a pair's clusters rarely
+    touch) and weak clusters (centre density below ``min_center`` times the
+    densest sample's) are noise. Pooled offsets hold, besides the patterns,
+    objects of the same class elsewhere in the room (a second side table by
+    the window); these are what the two steps remove.
+    """
+    dp = DensityPeaks(eta=params["eta"], angle_columns=(3,), angle_scale=params["angle_scale"], merge_ratio=None, seed=seed).fit(samples)
+    labels = dp.labels_.copy()
+    top = float(dp.rho_.max()) if len(dp.rho_) else 0.0
+    for c, centre in enumerate(dp.centers_):
+        members = labels == c
+        if dp.rho_[centre] < params["min_center"] * top:
+            labels[members] = -1
+        else:
+            labels[members & (dp.rho_ < params["halo"] * dp.rho_[centre])] = -1
+    return labels
 
 
 def _wall_prior(key, table: np.ndarray, params: dict) -> dict:
@@ -299,6 +324,8 @@ class LayoutPriors:
         Monte Carlo simulations per test.
     eta, angle_scale : float
         Density-peak cut-off quantile and metres per radian.
+    halo, min_center : float
+        Template de-noising (see :func:`template_labels`).
     max_samples : int
         Samples per pair kept for templates (a seeded bottom-k subsample above it).
     max_test_events : int
@@ -309,7 +336,7 @@ class LayoutPriors:
 
     def __init__(self, measure="ripley_l", measures=MEASURES, by="category", min_model_instances=8, min_model_rooms=3,
                  m_min=20, min_rooms=3, alpha=0.01, r=0.25, null="reference", ref_per_edge=4, n_sim=199, eta=0.015, angle_scale=0.5,
-                 max_samples=20_000, max_test_events=1_000, seed=0, scheduler=None):
+                 halo=0.3, min_center=0.1, max_samples=20_000, max_test_events=1_000, seed=0, scheduler=None):
         self.measure = measure
         self.measures = measures
         self.by = by
@@ -324,6 +351,8 @@ class LayoutPriors:
         self.n_sim = n_sim
         self.eta = eta
         self.angle_scale = angle_scale
+        self.halo = halo
+        self.min_center = min_center
         self.max_samples = max_samples
         self.max_test_events = max_test_events
         self.seed = seed
@@ -331,7 +360,7 @@ class LayoutPriors:
 
     def get_params(self) -> dict:
         keys = ("measure", "measures", "by", "min_model_instances", "min_model_rooms", "m_min", "min_rooms", "alpha", "r", "null",
-                "ref_per_edge", "n_sim", "eta", "angle_scale", "max_samples", "max_test_events", "seed")
+                "ref_per_edge", "n_sim", "eta", "angle_scale", "halo", "min_center", "max_samples", "max_test_events", "seed")
         return {k: (list(getattr(self, k)) if isinstance(getattr(self, k), tuple) else getattr(self, k)) for k in keys}
 
     def _check(self):
