@@ -253,24 +253,42 @@ def _download(src: Source, workdir: Path, local: Path | None, log) -> Path:
     else:
         cmd = [sys.executable, "-m", "pip", "download", "--no-deps", "--progress-bar", "on", "-d", str(workdir), src.spec]
     log(f"[{src.name}] running: {' '.join(cmd)}")
-    proc = subprocess.run(cmd, cwd=workdir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    if proc.returncode != 0 and src.client == "apt" and os.geteuid() == 0:
+    code, tail = _run_client(cmd, workdir, lambda line: log(f"[{src.name}]   {line}"))
+    if code != 0 and src.client == "apt" and os.geteuid() == 0:
         log(f"[{src.name}] apt-get download failed; running apt-get update once and retrying")
         subprocess.run(["apt-get", "update", "-q"], stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
-        proc = subprocess.run(cmd, cwd=workdir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        code, tail = _run_client(cmd, workdir, lambda line: log(f"[{src.name}]   {line}"))
     target = workdir / src.filename
-    if proc.returncode != 0 or not target.is_file():
+    if code != 0 or not target.is_file():
         hint = (
             "run 'apt-get update' (as root) so apt knows the package"
             if src.client == "apt"
             else "check that the Python package index is reachable (pip config list)"
         )
         raise DataSourceError(
-            f"could not download {src.spec} for source {src.name!r} (exit code {proc.returncode}); "
+            f"could not download {src.spec} for source {src.name!r} (exit code {code}); "
             f"{hint}, or download {src.filename} yourself and run 'furnish data fetch --from FOLDER'.\n"
-            f"client output (last lines):\n" + "\n".join(proc.stdout.strip().splitlines()[-8:])
+            f"client output (last lines):\n" + "\n".join(tail)
         )
     return target
+
+
+def _run_client(cmd, cwd, echo) -> tuple[int, list]:
+    """Run a download client, echoing its output lines as they come (its
+    progress); return its exit code and its last 8 lines."""
+    from collections import deque
+
+    tail: deque = deque(maxlen=8)
+    try:
+        proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1)
+    except OSError as exc:
+        return 127, [f"{cmd[0]}: {exc}"]
+    for line in proc.stdout:
+        line = line.rstrip()
+        if line:
+            tail.append(line)
+            echo(line)
+    return proc.wait(), list(tail)
 
 
 def _deb_data_member(deb: Path) -> tuple[int, int, str]:

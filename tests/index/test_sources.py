@@ -149,3 +149,22 @@ def test_atomic_write_replaces_whole_file(tmp_path):
     S.atomic_write_text(target, "two")
     assert target.read_text() == "two"
     assert [p.name for p in target.parent.iterdir()] == ["b.txt"]
+
+
+def test_unreachable_registry_says_what_to_do(fake, monkeypatch):
+    home, _ = fake
+
+    def offline(cmd, cwd, echo):
+        echo("E: Failed to fetch http://deb.example/thing_1.0_all.deb  Could not resolve host")
+        return 100, ["E: Failed to fetch http://deb.example/thing_1.0_all.deb  Could not resolve host"]
+
+    monkeypatch.setattr(S, "_run_client", offline)
+    monkeypatch.setattr(S.shutil, "which", lambda name: "/usr/bin/" + name)
+    monkeypatch.setattr(S.os, "geteuid", lambda: 1000)
+    lines = []
+    with pytest.raises(DataSourceError) as info:
+        S.fetch("thing", home=home, log=lines.append)
+    msg = str(info.value)
+    assert "could not download thing=1.0" in msg and "furnish data fetch --from FOLDER" in msg
+    assert "Could not resolve host" in msg and any("Could not resolve host" in m for m in lines)
+    assert not S.is_complete("thing", home=home)
