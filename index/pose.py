@@ -115,12 +115,12 @@ def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = 3, exclude=
     index._ensure_faiss()
     x = index._project(np.stack(descs))
     fetch = min(len(index), k + len(exclude))
-    sims, rows = index._faiss.search(x, fetch)
+    sqd, rows = index._faiss.search(x, fetch)  # squared L2 distances
     recs = {r["row"]: r["asset_id"] for r in index.catalogue.records(np.unique(rows[rows >= 0]))}
     dist = np.full(len(cands), np.inf)
     nearest = [""] * len(cands)
     for c in range(len(cands)):
-        ds = [np.sqrt(max(0.0, 2 - 2 * s)) for s, r in zip(sims[c], rows[c]) if r >= 0 and recs.get(int(r)) not in exclude][:k]
+        ds = [np.sqrt(max(0.0, float(s))) for s, r in zip(sqd[c], rows[c]) if r >= 0 and recs.get(int(r)) not in exclude][:k]
         ids = [recs.get(int(r)) for r in rows[c] if r >= 0 and recs.get(int(r)) not in exclude]
         if ds:
             dist[c] = float(np.mean(ds))

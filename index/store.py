@@ -13,11 +13,15 @@ a rename. A crash between the two leaves a faiss file of an older generation,
 which :class:`AssetIndex` notices on open and rebuilds from the catalogue, so
 the folder always reads as its last committed state.
 
-faiss index type (chosen from ``benchmarks/index_speed.py``): exact inner
-product over L2-normalised descriptors (``IndexFlatIP``) up to
-``IVF_THRESHOLD`` entries, an inverted file (``IndexIVFFlat``, ``nlist =
-4 sqrt(n)``, ``nprobe`` = ``NPROBE``) above it; descriptors longer than
-``PCA_DIM`` are reduced by a PCA fitted on the library first.
+Derived state, rebuilt from the catalogue after every write: the describer's
+projection (PCA whitening fitted on the library, from
+``MIN_FOR_PROJECTION`` entries on), the similarity calibration fitted on the
+projected library (:class:`shapesim.Calibration`: a score is the fraction of
+library pairs farther apart), and the faiss index over the projected vectors
+(``state.npz`` and ``vectors.faiss``). faiss index type (chosen from
+``benchmarks/index_speed.py``): exact L2 (``IndexFlatL2``) up to
+``IVF_THRESHOLD`` entries, an inverted file (``IndexIVFFlat``, ``nlist = 4
+sqrt(n)``, ``nprobe = NPROBE``) above it.
 """
 
 from __future__ import annotations
@@ -35,11 +39,15 @@ from .asset import Asset
 from .catalogue import Catalogue
 from .errors import AssetError, FurnishError
 
-__all__ = ["AssetIndex", "Match", "AddReport", "default_index_path", "IVF_THRESHOLD", "PCA_DIM", "NPROBE"]
+__all__ = ["AssetIndex", "Match", "AddReport", "default_index_path", "IVF_THRESHOLD", "NPROBE"]
 
 IVF_THRESHOLD = 20_000
-PCA_DIM = 64
 NPROBE = 16
+#: fewest entries for which the describer's projection (PCA whitening) is fitted
+MIN_FOR_PROJECTION = 64
+#: entries sampled to fit the projection and the calibration
+PROJECTION_SAMPLE = 20_000
+CALIBRATION_SAMPLE = 5_000
 
 
 def default_index_path() -> Path:
@@ -70,12 +78,6 @@ class AddReport:
     added: list = field(default_factory=list)
     unchanged: list = field(default_factory=list)
     failed: list = field(default_factory=list)  # (asset id, reason)
-
-
-def _normalise(x: np.ndarray) -> np.ndarray:
-    x = np.asarray(x, dtype=np.float32)
-    n = np.linalg.norm(x, axis=-1, keepdims=True)
-    return x / np.maximum(n, 1e-12)
 
 
 def mesh_content_sha(asset: Asset) -> str | None:
@@ -121,7 +123,8 @@ class AssetIndex:
             )
         self._faiss = None
         self._faiss_gen = None
-        self._pca = None
+        self._proj = None
+        self._cal = None
 
     # -- opening ---------------------------------------------------------------------
     @classmethod
@@ -137,7 +140,7 @@ class AssetIndex:
             size) -> (d,) float32``; default the shapesim descriptor.
         """
         if describer is None:
-            from shapesim import default_describer
+            from .describer import default_describer
 
             describer = default_describer()
         return cls(Path(path) if path is not None else default_index_path(), describer)
@@ -266,41 +269,60 @@ class AssetIndex:
 
     # -- faiss -----------------------------------------------------------------------
     def _project(self, x: np.ndarray) -> np.ndarray:
-        x = _normalise(x)
-        if self._pca is not None:
-            mean, comps = self._pca
-            x = _normalise((x - mean) @ comps.T)
+        x = np.asarray(x, dtype=np.float64)
+        if self._proj is not None:
+            x = self._proj.transform(x)
         return np.ascontiguousarray(x, dtype=np.float32)
 
     def _build(self, rows: np.ndarray, vecs: np.ndarray):
+        """faiss index, projection and calibration for the catalogue's vectors."""
         import faiss
 
-        self._pca = None
+        self._proj, self._cal = None, None
         if len(rows) == 0:
             return None
-        x = _normalise(vecs)
-        if x.shape[1] > PCA_DIM and len(rows) > IVF_THRESHOLD:
-            mean = x.mean(axis=0)
-            sample = x[np.random.default_rng(0).permutation(len(x))[:50_000]] - mean
-            _, _, vt = np.linalg.svd(sample, full_matrices=False)
-            self._pca = (mean.astype(np.float32), vt[:PCA_DIM].astype(np.float32))
+        make = getattr(self.describer, "make_projection", None)
+        if make is not None and len(rows) >= MIN_FOR_PROJECTION:
+            sample = vecs[np.random.default_rng(0).permutation(len(vecs))[:PROJECTION_SAMPLE]]
+            self._proj = make().fit(sample)
         x = self._project(vecs)
+        make_cal = getattr(self.describer, "make_calibration", None)
+        if make_cal is not None and len(rows) >= 2:
+            self._cal = make_cal().fit(x[np.random.default_rng(1).permutation(len(x))[:CALIBRATION_SAMPLE]])
         d = x.shape[1]
         if len(rows) > IVF_THRESHOLD:
             nlist = int(4 * np.sqrt(len(rows)))
-            quant = faiss.IndexFlatIP(d)
-            base = faiss.IndexIVFFlat(quant, d, nlist, faiss.METRIC_INNER_PRODUCT)
+            quant = faiss.IndexFlatL2(d)
+            base = faiss.IndexIVFFlat(quant, d, nlist, faiss.METRIC_L2)
             base.train(x[np.random.default_rng(0).permutation(len(x))[: max(nlist * 40, 10_000)]])
             base.nprobe = NPROBE
         else:
-            base = faiss.IndexFlatIP(d)
+            base = faiss.IndexFlatL2(d)
         index = faiss.IndexIDMap2(base)
         index.add_with_ids(x, rows.astype(np.int64))
         return index
 
+    def _state_arrays(self) -> dict:
+        out = {}
+        for prefix, est in (("proj_", self._proj), ("cal_", self._cal)):
+            if est is not None:
+                out.update({prefix + k: v for k, v in est.to_arrays().items()})
+        return out
+
+    def _load_state(self, arrays) -> None:
+        self._proj = self._cal = None
+        proj = {k[5:]: arrays[k] for k in arrays.files if k.startswith("proj_")}
+        cal = {k[4:]: arrays[k] for k in arrays.files if k.startswith("cal_")}
+        if proj:
+            self._proj = type(self.describer.make_projection()).from_arrays(proj)
+        if cal:
+            self._cal = type(self.describer.make_calibration()).from_arrays(cal)
+
     def _rebuild_faiss(self) -> None:
-        """Rebuild from the catalogue and write vectors.faiss atomically (caller holds the lock)."""
+        """Rebuild from the catalogue; write vectors.faiss and state.npz atomically (caller holds the lock)."""
         import faiss
+
+        from .sources import atomic_write_text
 
         rows, vecs = self.catalogue.vectors()
         index = self._build(rows, vecs)
@@ -316,14 +338,12 @@ class AssetIndex:
                 Path(tmp).unlink(missing_ok=True)
         else:
             target.unlink(missing_ok=True)
-        side = {"generation": gen, "pca": None}
-        if self._pca is not None:
-            np.savez(self.path / ".pca.npz.part.npz", mean=self._pca[0], components=self._pca[1])
-            os.replace(self.path / ".pca.npz.part.npz", self.path / "pca.npz")
-            side["pca"] = "pca.npz"
-        from .sources import atomic_write_text
-
-        atomic_write_text(self.path / "faiss.json", json.dumps(side))
+        state = self.path / "state.npz"
+        arrays = self._state_arrays()
+        tmp_state = self.path / ".state.part.npz"
+        np.savez(tmp_state, **arrays)
+        os.replace(tmp_state, state)
+        atomic_write_text(self.path / "faiss.json", json.dumps({"generation": gen, "entries": int(len(rows))}))
         self._faiss, self._faiss_gen = index, gen
 
     def _ensure_faiss(self) -> None:
@@ -336,17 +356,18 @@ class AssetIndex:
             side = json.loads((self.path / "faiss.json").read_text())
         except (OSError, ValueError):
             side = None
-        if side and side.get("generation") == gen and (gen == 0 or len(self) == 0 or (self.path / "vectors.faiss").is_file()):
-            if len(self) == 0:
-                self._faiss = None
-            else:
-                self._faiss = faiss.read_index(str(self.path / "vectors.faiss"))
-            self._pca = None
-            if side.get("pca"):
-                with np.load(self.path / side["pca"], allow_pickle=False) as z:
-                    self._pca = (z["mean"], z["components"])
-            self._faiss_gen = gen
-            return
+        n = len(self)
+        ok = side is not None and side.get("generation") == gen and side.get("entries") == n
+        ok = ok and (self.path / "state.npz").is_file() and (n == 0 or (self.path / "vectors.faiss").is_file())
+        if ok:
+            try:
+                self._faiss = faiss.read_index(str(self.path / "vectors.faiss")) if n else None
+                with np.load(self.path / "state.npz", allow_pickle=False) as z:
+                    self._load_state(z)
+                self._faiss_gen = gen
+                return
+            except (RuntimeError, OSError, ValueError, KeyError):
+                pass  # damaged derived files: rebuilt from the catalogue below
         with self._lock:
             self._rebuild_faiss()
 
@@ -426,7 +447,7 @@ class AssetIndex:
                         ratio = np.maximum(size / qsize, qsize / size)
                         if (ratio > size_ratio).any():
                             continue
-                    dist = float(max(0.0, 2.0 - 2.0 * float(s)) ** 0.5)
+                    dist = float(max(0.0, float(s)) ** 0.5)  # faiss L2 returns squared distances
                     out.append(Match(rec["asset_id"], self._score(dist), rec["category"], rec["label"], rec["name"], rec["source"], tuple(size), dist))
                     if len(out) == k:
                         break
@@ -438,7 +459,9 @@ class AssetIndex:
         return results
 
     def _score(self, distance: float) -> float:
-        cal = getattr(self.describer, "score", None)
-        if cal is not None:
-            return float(cal(distance))
-        return float(max(0.0, 1.0 - distance / 2.0))
+        """Calibrated similarity (see :mod:`shapesim.calibration`); without a
+        calibration (fewer than 2 entries, or a describer without one) a plain
+        ``1 / (1 + distance)``."""
+        if self._cal is not None:
+            return float(np.clip(self._cal.similarity(distance), 0.0, 1.0))
+        return float(1.0 / (1.0 + distance))
