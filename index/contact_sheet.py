@@ -67,15 +67,9 @@ def contact_sheet(index, query, matches, path, cols: int = 4) -> Path:
     if isinstance(query, trimesh.Trimesh):
         panels.append((query, "query"))
     elif isinstance(query, (str, Path)) and Path(query).exists():
-        from .meshfiles import assets_from_path
-
-        res = assets_from_path(query)
-        if not res.assets:
-            from .errors import AssetError
-
-            reason = res.failed[0][1] if res.failed else "no mesh found"
-            raise AssetError(f"{query}: cannot be drawn ({reason})")
-        panels.append((res.assets[0].load_mesh(), f"query: {Path(query).name}"))
+        asset = index.posed_query_asset(query)
+        pose = asset.extra.get("pose", {})
+        panels.append((asset.load_mesh(), f"query: {Path(query).name}\nup {pose.get('up')}, front {pose.get('front')}"))
     else:
         panels.append((index.get(str(query)).load_mesh(), f"query: {query}"))
     for m in matches:

@@ -20,7 +20,7 @@ from .errors import AssetError, FurnishError
 from .pose import axes_of_rotation, recover_pose, rotation_from_axes
 from .store import AddReport, AssetIndex
 
-__all__ = ["import_paths", "posed_asset"]
+__all__ = ["import_paths", "posed_asset", "pose_for"]
 
 
 def posed_asset(asset: Asset, rotation, pose_info: dict) -> Asset:
@@ -34,7 +34,8 @@ def posed_asset(asset: Asset, rotation, pose_info: dict) -> Asset:
     return replace(asset, mesh=mesh, size=size, extra=extra)
 
 
-def _pose_for(index: AssetIndex, asset: Asset, up, front) -> Asset:
+def pose_for(index: AssetIndex, asset: Asset, up=None, front=None) -> Asset:
+    """``asset`` turned into the pose given (``up``/``front``) or recovered against ``index``."""
     if up is not None or front is not None:
         rot = rotation_from_axes(up or "y", front or "z")
         u, f = axes_of_rotation(rot)
@@ -87,7 +88,7 @@ def import_paths(paths, index_path=None, category=None, name=None, unit="auto", 
             assets = []
             for asset in res.assets:
                 try:
-                    assets.append(_pose_for(index, asset, up, front))
+                    assets.append(pose_for(index, asset, up, front))
                 except FurnishError as exc:
                     report.failed.append((asset.id, str(exc)))
                     continue

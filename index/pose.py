@@ -1,8 +1,9 @@
 """Finding the up axis and the front of a model that arrives in any pose.
 
-A mesh from the wild may have z or y up and face any direction. The 24
-proper axis-aligned rotations are the candidates: 6 choices of the file axis
-that points up, times 4 quarter turns about it for the front. Each candidate
+A mesh from the wild may have z or y up and face any direction. The
+candidates are axis-aligned rotations: the file axis that points up (by
+default +y or +z, the two conventions meshes come in; all six on request),
+times 4 quarter turns about it for the front. Each candidate
 is applied, the mesh re-centred in the canonical frame, described, and looked
 up in the asset index; the pose whose nearest known models are nearest wins
 (the library "votes" for the pose it recognises).
@@ -27,13 +28,17 @@ import numpy as np
 from .asset import canonical_transform
 from .errors import AssetError
 
-__all__ = ["AXES", "rotation_from_axes", "candidate_rotations", "Pose", "recover_pose", "axes_of_rotation"]
+__all__ = ["DEFAULT_UPS", "AXES", "rotation_from_axes", "candidate_rotations", "Pose", "recover_pose", "axes_of_rotation"]
 
 AXES = {
     "x": np.array([1.0, 0.0, 0.0]), "-x": np.array([-1.0, 0.0, 0.0]),
     "y": np.array([0.0, 1.0, 0.0]), "-y": np.array([0.0, -1.0, 0.0]),
     "z": np.array([0.0, 0.0, 1.0]), "-z": np.array([0.0, 0.0, -1.0]),
 }
+
+
+#: file axes tried as "up" when recovering a pose (y-up and z-up conventions)
+DEFAULT_UPS = ("y", "z")
 
 
 def rotation_from_axes(up: str = "y", front: str = "z") -> np.ndarray:
@@ -86,8 +91,14 @@ class Pose:
                 "distance": round(self.distance, 6), "neighbour": self.neighbour, "method": "index-vote"}
 
 
-def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = 3, exclude=()) -> Pose:
+def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = 1, exclude=(), ups=DEFAULT_UPS, shortlist: int = 32) -> Pose:
     """Choose the up axis and front of a raw mesh by matching against ``index``.
+
+    For each candidate pose the mesh is turned, described, and its ``k``
+    nearest known models are found: a shortlist from the index's faiss
+    search (whitened space), re-ranked by the full descriptor distance (the
+    whitening is fitted on upright models, so it hides much of what makes a
+    turned model look wrong). The pose with the nearest neighbours wins.
 
     Parameters
     ----------
@@ -102,50 +113,54 @@ def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = 3, exclude=
         Nearest known models averaged per pose.
     exclude : iterable of str
         Asset ids not to vote (for held-out tests).
+    ups : tuple of str
+        File axes considered as up: by default ``("y", "z")``, the two
+        conventions meshes come in; ``AXES`` tries all six (24 poses).
+    shortlist : int
+        Neighbours per pose fetched from faiss before re-ranking.
     """
     if len(index) == 0:
         raise AssetError("cannot recover a pose against an empty index; pass up and front explicitly")
+    unknown = [u for u in ups if u not in AXES]
+    if unknown:
+        raise AssetError(f"ups: unknown axis names {unknown}; expected some of {sorted(AXES)}")
     exclude = set(exclude)
-    cands = candidate_rotations()
+    cands = [c for c in candidate_rotations() if c[0] in ups]
     descs, shapes = [], []
     for up, front, rot in cands:
         v, f = canonical_transform(vertices, faces, rotation=rot, unit=unit)
         descs.append(index.descriptor((v, f), v.max(axis=0) - v.min(axis=0)))
         shapes.append(v)
+    descs = np.stack(descs).astype(np.float64)
     index._ensure_faiss()
-    x = index._project(np.stack(descs))
-    fetch = min(len(index), k + len(exclude))
-    sqd, rows = index._faiss.search(x, fetch)  # squared L2 distances
-    recs = {r["row"]: r["asset_id"] for r in index.catalogue.records(np.unique(rows[rows >= 0]))}
-    dist = np.full(len(cands), np.inf)
-    nearest = [""] * len(cands)
-    for c in range(len(cands)):
-        ds = [np.sqrt(max(0.0, float(s))) for s, r in zip(sqd[c], rows[c]) if r >= 0 and recs.get(int(r)) not in exclude][:k]
-        ids = [recs.get(int(r)) for r in rows[c] if r >= 0 and recs.get(int(r)) not in exclude]
-        if ds:
-            dist[c] = float(np.mean(ds))
-            nearest[c] = ids[0]
+    fetch = min(len(index), shortlist + len(exclude))
+    _, rows = index._faiss.search(index._project(descs), fetch)
+    uniq = np.unique(rows[rows >= 0])
+    recs = index.catalogue.records(uniq)
+    keep = [r for r in recs if r["asset_id"] not in exclude]
+    if not keep:
+        raise AssetError("no known model left to match the pose against")
+    lib = np.stack([index.catalogue.vector(r["asset_id"]) for r in keep]).astype(np.float64)
+    d = np.sqrt(np.maximum((descs**2).sum(1)[:, None] + (lib**2).sum(1)[None, :] - 2.0 * descs @ lib.T, 0.0))
+    order = np.argsort(d, axis=1)
+    dist = np.take_along_axis(d, order[:, :k], axis=1).mean(axis=1)
     best = int(np.argmin(dist))
     # rivals: poses whose geometry differs from the best pose's (symmetry-aware)
     ref = shapes[best]
     scale = max(float(np.ptp(ref, axis=0).max()), 1e-9)
-    rival = []
-    for c in range(len(cands)):
-        if c == best:
-            continue
-        if np.ptp(shapes[c], axis=0).round(6).tolist() == np.ptp(ref, axis=0).round(6).tolist() and _same_shape(ref, shapes[c], scale):
-            continue
-        rival.append(dist[c])
+    rival = [dist[c] for c in range(len(cands)) if c != best and not _same_shape(ref, shapes[c], scale)]
     second = min(rival) if rival else np.inf
     conf = 1.0 if not np.isfinite(second) else float(np.clip(1.0 - dist[best] / max(second, 1e-12), 0.0, 1.0))
     up, front, rot = cands[best]
-    return Pose(up, front, tuple(rot.ravel().tolist()), conf, float(dist[best]), nearest[best])
+    return Pose(up, front, tuple(rot.ravel().tolist()), conf, float(dist[best]), keep[int(order[best, 0])]["asset_id"])
 
 
 def _same_shape(a: np.ndarray, b: np.ndarray, scale: float, tol: float = 0.01, n: int = 512) -> bool:
     """True when point sets ``a`` and ``b`` coincide within ``tol * scale`` (symmetric Chamfer)."""
     from scipy.spatial import cKDTree
 
+    if not np.allclose(np.ptp(a, axis=0), np.ptp(b, axis=0), atol=tol * scale):
+        return False
     rng = np.random.default_rng(0)
     pa = a[rng.choice(len(a), min(n, len(a)), replace=False)]
     pb = b[rng.choice(len(b), min(n, len(b)), replace=False)]

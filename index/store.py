@@ -383,18 +383,25 @@ class AssetIndex:
             rec = self.catalogue.record(query)
             return vec, np.array([rec["width"], rec["height"], rec["depth"]]), query
         if isinstance(query, (str, Path)):
-            from .meshfiles import assets_from_path
-
-            res = assets_from_path(query)
-            if not res.assets:
-                reason = res.failed[0][1] if res.failed else "no mesh found"
-                raise AssetError(f"{query}: cannot be used as a query ({reason})")
-            asset = res.assets[0]
+            asset = self.posed_query_asset(query)
             return self.descriptor(asset.load_mesh(), asset.size), asset.size, None
         if isinstance(query, trimesh.Trimesh):
             size = query.extents if len(query.vertices) else None
             return self.descriptor(query), size, None
         raise TypeError(f"query must be an asset id, a mesh file path or a trimesh.Trimesh, got {type(query).__name__}")
+
+    def posed_query_asset(self, path, up=None, front=None) -> Asset:
+        """A mesh file as an :class:`Asset` in the pose this index recognises
+        (see :mod:`index.importer`): the file's own axes when ``up``/``front``
+        are given or the index is empty, else the recovered pose."""
+        from .importer import pose_for
+        from .meshfiles import assets_from_path
+
+        res = assets_from_path(path)
+        if not res.assets:
+            reason = res.failed[0][1] if res.failed else "no mesh found"
+            raise AssetError(f"{path}: cannot be used as a query ({reason})")
+        return pose_for(self, res.assets[0], up, front)
 
     def similar(self, query, k: int = 10, category: str | None = None, size_ratio: float | None = None) -> list:
         """The ``k`` most similar indexed assets to ``query``, best first.
