@@ -121,6 +121,12 @@ class AssetIndex:
                 f"{self.path}: index built with descriptor {spec['version']!r}, this furnish computes "
                 f"{describer.version!r}; rebuild it with 'furnish index build --force'"
             )
+        import faiss
+
+        # one query at a time is the common case: OpenMP threads only add
+        # start-up and contention there (22 ms instead of 0.03 ms per query
+        # on a busy 2-core machine); FURNISH_FAISS_THREADS overrides
+        faiss.omp_set_num_threads(int(os.environ.get("FURNISH_FAISS_THREADS", "1")))
         self._faiss = None
         self._faiss_gen = None
         self._proj = None
@@ -262,12 +268,21 @@ class AssetIndex:
             "assets": len(recs),
             "descriptor": self.catalogue.get_meta("descriptor"),
             "generation": self.catalogue.get_meta("generation"),
-            "faiss": type(self._faiss).__name__ if self._faiss is not None else None,
+            "faiss": self.faiss_type(),
             "sources": dict(Counter(r["source"] for r in recs).most_common()),
             "labels": dict(Counter(r["label"] for r in recs).most_common(15)),
         }
 
     # -- faiss -----------------------------------------------------------------------
+    def faiss_type(self) -> str | None:
+        """Name of the faiss index under the id map (``IndexFlatL2``, ``IndexIVFFlat``)."""
+        import faiss
+
+        self._ensure_faiss()
+        if self._faiss is None:
+            return None
+        return type(faiss.downcast_index(self._faiss.index)).__name__
+
     def _project(self, x: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=np.float64)
         if self._proj is not None:
