@@ -7,7 +7,7 @@ was found.
 
 from __future__ import annotations
 
-__all__ = ["FurnishError", "MeshError"]
+__all__ = ["FurnishError", "MeshError", "NotFittedError", "DescriptorError"]
 
 
 class FurnishError(Exception):
@@ -16,3 +16,11 @@ class FurnishError(Exception):
 
 class MeshError(FurnishError, ValueError):
     """A mesh that cannot be used: empty, non-finite, degenerate, not a mesh."""
+
+
+class NotFittedError(FurnishError, ValueError):
+    """An estimator (whitening, calibration) was used before ``fit``."""
+
+
+class DescriptorError(FurnishError, ValueError):
+    """A descriptor specification or descriptor array that cannot be used."""

@@ -1,0 +1,113 @@
+"""Helpers shared by the benchmark scripts: the Sweet Home 3D catalogue, JSON, tables.
+
+The catalogue comes from :func:`index.sh3d_catalog.load_default_catalogs`.
+
+Benchmark output is JSON written atomically (a temporary file and a rename) and
+a plain-text table printed to stdout.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+__all__ = [
+    "REPO",
+    "CatalogueEntry",
+    "load_sh3d_assets",
+    "write_json",
+    "write_npz",
+    "format_table",
+]
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@dataclass(frozen=True)
+class CatalogueEntry:
+    """One catalogue model: its asset and the library it came from.
+
+    Attributes
+    ----------
+    asset : index.asset.Asset
+    library : str
+        ``sweethome3d-default`` or the ``.sh3f`` file stem (``Scopia``...).
+    """
+
+    asset: object
+    library: str
+
+
+def load_sh3d_assets(home=None) -> list[CatalogueEntry]:
+    """Every model of the default catalogue and the five furniture libraries.
+
+    Read by :func:`index.sh3d_catalog.load_default_catalogs`; entries it could
+    not use are printed with their reasons.
+
+    Returns
+    -------
+    list of CatalogueEntry
+        In catalogue order; ids are unique.
+    """
+    from index.sh3d_catalog import load_default_catalogs
+
+    result = load_default_catalogs(home=home)
+    for item, reason in result.failed:
+        print(f"catalogue: not used: {item}: {reason}")
+    return [CatalogueEntry(asset=a, library=str(a.source)) for a in result.assets]
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, np.generic):
+        return _jsonable(obj.item())
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def _atomic_write(path: Path, write) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_json(path, data) -> None:
+    """Write ``data`` as indented JSON, atomically (numpy values converted)."""
+    text = json.dumps(_jsonable(data), indent=1, sort_keys=False) + "\n"
+    _atomic_write(Path(path), lambda f: f.write(text.encode("utf-8")))
+
+
+def write_npz(path, **arrays) -> None:
+    """Write arrays to an ``.npz`` atomically (load it with ``allow_pickle=False``)."""
+    _atomic_write(Path(path), lambda f: np.savez(f, **arrays))
+
+
+def format_table(header, rows, floatfmt: str = "{:.3f}") -> str:
+    """A plain-text table: ``header`` (list of str), ``rows`` (lists of values)."""
+    cells = [[c if isinstance(c, str) else floatfmt.format(c) if isinstance(c, float) else str(c) for c in r] for r in rows]
+    widths = [max(len(str(h)), *(len(r[i]) for r in cells)) if cells else len(str(h)) for i, h in enumerate(header)]
+    line = "  ".join(str(h).ljust(w) for h, w in zip(header, widths))
+    sep = "  ".join("-" * w for w in widths)
+    body = ["  ".join(c.rjust(w) if i else c.ljust(w) for i, (c, w) in enumerate(zip(r, widths))) for r in cells]
+    return "\n".join([line, sep, *body])

@@ -1,0 +1,112 @@
+"""The calibrated similarity and the PCA whitening estimator."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from shapesim import Calibration, DescriptorError, NotFittedError, PCAWhitener, calibrated_similarity, pairwise_distances
+
+
+@pytest.fixture()
+def library():
+    return np.random.default_rng(0).normal(size=(60, 8))
+
+
+def test_identical_is_one_and_scores_stay_in_unit_interval(library):
+    cal = Calibration().fit(library)
+    assert cal.similarity(0.0) == 1.0
+    assert cal.score(library[3], library[3]) == 1.0
+    d = np.linspace(0, 50, 500)
+    s = cal.similarity(d)
+    assert ((s >= 0) & (s <= 1)).all()
+    assert (np.diff(s) <= 1e-12).all()  # never increases with distance
+    assert s[-1] == 0.0
+
+
+def test_similarity_is_the_fraction_of_library_pairs_farther_apart(library):
+    cal = Calibration(n_knots=4097).fit(library)
+    D = pairwise_distances(library)
+    pairs = D[np.triu_indices(len(library), 1)]
+    for d in np.quantile(pairs, [0.01, 0.1, 0.5, 0.9]):
+        assert abs(cal.similarity(d) - (pairs > d).mean()) < 2e-3
+
+
+def test_squared_distances_and_inverse(library):
+    cal = Calibration().fit(library)
+    sq = Calibration(squared=True).fit(library)
+    d = np.array([0.5, 2.0, 4.0])
+    assert np.allclose(cal.similarity(d), sq.similarity(d**2))
+    for s in (0.99, 0.9, 0.5):
+        dd = cal.distance_at(s)
+        assert abs(cal.similarity(dd) - s) < 1e-9
+        assert np.isclose(sq.distance_at(s), dd**2)
+    assert cal.distance_at(1.0) == 0.0
+
+
+def test_round_trip_and_errors(library):
+    cal = Calibration().fit(library)
+    back = Calibration.from_arrays(cal.to_arrays())
+    d = np.linspace(0, 10, 50)
+    assert (back.similarity(d) == cal.similarity(d)).all()
+    assert np.allclose(calibrated_similarity(d, library), cal.similarity(d))
+    with pytest.raises(NotFittedError, match="fit"):
+        Calibration().similarity(1.0)
+    with pytest.raises(DescriptorError, match="n >= 2"):
+        Calibration().fit(library[:1])
+    with pytest.raises(DescriptorError, match=r"\[0, 1\]"):
+        cal.distance_at(1.5)
+
+
+def test_duplicates_in_the_library_still_give_one_for_identical():
+    lib = np.vstack([np.zeros((5, 3)), np.eye(3)])
+    cal = Calibration().fit(lib)
+    assert cal.similarity(0.0) == 1.0 and 0 < cal.similarity(0.5) < 1
+
+
+def test_whitener_is_an_estimator_with_plain_array_state(library):
+    w = PCAWhitener(n_components=5)
+    assert not hasattr(w, "components_")
+    with pytest.raises(NotFittedError):
+        w.transform(library)
+    assert w.fit(library) is w
+    Y = w.transform(library)
+    assert Y.shape == (60, 5) and Y.dtype == np.float32
+    assert np.allclose(np.linalg.norm(Y, axis=1), 1.0, atol=1e-5)
+    state = w.to_arrays()
+    assert all(isinstance(v, np.ndarray) for v in state.values())
+    assert np.allclose(PCAWhitener.from_arrays(state).transform(library), Y)
+    with pytest.raises(DescriptorError, match="dims"):
+        w.transform(library[:, :3])
+    # full whitening makes the kept axes uncorrelated with equal variance
+    full = PCAWhitener(n_components=5, power=1.0, shrinkage=0.0, normalise=False).fit(library)
+    Z = full.transform(library).astype(float)
+    assert np.allclose(np.cov(Z.T, bias=True), np.eye(5), atol=1e-4)
+
+
+def test_discriminant_projection_pulls_classes_apart_and_round_trips():
+    from shapesim import DiscriminantProjection
+
+    rng = np.random.default_rng(1)
+    centres = rng.normal(size=(3, 20)) * 0.6
+    y = np.repeat(["a", "b", "c"], 30)
+    X = centres[np.repeat(np.arange(3), 30)] + rng.normal(size=(90, 20))
+    X[:, :10] += rng.normal(size=(90, 10)) * 4.0  # loud directions that carry no class
+    p = DiscriminantProjection(n_pca=20)
+    assert p.fit(np.vstack([X, rng.normal(size=(5, 20))]), np.r_[y, ["other"] * 5]) is p
+    assert list(p.classes_) == ["a", "b", "c"]  # "other" is ignored
+    Z = p.transform(X).astype(float)
+    assert Z.shape == (90, 2) and np.allclose(np.linalg.norm(Z, axis=1), 1.0, atol=1e-5)
+
+    def nn_accuracy(A):
+        D = pairwise_distances(A)
+        np.fill_diagonal(D, np.inf)
+        return (y[D.argmin(1)] == y).mean()
+
+    assert nn_accuracy(Z) > nn_accuracy(X) + 0.1
+    back = DiscriminantProjection.from_arrays(p.to_arrays())
+    assert np.allclose(back.transform(X), Z, atol=1e-6)
+    with pytest.raises(NotFittedError):
+        DiscriminantProjection().transform(X)
+    with pytest.raises(DescriptorError, match="2 or more classes"):
+        DiscriminantProjection().fit(X, ["a"] * 90)
