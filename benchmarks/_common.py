@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -77,30 +75,22 @@ def _jsonable(obj):
     return obj
 
 
-def _atomic_write(path: Path, write) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            write(f)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def write_json(path, data) -> None:
     """Write ``data`` as indented JSON, atomically (numpy values converted)."""
-    text = json.dumps(_jsonable(data), indent=1, sort_keys=False) + "\n"
-    _atomic_write(Path(path), lambda f: f.write(text.encode("utf-8")))
+    from index.sources import atomic_write_text
+
+    atomic_write_text(Path(path), json.dumps(_jsonable(data), indent=1, sort_keys=False) + "\n")
 
 
 def write_npz(path, **arrays) -> None:
     """Write arrays to an ``.npz`` atomically (load it with ``allow_pickle=False``)."""
-    _atomic_write(Path(path), lambda f: np.savez(f, **arrays))
+    import io
+
+    from index.sources import atomic_write_bytes
+
+    buf = io.BytesIO()
+    np.savez(buf, **arrays)
+    atomic_write_bytes(Path(path), buf.getvalue())
 
 
 def format_table(header, rows, floatfmt: str = "{:.3f}") -> str:
