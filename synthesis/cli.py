@@ -238,20 +238,40 @@ def learn_cmd(
     sets: Optional[List[str]] = typer.Argument(None, help="Priors sets to fit: sh3d, sh3d-category, ithor (default all)."),
     scheduler: Optional[str] = typer.Option(None, help="Dask scheduler: threads, processes, or a cluster address tcp://host:8786 (default in-process)."),
     seed: int = typer.Option(0, help="Seed of every random choice."),
+    front3d: Optional[Path] = typer.Option(None, help="A folder of 3D-FRONT house JSON files: fit the '3d-front' set (by model) from it instead."),
 ):
     """Learn layout priors (spatial-strength graph, templates, wall priors) from the fetched corpora."""
+    import time as _time
+
+    from rich.progress import BarColumn, Progress, TextColumn
+
     from .learn.defaults import DEFAULT_SETS, learn_default
-    from .learn.priors import default_priors_path
+    from .learn.priors import LayoutPriors, default_priors_path
 
-    names = sets or list(DEFAULT_SETS)
+    if front3d is not None:
+        from .readers.front3d import read_front_folder
+
+        res = read_front_folder(front3d)
+        for item in res.skipped:
+            err.print(f"skipped {item.item} ({item.source}): {item.reason}", highlight=False, markup=False)
+        if not res.rooms:
+            raise typer.BadParameter(f"no room could be read from {front3d}", param_hint="--front3d")
+        names = ["3d-front"]
+    else:
+        names = sets or list(DEFAULT_SETS)
     for name in names:
-        if name not in DEFAULT_SETS:
+        if name not in DEFAULT_SETS and name != "3d-front":
             raise typer.BadParameter(f"unknown priors set {name!r}; expected some of {list(DEFAULT_SETS)}", param_hint="SETS")
-        from rich.progress import BarColumn, Progress, TextColumn
-
         with Progress(TextColumn(f"learning {name}"), BarColumn(), TextColumn("{task.completed} pairs"), console=err, transient=True) as bar:
             task = bar.add_task(name, total=None)
-            got = learn_default([name], scheduler=scheduler, seed=seed, progress=lambda _p: bar.advance(task))
+            tick = lambda _p: bar.advance(task)  # noqa: E731
+            if name == "3d-front":
+                start = _time.perf_counter()
+                fitted = LayoutPriors(by="model", scheduler=scheduler, seed=seed).fit(res.rooms, corpus=str(front3d), progress=tick)
+                fitted.save(default_priors_path(name))
+                got = {name: (fitted, _time.perf_counter() - start, len(res.rooms))}
+            else:
+                got = learn_default([name], scheduler=scheduler, seed=seed, progress=tick)
         priors, seconds, n_rooms = got[name]
         recs = list(priors.pairs())
         tested = [r for r in recs if not r["too_few"]]

@@ -245,3 +245,25 @@ def test_folder(tmp_path, house_file):
     assert res.skipped_by_reason()["unreadable house file"] == 1
     with pytest.raises(CorpusError, match="expected a folder"):
         read_front_folder(house_file)
+
+
+def test_learn_from_a_front3d_folder(tmp_path, monkeypatch):
+    """furnish learn --front3d fits and saves the '3d-front' priors set from house files."""
+    from typer.testing import CliRunner
+
+    from synthesis.cli import app
+    from synthesis.learn.priors import LayoutPriors
+
+    folder = tmp_path / "houses"
+    folder.mkdir()
+    (folder / "broken.json").write_text("{not json")
+    monkeypatch.setenv("FURNISH_HOME", str(tmp_path / "home"))
+    res = CliRunner().invoke(app, ["learn", "--front3d", str(folder)])
+    assert res.exit_code != 0 and "no room could be read" in res.output
+    for i in range(3):
+        (folder / f"house{i}.json").write_text(json.dumps(_house()))
+    res = CliRunner().invoke(app, ["learn", "--front3d", str(folder)])
+    assert res.exit_code == 0, res.output
+    pr = LayoutPriors.load(tmp_path / "home" / "priors" / "3d-front")
+    assert pr.corpus_["rooms"] >= 3 and pr.by == "model"
+    assert all(r["too_few"] for r in pr.pairs())  # three copies of two rooms are too few to test
