@@ -20,4 +20,7 @@ $F learn
 $F priors show "dining table" chair --priors ithor --out out/template-ithor-dining-table-chair.png
 $F priors show bed "side table" --priors ithor --out out/template-ithor-bed-side-table.png
 $F priors graph --priors ithor --out out/priors-graph-ithor.png
+echo "== furnish index build (shape index of the catalogue models; quick when already built)"
+$F index build
+$F similar "Scopia#bed1" -k 8 --image out/similar-Scopia-bed1.png
 echo "demo done: see out/"
