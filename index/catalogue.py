@@ -20,6 +20,9 @@ Tables
     The full float32 descriptor of each asset (bytes).
 ``proxies(asset_id, version, data)``
     Cached collision proxies (filled by synthesis).
+``turned(row, rot, vec)``
+    Descriptors of some indexed models in wrong poses (``rot`` names the
+    turn), used by pose recovery (:mod:`index.pose`); computed on demand.
 """
 
 from __future__ import annotations
@@ -64,6 +67,7 @@ CREATE INDEX IF NOT EXISTS assets_sha ON assets(content_sha);
 CREATE TABLE IF NOT EXISTS vectors (row INTEGER PRIMARY KEY, vec BLOB NOT NULL);
 CREATE TABLE IF NOT EXISTS proxies (asset_id TEXT NOT NULL, version TEXT NOT NULL, data BLOB NOT NULL,
     PRIMARY KEY (asset_id, version));
+CREATE TABLE IF NOT EXISTS turned (row INTEGER NOT NULL, rot TEXT NOT NULL, vec BLOB NOT NULL, PRIMARY KEY (row, rot));
 """
 
 
@@ -153,6 +157,7 @@ class Catalogue:
         self._db.execute("DELETE FROM assets WHERE row=?", (row,))
         self._db.execute("DELETE FROM vectors WHERE row=?", (row,))
         self._db.execute("DELETE FROM proxies WHERE asset_id=?", (asset_id,))
+        self._db.execute("DELETE FROM turned WHERE row=?", (row,))
         return row
 
     def row_of(self, asset_id: str) -> int | None:
@@ -217,6 +222,25 @@ class Catalogue:
             creator=str(extra.pop("creator", "")), tags=tuple(extra.pop("tags", ())),
             door_or_window=bool(extra.pop("door_or_window", False)), elevation=float(extra.pop("elevation", 0.0)), extra=extra,
         )
+
+    # -- descriptors of models in wrong poses ------------------------------------
+    def turned(self, rows, rots) -> dict:
+        """``{(row, rot): vector}`` stored for these rows and turn names."""
+        out = {}
+        rows = [int(r) for r in rows]
+        for i in range(0, len(rows), 500):
+            chunk = rows[i : i + 500]
+            q = f"SELECT row, rot, vec FROM turned WHERE row IN ({','.join('?' * len(chunk))})"
+            for row, rot, vec in self._db.execute(q, chunk).fetchall():
+                if rot in rots:
+                    out[(int(row), rot)] = np.frombuffer(vec, dtype=np.float32)
+        return out
+
+    def put_turned(self, items) -> None:
+        """Store ``[(row, rot, vector)]`` in one transaction."""
+        with self.transaction():
+            self._db.executemany("INSERT OR REPLACE INTO turned(row, rot, vec) VALUES (?,?,?)",
+                                 [(int(r), rot, np.asarray(v, dtype=np.float32).tobytes()) for r, rot, v in items])
 
     # -- proxies -------------------------------------------------------------------
     def get_proxy(self, asset_id: str, version: str) -> bytes | None:

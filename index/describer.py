@@ -33,6 +33,8 @@ class ShapeDescriber:
         from shapesim import BEST, Descriptor
 
         self._descriptor = Descriptor(spec if spec is not None else BEST)
+        #: the DescriptorSpec (pose recovery describes wrong poses with the same one)
+        self.spec = self._descriptor.spec
         self.whiten_components = whiten_components
         self.version = f"{self._descriptor.version}+whiten{whiten_components}"
         self.dim = int(self._descriptor.dim)

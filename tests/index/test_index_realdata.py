@@ -59,7 +59,7 @@ def test_pose_recovered_for_turned_models(library):
     """Held-out models turned by random quarter turns (and y/z swaps) come back
     to their canonical pose (symmetric turns count as right).
 
-    The issue's target is 90 %; measured here: about 65 % (see the README),
+    The issue's target is 90 %; measured here: 29 of 40 (see the README),
     so this guards the measured level, not the target."""
     idx, held = library
     rng = np.random.default_rng(11)
@@ -79,7 +79,7 @@ def test_pose_recovered_for_turned_models(library):
             np.allclose(np.ptp(got, axis=0), np.ptp(ref, axis=0), atol=1e-3 * scale) and _chamfer(got, ref) < 0.02 * scale)
         ok += bool(same)
     print(f"pose recovered for {ok} of {len(held)} held-out models")
-    assert ok / len(held) >= 0.55, f"recovered {ok} of {len(held)}"
+    assert ok / len(held) >= 0.65, f"recovered {ok} of {len(held)}"
 
 
 def _chamfer(a, b, n=800):
