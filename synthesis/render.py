@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .figures import pyplot, save_figure
 from .footprint import box_footprint, mesh_footprint
 from .room import Room
 
@@ -47,11 +48,9 @@ def _draw_shape(ax, shape, **kw):
 
 def render_room(room: Room, path, mesh_source=None, title: str | None = None, labels: bool = True, dpi: int = 110) -> Path:
     """Write a top-down PNG of ``room`` to ``path`` and return the path."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib import colormaps
+
+    plt = pyplot()
 
     path = Path(path)
     fig, ax = plt.subplots(figsize=(7, 7))
@@ -89,9 +88,4 @@ def render_room(room: Room, path, mesh_source=None, title: str | None = None, la
     head = title or f"{room.id}  ({room.room_type or 'room'}, {room.area:.1f} m²)"
     ax.set_title(f"{head}\n{len(room.objects)} objects ({n_mesh} mesh footprints), {len(room.doors)} doors, {len(room.windows)} windows", fontsize=8)
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.part")
-    fig.savefig(tmp, dpi=dpi, format="png")
-    plt.close(fig)
-    tmp.replace(path)
-    return path
+    return save_figure(fig, path, dpi=dpi)

@@ -16,28 +16,13 @@ from pathlib import Path
 
 import numpy as np
 
+from ..figures import pyplot, save_figure
+
 __all__ = ["plot_template", "plot_graph", "plot_matrix", "plot_scatter", "save_figure"]
 
 
 def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def save_figure(fig, path) -> Path:
-    """Save through a temporary file and a rename; close the figure."""
-    plt = _plt()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.part")
-    fig.savefig(tmp, dpi=120, format="png")
-    plt.close(fig)
-    tmp.replace(path)
-    return path
+    return pyplot()
 
 
 def _short(key: str) -> str:
