@@ -161,12 +161,16 @@ def sequential_p_value(t_obs: float, draw, n_sim: int, tail: str, h: int = 10, b
     while done < n_sim:
         vals = np.asarray(draw(min(batch, n_sim - done)), dtype=np.float64)
         done += batch
-        got.append(vals)
-        extreme += int((vals >= t_obs).sum() if tail == "upper" else (vals <= t_obs).sum())
-        if extreme >= h:
+        hits = np.flatnonzero(vals >= t_obs) if tail == "upper" else np.flatnonzero(vals <= t_obs)
+        if extreme + len(hits) >= h:
+            # stop at the h-th extreme value: l = simulations up to and including it
+            upto = int(hits[h - extreme - 1]) + 1
+            got.append(vals[:upto])
             null = np.concatenate(got)
             _, z = mc_p_value(t_obs, np.sort(null), tail)
             return min(1.0, h / len(null)), z, len(null)
+        extreme += len(hits)
+        got.append(vals)
     null = np.sort(np.concatenate(got)) if got else np.zeros(0)
     p, z = mc_p_value(t_obs, null, tail)
     return p, z, len(null)

@@ -299,3 +299,22 @@ def test_bad_input_is_named():
         spatial_strength(pts, "angle", alternative="two-sided")
     with pytest.raises(ValueError, match="finite"):
         spatial_strength(np.array([[0.0, np.nan]] * 25))
+
+
+def test_sequential_p_value_stops_at_the_h_th_extreme_draw():
+    from synthesis.learn.calibration import sequential_p_value
+
+    p, _, n = sequential_p_value(0.0, lambda k: np.ones(k), 199, "upper", h=10, batch=20)
+    assert n == 10 and p == 1.0
+    p, _, n = sequential_p_value(5.0, lambda k: np.zeros(k), 199, "upper")
+    assert n == 199 and p == pytest.approx(1 / 200)
+    # every other draw extreme (across batches): the 10th extreme value is draw 20
+    count = {"n": 0}
+
+    def alternating(k):
+        out = (np.arange(count["n"], count["n"] + k) % 2).astype(float)
+        count["n"] += k
+        return out
+
+    p, _, n = sequential_p_value(0.5, alternating, 199, "upper", h=10, batch=7)
+    assert n == 20 and p == pytest.approx(0.5)
