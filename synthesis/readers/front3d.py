@@ -79,9 +79,9 @@ from pathlib import Path
 import numpy as np
 import shapely
 from shapely.geometry import MultiPolygon, Point, Polygon
-from shapely.ops import unary_union
 
 from ..errors import CorpusError, RoomError
+from ..footprint import mesh_footprint
 from ..room import Opening, PlacedObject, Room, wrap_angle
 from .report import ReaderResult
 
@@ -202,15 +202,13 @@ def floor_polygon(vertices, faces) -> tuple[list, float]:
     if v.ndim != 2 or v.shape[1] != 3 or f.ndim != 2 or f.shape[1] != 3:
         raise ValueError(f"floor_polygon: expected (n, 3) vertices and (m, 3) faces, got {v.shape}, {f.shape}")
     tri = v[f][:, :, [0, 2]]  # (m, 3, 2)
-    # twice the signed area; drop degenerate (vertical or collapsed) triangles
+    # twice the signed area; only vertical or collapsed triangles: no floor
     a2 = (tri[:, 1, 0] - tri[:, 0, 0]) * (tri[:, 2, 1] - tri[:, 0, 1]) - (tri[:, 2, 0] - tri[:, 0, 0]) * (
         tri[:, 1, 1] - tri[:, 0, 1]
     )
-    tri = tri[np.abs(a2) > 1e-12]
-    if len(tri) == 0:
+    if not (np.abs(a2) > 1e-12).any():
         return [], 0.0
-    polys = shapely.polygons(tri)
-    union = unary_union(polys)
+    union = mesh_footprint(v, f, min_area=5e-13, simplify=0.0)
     union = union.buffer(CRACK_TOL / 2, join_style="mitre").buffer(-CRACK_TOL / 2, join_style="mitre")
     union = union.simplify(1e-6)
     if isinstance(union, Polygon):
