@@ -11,8 +11,11 @@ demo: setup
 test: setup
 	@.venv/bin/python -m pytest -q
 
+# one script per figure; about 40 minutes on 2 cores (priors_speed.py is most of it)
+BENCHMARKS = benchmarks/retrieval.py benchmarks/index_speed.py benchmarks/priors.py benchmarks/priors_speed.py
+
 bench: setup
-	@for b in benchmarks/*.py; do case $$b in */_*) ;; *) .venv/bin/python $$b || exit 1;; esac; done
+	@for b in $(BENCHMARKS); do .venv/bin/python $$b || exit 1; done
 
 clean-venv:
 	rm -rf .venv
