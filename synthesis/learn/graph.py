@@ -98,11 +98,13 @@ def room_keys(room, keymap: dict | None = None, by: str = "category") -> list:
     return [keymap.get(o.asset_key, f"cat:{o.category}") for o in room.objects]
 
 
-def room_edges(room, keys) -> dict:
+def room_edges(room, keys, return_index: bool = False) -> dict:
     """All ordered-pair edges of one room: ``{(key_i, key_j): (n, 4) float64}``.
 
     Objects of the same class pair are stacked; an object is never paired
-    with itself.
+    with itself. Edges are numbered in row-major order of (i, j), i != j.
+    With ``return_index`` each value is ``(transforms (n, 4), edge numbers
+    (n,), indices of the dominant objects i (n,))``.
     """
     n = len(room.objects)
     if n < 2:
@@ -115,6 +117,8 @@ def room_edges(room, keys) -> dict:
     groups = defaultdict(list)
     for idx, (a, b) in enumerate(zip(keys[ii], keys[jj])):
         groups[(a, b)].append(idx)
+    if return_index:
+        return {pair: (rel[idx], np.asarray(idx), ii[idx]) for pair, idx in groups.items()}
     return {pair: rel[idx] for pair, idx in groups.items()}
 
 

@@ -46,7 +46,7 @@ import numpy as np
 
 from .csr import MEASURES, all_measures
 from .density_peaks import DensityPeaks, density_peaks_1d
-from .graph import class_keys, invert_samples, relative_transform, room_keys
+from .graph import class_keys, cooccurrence, invert_samples, relative_transform, room_edges, room_keys
 from .walls import WALL_FIELDS, wall_attributes
 
 __all__ = ["LayoutPriors", "Template", "room_part", "merge_parts", "test_pair", "uniform_in_polygon", "default_priors_path", "FORMAT_VERSION"]
@@ -106,9 +106,7 @@ def room_part(index: int, room, keymap: dict | None, by: str, ref_per_edge: int,
     """
     keys = room_keys(room, keymap, by)
     n = len(room.objects)
-    c = Counter(keys)
-    co = Counter({(a, b): 1 for a in c for b in c if a != b or c[a] >= 2})
-    part = {"edges": {}, "walls": {}, "co": co, "rooms": 1, "classes": set(keys)}
+    part = {"edges": {}, "walls": {}, "co": cooccurrence([keys]), "rooms": 1, "classes": set(keys)}
     if n == 0:
         return part
     rng = np.random.default_rng(_seed(seed, "room", room.id))
@@ -122,22 +120,16 @@ def room_part(index: int, room, keymap: dict | None, by: str, ref_per_edge: int,
     part["walls"] = {k: (wall_keys[idx], table[idx]) for k, idx in groups.items()}
     if n < 2:
         return part
+    edges = room_edges(room, keys, return_index=True)
+    edge_keys = rng.random(n * (n - 1))
+    # null: uniform floor points seen from each object i
     pos = np.stack([o.position for o in room.objects])
     yaw = np.array([o.yaw for o in room.objects])
-    ii, jj = np.nonzero(~np.eye(n, dtype=bool))
-    rel = relative_transform(pos[ii], yaw[ii], pos[jj], yaw[jj])
-    edge_keys = rng.random(len(ii))
-    # null: uniform floor points seen from each object i
     u = uniform_in_polygon(room.floor, n * ref_per_edge, rng).reshape(n, ref_per_edge, 2)
     u3 = np.stack([u[..., 0], np.zeros(u.shape[:2]), u[..., 1]], axis=-1)
     ref_i = relative_transform(pos[:, None, :], yaw[:, None], u3, np.zeros(u.shape[:2]))[..., [0, 2]]
-    by_pair = defaultdict(list)
-    karr = np.asarray(keys, dtype=object)
-    for e, (a, b) in enumerate(zip(karr[ii], karr[jj])):
-        by_pair[(a, b)].append(e)
-    for pair, es in by_pair.items():
-        es = np.asarray(es)
-        part["edges"][pair] = (edge_keys[es], rel[es], ref_i[ii[es]])
+    for pair, (rel, es, dominant) in edges.items():
+        part["edges"][pair] = (edge_keys[es], rel, ref_i[dominant])
     return part
 
 
