@@ -364,12 +364,17 @@ class LayoutPriors:
             raise ValueError(f"null: expected 'reference' or 'uniform', got {self.null!r}")
 
     # -- fitting -------------------------------------------------------------------
-    def _client(self):
+    def _compute(self, collection):
+        """Compute a Dask collection on ``self.scheduler`` (a local scheduler name,
+        a ``distributed.Client``, or a cluster address, connected and closed here)."""
+        if self.scheduler in ("threads", "processes", "sync", "synchronous"):
+            return collection.compute(scheduler=self.scheduler)
         from distributed import Client
 
         if isinstance(self.scheduler, Client):
-            return self.scheduler, False
-        return Client(self.scheduler), True
+            return collection.compute(scheduler=self.scheduler)
+        with Client(self.scheduler) as client:
+            return collection.compute(scheduler=client)
 
     def _reduce_rooms(self, rooms, keymap) -> dict:
         """Map over rooms and reduce per pair (in-process or on Dask)."""
@@ -387,30 +392,14 @@ class LayoutPriors:
         import dask.bag as db
 
         bag = db.from_sequence(items, npartitions=max(1, min(len(items), 4 * (os.cpu_count() or 1), 256)))
-        graph = bag.reduction(lambda part: merge([per_room(x) for x in part]), merge)
-        if self.scheduler in ("threads", "processes", "sync", "synchronous"):
-            return graph.compute(scheduler=self.scheduler)
-        client, own = self._client()
-        try:
-            return graph.compute(scheduler=client)
-        finally:
-            if own:
-                client.close()
+        return self._compute(bag.reduction(lambda part: merge([per_room(x) for x in part]), merge))
 
     def _map_pairs(self, fn, items):
         if self.scheduler is None:
             return [fn(x) for x in items]
         import dask.bag as db
 
-        bag = db.from_sequence(items, npartitions=max(1, min(len(items), 64)))
-        if self.scheduler in ("threads", "processes", "sync", "synchronous"):
-            return bag.map(fn).compute(scheduler=self.scheduler)
-        client, own = self._client()
-        try:
-            return bag.map(fn).compute(scheduler=client)
-        finally:
-            if own:
-                client.close()
+        return self._compute(db.from_sequence(items, npartitions=max(1, min(len(items), 64))).map(fn))
 
     def fit(self, rooms, corpus: str = "", progress=None) -> "LayoutPriors":
         """Learn the priors from ``rooms`` (a list of :class:`~synthesis.room.Room`)."""
