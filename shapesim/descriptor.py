@@ -11,6 +11,8 @@ block               dims    what it holds
 ``d2``              64      square root of the upright D2 histogram
 ``depth_dct``       k*64    8 x 8 lowest DCT coefficients of each depth view
 ``depth_hog``       k*128   oriented-gradient histograms of each depth view
+``depth_lbp``       k*16    square root of the share of each 4-neighbour local
+                            depth pattern in each depth view
 ``view_stats``      2k      covered fraction and mean depth of each view
 ``occupancy``       r^3     occupancy of the box stretched into the cube
 ``distance_field``  r^3     smooth distance field of the same, mirror-averaged
@@ -59,7 +61,7 @@ from .mesh import DEFAULT_MAX_FACES, prepare_mesh
 from .sampling import sample_surface
 from .shape_distributions import upright_d2
 from .surface import face_normals, normal_histogram, support_heights
-from .views import CAMERAS_13, CAMERAS_26, RayScene, dct_features, depth_views, hog_features, view_statistics
+from .views import CAMERAS_13, CAMERAS_26, RayScene, dct_features, depth_views, hog_features, lbp_features, view_statistics
 from .voxels import distance_field, mirror_symmetrise, occupancy_grid
 
 __all__ = [
@@ -208,6 +210,10 @@ def _depth_hog(ctx, stretch=0.5, cameras="13", resolution=32, cell=8, bins=8):
     return hog_features(ctx.views(stretch, cameras, resolution), cell=cell, bins=bins)
 
 
+def _depth_lbp(ctx, stretch=0.5, cameras="13", resolution=32, step=1, eps=0.02):
+    return lbp_features(ctx.views(stretch, cameras, resolution), step=step, eps=eps)
+
+
 def _view_stats(ctx, stretch=0.0, cameras="13", resolution=32):
     return view_statistics(ctx.views(stretch, cameras, resolution))
 
@@ -238,6 +244,7 @@ BLOCKS = {
     "d2": _d2,
     "depth_dct": _depth_dct,
     "depth_hog": _depth_hog,
+    "depth_lbp": _depth_lbp,
     "view_stats": _view_stats,
     "occupancy": _occupancy,
     "distance_field": _distance_field,

@@ -17,9 +17,19 @@ descriptor            mAP    NN     mAP other   NN other     ms/mesh
 ``VOXELS``            0.30   0.44   0.30        0.42         3
 ``ISSUE_CONCAT``      0.42   0.58   0.42        0.56         7
 ``ISSUE_CONCAT_SIZE`` 0.45   0.63   0.45        0.61         7
-``BEST``              0.52   0.70   0.52        0.68         10
-``BEST`` + whitening  0.54   0.70   0.53        0.67         10
+old ``BEST``          0.52   0.70   0.52        0.68         10
+old + whitening       0.54   0.70   0.53        0.67         10
+``BEST``              0.54   0.71   0.54        0.68         10
+``BEST`` + whitening  0.56   0.72   0.56        0.69         10
 ====================  =====  =====  ==========  ===========  =========
+
+("old": without the ``depth_lbp`` block. The two ``BEST`` rows with it were
+measured by the same exact leave-one-out L2 protocol outside
+``benchmarks/retrieval.py``, on the same 358 models: mAP / NN / mAP other /
+NN other 0.536 / 0.709 / 0.537 / 0.677 raw and 0.559 / 0.718 / 0.559 /
+0.686 whitened, against 0.520 / 0.698 / 0.516 / 0.677 and 0.538 / 0.704 /
+0.533 / 0.666 without it; the block adds about 0.3 ms, median 15.0 against
+14.7 ms at a load average of 2.8.)
 
 (whitening: :class:`~shapesim.whitening.PCAWhitener` with 32 axes fitted on
 the library; the supervised :class:`~shapesim.projection.DiscriminantProjection`
@@ -28,11 +38,24 @@ cross-validation.) What helped, on top of the issue's concatenation with
 the log size: gradient histograms instead of DCT coefficients of the depth
 views (+0.05 mAP alone), half-stretched instead of isotropic or cube views,
 a smooth distance field instead of occupancy (+0.06 alone), mirror
-averaging, the normal and support-height statistics (+0.02 together). What
-did not: more views (26 against 13), finer images (64 against 32 pixels),
-more DCT coefficients, a bag of local view words (k-means codebook, +0.01),
+averaging, the normal and support-height statistics (+0.02 together),
+then histograms of 4-neighbour local depth patterns of the same 32-pixel
+views (``depth_lbp``, +0.02 mAP whitened in both evaluations, at weight 1,
+the a priori weight of a main block; on each half of the classes, in three
+random class splits, weight 1 beat 0.5 and 1.5 in five halves of six and
+was 0.004 below 0.5 and the old default in the sixth). What did not: more
+views (26 against 13), finer images (64 against 32 pixels), more DCT
+coefficients, a bag of local view words (k-means codebook, +0.01),
 ray crossing counts, metric-frame voxels, query expansion (+0.01), tuned
-weights (see below).
+weights (see below); and, tried while looking for ``depth_lbp`` (each
+within 0.011 mAP of the old default, whitened): soft-binned, signed or
+mirror-averaged gradient histograms, histograms at a second stretch or a
+coarser / finer cell grid, silhouette gradient histograms, view silhouette
+moments, depth DCT or 8 x 8 depth pixels beside the histograms, distance
+fields at 8^3 / 24^3 / filled / half-stretched, horizontal slice profiles,
+metric coverage per height band, cylindrical shell histograms,
+normal-by-height histograms, symmetry scores, yaw-averaged histograms,
+per-block whitening, other whitening sizes.
 
 Block scales
 ------------
@@ -66,6 +89,7 @@ SCALES = {
     "d2": 0.629695,
     "depth_dct": 30.9947,
     "depth_hog": 3.33153,
+    "depth_lbp": 1.65491,
     "view_stats": 0.864224,
     "occupancy": 37.9674,
     "distance_field": 31.7171,
@@ -92,8 +116,8 @@ ISSUE_CONCAT = DescriptorSpec("issue_concat", (_b("proportions", 0.5), _b("depth
 ISSUE_CONCAT_SIZE = DescriptorSpec(
     "issue_concat_size", (_b("proportions", 0.5), _b("depth_dct", stretch=0.0), _b("occupancy"), _b("log_size"))
 )
-#: The default: real size, gradient histograms of half-stretched depth views
-#: with their coverage, a mirror-averaged distance field, normal and support
+#: The default: real size, gradient and local-pattern histograms of
+#: half-stretched depth views with their coverage, a mirror-averaged distance field, normal and support
 #: statistics.
 BEST = DescriptorSpec(
     "best",
@@ -101,6 +125,7 @@ BEST = DescriptorSpec(
         _b("proportions", 0.5),
         _b("log_size", 1.0),
         _b("depth_hog", 1.0, stretch=0.5),
+        _b("depth_lbp", 1.0, stretch=0.5),
         _b("view_stats", 0.5, stretch=0.5),
         _b("distance_field", 1.0),
         _b("normals", 0.5),

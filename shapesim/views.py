@@ -27,7 +27,11 @@ Features
 :func:`dct_features` (low-frequency 2-D DCT coefficients of each image, the
 classic depth-buffer descriptor), :func:`hog_features` (histograms of
 oriented depth gradients on a grid of cells, square-rooted and L2-normalised
-per view: robust to small shifts and to how deep a part is) and
+per view: robust to small shifts and to how deep a part is),
+:func:`lbp_features` (per view, the histogram of 4-neighbour local depth
+patterns: which of a pixel's up, down, left and right neighbours stand
+nearer than it by more than a step; a local texture summary of slats, bars,
+drawers and edges that the coarse gradient cells average away) and
 :func:`view_statistics` (per view: fraction of pixels covered and mean depth
 of the covered ones).
 """
@@ -48,6 +52,7 @@ __all__ = [
     "depth_views",
     "dct_features",
     "hog_features",
+    "lbp_features",
     "view_statistics",
 ]
 
@@ -252,6 +257,49 @@ def hog_features(images, cell: int = 8, bins: int = 8):
     norm = np.linalg.norm(hist, axis=1, keepdims=True)
     hist = np.divide(hist, norm, out=np.zeros_like(hist), where=norm > 1e-12)
     return hist.reshape(-1)
+
+
+def lbp_features(images, step: int = 1, eps: float = 0.02):
+    """Histograms of 4-neighbour local depth patterns, one per view.
+
+    For each pixel at least ``step`` pixels from the border, a 4-bit code: bit
+    0, 1, 2, 3 is set when the neighbour ``step`` pixels up, down, left, right
+    is nearer (depth value higher) than the pixel by more than ``eps``. The
+    codes of the pixels where the pixel or one of those neighbours is covered
+    are counted in 16 bins, divided by their number and square-rooted (an
+    empty view stays all zero).
+
+    Parameters
+    ----------
+    images : (k, r, r) float
+        Depth views (see :func:`depth_views`); ``r > 2 * step``.
+    step : int
+        Neighbour distance in pixels.
+    eps : float
+        Depth difference (in the views' units, the cube's depth) that counts.
+
+    Returns
+    -------
+    (k * 16,) float64
+        Per view, the square root of the share of each code (codes 0 to 15).
+    """
+    imgs = np.asarray(images, dtype=np.float64)
+    s = int(step)
+    if imgs.ndim != 3 or s < 1 or min(imgs.shape[1:]) <= 2 * s:
+        raise MeshError(f"lbp_features: images must be (k, r, r) with r > 2 * step (step={step}), got {imgs.shape}")
+    k = imgs.shape[0]
+    centre = imgs[:, s:-s, s:-s]
+    neighbours = (imgs[:, :-2 * s, s:-s], imgs[:, 2 * s:, s:-s], imgs[:, s:-s, :-2 * s], imgs[:, s:-s, 2 * s:])
+    code = np.zeros(centre.shape, dtype=np.int64)
+    covered = centre > 0
+    for bit, nb in enumerate(neighbours):
+        code |= ((nb - centre) > float(eps)).astype(np.int64) << bit
+        covered |= nb > 0
+    idx = (np.arange(k)[:, None, None] * 16 + code)[covered]
+    hist = np.bincount(idx, minlength=16 * k).reshape(k, 16).astype(np.float64)
+    total = hist.sum(axis=1, keepdims=True)
+    hist = np.divide(hist, total, out=np.zeros_like(hist), where=total > 0)
+    return np.sqrt(hist).reshape(-1)
 
 
 def view_statistics(images):

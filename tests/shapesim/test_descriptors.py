@@ -8,7 +8,7 @@ import trimesh
 
 from shapesim import BEST, PRESETS, BlockSpec, Descriptor, DescriptorError, DescriptorSpec, MeshError, describe
 from shapesim.frame import normalise
-from shapesim.views import CAMERAS_13, CAMERAS_26, camera_frames, depth_views, hog_features
+from shapesim.views import CAMERAS_13, CAMERAS_26, camera_frames, depth_views, hog_features, lbp_features
 from shapesim.voxels import distance_field, distance_field_naive
 
 
@@ -137,6 +137,49 @@ def test_hog_of_a_rotated_image_is_the_rotated_histogram():
     expect = np.roll(np.rot90(h.reshape(2, 2, 4), axes=(0, 1)), 2, axis=2)
     assert np.allclose(turned, expect)
     assert (hog_features(np.zeros((2, 16, 16)), cell=8, bins=4) == 0).all()
+
+
+def test_lbp_codes_count_nearer_neighbours():
+    # a raised square (depth 0.8) on a base (0.4): each interior pixel of the base just outside
+    # the square's left edge has its right neighbour nearer (bit 3), and so on for each side
+    img = np.full((1, 8, 8), 0.4)
+    img[0, 3:5, 3:5] = 0.8
+    h = lbp_features(img)
+    assert h.shape == (16,)
+    share = h**2
+    assert np.isclose(share.sum(), 1.0)
+    # 36 interior pixels: 4 in the square and 24 flat base pixels give code 0, 2 per side see the square
+    assert np.isclose(share[0], 28 / 36)
+    assert all(np.isclose(share[1 << bit], 2 / 36) for bit in range(4))
+    # a step below eps counts as flat; an empty view stays zero; a mirror swaps the left / right bits
+    assert np.isclose(lbp_features(img * 0.01)[0], 1.0)
+    assert (lbp_features(np.zeros((2, 8, 8))) == 0).all()
+    rng = np.random.default_rng(0)
+    noisy = rng.random((3, 16, 16))
+    a = (lbp_features(noisy) ** 2).reshape(3, 16)
+    b = (lbp_features(noisy[:, :, ::-1]) ** 2).reshape(3, 16)
+    swap = np.array([(c & 3) | ((c >> 3) & 1) << 2 | ((c >> 2) & 1) << 3 for c in range(16)])
+    assert np.allclose(a, b[:, swap])
+    with pytest.raises(MeshError, match="lbp_features"):
+        lbp_features(np.zeros((1, 2, 2)))
+
+
+def test_lbp_block_in_best_is_deterministic_and_sees_slats(shapes):
+    d = Descriptor(BEST)
+    sl = d.block_slices()
+    assert sl["depth_lbp"].stop - sl["depth_lbp"].start == 13 * 16
+    v, f = shapes["chair"]
+    a, b = d.describe(v, f), d.describe(v.copy(), f.copy())
+    assert (a[sl["depth_lbp"]] == b[sl["depth_lbp"]]).all()
+    spec = DescriptorSpec("lbp", (BlockSpec("depth_lbp"),))
+    # a plain box front shows no pattern but the flat one; a slatted front shows others
+    box = trimesh.creation.box((1.0, 1.0, 0.2))
+    slats = trimesh.util.concatenate([box] + [trimesh.creation.box((0.08, 1.0, 0.1), transform=trimesh.transformations.translation_matrix((x, 0.0, 0.15))) for x in np.linspace(-0.4, 0.4, 5)])
+    hb = Descriptor(spec).describe(box.vertices, box.faces).reshape(13, 16) ** 2
+    hs = Descriptor(spec).describe(slats.vertices, slats.faces).reshape(13, 16) ** 2
+    front = int(np.flatnonzero(np.all(np.isclose(CAMERAS_13, [0.0, 0.0, 1.0]), axis=1))[0])
+    assert np.isclose(hb[front, 0], 1.0)
+    assert hs[front, 1:].sum() > 0.1
 
 
 def test_normalise_stretch_modes():
