@@ -23,13 +23,13 @@ old + whitening       0.54   0.70   0.53        0.67         10
 ``BEST`` + whitening  0.56   0.72   0.56        0.69         10
 ====================  =====  =====  ==========  ===========  =========
 
-("old": without the ``depth_lbp`` block. The two ``BEST`` rows with it were
-measured by the same exact leave-one-out L2 protocol outside
-``benchmarks/retrieval.py``, on the same 358 models: mAP / NN / mAP other /
-NN other 0.536 / 0.709 / 0.537 / 0.677 raw and 0.559 / 0.718 / 0.559 /
-0.686 whitened, against 0.520 / 0.698 / 0.516 / 0.677 and 0.538 / 0.704 /
-0.533 / 0.666 without it; the block adds about 0.3 ms, median 15.0 against
-14.7 ms at a load average of 2.8.)
+("old": without the ``depth_lbp`` block; the ``BEST`` rows were rerun by
+``benchmarks/retrieval.py`` and agree to the third decimal with the
+prototype: mAP / NN / mAP other / NN other 0.536 / 0.709 / 0.537 / 0.677 raw
+and 0.559 / 0.718 / 0.559 / 0.686 whitened, against 0.520 / 0.698 / 0.516 /
+0.677 and 0.538 / 0.704 / 0.533 / 0.666 without it. The block adds about
+0.3 ms per mesh: median 15.0 against 14.7 ms at a load average of 2.8; the
+benchmark's own run took 21.6 ms at a load average of 3.9.)
 
 (whitening: :class:`~shapesim.whitening.PCAWhitener` with 32 axes fitted on
 the library; the supervised :class:`~shapesim.projection.DiscriminantProjection`
@@ -55,7 +55,14 @@ moments, depth DCT or 8 x 8 depth pixels beside the histograms, distance
 fields at 8^3 / 24^3 / filled / half-stretched, horizontal slice profiles,
 metric coverage per height band, cylindrical shell histograms,
 normal-by-height histograms, symmetry scores, yaw-averaged histograms,
-per-block whitening, other whitening sizes.
+per-block whitening, other whitening sizes; and, around ``depth_lbp``
+itself (each within 0.008 mAP, noise on a class-split check): per-cell
+histograms (2 x 2, 3 x 3), 8-neighbour, uniform and ternary codes, steps of
+2 to 4 pixels, other thresholds, 64-pixel or 26 views, other stretches,
+codes by depth level, code co-occurrences, shape-index histograms, 3-D
+6-neighbour occupancy codes, a mix of whitened and raw distances. The
+whitened descriptor looks saturated near mAP 0.56 with hand-made blocks:
+dropping ``depth_hog`` entirely costs only 0.006.
 
 Block scales
 ------------
