@@ -211,6 +211,7 @@ class AssetIndex:
                 vec = self.descriptor(mesh, asset.size)
                 if not np.isfinite(vec).all():
                     raise AssetError(f"asset {asset.id!r}: descriptor is not finite")
+                self.catalogue.encode(vec, asset.id)  # fits the storage type, else this asset fails alone
                 staged.append((asset, vec, sha))
             except FurnishError as exc:
                 report.failed.append((asset.id, str(exc)))

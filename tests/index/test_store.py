@@ -164,3 +164,58 @@ def test_two_processes_adding_at_once(tmp_path):
     idx = AssetIndex.open(path, describer=BoxDescriber())
     assert len(idx) == 16 and len(set(idx.catalogue.vectors()[0])) == 16
     assert len(idx.similar("p#0", k=15)) == 15
+
+
+class HugeDescriber(BoxDescriber):
+    """Gives values beyond float16's range for the 'pole' shapes only."""
+
+    version = "test-huge-1"
+
+    def describe(self, vertices, faces, size):
+        v = super().describe(vertices, faces, size)
+        return v * (1e6 if np.ptp(vertices, axis=0)[1] > 1.5 else 1.0)
+
+
+def test_descriptors_stored_in_half_precision(tmp_path, assets):
+    import sqlite3
+
+    idx = AssetIndex.open(tmp_path / "idx", describer=BoxDescriber())
+    idx.add(assets)
+    assert idx.catalogue.vector_dtype == np.float16
+    blob = sqlite3.connect(tmp_path / "idx" / "catalogue.sqlite").execute("SELECT vec FROM vectors LIMIT 1").fetchone()[0]
+    assert len(blob) == 2 * BoxDescriber.dim
+    mesh = assets[2].load_mesh()
+    exact = BoxDescriber().describe(np.asarray(mesh.vertices), np.asarray(mesh.faces), None)
+    stored = idx.catalogue.vector("test#slab")
+    assert stored.dtype == np.float32 and np.allclose(stored, exact, rtol=1e-3, atol=1e-4)
+    assert np.array_equal(stored, exact.astype(np.float16).astype(np.float32))
+
+
+def test_values_beyond_half_precision_fail_alone(tmp_path, assets):
+    idx = AssetIndex.open(tmp_path / "idx", describer=HugeDescriber())
+    rep = idx.add(assets)
+    failed = dict(rep.failed)
+    assert set(failed) == {"test#pole", "test#pole2"}
+    assert "float16" in failed["test#pole"] and "test#pole" in failed["test#pole"]
+    assert len(idx) == 4 and "test#pole" not in idx
+
+
+def test_old_float32_index_still_read(tmp_path, assets):
+    import sqlite3
+
+    path = tmp_path / "idx"
+    AssetIndex.open(path, describer=BoxDescriber()).add(assets[:2])
+    # turn it into an index written before half precision: no vector_dtype key, float32 blobs
+    db = sqlite3.connect(path / "catalogue.sqlite")
+    rows = db.execute("SELECT row, vec FROM vectors").fetchall()
+    db.executemany("UPDATE vectors SET vec=? WHERE row=?",
+                   [(np.frombuffer(v, dtype=np.float16).astype(np.float32).tobytes(), r) for r, v in rows])
+    db.execute("DELETE FROM meta WHERE key='vector_dtype'")
+    db.commit()
+    db.close()
+    again = AssetIndex.open(path, describer=BoxDescriber())
+    assert again.catalogue.vector_dtype == np.float32
+    again.add(assets[2:4])
+    assert len(again) == 4 and again.similar("test#slab", k=1)[0].asset_id == "test#slab2"
+    blob = sqlite3.connect(path / "catalogue.sqlite").execute("SELECT vec FROM vectors").fetchall()
+    assert {len(b[0]) for b in blob} == {4 * BoxDescriber.dim}
