@@ -104,7 +104,7 @@ class AssetIndex:
     :meth:`add` and :meth:`remove`.
     """
 
-    def __init__(self, path: Path, describer):
+    def __init__(self, path: Path, describer, stale_ok: bool = False):
         self.path = Path(path)
         self.path.mkdir(parents=True, exist_ok=True)
         self.describer = describer
@@ -113,14 +113,19 @@ class AssetIndex:
 
         self._lock = FileLock(str(self.path / ".lock"))
         spec = self.catalogue.get_meta("descriptor")
+        #: descriptor version the stored vectors were computed with, when it is not the describer's (see :meth:`upgrade`)
+        self.stale_version = None
         if spec is None:
             with self._lock, self.catalogue.transaction():
                 self.catalogue.set_meta("descriptor", {"version": describer.version, "dim": int(describer.dim)})
         elif spec["version"] != describer.version:
-            raise FurnishError(
-                f"{self.path}: index built with descriptor {spec['version']!r}, this furnish computes "
-                f"{describer.version!r}; rebuild it with 'furnish index build --force'"
-            )
+            if not stale_ok:
+                raise FurnishError(
+                    f"{self.path}: index built with descriptor {spec['version']!r}, this furnish computes "
+                    f"{describer.version!r}; run 'furnish index upgrade' (re-describes every asset from its mesh, "
+                    "keeping the catalogue) or rebuild it with 'furnish index build --force'"
+                )
+            self.stale_version = spec["version"]
         import faiss
 
         # one query at a time is the common case: OpenMP threads only add
@@ -134,7 +139,7 @@ class AssetIndex:
 
     # -- opening ---------------------------------------------------------------------
     @classmethod
-    def open(cls, path=None, describer=None) -> "AssetIndex":
+    def open(cls, path=None, describer=None, stale_ok: bool = False) -> "AssetIndex":
         """Open (creating when missing) the index folder at ``path``.
 
         Parameters
@@ -144,12 +149,17 @@ class AssetIndex:
         describer : optional
             Object with ``version``, ``dim`` and ``describe(vertices, faces,
             size) -> (d,) float32``; default the shapesim descriptor.
+        stale_ok : bool
+            Open an index whose vectors were computed by another descriptor
+            version (``stale_version`` says which) instead of raising; only
+            :meth:`upgrade`, :meth:`info` and :meth:`ids` make sense on it
+            until :meth:`upgrade` has run.
         """
         if describer is None:
             from .describer import default_describer
 
             describer = default_describer()
-        return cls(Path(path) if path is not None else default_index_path(), describer)
+        return cls(Path(path) if path is not None else default_index_path(), describer, stale_ok=stale_ok)
 
     def __len__(self) -> int:
         return len(self.catalogue)
@@ -193,6 +203,7 @@ class AssetIndex:
         ``failed`` with its reason; the rest are committed together, so a
         crash midway leaves the index as it was.
         """
+        self._check_current()
         if isinstance(assets, Asset):
             assets = [assets]
         report = AddReport()
@@ -230,6 +241,52 @@ class AssetIndex:
                         row += 1
                     self.catalogue.bump_generation()
                 self._rebuild_faiss()
+        return report
+
+    def upgrade(self, progress=None) -> AddReport:
+        """Re-describe every asset from its mesh with this furnish's descriptor.
+
+        For an index opened with ``stale_ok=True`` whose vectors come from
+        another descriptor version: each asset's mesh is loaded again (from
+        the reference the catalogue keeps) and described; then, in one
+        transaction, the vectors and versions are replaced, the cached
+        wrong-pose descriptors dropped and the descriptor recorded, so a
+        crash midway leaves the old index as it was. Assets whose mesh no
+        longer loads cannot stay (their vector would be of the old kind):
+        they are removed and listed in ``failed`` with the reason. Returns
+        the report (``added``: the ids re-described); nothing to do when the
+        index is current.
+        """
+        report = AddReport()
+        if self.stale_version is None:
+            report.unchanged.extend(self.ids())
+            return report
+        staged = []
+        for rec in self.catalogue.records():
+            try:
+                asset = self.catalogue.to_asset(rec)
+                vec = self.descriptor(asset.load_mesh(), asset.size)
+                if not np.isfinite(vec).all():
+                    raise AssetError(f"asset {asset.id!r}: descriptor is not finite")
+                staged.append((rec["row"], asset.id, self.catalogue.encode(vec, asset.id)))
+            except FurnishError as exc:
+                report.failed.append((rec["asset_id"], f"removed, cannot be re-described: {exc}"))
+            finally:
+                if progress is not None:
+                    progress(rec["asset_id"])
+        with self._lock:
+            with self.catalogue.transaction() as db:
+                for aid, _ in report.failed:
+                    self.catalogue.delete(aid)
+                db.executemany("UPDATE vectors SET vec=? WHERE row=?", [(blob, row) for row, _, blob in staged])
+                db.executemany("UPDATE assets SET descriptor_version=? WHERE row=?",
+                               [(self.describer.version, row) for row, _, _ in staged])
+                db.execute("DELETE FROM turned")
+                self.catalogue.set_meta("descriptor", {"version": self.describer.version, "dim": int(self.describer.dim)})
+                self.catalogue.bump_generation()
+            self.stale_version = None
+            self._rebuild_faiss()
+        report.added.extend(aid for _, aid, _ in staged)
         return report
 
     def remove(self, asset_ids) -> list:
@@ -362,8 +419,17 @@ class AssetIndex:
         atomic_write_text(self.path / "faiss.json", json.dumps({"generation": gen, "entries": int(len(rows))}))
         self._faiss, self._faiss_gen = index, gen
 
+    def _check_current(self) -> None:
+        if self.stale_version is not None:
+            raise FurnishError(
+                f"{self.path}: the stored descriptors are of version {self.stale_version!r}, not "
+                f"{self.describer.version!r}; call upgrade() first ('furnish index upgrade')"
+            )
+
     def _ensure_faiss(self) -> None:
         import faiss
+
+        self._check_current()
 
         gen = self.catalogue.get_meta("generation")
         if self._faiss_gen == gen:

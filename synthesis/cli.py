@@ -157,12 +157,36 @@ def index_build(
         shutil.rmtree(folder)
     cat = load_default_catalogs()
     _print_failures(cat.failed)
-    idx = AssetIndex.open(folder)
+    idx = AssetIndex.open(folder, stale_ok=True)
+    if idx.stale_version is not None:
+        _upgrade(idx)
     bar, tick = _progress(len(cat.assets), "indexing")
     with bar:
         rep = idx.add(cat.assets, progress=tick)
     _print_failures(rep.failed)
     err.print(f"added {len(rep.added)}, unchanged {len(rep.unchanged)}, failed {len(rep.failed) + len(cat.failed)}; index at {folder} holds {len(idx)} assets")
+
+
+def _upgrade(idx) -> None:
+    err.print(f"the index holds descriptors of version {idx.stale_version}; re-describing its {len(idx)} assets "
+              f"with {idx.describer.version}")
+    bar, tick = _progress(len(idx), "re-describing")
+    with bar:
+        rep = idx.upgrade(progress=tick)
+    _print_failures(rep.failed)
+    err.print(f"re-described {len(rep.added)}, removed {len(rep.failed)}")
+
+
+@index_app.command("upgrade")
+def index_upgrade(path: Optional[Path] = typer.Option(None, help="Index folder (default $FURNISH_HOME/index).")):
+    """Re-describe every asset of an index made by another descriptor version (keeps the catalogue and your own models)."""
+    from index.store import AssetIndex
+
+    idx = AssetIndex.open(path, stale_ok=True)
+    if idx.stale_version is None:
+        err.print(f"the index at {idx.path} is current ({idx.describer.version}); nothing to do")
+        return
+    _upgrade(idx)
 
 
 @index_app.command("info")

@@ -219,3 +219,69 @@ def test_old_float32_index_still_read(tmp_path, assets):
     assert len(again) == 4 and again.similar("test#slab", k=1)[0].asset_id == "test#slab2"
     blob = sqlite3.connect(path / "catalogue.sqlite").execute("SELECT vec FROM vectors").fetchall()
     assert {len(b[0]) for b in blob} == {4 * BoxDescriber.dim}
+
+
+class BoxDescriberV2(BoxDescriber):
+    """The same stand-in with other numbers: a new descriptor version."""
+
+    version = "test-box-2"
+
+    def describe(self, vertices, faces, size):
+        return super().describe(vertices, faces, size)[::-1].copy()
+
+
+class BrokenDescriber(BoxDescriberV2):
+    """Crashes (not a FurnishError) on the fourth mesh it describes."""
+
+    def __init__(self):
+        self.calls = 0
+
+    def describe(self, vertices, faces, size):
+        self.calls += 1
+        if self.calls == 4:
+            raise RuntimeError("simulated crash midway")
+        return super().describe(vertices, faces, size)
+
+
+def test_stale_index_refused_then_upgraded(tmp_path, assets):
+    from pathlib import Path
+
+    from index.errors import FurnishError
+
+    path = tmp_path / "idx"
+    old = AssetIndex.open(path, describer=BoxDescriber())
+    old.add(assets)
+    old.catalogue.put_turned([(0, "some-turn", np.ones(BoxDescriber.dim, np.float32))])
+    Path(assets[5].mesh.path).unlink()  # pole2's file is gone: it cannot be re-described
+    with pytest.raises(FurnishError, match="furnish index upgrade"):
+        AssetIndex.open(path, describer=BoxDescriberV2())
+    idx = AssetIndex.open(path, describer=BoxDescriberV2(), stale_ok=True)
+    assert idx.stale_version == "test-box-1"
+    with pytest.raises(FurnishError, match="upgrade"):
+        idx.similar("test#slab", k=1)
+    with pytest.raises(FurnishError, match="upgrade"):
+        idx.add(assets[:1])
+    rep = idx.upgrade()
+    assert sorted(rep.added) == sorted(a.id for a in assets[:5])
+    assert [aid for aid, _ in rep.failed] == ["test#pole2"] and "removed" in rep.failed[0][1]
+    assert idx.stale_version is None and len(idx) == 5 and "test#pole2" not in idx
+    mesh = assets[2].load_mesh()
+    want = BoxDescriberV2().describe(np.asarray(mesh.vertices), np.asarray(mesh.faces), None)
+    assert np.allclose(idx.catalogue.vector("test#slab"), want, atol=1e-3)
+    assert idx.catalogue.turned([0], {"some-turn"}) == {}
+    assert idx.similar("test#cube", k=1)[0].asset_id == "test#cube2"
+    # reopened with the new describer, it is current
+    assert AssetIndex.open(path, describer=BoxDescriberV2()).stale_version is None
+    assert idx.upgrade().added == []
+
+
+def test_upgrade_crash_leaves_the_old_index(tmp_path, assets):
+    path = tmp_path / "idx"
+    AssetIndex.open(path, describer=BoxDescriber()).add(assets)
+    before = AssetIndex.open(path, describer=BoxDescriber()).catalogue.vectors()[1]
+    idx = AssetIndex.open(path, describer=BrokenDescriber(), stale_ok=True)
+    with pytest.raises(RuntimeError, match="midway"):
+        idx.upgrade()
+    again = AssetIndex.open(path, describer=BoxDescriber())
+    assert np.array_equal(again.catalogue.vectors()[1], before) and len(again) == 6
+    assert again.similar("test#slab", k=1)[0].asset_id == "test#slab2"

@@ -1,0 +1,47 @@
+"""furnish index upgrade: an index of another descriptor version is re-described in place."""
+
+from __future__ import annotations
+
+import sqlite3
+
+import numpy as np
+import trimesh
+from typer.testing import CliRunner
+
+from index.asset import Asset, MeshRef
+from index.store import AssetIndex
+from synthesis.cli import app
+
+runner = CliRunner()
+
+
+def _box_asset(tmp_path, name, extents):
+    path = tmp_path / f"{name}.obj"
+    trimesh.creation.box(extents=extents).export(path)
+    return Asset(id=f"user#{name}", name=name, category="box", source="user", licence="CC0",
+                 size=np.asarray(extents, float), mesh=MeshRef(path=str(path), file_type="obj"))
+
+
+def test_cli_upgrade_redescribes_with_the_current_descriptor(tmp_path):
+    path = tmp_path / "idx"
+    idx = AssetIndex.open(path)  # the real shapesim descriptor
+    idx.add([_box_asset(tmp_path, "a", [1, 1, 1]), _box_asset(tmp_path, "b", [2, 0.5, 1])])
+    current = idx.describer.version
+    want = idx.catalogue.vector("user#b")
+    db = sqlite3.connect(path / "catalogue.sqlite")  # pretend an older furnish wrote it
+    db.execute("UPDATE meta SET value=? WHERE key='descriptor'", ('{"version": "best-v0-old", "dim": 3}',))
+    db.execute("UPDATE vectors SET vec=?", (np.zeros(3, np.float16).tobytes(),))
+    db.commit()
+    db.close()
+
+    res = runner.invoke(app, ["index", "info", "--path", str(path)])
+    assert res.exit_code != 0 and "furnish index upgrade" in str(res.exception)  # main() prints it as one line
+
+    res = runner.invoke(app, ["index", "upgrade", "--path", str(path)])
+    assert res.exit_code == 0, res.output
+    assert "re-described 2" in res.output
+    again = AssetIndex.open(path)
+    assert again.catalogue.get_meta("descriptor")["version"] == current
+    assert np.allclose(again.catalogue.vector("user#b"), want)
+    res = runner.invoke(app, ["index", "upgrade", "--path", str(path)])
+    assert res.exit_code == 0 and "nothing to do" in res.output
