@@ -5,7 +5,9 @@ their models go in as they are. Plain mesh files get a pose: the ``up`` and
 ``front`` the user gives, else the one :func:`index.pose.recover_pose` finds
 by matching the 24 axis-aligned rotations against the models already indexed
 (an empty index keeps the file's own axes and records confidence 0). The
-chosen pose and its confidence are stored with the asset (``extra["pose"]``).
+chosen pose, its confidence and whether it counts as sure are stored with
+the asset (``extra["pose"]``); unsure poses are reported with how to check
+and override them.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import numpy as np
 
 from .asset import Asset
 from .errors import AssetError, FurnishError
-from .pose import axes_of_rotation, recover_pose, rotation_from_axes
+from .pose import SURE_CONFIDENCE, axes_of_rotation, recover_pose, rotation_from_axes
 from .store import AddReport, AssetIndex
 
 __all__ = ["import_paths", "posed_asset", "pose_for"]
@@ -93,7 +95,11 @@ def import_paths(paths, index_path=None, category=None, name=None, unit="auto", 
                     report.failed.append((asset.id, str(exc)))
                     continue
                 p = assets[-1].extra["pose"]
-                log(f"{asset.id}: up {p['up']}, front {p['front']} (confidence {p['confidence']:.2f}, {p.get('method')})")
+                line = f"{asset.id}: up {p['up']}, front {p['front']} (confidence {p['confidence']:.2f}, {p.get('method')})"
+                if p.get("method") == "index-vote" and not p.get("sure", True):
+                    line += (f"; UNSURE (below {SURE_CONFIDENCE}): check it with 'furnish similar \"{asset.id}\" --image "
+                             "sheet.png' and add it again with --up/--front if it is wrong")
+                log(line)
         got = index.add(assets)
         report.added.extend(got.added)
         report.unchanged.extend(got.unchanged)

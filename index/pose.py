@@ -15,6 +15,13 @@ known). Poses that leave the mesh geometrically unchanged (a round table
 turned a quarter) are not counted as rivals, so symmetric models are not
 reported as unsure just because they are symmetric.
 
+How far to trust it (measured on 100 held-out catalogue furniture models
+turned at random, y or z up, against a 160-model index: 74 of 100 right
+overall): a pose with ``confidence >= SURE_CONFIDENCE`` (0.05) was right for
+51 of 53 models (96 %), one below it for 23 of 47 (49 %). :attr:`Pose.sure`
+says which side a pose is on; ``furnish add`` reports the unsure ones and
+how to override them.
+
 Axis names: ``"x"``, ``"-x"``, ``"y"``, ``"-y"``, ``"z"``, ``"-z"`` name
 directions in the file's own coordinates.
 """
@@ -28,7 +35,7 @@ import numpy as np
 from .asset import canonical_transform
 from .errors import AssetError, FurnishError
 
-__all__ = ["DEFAULT_UPS", "TURNED_MODELS", "wrong_turns", "turned_library", "AXES", "rotation_from_axes", "candidate_rotations", "Pose", "recover_pose", "axes_of_rotation"]
+__all__ = ["DEFAULT_UPS", "TURNED_MODELS", "SURE_CONFIDENCE", "wrong_turns", "turned_library", "AXES", "rotation_from_axes", "candidate_rotations", "Pose", "recover_pose", "axes_of_rotation"]
 
 AXES = {
     "x": np.array([1.0, 0.0, 0.0]), "-x": np.array([-1.0, 0.0, 0.0]),
@@ -41,6 +48,8 @@ AXES = {
 DEFAULT_UPS = ("y", "z")
 #: indexed models whose wrong-pose descriptors pose recovery compares against
 TURNED_MODELS = 250
+#: confidence from which a recovered pose counts as sure (see the module docstring)
+SURE_CONFIDENCE = 0.05
 
 
 def rotation_from_axes(up: str = "y", front: str = "z") -> np.ndarray:
@@ -88,8 +97,13 @@ class Pose:
     distance: float
     neighbour: str  # asset id of the nearest known model in that pose
 
+    @property
+    def sure(self) -> bool:
+        """True when ``confidence >= SURE_CONFIDENCE`` (right 96 % of the time when measured)."""
+        return self.confidence >= SURE_CONFIDENCE
+
     def as_dict(self) -> dict:
-        return {"up": self.up, "front": self.front, "confidence": round(self.confidence, 4),
+        return {"up": self.up, "front": self.front, "confidence": round(self.confidence, 4), "sure": self.sure,
                 "distance": round(self.distance, 6), "neighbour": self.neighbour, "method": "index-vote"}
 
 

@@ -59,12 +59,14 @@ def test_pose_recovered_for_turned_models(library):
     """Held-out models turned by random quarter turns (and y/z swaps) come back
     to their canonical pose (symmetric turns count as right).
 
-    The issue's target is 90 %; measured here: 29 of 40 (see the README),
-    so this guards the measured level, not the target."""
+    The issue's target is 90 %; measured here: 29 of 40 overall (see the
+    README), so this guards the measured level, not the target; the poses
+    reported as sure (20 of these 40) are right 95 % of the time."""
     idx, held = library
     rng = np.random.default_rng(11)
     cands = [c for c in candidate_rotations() if c[0] in ("y", "z")]
     ok = 0
+    sure = []
     for asset in held:
         mesh = asset.load_mesh()
         true_v = np.asarray(mesh.vertices)
@@ -78,8 +80,13 @@ def test_pose_recovered_for_turned_models(library):
         same = np.allclose(np.asarray(pose.rotation).reshape(3, 3), rot) or (
             np.allclose(np.ptp(got, axis=0), np.ptp(ref, axis=0), atol=1e-3 * scale) and _chamfer(got, ref) < 0.02 * scale)
         ok += bool(same)
-    print(f"pose recovered for {ok} of {len(held)} held-out models")
+        if pose.sure:
+            sure.append(bool(same))
+    print(f"pose recovered for {ok} of {len(held)} held-out models; {sum(sure)} of the {len(sure)} sure ones")
     assert ok / len(held) >= 0.65, f"recovered {ok} of {len(held)}"
+    # the confidence means something: sure poses are right far more often than the rest
+    assert len(sure) >= 0.3 * len(held), f"only {len(sure)} of {len(held)} poses are sure"
+    assert sum(sure) / len(sure) >= 0.85, f"{sum(sure)} of {len(sure)} sure poses right"
 
 
 def _chamfer(a, b, n=800):
