@@ -38,7 +38,10 @@ correction would need data the metadata does not hold.
 Floor
 -----
 iTHOR rooms: the x-z extent of the ``Floor`` object's axis-aligned box (a
-rectangle; L-shaped rooms get their bounding rectangle), ``floor_y`` its top.
+rectangle; L-shaped rooms get their bounding rectangle), ``floor_y`` its top,
+then trimmed to the walls (below): the ``Floor`` box reaches under the walls
+and, in some rooms, metres past them (wall-mounted objects stood a median
+0.30 m inside it).
 RoboTHOR apartments have **no** ``Floor`` object (none of the 75): we take the
 x-z extent of the axis-aligned boxes of *all* objects of the apartment
 (pickupable ones and wall paintings included: paintings hang on the walls, so
@@ -48,6 +51,18 @@ is several rooms whose interior walls are not in the metadata: it is one
 ``Room`` of type ``apartment``. ``Room.extra["floor_from"]`` says which rule
 applied. Ceiling height is not in the metadata either: ``max(2.5, highest
 object top above the floor)``.
+
+Both rectangles are then trimmed to the walls (:func:`_trim_to_walls`): each
+side with a wall-mounted object (:data:`WALL_MOUNTED_TYPES`, flat against
+that side) or a window on it moves in to the outermost such wall surface,
+never past the outermost box or footprint of any object (window dressing
+aside), so no object is moved outside the floor; sides without such evidence
+stay.
+``Room.extra["floor_trim"]`` says per side how far it moved and on what
+evidence (``"x- 0.312 m (2 wall-mounted, 1 windows); x+ 0 (no evidence); ..."``)
+and ``Room.extra["floor_trim_x-"]`` (``x+``, ``z-``, ``z+``) hold the
+distances in metres. The iTHOR sides move by a median 0.25 m; the RoboTHOR
+extents do not move (the figures are in :func:`_trim_to_walls`).
 
 Openings
 --------
@@ -109,7 +124,7 @@ from index.safezip import SafeZip
 from index.sources import source_path
 
 from ..errors import CorpusError
-from ..room import Opening, PlacedObject, Room, wrap_angle
+from ..room import Opening, PlacedObject, Room, box_corners, wrap_angle
 from .report import ReaderResult
 
 __all__ = [
@@ -186,6 +201,25 @@ SWAP_TOL_DEG = 10.0  # yaw within this of +-90: swap the axis-aligned x and z
 SOLVE_LIMIT_DEG = 35.0  # beyond this from an axis the axis-aligned box cannot be un-rotated
 DEFAULT_HEIGHT = 2.5
 ROBOTHOR_FLOOR_BAND = 0.2
+WALL_MAX_DEPTH = 0.25  # a wall-mounted object's box is at most this deep across its wall (and deeper than wide)
+WINDOW_MAX_DEPTH = 0.3  # deeper window boxes (a few reach 0.4 to 2.8 m) say nothing reliable about the wall
+MIN_WALL_EVIDENCE = 1  # pieces of evidence a side needs before it moves in
+MIN_FLOOR_SIDE = 0.5  # a trim never leaves a rectangle side shorter than this
+
+#: Types whose boxes may lie partly outside the floor: they sit in or on the walls' openings.
+FLOOR_UNBOUNDED_TYPES = ("Floor", "Window", "Blinds", "Curtains")
+
+#: Rectangle sides in our frame, in the order used by the floor trim: the low and high x, the low and high z.
+FLOOR_SIDES = ("x-", "x+", "z-", "z+")
+
+#: Object types that hang flat on a wall: the back of the box is the wall's surface. The placement
+#: annotations of the procthor wheel mark Painting, LightSwitch, HandTowelHolder, TowelHolder and
+#: ToiletPaperHanger ``onWall``; Mirror and Poster are not annotated but hang on walls too (66 of
+#: the 67 iTHOR mirrors and all 10 posters are at least 0.5 m up, 66 mirrors and all posters are
+#: boxes under 0.25 m deep). Of the 385 iTHOR and 268 RoboTHOR records of these types, 383 and 268
+#: are at most :data:`WALL_MAX_DEPTH` deep across one wall and count as evidence.
+WALL_MOUNTED_TYPES = ("Painting", "Poster", "Mirror", "LightSwitch", "HandTowelHolder", "TowelHolder",
+                      "ToiletPaperHanger")
 
 _CAMEL = re.compile(r"(?<=[a-z0-9])(?=[A-Z])|(?<=[A-Z])(?=[A-Z][a-z])")
 _REQUIRED = ("objectType", "objectId", "position", "rotation", "axisAlignedBoundingBox", "pickupable")
@@ -340,6 +374,22 @@ class _Obj:
             return np.array([w, h, d]), "aabb (un-rotated)"
         return np.array([big_x, h, big_z]), "aabb (yaw near 45 degrees, over-estimate)"
 
+    def xz_extent(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(lo, hi)`` ``(2,)`` (x, z) corners of everything this record occupies on the floor plan.
+
+        The union of the axis-aligned box, the oriented box (whose corners can
+        poke out of the axis-aligned one for round objects at an angle) and the
+        footprint the reader gives its :class:`PlacedObject` (position, yaw and
+        :meth:`size`; an over-estimate near 45 degrees).
+        """
+        size, _ = self.size()
+        c = self.footprint_centre()
+        pts = [self.lo[[0, 2]][None], self.hi[[0, 2]][None], box_corners([c[0], 0.0, c[1]], self.yaw, size)]
+        if self.oobb is not None:
+            pts.append(self.oobb[:, [0, 2]])
+        pts = np.concatenate(pts, axis=0)
+        return pts.min(axis=0), pts.max(axis=0)
+
     def contains_point(self, p: np.ndarray, slack: float) -> bool:
         return bool(np.all(p >= self.lo - slack) and np.all(p <= self.hi + slack))
 
@@ -351,7 +401,138 @@ class _Obj:
 # one room
 
 
-def _floor_rect(objs: list, where: str) -> tuple[np.ndarray, float, str]:
+def _bounds_floor(o: _Obj) -> bool:
+    """True for a record whose box the trimmed floor must still contain (everything but the window dressing)."""
+    return o.type not in FLOOR_UNBOUNDED_TYPES
+
+
+def _wall_evidence(objs: list, lo: np.ndarray, hi: np.ndarray) -> list:
+    """Where wall-mounted objects and windows put each wall, as insets from the rectangle's sides.
+
+    Parameters
+    ----------
+    objs : list of _Obj
+    lo, hi : (2,) float
+        ``(x, z)`` corners of the current rectangle.
+
+    Returns
+    -------
+    list of 4 lists of ``(inset, kind)``
+        One list per side, in the order of :data:`FLOOR_SIDES`; ``inset`` is
+        metres inwards from that side (negative: outside it), ``kind`` is
+        ``"wall-mounted"`` or ``"window"``.
+    """
+    out = [[] for _ in FLOOR_SIDES]
+    for o in objs:
+        if o.type in WALL_MOUNTED_TYPES:
+            max_depth, kind = WALL_MAX_DEPTH, "wall-mounted"
+        elif o.type == "Window":
+            max_depth, kind = WINDOW_MAX_DEPTH, "window"
+        else:
+            continue
+        ext = (o.hi - o.lo)[[0, 2]]
+        axis = int(np.argmin(ext))  # 0: the box is thin along x, so it is on an x side
+        depth = float(ext[axis])
+        if depth > max_depth or depth >= ext[1 - axis]:
+            continue  # not flat against one wall
+        a = 0 if axis == 0 else 2  # index in the (x, y, z) box
+        low = float(o.lo[a] - lo[axis])  # gap of the face towards the low side
+        high = float(hi[axis] - o.hi[a])
+        side = 2 * axis + (0 if low <= high else 1)
+        outer = low if low <= high else high
+        # a wall-mounted object's back is the wall's surface; a window's box spans the wall and
+        # its inner face is the surface (measured on the 55 window / wall-mounted pairs on one
+        # side of an iTHOR rectangle: inner face minus the outermost wall-mounted back, median
+        # -0.3 cm, quartiles -23 cm and +4 cm, 90th percentile +9 cm)
+        out[side].append((outer if kind == "wall-mounted" else outer + depth, kind))
+    return out
+
+
+def _trim_to_walls(objs: list, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, dict]:
+    """Move each side of the rectangle in to the wall that wall-mounted objects and windows show.
+
+    Rule, per side: with at least :data:`MIN_WALL_EVIDENCE` pieces of
+    evidence (:func:`_wall_evidence`: the back of a wall-mounted object, the
+    inner face of a window) the side moves in to the outermost of them, but
+    never past the outermost point of what any record except
+    :data:`FLOOR_UNBOUNDED_TYPES` occupies (:meth:`_Obj.xz_extent`: its
+    axis-aligned box, oriented box and reader footprint; kept objects,
+    pickupable ones, parts and fixtures alike), so no object that lay inside
+    the rectangle ends up outside it; it never moves out. A side without
+    evidence stays as it was. A wall-mounted object is itself one of the
+    bounding records, so on its side the new edge is the outermost object
+    there; a window alone can stop short of that.
+
+    Why the bound is that wide: bounded by the kept objects' axis-aligned
+    boxes only, 7 shower heads, shower doors and a shelf of 4 bathrooms (a
+    shower recess) fell outside the trimmed floor; bounded by every record's
+    axis-aligned box only, 20 oriented footprints (lamps, plants, bins at an
+    angle) still crossed it by 1 to 14 cm.
+
+    Measured on the 120 iTHOR rooms (the ``Floor`` box): 337 of 480 sides
+    have evidence (184 of them a single piece), 309 move by more than 1 cm;
+    over the 337, a median 0.25 m (10th and 90th percentiles 0.03 and
+    0.86 m: some ``Floor`` boxes reach metres past the last wall, bathrooms
+    and living rooms most); the floor area drops by a median 15 % (at most
+    61 %). Gap
+    (:func:`synthesis.learn.walls.wall_attributes`) between the footprint
+    box of a wall-mounted object (:data:`WALL_MOUNTED_TYPES`, 385 objects)
+    and its nearest floor edge: median 0.299 m before, 0.012 m after (share
+    within 0.1 m: 16 % before, 75 % after); beds 0.333 m before, 0.108 m
+    after (beds mostly stand against walls without a wall-mounted object or
+    window; those sides stay); all 1,467 kept iTHOR objects 0.374 m before,
+    0.133 m after. No footprint that lay inside the rectangle crosses the
+    trimmed one (of 6,253 objects with pickupable ones; 1 mirror centre lay
+    outside the ``Floor`` box before and still does). RoboTHOR (rectangle =
+    extent of all objects, paintings included): 193 of 300 sides have
+    evidence and none moves by more than 1 cm (the paintings already make
+    the extent).
+
+    Returns
+    -------
+    lo, hi : (2,) float
+        The new ``(x, z)`` corners.
+    trim : dict
+        ``{side: (moved_m, n_wall_mounted, n_windows)}`` for each of
+        :data:`FLOOR_SIDES`.
+    """
+    evidence = _wall_evidence(objs, lo, hi)
+    extents = [o.xz_extent() for o in objs if _bounds_floor(o)]
+    lo, hi = np.array(lo, dtype=np.float64), np.array(hi, dtype=np.float64)
+    new_lo, new_hi = lo.copy(), hi.copy()
+    trim = {}
+    for side, name in enumerate(FLOOR_SIDES):
+        axis, is_high = divmod(side, 2)
+        ev = evidence[side]
+        n_mounted = sum(kind == "wall-mounted" for _, kind in ev)
+        moved = 0.0
+        if len(ev) >= MIN_WALL_EVIDENCE:
+            wall = min(inset for inset, _ in ev)
+            if extents:
+                faces = [hi[axis] - e_hi[axis] if is_high else e_lo[axis] - lo[axis] for e_lo, e_hi in extents]
+                wall = min(wall, min(faces))
+            moved = max(0.0, float(wall))
+        if is_high:
+            new_hi[axis] = hi[axis] - moved
+        else:
+            new_lo[axis] = lo[axis] + moved
+        trim[name] = (moved, n_mounted, len(ev) - n_mounted)
+    for axis in (0, 1):  # cannot happen with kept objects; guard the degenerate case anyway
+        if new_hi[axis] - new_lo[axis] < MIN_FLOOR_SIDE:
+            new_lo[axis], new_hi[axis] = lo[axis], hi[axis]
+            for name in FLOOR_SIDES[2 * axis : 2 * axis + 2]:
+                trim[name] = (0.0, *trim[name][1:])
+    return new_lo, new_hi, trim
+
+
+def _floor_rect(objs: list, where: str) -> tuple[np.ndarray, float, str, dict]:
+    """The floor rectangle ``(4, 2)``, ``floor_y``, the rule used and the trim per side.
+
+    The starting rectangle is the ``Floor`` box (iTHOR) or the extent of all
+    objects (RoboTHOR); both are then trimmed to the walls by
+    :func:`_trim_to_walls` (the iTHOR ``Floor`` box reaches under the walls:
+    wall-mounted objects stood a median 0.30 m inside it).
+    """
     floors = [o for o in objs if o.type == "Floor"]
     if floors:
         f = floors[0]
@@ -365,9 +546,9 @@ def _floor_rect(objs: list, where: str) -> tuple[np.ndarray, float, str]:
         near = bottoms[np.abs(bottoms) <= ROBOTHOR_FLOOR_BAND]
         fy = float(np.median(near)) if len(near) else float(bottoms.min())
         how = "extent of all objects (no Floor object)"
-    x0, z0, x1, z1 = lo[0], lo[2], hi[0], hi[2]
+    (x0, z0), (x1, z1), trim = _trim_to_walls(objs, lo[[0, 2]], hi[[0, 2]])
     rect = np.array([[x0, z0], [x1, z0], [x1, z1], [x0, z1]])
-    return rect, fy, how
+    return rect, fy, how, trim
 
 
 def _window(o: _Obj, rect: np.ndarray) -> Opening:
@@ -422,7 +603,7 @@ def _read_room(records, key: str, index: int, source_name: str, include_pickupab
         raise CorpusError(f"{where}: a room must be a list of object records, found {type(records).__name__}")
     objs = [_Obj(rec, f"{where} object {j}") for j, rec in enumerate(records)]
     by_id = {o.oid: o for o in objs}
-    rect, floor_y, floor_from = _floor_rect(objs, where)
+    rect, floor_y, floor_from, trim = _floor_rect(objs, where)
 
     kept, windows, parts, fixtures = [], [], [], []
     for o in objs:
@@ -516,6 +697,11 @@ def _read_room(records, key: str, index: int, source_name: str, include_pickupab
         objects=objects,
         extra={
             "floor_from": floor_from,
+            "floor_trim": "; ".join(
+                f"{side} {m:.3f} m ({nm} wall-mounted, {nw} windows)" if (nm or nw) else f"{side} 0 (no evidence)"
+                for side, (m, nm, nw) in trim.items()
+            ),
+            **{f"floor_trim_{side}": float(m) for side, (m, _, _) in trim.items()},
             "doors": "none in source (the metadata has no door objects)",
             "height_from": "max(2.5, highest object top)",
             "scene_key": key,

@@ -104,7 +104,9 @@ def test_tiny_room_conversion():
     assert len(res.rooms) == 1
     room = res.rooms[0]
     assert room.source == "ithor" and room.room_type == "kitchen"
-    assert np.isclose(room.area, 4.0 * 3.0)
+    # the window's inner face (Unity x = -1.95, ours +1.95) is the x+ wall: that side moves in 5 cm
+    assert np.isclose(room.area, 3.95 * 3.0)
+    assert np.isclose(room.extra["floor_trim_x+"], 0.05) and room.extra["floor_trim_x-"] == 0.0
     assert np.isclose(room.floor_y, 0.0)
     cats = [o.category for o in room.objects]
     assert cats == ["dining table", "desk lamp"]
