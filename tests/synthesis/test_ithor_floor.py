@@ -21,31 +21,7 @@ from synthesis.readers.ithor import (
     thor_label,
 )
 
-# ---------------------------------------------------------------------------
-# a tiny iTHOR-like room (Unity coordinates: our x is minus Unity x)
-
-
-def _box(lo, hi):
-    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    corners = [[x, y, z] for x in (hi[0], lo[0]) for y in (hi[1], lo[1]) for z in (hi[2], lo[2])]
-    return {"cornerPoints": corners}
-
-
-def _rec(otype, oid, lo, hi, yaw=0.0, pickupable=False):
-    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    c = (lo + hi) / 2
-    return {
-        "objectType": otype,
-        "objectId": oid,
-        "assetId": "",
-        "name": oid,
-        "position": {"x": c[0], "y": lo[1], "z": c[2]},
-        "rotation": {"x": 0.0, "y": yaw, "z": 0.0},
-        "axisAlignedBoundingBox": _box(lo, hi),
-        "objectOrientedBoundingBox": None,
-        "pickupable": pickupable,
-        "parentReceptacles": None,
-    }
+from test_ithor import _rec  # noqa: E402  (the same tiny-record builder)
 
 
 def _data(records, key="bedrooms"):
