@@ -28,12 +28,17 @@ face it far more often than not (see ``tests/synthesis/test_ithor.py``).
 centre). Mirroring a layout is harmless for layout statistics, but mixing the
 two handednesses would not be: this is the one place the conversion happens.
 
-Fronts are the models' own: the local +z of iTHOR's ``Bed_*`` models is the
-**headboard** end (28 of 32 iTHOR beds have their +z end at the nearest wall,
-and side tables stand at the +z end 18 times out of 20), while RoboTHOR's
-``RoboTHOR_bed_*`` models differ from model to model. We keep the source's
-yaw: relative transforms stay consistent per model, and a per-model front
-correction would need data the metadata does not hold.
+Fronts are the models' own except where a model family is known to face
+the other way (:data:`FRONT_TURNS`): the local +z of the ``Bed_*`` models is
+their **headboard** end (28 of 32 iTHOR beds and 12 of 17 RoboTHOR ones have
+their +z end nearer a wall, side tables stand at the +z end 19 times out of
+21), against the convention every other source follows (a bed's front is its
+foot end, the headboard at the back against the wall; the
+``RoboTHOR_bed_*`` models already have it at -z for 24 of 33). Their yaw is
+turned by pi (``PlacedObject.extra["front_turn_deg"]`` records it; the
+footprint is unchanged), so beds pooled by category share one front: after
+the turn the back of 60 of the 82 beds is the end nearer a wall (29 before)
+(``tests/synthesis/test_ithor_floor.py``).
 
 Floor
 -----
@@ -133,6 +138,7 @@ __all__ = [
     "PART_TYPES",
     "FIXTURE_TYPES",
     "LABEL_OVERRIDES",
+    "FRONT_TURNS",
     "thor_label",
     "unity_to_world",
     "unity_yaw",
@@ -201,6 +207,8 @@ SWAP_TOL_DEG = 10.0  # yaw within this of +-90: swap the axis-aligned x and z
 SOLVE_LIMIT_DEG = 35.0  # beyond this from an axis the axis-aligned box cannot be un-rotated
 DEFAULT_HEIGHT = 2.5
 ROBOTHOR_FLOOR_BAND = 0.2
+#: assetId prefix -> turn (radians) added to the yaw so the model's local +z is its front (see above)
+FRONT_TURNS = {"Bed_": float(np.pi)}
 WALL_MAX_DEPTH = 0.25  # a wall-mounted object's box is at most this deep across its wall (and deeper than wide)
 WINDOW_MAX_DEPTH = 0.3  # deeper window boxes (a few reach 0.4 to 2.8 m) say nothing reliable about the wall
 MIN_WALL_EVIDENCE = 1  # pieces of evidence a side needs before it moves in
@@ -671,12 +679,17 @@ def _read_room(records, key: str, index: int, source_name: str, include_pickupab
         extra["size_from"] = size_from
         fx, fz = o.footprint_centre()
         asset_id = str(o.rec.get("assetId") or "")
+        yaw = o.yaw
+        turn = next((t for prefix, t in FRONT_TURNS.items() if asset_id.startswith(prefix)), 0.0)
+        if turn:
+            yaw = wrap_angle(yaw + turn)
+            extra["front_turn_deg"] = float(np.degrees(turn))
         objects.append(
             PlacedObject(
                 asset_key=asset_id or o.type,
                 category=thor_label(o.type),
                 position=[fx, o.bottom, fz],
-                yaw=o.yaw,
+                yaw=yaw,
                 size=size,
                 name=str(o.rec.get("name") or o.oid),
                 parent=parent,

@@ -207,3 +207,33 @@ def test_trim_moves_objects_nowhere_outside(corpus, floor_boxes):
                 assert np.all(c >= lo - 1e-9) and np.all(c <= hi + 1e-9), (r.id, o.name)
     assert n_in > 1400
     assert n_moved > 250  # measured 309 of 480 iTHOR sides
+
+
+def _gap_to_boundary(points: np.ndarray, floor: np.ndarray) -> np.ndarray:
+    """Distance of each (x, z) point to the nearest edge of the floor polygon."""
+    a, b = floor, np.roll(floor, -1, axis=0)
+    ab = b - a
+    t = np.clip(((points[:, None, :] - a[None]) * ab[None]).sum(-1) / (ab * ab).sum(-1)[None], 0.0, 1.0)
+    nearest = a[None] + t[..., None] * ab[None]
+    return np.linalg.norm(points[:, None, :] - nearest, axis=-1).min(axis=1)
+
+
+@pytest.mark.realdata
+def test_bed_backs_face_the_walls_after_the_front_turn(corpus):
+    """Every bed family ends with its headboard at local -z (the back, against a wall)."""
+    back_nearer, turned, n = 0, 0, 0
+    for r in corpus.rooms:
+        floor = np.asarray(r.floor, dtype=float)
+        for o in r.objects:
+            if o.category != "bed":
+                continue
+            c = np.array([o.position[0], o.position[2]])
+            f = np.array([np.sin(o.yaw), np.cos(o.yaw)])
+            half = o.size[2] / 2.0
+            back, front = _gap_to_boundary(np.stack([c - f * half, c + f * half]), floor)
+            back_nearer += back < front
+            turned += "front_turn_deg" in o.extra
+            n += 1
+    # measured: 82 beds, 49 of them Bed_* models turned by pi; backs nearer a wall for 60 (29 before the turn)
+    assert n >= 60 and turned >= 30
+    assert back_nearer / n >= 0.65, f"{back_nearer} of {n} beds have their back nearer a wall"
