@@ -11,7 +11,7 @@ z by depth; the angle is kept). METHOD.md "Unseen models".
 
 The index knows nothing of layouts: the caller passes
 ``templates_for(donor_id, partner) -> (n, 4) array or None`` (synthesis
-wires it to :meth:`synthesis.learn.LayoutPriors.template`).
+wires it to :meth:`synthesis.learn.LayoutPriors.template` in :mod:`synthesis.learn.unseen`).
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["MergedTemplate", "merge_templates", "rescale_samples"]
+__all__ = ["MergedTemplate", "merge_templates", "query_size", "rescale_samples"]
 
 
 @dataclass(frozen=True)
@@ -63,6 +63,15 @@ def rescale_samples(samples, size_from, size_to) -> np.ndarray:
     return s
 
 
+def query_size(index, query) -> np.ndarray:
+    """``(3,)`` (w, h, d) of a query: its indexed size, a mesh's extent, or a mesh file's posed size."""
+    if isinstance(query, str) and query in index:
+        return np.asarray(index.get(query).size, dtype=np.float64)
+    if hasattr(query, "extents"):
+        return np.asarray(query.extents, dtype=np.float64)
+    return np.asarray(index.posed_query_asset(query).size, dtype=np.float64)
+
+
 def merge_templates(index, query, partner: str, templates_for, k: int = 10, cutoff: float = 0.95, size=None) -> MergedTemplate:
     """The merged template of ``query`` with ``partner`` from its similar known models.
 
@@ -90,12 +99,7 @@ def merge_templates(index, query, partner: str, templates_for, k: int = 10, cuto
     """
     matches = index.similar(query, k=k)
     if size is None:
-        if isinstance(query, str) and query in index:
-            size = index.get(query).size
-        elif hasattr(query, "extents"):
-            size = query.extents
-        else:
-            size = index.posed_query_asset(query).size
+        size = query_size(index, query)
     parts, donors, scores, used = [], [], [], []
     for m in matches:
         if m.score < cutoff:

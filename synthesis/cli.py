@@ -318,13 +318,13 @@ def _load_priors(name: str):
 
 
 def _class_key(priors, name: str) -> str:
-    if name in priors.classes_:
-        return name
-    for prefix in ("cat:", "model:"):
-        if prefix + name in priors.classes_:
-            return prefix + name
-    near = [c for c in priors.classes_ if name.lower() in c.lower()][:8]
-    raise typer.BadParameter(f"no class {name!r} in these priors; for example {near or priors.classes_[:8]}")
+    from .errors import PriorsError
+    from .learn.unseen import partner_key
+
+    try:
+        return partner_key(priors, name)
+    except PriorsError as exc:
+        raise typer.BadParameter(str(exc).removeprefix("partner: ")) from None
 
 
 @priors_app.command("show")
@@ -344,6 +344,45 @@ def priors_show(
     except KeyError as exc:
         raise typer.BadParameter(str(exc.args[0])) from None
     err.print(f"wrote {output}")
+
+
+@priors_app.command("unseen")
+def priors_unseen(
+    query: str = typer.Argument(..., help="An indexed asset id or a mesh file (a model the priors may never have seen)."),
+    partner: str = typer.Argument(..., help="Partner class (e.g. chair, cat:chair, model:eTeks#chair)."),
+    priors: str = typer.Option("sh3d", help="Priors set name or folder (by model: its model keys are index ids)."),
+    k: int = typer.Option(10, "-k", help="Similar known models considered as donors."),
+    cutoff: float = typer.Option(0.95, help="Smallest calibrated similarity a donor needs."),
+    index_path: Optional[Path] = typer.Option(None, "--index", help="Index folder."),
+    json_out: bool = typer.Option(False, "--json", help="Print the samples and their donors as JSON."),
+):
+    """The template of a model with a partner class, borrowed from its similar known models when it has none."""
+    import numpy as np
+
+    from index.store import AssetIndex
+
+    from .learn.unseen import unseen_template
+
+    pr = _load_priors(priors)
+    idx = AssetIndex.open(index_path)
+    if query not in idx and not Path(query).is_file():
+        raise typer.BadParameter(f"{query!r} is neither an indexed asset id nor a mesh file", param_hint="QUERY")
+    got = unseen_template(pr, idx, query if query in idx else Path(query), partner, k=k, cutoff=cutoff)
+    m = got.merged
+    if json_out:
+        print(json.dumps({"query": query, "partner": got.partner, "source": got.source, "donors": list(m.donor_ids),
+                          "samples": m.samples.tolist(), "sample_donors": m.donors.tolist()}, indent=1))
+        return
+    table = Table(title=f"{query} -> {got.partner}: {len(m.samples)} samples ({got.source})")
+    for col in ("donor", "samples", "score"):
+        table.add_column(col)
+    for d in m.donor_ids:
+        sel = m.donors == d
+        sc = m.scores[sel]
+        table.add_row(d, str(int(sel.sum())), "-" if np.isnan(sc).all() else f"{float(sc[0]):.3f}")
+    out.print(table)
+    if got.source == "none":
+        err.print("no similar known model above the cut-off has a template with this partner; try a lower --cutoff or a larger -k")
 
 
 @priors_app.command("graph")
