@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The main job on the embedded default data: what the corpora hold, top-down
-# renders of real rooms, the shape index and a similar-model lookup.
+# renders of real rooms, the shape index, a similar-model lookup and a borrowed template.
 # Everything it writes goes into out/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,4 +23,6 @@ $F priors graph --priors ithor --out out/priors-graph-ithor.png
 echo "== furnish index build (shape index of the catalogue models; quick when already built)"
 $F index build
 $F similar "Scopia#bed1" -k 8 --image out/similar-Scopia-bed1.png
+echo "== furnish priors unseen (a model the homes never use borrows the template of similar known ones)"
+$F priors unseen "Blend Swap CC-BY#bedsideTable" "eTeks#workLamp"
 echo "demo done: see out/"
