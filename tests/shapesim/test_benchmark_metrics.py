@@ -2,25 +2,8 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
-
-BENCH = Path(__file__).resolve().parents[2] / "benchmarks"
-
-
-def _retrieval_module():
-    sys.path.insert(0, str(BENCH))
-    try:
-        spec = importlib.util.spec_from_file_location("bench_retrieval", BENCH / "retrieval.py")
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[spec.name] = mod  # dataclasses look their module up here
-        spec.loader.exec_module(mod)
-        return mod
-    finally:
-        sys.path.remove(str(BENCH))
+from bench_loader import load_benchmark
 
 
 def _naive(X, labels, libs, cross):
@@ -46,7 +29,7 @@ def _naive(X, labels, libs, cross):
 
 
 def test_metrics_match_the_slow_reference_with_and_without_own_library():
-    mod = _retrieval_module()
+    mod = load_benchmark("retrieval")
     rng = np.random.default_rng(0)
     labels = np.repeat(["a", "b", "c", "d"], [5, 4, 6, 3])
     libs = rng.choice(["x", "y", "z"], len(labels))
@@ -62,7 +45,7 @@ def test_metrics_match_the_slow_reference_with_and_without_own_library():
 
 
 def test_perfect_and_worst_rankings():
-    mod = _retrieval_module()
+    mod = load_benchmark("retrieval")
     labels = np.array(["a", "a", "b", "b"])
     libs = np.array(["x", "y", "x", "y"])
     perfect = np.array([[0, 1, 2, 3], [1, 0, 3, 2], [2, 3, 0, 1], [3, 2, 1, 0]])

@@ -3,40 +3,26 @@
 from __future__ import annotations
 
 import csv
-import importlib.util
-import sys
 from collections import Counter
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from bench_loader import BENCH, load_benchmark
+
 from shapesim import BEST, Descriptor, axis_rotations, best_pose
 
-BENCH = Path(__file__).resolve().parents[2] / "benchmarks"
 pytestmark = pytest.mark.realdata
-
-
-def _load(name):
-    sys.path.insert(0, str(BENCH))
-    try:
-        spec = importlib.util.spec_from_file_location(f"bench_{name}", BENCH / f"{name}.py")
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[spec.name] = mod  # dataclasses look their module up here
-        spec.loader.exec_module(mod)
-        return mod
-    finally:
-        sys.path.remove(str(BENCH))
 
 
 @pytest.fixture(scope="module")
 def catalogue():
-    common = _load("_common")
+    common = load_benchmark("_common")
     return {e.asset.id: e for e in common.load_sh3d_assets()}
 
 
 def test_label_file_is_what_the_script_builds(catalogue):
-    labels = _load("make_labels")
+    labels = load_benchmark("make_labels")
     committed = labels.LABELS_CSV.read_text(encoding="utf-8")
     rebuilt = labels.to_csv(labels.build_rows(catalogue.values()))
     assert committed == rebuilt, "run benchmarks/make_labels.py"
