@@ -72,7 +72,8 @@ def query_size(index, query) -> np.ndarray:
     return np.asarray(index.posed_query_asset(query).size, dtype=np.float64)
 
 
-def merge_templates(index, query, partner: str, templates_for, k: int = 10, cutoff: float = 0.95, size=None) -> MergedTemplate:
+def merge_templates(index, query, partner: str, templates_for, k: int = 10, cutoff: float = 0.95, size=None,
+                    matches=None) -> MergedTemplate:
     """The merged template of ``query`` with ``partner`` from its similar known models.
 
     Parameters
@@ -91,13 +92,16 @@ def merge_templates(index, query, partner: str, templates_for, k: int = 10, cuto
         beta = 0.1 cut-off).
     size : (3,) float, optional
         The new model's (w, h, d); default its indexed size or its mesh extent.
+    matches : list of Match, optional
+        ``index.similar(query, k=k)`` when the caller already has it (not searched again).
 
     Returns
     -------
     MergedTemplate
         Empty (0 samples) when no donor passes the cut-off or none has a template.
     """
-    matches = index.similar(query, k=k)
+    if matches is None:
+        matches = index.similar(query, k=k)
     if size is None:
         size = query_size(index, query)
     parts, donors, scores, used = [], [], [], []

@@ -22,8 +22,10 @@ so a caller never mistakes an empty or borrowed template for the model's own.
 
 from __future__ import annotations
 
+import os
 from collections import Counter
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -97,23 +99,30 @@ def unseen_template(priors, index, query, partner: str, k: int = 10, cutoff: flo
                                     np.ones(n), (query,))
             return UnseenTemplate(merged, "own", pk)
 
+    if isinstance(query, Path) or (isinstance(query, str) and os.path.exists(query)):
+        # a mesh file: recover its pose once, then query with the posed mesh
+        posed = index.posed_query_asset(query)
+        query, size = posed.load_mesh(), (posed.size if size is None else size)
+    if size is None:
+        size = query_size(index, query)
+    matches = index.similar(query, k=k)
+
     def model_template(donor, key):
         t = priors.template(f"model:{donor}", key)
         return None if t is None else t.samples
 
-    merged = merge_templates(index, query, pk, model_template, k=k, cutoff=cutoff, size=size)
+    merged = merge_templates(index, query, pk, model_template, k=k, cutoff=cutoff, size=size, matches=matches)
     if len(merged.samples):
         return UnseenTemplate(merged, "donors", pk)
     # fall back to the class the donors agree on: its category key, else a model of that label the priors know
-    matches = [m for m in index.similar(query, k=k) if m.score >= cutoff]
-    labels = Counter(m.label for m in matches if m.label and m.label != "other")
+    labels = Counter(m.label for m in matches if m.score >= cutoff and m.label and m.label != "other")
     for label, _ in labels.most_common():
         for key in _keys_of_label(priors, index, label):
             t = priors.template(key, pk)
             typical = priors.typical_size(key)
             if t is None or not len(t.samples) or typical is None:
                 continue
-            s = rescale_samples(t.samples, typical, query_size(index, query) if size is None else size)
+            s = rescale_samples(t.samples, typical, size)
             n = len(s)
             got = MergedTemplate(s, np.full(n, key, dtype=object), np.full(n, np.nan), (key,))
             return UnseenTemplate(got, "category", pk)
