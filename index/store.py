@@ -218,12 +218,7 @@ class AssetIndex:
                 if other is not None and not replace:
                     report.unchanged.append(asset.id if other == asset.id else f"{asset.id} (same mesh as {other})")
                     continue
-                mesh = asset.load_mesh()
-                vec = self.descriptor(mesh, asset.size)
-                if not np.isfinite(vec).all():
-                    raise AssetError(f"asset {asset.id!r}: descriptor is not finite")
-                self.catalogue.encode(vec, asset.id)  # fits the storage type, else this asset fails alone
-                staged.append((asset, vec, sha))
+                staged.append((asset, self._storable_descriptor(asset), sha))
             except FurnishError as exc:
                 report.failed.append((asset.id, str(exc)))
             finally:
@@ -242,6 +237,14 @@ class AssetIndex:
                     self.catalogue.bump_generation()
                 self._rebuild_faiss()
         return report
+
+    def _storable_descriptor(self, asset: Asset) -> np.ndarray:
+        """The asset's descriptor from its mesh, checked finite and storable (else a FurnishError naming it)."""
+        vec = self.descriptor(asset.load_mesh(), asset.size)
+        if not np.isfinite(vec).all():
+            raise AssetError(f"asset {asset.id!r}: descriptor is not finite")
+        self.catalogue.encode(vec, asset.id)  # fits the storage type, else this asset fails alone
+        return vec
 
     def upgrade(self, progress=None) -> AddReport:
         """Re-describe every asset from its mesh with this furnish's descriptor.
@@ -265,9 +268,7 @@ class AssetIndex:
         for rec in self.catalogue.records():
             try:
                 asset = self.catalogue.to_asset(rec)
-                vec = self.descriptor(asset.load_mesh(), asset.size)
-                if not np.isfinite(vec).all():
-                    raise AssetError(f"asset {asset.id!r}: descriptor is not finite")
+                vec = self._storable_descriptor(asset)
                 staged.append((rec["row"], asset.id, self.catalogue.encode(vec, asset.id)))
             except FurnishError as exc:
                 report.failed.append((rec["asset_id"], f"removed, cannot be re-described: {exc}"))
