@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The main job on the embedded default data: what the corpora hold, top-down
-# renders of real rooms, the shape index, a similar-model lookup and a borrowed template.
+# renders of real rooms, the shape index, a similar-model lookup, a borrowed template and an arranged room.
 # Everything it writes goes into out/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,4 +25,8 @@ $F index build
 $F similar "Scopia#bed1" -k 8 --image out/similar-Scopia-bed1.png
 echo "== furnish priors unseen (a model the homes never use borrows the template of similar known ones)"
 $F priors unseen "Blend Swap CC-BY#bedsideTable" "eTeks#workLamp"
+echo "== furnish arrange (the online stage: a real bedroom, emptied, furnished with catalogue models by priors learned from iTHOR)"
+$F arrange "2BedroomApartment/0-bedroom" eTeks#bed eTeks#bedsideTable "Blend Swap CC-BY#bedsideTable" eTeks#workLamp eTeks#workLamp \
+    eTeks#wardrobe eTeks#squareTable eTeks#chair --priors ithor --seed 1 \
+    --out out/arranged-bedroom.json --image out/arranged-bedroom.png --glb out/arranged-bedroom.glb
 echo "demo done: see out/"

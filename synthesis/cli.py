@@ -413,6 +413,65 @@ def priors_pairs(
         print(f"{r['a']}\t{r['b']}\tn={r['n_samples']}\trooms={r['cooccurrence']}\tstrength={r['d_value']:.2f}\tz={r['z']:.1f}\trelated={r['related']}")
 
 
+@app.command("arrange")
+def arrange_cmd(
+    room: str = typer.Argument(..., help="A furnish-room JSON file, or a corpus room id (its furniture is ignored; see 'furnish corpus rooms')."),
+    items: List[str] = typer.Argument(..., help="Furniture: indexed asset ids, mesh files, or LABEL[:WxHxD] boxes (metres)."),
+    corpus: str = typer.Option("sh3d-homes", help="Corpus of a room id: sh3d-homes or ithor."),
+    priors: str = typer.Option("sh3d", help="Priors set name or folder."),
+    seed: int = typer.Option(0, help="Seed of every random choice (one seed, one arrangement)."),
+    proxy: str = typer.Option("mesh", help="Collision proxies: mesh (height bands of convex footprints) or box."),
+    output: Path = typer.Option(Path("out/arranged.json"), "--out", "-o", help="JSON of the arranged room."),
+    image: Optional[Path] = typer.Option(None, help="Also write a top-down PNG."),
+    glb: Optional[Path] = typer.Option(None, help="Also write a binary glTF scene."),
+    index_path: Optional[Path] = typer.Option(None, "--index", help="Index folder (default $FURNISH_HOME/index)."),
+):
+    """Arrange a furniture list in a room: groups, wall priors, template matching with mesh-accurate collision."""
+    from index.store import AssetIndex, default_index_path
+
+    from .online.arrange import Arranger
+    from .online.export import object_world_mesh, room_from_json, write_glb, write_room_json
+    from .render import render_room
+
+    if Path(room).suffix.lower() == ".json" or Path(room).is_file():
+        target = room_from_json(room)
+    else:
+        from .corpus import find_room, load_rooms
+
+        try:
+            target = find_room(load_rooms(corpus), room)
+        except KeyError as exc:
+            raise typer.BadParameter(str(exc.args[0]), param_hint="ROOM") from None
+    import numpy as np
+
+    folder = index_path or default_index_path()
+    idx = AssetIndex.open(folder) if folder.exists() else None  # boxes need no index
+    result = Arranger(_load_priors(priors), idx, proxy=proxy).arrange(target, items, seed=seed)
+    summary = result.summary()
+    write_room_json(result.room, output, extra={"arrangement": summary})
+    err.print(f"wrote {output}")
+    table = Table("item", "class key", "from", "group", "x", "z", "yaw°")
+    for o in summary["objects"]:
+        table.add_row(o["item"], o["key"], o["key_source"] + (f" ({o['donor']})" if o["donor"] else ""),
+                      f"{o['group']}{'*' if o['dominant'] else ''}", f"{o['position'][0]:.2f}", f"{o['position'][2]:.2f}",
+                      f"{np.degrees(o['yaw']):.0f}")
+    out.print(table)
+    sv = summary["solver"]
+    out.print(f"solver: {sv['iterations']} iterations, template cost {sv['template_cost']:.2f}, deepest overlap "
+                  f"{sv['max_overlap_m'] * 100:.1f} cm, deepest outside/opening {sv['max_outside_m'] * 100:.1f} cm; "
+                  f"{summary['timings_ms']['total']:.0f} ms (arranging {summary['timings_ms']['total'] - summary['timings_ms']['resolve']:.0f} ms)")
+    if image:
+        meshes = {id(o): it.mesh for it, o in zip(result.items, result.room.objects)}
+
+        def source(obj):
+            m = meshes.get(id(obj))
+            return None if m is None else object_world_mesh(m[0], m[1], obj.position, obj.yaw)
+
+        err.print(f"wrote {render_room(result.room, image, mesh_source=source, title=f'{target.id} arranged (seed {seed})')}")
+    if glb:
+        err.print(f"wrote {write_glb(result, glb)}")
+
+
 def main() -> None:
     """Console-script entry point."""
     try:

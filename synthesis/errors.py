@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from index.errors import ArchiveError, AssetError, DataSourceError, FurnishError
 
-__all__ = ["FurnishError", "ArchiveError", "AssetError", "DataSourceError", "RoomError", "CorpusError", "PriorsError"]
+__all__ = ["FurnishError", "ArchiveError", "AssetError", "DataSourceError", "RoomError", "CorpusError", "PriorsError", "SynthesisError"]
 
 
 class RoomError(FurnishError, ValueError):
@@ -17,3 +17,7 @@ class CorpusError(FurnishError, ValueError):
 
 class PriorsError(FurnishError, ValueError):
     """Layout priors that cannot be loaded (missing, other format, damaged)."""
+
+
+class SynthesisError(FurnishError, ValueError):
+    """A synthesis request that cannot be carried out: bad item, room or parameter."""

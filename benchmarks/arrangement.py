@@ -1,0 +1,190 @@
+"""The online stage on real rooms: speed, collisions judged on the meshes, templates kept.
+
+Each Sweet Home 3D example-home room with at least ``--min-objects`` pieces
+of catalogue furniture is emptied and re-furnished with its own furniture
+list (the catalogue models, meshes from the shape index) by
+:class:`synthesis.online.arrange.Arranger`, ``--seeds`` seeds each, with the
+priors learned from iTHOR/RoboTHOR (``--priors``; out of sample: those rooms
+are not these). Variants:
+
+* ``mesh``: the default (height bands of convex footprints from each mesh);
+* ``box``: bounding-box proxies, the baseline METHOD.md keeps;
+* ``no-pbd``: mesh proxies, group placement only (no template matching).
+
+Every result is judged by code that shares nothing with the optimiser
+(:mod:`synthesis.online.meshcheck`: fcl on the triangles, its own room test):
+
+* ``collide``: share of arrangements with a pair of meshes in collision
+  (touching and standing on each other do not count: the pair must still
+  collide when moved 1 cm in each of 10 directions), and colliding pairs per
+  arrangement;
+* ``outside``: share of arrangements with a mesh more than 2 cm out of the floor;
+* ``door``: share with a floor-standing mesh inside a door's 0.8 m clearance
+  (by more than 2 cm, on the mesh's plan-view hull);
+* ``tpl ok``: share of template constraints whose pair ends within 0.25 m of
+  one of its template's samples;
+* ``tucked``: chairs whose mesh hull overlaps a table's or desk's in plan
+  (a chair pushed under the top: possible with mesh proxies only);
+* ``ms``: arranging time (groups, placement, solver; median and p90) and the
+  one-off resolve time (meshes loaded, proxies built).
+
+The human layouts of the same rooms go through the same checker as a
+reference (``human``). Writes ``benchmarks/results/arrangement.json`` and prints a
+table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import REPO, format_table, write_json  # noqa: E402
+
+
+def rooms_with_catalogue_furniture(index, min_objects: int):
+    """``[(room, [asset ids])]``: emptied SH3D rooms and their furniture that the index holds."""
+    from synthesis.corpus import load_rooms
+
+    out, skipped = [], 0
+    for room in load_rooms("sh3d-homes").rooms:
+        ids = [o.asset_key for o in room.objects if o.asset_key in index and o.size[1] > 0.03]
+        skipped += len(room.objects) - len(ids)
+        if len(ids) >= min_objects:
+            out.append((room, ids))
+    return out, skipped
+
+
+def _hull(v):
+    import shapely
+
+    return shapely.MultiPoint(np.asarray(v)[:, [0, 2]]).convex_hull
+
+
+def judge(arr, meshes, tol: float = 0.01) -> dict:
+    """Independent checks of one arrangement (module docstring)."""
+    import shapely
+
+    from synthesis.online.collide import obstacles_for_room
+    from synthesis.online.export import object_world_mesh
+    from synthesis.online.meshcheck import mesh_collisions, mesh_outside_room
+
+    pos, yaw = arr.positions, arr.yaws
+    pairs = mesh_collisions(meshes, pos, yaw, tol=tol)
+    outside = [o for o in mesh_outside_room(meshes, pos, yaw, arr.room.floor, tol=0.02)]
+    world = [object_world_mesh(m[0], m[1], p, y)[0] for m, p, y in zip(meshes, pos, yaw)]
+    hulls = [_hull(w) for w in world]
+    doors = [shapely.Polygon(poly) for (y0, y1, poly), op in zip(obstacles_for_room(arr.room), arr.room.doors + arr.room.windows)
+             if op.kind == "door"]
+    on_floor = [abs(p[1] - arr.room.floor_y) < 0.05 for p in pos]
+    door = sum(1 for h, f in zip(hulls, on_floor) if f and any(h.intersection(d).buffer(0).area > 0 and
+                                                            h.buffer(-0.02).intersects(d) for d in doors))
+    labels = [o.category for o in arr.room.objects]
+    tucked = sum(1 for i, a in enumerate(labels) if a == "chair" for j, b in enumerate(labels)
+                 if b in ("dining table", "desk", "coffee table") and hulls[i].buffer(-0.01).intersects(hulls[j]))
+    err = np.asarray(arr.report.template_error)
+    return {"pairs": len(pairs), "outside": len(outside), "door": door, "tucked": tucked,
+            "tpl_n": int(len(err)), "tpl_ok": int((err < 0.25).sum())}
+
+
+def judge_human(room, index, meshes_of, tol: float = 0.01) -> dict:
+    from synthesis.online.meshcheck import mesh_collisions, mesh_outside_room
+
+    objs = [o for o in room.objects if o.asset_key in index and o.size[1] > 0.03]
+    meshes = [meshes_of(o.asset_key, o.size) for o in objs]
+    pos = np.stack([o.position for o in objs])
+    yaw = np.array([o.yaw for o in objs])
+    return {"pairs": len(mesh_collisions(meshes, pos, yaw, tol=tol)), "outside": len(mesh_outside_room(meshes, pos, yaw, room.floor, tol=0.02))}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--priors", default="ithor", help="priors set name or folder (default ithor)")
+    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--min-objects", type=int, default=3)
+    ap.add_argument("--rooms", type=int, default=0, help="at most this many rooms (0: all)")
+    ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "arrangement.json")
+    args = ap.parse_args(argv)
+
+    from index.store import AssetIndex
+    from synthesis.learn.priors import LayoutPriors, default_priors_path
+    from synthesis.online.arrange import Arranger
+
+    index = AssetIndex.open()
+    pdir = Path(args.priors) if Path(args.priors).exists() else default_priors_path(args.priors)
+    priors = LayoutPriors.load(pdir)
+    rooms, skipped = rooms_with_catalogue_furniture(index, args.min_objects)
+    if args.rooms:
+        rooms = rooms[: args.rooms]
+    print(f"{len(rooms)} rooms, {sum(len(i) for _, i in rooms)} pieces ({skipped} pieces not in the index left out)", flush=True)
+    variants = {"mesh": dict(proxy="mesh"), "box": dict(proxy="box"), "no-pbd": dict(proxy="mesh", iterations=0, settle=0)}
+    arrangers = {name: Arranger(priors, index, **kw) for name, kw in variants.items()}
+    items_cache = {}
+    rows = {name: [] for name in variants}
+    human = []
+    t_start = time.time()
+    for r, (room, ids) in enumerate(rooms):
+        for name, arranger in arrangers.items():
+            key = (r, arranger.proxy)
+            t0 = time.perf_counter()
+            if key not in items_cache:
+                items_cache[key] = arranger.resolve(ids)
+            resolve_ms = (time.perf_counter() - t0) * 1000.0
+            items = items_cache[key]
+            meshes = [it.mesh for it in items]
+            for seed in range(args.seeds):
+                arr = arranger.arrange(room, items, seed=seed)
+                got = judge(arr, meshes)
+                got.update(room=room.id, seed=seed, n=len(items), ms=arr.timings_ms["total"] - arr.timings_ms["resolve"],
+                           resolve_ms=resolve_ms, max_overlap=arr.report.max_overlap, max_outside=arr.report.max_outside)
+                rows[name].append(got)
+        mesh_items = items_cache[(r, "mesh")]
+        by_id = {it.asset_key: it for it in mesh_items}
+
+        def meshes_of(aid, size, by_id=by_id):
+            v, f = by_id[aid].mesh
+            ext = np.ptp(v, axis=0)
+            return v * (np.asarray(size) / np.maximum(ext, 1e-9)), f  # the piece's own (stretched) size
+
+        human.append(judge_human(room, index, meshes_of))
+        print(f"  {r + 1}/{len(rooms)} {room.id} ({len(ids)} pieces) {time.time() - t_start:.0f} s", flush=True)
+
+    def summary(rs):
+        ms = np.array([x["ms"] for x in rs])
+        tpl_n = sum(x["tpl_n"] for x in rs)
+        return {"arrangements": len(rs), "collide": float(np.mean([x["pairs"] > 0 for x in rs])),
+                "pairs_per": float(np.mean([x["pairs"] for x in rs])), "outside": float(np.mean([x["outside"] > 0 for x in rs])),
+                "door": float(np.mean([x["door"] > 0 for x in rs])), "tpl_ok": (sum(x["tpl_ok"] for x in rs) / tpl_n) if tpl_n else None,
+                "tucked": int(sum(x["tucked"] for x in rs)), "ms_median": float(np.median(ms)), "ms_p90": float(np.percentile(ms, 90)),
+                "resolve_ms_median": float(np.median([x["resolve_ms"] for x in rs if x["seed"] == 0]))}
+
+    result = {
+        "machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version()},
+        "priors": str(pdir), "seeds": args.seeds, "rooms": len(rooms), "pieces_left_out": skipped,
+        "variants": {name: summary(rs) for name, rs in rows.items()},
+        "human": {"rooms": len(human), "collide": float(np.mean([h["pairs"] > 0 for h in human])),
+                  "pairs_per": float(np.mean([h["pairs"] for h in human])), "outside": float(np.mean([h["outside"] > 0 for h in human]))},
+        "per_arrangement": rows,
+        "runtime_s": time.time() - t_start,
+    }
+    write_json(args.out, result)
+    head = ["variant", "arrangements", "collide", "pairs/arr", "outside", "door", "tpl ok", "tucked", "ms median", "ms p90"]
+    table = []
+    for name, s in result["variants"].items():
+        table.append([name, s["arrangements"], s["collide"], s["pairs_per"], s["outside"], s["door"],
+                      s["tpl_ok"] if s["tpl_ok"] is not None else "-", s["tucked"], s["ms_median"], s["ms_p90"]])
+    h = result["human"]
+    table.append(["human", h["rooms"], h["collide"], h["pairs_per"], h["outside"], "-", "-", "-", "-", "-"])
+    print(format_table(head, table, floatfmt="{:.2f}"))
+    print(f"resolve (meshes + proxies, once per list): median {result['variants']['mesh']['resolve_ms_median']:.0f} ms; wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

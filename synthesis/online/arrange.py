@@ -1,0 +1,352 @@
+"""Arranging a furniture list in a room: the online stage end to end.
+
+:class:`Arranger` runs METHOD.md's online stage on a room (floor polygon,
+doors, windows; any objects it holds are ignored) and a furniture list
+(:func:`synthesis.online.items.resolve_items`):
+
+1. class keys and collision proxies of the items;
+2. groups: the connected components of ``M_adj`` over the priors' related
+   pairs, each laid out around its dominant object from the templates
+   (:mod:`synthesis.online.groups`);
+3. each group placed from its dominant's wall prior, largest groups first,
+   keeping clear of walls, door swings, windows and earlier groups
+   (:mod:`synthesis.online.placement`);
+4. template matching with collisions by position-based dynamics
+   (:mod:`synthesis.online.pbd`).
+
+Every random choice comes from ``numpy.random.default_rng(seed)``: one seed,
+one arrangement.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import SynthesisError
+from ..learn.walls import point_segment_distance, inward_normals
+from ..room import PlacedObject, Room, wrap_angle
+from .collide import obstacles_for_room
+from .groups import TemplateLookup, adjacency, choose_dominant, groups as connected_groups, layout_group
+from .items import Item, resolve_items
+from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
+from .placement import AGAINST_WALL, place_group
+
+__all__ = ["Arranger", "Arrangement", "attach_supported", "choose_anchor", "SUPPORTED_HEIGHT"]
+
+#: metres: an object whose templates put it this high above a partner stands on furniture (a lamp on a nightstand)
+SUPPORTED_HEIGHT = 0.15
+
+
+#: metres a proxy may stand out of the room and still count as clean
+CLEAN_TOL = 0.01
+
+#: labels hung from the ceiling when the model gives no mounting height
+CEILING_LABELS = ("ceiling light", "ceiling lamp", "ceiling fan")
+
+
+def _mount_height(item, room) -> float:
+    """Height of an item's bottom above the floor: its catalogue elevation, a ceiling
+    light's ``room.height - its height`` when it has none, else 0."""
+    if item.elevation > 0:
+        return float(item.elevation)
+    if item.label in CEILING_LABELS:
+        return max(float(room.height) - float(item.size[1]), 0.0)
+    return 0.0
+
+
+def choose_anchor(group, adj, sizes, rng) -> int:
+    """The dominant object among ``group``'s members: maximum degree, the largest footprint among those.
+
+    The arranger passes a group's floor-standing members (a lamp attached to a
+    nightstand by :func:`attach_supported` is not a candidate, and does not
+    count towards degrees).
+
+    The paper draws the dominant uniformly among the members of maximum
+    degree. With a bed and its nightstands all related to each other they
+    tie, and a nightstand drawn as dominant hangs the bed off its own
+    template (3 draws in 4 with three nightstands), so ties go to the member
+    with the largest footprint (w x d), then uniformly (``rng``) among equals.
+    """
+    g = np.asarray(group, dtype=int)
+    deg = np.asarray(adj, dtype=bool)[np.ix_(g, g)].sum(axis=1)  # degree among the candidates only
+    top = g[deg == deg.max()]
+    area = sizes[top, 0] * sizes[top, 2]
+    big = top[area >= area.max() - 1e-9]
+    return int(big[0]) if len(big) == 1 else choose_dominant(big, np.ones((len(adj), len(adj)), dtype=bool), rng)
+
+
+def attach_supported(adj, sizes, look, rng):
+    """Make objects that stand on furniture leaves of one floor object.
+
+    ``M_adj`` relates classes, so two desk lamps are adjacent to the bed,
+    both nightstands and the desk alike, and would chain the bedroom and the
+    study into one group whose dominant is a lamp (the member of most
+    relations). An object is **supported** when its template with some
+    adjacent object puts it at least :data:`SUPPORTED_HEIGHT` above that
+    object's floor (median ``py`` of the samples). Supported objects keep
+    one relation only, to one adjacent floor-standing object: first one
+    whose footprint holds most of the template's samples (the lamp stands
+    *on* it), else any adjacent one; among those the one with the fewest
+    supported objects attached so far, ties drawn by ``rng``. Floor objects
+    keep their relations to each other.
+
+    Parameters
+    ----------
+    adj : (n, n) bool
+    sizes : (n, 3) float
+    look : TemplateLookup
+    rng : numpy Generator
+
+    Returns
+    -------
+    adj : (n, n) bool
+        The pruned adjacency (symmetric).
+    on : (n,) int
+        For each supported object the object it was attached to, -1 for floor objects.
+    """
+    adj = np.asarray(adj, dtype=bool)
+    n = len(adj)
+    supported = np.zeros(n, dtype=bool)
+    rests = np.zeros((n, n), dtype=bool)  # rests[i, j]: i stands on j
+    for i in range(n):
+        for j in np.flatnonzero(adj[i]):
+            t = look(int(j), int(i))
+            if t is None or not len(t.samples):
+                continue
+            if np.median(t.samples[:, 1]) >= SUPPORTED_HEIGHT:
+                supported[i] = True
+                over = (np.abs(t.samples[:, 0]) <= sizes[j][0] / 2) & (np.abs(t.samples[:, 2]) <= sizes[j][2] / 2)
+                rests[i, j] = over.mean() >= 0.5
+    out = adj.copy()
+    out[supported] = False
+    out[:, supported] = False
+    on = np.full(n, -1)
+    load = np.zeros(n)
+    for i in np.flatnonzero(supported):
+        floor_nb = np.flatnonzero(adj[i] & ~supported)
+        if not len(floor_nb):
+            continue  # related only to other supported objects: a group of its own
+        pick = floor_nb[rests[i, floor_nb]] if rests[i, floor_nb].any() else floor_nb
+        least = pick[load[pick] == load[pick].min()]
+        j = int(least[rng.integers(len(least))])
+        out[i, j] = out[j, i] = True
+        on[i] = j
+        load[j] += 1
+    return out, on
+
+
+@dataclass
+class Arrangement:
+    """The result of :meth:`Arranger.arrange`.
+
+    Attributes
+    ----------
+    room : Room
+        A copy of the input room holding the arranged objects (same order as
+        ``items``); each object's ``extra`` says its class key, how the key
+        was found, its group and its group's dominant.
+    items : list of Item
+    groups : list of (k,) int arrays
+        Object indices per group, the dominant first.
+    report : SolveReport
+        What the solver reached (residual overlaps are listed, never hidden).
+    seed : int
+    timings_ms : dict
+        ``resolve``, ``groups``, ``placement``, ``solve`` (summed over
+        attempts), ``total``.
+    attempts : int
+        Draws made: the first whose solver left no overlap and nothing outside
+        the room, else the best of ``Arranger.restarts``.
+    """
+
+    room: Room
+    items: list
+    groups: list
+    report: SolveReport
+    seed: int
+    timings_ms: dict = field(default_factory=dict)
+    attempts: int = 1
+
+    @property
+    def positions(self) -> np.ndarray:
+        """``(n, 3)`` positions of the arranged objects."""
+        return np.stack([o.position for o in self.room.objects]) if self.room.objects else np.zeros((0, 3))
+
+    @property
+    def yaws(self) -> np.ndarray:
+        """``(n,)`` yaws of the arranged objects."""
+        return np.array([o.yaw for o in self.room.objects])
+
+    def summary(self) -> dict:
+        """JSON-safe digest: per object key, group, position, yaw; solver residuals; timings."""
+        rep = self.report
+        return {
+            "room": self.room.id,
+            "seed": self.seed,
+            "objects": [
+                {"item": it.spec, "name": it.name, "label": it.label, "key": it.key, "key_source": it.key_source,
+                 "donor": it.donor, "proxy": it.proxy.kind, "bands": len(it.proxy.bands),
+                 "group": int(o.extra["group"]), "dominant": bool(o.extra["dominant"]),
+                 "position": [round(float(x), 4) for x in o.position], "yaw": round(float(o.yaw), 4),
+                 "size": [round(float(x), 4) for x in o.size]}
+                for it, o in zip(self.items, self.room.objects)
+            ],
+            "groups": [[int(i) for i in g] for g in self.groups],
+            "solver": {"iterations": rep.iterations, "template_cost": round(rep.template_cost, 4),
+                       "template_error_m": [round(float(e), 4) for e in rep.template_error],
+                       "max_overlap_m": round(rep.max_overlap, 4), "max_outside_m": round(rep.max_outside, 4),
+                       "overlaps": [[int(i), int(j), round(d, 4)] for i, j, d in rep.overlaps]},
+            "attempts": self.attempts,
+            "timings_ms": {k: round(v, 2) for k, v in self.timings_ms.items()},
+        }
+
+
+class Arranger:
+    """The online stage with fixed priors, index and parameters.
+
+    Parameters
+    ----------
+    priors : LayoutPriors
+        Fitted priors.
+    index : AssetIndex, optional
+        For items given as asset ids or mesh files.
+    proxy : str
+        ``"mesh"`` (default; height bands of convex footprints) or ``"box"``.
+    candidates : int
+        Dominant poses tried per group (:func:`place_group`).
+    iterations, settle : int
+        Solver iterations, and how many of the last ones only resolve
+        collisions (:func:`synthesis.online.pbd.solve`).
+    cutoff : float
+        Score a similar indexed model needs to lend its class to an unseen one.
+    restarts : int
+        Whole draws tried at most: when the solver leaves two proxies
+        overlapping or one out of the room (a crowded room, an unlucky
+        placement), the stage is drawn again with the seeds ``[seed, k]``
+        and the cleanest draw is kept (the first clean one ends the search).
+    """
+
+    def __init__(self, priors, index=None, proxy: str = "mesh", candidates: int = 48, iterations: int = 40,
+                 settle: int = 15, cutoff: float = 0.95, restarts: int = 4):
+        self.priors = priors
+        self.index = index
+        self.proxy = proxy
+        self.candidates = candidates
+        self.iterations = iterations
+        self.settle = settle
+        self.cutoff = cutoff
+        self.restarts = restarts
+
+    def resolve(self, specs) -> list:
+        """Items from specs (asset ids, mesh files, ``LABEL[:WxHxD]``); :class:`Item` objects pass through."""
+        todo = [s for s in specs if not isinstance(s, Item)]
+        got = iter(resolve_items(todo, self.priors, self.index, cutoff=self.cutoff, proxy=self.proxy) if todo else [])
+        return [s if isinstance(s, Item) else next(got) for s in specs]
+
+    def _attempt(self, room: Room, items: list, rng) -> dict:
+        """One draw of the whole stage (groups, placement, solver) with ``rng``."""
+        t1 = time.perf_counter()
+        keys = [it.key for it in items]
+        sizes = np.stack([it.size for it in items])
+        proxies = [it.proxy for it in items]
+        look = TemplateLookup(keys, self.priors, {i: sizes[i] for i in range(len(items))}, None)
+        adj, on = attach_supported(adjacency(keys, self.priors), sizes, look, rng)
+        heights = np.array([_mount_height(it, room) for it in items])  # of each bottom above the floor
+        layouts = []
+        for g in connected_groups(adj):
+            floor_members = g[on[g] < 0] if (on[g] < 0).any() else g
+            lay = layout_group(g, adj, keys, self.priors, rng, sizes={int(i): sizes[i] for i in g},
+                               dominant=choose_anchor(floor_members, adj, sizes, rng))
+            order = [lay.dominant] + [m.index for m in lay.members]
+            rel = np.stack([np.zeros(4)] + [np.asarray(m.relative, dtype=np.float64) for m in lay.members])
+            fixed = on[order] < 0  # floor-standing and mounted members keep their own height, whatever py a sample says
+            rel[fixed, 1] = heights[np.asarray(order)[fixed]] - heights[order[0]]
+            layouts.append((lay, np.asarray(order), rel))
+        t2 = time.perf_counter()
+        # largest groups first (total footprint area)
+        layouts.sort(key=lambda x: -float(np.sum(sizes[x[1], 0] * sizes[x[1], 2])))
+        obstacles = obstacles_for_room(room)
+        n = len(items)
+        pos = np.zeros((n, 3))
+        yaw = np.zeros(n)
+        placed = []
+        group_of = np.zeros(n, dtype=int)
+        walls = []
+        normals = inward_normals(room.floor)
+        for gi, (lay, order, rel) in enumerate(layouts):
+            prior = self.priors.wall_prior(keys[lay.dominant])
+            p, y, _ = place_group(order, rel, prior, proxies, sizes, room, obstacles, placed, rng, candidates=self.candidates,
+                                  elevation=float(heights[lay.dominant]))
+            pos[order], yaw[order] = p, y
+            group_of[order] = gi
+            placed.extend((int(i), pos[i].copy(), float(yaw[i])) for i in order)
+            if prior is None or float(prior.get("against_wall", 1.0)) >= AGAINST_WALL:
+                d = lay.dominant
+                dist, _ = point_segment_distance(pos[d:d + 1, [0, 2]], room.floor, np.roll(room.floor, -1, axis=0))
+                w = int(np.argmin(dist[0]))
+                heading = np.arctan2(normals[w, 0], normals[w, 1])
+                walls.append(WallConstraint(d, w, float(dist[0, w]), float(wrap_angle(yaw[d] - heading))))
+        t3 = time.perf_counter()
+        templates = []
+        for lay, order, _ in layouts:
+            # every related pair of the group (the energy sums over M_adj), dominant-side first
+            first = {int(i): r for r, i in enumerate(order)}
+            for u in order:
+                for v in order:
+                    if first[int(u)] < first[int(v)] and adj[u, v]:
+                        t = look(int(u), int(v))
+                        if t is not None and len(t.samples):
+                            templates.append(TemplateConstraint(int(u), int(v), t.samples))
+        pos, yaw, rep = solve(pos, yaw, proxies, room.floor, obstacles, templates, walls,
+                              iterations=self.iterations, settle=self.settle,
+                              heights=np.where(on < 0, heights, np.nan), floor_y=room.floor_y)
+        t4 = time.perf_counter()
+        return {"pos": pos, "yaw": yaw, "rep": rep, "layouts": layouts, "on": on, "group_of": group_of,
+                "ms": {"groups": (t2 - t1) * 1000.0, "placement": (t3 - t2) * 1000.0, "solve": (t4 - t3) * 1000.0}}
+
+    def arrange(self, room: Room, items, seed: int = 0) -> Arrangement:
+        """Arrange ``items`` in ``room`` (its own objects are ignored).
+
+        Raises
+        ------
+        SynthesisError
+            An empty furniture list or a bad item (:func:`resolve_items`).
+        """
+        t0 = time.perf_counter()
+        items = self.resolve(list(items))
+        if not items:
+            raise SynthesisError("items: the furniture list is empty")
+        t1 = time.perf_counter()
+        best, spent = None, {"groups": 0.0, "placement": 0.0, "solve": 0.0}
+        for k in range(max(1, self.restarts)):
+            got = self._attempt(room, items, np.random.default_rng(seed if k == 0 else [seed, k]))
+            for key, v in got["ms"].items():
+                spent[key] += v
+            got["attempt"] = k
+            bad = got["rep"].max_overlap + got["rep"].max_outside
+            got["bad"] = bad if (got["rep"].overlaps or got["rep"].max_outside > CLEAN_TOL) else 0.0
+            if best is None or got["bad"] < best["bad"]:
+                best = got
+            if best["bad"] == 0.0:
+                break
+        pos, yaw, rep, layouts, on, group_of = (best[k] for k in ("pos", "yaw", "rep", "layouts", "on", "group_of"))
+        t4 = time.perf_counter()
+        out = copy.copy(room)
+        out.objects = []
+        dominants = {int(lay.dominant) for lay, _, _ in layouts}
+        for i, it in enumerate(items):
+            extra = {"key": it.key, "key_source": it.key_source, "group": int(group_of[i]), "dominant": i in dominants,
+                     "proxy": it.proxy.kind}
+            if on[i] >= 0:
+                extra["on"] = int(on[i])
+            if it.donor:
+                extra["donor"] = it.donor
+            out.objects.append(PlacedObject(it.asset_key, it.label, pos[i],
+                                            float(yaw[i]), it.size, name=it.name, extra=extra))
+        ms = lambda a, b: (b - a) * 1000.0
+        timings = {"resolve": ms(t0, t1), **spent, "total": ms(t0, t4)}
+        return Arrangement(out, items, [order for _, order, _ in layouts], rep, seed, timings, attempts=best["attempt"] + 1)

@@ -1,0 +1,549 @@
+"""Penetration measures between collision proxies, and against the room.
+
+``METHOD.md`` (online stage, item 4) replaces the paper's ``Col`` term (products
+of truncated to-left tests, zero for every point of a convex room and wrong for
+concave ones) by true penetration measures:
+
+* two objects: for every pair of their height bands that overlap in height,
+  the minimal translation distance (separating axis test) of the two convex
+  band hulls; the pair's depth is the deepest such band pair
+  (:func:`pair_penetration`, :func:`penetration_matrix`);
+* object and room: for every band hull vertex outside the floor polygon, its
+  distance to the boundary (right for concave, L-shaped rooms); for a reflex
+  corner of the room that pokes into a band hull, the distance that pushes the
+  hull off it; and for doors and windows (:func:`obstacles_for_room`), the
+  band's penetration into the opening's clearance box (:func:`room_penetration`).
+
+Every measure comes with the direction that undoes it, for position-based
+dynamics: a normal (unit) for pairs, a push vector (length = depth) for the
+room. Conventions: world (x, z) arrays, positive shoelace area polygons, the
+object frames of :mod:`synthesis.online.proxy`.
+
+The separating axis test is vectorised over many polygon pairs at once: hulls
+are padded to a common vertex count by repeating their first vertex (which
+changes no projection), and the padded edges are masked out.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+
+from ..errors import RoomError
+from ..learn.walls import point_segment_distance
+from ..room import normalise_polygon, shoelace_area
+
+__all__ = [
+    "near_boundary",
+    "convex_penetration",
+    "pair_penetration",
+    "penetration_matrix",
+    "outside_depth",
+    "room_penetration",
+    "obstacles_for_room",
+]
+
+# Tolerances, in one place (metres): overlaps up to _TOUCH count as touching.
+_TOUCH = 1e-12
+_TIE = 1e-12
+
+
+def _polygon(p, name: str) -> np.ndarray:
+    a = np.asarray(p, dtype=np.float64)
+    if a.ndim != 2 or a.shape[1] != 2 or len(a) < 3:
+        raise RoomError(f"{name}: expected an (n, 2) array of (x, z) vertices with n >= 3, found shape {a.shape}")
+    if not np.isfinite(a).all():
+        raise RoomError(f"{name}: expected finite vertices, found NaN or infinite values")
+    return a
+
+
+def _pad(polys):
+    """List of (k_i, 2) polygons -> ``(P, K, 2)`` padded with each first vertex, and ``(P,)`` counts."""
+    counts = np.array([len(p) for p in polys], dtype=np.int64)
+    k = int(counts.max())
+    out = np.empty((len(polys), k, 2))
+    for i, p in enumerate(polys):
+        out[i, : len(p)] = p
+        out[i, len(p):] = p[0]
+    return out, counts
+
+
+def _edge_normals(poly, n):
+    """Unit normals of the edges of padded polygons (P, K, 2) with counts (P,): (P, K, 2) and a (P, K) mask."""
+    k = poly.shape[1]
+    idx = np.arange(k)[None, :]
+    nxt = np.where(idx + 1 < n[:, None], idx + 1, 0)
+    e = poly[np.arange(len(poly))[:, None], nxt] - poly
+    ax = np.stack([e[..., 1], -e[..., 0]], axis=-1)
+    ln = np.sqrt((ax * ax).sum(axis=-1))
+    ok = (idx < n[:, None]) & (ln > 1e-15)
+    return ax / np.where(ok, ln, 1.0)[..., None], ok
+
+
+def _sat(a, na, b, nb, normals_a=None, normals_b=None):
+    """Separating axis test for P pairs of convex polygons at once.
+
+    Parameters
+    ----------
+    a : (P, Ka, 2) float
+        Padded polygons (see :func:`_pad`), ``na`` their vertex counts.
+    b : (P, Kb, 2) float
+        Padded polygons, ``nb`` their vertex counts.
+    normals_a, normals_b : ((P, K, 2), (P, K) bool), optional
+        Their unit edge normals and which are real (:func:`_edge_normals`),
+        when the caller has them already.
+
+    Returns
+    -------
+    depth : (P,) float64
+        Minimal translation distance, 0 when disjoint or touching.
+    normal : (P, 2) float64
+        Unit direction in which moving ``b`` by ``depth`` separates it from
+        ``a``; zeros when ``depth == 0``. The axis is chosen independently of
+        the polygons' order (ties go to the smallest canonical angle) and its
+        sign from the overlap, so swapping ``a`` and ``b`` flips the normal
+        (unless the two are centred on each other with equal overlaps both
+        ways, where either sign is right).
+    """
+    p = len(a)
+    axa, oka = normals_a if normals_a is not None else _edge_normals(a, na)
+    axb, okb = normals_b if normals_b is not None else _edge_normals(b, nb)
+    axes = np.concatenate([axa, axb], axis=1)  # (P, A, 2)
+    ok = np.concatenate([oka, okb], axis=1)
+    # canonical sign: angle in [0, pi), so both orders see the same axes
+    flip = (axes[..., 1] < 0) | ((axes[..., 1] == 0) & (axes[..., 0] < 0))
+    axes = np.where(flip[..., None], -axes, axes)
+    pa = np.matmul(axes, a.transpose(0, 2, 1))  # (P, A, Ka) projections
+    pb = np.matmul(axes, b.transpose(0, 2, 1))
+    amin, amax = pa.min(axis=2), pa.max(axis=2)
+    bmin, bmax = pb.min(axis=2), pb.max(axis=2)
+    plus = amax - bmin  # move b along +axis by this
+    minus = bmax - amin  # or along -axis by this
+    over = np.where(ok, np.minimum(plus, minus), np.inf)
+    dmin = over.min(axis=1)
+    cand = over <= dmin[:, None] + _TIE * (1.0 + np.abs(dmin[:, None]))
+    # among equally shallow axes the smallest angle (x descends from 1 to -1 over [0, pi))
+    pick = np.where(cand, -axes[..., 0], np.inf).argmin(axis=1)
+    rows = np.arange(p)
+    ax = axes[rows, pick]
+    pl, mi = plus[rows, pick], minus[rows, pick]
+    # sign: the shorter way out; a tie (one centred on the other) goes by the centroids
+    sign = np.where(pl < mi, 1.0, -1.0)
+    tie = np.flatnonzero(np.abs(pl - mi) <= _TIE * (1.0 + np.abs(pl)))
+    if len(tie):
+        # centroids (padded vertices repeat vertex 0: average the true ones only)
+        ma = np.arange(a.shape[1])[None, :, None] < na[tie, None, None]
+        mb = np.arange(b.shape[1])[None, :, None] < nb[tie, None, None]
+        ca = (a[tie] * ma).sum(axis=1) / na[tie, None]
+        cb = (b[tie] * mb).sum(axis=1) / nb[tie, None]
+        sign[tie] = np.where(((cb - ca) * ax[tie]).sum(axis=1) < 0, -1.0, 1.0)
+    hit = dmin > _TOUCH
+    depth = np.where(hit, dmin, 0.0)
+    normal = np.where(hit[:, None], sign[:, None] * ax, 0.0)
+    return depth, normal
+
+
+def convex_penetration(a, b) -> tuple:
+    """Penetration of two convex polygons (separating axis test).
+
+    Parameters
+    ----------
+    a : (k, 2) float
+        Convex polygon, world (x, z) (either orientation).
+    b : (l, 2) float
+        Convex polygon.
+
+    Returns
+    -------
+    depth : float
+        Minimal translation distance that separates them; 0.0 when they are
+        disjoint or touching.
+    normal : (2,) float64
+        Unit direction in which moving ``b`` by ``depth`` separates it from
+        ``a`` (zeros when ``depth == 0``); swapping ``a`` and ``b`` flips it.
+    """
+    a = _polygon(a, "convex_penetration a")
+    b = _polygon(b, "convex_penetration b")
+    d, n = _sat(a[None], np.array([len(a)]), b[None], np.array([len(b)]))
+    return float(d[0]), n[0]
+
+
+def _convex_penetration_naive(a, b, directions: int = 7200):
+    """Reference: the overlap of the support intervals minimised over many sampled directions."""
+    t = np.linspace(0.0, 2.0 * np.pi, directions, endpoint=False)
+    u = np.stack([np.cos(t), np.sin(t)], axis=1)
+    pa, pb = np.asarray(a) @ u.T, np.asarray(b) @ u.T
+    plus = pa.max(axis=0) - pb.min(axis=0)  # move b along +u
+    i = int(np.argmin(plus))
+    return (max(float(plus[i]), 0.0), u[i])
+
+
+# --------------------------------------------------------------------------- objects
+
+def _world(proxies, positions, yaws):
+    """All bands of all objects in the world.
+
+    Returns
+    -------
+    y : (B, 2) float64
+        World ``(y0, y1)`` per band.
+    hulls : (B, K, 2) float64
+        World hulls padded to one length.
+    counts : (B,) int64
+    owner : (B,) int64
+        Index of each band's object.
+    normals : ((B, K, 2) float64, (B, K) bool)
+        World unit edge normals and which are real.
+    """
+    ys, hulls, counts, owner, nrm, ok = [], [], [], [], [], []
+    for i, (pr, pos, yaw) in enumerate(zip(proxies, positions, yaws)):
+        y, h, n = pr.padded
+        ln, lok = pr.padded_normals
+        c, s = np.cos(yaw), np.sin(yaw)
+        rot = np.array([[c, -s], [s, c]])
+        ys.append(y + pos[1])
+        hulls.append(h @ rot + pos[[0, 2]])
+        nrm.append(ln @ rot)
+        ok.append(lok)
+        counts.append(n)
+        owner.append(np.full(len(n), i))
+    k = max(h.shape[1] for h in hulls)
+    if any(h.shape[1] < k for h in hulls):
+        hulls = [np.concatenate([h, np.repeat(h[:, :1], k - h.shape[1], axis=1)], axis=1) for h in hulls]
+        nrm = [np.concatenate([m, np.zeros((len(m), k - m.shape[1], 2))], axis=1) for m in nrm]
+        ok = [np.concatenate([m, np.zeros((len(m), k - m.shape[1]), dtype=bool)], axis=1) for m in ok]
+    return (np.concatenate(ys), np.concatenate(hulls), np.concatenate(counts), np.concatenate(owner),
+            (np.concatenate(nrm), np.concatenate(ok)))
+
+
+def _check_objects(proxies, positions, yaws):
+    pos = np.asarray(positions, dtype=np.float64)
+    yaw = np.asarray(yaws, dtype=np.float64).reshape(-1)
+    n = len(proxies)
+    if pos.shape != (n, 3):
+        raise RoomError(f"positions: expected ({n}, 3) for {n} proxies, found shape {pos.shape}")
+    if yaw.shape != (n,):
+        raise RoomError(f"yaws: expected ({n},) for {n} proxies, found shape {yaw.shape}")
+    if not (np.isfinite(pos).all() and np.isfinite(yaw).all()):
+        raise RoomError("positions/yaws: expected finite values, found NaN or infinite values")
+    return pos, yaw
+
+
+def pair_penetration(proxy_a, pos_a, yaw_a, proxy_b, pos_b, yaw_b, min_overlap: float = 0.01) -> tuple:
+    """Deepest band-pair penetration of two placed objects.
+
+    Parameters
+    ----------
+    proxy_a, proxy_b : CollisionProxy
+    pos_a, pos_b : (3,) float
+        Footprint centre, y at the object's bottom.
+    yaw_a, yaw_b : float
+    min_overlap : float
+        Bands count as overlapping in height when their y intervals share
+        more than this many metres (objects standing on each other touch).
+
+    Returns
+    -------
+    depth : float
+        0.0 when no band pair penetrates.
+    normal : (2,) float64
+        Unit direction in which moving ``b`` by ``depth`` frees it from ``a``.
+    """
+    pos, yaw = _check_objects([proxy_a, proxy_b], [pos_a, pos_b], [yaw_a, yaw_b])
+    if (np.hypot(*(pos[0, [0, 2]] - pos[1, [0, 2]])) >= proxy_a.radius + proxy_b.radius
+            or min(pos[0, 1] + proxy_a.height, pos[1, 1] + proxy_b.height)
+            - max(pos[0, 1] + proxy_a.bottom, pos[1, 1] + proxy_b.bottom) <= min_overlap):
+        return 0.0, np.zeros(2)
+    y, h, n, owner, (nr, ok) = _world([proxy_a, proxy_b], pos, yaw)
+    ia, ib = np.flatnonzero(owner == 0), np.flatnonzero(owner == 1)
+    ia, ib = np.repeat(ia, len(ib)), np.tile(ib, len(ia))
+    lo_xz, hi_xz = h.min(axis=1), h.max(axis=1)
+    keep = ((np.minimum(y[ia, 1], y[ib, 1]) - np.maximum(y[ia, 0], y[ib, 0])) > min_overlap) & (
+        (np.minimum(hi_xz[ia], hi_xz[ib]) - np.maximum(lo_xz[ia], lo_xz[ib])) > _TOUCH).all(axis=1)
+    if not keep.any():
+        return 0.0, np.zeros(2)
+    ia, ib = ia[keep], ib[keep]
+    d, nn = _sat(h[ia], n[ia], h[ib], n[ib], (nr[ia], ok[ia]), (nr[ib], ok[ib]))
+    j = int(np.argmax(d))
+    return float(d[j]), nn[j]
+
+
+def penetration_matrix(proxies, positions, yaws, min_overlap: float = 0.01) -> tuple:
+    """Penetration depth and normal of every pair of placed objects.
+
+    Pairs whose footprint bounding circles do not overlap, or whose height
+    ranges share no more than ``min_overlap``, are culled first, then band
+    pairs whose heights or plan bounding boxes do not overlap; the band pairs
+    left go to one vectorised separating axis test.
+
+    Parameters
+    ----------
+    proxies : list of CollisionProxy, length n
+    positions : (n, 3) float
+    yaws : (n,) float
+    min_overlap : float
+        See :func:`pair_penetration`.
+
+    Returns
+    -------
+    depths : (n, n) float64
+        Symmetric, zero diagonal.
+    normals : (n, n, 2) float64
+        ``normals[i, j]``: unit direction in which moving object ``j`` frees
+        it from object ``i``; ``normals[j, i] == -normals[i, j]``.
+    """
+    pos, yaw = _check_objects(proxies, positions, yaws)
+    n = len(proxies)
+    depths = np.zeros((n, n))
+    normals = np.zeros((n, n, 2))
+    if n < 2:
+        return depths, normals
+    radius = np.array([p.radius for p in proxies])
+    lo = pos[:, 1] + np.array([p.bottom for p in proxies])
+    hi = pos[:, 1] + np.array([p.height for p in proxies])
+    xz = pos[:, [0, 2]]
+    i, j = np.triu_indices(n, 1)
+    near = (np.linalg.norm(xz[i] - xz[j], axis=1) < radius[i] + radius[j]) & (
+        (np.minimum(hi[i], hi[j]) - np.maximum(lo[i], lo[j])) > min_overlap)
+    i, j = i[near], j[near]
+    if len(i) == 0:
+        return depths, normals
+    y, h, cnt, owner, (nr, ok) = _world(proxies, pos, yaw)
+    first = np.searchsorted(owner, np.arange(n))
+    nb = np.bincount(owner, minlength=n)
+    # every band pair of every near object pair
+    reps = nb[i] * nb[j]
+    pair = np.repeat(np.arange(len(i)), reps)
+    r = np.arange(len(pair)) - np.repeat(np.cumsum(reps) - reps, reps)
+    ba = first[i[pair]] + r // nb[j[pair]]
+    bb = first[j[pair]] + r % nb[j[pair]]
+    # band pairs overlapping in height by more than min_overlap, and in plan by their bounding boxes
+    lo_xz, hi_xz = h.min(axis=1), h.max(axis=1)
+    keep = ((np.minimum(y[ba, 1], y[bb, 1]) - np.maximum(y[ba, 0], y[bb, 0])) > min_overlap) & (
+        (np.minimum(hi_xz[ba], hi_xz[bb]) - np.maximum(lo_xz[ba], lo_xz[bb])) > _TOUCH).all(axis=1)
+    pair, ba, bb = pair[keep], ba[keep], bb[keep]
+    if len(pair) == 0:
+        return depths, normals
+    d, nn = _sat(h[ba], cnt[ba], h[bb], cnt[bb], (nr[ba], ok[ba]), (nr[bb], ok[bb]))
+    # deepest band pair per object pair
+    order = np.lexsort((-d, pair))
+    pair, d, nn = pair[order], d[order], nn[order]
+    head = np.r_[True, pair[1:] != pair[:-1]]
+    pi, pj = i[pair[head]], j[pair[head]]
+    depths[pi, pj] = depths[pj, pi] = d[head]
+    normals[pi, pj] = nn[head]
+    normals[pj, pi] = -nn[head]
+    return depths, normals
+
+
+def _penetration_matrix_naive(proxies, positions, yaws, min_overlap: float = 0.01):
+    """Reference: :func:`pair_penetration` for every pair, no culling."""
+    n = len(proxies)
+    depths, normals = np.zeros((n, n)), np.zeros((n, n, 2))
+    for i in range(n):
+        for j in range(i + 1, n):
+            d, nn = pair_penetration(proxies[i], positions[i], yaws[i], proxies[j], positions[j], yaws[j],
+                                     min_overlap=min_overlap)
+            depths[i, j] = depths[j, i] = d
+            normals[i, j], normals[j, i] = nn, -nn
+    return depths, normals
+
+
+# --------------------------------------------------------------------------- room
+
+def _segment_closest(points, polygon):
+    """Closest boundary point of ``polygon`` (n, 2) to each of ``points`` (k, 2): (k,) distance, (k, 2) point."""
+    s0 = polygon
+    s1 = np.concatenate([polygon[1:], polygon[:1]])
+    d = s1 - s0  # (n, 2)
+    dd = np.einsum("nd,nd->n", d, d)
+    rel = points[:, None, :] - s0[None]  # (k, n, 2)
+    t = np.clip(np.einsum("knd,nd->kn", rel, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+    close = s0[None] + t[..., None] * d[None]  # (k, n, 2)
+    dist = np.linalg.norm(close - points[:, None, :], axis=2)
+    m = dist.argmin(axis=1)
+    k = np.arange(len(points))
+    return dist[k, m], close[k, m]
+
+
+def outside_depth(points, polygon) -> tuple:
+    """How far points lie outside a (possibly concave) polygon.
+
+    Parameters
+    ----------
+    points : (k, 2) float
+    polygon : (n, 2) float
+        Simple polygon (an L-shaped room works), either orientation.
+
+    Returns
+    -------
+    depth : (k,) float64
+        Distance of each outside point to the polygon's boundary; 0 inside
+        and on the boundary.
+    push : (k, 2) float64
+        The vector that moves each outside point onto the boundary (its
+        nearest boundary point minus the point); zeros inside.
+    """
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    poly = _polygon(polygon, "outside_depth polygon")
+    if not np.isfinite(pts).all():
+        raise RoomError("outside_depth points: expected finite values, found NaN or infinite values")
+    depth = np.zeros(len(pts))
+    push = np.zeros((len(pts), 2))
+    if len(pts) == 0:
+        return depth, push
+    out = np.flatnonzero(~shapely.contains_xy(shapely.Polygon(poly), pts[:, 0], pts[:, 1]))
+    if len(out):
+        dist, close = _segment_closest(pts[out], poly)
+        depth[out] = dist
+        push[out] = close - pts[out]
+    return depth, push
+
+
+def _inside_convex(points, hull):
+    """Mask of points strictly inside a counter-clockwise convex hull (k, 2)."""
+    e = np.concatenate([hull[1:], hull[:1]]) - hull
+    rel = points[:, None, :] - hull[None]
+    cross = e[None, :, 0] * rel[..., 1] - e[None, :, 1] * rel[..., 0]
+    return (cross > 1e-12).all(axis=1)
+
+
+def room_penetration(proxy, position, yaw: float, floor, obstacles=(), min_overlap: float = 0.01) -> tuple:
+    """Penetration of one placed object into the walls and the openings' clearances.
+
+    Three measures, the deepest wins:
+
+    * every band hull vertex outside ``floor``: its distance to the boundary
+      (:func:`outside_depth`), push onto the boundary;
+    * every floor vertex strictly inside a band hull (a reflex corner of a
+      concave room poking into the object, which no hull vertex shows): the
+      distance from it to the hull's boundary, push moving the hull off it;
+    * every obstacle ``(y0, y1, polygon)`` (convex, world) whose height range
+      overlaps a band by more than ``min_overlap``: :func:`convex_penetration`
+      (obstacle as ``a``, the band as ``b``), push ``depth * normal``.
+
+    Parameters
+    ----------
+    proxy : CollisionProxy
+    position : (3,) float
+    yaw : float
+    floor : (n, 2) float
+        The room's floor polygon (concave allowed).
+    obstacles : sequence of (y0, y1, (k, 2) polygon)
+        See :func:`obstacles_for_room`.
+    min_overlap : float
+
+    Returns
+    -------
+    depth : float
+        0.0 when the object is inside the room and clear of every obstacle.
+    push : (2,) float64
+        The (x, z) translation that fixes the deepest penetration (length
+        ``depth``).
+    """
+    floor = _polygon(floor, "room_penetration floor")
+    pos = np.asarray(position, dtype=np.float64).reshape(-1)
+    if pos.shape != (3,) or not np.isfinite(pos).all() or not np.isfinite(yaw):
+        raise RoomError(f"room_penetration position: expected finite (3,) and yaw, found {pos.tolist()}, {yaw!r}")
+    bands = proxy.world_bands(pos, float(yaw))
+    best, push = 0.0, np.zeros(2)
+    verts = np.concatenate([h for _, _, h in bands])
+    d, p = outside_depth(verts, floor)
+    k = int(np.argmax(d))
+    if d[k] > best:
+        best, push = float(d[k]), p[k]
+    for _, _, hull in bands:
+        inside = np.flatnonzero(_inside_convex(floor, hull))
+        if len(inside):
+            dist, close = _segment_closest(floor[inside], hull)
+            k = int(np.argmax(dist))
+            if dist[k] > best:
+                best, push = float(dist[k]), floor[inside[k]] - close[k]
+    lo = [h.min(axis=0) for _, _, h in bands]
+    hi = [h.max(axis=0) for _, _, h in bands]
+    for o, (y0, y1, poly) in enumerate(obstacles):
+        poly = _polygon(poly, f"obstacle {o}")
+        plo, phi = poly.min(axis=0), poly.max(axis=0)
+        for (b0, b1, hull), blo, bhi in zip(bands, lo, hi):
+            if min(b1, y1) - max(b0, y0) <= min_overlap:
+                continue
+            if (blo > phi).any() or (plo > bhi).any():
+                continue  # bounding boxes apart: no penetration
+            dd, nn = convex_penetration(poly, hull)
+            if dd > best:
+                best, push = dd, dd * nn
+    return best, np.asarray(push, dtype=np.float64)
+
+
+def near_boundary(positions, proxies, floor, obstacles=()) -> np.ndarray:
+    """``(n,)`` bool: objects that may penetrate the room, i.e. whose bounding
+    circle (``proxy.radius`` about the position) reaches a wall or an
+    obstacle's bounding box, or whose centre is outside the floor. The others
+    need no :func:`room_penetration` (a cheap, conservative cull)."""
+    pos = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
+    floor = np.asarray(floor, dtype=np.float64)
+    xz = pos[:, [0, 2]]
+    radius = np.array([p.radius for p in proxies])
+    dist, _ = point_segment_distance(xz, floor, np.roll(floor, -1, axis=0))
+    need = dist.min(axis=1) <= radius
+    need |= ~shapely.contains_xy(shapely.Polygon(floor), xz[:, 0], xz[:, 1])
+    for _, _, poly in obstacles:
+        lo, hi = np.min(poly, axis=0), np.max(poly, axis=0)
+        gap = np.linalg.norm(np.maximum(np.maximum(lo - xz, xz - hi), 0.0), axis=1)
+        need |= gap <= radius
+    return need
+
+
+def obstacles_for_room(room, door_clearance: float = 0.8, window_depth: float = 0.4) -> list:
+    """Doors and windows as fixed obstacles: their clearance boxes inside the room.
+
+    A door keeps a rectangle of its width clear, ``door_clearance`` metres
+    into the room from its wall line, from the floor to the door's top (its
+    swing and a walkway). A window keeps a rectangle of its width,
+    ``window_depth`` deep, from its sill (``position[1]``) to its top. "Into
+    the room" is the side of the opening's centre line where the floor is: the
+    side whose rectangle centre lies inside the floor polygon (when both or
+    neither do, the side whose rectangle overlaps the floor more); the
+    opening's yaw sign is not trusted (readers differ).
+
+    Parameters
+    ----------
+    room : synthesis.room.Room
+    door_clearance, window_depth : float
+        Metres, positive.
+
+    Returns
+    -------
+    list of (y0, y1, polygon)
+        ``polygon`` is a ``(4, 2)`` world (x, z) rectangle with positive area.
+    """
+    for name, val in (("door_clearance", door_clearance), ("window_depth", window_depth)):
+        if not (np.isfinite(val) and val > 0):
+            raise RoomError(f"obstacles_for_room {name}: expected positive metres, found {val!r}")
+    floor = shapely.Polygon(normalise_polygon(room.floor, name=f"room {room.id!r} floor"))
+    out = []
+    for kind, openings, depth in (("door", room.doors, door_clearance), ("window", room.windows, window_depth)):
+        for o in openings:
+            c = o.position[[0, 2]]
+            co, si = np.cos(o.yaw), np.sin(o.yaw)
+            u = np.array([co, -si])  # local x (along the wall)
+            f = np.array([si, co])  # local front (across the wall)
+            half = float(o.size[0]) / 2.0
+            rects = []
+            for sgn in (1.0, -1.0):
+                g = sgn * f * depth
+                r = np.array([c - half * u, c + half * u, c + half * u + g, c - half * u + g])
+                rects.append(r if shoelace_area(r) > 0 else r[::-1].copy())
+            inside = [floor.contains(shapely.Point(*(c + sgn * f * depth / 2.0))) for sgn in (1.0, -1.0)]
+            if inside[0] != inside[1]:
+                rect = rects[0] if inside[0] else rects[1]
+            else:
+                over = [floor.intersection(shapely.Polygon(r)).area for r in rects]
+                rect = rects[0] if over[0] >= over[1] else rects[1]
+            if kind == "door":
+                y0, y1 = float(room.floor_y), float(o.position[1] + o.size[1])
+            else:
+                y0, y1 = float(o.position[1]), float(o.position[1] + o.size[1])
+            out.append((y0, y1, rect))
+    return out
+

@@ -1,0 +1,503 @@
+"""Groups and the relative layout of each group (METHOD.md online stage, items 1-2).
+
+Objects whose class pair is related in the priors (in either direction) are
+adjacent; groups are the connected components of that adjacency
+(:func:`adjacency`, :func:`groups`; single-object groups are normal). Each
+group gets a dominant object, drawn uniformly among its members of maximum
+degree (:func:`choose_dominant`), and every other member a relative transform
+in the dominant's frame (:func:`layout_group`).
+
+Relative transforms
+-------------------
+``rel = (px, py, pz, ptheta)`` of j in i's frame, exactly as
+:func:`synthesis.learn.graph.relative_transform` computes it: the world offset
+``t_j - t_i`` rotated by ``-yaw_i`` about +y, the raw height difference, and
+``wrap(yaw_j - yaw_i)``. :func:`apply_relative` is its inverse (local to
+world), :func:`compose` chains two of them and :func:`invert` (the same as
+:func:`synthesis.learn.graph.invert_samples`) turns j-in-i into i-in-j.
+
+Where each member goes
+----------------------
+Members are visited in breadth-first order over the group's adjacency from
+the dominant (neighbours in ascending index order). For member m:
+
+1. ``"template"`` / ``"inverted"``: a template E[dominant, m] exists (the
+   caller's ``templates`` first, then ``priors.template``, which inverts a
+   stored (m, dominant) template itself; ``"inverted"`` when it did): one of
+   its samples is m's relative transform.
+2. ``"chain"``: otherwise, a related neighbour q already placed (m's BFS
+   parent first, then the others in visiting order) with a template E[q, m]:
+   a sample of it composed with q's relative transform.
+3. ``"none"``: no template in either direction with any placed neighbour:
+   beside the BFS parent, along the parent's +x, at the sum of their half
+   widths, same yaw (further members in that situation line up further along
+   +x). Widths come from ``sizes``, else ``priors.typical_size``, else
+   ``DEFAULT_SIZE``.
+
+The sampling rule (several members of one class around one dominant)
+--------------------------------------------------------------------
+Four chairs at a table must take four seats, two nightstands both sides of a
+bed. For one draw from a template E[r, m] (r = the object m is placed
+relative to):
+
+a. candidates are the template's non-noise samples (label >= 0; all samples
+   only when every one is noise), minus the rows already drawn from the same
+   template relative to the same r (without replacement; when every row has
+   been drawn, all are candidates again);
+b. if some cluster label of the candidates has not yet been drawn from that
+   template relative to r, only the candidates of undrawn clusters remain (a
+   second nightstand takes the other cluster, the other side of the bed);
+c. each candidate c, as a relative transform in the dominant's frame, gets
+   the weight ``density(c) * spread(c) * consistency(c)``: ``density`` is
+   the number of the template's samples within ``DENSITY_RADIUS`` of it in
+   (x, z) (the de-noised template of iTHOR's bed and side table still holds
+   17 scattered samples at the foot end or metres away beside 43 in two
+   tight spots either side of the headboard; drawn uniformly, a nightstand
+   landed at the foot about one time in four), ``spread`` is its (x, z)
+   distance to the nearest member already placed in the group divided by
+   ``SPREAD_SCALE`` and capped at 1 (1 while none is placed: any spot
+   clear of the others is as likely as the template says; a spread growing
+   without cap sent a second nightstand to the far, rare foot-end samples of
+   a bed), ``consistency`` is ``exp(-sum_q e_q^2 / (2 CONSISTENCY_SCALE^2))``
+   over the placed objects q other than r that are adjacent to m and have a
+   template E[q, m], ``e_q`` being the (x, z) distance of m-seen-from-q to
+   the nearest sample of E[q, m] (so a nightstand placed relative to the
+   other nightstand still lands beside the bed, not on the far side of it);
+d. one candidate is drawn with probability proportional to its weight
+   (uniformly when every weight is zero).
+
+Sizes
+-----
+Template offsets are metres for the priors' classes. When ``sizes`` gives
+object i's actual (w, h, d) and ``priors.typical_size(keys[i])`` is known, a
+template E[i, j] (offsets in i's frame) is rescaled per axis by
+:func:`index.templates.rescale_samples` from the typical size of i's class to
+i's size: the ratio is taken over the size of the object whose frame the
+offsets are in, as :func:`index.templates.merge_templates` does for a donor
+and the new model. Templates passed in ``templates`` (merged templates from
+:mod:`synthesis.learn.unseen`, already scaled to the new model) are used as
+given.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from index.templates import rescale_samples
+
+from ..learn.graph import invert_samples, relative_transform
+from ..room import wrap_angle
+
+__all__ = ["Member", "GroupLayout", "adjacency", "groups", "choose_dominant", "layout_group",
+           "compose", "apply_relative", "invert", "TemplateLookup", "DEFAULT_SIZE", "CONSISTENCY_SCALE", "SPREAD_SCALE", "DENSITY_RADIUS", "SOURCES"]
+
+DEFAULT_SIZE = np.array([0.5, 0.5, 0.5])
+"""(w, h, d) metres assumed for an object whose size is known neither from ``sizes`` nor from the priors."""
+
+CONSISTENCY_SCALE = 0.25
+"""Metres: how far m may sit from a placed neighbour's template before its weight falls (rule c)."""
+
+DENSITY_RADIUS = 0.3
+"""Metres: samples are drawn in proportion to how many samples lie this close to them (rule c)."""
+
+SPREAD_SCALE = 0.6
+"""Metres: a candidate nearer than this to a member already placed is down-weighted in proportion (rule c)."""
+
+SOURCES = ("template", "inverted", "chain", "none")
+
+
+# -- relative transforms ---------------------------------------------------------------
+def _rel(rel, name: str) -> np.ndarray:
+    r = np.asarray(rel, dtype=np.float64)
+    if r.shape[-1:] != (4,):
+        raise ValueError(f"{name}: expected (..., 4) (px, py, pz, ptheta), got shape {r.shape}")
+    return r
+
+
+def apply_relative(pos_i, yaw_i, rel):
+    """World pose of j from i's pose and j's relative transform in i's frame.
+
+    Parameters
+    ----------
+    pos_i : (..., 3) float
+    yaw_i : (...,) float
+    rel : (..., 4) float
+        ``(px, py, pz, ptheta)`` as :func:`~synthesis.learn.graph.relative_transform` gives it.
+
+    Returns
+    -------
+    pos_j : (..., 3) float
+    yaw_j : (...,) float, wrapped to [-pi, pi)
+    """
+    pos_i = np.asarray(pos_i, dtype=np.float64)
+    if pos_i.shape[-1:] != (3,):
+        raise ValueError(f"pos_i: expected (..., 3) (x, y, z), got shape {pos_i.shape}")
+    yaw_i = np.asarray(yaw_i, dtype=np.float64)
+    r = _rel(rel, "rel")
+    c, s = np.cos(yaw_i), np.sin(yaw_i)
+    # local -> world: the transpose of relative_transform's rotation (local front +z -> (sin yaw, cos yaw))
+    dx = r[..., 0] * c + r[..., 2] * s
+    dz = -r[..., 0] * s + r[..., 2] * c
+    pos_j = pos_i + np.stack([dx, r[..., 1], dz], axis=-1)
+    return pos_j, wrap_angle(yaw_i + r[..., 3])
+
+
+def compose(rel_ab, rel_bc) -> np.ndarray:
+    """``(..., 4)`` c in a's frame from b in a's frame and c in b's frame (broadcasting)."""
+    ab = _rel(rel_ab, "rel_ab")
+    bc = _rel(rel_bc, "rel_bc")
+    pos_c, yaw_c = apply_relative(ab[..., :3], ab[..., 3], bc)
+    return np.concatenate([pos_c, yaw_c[..., None]], axis=-1)
+
+
+def invert(rel) -> np.ndarray:
+    """``(..., 4)`` i in j's frame from j in i's frame (:func:`~synthesis.learn.graph.invert_samples` for any leading shape)."""
+    r = _rel(rel, "rel")
+    zero = np.zeros(r.shape[:-1])
+    return relative_transform(r[..., :3], r[..., 3], np.zeros(r.shape[:-1] + (3,)), zero)
+
+
+# -- groups ----------------------------------------------------------------------------
+def adjacency(keys, priors, extra=None) -> np.ndarray:
+    """``(n, n)`` bool M_adj of objects with class keys ``keys``.
+
+    ``M[u, v]`` is True when ``(keys[u], keys[v])`` or ``(keys[v], keys[u])``
+    is a related pair of ``priors`` (``priors.related_pairs()``), for
+    ``u != v``; two objects of one class k are adjacent when (k, k) is
+    related. ``extra`` : optional iterable of further ``(key_a, key_b)``
+    pairs to treat as related (for instance the pairs of caller-supplied
+    merged templates).
+    """
+    keys = list(keys)
+    bad = [k for k in keys if not isinstance(k, str)]
+    if bad:
+        raise TypeError(f"keys: expected class key strings, found {bad[:3]!r}")
+    related = set(map(tuple, priors.related_pairs()))
+    if extra is not None:
+        related |= set(map(tuple, extra))
+    n = len(keys)
+    adj = np.zeros((n, n), dtype=bool)
+    for u in range(n):
+        for v in range(u + 1, n):
+            if (keys[u], keys[v]) in related or (keys[v], keys[u]) in related:
+                adj[u, v] = adj[v, u] = True
+    return adj
+
+
+def _adj(adj) -> np.ndarray:
+    a = np.asarray(adj)
+    if a.ndim != 2 or a.shape[0] != a.shape[1]:
+        raise ValueError(f"adj: expected a square (n, n) adjacency matrix, got shape {a.shape}")
+    a = a.astype(bool)
+    if not np.array_equal(a, a.T):
+        raise ValueError("adj: expected a symmetric adjacency matrix (M[u, v] == M[v, u])")
+    return a & ~np.eye(len(a), dtype=bool)
+
+
+def groups(adj) -> list:
+    """Connected components of ``adj``: a list of sorted ``(k,) int64`` index arrays,
+    ordered by smallest member; single objects are groups of their own."""
+    import networkx as nx
+
+    a = _adj(adj)
+    g = nx.Graph()
+    g.add_nodes_from(range(len(a)))
+    g.add_edges_from(zip(*np.nonzero(np.triu(a))))
+    comps = [np.array(sorted(int(i) for i in c), dtype=np.int64) for c in nx.connected_components(g)]
+    return sorted(comps, key=lambda c: int(c[0]))
+
+
+def _group(group, n: int) -> np.ndarray:
+    g = np.asarray(group, dtype=np.int64).reshape(-1)
+    if len(g) == 0:
+        raise ValueError("group: expected at least one object index, got none")
+    if (g < 0).any() or (g >= n).any() or len(np.unique(g)) != len(g):
+        raise ValueError(f"group: expected distinct indices in [0, {n}), got {g.tolist()}")
+    return g
+
+
+def choose_dominant(group, adj, rng=None) -> int:
+    """The dominant object of ``group``: uniform among its members of maximum degree
+    within the group. ``rng``: a ``np.random.Generator`` or a seed."""
+    a = _adj(adj)
+    g = _group(group, len(a))
+    deg = a[np.ix_(g, g)].sum(axis=1)
+    best = g[deg == deg.max()]
+    return int(np.random.default_rng(rng).choice(best))
+
+
+# -- layout ----------------------------------------------------------------------------
+@dataclass
+class Member:
+    """One non-dominant member of a group and how it was placed.
+
+    Attributes
+    ----------
+    index : int
+        The object.
+    relative : (4,) float
+        Its relative transform in the dominant's frame.
+    via : int
+        The object it was placed relative to (the dominant, or a related neighbour).
+    sample : int
+        Row of the template sample used (-1 when none).
+    cluster : int
+        That sample's cluster label (-1 when none or noise).
+    source : str
+        One of ``SOURCES``: ``"template"``, ``"inverted"``, ``"chain"``, ``"none"``.
+    """
+
+    index: int
+    relative: np.ndarray
+    via: int
+    sample: int = -1
+    cluster: int = -1
+    source: str = "none"
+
+
+@dataclass
+class GroupLayout:
+    """A group's relative layout: its dominant and every other member in the dominant's frame."""
+
+    dominant: int
+    members: list = field(default_factory=list)
+
+    def indices(self) -> list:
+        """``[dominant, *members]`` object indices."""
+        return [self.dominant] + [m.index for m in self.members]
+
+    def relative_of(self, i: int) -> np.ndarray:
+        """``(4,)`` relative transform of object ``i`` in the dominant's frame (zeros for the dominant)."""
+        if i == self.dominant:
+            return np.zeros(4)
+        for m in self.members:
+            if m.index == i:
+                return m.relative
+        raise KeyError(f"object {i} is not in this group (members {self.indices()})")
+
+    def place(self, position, yaw) -> dict:
+        """``{index: (position (3,), yaw)}`` in the world with the dominant at ``position``, ``yaw``."""
+        out = {self.dominant: (np.asarray(position, dtype=np.float64).reshape(3), float(wrap_angle(yaw)))}
+        for m in self.members:
+            p, y = apply_relative(out[self.dominant][0], out[self.dominant][1], m.relative)
+            out[m.index] = (p, float(y))
+        return out
+
+
+@dataclass(frozen=True)
+class _Tpl:
+    samples: np.ndarray  # (n, 4), rescaled
+    labels: np.ndarray  # (n,) int
+    inverted: bool
+
+
+def _as_template(value, name: str):
+    """``(samples (n, 4), labels (n,))`` from a caller-supplied template value."""
+    if hasattr(value, "merged"):  # UnseenTemplate
+        value = value.merged
+    if hasattr(value, "samples"):
+        samples, labels = value.samples, getattr(value, "labels", None)
+    elif isinstance(value, tuple) and len(value) == 2:
+        samples, labels = value
+    else:
+        samples, labels = value, None
+    s = np.asarray(samples, dtype=np.float64)
+    if s.size == 0:
+        s = s.reshape(0, 4)
+    if s.ndim != 2 or s.shape[1] != 4:
+        raise ValueError(f"templates[{name}]: expected (n, 4) samples (px, py, pz, ptheta), got shape {s.shape}")
+    lab = np.zeros(len(s), dtype=np.int64) if labels is None else np.asarray(labels, dtype=np.int64).reshape(-1)
+    if len(lab) != len(s):
+        raise ValueError(f"templates[{name}]: expected {len(s)} labels, got {len(lab)}")
+    return s, lab
+
+
+class TemplateLookup:
+    """Templates between objects of one furniture list: caller's first, then the priors', rescaled, cached.
+
+    ``TemplateLookup(keys, priors, sizes, templates)(i, j)`` is E[i, j] (an
+    object with ``samples (n, 4)`` of j in i's frame, ``labels (n,)`` and
+    ``inverted``) or None; the rules are :func:`layout_group`'s.
+    """
+
+    def __init__(self, keys, priors, sizes, templates):
+        self.keys, self.priors, self.sizes, self.templates = keys, priors, sizes or {}, templates or {}
+        self.cache = {}
+
+    def size(self, i: int) -> np.ndarray:
+        if i in self.sizes:
+            return self.sizes[i]
+        typ = self.priors.typical_size(self.keys[i])
+        return DEFAULT_SIZE if typ is None else np.asarray(typ, dtype=np.float64)
+
+    def __call__(self, i: int, j: int):
+        """E[i, j] (samples of j in i's frame) or None."""
+        if (i, j) not in self.cache:
+            self.cache[(i, j)] = self._find(i, j)
+        return self.cache[(i, j)]
+
+    def _find(self, i: int, j: int):
+        a, b = self.keys[i], self.keys[j]
+        for pair, inv in (((a, b), False), ((b, a), True)):
+            if pair in self.templates:
+                s, lab = _as_template(self.templates[pair], repr(pair))
+                if len(s):  # caller's merged templates are already at the model's size
+                    return _Tpl(invert_samples(s) if inv else s, lab, inv)
+        t = self.priors.template(a, b)
+        if t is None or len(t.samples) == 0:
+            return None
+        s = np.asarray(t.samples, dtype=np.float64)
+        typ = self.priors.typical_size(a)
+        if i in self.sizes and typ is not None:  # offsets are in i's frame: scale by i's size (merge_templates' rule)
+            s = rescale_samples(s, typ, self.sizes[i])
+        return _Tpl(s, np.asarray(t.labels, dtype=np.int64), bool(t.inverted))
+
+
+def _check_sizes(sizes, n: int) -> dict:
+    if sizes is None:
+        return {}
+    out = {}
+    for i, s in dict(sizes).items():
+        v = np.asarray(s, dtype=np.float64)
+        if not (isinstance(i, (int, np.integer)) and 0 <= i < n):
+            raise ValueError(f"sizes: keys must be object indices in [0, {n}), got {i!r}")
+        if v.shape != (3,) or not np.all(v > 0):
+            raise ValueError(f"sizes[{i}]: expected positive (w, h, d) metres, got {v.tolist()}")
+        out[int(i)] = v
+    return out
+
+
+def _bfs(g: np.ndarray, a: np.ndarray, root: int) -> tuple:
+    """Visiting order and parents over ``a`` restricted to ``g``, from ``root``."""
+    inside = set(int(x) for x in g)
+    parent = {root: -1}
+    order = []
+    todo = deque([root])
+    while todo:
+        u = todo.popleft()
+        order.append(u)
+        for v in np.nonzero(a[u])[0]:
+            v = int(v)
+            if v in inside and v not in parent:
+                parent[v] = u
+                todo.append(v)
+    missing = sorted(inside - set(parent))
+    if missing:
+        raise ValueError(f"group: members {missing} are not connected to the dominant {root} in adj")
+    return order, parent
+
+
+def _density(tpl: _Tpl) -> np.ndarray:
+    """``(n,)`` number of the template's samples within ``DENSITY_RADIUS`` (x, z) of each one (itself included)."""
+    xz = tpl.samples[:, [0, 2]]
+    d = np.linalg.norm(xz[:, None] - xz[None], axis=-1)
+    return (d <= DENSITY_RADIUS).sum(axis=1).astype(np.float64)
+
+
+def _draw(tpl: _Tpl, ref_rel: np.ndarray, used: dict, placed: dict, consistency: list, rng) -> tuple:
+    """One sample of ``tpl`` by the module's rule (a)-(d): ``(row, relative in the dominant's frame)``."""
+    n = len(tpl.samples)
+    rows = np.arange(n)
+    good = tpl.labels >= 0
+    if good.any():
+        rows = rows[good]
+    taken = used.setdefault("rows", set())
+    free = rows[[r not in taken for r in rows]]
+    if len(free):
+        rows = free
+    drawn_clusters = used.setdefault("clusters", set())
+    fresh = rows[[int(tpl.labels[r]) not in drawn_clusters for r in rows]]
+    if len(fresh):
+        rows = fresh
+    cand = compose(ref_rel, tpl.samples[rows])  # (k, 4) in the dominant's frame
+    logw = np.log(_density(tpl)[rows])
+    if placed:
+        pts = np.stack([r[[0, 2]] for r in placed.values()])  # (p, 2)
+        dist = np.linalg.norm(cand[:, None, [0, 2]] - pts[None], axis=-1).min(axis=1)
+        with np.errstate(divide="ignore"):
+            logw += np.log(np.minimum(dist / SPREAD_SCALE, 1.0))
+    for q_rel, q_tpl in consistency:
+        seen = compose(invert(q_rel), cand)  # m in q's frame
+        e = np.linalg.norm(seen[:, None, [0, 2]] - q_tpl.samples[None, :, [0, 2]], axis=-1).min(axis=1)
+        logw -= e ** 2 / (2 * CONSISTENCY_SCALE ** 2)
+    if np.isfinite(logw).any():
+        w = np.exp(logw - logw[np.isfinite(logw)].max())
+        w[~np.isfinite(logw)] = 0.0
+        k = int(rng.choice(len(rows), p=w / w.sum()))
+    else:
+        k = int(rng.integers(len(rows)))
+    row = int(rows[k])
+    taken.add(row)
+    drawn_clusters.add(int(tpl.labels[row]))
+    return row, cand[k]
+
+
+def layout_group(group, adj, keys, priors, rng=None, sizes=None, templates=None, dominant=None) -> GroupLayout:
+    """Relative layout of one group (see the module docstring for the rules).
+
+    Parameters
+    ----------
+    group : (k,) int
+        Object indices of one group (one of :func:`groups`).
+    adj : (n, n) bool
+        :func:`adjacency` of all the objects.
+    keys : list of str
+        Class key of every object (``priors.key_of``).
+    priors : LayoutPriors
+        Fitted priors (``template``, ``typical_size``).
+    rng : np.random.Generator or int seed
+    sizes : dict {index: (3,) float}, optional
+        Actual (w, h, d) metres of objects; templates in their frames are rescaled.
+    templates : dict {(key_a, key_b): samples (n, 4) | (samples, labels) | Template | MergedTemplate | UnseenTemplate}, optional
+        Templates consulted before the priors' (inverted when only (key_b, key_a) is given), used as given.
+    dominant : int, optional
+        The dominant object, chosen by the caller; default :func:`choose_dominant`.
+
+    Returns
+    -------
+    GroupLayout
+    """
+    a = _adj(adj)
+    keys = list(keys)
+    if len(keys) != len(a):
+        raise ValueError(f"keys: expected {len(a)} class keys (one per row of adj), got {len(keys)}")
+    g = _group(group, len(a))
+    rng = np.random.default_rng(rng)
+    sizes = _check_sizes(sizes, len(a))
+    look = TemplateLookup(keys, priors, sizes, templates)
+    if dominant is not None and int(dominant) not in set(g.tolist()):
+        raise ValueError(f"dominant: object {dominant} is not in the group {g.tolist()}")
+    dom = choose_dominant(g, a, rng) if dominant is None else int(dominant)
+    order, parent = _bfs(g, a, dom)
+    rel = {dom: np.zeros(4)}  # relative transforms in the dominant's frame
+    used = {}  # (reference object, member class) -> rows and clusters drawn
+    beside = {}  # parent -> +x extent already taken by the parent and its "none" fallbacks
+    members = []
+    for m in order[1:]:
+        placed = {q: r for q, r in rel.items() if q != dom}
+        tpl = look(dom, m)
+        if tpl is not None:
+            ref, source = dom, ("inverted" if tpl.inverted else "template")
+        else:
+            ref, source = None, "none"
+            for q in [parent[m]] + [q for q in rel if q != parent[m] and a[q, m]]:
+                if q != dom and look(q, m) is not None:
+                    ref, tpl, source = q, look(q, m), "chain"
+                    break
+        if tpl is None:
+            p = parent[m]
+            start = beside.get(p, look.size(p)[0] / 2)  # the parent's +x edge, or the last fallback's
+            x = start + look.size(m)[0] / 2
+            beside[p] = x + look.size(m)[0] / 2
+            here = compose(rel[p], np.array([x, 0.0, 0.0, 0.0]))
+            members.append(Member(m, here, p, -1, -1, "none"))
+            rel[m] = here
+            continue
+        cons = [(rel[q], look(q, m)) for q in rel if q != ref and a[q, m] and look(q, m) is not None]
+        row, here = _draw(tpl, rel[ref], used.setdefault((ref, keys[m]), {}), placed, cons, rng)
+        members.append(Member(m, here, ref, row, int(tpl.labels[row]), source))
+        rel[m] = here
+    return GroupLayout(dom, members)

@@ -1,0 +1,231 @@
+"""The furniture list of a synthesis request: what each item is, its size, mesh, proxy and class.
+
+An item is given as one of
+
+- an asset id of the shape index (``"eTeks#bed140x190"``): its canonical
+  mesh and real size come from the index;
+- a mesh file (``chair.obj``): a model nobody has seen; the index recovers
+  its pose (:meth:`index.store.AssetIndex.posed_query_asset`) and finds its
+  similar known models;
+- a box ``"LABEL"`` or ``"LABEL:WxHxD"`` (``"nightstand:0.45x0.55x0.4"``,
+  metres): a class with no mesh, sized by the priors' typical size of that
+  class when no size is given.
+
+Its **class key** in the priors (what templates and wall priors are looked up
+by) is found in this order, and :attr:`Item.key_source` says which step gave it:
+
+1. ``"own"``: the priors learned the model itself (``model:<id>``);
+2. ``"category"``: the priors know its label (``cat:<label>``), directly or
+   through :data:`CLASS_ALIASES` (furnish's labels to iTHOR's names:
+   ``nightstand`` is iTHOR's ``side table``);
+3. ``"label"``: a ``model:`` class of the priors whose indexed model has the
+   same label (``model:eTeks#bedsideTable`` for any nightstand);
+4. ``"donor"``: the class of its most similar indexed model that the priors
+   know, when that model's calibrated score reaches ``cutoff`` (METHOD.md
+   "Unseen models": templates of similar known models, rescaled to the new
+   model's size by :mod:`synthesis.online.groups`);
+5. ``"none"``: ``cat:<label>``, which the priors do not relate to anything;
+   the item is a group of its own placed against a wall.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from index.labels import label_from_name
+
+from ..errors import SynthesisError
+from .proxy import CollisionProxy, box_proxy, proxy_from_mesh
+
+__all__ = ["Item", "CLASS_ALIASES", "resolve_items", "parse_box"]
+
+#: furnish labels (index.labels) -> other corpora's class names, tried when ``cat:<label>`` is unknown
+CLASS_ALIASES = {
+    "nightstand": ("side table",),
+    "plant": ("house plant",),
+    "tv": ("television",),
+    "tv unit": ("tv stand",),
+    "bookcase": ("shelving unit",),
+    "washbasin": ("sink",),
+    "office chair": ("chair",),
+    "ceiling light": ("ceiling lamp",),
+    "dining table": ("table",),
+    "table": ("dining table",),
+    "side table": ("nightstand",),
+    "house plant": ("plant",),
+    "television": ("tv",),
+    "tv stand": ("tv unit",),
+    "shelving unit": ("bookcase",),
+    "sink": ("washbasin",),
+    "floor lamp": ("desk lamp",),
+    "cabinet": ("dresser",),
+}
+
+_BOX = re.compile(r"^(?P<label>[^:]+?)(?::(?P<w>[0-9.]+)x(?P<h>[0-9.]+)x(?P<d>[0-9.]+))?$")
+
+
+@dataclass
+class Item:
+    """One piece of furniture to arrange.
+
+    Attributes
+    ----------
+    spec : str
+        What the caller gave.
+    asset_key : str
+        Index asset id, mesh file path, or ``box:<label>``.
+    name : str
+    label : str
+        furnish class label (``bed``, ``nightstand``...).
+    size : (3,) float
+        (w, h, d) metres in the canonical frame.
+    key : str
+        Class key in the priors.
+    key_source : str
+        ``own``, ``category``, ``label``, ``donor`` or ``none`` (module docstring).
+    proxy : CollisionProxy
+    mesh : tuple or None
+        ``(vertices (n, 3), faces (m, 3))`` canonical, None for boxes.
+    donor : str
+        The similar model whose class was borrowed (``key_source == "donor"``).
+    elevation : float
+        Mounting height of the model's bottom above the floor, metres: the
+        catalogue's default elevation (a wall cabinet 1.45 m, a pendant lamp
+        1.7 m), 0 for models standing on the floor, boxes and mesh files.
+    """
+
+    spec: str
+    asset_key: str
+    name: str
+    label: str
+    size: np.ndarray
+    key: str = ""
+    key_source: str = "none"
+    proxy: CollisionProxy | None = None
+    mesh: tuple | None = None
+    donor: str = ""
+    elevation: float = 0.0
+    extra: dict = field(default_factory=dict)
+
+
+def parse_box(spec: str) -> tuple:
+    """``"nightstand:0.45x0.55x0.4"`` -> ``("nightstand", array([0.45, 0.55, 0.4]))``; size None when absent.
+
+    Raises
+    ------
+    SynthesisError
+        Not ``LABEL`` or ``LABEL:WxHxD`` with positive sizes.
+    """
+    m = _BOX.match(spec.strip())
+    if not m:
+        raise SynthesisError(f"item {spec!r}: expected an asset id, a mesh file, LABEL or LABEL:WxHxD (metres)")
+    label = m.group("label").strip().lower()
+    if m.group("w") is None:
+        return label, None
+    try:
+        size = np.array([float(m.group(k)) for k in "whd"])
+    except ValueError:
+        raise SynthesisError(f"item {spec!r}: sizes must be numbers in metres, like bed:1.6x0.5x2.0") from None
+    if not (np.isfinite(size).all() and (size > 0).all()):
+        raise SynthesisError(f"item {spec!r}: sizes must be positive metres, got {size.tolist()}")
+    return label, size
+
+
+def _class_key(item: Item, priors, index, cutoff: float, k: int):
+    classes = set(priors.classes_)
+    if f"model:{item.asset_key}" in classes:
+        return f"model:{item.asset_key}", "own", ""
+    for name in (item.label,) + CLASS_ALIASES.get(item.label, ()):
+        if f"cat:{name}" in classes:
+            return f"cat:{name}", "category", ""
+    if index is not None and item.label and item.label != "other":
+        for c in sorted(classes):
+            if c.startswith("model:") and c[6:] in index and index.get(c[6:]).extra.get("label") == item.label:
+                return c, "label", c[6:]
+    if index is not None and item.mesh is not None and len(index):
+        query = item.asset_key if item.asset_key in index else _trimesh(item.mesh)
+        for m in index.similar(query, k=k):
+            if m.score < cutoff:
+                break
+            for key in (f"model:{m.asset_id}", f"cat:{m.label}") + tuple(f"cat:{a}" for a in CLASS_ALIASES.get(m.label, ())):
+                if key in classes:
+                    return key, "donor", m.asset_id
+    return f"cat:{item.label}", "none", ""
+
+
+def _trimesh(mesh):
+    import trimesh
+
+    return trimesh.Trimesh(vertices=mesh[0], faces=mesh[1], process=False)
+
+
+def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, proxy: str = "mesh",
+                  max_bands: int = 4) -> list:
+    """Resolve item specs (module docstring) into :class:`Item` objects with class keys and proxies.
+
+    Parameters
+    ----------
+    specs : list of str
+    priors : LayoutPriors
+    index : AssetIndex, optional
+        Needed for asset ids and mesh files.
+    cutoff, k : float, int
+        Score a similar model needs to lend its class, and how many are tried.
+    proxy : str
+        ``"mesh"`` (height bands of convex footprints from the mesh) or
+        ``"box"`` (the bounding box, the baseline).
+    max_bands : int
+
+    Raises
+    ------
+    SynthesisError
+        An empty list, an unknown proxy kind, an item that is neither an
+        indexed id, a readable mesh file nor a box, or a box whose size is
+        not given and not known to the priors.
+    """
+    if proxy not in ("mesh", "box"):
+        raise SynthesisError(f"proxy: expected 'mesh' or 'box', got {proxy!r}")
+    specs = list(specs)
+    if not specs:
+        raise SynthesisError("items: the furniture list is empty")
+    out = []
+    for spec in specs:
+        spec = str(spec)
+        if index is not None and spec in index:
+            asset = index.get(spec)
+            mesh = asset.load_mesh()
+            item = Item(spec, spec, asset.name, asset.extra.get("label") or "other", np.asarray(asset.size, dtype=np.float64),
+                        mesh=(np.asarray(mesh.vertices), np.asarray(mesh.faces)), elevation=float(asset.elevation or 0.0))
+        elif os.path.exists(spec):
+            if index is None:
+                raise SynthesisError(f"item {spec!r}: a mesh file needs the shape index to find its pose and class")
+            asset = index.posed_query_asset(Path(spec))
+            mesh = asset.load_mesh()
+            label = asset.extra.get("label") or label_from_name(asset.name)
+            item = Item(spec, spec, asset.name, label, np.asarray(asset.size, dtype=np.float64),
+                        mesh=(np.asarray(mesh.vertices), np.asarray(mesh.faces)))
+            item.extra["pose"] = asset.extra.get("pose", {})
+        else:
+            label, size = parse_box(spec)
+            item = Item(spec, f"box:{label}", label, label, np.zeros(3))
+            if size is None:
+                key, _, _ = _class_key(item, priors, None, cutoff, k)
+                typical = priors.typical_size(key) if key in set(priors.classes_) else None
+                if typical is None:
+                    hint = " (is it an asset id? pass --index)" if index is None else ""
+                    raise SynthesisError(f"item {spec!r}: not an indexed asset, not a file, and the priors know no "
+                                         f"typical size of {label!r}; give one as {label}:WxHxD in metres{hint}")
+                size = np.asarray(typical, dtype=np.float64)
+            item.size = size
+        item.key, item.key_source, item.donor = _class_key(item, priors, index, cutoff, k)
+        if proxy == "mesh" and item.mesh is not None:
+            item.proxy = proxy_from_mesh(item.mesh[0], item.mesh[1], max_bands=max_bands)
+        else:
+            item.proxy = box_proxy(item.size)
+        out.append(item)
+    return out

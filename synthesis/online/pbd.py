@@ -1,0 +1,264 @@
+"""Template matching by position-based dynamics (METHOD.md "Online stage", step 4).
+
+The energy is ``sum_(i,j) M_adj[i, j] d_H(X_j in i's frame, E_p[i, j]) + Col(X, room)``
+with ``d_H(x, S) = min_(s in S) ||x_p - s_p|| + exp(ori(x_theta, s_theta))``
+and ``Col`` a true penetration measure (:mod:`synthesis.online.collide`):
+depth of each object's collision proxy outside the room polygon or inside a
+door's or window's clearance, and the penetration depth of every pair of
+overlapping proxies.
+
+Position-based dynamics projects each constraint in turn, a few iterations
+(Mueller et al. 2007), no gradients:
+
+1. **template** constraints, one per related pair with a template: the
+   sample ``s*`` nearest the pair's current relative transform under
+   ``d_H`` is the target; the pair's (x, z) error is split between the two
+   objects by their inverse masses, the member's yaw turns toward the
+   target, its height is the sample's (a lamp stands on its nightstand);
+   stiffness ``template_stiffness``;
+2. **wall** constraints: objects placed against a wall keep their sampled
+   distance to it and orientation (stiffness ``wall_stiffness``), so
+   collision pushes do not walk a bed off its wall;
+3. **collision** constraints: every overlapping pair moves apart along the
+   penetration normal by the depth, split by inverse mass;
+4. **room** constraints: an object poking out of the room or into an
+   opening's clearance is pushed back by the full depth (walls do not move).
+
+Inverse mass is ``1 / footprint area`` (a bed moves less than its lamp).
+The last ``settle`` iterations project collision and room constraints only,
+so the result is as collision-free as the room allows; what is left is
+reported, never hidden.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..learn.graph import relative_transform
+from ..learn.walls import inward_normals
+from ..room import wrap_angle
+from .collide import near_boundary, penetration_matrix, room_penetration
+from .groups import apply_relative
+
+__all__ = ["TemplateConstraint", "WallConstraint", "SolveReport", "solve", "template_cost", "orientation_gap"]
+
+
+def orientation_gap(a, b):
+    """``ori(a, b) = min(2 pi - |a - b|, |a - b|)`` for angles wrapped to [-pi, pi)."""
+    d = np.abs(wrap_angle(np.asarray(a) - np.asarray(b)))
+    return np.minimum(2.0 * np.pi - d, d)
+
+
+@dataclass(frozen=True)
+class TemplateConstraint:
+    """Object ``j`` should sit at one of ``samples (m, 4)`` (px, py, pz, ptheta) in object ``i``'s frame."""
+
+    i: int
+    j: int
+    samples: np.ndarray
+
+
+@dataclass(frozen=True)
+class WallConstraint:
+    """Object ``i`` keeps centre distance ``distance`` from floor edge ``wall`` and orientation ``orientation`` to it."""
+
+    i: int
+    wall: int
+    distance: float
+    orientation: float
+
+
+@dataclass
+class SolveReport:
+    """What the solver reached.
+
+    Attributes
+    ----------
+    iterations : int
+        Iterations run, the extra settling ones included.
+    template_cost : float
+        ``sum d_H`` over template constraints at the end (each term >= 1, the
+        ``exp(ori)`` part; ``len(templates)`` when every pair sits exactly on a sample).
+    template_error : (t,) float
+        Per template constraint, the (x, y, z) distance to its nearest sample, metres.
+    max_overlap : float
+        Deepest pairwise proxy penetration left, metres.
+    max_outside : float
+        Deepest room or opening penetration left, metres.
+    overlaps : list of (i, j, depth)
+        Pairs still overlapping by more than ``tol``.
+    history : list of float
+        ``template_cost + total penetration`` after each iteration (``solve(track=True)`` only).
+    """
+
+    iterations: int
+    template_cost: float
+    template_error: np.ndarray
+    max_overlap: float
+    max_outside: float
+    overlaps: list = field(default_factory=list)
+    history: list = field(default_factory=list)
+
+
+def _nearest_sample(rel, samples):
+    """Row of ``samples`` nearest ``rel`` under d_H, and that distance."""
+    d = np.linalg.norm(samples[:, :3] - rel[:3], axis=1) + np.exp(orientation_gap(rel[3], samples[:, 3]))
+    k = int(np.argmin(d))
+    return k, float(d[k])
+
+
+def template_cost(positions, yaws, templates) -> tuple:
+    """``(sum d_H, (t,) position error)`` of the template constraints at a state."""
+    total, err = 0.0, []
+    for t in templates:
+        rel = relative_transform(positions[t.i], yaws[t.i], positions[t.j], yaws[t.j])
+        k, d = _nearest_sample(rel, t.samples)
+        total += d
+        err.append(float(np.linalg.norm(rel[:3] - t.samples[k, :3])))
+    return total, np.asarray(err)
+
+
+def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(), inv_mass=None, fixed=None,
+          iterations: int = 40, settle: int = 15, template_stiffness: float = 0.5, wall_stiffness: float = 0.5,
+          tol: float = 0.005, track: bool = False, heights=None, floor_y: float = 0.0, max_extra: int = 40) -> tuple:
+    """Minimise the template-matching energy by position-based dynamics.
+
+    Parameters
+    ----------
+    positions : (n, 3) float
+        Start positions (footprint centre, y at the bottom).
+    yaws : (n,) float
+    proxies : list of CollisionProxy
+    floor : (m, 2) float
+        Room polygon.
+    obstacles : list of (y0, y1, polygon)
+        Door and window clearances.
+    templates : list of TemplateConstraint
+    walls : list of WallConstraint
+    inv_mass : (n,) float, optional
+        Default ``1 / footprint area``.
+    fixed : (n,) bool, optional
+        Objects that never move (inverse mass 0).
+    iterations, settle : int
+        Total iterations, and how many of the last ones project only
+        collision and room constraints.
+    max_extra : int
+        Further collision-and-room iterations while some pair or wall is
+        still being pushed after ``iterations`` (0: none).
+    template_stiffness, wall_stiffness : float in (0, 1]
+    tol : float
+        Depth below which a pair counts as touching, not overlapping, metres.
+    heights : (n,) float, optional
+        Fixed height of each object's bottom above ``floor_y`` (0 on the
+        floor, a wall cabinet's mounting height), NaN for objects standing on
+        others, whose height follows their template sample's ``py``. Default:
+        every height follows the templates.
+    floor_y : float
+    track : bool
+        Record the energy after every iteration in ``report.history`` (costs
+        as much again as the iterations themselves).
+
+    Returns
+    -------
+    positions : (n, 3) float
+    yaws : (n,) float
+    report : SolveReport
+    """
+    pos = np.array(positions, dtype=np.float64, copy=True).reshape(-1, 3)
+    yaw = np.array(yaws, dtype=np.float64, copy=True).reshape(-1)
+    n = len(pos)
+    floor = np.asarray(floor, dtype=np.float64)
+    if inv_mass is None:
+        area = np.array([max(_area(p.footprint()), 1e-3) for p in proxies])
+        inv_mass = 1.0 / area
+    w = np.asarray(inv_mass, dtype=np.float64).copy()
+    if fixed is not None:
+        w[np.asarray(fixed, dtype=bool)] = 0.0
+    normals = inward_normals(floor)
+    a = floor
+    h = np.full(n, np.nan) if heights is None else np.asarray(heights, dtype=np.float64).reshape(n)
+    fixed_h = np.isfinite(h)
+    pos[fixed_h, 1] = floor_y + h[fixed_h]
+    history = []
+    settle = min(settle, iterations)
+    for it in range(iterations):
+        if it < iterations - settle:
+            for t in templates:
+                i, j = t.i, t.j
+                rel = relative_transform(pos[i], yaw[i], pos[j], yaw[j])
+                k, _ = _nearest_sample(rel, t.samples)
+                tp, ty = apply_relative(pos[i], yaw[i], t.samples[k])
+                wsum = w[i] + w[j]
+                if wsum <= 0:
+                    continue
+                delta = (tp - pos[j])[[0, 2]] * template_stiffness
+                pos[j, [0, 2]] += delta * (w[j] / wsum)
+                pos[i, [0, 2]] -= delta * (w[i] / wsum)
+                if w[j] > 0:
+                    if not fixed_h[j]:
+                        pos[j, 1] = tp[1]
+                    yaw[j] = wrap_angle(yaw[j] + template_stiffness * wrap_angle(ty - yaw[j]))
+            for c in walls:
+                if w[c.i] <= 0:
+                    continue
+                nrm = normals[c.wall]
+                d = float((pos[c.i, [0, 2]] - a[c.wall]) @ nrm)
+                pos[c.i, [0, 2]] += wall_stiffness * (c.distance - d) * nrm
+                heading = np.arctan2(nrm[0], nrm[1])
+                yaw[c.i] = wrap_angle(yaw[c.i] + wall_stiffness * wrap_angle(heading + c.orientation - yaw[c.i]))
+        _project_collisions(pos, yaw, proxies, w, tol)
+        _project_room(pos, yaw, proxies, floor, obstacles, w)
+        if track:
+            history.append(_energy(pos, yaw, proxies, floor, obstacles, templates))
+    extra = 0
+    while extra < max_extra and (_project_collisions(pos, yaw, proxies, w, tol) + _project_room(pos, yaw, proxies, floor, obstacles, w)):
+        extra += 1  # pushes still happening: keep settling (a crowded room needs more than `settle`)
+    cost, err = template_cost(pos, yaw, templates)
+    depth, _ = penetration_matrix(proxies, pos, yaw)
+    over = [(i, j, float(depth[i, j])) for i in range(n) for j in range(i + 1, n) if depth[i, j] > tol]
+    outside = max((room_penetration(proxies[i], pos[i], yaw[i], floor, obstacles)[0] for i in range(n)), default=0.0)
+    rep = SolveReport(iterations + extra, cost, err, float(np.max(depth, initial=0.0)), float(outside), over, history)
+    return pos, yaw, rep
+
+
+def _area(poly) -> float:
+    p = np.asarray(poly, dtype=np.float64)
+    return float(abs(np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1])) / 2.0)
+
+
+def _project_collisions(pos, yaw, proxies, w, tol):
+    depth, normal = penetration_matrix(proxies, pos, yaw)
+    ii, jj = np.nonzero(np.triu(depth > tol, 1))
+    moved = 0
+    for i, j in zip(ii, jj):
+        wsum = w[i] + w[j]
+        if wsum <= 0:
+            continue
+        # normal moves j away from i; a little over-relaxation so touching pairs separate
+        push = normal[i, j] * (depth[i, j] + 0.5 * tol)
+        pos[j, [0, 2]] += push * (w[j] / wsum)
+        pos[i, [0, 2]] -= push * (w[i] / wsum)
+        moved += 1
+    return moved
+
+
+def _project_room(pos, yaw, proxies, floor, obstacles, w):
+    need = near_boundary(pos, proxies, floor, obstacles)
+    moved = 0
+    for i in np.flatnonzero(need):
+        if w[i] <= 0:
+            continue
+        depth, push = room_penetration(proxies[i], pos[i], yaw[i], floor, obstacles)
+        if depth > 1e-4:
+            pos[i, [0, 2]] += push
+            moved += 1
+    return moved
+
+
+def _energy(pos, yaw, proxies, floor, obstacles, templates) -> float:
+    cost, _ = template_cost(pos, yaw, templates)
+    depth, _ = penetration_matrix(proxies, pos, yaw)
+    room = sum(room_penetration(proxies[i], pos[i], yaw[i], floor, obstacles)[0] for i in range(len(pos)))
+    return float(cost + np.triu(depth, 1).sum() + room)

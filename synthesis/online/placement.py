@@ -1,0 +1,282 @@
+"""Placing groups in a room from the wall priors (METHOD.md "Online stage", step 3).
+
+A group's dominant object gets its pose from its class's wall prior
+(:meth:`~synthesis.learn.priors.LayoutPriors.wall_prior`): a wall is drawn
+with probability proportional to its usable length, a position along it
+uniformly where the object fits, its orientation relative to the wall's
+inward normal from the prior's ``orientation`` values, and its distance
+from the wall from ``gap`` (the footprint box's distance to the wall) when
+the class mostly stands against a wall (``against_wall >= 0.5``), else from
+``distance`` (its centre's distance). A class without a wall prior stands
+against a wall facing into the room. The other members follow from their
+relative transforms (:mod:`synthesis.online.groups`).
+
+:func:`place_group` draws ``candidates`` such poses for the dominant and
+keeps the one where the whole group collides least with the room's walls,
+its doors' and windows' clearances (:func:`synthesis.online.collide.obstacles_for_room`)
+and the groups placed before it (largest groups first), plus
+``back_weight`` times the distance from a wall-standing dominant's back
+edge to the nearest wall. The wall prior only knows the *nearest* wall, so
+a bed drawn with its long side against a wall would otherwise as often
+stand with its head in the open room as in the corner; the back term makes
+the corner (head against the other wall) win among the candidates without
+changing the orientation distribution drawn. Ties go to the candidate drawn
+first, so a seed fixes the result.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..learn.walls import inward_normals, point_segment_distance
+from ..room import wrap_angle
+from .collide import near_boundary, pair_penetration, room_penetration
+from .groups import apply_relative
+
+__all__ = ["WallPose", "sample_wall_poses", "place_group", "back_gaps", "draw_discrete", "AGAINST_WALL", "BACK_WEIGHT"]
+
+#: share of a class's corpus objects within ``wall_gap`` of a wall above which it is placed against one
+AGAINST_WALL = 0.5
+#: cost per metre between a wall-standing dominant's back edge and the nearest wall, beside penetration metres
+BACK_WEIGHT = 0.5
+
+
+@dataclass(frozen=True)
+class WallPose:
+    """Candidate poses of one object: ``positions (n, 2)`` (x, z), ``yaws (n,)``, ``walls (n,)`` edge index."""
+
+    positions: np.ndarray
+    yaws: np.ndarray
+    walls: np.ndarray
+
+
+def draw_discrete(dist: dict | None, n: int, rng, default: float = 0.0) -> np.ndarray:
+    """``(n,)`` draws from a saved discrete distribution (``{"values", "weights"}``), or ``default``."""
+    if not dist or not dist.get("values"):
+        return np.full(n, float(default))
+    v = np.asarray(dist["values"], dtype=np.float64)
+    w = np.asarray(dist["weights"], dtype=np.float64)
+    w = w / w.sum() if w.sum() > 0 else np.full(len(v), 1.0 / len(v))
+    return v[rng.choice(len(v), size=n, p=w)]
+
+
+def sample_wall_poses(prior: dict | None, floor, size, n: int, rng) -> WallPose:
+    """``n`` candidate poses for an object of ``size`` (w, h, d) from its wall prior.
+
+    Parameters
+    ----------
+    prior : dict or None
+        A class's wall prior (``distance``, ``gap``, ``orientation``,
+        ``against_wall``), None for "against a wall, facing the room".
+    floor : (m, 2) float
+        Positive-area room polygon.
+    size : (3,) float
+    n : int
+    rng : numpy Generator
+    """
+    floor = np.asarray(floor, dtype=np.float64)
+    a, b = floor, np.roll(floor, -1, axis=0)
+    length = np.linalg.norm(b - a, axis=1)
+    normal = inward_normals(floor)
+    size = np.asarray(size, dtype=np.float64)
+    orient = wrap_angle(draw_discrete((prior or {}).get("orientation"), n, rng, 0.0))
+    c, s = np.abs(np.cos(orient)), np.abs(np.sin(orient))
+    half_normal = 0.5 * (c * size[2] + s * size[0])  # footprint half extent along the wall normal
+    half_along = 0.5 * (c * size[0] + s * size[2])
+    against = prior is None or float(prior.get("against_wall", 1.0)) >= AGAINST_WALL
+    if against:
+        off = half_normal + np.maximum(draw_discrete((prior or {}).get("gap"), n, rng, 0.0), 0.0)
+    else:
+        off = np.maximum(draw_discrete(prior.get("distance"), n, rng, 1.0), half_normal)
+    # walls long enough for the object, drawn by usable length
+    usable = np.maximum(length[None, :] - 2.0 * half_along[:, None], 0.0)  # (n, m)
+    fallback = usable.sum(axis=1) <= 0
+    usable[fallback] = length  # nothing fits: any wall, the solver pushes it inside
+    p = usable / usable.sum(axis=1, keepdims=True)
+    wall = (p.cumsum(axis=1) < rng.random(n)[:, None]).sum(axis=1).clip(0, len(floor) - 1)
+    lo = np.where(fallback, length[wall] / 2.0, half_along)
+    hi = np.where(fallback, length[wall] / 2.0, length[wall] - half_along)
+    along = lo + rng.random(n) * np.maximum(hi - lo, 0.0)
+    direction = (b - a)[wall] / np.maximum(length[wall], 1e-12)[:, None]
+    pos = a[wall] + direction * along[:, None] + normal[wall] * off[:, None]
+    heading = np.arctan2(normal[wall, 0], normal[wall, 1])
+    return WallPose(pos, wrap_angle(heading + orient), wall)
+
+
+def group_poses(dominant_pos, dominant_yaw, relatives) -> tuple:
+    """World poses of a group: ``(positions (k, 3), yaws (k,))`` for relatives ``(k, 4)`` in the dominant's frame."""
+    out = [apply_relative(dominant_pos, dominant_yaw, r) for r in np.asarray(relatives, dtype=np.float64).reshape(-1, 4)]
+    if not out:
+        return np.zeros((0, 3)), np.zeros(0)
+    return np.stack([p for p, _ in out]), np.array([y for _, y in out])
+
+
+def back_gaps(positions, yaws, depth: float, floor) -> np.ndarray:
+    """``(n,)`` distance from the middle of each footprint's back edge to the nearest wall, metres.
+
+    ``positions`` are ``(n, 2)`` (x, z) footprint centres, ``yaws (n,)``, ``depth`` the footprint depth.
+    """
+    yaws = np.asarray(yaws, dtype=np.float64)
+    back = np.asarray(positions, dtype=np.float64).reshape(-1, 2) - 0.5 * depth * np.stack([np.sin(yaws), np.cos(yaws)], axis=1)
+    floor = np.asarray(floor, dtype=np.float64)
+    dist, _ = point_segment_distance(back, floor, np.roll(floor, -1, axis=0))
+    return dist.min(axis=1)
+
+
+def _corners(pos, yaw, size):
+    """``(..., 4, 2)`` footprint box corners for positions ``(..., 3)``, yaws ``(...)``, sizes ``(..., 3)``."""
+    w, d = size[..., 0] / 2.0, size[..., 2] / 2.0
+    local = np.stack([np.stack([-w, -d], -1), np.stack([w, -d], -1), np.stack([w, d], -1), np.stack([-w, d], -1)], -2)
+    c, s = np.cos(yaw)[..., None], np.sin(yaw)[..., None]
+    x = local[..., 0] * c + local[..., 1] * s
+    z = -local[..., 0] * s + local[..., 1] * c
+    return np.stack([x, z], -1) + pos[..., None, [0, 2]]
+
+
+def _boxes_overlap(a, b, eps: float = 1e-6):
+    """Separating-axis test of convex quads ``a (..., 4, 2)`` and ``b (..., 4, 2)`` (broadcast): True where they overlap."""
+    out = np.ones(np.broadcast_shapes(a.shape[:-2], b.shape[:-2]), dtype=bool)
+    for poly in (a, b):
+        for k in range(2):
+            e = poly[..., k + 1, :] - poly[..., k, :]
+            axis = np.stack([-e[..., 1], e[..., 0]], -1)[..., None, :]  # (..., 1, 2)
+            pa, pb = (a * axis).sum(-1), (b * axis).sum(-1)
+            out &= (pa.max(-1) > pb.min(-1) + eps) & (pb.max(-1) > pa.min(-1) + eps)
+    return out
+
+
+def box_clean(positions, yaws, sizes, floor, placed_boxes, obstacles, min_overlap: float = 0.01) -> np.ndarray:
+    """Which candidate group poses are clear by their bounding boxes alone.
+
+    A mesh proxy lies inside its bounding box, so a pose whose boxes are inside
+    the room, clear of every obstacle and of every placed box (where heights
+    overlap by more than ``min_overlap``) is clear with mesh proxies too; this
+    vectorised test settles most candidates of a roomy room at once.
+
+    Parameters
+    ----------
+    positions : (c, k, 3) float
+        Candidate poses of the group's k members.
+    yaws : (c, k) float
+    sizes : (k, 3) float
+    floor : (m, 2) float
+    placed_boxes : tuple
+        ``(corners (p, 4, 2), y0 (p,), y1 (p,))`` of the objects already placed.
+    obstacles : list of (y0, y1, polygon (4, 2))
+
+    Returns
+    -------
+    (c,) bool
+    """
+    import shapely
+
+    pos = np.asarray(positions, dtype=np.float64)
+    c, k = pos.shape[:2]
+    size = np.broadcast_to(np.asarray(sizes, dtype=np.float64), (c, k, 3))
+    quads = _corners(pos, np.asarray(yaws, dtype=np.float64), size)  # (c, k, 4, 2)
+    y0, y1 = pos[..., 1], pos[..., 1] + size[..., 1]
+    pts = quads.reshape(-1, 2)
+    ok = shapely.contains_xy(shapely.Polygon(np.asarray(floor)), pts[:, 0], pts[:, 1]).reshape(c, k * 4).all(axis=1)
+    ring = np.asarray(floor, dtype=np.float64)
+    # a reflex corner of a concave room strictly inside a box: not clean (quads are counter-clockwise)
+    edge = np.roll(quads, -1, axis=-2) - quads  # (c, k, 4, 2)
+    rel = ring[None, None, :, None, :] - quads[:, :, None]  # (c, k, v, 4, 2)
+    cross = edge[:, :, None, :, 0] * rel[..., 1] - edge[:, :, None, :, 1] * rel[..., 0]
+    ok &= ~(cross > 1e-6).all(axis=-1).any(axis=(1, 2))
+    for oy0, oy1, poly in obstacles:
+        hit = _boxes_overlap(quads, np.broadcast_to(np.asarray(poly, dtype=np.float64), quads.shape)) & (
+            (np.minimum(y1, oy1) - np.maximum(y0, oy0)) > min_overlap)
+        ok &= ~hit.any(axis=1)
+    pc, py0, py1 = placed_boxes
+    if len(pc):
+        hit = _boxes_overlap(quads[:, :, None], pc[None, None]) & (
+            (np.minimum(y1[..., None], py1) - np.maximum(y0[..., None], py0)) > min_overlap)
+        ok &= ~hit.any(axis=(1, 2))
+    return ok
+
+
+def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstacles, placed, rng, candidates: int = 48,
+                back_weight: float = BACK_WEIGHT, elevation: float = 0.0, batches: int = 4):
+    """Choose the pose of one group in the room.
+
+    Parameters
+    ----------
+    members : (k,) int
+        Object indices of the group, the dominant first.
+    relatives : (k, 4) float
+        Each member's relative transform in the dominant's frame (row 0 is zeros).
+    dominant_prior : dict or None
+        The dominant's wall prior.
+    proxies : list of CollisionProxy
+        Every object's proxy (indexed by object index).
+    sizes : (n, 3) float
+        Every object's (w, h, d).
+    room : Room
+        Its ``floor`` and ``floor_y`` are used.
+    obstacles : list
+        ``(y0, y1, polygon)`` of doors and windows.
+    placed : list of (index, position (3,), yaw)
+        Objects already in the room.
+    rng : numpy Generator
+    candidates : int
+    back_weight : float
+        Cost per metre between a wall-standing dominant's back and the
+        nearest wall (module docstring).
+    elevation : float
+        Height of the dominant's bottom above the floor (a wall cabinet).
+    batches : int
+        Further batches of ``candidates`` drawn while no candidate so far is
+        free of penetration (a crowded room), at most this many in all.
+
+    Returns
+    -------
+    positions : (k, 3) float
+    yaws : (k,) float
+    cost : float
+        Summed penetration depth of the chosen pose (0: collision-free).
+    """
+    members = np.asarray(members, dtype=int)
+    relatives = np.asarray(relatives, dtype=np.float64).reshape(-1, 4)
+    dom = int(members[0])
+    radius = np.linalg.norm(np.asarray(sizes)[:, [0, 2]], axis=1) / 2.0
+    against = dominant_prior is None or float(dominant_prior.get("against_wall", 1.0)) >= AGAINST_WALL
+    best, best_cost, best_pen = None, np.inf, np.inf
+    if placed:
+        idx = np.array([o for o, _, _ in placed])
+        ppos = np.stack([p for _, p, _ in placed])
+        boxes = (_corners(ppos, np.array([y for _, _, y in placed]), np.asarray(sizes)[idx]), ppos[:, 1],
+                 ppos[:, 1] + np.asarray(sizes)[idx, 1])
+    else:
+        boxes = (np.zeros((0, 4, 2)), np.zeros(0), np.zeros(0))
+    for _ in range(max(1, batches)):
+        cand = sample_wall_poses(dominant_prior, room.floor, sizes[dom], candidates, rng)
+        back = back_weight * back_gaps(cand.positions, cand.yaws, sizes[dom][2], room.floor) if against else np.zeros(candidates)
+        poses = [group_poses(np.array([cand.positions[c, 0], room.floor_y + elevation, cand.positions[c, 1]]), cand.yaws[c], relatives)
+                 for c in range(candidates)]
+        clean = box_clean(np.stack([p for p, _ in poses]), np.stack([y for _, y in poses]), np.asarray(sizes)[members],
+                          room.floor, boxes, obstacles)
+        if clean.any():  # clear by bounding boxes: no penetration; the back term decides among these
+            c = int(np.flatnonzero(clean)[np.argmin(back[clean])])
+            if back[c] < best_cost:
+                best, best_cost, best_pen = poses[c], float(back[c]), 0.0
+            break
+        for c in range(candidates):
+            pos, yaw = poses[c]
+            pen = 0.0
+            near = near_boundary(pos, [proxies[m] for m in members], room.floor, obstacles)
+            for m, p, y, check in zip(members, pos, yaw, near):
+                if check:
+                    pen += room_penetration(proxies[m], p, y, room.floor, obstacles)[0]
+                for o, po, yo in placed:
+                    if np.hypot(*(p[[0, 2]] - po[[0, 2]])) >= radius[m] + radius[o]:
+                        continue
+                    pen += pair_penetration(proxies[o], po, yo, proxies[m], p, y)[0]
+                if pen + back[c] >= best_cost:
+                    break
+            if pen + back[c] < best_cost:
+                best, best_cost, best_pen = (pos, yaw), pen + float(back[c]), pen
+        if best_pen <= 0.0:
+            break  # a collision-free pose among this batch: no further batches
+    return best[0], best[1], float(best_cost)

@@ -1,0 +1,296 @@
+"""The online stage end to end (synthesis.online: placement, pbd, arrange, export, the CLI).
+
+Priors are fitted on the synthetic bedrooms and studies of ``test_online_groups``
+(a bed with a nightstand 1.1 m to each side, a desk at a wall with a chair in
+front of it); results are checked with shapely on the objects' footprint boxes,
+independently of the collision code under test.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import shapely
+from typer.testing import CliRunner
+
+from synthesis.cli import app
+from synthesis.errors import SynthesisError
+from synthesis.learn.graph import relative_transform
+from synthesis.learn.priors import LayoutPriors
+from synthesis.online.arrange import Arranger
+from synthesis.online.export import room_from_json, write_glb, write_room_json
+from synthesis.online.items import parse_box
+from synthesis.online.pbd import TemplateConstraint, WallConstraint, solve
+from synthesis.online.placement import sample_wall_poses
+from synthesis.online.proxy import box_proxy
+from synthesis.room import Opening, Room
+from test_online_groups import _rooms
+
+ITEMS = ["bed", "nightstand", "nightstand", "desk", "chair", "plant"]
+
+
+@pytest.fixture(scope="module")
+def priors():
+    return LayoutPriors(seed=0).fit(_rooms(), corpus="synthetic")
+
+
+def _room(polygon=((0, 0), (5, 0), (5, 4.5), (0, 4.5)), door=True):
+    room = Room("test/empty", np.asarray(polygon, dtype=float))
+    if door:
+        # a 0.9 m door in the wall z = 0, at x = 2.5
+        room.doors.append(Opening("door", [2.5, 0.0, 0.0], 0.0, [0.9, 2.0, 0.1]))
+    return room
+
+
+def _boxes(arr):
+    return [shapely.Polygon(o.footprint()) for o in arr.room.objects]
+
+
+def _check_clean(arr, tol=0.01):
+    """No two footprints overlap by more than tol deep (area test), all inside the floor."""
+    floor = shapely.Polygon(arr.room.floor).buffer(tol)
+    boxes = _boxes(arr)
+    for i, b in enumerate(boxes):
+        assert floor.contains(b), f"object {i} ({arr.room.objects[i].category}) pokes out of the room"
+        for j in range(i + 1, len(boxes)):
+            # boxes may touch, not overlap: shrink one by tol before the test
+            if arr.room.objects[i].position[1] > 0.3 or arr.room.objects[j].position[1] > 0.3:
+                continue  # one stands on something: heights apart
+            assert not b.buffer(-tol).intersects(boxes[j].buffer(-tol)), f"objects {i} and {j} overlap"
+
+
+def test_arrangement_is_clean_and_follows_the_templates(priors):
+    arr = Arranger(priors).arrange(_room(), ITEMS, seed=3)
+    assert len(arr.room.objects) == len(ITEMS)
+    _check_clean(arr)
+    objs = arr.room.objects
+    bed = objs[0]
+    # the two nightstands flank the bed, one each side, about 1.1 m out
+    xs = [relative_transform(bed.position, bed.yaw, o.position, o.yaw)[0] for o in objs[1:3]]
+    assert xs[0] * xs[1] < 0 and all(0.8 < abs(x) < 1.4 for x in xs), xs
+    # the chair is in front of the desk, facing it
+    desk, chair = objs[3], objs[4]
+    rel = relative_transform(desk.position, desk.yaw, chair.position, chair.yaw)
+    assert 0.3 < rel[2] < 0.9 and abs(rel[0]) < 0.3, rel
+    # the bed stands with its back to a wall, like every bed of the corpus
+    gap = shapely.Polygon(arr.room.floor).exterior.distance(shapely.Point(bed.position[[0, 2]] - 1.0 * np.array([np.sin(bed.yaw), np.cos(bed.yaw)])))
+    assert gap < 0.15, f"bed back {gap:.2f} m from the wall"
+    # nothing in the door's swing
+    swing = shapely.box(2.05, 0.0, 2.95, 0.8)
+    assert not any(b.buffer(-0.01).intersects(swing) for b in _boxes(arr))
+    assert arr.report.max_overlap < 0.02 and arr.report.max_outside < 0.02
+    assert sorted(int(i) for g in arr.groups for i in g) == list(range(len(ITEMS)))
+
+
+def test_one_seed_one_arrangement(priors):
+    a = Arranger(priors).arrange(_room(), ITEMS, seed=5)
+    b = Arranger(priors).arrange(_room(), ITEMS, seed=5)
+    c = Arranger(priors).arrange(_room(), ITEMS, seed=6)
+    assert np.allclose(a.positions, b.positions) and np.allclose(a.yaws, b.yaws)
+    assert not np.allclose(a.positions, c.positions)
+
+
+def test_concave_room_keeps_everything_inside(priors):
+    ell = ((0, 0), (6, 0), (6, 2.5), (2.5, 2.5), (2.5, 5), (0, 5))  # an L
+    for seed in range(3):
+        arr = Arranger(priors).arrange(_room(ell, door=False), ITEMS, seed=seed)
+        _check_clean(arr)
+
+
+def test_bad_items_say_what_is_wrong(priors):
+    arr = Arranger(priors)
+    with pytest.raises(SynthesisError, match="empty"):
+        arr.arrange(_room(), [])
+    with pytest.raises(SynthesisError, match="unicorn"):
+        arr.arrange(_room(), ["unicorn"])
+    with pytest.raises(SynthesisError, match="positive"):
+        parse_box("bed:1x0x2")
+    assert parse_box("bed:1.6x0.5x2")[0] == "bed" and np.allclose(parse_box("bed:1.6x0.5x2")[1], [1.6, 0.5, 2])
+    # a box with an explicit size is fine even when the priors know nothing of it
+    got = arr.arrange(_room(), ["bed", "unicorn:0.5x1.5x0.5"], seed=0)
+    assert got.items[1].key_source == "none" and np.allclose(got.room.objects[1].size, [0.5, 1.5, 0.5])
+
+
+def test_solver_separates_pushes_inside_and_pulls_to_templates():
+    floor = np.array([[0, 0], [4, 0], [4, 4], [0, 4]], dtype=float)
+    prox = [box_proxy([1, 1, 1]), box_proxy([1, 1, 1])]
+    # two overlapping boxes, one poking out of the room
+    pos, yaw, rep = solve([[1.0, 0, 1.0], [1.4, 0, 1.2]], [0.0, 0.0], prox, floor, iterations=10, settle=10)
+    a, b = shapely.Polygon(_fp(pos[0], yaw[0])), shapely.Polygon(_fp(pos[1], yaw[1]))
+    assert a.intersection(b).area < 1e-3 and rep.max_overlap < 0.01
+    pos, yaw, rep = solve([[0.2, 0, 2.0]], [0.0], prox[:1], floor, iterations=5, settle=5)
+    assert pos[0, 0] >= 0.5 - 1e-6
+    # a template pulls j to 1.5 m in front of i, turned to face it
+    t = TemplateConstraint(0, 1, np.array([[0.0, 0.0, 1.5, np.pi]]))
+    pos, yaw, rep = solve([[2.0, 0, 1.0], [3.0, 0, 2.0]], [0.0, 0.0], prox, floor, templates=[t], iterations=30, settle=0)
+    rel = relative_transform(pos[0], yaw[0], pos[1], yaw[1])
+    assert np.allclose(rel[[0, 2]], [0, 1.5], atol=0.05) and abs(abs(rel[3]) - np.pi) < 0.05
+    assert rep.template_error[0] < 0.05
+    # a wall constraint keeps i 0.5 m from edge 0 (z = 0), facing into the room
+    w = WallConstraint(0, 0, 0.5, 0.0)
+    pos, yaw, rep = solve([[2.0, 0, 1.5]], [1.0], prox[:1], floor, walls=[w], iterations=30, settle=0)
+    assert abs(pos[0, 2] - 0.5) < 0.02 and abs(yaw[0]) < 0.02
+
+
+def _fp(p, y):
+    from synthesis.room import box_corners
+
+    return box_corners(p, y, [1, 1, 1])
+
+
+def test_wall_poses_stand_against_walls():
+    floor = np.array([[0, 0], [5, 0], [5, 4], [0, 4]], dtype=float)
+    prior = {"gap": {"values": [0.0], "weights": [1.0]}, "orientation": {"values": [0.0], "weights": [1.0]}, "against_wall": 0.9}
+    got = sample_wall_poses(prior, floor, [1.6, 0.5, 2.0], 50, np.random.default_rng(0))
+    boxes = [shapely.Polygon(_corners(p, y)) for p, y in zip(got.positions, got.yaws)]
+    ring = shapely.Polygon(floor).exterior
+    for b in boxes:
+        assert shapely.Polygon(floor).buffer(1e-6).contains(b)
+        assert b.distance(ring) < 1e-6  # touching a wall
+
+
+def _corners(p, y):
+    from synthesis.room import box_corners
+
+    return box_corners([p[0], 0, p[1]], y, [1.6, 0.5, 2.0])
+
+
+def test_room_json_round_trip_and_glb(priors, tmp_path):
+    arr = Arranger(priors).arrange(_room(), ITEMS, seed=1)
+    path = write_room_json(arr.room, tmp_path / "a.json", extra={"arrangement": arr.summary()})
+    back = room_from_json(path)
+    assert np.allclose(back.floor, arr.room.floor) and len(back.doors) == 1
+    assert np.allclose([o.position for o in back.objects], arr.positions, atol=1e-5)
+    assert json.loads(path.read_text())["arrangement"]["seed"] == 1
+    import trimesh
+
+    glb = write_glb(arr, tmp_path / "a.glb")
+    scene = trimesh.load(glb)
+    assert len(scene.geometry) == len(ITEMS) + 1
+    # each box sits where the arrangement says (its bounds centre over the object's position)
+    for k, o in enumerate(arr.room.objects):
+        g = [v for name, v in scene.geometry.items() if name.startswith(f"{k}:")][0]
+        lo, hi = g.bounds
+        assert abs(lo[1] - o.position[1]) < 1e-4 and np.allclose((lo + hi)[[0, 2]] / 2, o.position[[0, 2]], atol=1e-4)
+
+
+def test_room_json_errors_name_the_field(tmp_path):
+    bad = tmp_path / "r.json"
+    bad.write_text(json.dumps({"format": "furnish-room", "floor": [[0, 0], [1, 0], [1, 1]], "doors": [{"position": [0, 0], "size": [1, 2, 0.1]}]}))
+    with pytest.raises(SynthesisError, match=r"doors\[0\].*position"):
+        room_from_json(bad)
+    bad.write_text("{not json")
+    with pytest.raises(SynthesisError, match="JSON"):
+        room_from_json(bad)
+    bad.write_text(json.dumps({"format": "other"}))
+    with pytest.raises(SynthesisError, match="furnish-room"):
+        room_from_json(bad)
+
+
+def test_cli_arrange_writes_json_png_glb(priors, tmp_path):
+    pdir = priors.save(tmp_path / "priors")
+    room = tmp_path / "room.json"
+    room.write_text(json.dumps({"format": "furnish-room", "id": "mine", "floor": [[0, 0], [5, 0], [5, 4.5], [0, 4.5]],
+                                "doors": [{"position": [2.5, 0, 0], "yaw": 0, "size": [0.9, 2.0, 0.1]}]}))
+    out = tmp_path / "o"
+    res = CliRunner().invoke(app, ["arrange", str(room), "bed", "nightstand", "nightstand", "--priors", str(pdir),
+                                   "--index", str(tmp_path / "noindex"), "--out", str(out / "a.json"),
+                                   "--image", str(out / "a.png"), "--glb", str(out / "a.glb")])
+    assert res.exit_code == 0, res.output
+    data = json.loads((out / "a.json").read_text())
+    assert len(data["objects"]) == 3 and data["arrangement"]["objects"][0]["key"] == "cat:bed"
+    assert (out / "a.png").stat().st_size > 1000 and (out / "a.glb").stat().st_size > 1000
+    res = CliRunner().invoke(app, ["arrange", str(room), "unicorn", "--priors", str(pdir), "--index", str(tmp_path / "noindex")])
+    assert res.exit_code != 0 and "unicorn" in str(res.exception or res.output)
+
+
+# -- supported objects, the anchor, mounting heights ------------------------------------
+def _lamp_priors():
+    """Handmade priors: bed and nightstand related (nightstands both sides), a lamp
+    related to both bed and nightstand, standing on the nightstand (py = 0.5)."""
+    from test_online_groups import _handmade
+
+    ns_side = np.array([[-1.1, 0.0, -0.75, 0.0], [1.1, 0.0, -0.75, 0.0]] * 6)
+    lamp_on_ns = np.array([[0.0, 0.5, 0.0, 0.0]] * 10)
+    lamp_by_bed = np.array([[-1.1, 0.5, -0.75, 0.0], [1.1, 0.5, -0.75, 0.0]] * 5)
+    templates = {("cat:bed", "cat:nightstand"): (ns_side, np.zeros(12, dtype=int)),
+                 ("cat:nightstand", "cat:lamp"): (lamp_on_ns, np.zeros(10, dtype=int)),
+                 ("cat:bed", "cat:lamp"): (lamp_by_bed, np.zeros(10, dtype=int))}
+    related = list(templates) + [("cat:nightstand", "cat:nightstand")]
+    sizes = {"cat:bed": (1.6, 0.5, 2.0), "cat:nightstand": (0.4, 0.5, 0.4), "cat:lamp": (0.2, 0.4, 0.2)}
+    return _handmade(related, templates, sizes)
+
+
+def test_lamps_become_leaves_on_nightstands_and_the_bed_anchors():
+    from synthesis.online.arrange import attach_supported, choose_anchor
+    from synthesis.online.groups import TemplateLookup, adjacency
+
+    pr = _lamp_priors()
+    keys = ["cat:bed", "cat:nightstand", "cat:nightstand", "cat:lamp", "cat:lamp"]
+    sizes = np.array([pr.typical_size(k) for k in keys])
+    adj = adjacency(keys, pr)
+    assert adj[3, 0] and adj[3, 1] and adj[3, 2]  # class relations: each lamp to everything
+    look = TemplateLookup(keys, pr, {i: sizes[i] for i in range(5)}, None)
+    for seed in range(5):
+        pruned, on = attach_supported(adj, sizes, look, np.random.default_rng(seed))
+        # each lamp keeps one relation, to a nightstand (it stands on it), one lamp per nightstand
+        assert sorted(on[3:].tolist()) == [1, 2] and (on[:3] == -1).all()
+        assert pruned[3].sum() == 1 and pruned[4].sum() == 1
+        assert pruned[0, 1] and pruned[1, 2]  # floor relations kept
+        # the bed (largest footprint) anchors the group, though nightstands have as many relations
+        assert choose_anchor(np.array([0, 1, 2]), pruned, sizes, np.random.default_rng(seed)) == 0
+
+
+def test_lamps_stand_on_their_nightstands_in_the_arrangement():
+    pr = _lamp_priors()
+    arr = Arranger(pr).arrange(_room(), ["bed", "nightstand", "nightstand", "lamp", "lamp"], seed=2)
+    objs = arr.room.objects
+    for lamp in objs[3:]:
+        under = objs[lamp.extra["on"]]
+        assert abs(lamp.position[1] - (under.position[1] + under.size[1])) < 0.02, "lamp not on top of its nightstand"
+        assert np.linalg.norm(lamp.position[[0, 2]] - under.position[[0, 2]]) < 0.1
+    assert all(o.position[1] == 0.0 for o in objs[:3])
+    _check_clean(arr)
+
+
+def test_mounted_and_ceiling_items_keep_their_height(priors):
+    from synthesis.online.items import Item, resolve_items
+
+    items = resolve_items(["bed", "nightstand"], priors)
+    cabinet = Item("cab", "box:cabinet", "wall cabinet", "cabinet", np.array([0.6, 0.7, 0.35]), key="cat:cabinet",
+                   proxy=box_proxy([0.6, 0.7, 0.35]), elevation=1.45)
+    lamp = Item("pendant", "box:ceiling light", "pendant", "ceiling light", np.array([0.5, 0.6, 0.5]), key="cat:ceiling light",
+                proxy=box_proxy([0.5, 0.6, 0.5]))
+    room = _room()
+    arr = Arranger(priors).arrange(room, items + [cabinet, lamp], seed=0)
+    assert abs(arr.room.objects[2].position[1] - 1.45) < 1e-9
+    assert abs(arr.room.objects[3].position[1] - (room.height - 0.6)) < 1e-9
+    assert arr.room.objects[0].position[1] == 0.0
+
+
+def test_box_screen_agrees_with_shapely():
+    from synthesis.online.placement import _corners, box_clean
+    from synthesis.room import box_corners
+
+    rng = np.random.default_rng(4)
+    ell = np.array([[0, 0], [6, 0], [6, 2.5], [2.5, 2.5], [2.5, 5], [0, 5]], dtype=float)
+    size = np.array([[1.0, 0.8, 0.6], [0.5, 0.5, 0.5]])
+    placed_pos = np.array([[1.5, 0.0, 1.0], [4.5, 0.0, 1.5]])
+    placed_yaw = np.array([0.3, -1.0])
+    placed_size = np.array([[1.2, 0.75, 0.8], [0.6, 2.0, 0.6]])
+    boxes = (_corners(placed_pos, placed_yaw, placed_size), placed_pos[:, 1], placed_pos[:, 1] + placed_size[:, 1])
+    door = [(0.0, 2.0, np.array([[0.5, 0.0], [1.4, 0.0], [1.4, 0.8], [0.5, 0.8]]))]
+    pos = np.zeros((300, 2, 3))
+    pos[..., 0], pos[..., 2] = rng.uniform(-0.5, 6.5, (300, 2)), rng.uniform(-0.5, 5.5, (300, 2))
+    yaw = rng.uniform(-np.pi, np.pi, (300, 2))
+    got = box_clean(pos, yaw, size, ell, boxes, door)
+    room = shapely.Polygon(ell)
+    others = [shapely.Polygon(box_corners(p, y, s)) for p, y, s in zip(placed_pos, placed_yaw, placed_size)]
+    for c in range(300):
+        quads = [shapely.Polygon(box_corners(pos[c, m], yaw[c, m], size[m])) for m in range(2)]
+        want = all(room.contains(q) for q in quads) and not any(
+            q.intersection(o).area > 1e-9 for q in quads for o in others + [shapely.Polygon(door[0][2])])
+        assert got[c] == want, c
+    assert got.any() and not got.all()
