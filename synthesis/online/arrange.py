@@ -107,6 +107,9 @@ def attach_supported(adj, sizes, look, rng):
         The pruned adjacency (symmetric).
     on : (n,) int
         For each supported object the object it was attached to, -1 for floor objects.
+    top : (n,) bool
+        True where the object stands *on* the one it was attached to (then
+        it is put exactly on its top, not at the template's height).
     """
     adj = np.asarray(adj, dtype=bool)
     n = len(adj)
@@ -125,6 +128,7 @@ def attach_supported(adj, sizes, look, rng):
     out[supported] = False
     out[:, supported] = False
     on = np.full(n, -1)
+    top = np.zeros(n, dtype=bool)
     load = np.zeros(n)
     for i in np.flatnonzero(supported):
         floor_nb = np.flatnonzero(adj[i] & ~supported)
@@ -135,8 +139,9 @@ def attach_supported(adj, sizes, look, rng):
         j = int(least[rng.integers(len(least))])
         out[i, j] = out[j, i] = True
         on[i] = j
+        top[i] = bool(rests[i, j])
         load[j] += 1
-    return out, on
+    return out, on, top
 
 
 @dataclass
@@ -254,8 +259,10 @@ class Arranger:
         sizes = np.stack([it.size for it in items])
         proxies = [it.proxy for it in items]
         look = TemplateLookup(keys, self.priors, {i: sizes[i] for i in range(len(items))}, None)
-        adj, on = attach_supported(adjacency(keys, self.priors), sizes, look, rng)
+        adj, on, top = attach_supported(adjacency(keys, self.priors), sizes, look, rng)
         heights = np.array([_mount_height(it, room) for it in items])  # of each bottom above the floor
+        fixed_h = (on < 0) | top
+        heights[top] = heights[on[top]] + sizes[on[top], 1]  # a lamp on its nightstand: on its top
         layouts = []
         for g in connected_groups(adj):
             floor_members = g[on[g] < 0] if (on[g] < 0).any() else g
@@ -263,7 +270,7 @@ class Arranger:
                                dominant=choose_anchor(floor_members, adj, sizes, rng))
             order = [lay.dominant] + [m.index for m in lay.members]
             rel = np.stack([np.zeros(4)] + [np.asarray(m.relative, dtype=np.float64) for m in lay.members])
-            fixed = on[order] < 0  # floor-standing and mounted members keep their own height, whatever py a sample says
+            fixed = fixed_h[order]  # floor, mounted and on-top members keep their own height, whatever py a sample says
             rel[fixed, 1] = heights[np.asarray(order)[fixed]] - heights[order[0]]
             layouts.append((lay, np.asarray(order), rel))
         t2 = time.perf_counter()
@@ -303,7 +310,7 @@ class Arranger:
                             templates.append(TemplateConstraint(int(u), int(v), t.samples))
         pos, yaw, rep = solve(pos, yaw, proxies, room.floor, obstacles, templates, walls,
                               iterations=self.iterations, settle=self.settle,
-                              heights=np.where(on < 0, heights, np.nan), floor_y=room.floor_y)
+                              heights=np.where(fixed_h, heights, np.nan), floor_y=room.floor_y)
         t4 = time.perf_counter()
         return {"pos": pos, "yaw": yaw, "rep": rep, "layouts": layouts, "on": on, "group_of": group_of,
                 "ms": {"groups": (t2 - t1) * 1000.0, "placement": (t3 - t2) * 1000.0, "solve": (t4 - t3) * 1000.0}}

@@ -20,7 +20,9 @@ Position-based dynamics projects each constraint in turn, a few iterations
    distance to it and orientation (stiffness ``wall_stiffness``), so
    collision pushes do not walk a bed off its wall;
 3. **collision** constraints: every overlapping pair moves apart along the
-   penetration normal by the depth, split by inverse mass;
+   penetration normal by the depth, split by inverse mass; while settling,
+   an object the walls pushed in the previous iteration is pinned, so the
+   other one of the pair takes the whole push;
 4. **room** constraints: an object poking out of the room or into an
    opening's clearance is pushed back by the full depth (walls do not move).
 
@@ -183,6 +185,7 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
     pos[fixed_h, 1] = floor_y + h[fixed_h]
     history = []
     settle = min(settle, iterations)
+    walled = np.zeros(n, dtype=bool)
     for it in range(iterations):
         if it < iterations - settle:
             for t in templates:
@@ -208,12 +211,17 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
                 pos[c.i, [0, 2]] += wall_stiffness * (c.distance - d) * nrm
                 heading = np.arctan2(nrm[0], nrm[1])
                 yaw[c.i] = wrap_angle(yaw[c.i] + wall_stiffness * wrap_angle(heading + c.orientation - yaw[c.i]))
-        _project_collisions(pos, yaw, proxies, w, tol)
-        _project_room(pos, yaw, proxies, floor, obstacles, w)
+        settling = it >= iterations - settle
+        _project_collisions(pos, yaw, proxies, w, tol, walled if settling else None)
+        walled = _project_room(pos, yaw, proxies, floor, obstacles, w)
         if track:
             history.append(_energy(pos, yaw, proxies, floor, obstacles, templates))
     extra = 0
-    while extra < max_extra and (_project_collisions(pos, yaw, proxies, w, tol) + _project_room(pos, yaw, proxies, floor, obstacles, w)):
+    while extra < max_extra:
+        moved = _project_collisions(pos, yaw, proxies, w, tol, walled)
+        walled = _project_room(pos, yaw, proxies, floor, obstacles, w)
+        if not moved and not walled.any():
+            break
         extra += 1  # pushes still happening: keep settling (a crowded room needs more than `settle`)
     cost, err = template_cost(pos, yaw, templates)
     depth, _ = penetration_matrix(proxies, pos, yaw)
@@ -228,32 +236,43 @@ def _area(poly) -> float:
     return float(abs(np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1])) / 2.0)
 
 
-def _project_collisions(pos, yaw, proxies, w, tol):
+def _project_collisions(pos, yaw, proxies, w, tol, pinned=None):
+    """Push overlapping pairs apart; ``pinned`` (n,) bool: objects the walls just pushed,
+    which leave the whole push to the other object of their pair (when it can move);
+    otherwise a light nightstand between a wall and a heavy bed shuttles back and forth
+    and the overlap shrinks only by the bed's small share per iteration."""
     depth, normal = penetration_matrix(proxies, pos, yaw)
     ii, jj = np.nonzero(np.triu(depth > tol, 1))
     moved = 0
     for i, j in zip(ii, jj):
-        wsum = w[i] + w[j]
+        wi, wj = w[i], w[j]
+        if pinned is not None and pinned[i] != pinned[j]:
+            wi, wj = (0.0, wj) if pinned[i] else (wi, 0.0)
+        wsum = wi + wj
         if wsum <= 0:
-            continue
+            wi, wj = w[i], w[j]
+            wsum = wi + wj
+            if wsum <= 0:
+                continue
         # normal moves j away from i; a little over-relaxation so touching pairs separate
         push = normal[i, j] * (depth[i, j] + 0.5 * tol)
-        pos[j, [0, 2]] += push * (w[j] / wsum)
-        pos[i, [0, 2]] -= push * (w[i] / wsum)
+        pos[j, [0, 2]] += push * (wj / wsum)
+        pos[i, [0, 2]] -= push * (wi / wsum)
         moved += 1
     return moved
 
 
-def _project_room(pos, yaw, proxies, floor, obstacles, w):
+def _project_room(pos, yaw, proxies, floor, obstacles, w) -> np.ndarray:
+    """Push objects back into the room and out of the openings' clearances; ``(n,)`` bool of those pushed."""
     need = near_boundary(pos, proxies, floor, obstacles)
-    moved = 0
+    moved = np.zeros(len(pos), dtype=bool)
     for i in np.flatnonzero(need):
         if w[i] <= 0:
             continue
         depth, push = room_penetration(proxies[i], pos[i], yaw[i], floor, obstacles)
         if depth > 1e-4:
             pos[i, [0, 2]] += push
-            moved += 1
+            moved[i] = True
     return moved
 
 

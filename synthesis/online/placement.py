@@ -20,8 +20,12 @@ edge to the nearest wall. The wall prior only knows the *nearest* wall, so
 a bed drawn with its long side against a wall would otherwise as often
 stand with its head in the open room as in the corner; the back term makes
 the corner (head against the other wall) win among the candidates without
-changing the orientation distribution drawn. Ties go to the candidate drawn
-first, so a seed fixes the result.
+changing the orientation distribution drawn; and ``side_weight`` times the
+gap between its nearer side edge and a wall or a piece already placed, so
+that wall furniture packs side by side and into corners as people put it
+(free wall left in one run, not in scraps: a small bedroom's two wardrobes,
+bookcase and bed only fit that way). Ties go to the candidate drawn first,
+so a seed fixes the result.
 """
 
 from __future__ import annotations
@@ -35,12 +39,14 @@ from ..room import wrap_angle
 from .collide import near_boundary, pair_penetration, room_penetration
 from .groups import apply_relative
 
-__all__ = ["WallPose", "sample_wall_poses", "place_group", "back_gaps", "draw_discrete", "AGAINST_WALL", "BACK_WEIGHT"]
+__all__ = ["WallPose", "sample_wall_poses", "place_group", "back_gaps", "draw_discrete", "AGAINST_WALL", "BACK_WEIGHT", "SIDE_WEIGHT", "side_gaps"]
 
 #: share of a class's corpus objects within ``wall_gap`` of a wall above which it is placed against one
 AGAINST_WALL = 0.5
 #: cost per metre between a wall-standing dominant's back edge and the nearest wall, beside penetration metres
 BACK_WEIGHT = 0.5
+#: cost per metre between a wall-standing dominant's nearer side and the nearest wall or placed footprint
+SIDE_WEIGHT = 0.2
 
 
 @dataclass(frozen=True)
@@ -125,6 +131,29 @@ def back_gaps(positions, yaws, depth: float, floor) -> np.ndarray:
     return dist.min(axis=1)
 
 
+def side_gaps(positions, yaws, width: float, floor, placed_corners) -> np.ndarray:
+    """``(n,)`` the smaller of the two gaps between a footprint's side edges and the nearest wall or placed footprint.
+
+    ``positions (n, 2)`` (x, z), ``yaws (n,)``, ``width`` the footprint width,
+    ``placed_corners (p, 4, 2)`` the footprints already placed.
+    """
+    import shapely
+
+    yaws = np.asarray(yaws, dtype=np.float64)
+    side = 0.5 * width * np.stack([np.cos(yaws), -np.sin(yaws)], axis=1)  # local +x in (x, z)
+    pos = np.asarray(positions, dtype=np.float64).reshape(-1, 2)
+    pts = np.concatenate([pos + side, pos - side])  # (2n, 2)
+    floor = np.asarray(floor, dtype=np.float64)
+    dist, _ = point_segment_distance(pts, floor, np.roll(floor, -1, axis=0))
+    gap = dist.min(axis=1)
+    if len(placed_corners):
+        polys = shapely.polygons(np.asarray(placed_corners))
+        d = shapely.distance(shapely.points(pts)[:, None], polys[None, :]).min(axis=1)
+        gap = np.minimum(gap, d)
+    n = len(pos)
+    return np.minimum(gap[:n], gap[n:])
+
+
 def _corners(pos, yaw, size):
     """``(..., 4, 2)`` footprint box corners for positions ``(..., 3)``, yaws ``(...)``, sizes ``(..., 3)``."""
     w, d = size[..., 0] / 2.0, size[..., 2] / 2.0
@@ -198,7 +227,8 @@ def box_clean(positions, yaws, sizes, floor, placed_boxes, obstacles, min_overla
 
 
 def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstacles, placed, rng, candidates: int = 48,
-                back_weight: float = BACK_WEIGHT, elevation: float = 0.0, batches: int = 4):
+                back_weight: float = BACK_WEIGHT, elevation: float = 0.0, batches: int = 4,
+                side_weight: float = SIDE_WEIGHT):
     """Choose the pose of one group in the room.
 
     Parameters
@@ -226,6 +256,9 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
         nearest wall (module docstring).
     elevation : float
         Height of the dominant's bottom above the floor (a wall cabinet).
+    side_weight : float
+        Cost per metre between a wall-standing dominant's nearer side edge
+        and the nearest wall or placed footprint (module docstring).
     batches : int
         Further batches of ``candidates`` drawn while no candidate so far is
         free of penetration (a crowded room), at most this many in all.
@@ -253,6 +286,8 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
     for _ in range(max(1, batches)):
         cand = sample_wall_poses(dominant_prior, room.floor, sizes[dom], candidates, rng)
         back = back_weight * back_gaps(cand.positions, cand.yaws, sizes[dom][2], room.floor) if against else np.zeros(candidates)
+        if against and side_weight > 0:
+            back = back + side_weight * side_gaps(cand.positions, cand.yaws, sizes[dom][0], room.floor, boxes[0])
         poses = [group_poses(np.array([cand.positions[c, 0], room.floor_y + elevation, cand.positions[c, 1]]), cand.yaws[c], relatives)
                  for c in range(candidates)]
         clean = box_clean(np.stack([p for p, _ in poses]), np.stack([y for _, y in poses]), np.asarray(sizes)[members],

@@ -234,7 +234,8 @@ def test_lamps_become_leaves_on_nightstands_and_the_bed_anchors():
     assert adj[3, 0] and adj[3, 1] and adj[3, 2]  # class relations: each lamp to everything
     look = TemplateLookup(keys, pr, {i: sizes[i] for i in range(5)}, None)
     for seed in range(5):
-        pruned, on = attach_supported(adj, sizes, look, np.random.default_rng(seed))
+        pruned, on, top = attach_supported(adj, sizes, look, np.random.default_rng(seed))
+        assert top[3:].all() and not top[:3].any()
         # each lamp keeps one relation, to a nightstand (it stands on it), one lamp per nightstand
         assert sorted(on[3:].tolist()) == [1, 2] and (on[:3] == -1).all()
         assert pruned[3].sum() == 1 and pruned[4].sum() == 1
