@@ -2,14 +2,17 @@
 
 Each Sweet Home 3D example-home room with at least ``--min-objects`` pieces
 of catalogue furniture is emptied and re-furnished with its own furniture
-list (the catalogue models, meshes from the shape index) by
+list (the catalogue models at their catalogue size, meshes from the shape
+index; the texturable box and cylinder, primitives the homes stretch into
+wall panels and shelves, are left out) by
 :class:`synthesis.online.arrange.Arranger`, ``--seeds`` seeds each, with the
 priors learned from iTHOR/RoboTHOR (``--priors``; out of sample: those rooms
 are not these). Variants:
 
 * ``mesh``: the default (height bands of convex footprints from each mesh);
 * ``box``: bounding-box proxies, the baseline METHOD.md keeps;
-* ``no-pbd``: mesh proxies, group placement only (no template matching).
+* ``no-pbd``: mesh proxies, group placement only (no template matching, no
+  restarts, no repair).
 
 Every result is judged by code that shares nothing with the optimiser
 (:mod:`synthesis.online.meshcheck`: fcl on the triangles, its own room test):
@@ -54,11 +57,16 @@ def rooms_with_catalogue_furniture(index, min_objects: int):
 
     out, skipped = [], 0
     for room in load_rooms("sh3d-homes").rooms:
-        ids = [o.asset_key for o in room.objects if o.asset_key in index and o.size[1] > 0.03]
+        ids = [o.asset_key for o in room.objects if o.asset_key in index and o.size[1] > 0.03 and not _primitive(o.asset_key)]
         skipped += len(room.objects) - len(ids)
         if len(ids) >= min_objects:
             out.append((room, ids))
     return out, skipped
+
+
+def _primitive(asset_key: str) -> bool:
+    """The default catalogue's texturable box / cylinder: primitives the homes stretch into wall panels and shelves."""
+    return "texturable" in asset_key
 
 
 def _hull(v):
@@ -96,7 +104,7 @@ def judge(arr, meshes, tol: float = 0.01) -> dict:
 def judge_human(room, index, meshes_of, tol: float = 0.01) -> dict:
     from synthesis.online.meshcheck import mesh_collisions, mesh_outside_room
 
-    objs = [o for o in room.objects if o.asset_key in index and o.size[1] > 0.03]
+    objs = [o for o in room.objects if o.asset_key in index and o.size[1] > 0.03 and not _primitive(o.asset_key)]
     meshes = [meshes_of(o.asset_key, o.size) for o in objs]
     pos = np.stack([o.position for o in objs])
     yaw = np.array([o.yaw for o in objs])
@@ -123,7 +131,8 @@ def main(argv=None) -> int:
     if args.rooms:
         rooms = rooms[: args.rooms]
     print(f"{len(rooms)} rooms, {sum(len(i) for _, i in rooms)} pieces ({skipped} pieces not in the index left out)", flush=True)
-    variants = {"mesh": dict(proxy="mesh"), "box": dict(proxy="box"), "no-pbd": dict(proxy="mesh", iterations=0, settle=0)}
+    variants = {"mesh": dict(proxy="mesh"), "box": dict(proxy="box"),
+                "no-pbd": dict(proxy="mesh", iterations=0, settle=0, settle_extra=0, restarts=1, repair=False)}
     arrangers = {name: Arranger(priors, index, **kw) for name, kw in variants.items()}
     items_cache = {}
     rows = {name: [] for name in variants}

@@ -27,13 +27,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import SynthesisError
-from ..learn.walls import point_segment_distance, inward_normals
+from ..learn.graph import relative_transform
+from ..learn.priors import uniform_in_polygon
+from ..learn.walls import inward_normals, point_segment_distance
 from ..room import PlacedObject, Room, wrap_angle
-from .collide import obstacles_for_room
+from .collide import obstacles_for_room, room_penetration
 from .groups import TemplateLookup, adjacency, choose_dominant, groups as connected_groups, layout_group
 from .items import Item, resolve_items
 from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
-from .placement import AGAINST_WALL, place_group
+from .placement import AGAINST_WALL, footprint_corners, box_clean, group_poses, place_group, sample_wall_poses
 
 __all__ = ["Arranger", "Arrangement", "attach_supported", "choose_anchor", "SUPPORTED_HEIGHT"]
 
@@ -43,6 +45,8 @@ SUPPORTED_HEIGHT = 0.15
 
 #: metres a proxy may stand out of the room and still count as clean
 CLEAN_TOL = 0.01
+#: poses tried per object moved by the repair step (from its wall prior, and as many anywhere in the room)
+REPAIR_CANDIDATES = 200
 
 #: labels hung from the ceiling when the model gives no mounting height
 CEILING_LABELS = ("ceiling light", "ceiling lamp", "ceiling fan")
@@ -223,9 +227,10 @@ class Arranger:
         ``"mesh"`` (default; height bands of convex footprints) or ``"box"``.
     candidates : int
         Dominant poses tried per group (:func:`place_group`).
-    iterations, settle : int
-        Solver iterations, and how many of the last ones only resolve
-        collisions (:func:`synthesis.online.pbd.solve`).
+    iterations, settle, settle_extra : int
+        Solver iterations, how many of the last ones only resolve collisions,
+        and the most further settling iterations while anything is still
+        being pushed (:func:`synthesis.online.pbd.solve`).
     cutoff : float
         Score a similar indexed model needs to lend its class to an unseen one.
     restarts : int
@@ -233,10 +238,14 @@ class Arranger:
         overlapping or one out of the room (a crowded room, an unlucky
         placement), the stage is drawn again with the seeds ``[seed, k]``
         and the cleanest draw is kept (the first clean one ends the search).
+    repair : bool
+        When even the cleanest draw leaves an overlap, move the objects
+        concerned to free spots and settle again (:meth:`_repair`; the
+        objects moved are marked ``extra["repaired"]``).
     """
 
     def __init__(self, priors, index=None, proxy: str = "mesh", candidates: int = 48, iterations: int = 40,
-                 settle: int = 15, cutoff: float = 0.95, restarts: int = 4):
+                 settle: int = 15, cutoff: float = 0.95, restarts: int = 4, repair: bool = True, settle_extra: int = 40):
         self.priors = priors
         self.index = index
         self.proxy = proxy
@@ -245,6 +254,8 @@ class Arranger:
         self.settle = settle
         self.cutoff = cutoff
         self.restarts = restarts
+        self.repair = repair
+        self.settle_extra = settle_extra
 
     def resolve(self, specs) -> list:
         """Items from specs (asset ids, mesh files, ``LABEL[:WxHxD]``); :class:`Item` objects pass through."""
@@ -309,11 +320,67 @@ class Arranger:
                         if t is not None and len(t.samples):
                             templates.append(TemplateConstraint(int(u), int(v), t.samples))
         pos, yaw, rep = solve(pos, yaw, proxies, room.floor, obstacles, templates, walls,
-                              iterations=self.iterations, settle=self.settle,
+                              iterations=self.iterations, settle=self.settle, max_extra=self.settle_extra,
                               heights=np.where(fixed_h, heights, np.nan), floor_y=room.floor_y)
         t4 = time.perf_counter()
         return {"pos": pos, "yaw": yaw, "rep": rep, "layouts": layouts, "on": on, "group_of": group_of,
+                "templates": templates, "walls": walls, "heights": np.where(fixed_h, heights, np.nan), "keys": keys,
+                "obstacles": obstacles,
                 "ms": {"groups": (t2 - t1) * 1000.0, "placement": (t3 - t2) * 1000.0, "solve": (t4 - t3) * 1000.0}}
+
+    def _repair(self, room: Room, items: list, got: dict, rng) -> tuple:
+        """Move the objects a draw left overlapping to free spots, then settle.
+
+        The smallest floor-standing object of each remaining overlap (or the
+        object out of the room) is moved, with what stands on it, to a pose
+        drawn from its wall prior (or anywhere in the room, turned to its
+        nearest wall) that is clear by bounding boxes, the one nearest its
+        current place; then collisions and walls are settled once more. Its
+        templates may break (that shows in ``template_error``): a free room
+        comes first. Returns ``(positions, yaws, report, moved)``.
+        """
+        pos, yaw = got["pos"].copy(), got["yaw"].copy()
+        on = got["on"]
+        proxies = [it.proxy for it in items]
+        sizes = np.stack([it.size for it in items])
+        obstacles = got["obstacles"]
+        area = sizes[:, 0] * sizes[:, 2]
+        tried, moved = set(), []
+        rep = got["rep"]
+        for _ in range(len(items)):
+            bad = {i for i, j, _ in rep.overlaps for i in (i, j)}
+            bad |= {i for i in range(len(items)) if room_penetration(proxies[i], pos[i], yaw[i], room.floor, obstacles)[0] > CLEAN_TOL}
+            bad = sorted((on[i] if on[i] >= 0 else i) for i in bad)
+            todo = [i for i in bad if i not in tried]
+            if not todo:
+                break
+            k = min(todo, key=lambda i: area[i])
+            tried.add(k)
+            kids = np.flatnonzero(on == k)
+            members = np.r_[k, kids]
+            rel = np.stack([relative_transform(pos[k], yaw[k], pos[m], yaw[m]) for m in members])
+            others = np.setdiff1d(np.arange(len(items)), members)
+            boxes = (footprint_corners(pos[others], yaw[others], sizes[others]), pos[others, 1], pos[others, 1] + sizes[others, 1])
+            prior = self.priors.wall_prior(got["keys"][k])
+            wall = sample_wall_poses(prior, room.floor, sizes[k], REPAIR_CANDIDATES, rng)
+            free = uniform_in_polygon(room.floor, REPAIR_CANDIDATES, rng)
+            dist, _ = point_segment_distance(free, room.floor, np.roll(room.floor, -1, axis=0))
+            nrm = inward_normals(room.floor)[np.argmin(dist, axis=1)]
+            free_yaw = np.arctan2(nrm[:, 0], nrm[:, 1])
+            cxz = np.concatenate([wall.positions, free])
+            cyaw = np.concatenate([wall.yaws, free_yaw])
+            poses = [group_poses(np.array([x, pos[k, 1], z]), y, rel) for (x, z), y in zip(cxz, cyaw)]
+            clean = box_clean(np.stack([p for p, _ in poses]), np.stack([y for _, y in poses]), sizes[members], room.floor,
+                              boxes, obstacles)
+            if not clean.any():
+                continue
+            ok = np.flatnonzero(clean)
+            c = int(ok[np.argmin(np.linalg.norm(cxz[ok] - pos[k, [0, 2]], axis=1))])
+            pos[members], yaw[members] = poses[c]
+            moved.append(int(k))
+            pos, yaw, rep = solve(pos, yaw, proxies, room.floor, obstacles, got["templates"], (), iterations=0, settle=0,
+                                  heights=got["heights"], floor_y=room.floor_y)
+        return pos, yaw, rep, moved
 
     def arrange(self, room: Room, items, seed: int = 0) -> Arrangement:
         """Arrange ``items`` in ``room`` (its own objects are ignored).
@@ -341,6 +408,11 @@ class Arranger:
             if best["bad"] == 0.0:
                 break
         pos, yaw, rep, layouts, on, group_of = (best[k] for k in ("pos", "yaw", "rep", "layouts", "on", "group_of"))
+        moved = []
+        if best["bad"] > 0.0 and self.repair:
+            t_r = time.perf_counter()
+            pos, yaw, rep, moved = self._repair(room, items, best, np.random.default_rng([seed, 999]))
+            spent["repair"] = (time.perf_counter() - t_r) * 1000.0
         t4 = time.perf_counter()
         out = copy.copy(room)
         out.objects = []
@@ -352,6 +424,8 @@ class Arranger:
                 extra["on"] = int(on[i])
             if it.donor:
                 extra["donor"] = it.donor
+            if i in moved:
+                extra["repaired"] = True
             out.objects.append(PlacedObject(it.asset_key, it.label, pos[i],
                                             float(yaw[i]), it.size, name=it.name, extra=extra))
         ms = lambda a, b: (b - a) * 1000.0
