@@ -62,6 +62,19 @@ def _mount_height(item, room) -> float:
     return 0.0
 
 
+def _keep_on_top(pos, yaw, on, top, sizes) -> None:
+    """Move each object standing on another (``top``) horizontally so its footprint centre
+    is over its support's top, its half extents inside it where they fit (in place)."""
+    for i in np.flatnonzero(top):
+        j = int(on[i])
+        rel = relative_transform(pos[j], yaw[j], pos[i], yaw[i])
+        lim = np.maximum((sizes[j][[0, 2]] - sizes[i][[0, 2]]) / 2.0, 0.0)
+        rel[[0, 2]] = np.clip(rel[[0, 2]], -lim, lim)
+        c, s = np.cos(yaw[j]), np.sin(yaw[j])
+        pos[i, 0] = pos[j, 0] + rel[0] * c + rel[2] * s
+        pos[i, 2] = pos[j, 2] - rel[0] * s + rel[2] * c
+
+
 def choose_anchor(group, adj, sizes, rng) -> int:
     """The dominant object among ``group``'s members: maximum degree, the largest footprint among those.
 
@@ -324,7 +337,7 @@ class Arranger:
                               heights=np.where(fixed_h, heights, np.nan), floor_y=room.floor_y)
         t4 = time.perf_counter()
         return {"pos": pos, "yaw": yaw, "rep": rep, "layouts": layouts, "on": on, "group_of": group_of,
-                "templates": templates, "walls": walls, "heights": np.where(fixed_h, heights, np.nan), "keys": keys,
+                "templates": templates, "walls": walls, "top": top, "heights": np.where(fixed_h, heights, np.nan), "keys": keys,
                 "obstacles": obstacles,
                 "ms": {"groups": (t2 - t1) * 1000.0, "placement": (t3 - t2) * 1000.0, "solve": (t4 - t3) * 1000.0}}
 
@@ -408,6 +421,12 @@ class Arranger:
             if best["bad"] == 0.0:
                 break
         pos, yaw, rep, layouts, on, group_of = (best[k] for k in ("pos", "yaw", "rep", "layouts", "on", "group_of"))
+        _keep_on_top(pos, yaw, best["on"], best["top"], np.stack([it.size for it in items]))
+        # the report describes the final state (no pushes: iterations 0, no settling)
+        _, _, rep = solve(pos, yaw, [it.proxy for it in items], room.floor, best["obstacles"], best["templates"], (),
+                          iterations=0, settle=0, max_extra=0, heights=best["heights"], floor_y=room.floor_y)
+        rep.iterations, rep.history = best["rep"].iterations, best["rep"].history
+        best["rep"] = rep
         moved = []
         if best["bad"] > 0.0 and self.repair:
             t_r = time.perf_counter()

@@ -252,6 +252,8 @@ def test_lamps_stand_on_their_nightstands_in_the_arrangement():
         under = objs[lamp.extra["on"]]
         assert abs(lamp.position[1] - (under.position[1] + under.size[1])) < 0.02, "lamp not on top of its nightstand"
         assert np.linalg.norm(lamp.position[[0, 2]] - under.position[[0, 2]]) < 0.1
+        # its centre over the nightstand's top, inside its footprint
+        assert shapely.Polygon(under.footprint()).contains(shapely.Point(lamp.position[[0, 2]]))
     assert all(o.position[1] == 0.0 for o in objs[:3])
     _check_clean(arr)
 
