@@ -41,6 +41,8 @@ __all__ = ["Arranger", "Arrangement", "attach_supported", "choose_anchor", "SUPP
 
 #: metres: an object whose templates put it this high above a partner stands on furniture (a lamp on a nightstand)
 SUPPORTED_HEIGHT = 0.15
+#: share of a support's top area that the objects standing on it may cover
+TOP_FILL = 0.8
 
 
 #: metres a proxy may stand out of the room and still count as clean
@@ -60,19 +62,6 @@ def _mount_height(item, room) -> float:
     if item.label in CEILING_LABELS:
         return max(float(room.height) - float(item.size[1]), 0.0)
     return 0.0
-
-
-def _keep_on_top(pos, yaw, on, top, sizes) -> None:
-    """Move each object standing on another (``top``) horizontally so its footprint centre
-    is over its support's top, its half extents inside it where they fit (in place)."""
-    for i in np.flatnonzero(top):
-        j = int(on[i])
-        rel = relative_transform(pos[j], yaw[j], pos[i], yaw[i])
-        lim = np.maximum((sizes[j][[0, 2]] - sizes[i][[0, 2]]) / 2.0, 0.0)
-        rel[[0, 2]] = np.clip(rel[[0, 2]], -lim, lim)
-        c, s = np.cos(yaw[j]), np.sin(yaw[j])
-        pos[i, 0] = pos[j, 0] + rel[0] * c + rel[2] * s
-        pos[i, 2] = pos[j, 2] - rel[0] * s + rel[2] * c
 
 
 def choose_anchor(group, adj, sizes, rng) -> int:
@@ -108,8 +97,12 @@ def attach_supported(adj, sizes, look, rng):
     one relation only, to one adjacent floor-standing object: first one
     whose footprint holds most of the template's samples (the lamp stands
     *on* it), else any adjacent one; among those the one with the fewest
-    supported objects attached so far, ties drawn by ``rng``. Floor objects
-    keep their relations to each other.
+    supported objects attached so far, ties drawn by ``rng``. An object
+    goes on top only if its footprint fits on the support's top and the
+    objects already there leave room (:data:`TOP_FILL` of the top area);
+    otherwise it stands on the floor beside the support it was attached to
+    (eight plants drawn to one bedside table would pile up on it). Floor
+    objects keep their relations to each other.
 
     Parameters
     ----------
@@ -126,7 +119,8 @@ def attach_supported(adj, sizes, look, rng):
         For each supported object the object it was attached to, -1 for floor objects.
     top : (n,) bool
         True where the object stands *on* the one it was attached to (then
-        it is put exactly on its top, not at the template's height).
+        it is put exactly on its top, not at the template's height); an
+        attached object with ``top`` False stands on the floor.
     """
     adj = np.asarray(adj, dtype=bool)
     n = len(adj)
@@ -147,18 +141,29 @@ def attach_supported(adj, sizes, look, rng):
     on = np.full(n, -1)
     top = np.zeros(n, dtype=bool)
     load = np.zeros(n)
+    free_top = sizes[:, 0] * sizes[:, 2] * TOP_FILL  # top area still free on each object
     for i in np.flatnonzero(supported):
         floor_nb = np.flatnonzero(adj[i] & ~supported)
         if not len(floor_nb):
             continue  # related only to other supported objects: a group of its own
-        pick = floor_nb[rests[i, floor_nb]] if rests[i, floor_nb].any() else floor_nb
+        fits = np.array([_fits_on(sizes[i], sizes[j]) and free_top[j] >= sizes[i][0] * sizes[i][2] for j in floor_nb])
+        room = rests[i, floor_nb] & fits
+        pick = floor_nb[room] if room.any() else floor_nb
         least = pick[load[pick] == load[pick].min()]
         j = int(least[rng.integers(len(least))])
         out[i, j] = out[j, i] = True
         on[i] = j
-        top[i] = bool(rests[i, j])
+        top[i] = bool(room.any())
+        if top[i]:
+            free_top[j] -= sizes[i][0] * sizes[i][2]
         load[j] += 1
     return out, on, top
+
+
+def _fits_on(size_i, size_j) -> bool:
+    """Whether a footprint ``size_i`` fits on the top of ``size_j`` (either way round)."""
+    a, b = sorted((size_i[0], size_i[2])), sorted((size_j[0], size_j[2]))
+    return a[0] <= b[0] and a[1] <= b[1]
 
 
 @dataclass
@@ -285,7 +290,7 @@ class Arranger:
         look = TemplateLookup(keys, self.priors, {i: sizes[i] for i in range(len(items))}, None)
         adj, on, top = attach_supported(adjacency(keys, self.priors), sizes, look, rng)
         heights = np.array([_mount_height(it, room) for it in items])  # of each bottom above the floor
-        fixed_h = (on < 0) | top
+        fixed_h = np.ones(len(items), dtype=bool)  # floor, mounted, on a top: every height is known
         heights[top] = heights[on[top]] + sizes[on[top], 1]  # a lamp on its nightstand: on its top
         layouts = []
         for g in connected_groups(adj):
@@ -334,10 +339,11 @@ class Arranger:
                             templates.append(TemplateConstraint(int(u), int(v), t.samples))
         pos, yaw, rep = solve(pos, yaw, proxies, room.floor, obstacles, templates, walls,
                               iterations=self.iterations, settle=self.settle, max_extra=self.settle_extra,
-                              heights=np.where(fixed_h, heights, np.nan), floor_y=room.floor_y)
+                              heights=np.where(fixed_h, heights, np.nan), floor_y=room.floor_y,
+                              supports=[(int(i), int(on[i])) for i in np.flatnonzero(top)], sizes=sizes)
         t4 = time.perf_counter()
         return {"pos": pos, "yaw": yaw, "rep": rep, "layouts": layouts, "on": on, "group_of": group_of,
-                "templates": templates, "walls": walls, "top": top, "heights": np.where(fixed_h, heights, np.nan), "keys": keys,
+                "templates": templates, "walls": walls, "supports": [(int(i), int(on[i])) for i in np.flatnonzero(top)], "heights": np.where(fixed_h, heights, np.nan), "keys": keys,
                 "obstacles": obstacles,
                 "ms": {"groups": (t2 - t1) * 1000.0, "placement": (t3 - t2) * 1000.0, "solve": (t4 - t3) * 1000.0}}
 
@@ -392,7 +398,7 @@ class Arranger:
             pos[members], yaw[members] = poses[c]
             moved.append(int(k))
             pos, yaw, rep = solve(pos, yaw, proxies, room.floor, obstacles, got["templates"], (), iterations=0, settle=0,
-                                  heights=got["heights"], floor_y=room.floor_y)
+                                  heights=got["heights"], floor_y=room.floor_y, supports=got["supports"], sizes=sizes)
         return pos, yaw, rep, moved
 
     def arrange(self, room: Room, items, seed: int = 0) -> Arrangement:
@@ -421,12 +427,6 @@ class Arranger:
             if best["bad"] == 0.0:
                 break
         pos, yaw, rep, layouts, on, group_of = (best[k] for k in ("pos", "yaw", "rep", "layouts", "on", "group_of"))
-        _keep_on_top(pos, yaw, best["on"], best["top"], np.stack([it.size for it in items]))
-        # the report describes the final state (no pushes: iterations 0, no settling)
-        _, _, rep = solve(pos, yaw, [it.proxy for it in items], room.floor, best["obstacles"], best["templates"], (),
-                          iterations=0, settle=0, max_extra=0, heights=best["heights"], floor_y=room.floor_y)
-        rep.iterations, rep.history = best["rep"].iterations, best["rep"].history
-        best["rep"] = rep
         moved = []
         if best["bad"] > 0.0 and self.repair:
             t_r = time.perf_counter()

@@ -24,7 +24,9 @@ Position-based dynamics projects each constraint in turn, a few iterations
    an object the walls pushed in the previous iteration is pinned, so the
    other one of the pair takes the whole push;
 4. **room** constraints: an object poking out of the room or into an
-   opening's clearance is pushed back by the full depth (walls do not move).
+   opening's clearance is pushed back by the full depth (walls do not move);
+5. **support** constraints: an object standing on another (a lamp on a
+   nightstand) is moved back over its support's top.
 
 Inverse mass is ``1 / footprint area`` (a bed moves less than its lamp).
 The last ``settle`` iterations project collision and room constraints only,
@@ -44,7 +46,7 @@ from ..room import wrap_angle
 from .collide import near_boundary, penetration_matrix, room_penetration
 from .groups import apply_relative
 
-__all__ = ["TemplateConstraint", "WallConstraint", "SolveReport", "solve", "template_cost", "orientation_gap"]
+__all__ = ["keep_on_top", "TemplateConstraint", "WallConstraint", "SolveReport", "solve", "template_cost", "orientation_gap"]
 
 
 def orientation_gap(a, b):
@@ -124,7 +126,8 @@ def template_cost(positions, yaws, templates) -> tuple:
 
 def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(), inv_mass=None, fixed=None,
           iterations: int = 40, settle: int = 15, template_stiffness: float = 0.5, wall_stiffness: float = 0.5,
-          tol: float = 0.005, track: bool = False, heights=None, floor_y: float = 0.0, max_extra: int = 40) -> tuple:
+          tol: float = 0.005, track: bool = False, heights=None, floor_y: float = 0.0, max_extra: int = 40,
+          supports=(), sizes=None) -> tuple:
     """Minimise the template-matching energy by position-based dynamics.
 
     Parameters
@@ -146,6 +149,11 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
     iterations, settle : int
         Total iterations, and how many of the last ones project only
         collision and room constraints.
+    supports : sequence of (i, j)
+        Object i stands on object j: after every iteration i's centre is
+        moved over j's top, its half extents inside it where they fit.
+    sizes : (n, 3) float, optional
+        (w, h, d) of every object; needed with ``supports``.
     max_extra : int
         Further collision-and-room iterations while some pair or wall is
         still being pushed after ``iterations`` (0: none).
@@ -214,12 +222,14 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
         settling = it >= iterations - settle
         _project_collisions(pos, yaw, proxies, w, tol, walled if settling else None)
         walled = _project_room(pos, yaw, proxies, floor, obstacles, w)
+        keep_on_top(pos, yaw, supports, sizes)
         if track:
             history.append(_energy(pos, yaw, proxies, floor, obstacles, templates))
     extra = 0
     while extra < max_extra:
         moved = _project_collisions(pos, yaw, proxies, w, tol, walled)
         walled = _project_room(pos, yaw, proxies, floor, obstacles, w)
+        keep_on_top(pos, yaw, supports, sizes)
         if not moved and not walled.any():
             break
         extra += 1  # pushes still happening: keep settling (a crowded room needs more than `settle`)
@@ -260,6 +270,20 @@ def _project_collisions(pos, yaw, proxies, w, tol, pinned=None):
         pos[i, [0, 2]] -= push * (wi / wsum)
         moved += 1
     return moved
+
+
+def keep_on_top(pos, yaw, supports, sizes) -> None:
+    """For each ``(i, j)`` of ``supports`` move i horizontally so its centre is over j's
+    top, its half extents inside j's footprint where they fit (in place)."""
+    for i, j in supports:
+        rel = relative_transform(pos[j], yaw[j], pos[i], yaw[i])
+        lim = np.maximum((sizes[j][[0, 2]] - sizes[i][[0, 2]]) / 2.0, 0.0)
+        clipped = np.clip(rel[[0, 2]], -lim, lim)
+        if np.allclose(clipped, rel[[0, 2]]):
+            continue
+        c, s = np.cos(yaw[j]), np.sin(yaw[j])
+        pos[i, 0] = pos[j, 0] + clipped[0] * c + clipped[1] * s
+        pos[i, 2] = pos[j, 2] - clipped[0] * s + clipped[1] * c
 
 
 def _project_room(pos, yaw, proxies, floor, obstacles, w) -> np.ndarray:
