@@ -69,7 +69,8 @@ def import_paths(paths, index_path=None, category=None, name=None, unit="auto", 
     from .meshfiles import assets_from_path
     from .sh3d_catalog import read_catalog
 
-    index = index or AssetIndex.open(index_path)
+    if index is None:  # not "index or ...": an empty index is falsy (len 0) and must still be used
+        index = AssetIndex.open(index_path)
     report = AddReport()
     for raw_path in paths:
         path = Path(raw_path)

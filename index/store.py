@@ -290,6 +290,20 @@ class AssetIndex:
         report.added.extend(aid for _, aid, _ in staged)
         return report
 
+    # -- cached derived data (collision proxies) -------------------------------------
+    def cached(self, asset_id: str, kind: str) -> bytes | None:
+        """Bytes cached for an indexed asset under ``kind`` (a name with its version,
+        e.g. ``"proxy-bands-v1-4"``), None when absent."""
+        return self.catalogue.get_proxy(asset_id, kind)
+
+    def cache(self, asset_id: str, kind: str, data: bytes) -> None:
+        """Cache ``data`` for an indexed asset under ``kind`` (one transaction under the
+        index's write lock; removing the asset removes it)."""
+        if asset_id not in self:
+            raise KeyError(f"asset {asset_id!r} is not in the index at {self.path}")
+        with self._lock:
+            self.catalogue.put_proxy(asset_id, kind, bytes(data))
+
     def remove(self, asset_ids) -> list:
         """Remove assets by id; returns the ids that were there."""
         if isinstance(asset_ids, str):

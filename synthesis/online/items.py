@@ -30,6 +30,7 @@ by) is found in this order, and :attr:`Item.key_source` says which step gave it:
 
 from __future__ import annotations
 
+import json
 import os
 import re
 from dataclasses import dataclass, field
@@ -39,7 +40,8 @@ import numpy as np
 
 from index.labels import label_from_name
 
-from ..errors import SynthesisError
+from ..errors import AssetError, SynthesisError
+from .proxy import FORMAT_VERSION as PROXY_FORMAT
 from .proxy import CollisionProxy, box_proxy, proxy_from_mesh
 
 __all__ = ["Item", "CLASS_ALIASES", "resolve_items", "parse_box"]
@@ -158,6 +160,30 @@ def _class_key(item: Item, priors, index, cutoff: float, k: int):
     return f"cat:{item.label}", "none", ""
 
 
+def _mesh_proxy(index, item: Item, max_bands: int) -> CollisionProxy:
+    """The item's mesh proxy: from the index's cache for an indexed asset (computed and
+    cached the first time), else computed. A cache entry that no longer reads is
+    recomputed; an index that cannot be written (read-only) is simply not cached."""
+    import sqlite3
+
+    kind = f"proxy-bands-v{PROXY_FORMAT}-{max_bands}"
+    indexed = index is not None and item.asset_key in index
+    if indexed:
+        got = index.cached(item.asset_key, kind)
+        if got is not None:
+            try:
+                return CollisionProxy.from_dict(json.loads(got))
+            except (AssetError, ValueError, KeyError, TypeError):
+                pass  # damaged or foreign entry: recompute and overwrite
+    prox = proxy_from_mesh(item.mesh[0], item.mesh[1], max_bands=max_bands)
+    if indexed:
+        try:
+            index.cache(item.asset_key, kind, json.dumps(prox.to_dict()).encode())
+        except (sqlite3.OperationalError, OSError):
+            pass  # read-only index: the proxy is still used, just not kept
+    return prox
+
+
 def _trimesh(mesh):
     import trimesh
 
@@ -180,6 +206,8 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
         ``"mesh"`` (height bands of convex footprints from the mesh) or
         ``"box"`` (the bounding box, the baseline).
     max_bands : int
+        Height bands per mesh proxy. Proxies of indexed assets are cached in
+        the index catalogue (``AssetIndex.cache``) and read back next time.
 
     Raises
     ------
@@ -224,7 +252,7 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
             item.size = size
         item.key, item.key_source, item.donor = _class_key(item, priors, index, cutoff, k)
         if proxy == "mesh" and item.mesh is not None:
-            item.proxy = proxy_from_mesh(item.mesh[0], item.mesh[1], max_bands=max_bands)
+            item.proxy = _mesh_proxy(index, item, max_bands)
         else:
             item.proxy = box_proxy(item.size)
         out.append(item)

@@ -285,3 +285,19 @@ def test_upgrade_crash_leaves_the_old_index(tmp_path, assets):
     again = AssetIndex.open(path, describer=BoxDescriber())
     assert np.array_equal(again.catalogue.vectors()[1], before) and len(again) == 6
     assert again.similar("test#slab", k=1)[0].asset_id == "test#slab2"
+
+
+def test_import_paths_uses_the_empty_index_it_is_given(tmp_path, monkeypatch):
+    """An empty AssetIndex is falsy (len 0): import_paths must still add to it, not to the default index."""
+    import trimesh
+
+    from index.importer import import_paths
+    from index.store import AssetIndex
+
+    monkeypatch.setenv("FURNISH_HOME", str(tmp_path / "home"))  # where a wrong default index would land
+    f = tmp_path / "crate.obj"
+    trimesh.creation.box(extents=[0.5, 0.4, 0.3]).export(f)
+    idx = AssetIndex.open(tmp_path / "mine")
+    rep = import_paths([f], index=idx, up="y", front="z", unit="m", log=lambda *a: None)
+    assert len(rep.added) == 1 and len(idx) == 1
+    assert not (tmp_path / "home" / "index").exists()

@@ -297,3 +297,35 @@ def test_box_screen_agrees_with_shapely():
             q.intersection(o).area > 1e-9 for q in quads for o in others + [shapely.Polygon(door[0][2])])
         assert got[c] == want, c
     assert got.any() and not got.all()
+
+
+def test_mesh_proxies_of_indexed_assets_are_cached(tmp_path, monkeypatch, priors):
+    import trimesh
+
+    from index import AssetIndex
+    from synthesis.online import items as items_mod
+
+    mesh_file = tmp_path / "crate.obj"
+    trimesh.creation.box(extents=[0.5, 0.4, 0.3]).export(mesh_file)
+    idx = AssetIndex.open(tmp_path / "idx")
+    from index.importer import import_paths
+
+    import_paths([mesh_file], index=idx, up="y", front="z", unit="m", log=lambda *a: None)
+    aid = idx.ids()[0]
+    first = items_mod.resolve_items([aid], priors, idx)[0].proxy
+    assert idx.cached(aid, f"proxy-bands-v{items_mod.PROXY_FORMAT}-4") is not None
+
+    def boom(*a, **k):
+        raise AssertionError("proxy recomputed although cached")
+
+    monkeypatch.setattr(items_mod, "proxy_from_mesh", boom)
+    again = items_mod.resolve_items([aid], priors, idx)[0].proxy
+    assert again == first or (len(again.bands) == len(first.bands) and all(
+        np.allclose(a.hull, b.hull) and a.y0 == b.y0 and a.y1 == b.y1 for a, b in zip(again.bands, first.bands)))
+    # a damaged entry is recomputed, not trusted
+    idx.cache(aid, f"proxy-bands-v{items_mod.PROXY_FORMAT}-4", b"not json")
+    monkeypatch.undo()
+    assert len(items_mod.resolve_items([aid], priors, idx)[0].proxy.bands) == len(first.bands)
+    # removing the asset removes its cache
+    idx.remove(aid)
+    assert idx.cached(aid, f"proxy-bands-v{items_mod.PROXY_FORMAT}-4") is None
