@@ -289,8 +289,8 @@ class Arranger:
         proxies = [it.proxy for it in items]
         look = TemplateLookup(keys, self.priors, {i: sizes[i] for i in range(len(items))}, None)
         adj, on, top = attach_supported(adjacency(keys, self.priors), sizes, look, rng)
-        heights = np.array([_mount_height(it, room) for it in items])  # of each bottom above the floor
-        fixed_h = np.ones(len(items), dtype=bool)  # floor, mounted, on a top: every height is known
+        # every bottom's height above the floor is known: floor 0, mounted (catalogue elevation), on a top
+        heights = np.array([_mount_height(it, room) for it in items])
         heights[top] = heights[on[top]] + sizes[on[top], 1]  # a lamp on its nightstand: on its top
         layouts = []
         for g in connected_groups(adj):
@@ -299,8 +299,7 @@ class Arranger:
                                dominant=choose_anchor(floor_members, adj, sizes, rng))
             order = [lay.dominant] + [m.index for m in lay.members]
             rel = np.stack([np.zeros(4)] + [np.asarray(m.relative, dtype=np.float64) for m in lay.members])
-            fixed = fixed_h[order]  # floor, mounted and on-top members keep their own height, whatever py a sample says
-            rel[fixed, 1] = heights[np.asarray(order)[fixed]] - heights[order[0]]
+            rel[:, 1] = heights[order] - heights[order[0]]  # members keep their own height, whatever py a sample says
             layouts.append((lay, np.asarray(order), rel))
         t2 = time.perf_counter()
         # largest groups first (total footprint area)
@@ -339,11 +338,11 @@ class Arranger:
                             templates.append(TemplateConstraint(int(u), int(v), t.samples))
         pos, yaw, rep = solve(pos, yaw, proxies, room.floor, obstacles, templates, walls,
                               iterations=self.iterations, settle=self.settle, max_extra=self.settle_extra,
-                              heights=np.where(fixed_h, heights, np.nan), floor_y=room.floor_y,
+                              heights=heights, floor_y=room.floor_y,
                               supports=[(int(i), int(on[i])) for i in np.flatnonzero(top)], sizes=sizes)
         t4 = time.perf_counter()
         return {"pos": pos, "yaw": yaw, "rep": rep, "layouts": layouts, "on": on, "group_of": group_of,
-                "templates": templates, "walls": walls, "supports": [(int(i), int(on[i])) for i in np.flatnonzero(top)], "heights": np.where(fixed_h, heights, np.nan), "keys": keys,
+                "templates": templates, "walls": walls, "supports": [(int(i), int(on[i])) for i in np.flatnonzero(top)], "heights": heights, "keys": keys,
                 "obstacles": obstacles,
                 "ms": {"groups": (t2 - t1) * 1000.0, "placement": (t3 - t2) * 1000.0, "solve": (t4 - t3) * 1000.0}}
 
