@@ -71,18 +71,23 @@ def normalise_polygon(polygon, name: str = "polygon", tol: float = 1e-9) -> np.n
     return p[::-1].copy() if area < 0 else p
 
 
-def box_corners(position, yaw: float, size) -> np.ndarray:
-    """The ``(4, 2)`` (x, z) corners of a box footprint centred at ``position``.
+def box_corners(position, yaw, size) -> np.ndarray:
+    """The ``(..., 4, 2)`` (x, z) corners of box footprints centred at ``position``.
 
     ``size`` is (width, height, depth): width along the local x axis, depth
-    along the local front (+z), turned by ``yaw`` about +y.
+    along the local front (+z), turned by ``yaw`` about +y. One box:
+    ``position (3,)``, scalar ``yaw``, ``size (3,)`` -> ``(4, 2)``; arrays
+    ``(..., 3)``, ``(...)``, ``(..., 3)`` broadcast to ``(..., 4, 2)``.
     """
-    w, d = float(size[0]) / 2.0, float(size[2]) / 2.0
-    local = np.array([[-w, -d], [w, -d], [w, d], [-w, d]])
-    c, s = np.cos(yaw), np.sin(yaw)
+    size = np.asarray(size, dtype=np.float64)
+    w, d = size[..., 0] / 2.0, size[..., 2] / 2.0
+    local = np.stack([np.stack([-w, -d], -1), np.stack([w, -d], -1), np.stack([w, d], -1), np.stack([-w, d], -1)], -2)
+    c = np.cos(np.asarray(yaw, dtype=np.float64))[..., None]
+    s = np.sin(np.asarray(yaw, dtype=np.float64))[..., None]
     # rotation about +y by yaw: local x -> (c, -s), local z -> (s, c) in (x, z)
-    rot = np.array([[c, -s], [s, c]])
-    return local @ rot + np.asarray(position, dtype=np.float64)[[0, 2]]
+    x = local[..., 0] * c + local[..., 1] * s
+    z = -local[..., 0] * s + local[..., 1] * c
+    return np.stack([x, z], -1) + np.asarray(position, dtype=np.float64)[..., None, [0, 2]]
 
 
 def front_vector(yaw):

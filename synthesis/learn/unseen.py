@@ -33,7 +33,7 @@ from index.templates import MergedTemplate, merge_templates, query_size, rescale
 
 from ..errors import PriorsError
 
-__all__ = ["UnseenTemplate", "partner_key", "unseen_template"]
+__all__ = ["UnseenTemplate", "partner_key", "unseen_template", "model_keys_of_label"]
 
 
 @dataclass(frozen=True)
@@ -131,9 +131,11 @@ def unseen_template(priors, index, query, partner: str, k: int = 10, cutoff: flo
 
 def _keys_of_label(priors, index, label: str) -> list:
     """``cat:<label>`` and the priors' ``model:`` keys whose indexed model has that label."""
-    keys = [f"cat:{label}"]
-    for c in priors.classes_:
-        if c.startswith("model:") and c[6:] in index and index.get(c[6:]).extra.get("label") == label:
-            keys.append(c)
-    return keys
+    return [f"cat:{label}"] + model_keys_of_label(priors, index, label)
+
+
+def model_keys_of_label(priors, index, label: str) -> list:
+    """The priors' ``model:`` keys whose indexed model has class ``label``, in the priors' class order."""
+    return [c for c in priors.classes_
+            if c.startswith("model:") and c[6:] in index and index.get(c[6:]).extra.get("label") == label]
 

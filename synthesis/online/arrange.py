@@ -30,12 +30,12 @@ from ..errors import SynthesisError
 from ..learn.graph import relative_transform
 from ..learn.priors import uniform_in_polygon
 from ..learn.walls import inward_normals, point_segment_distance
-from ..room import PlacedObject, Room, wrap_angle
+from ..room import PlacedObject, Room, box_corners, wrap_angle
 from .collide import obstacles_for_room, room_penetration
-from .groups import TemplateLookup, adjacency, choose_dominant, groups as connected_groups, layout_group
+from .groups import TemplateLookup, adjacency, groups as connected_groups, layout_group
 from .items import Item, resolve_items
 from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
-from .placement import AGAINST_WALL, footprint_corners, box_clean, group_poses, place_group, sample_wall_poses
+from .placement import AGAINST_WALL, box_clean, group_poses, place_group, sample_wall_poses
 
 __all__ = ["Arranger", "Arrangement", "attach_supported", "choose_anchor", "SUPPORTED_HEIGHT"]
 
@@ -82,7 +82,7 @@ def choose_anchor(group, adj, sizes, rng) -> int:
     top = g[deg == deg.max()]
     area = sizes[top, 0] * sizes[top, 2]
     big = top[area >= area.max() - 1e-9]
-    return int(big[0]) if len(big) == 1 else choose_dominant(big, np.ones((len(adj), len(adj)), dtype=bool), rng)
+    return int(big[0]) if len(big) == 1 else int(rng.choice(big))
 
 
 def attach_supported(adj, sizes, look, rng):
@@ -183,8 +183,8 @@ class Arrangement:
         What the solver reached (residual overlaps are listed, never hidden).
     seed : int
     timings_ms : dict
-        ``resolve``, ``groups``, ``placement``, ``solve`` (summed over
-        attempts), ``total``.
+        ``resolve``, ``setup``, ``groups``, ``placement``, ``solve`` (summed
+        over attempts), ``repair`` (when it ran), ``total``.
     attempts : int
         Draws made: the first whose solver left no overlap and nothing outside
         the room, else the best of ``Arranger.restarts``.
@@ -281,16 +281,23 @@ class Arranger:
         got = iter(resolve_items(todo, self.priors, self.index, cutoff=self.cutoff, proxy=self.proxy) if todo else [])
         return [s if isinstance(s, Item) else next(got) for s in specs]
 
-    def _attempt(self, room: Room, items: list, rng) -> dict:
-        """One draw of the whole stage (groups, placement, solver) with ``rng``."""
-        t1 = time.perf_counter()
+    def _setup(self, room: Room, items: list) -> dict:
+        """What every draw shares: class keys, sizes, proxies, the template lookup (cached),
+        ``M_adj``, the openings' clearances and the mounting heights."""
         keys = [it.key for it in items]
         sizes = np.stack([it.size for it in items])
-        proxies = [it.proxy for it in items]
-        look = TemplateLookup(keys, self.priors, {i: sizes[i] for i in range(len(items))}, None)
-        adj, on, top = attach_supported(adjacency(keys, self.priors), sizes, look, rng)
+        return {"keys": keys, "sizes": sizes, "proxies": [it.proxy for it in items],
+                "look": TemplateLookup(keys, self.priors, {i: sizes[i] for i in range(len(items))}, None),
+                "adj": adjacency(keys, self.priors), "obstacles": obstacles_for_room(room),
+                "mount": np.array([_mount_height(it, room) for it in items])}
+
+    def _attempt(self, room: Room, items: list, setup: dict, rng) -> dict:
+        """One draw of the whole stage (groups, placement, solver) with ``rng``."""
+        t1 = time.perf_counter()
+        keys, sizes, proxies, look, obstacles = (setup[k] for k in ("keys", "sizes", "proxies", "look", "obstacles"))
+        adj, on, top = attach_supported(setup["adj"], sizes, look, rng)
         # every bottom's height above the floor is known: floor 0, mounted (catalogue elevation), on a top
-        heights = np.array([_mount_height(it, room) for it in items])
+        heights = setup["mount"].copy()
         heights[top] = heights[on[top]] + sizes[on[top], 1]  # a lamp on its nightstand: on its top
         layouts = []
         for g in connected_groups(adj):
@@ -304,7 +311,6 @@ class Arranger:
         t2 = time.perf_counter()
         # largest groups first (total footprint area)
         layouts.sort(key=lambda x: -float(np.sum(sizes[x[1], 0] * sizes[x[1], 2])))
-        obstacles = obstacles_for_room(room)
         n = len(items)
         pos = np.zeros((n, 3))
         yaw = np.zeros(n)
@@ -342,11 +348,11 @@ class Arranger:
                               supports=[(int(i), int(on[i])) for i in np.flatnonzero(top)], sizes=sizes)
         t4 = time.perf_counter()
         return {"pos": pos, "yaw": yaw, "rep": rep, "layouts": layouts, "on": on, "group_of": group_of,
-                "templates": templates, "walls": walls, "supports": [(int(i), int(on[i])) for i in np.flatnonzero(top)], "heights": heights, "keys": keys,
-                "obstacles": obstacles,
+                "templates": templates, "walls": walls, "supports": [(int(i), int(on[i])) for i in np.flatnonzero(top)],
+                "heights": heights,
                 "ms": {"groups": (t2 - t1) * 1000.0, "placement": (t3 - t2) * 1000.0, "solve": (t4 - t3) * 1000.0}}
 
-    def _repair(self, room: Room, items: list, got: dict, rng) -> tuple:
+    def _repair(self, room: Room, items: list, setup: dict, got: dict, rng) -> tuple:
         """Move the objects a draw left overlapping to free spots, then settle.
 
         The smallest floor-standing object of each remaining overlap (or the
@@ -359,9 +365,7 @@ class Arranger:
         """
         pos, yaw = got["pos"].copy(), got["yaw"].copy()
         on = got["on"]
-        proxies = [it.proxy for it in items]
-        sizes = np.stack([it.size for it in items])
-        obstacles = got["obstacles"]
+        proxies, sizes, obstacles = setup["proxies"], setup["sizes"], setup["obstacles"]
         area = sizes[:, 0] * sizes[:, 2]
         tried, moved = set(), []
         rep = got["rep"]
@@ -378,8 +382,8 @@ class Arranger:
             members = np.r_[k, kids]
             rel = np.stack([relative_transform(pos[k], yaw[k], pos[m], yaw[m]) for m in members])
             others = np.setdiff1d(np.arange(len(items)), members)
-            boxes = (footprint_corners(pos[others], yaw[others], sizes[others]), pos[others, 1], pos[others, 1] + sizes[others, 1])
-            prior = self.priors.wall_prior(got["keys"][k])
+            boxes = (box_corners(pos[others], yaw[others], sizes[others]), pos[others, 1], pos[others, 1] + sizes[others, 1])
+            prior = self.priors.wall_prior(setup["keys"][k])
             wall = sample_wall_poses(prior, room.floor, sizes[k], REPAIR_CANDIDATES, rng)
             free = uniform_in_polygon(room.floor, REPAIR_CANDIDATES, rng)
             dist, _ = point_segment_distance(free, room.floor, np.roll(room.floor, -1, axis=0))
@@ -413,9 +417,10 @@ class Arranger:
         if not items:
             raise SynthesisError("items: the furniture list is empty")
         t1 = time.perf_counter()
-        best, spent = None, {"groups": 0.0, "placement": 0.0, "solve": 0.0}
+        setup = self._setup(room, items)
+        best, spent = None, {"setup": (time.perf_counter() - t1) * 1000.0, "groups": 0.0, "placement": 0.0, "solve": 0.0}
         for k in range(max(1, self.restarts)):
-            got = self._attempt(room, items, np.random.default_rng(seed if k == 0 else [seed, k]))
+            got = self._attempt(room, items, setup, np.random.default_rng(seed if k == 0 else [seed, k]))
             for key, v in got["ms"].items():
                 spent[key] += v
             got["attempt"] = k
@@ -429,7 +434,7 @@ class Arranger:
         moved = []
         if best["bad"] > 0.0 and self.repair:
             t_r = time.perf_counter()
-            pos, yaw, rep, moved = self._repair(room, items, best, np.random.default_rng([seed, 999]))
+            pos, yaw, rep, moved = self._repair(room, items, setup, best, np.random.default_rng([seed, 999]))
             spent["repair"] = (time.perf_counter() - t_r) * 1000.0
         t4 = time.perf_counter()
         out = copy.copy(room)

@@ -32,6 +32,7 @@ import shapely
 from ..errors import RoomError
 from ..learn.walls import point_segment_distance
 from ..room import normalise_polygon, shoelace_area
+from .proxy import edge_normals
 
 __all__ = [
     "near_boundary",
@@ -68,18 +69,6 @@ def _pad(polys):
     return out, counts
 
 
-def _edge_normals(poly, n):
-    """Unit normals of the edges of padded polygons (P, K, 2) with counts (P,): (P, K, 2) and a (P, K) mask."""
-    k = poly.shape[1]
-    idx = np.arange(k)[None, :]
-    nxt = np.where(idx + 1 < n[:, None], idx + 1, 0)
-    e = poly[np.arange(len(poly))[:, None], nxt] - poly
-    ax = np.stack([e[..., 1], -e[..., 0]], axis=-1)
-    ln = np.sqrt((ax * ax).sum(axis=-1))
-    ok = (idx < n[:, None]) & (ln > 1e-15)
-    return ax / np.where(ok, ln, 1.0)[..., None], ok
-
-
 def _sat(a, na, b, nb, normals_a=None, normals_b=None):
     """Separating axis test for P pairs of convex polygons at once.
 
@@ -90,7 +79,7 @@ def _sat(a, na, b, nb, normals_a=None, normals_b=None):
     b : (P, Kb, 2) float
         Padded polygons, ``nb`` their vertex counts.
     normals_a, normals_b : ((P, K, 2), (P, K) bool), optional
-        Their unit edge normals and which are real (:func:`_edge_normals`),
+        Their unit edge normals and which are real (:func:`synthesis.online.proxy.edge_normals`),
         when the caller has them already.
 
     Returns
@@ -106,8 +95,8 @@ def _sat(a, na, b, nb, normals_a=None, normals_b=None):
         ways, where either sign is right).
     """
     p = len(a)
-    axa, oka = normals_a if normals_a is not None else _edge_normals(a, na)
-    axb, okb = normals_b if normals_b is not None else _edge_normals(b, nb)
+    axa, oka = normals_a if normals_a is not None else edge_normals(a, na)
+    axb, okb = normals_b if normals_b is not None else edge_normals(b, nb)
     axes = np.concatenate([axa, axb], axis=1)  # (P, A, 2)
     ok = np.concatenate([oka, okb], axis=1)
     # canonical sign: angle in [0, pi), so both orders see the same axes

@@ -30,6 +30,7 @@ import numpy as np
 from index.sources import atomic_write_text
 
 from ..errors import SynthesisError
+from ..footprint import place_vertices
 from ..room import Opening, PlacedObject, Room, RoomError
 
 __all__ = ["room_from_json", "room_to_dict", "write_room_json", "write_glb", "floor_mesh", "object_world_mesh", "FORMAT"]
@@ -138,12 +139,9 @@ def write_room_json(room: Room, path, extra: dict | None = None) -> Path:
 
 
 def object_world_mesh(vertices, faces, position, yaw) -> tuple:
-    """``(world vertices (n, 3), faces)`` of a canonical mesh placed at ``position`` with ``yaw``."""
-    v = np.asarray(vertices, dtype=np.float64)
-    c, s = np.cos(yaw), np.sin(yaw)
-    # rotation about +y: local +z -> (sin yaw, 0, cos yaw)
-    rot = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-    return v @ rot.T + np.asarray(position, dtype=np.float64), np.asarray(faces)
+    """``(world vertices (n, 3), faces)`` of a canonical mesh placed at ``position`` with ``yaw``
+    (:func:`synthesis.footprint.place_vertices`)."""
+    return place_vertices(vertices, position, yaw), np.asarray(faces)
 
 
 def floor_mesh(floor, floor_y: float = 0.0):

@@ -41,6 +41,7 @@ import numpy as np
 from index.labels import label_from_name
 
 from ..errors import AssetError, SynthesisError
+from ..learn.unseen import model_keys_of_label
 from .proxy import FORMAT_VERSION as PROXY_FORMAT
 from .proxy import CollisionProxy, box_proxy, proxy_from_mesh
 
@@ -145,10 +146,10 @@ def _class_key(item: Item, priors, index, cutoff: float, k: int):
     for name in (item.label,) + CLASS_ALIASES.get(item.label, ()):
         if f"cat:{name}" in classes:
             return f"cat:{name}", "category", ""
-    if index is not None and item.label and item.label != "other":
-        for c in sorted(classes):
-            if c.startswith("model:") and c[6:] in index and index.get(c[6:]).extra.get("label") == item.label:
-                return c, "label", c[6:]
+    named = index is not None and item.label and item.label != "other"
+    same_label = model_keys_of_label(priors, index, item.label) if named else []
+    if same_label:
+        return same_label[0], "label", same_label[0][6:]
     if index is not None and item.mesh is not None and len(index):
         query = item.asset_key if item.asset_key in index else _trimesh(item.mesh)
         for m in index.similar(query, k=k):

@@ -42,7 +42,7 @@ import numpy as np
 
 from ..learn.graph import relative_transform
 from ..learn.walls import inward_normals
-from ..room import wrap_angle
+from ..room import shoelace_area, wrap_angle
 from .collide import near_boundary, penetration_matrix, room_penetration
 from .groups import apply_relative
 
@@ -181,7 +181,7 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
     n = len(pos)
     floor = np.asarray(floor, dtype=np.float64)
     if inv_mass is None:
-        area = np.array([max(_area(p.footprint()), 1e-3) for p in proxies])
+        area = np.array([max(abs(shoelace_area(p.footprint())), 1e-3) for p in proxies])
         inv_mass = 1.0 / area
     w = np.asarray(inv_mass, dtype=np.float64).copy()
     if fixed is not None:
@@ -241,11 +241,6 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
     return pos, yaw, rep
 
 
-def _area(poly) -> float:
-    p = np.asarray(poly, dtype=np.float64)
-    return float(abs(np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1])) / 2.0)
-
-
 def _project_collisions(pos, yaw, proxies, w, tol, pinned=None):
     """Push overlapping pairs apart; ``pinned`` (n,) bool: objects the walls just pushed,
     which leave the whole push to the other object of their pair (when it can move);
@@ -281,9 +276,8 @@ def keep_on_top(pos, yaw, supports, sizes) -> None:
         clipped = np.clip(rel[[0, 2]], -lim, lim)
         if np.allclose(clipped, rel[[0, 2]]):
             continue
-        c, s = np.cos(yaw[j]), np.sin(yaw[j])
-        pos[i, 0] = pos[j, 0] + clipped[0] * c + clipped[1] * s
-        pos[i, 2] = pos[j, 2] - clipped[0] * s + clipped[1] * c
+        rel[[0, 2]] = clipped
+        pos[i, [0, 2]] = apply_relative(pos[j], yaw[j], rel)[0][[0, 2]]
 
 
 def _project_room(pos, yaw, proxies, floor, obstacles, w) -> np.ndarray:

@@ -35,12 +35,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..learn.walls import inward_normals, point_segment_distance
-from ..room import wrap_angle
+from ..room import box_corners, wrap_angle
 from .collide import near_boundary, pair_penetration, room_penetration
 from .groups import apply_relative
 
 __all__ = ["WallPose", "sample_wall_poses", "place_group", "back_gaps", "draw_discrete", "AGAINST_WALL", "BACK_WEIGHT", "SIDE_WEIGHT", "side_gaps",
-           "box_clean", "footprint_corners", "group_poses"]
+           "box_clean", "group_poses"]
 
 #: share of a class's corpus objects within ``wall_gap`` of a wall above which it is placed against one
 AGAINST_WALL = 0.5
@@ -155,16 +155,6 @@ def side_gaps(positions, yaws, width: float, floor, placed_corners) -> np.ndarra
     return np.minimum(gap[:n], gap[n:])
 
 
-def footprint_corners(pos, yaw, size):
-    """``(..., 4, 2)`` footprint box corners for positions ``(..., 3)``, yaws ``(...)``, sizes ``(..., 3)``."""
-    w, d = size[..., 0] / 2.0, size[..., 2] / 2.0
-    local = np.stack([np.stack([-w, -d], -1), np.stack([w, -d], -1), np.stack([w, d], -1), np.stack([-w, d], -1)], -2)
-    c, s = np.cos(yaw)[..., None], np.sin(yaw)[..., None]
-    x = local[..., 0] * c + local[..., 1] * s
-    z = -local[..., 0] * s + local[..., 1] * c
-    return np.stack([x, z], -1) + pos[..., None, [0, 2]]
-
-
 def _boxes_overlap(a, b, eps: float = 1e-6):
     """Separating-axis test of convex quads ``a (..., 4, 2)`` and ``b (..., 4, 2)`` (broadcast): True where they overlap."""
     out = np.ones(np.broadcast_shapes(a.shape[:-2], b.shape[:-2]), dtype=bool)
@@ -205,7 +195,7 @@ def box_clean(positions, yaws, sizes, floor, placed_boxes, obstacles, min_overla
     pos = np.asarray(positions, dtype=np.float64)
     c, k = pos.shape[:2]
     size = np.broadcast_to(np.asarray(sizes, dtype=np.float64), (c, k, 3))
-    quads = footprint_corners(pos, np.asarray(yaws, dtype=np.float64), size)  # (c, k, 4, 2)
+    quads = box_corners(pos, np.asarray(yaws, dtype=np.float64), size)  # (c, k, 4, 2)
     y0, y1 = pos[..., 1], pos[..., 1] + size[..., 1]
     pts = quads.reshape(-1, 2)
     ok = shapely.contains_xy(shapely.Polygon(np.asarray(floor)), pts[:, 0], pts[:, 1]).reshape(c, k * 4).all(axis=1)
@@ -280,7 +270,7 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
     if placed:
         idx = np.array([o for o, _, _ in placed])
         ppos = np.stack([p for _, p, _ in placed])
-        boxes = (footprint_corners(ppos, np.array([y for _, _, y in placed]), np.asarray(sizes)[idx]), ppos[:, 1],
+        boxes = (box_corners(ppos, np.array([y for _, _, y in placed]), np.asarray(sizes)[idx]), ppos[:, 1],
                  ppos[:, 1] + np.asarray(sizes)[idx, 1])
     else:
         boxes = (np.zeros((0, 4, 2)), np.zeros(0), np.zeros(0))

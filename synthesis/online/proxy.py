@@ -54,7 +54,7 @@ from scipy.spatial import ConvexHull, QhullError
 from ..errors import AssetError
 from ..room import shoelace_area
 
-__all__ = ["Band", "CollisionProxy", "proxy_from_mesh", "box_proxy", "to_world", "FORMAT_VERSION"]
+__all__ = ["Band", "CollisionProxy", "proxy_from_mesh", "box_proxy", "to_world", "edge_normals", "FORMAT_VERSION"]
 
 FORMAT_VERSION = 1
 # Tolerances, in one place: points and lengths below _EPS metres are "the same".
@@ -66,6 +66,23 @@ _EPS = 1e-9
 # r = 0.4 m) and grows by half until the hull fits.
 MAX_HULL_VERTICES = 24
 _SIMPLIFY_TOL = 0.002
+
+
+def edge_normals(poly, counts) -> tuple:
+    """Unit outward normals of the edges of padded convex polygons.
+
+    ``poly (P, K, 2)`` counter-clockwise vertices, the first ``counts (P,)``
+    of each real; returns ``normals (P, K, 2)`` (of the edge from vertex k to
+    the next) and ``valid (P, K)`` (False for padding and degenerate edges).
+    """
+    k = poly.shape[1]
+    idx = np.arange(k)[None, :]
+    nxt = np.where(idx + 1 < counts[:, None], idx + 1, 0)
+    e = poly[np.arange(len(poly))[:, None], nxt] - poly
+    ax = np.stack([e[..., 1], -e[..., 0]], axis=-1)
+    ln = np.sqrt((ax * ax).sum(axis=-1))
+    valid = (idx < counts[:, None]) & (ln > 1e-15)
+    return ax / np.where(valid, ln, 1.0)[..., None], valid
 
 
 def to_world(points_xz, position, yaw: float) -> np.ndarray:
@@ -219,14 +236,7 @@ class CollisionProxy:
             False for the padding.
         """
         _, hulls, counts = self.padded
-        k = hulls.shape[1]
-        idx = np.arange(k)[None, :]
-        nxt = np.where(idx + 1 < counts[:, None], idx + 1, 0)
-        e = hulls[np.arange(len(hulls))[:, None], nxt] - hulls
-        n = np.stack([e[..., 1], -e[..., 0]], axis=-1)
-        ln = np.sqrt((n * n).sum(axis=-1))
-        valid = (idx < counts[:, None]) & (ln > 1e-15)
-        n = n / np.where(valid, ln, 1.0)[..., None]
+        n, valid = edge_normals(hulls, counts)
         for a in (n, valid):
             a.setflags(write=False)
         return n, valid

@@ -144,14 +144,14 @@ def test_wall_poses_stand_against_walls():
     floor = np.array([[0, 0], [5, 0], [5, 4], [0, 4]], dtype=float)
     prior = {"gap": {"values": [0.0], "weights": [1.0]}, "orientation": {"values": [0.0], "weights": [1.0]}, "against_wall": 0.9}
     got = sample_wall_poses(prior, floor, [1.6, 0.5, 2.0], 50, np.random.default_rng(0))
-    boxes = [shapely.Polygon(footprint_corners(p, y)) for p, y in zip(got.positions, got.yaws)]
+    boxes = [shapely.Polygon(_bed_corners(p, y)) for p, y in zip(got.positions, got.yaws)]
     ring = shapely.Polygon(floor).exterior
     for b in boxes:
         assert shapely.Polygon(floor).buffer(1e-6).contains(b)
         assert b.distance(ring) < 1e-6  # touching a wall
 
 
-def footprint_corners(p, y):
+def _bed_corners(p, y):
     from synthesis.room import box_corners
 
     return box_corners([p[0], 0, p[1]], y, [1.6, 0.5, 2.0])
@@ -274,7 +274,7 @@ def test_mounted_and_ceiling_items_keep_their_height(priors):
 
 
 def test_box_screen_agrees_with_shapely():
-    from synthesis.online.placement import footprint_corners, box_clean
+    from synthesis.online.placement import box_clean
     from synthesis.room import box_corners
 
     rng = np.random.default_rng(4)
@@ -283,7 +283,7 @@ def test_box_screen_agrees_with_shapely():
     placed_pos = np.array([[1.5, 0.0, 1.0], [4.5, 0.0, 1.5]])
     placed_yaw = np.array([0.3, -1.0])
     placed_size = np.array([[1.2, 0.75, 0.8], [0.6, 2.0, 0.6]])
-    boxes = (footprint_corners(placed_pos, placed_yaw, placed_size), placed_pos[:, 1], placed_pos[:, 1] + placed_size[:, 1])
+    boxes = (box_corners(placed_pos, placed_yaw, placed_size), placed_pos[:, 1], placed_pos[:, 1] + placed_size[:, 1])
     door = [(0.0, 2.0, np.array([[0.5, 0.0], [1.4, 0.0], [1.4, 0.8], [0.5, 0.8]]))]
     pos = np.zeros((300, 2, 3))
     pos[..., 0], pos[..., 2] = rng.uniform(-0.5, 6.5, (300, 2)), rng.uniform(-0.5, 5.5, (300, 2))
