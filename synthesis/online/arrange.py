@@ -30,14 +30,15 @@ from ..errors import SynthesisError
 from ..learn.graph import relative_transform
 from ..learn.priors import uniform_in_polygon
 from ..learn.walls import inward_normals, point_segment_distance
-from ..room import PlacedObject, Room, box_corners, wrap_angle
+from ..room import PlacedObject, Room, box_corners, shoelace_area, wrap_angle
 from .collide import obstacles_for_room, room_penetration
 from .groups import TemplateLookup, adjacency, groups as connected_groups, layout_group
 from .items import Item, resolve_items
 from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
 from .placement import AGAINST_WALL, box_clean, group_poses, place_group, sample_wall_poses
 
-__all__ = ["Arranger", "Arrangement", "attach_supported", "choose_anchor", "SUPPORTED_HEIGHT"]
+__all__ = ["Arranger", "Arrangement", "attach_supported", "choose_anchor", "crowding_warnings", "SUPPORTED_HEIGHT",
+           "CROWDED_SHARE"]
 
 #: metres: an object whose templates put it this high above a partner stands on furniture (a lamp on a nightstand)
 SUPPORTED_HEIGHT = 0.15
@@ -49,6 +50,11 @@ TOP_FILL = 0.8
 CLEAN_TOL = 0.01
 #: poses tried per object moved by the repair step (from its wall prior, and as many anywhere in the room)
 REPAIR_CANDIDATES = 200
+
+#: share of the floor the floor-standing footprints may cover before :meth:`Arranger.arrange` warns; human
+#: layouts (floor objects over 3 cm tall, rugs and wall panels left out): SH3D homes median 0.35, 95th
+#: percentile 0.54, most 0.63; iTHOR rooms median 0.22, most 0.56
+CROWDED_SHARE = 0.6
 
 #: labels hung from the ceiling when the model gives no mounting height
 CEILING_LABELS = ("ceiling light", "ceiling lamp", "ceiling fan")
@@ -160,6 +166,60 @@ def attach_supported(adj, sizes, look, rng):
     return out, on, top
 
 
+def crowding_warnings(floor, sizes, floor_standing, names=None, share: float = CROWDED_SHARE) -> list:
+    """Plain-language warnings when a furniture list cannot fit a room comfortably.
+
+    Parameters
+    ----------
+    floor : (m, 2) float
+        The room's floor polygon (x, z).
+    sizes : (n, 3) float
+        Item sizes (width, height, depth), metres.
+    floor_standing : (n,) bool
+        Items standing on the floor (not mounted, not on another's top).
+    names : list of str, optional
+        Item names for the messages (default ``item i``).
+    share : float
+        Footprint share of the floor above which the room counts as crowded.
+
+    Returns
+    -------
+    list of str
+        One message per problem: an item larger than the floor in every
+        quarter turn, or floor-standing footprints covering more than
+        ``share`` of the floor (the solver then has little room to move, and
+        overlaps or objects out of the room become likely).
+    """
+    import shapely
+
+    floor = np.asarray(floor, dtype=np.float64)
+    sizes = np.asarray(sizes, dtype=np.float64).reshape(-1, 3)
+    standing = np.asarray(floor_standing, dtype=bool)
+    names = names or [f"item {i}" for i in range(len(sizes))]
+    area = abs(shoelace_area(floor))
+    out = []
+    poly = shapely.Polygon(floor)
+    # the largest rectangle the floor can hold is bounded by the floor's extents along its own edges
+    ext = []
+    for a, b in zip(floor, np.roll(floor, -1, axis=0)):
+        t = (b - a) / max(np.linalg.norm(b - a), 1e-12)
+        n = np.array([-t[1], t[0]])
+        ext.append((np.ptp(floor @ t), np.ptp(floor @ n)))
+    ext = np.array(ext)
+    for i in np.flatnonzero(standing):
+        w, d = sizes[i, 0], sizes[i, 2]
+        fits = ((ext[:, 0] >= w) & (ext[:, 1] >= d)) | ((ext[:, 0] >= d) & (ext[:, 1] >= w))
+        if not fits.any() or w * d > area:
+            out.append(f"{names[i]} ({w:.2f} x {d:.2f} m) is larger than the floor ({poly.bounds[2] - poly.bounds[0]:.2f} x "
+                       f"{poly.bounds[3] - poly.bounds[1]:.2f} m): it cannot stand inside the room")
+    covered = float(np.sum(sizes[standing, 0] * sizes[standing, 2]))
+    if area > 0 and covered > share * area:
+        out.append(f"floor-standing furniture covers {covered:.1f} m2 of a {area:.1f} m2 floor ({covered / area:.0%}; "
+                   f"human layouts stay under {share:.0%}): expect overlaps or objects pushed out of the room; "
+                   "remove items or choose smaller models")
+    return out
+
+
 def _fits_on(size_i, size_j) -> bool:
     """Whether a footprint ``size_i`` fits on the top of ``size_j`` (either way round)."""
     a, b = sorted((size_i[0], size_i[2])), sorted((size_j[0], size_j[2]))
@@ -188,6 +248,8 @@ class Arrangement:
     attempts : int
         Draws made: the first whose solver left no overlap and nothing outside
         the room, else the best of ``Arranger.restarts``.
+    warnings : list of str
+        A furniture list too large for the room (:func:`crowding_warnings`).
     """
 
     room: Room
@@ -197,6 +259,7 @@ class Arrangement:
     seed: int
     timings_ms: dict = field(default_factory=dict)
     attempts: int = 1
+    warnings: list = field(default_factory=list)
 
     @property
     def positions(self) -> np.ndarray:
@@ -228,6 +291,7 @@ class Arrangement:
                        "max_overlap_m": round(rep.max_overlap, 4), "max_outside_m": round(rep.max_outside, 4),
                        "overlaps": [[int(i), int(j), round(d, 4)] for i, j, d in rep.overlaps]},
             "attempts": self.attempts,
+            "warnings": list(self.warnings),
             "timings_ms": {k: round(v, 2) for k, v in self.timings_ms.items()},
         }
 
@@ -453,4 +517,7 @@ class Arranger:
                                             float(yaw[i]), it.size, name=it.name, extra=extra))
         ms = lambda a, b: (b - a) * 1000.0
         timings = {"resolve": ms(t0, t1), **spent, "total": ms(t0, t4)}
-        return Arrangement(out, items, [order for _, order, _ in layouts], rep, seed, timings, attempts=best["attempt"] + 1)
+        standing = (on < 0) & (setup["mount"] <= 0.0)
+        warnings = crowding_warnings(room.floor, setup["sizes"], standing, [it.name or it.spec for it in items])
+        return Arrangement(out, items, [order for _, order, _ in layouts], rep, seed, timings, attempts=best["attempt"] + 1,
+                           warnings=warnings)

@@ -113,6 +113,27 @@ def test_bad_items_say_what_is_wrong(priors):
     assert got.items[1].key_source == "none" and np.allclose(got.room.objects[1].size, [0.5, 1.5, 0.5])
 
 
+def test_crowded_rooms_and_oversized_items_are_warned_about(priors):
+    arr = Arranger(priors, restarts=1, repair=False)
+    # the usual list in a 5 x 4.5 m room: no warning
+    assert arr.arrange(_room(), ITEMS, seed=0).warnings == []
+    assert arr.arrange(_room(), ITEMS, seed=0).summary()["warnings"] == []
+    # fourteen 1.2 x 1.2 m boxes in a 4 x 4 m room cover 126 % of its floor
+    small = _room(((0, 0), (4, 0), (4, 4), (0, 4)), door=False)
+    got = arr.arrange(small, ["crate:1.2x0.8x1.2"] * 14, seed=0)
+    assert len(got.warnings) == 1 and "covers 20.2 m2 of a 16.0 m2 floor" in got.warnings[0]
+    # a 5 m bed does not fit a 4 x 4 room in any quarter turn; a 3.9 x 0.5 m one does
+    got = arr.arrange(small, ["bed:5.0x0.5x0.6", "bed:3.9x0.5x0.5"], seed=0)
+    assert len(got.warnings) == 1 and "larger than the floor" in got.warnings[0] and "5.00 x 0.60" in got.warnings[0]
+    # mounted or supported items take no floor: a diagonal fit in a rotated square counts as fitting
+    from synthesis.online.arrange import crowding_warnings
+
+    diamond = np.array([[0, -2], [2, 0], [0, 2], [-2, 0]], dtype=float)  # a square of side 2.83 m, turned 45 degrees
+    assert crowding_warnings(diamond, [[2.7, 1, 0.4]], [True]) == []
+    assert crowding_warnings(diamond, [[3.0, 1, 0.4]], [False]) == []
+    assert len(crowding_warnings(diamond, [[3.0, 1, 0.4]], [True])) == 1
+
+
 def test_solver_separates_pushes_inside_and_pulls_to_templates():
     floor = np.array([[0, 0], [4, 0], [4, 4], [0, 4]], dtype=float)
     prox = [box_proxy([1, 1, 1]), box_proxy([1, 1, 1])]
@@ -204,6 +225,11 @@ def test_cli_arrange_writes_json_png_glb(priors, tmp_path):
     assert (out / "a.png").stat().st_size > 1000 and (out / "a.glb").stat().st_size > 1000
     res = CliRunner().invoke(app, ["arrange", str(room), "unicorn", "--priors", str(pdir), "--index", str(tmp_path / "noindex")])
     assert res.exit_code != 0 and "unicorn" in str(res.exception or res.output)
+    # an oversized piece is arranged anyway, with a warning that says why it cannot fit
+    res = CliRunner().invoke(app, ["arrange", str(room), "bed:6x0.5x6", "--priors", str(pdir), "--index", str(tmp_path / "noindex"),
+                                   "--out", str(out / "b.json")])
+    assert res.exit_code == 0 and "warning" in res.output and "larger than the floor" in res.output, res.output
+    assert "larger than the floor" in json.loads((out / "b.json").read_text())["arrangement"]["warnings"][0]
 
 
 # -- supported objects, the anchor, mounting heights ------------------------------------
