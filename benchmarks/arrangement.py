@@ -30,6 +30,10 @@ Every result is judged by code that shares nothing with the optimiser
   (a chair pushed under the top: possible with mesh proxies only);
 * ``ms``: arranging time (groups, placement, solver; median and p90) and the
   one-off resolve time (meshes loaded, proxies built).
+* ``warned``: share of arrangements :func:`synthesis.online.arrange.crowding_warnings`
+  warned about (a piece larger than the floor, or footprints over 60 % of
+  it), and how often a warned and an unwarned arrangement ended with a
+  colliding pair or a mesh out of the room.
 
 The human layouts of the same rooms go through the same checker as a
 reference (``human``). Writes ``benchmarks/results/arrangement.json`` and prints a
@@ -111,10 +115,15 @@ def judge_human(room, index, meshes_of, tol: float = 0.01) -> dict:
     return {"pairs": len(mesh_collisions(meshes, pos, yaw, tol=tol)), "outside": len(mesh_outside_room(meshes, pos, yaw, room.floor, tol=0.02))}
 
 
+def _share_failed(rs):
+    """Share of arrangements with a colliding mesh pair or a mesh out of the floor (None when there are none)."""
+    return float(np.mean([x["pairs"] > 0 or x["outside"] > 0 for x in rs])) if rs else None
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--priors", default="ithor", help="priors set name or folder (default ithor)")
-    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--seeds", type=int, default=2, help="seeds per room (the README table uses the default)")
     ap.add_argument("--min-objects", type=int, default=3)
     ap.add_argument("--rooms", type=int, default=0, help="at most this many rooms (0: all)")
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "arrangement.json")
@@ -151,7 +160,8 @@ def main(argv=None) -> int:
                 arr = arranger.arrange(room, items, seed=seed)
                 got = judge(arr, meshes)
                 got.update(room=room.id, seed=seed, n=len(items), ms=arr.timings_ms["total"] - arr.timings_ms["resolve"],
-                           resolve_ms=resolve_ms, max_overlap=arr.report.max_overlap, max_outside=arr.report.max_outside)
+                           resolve_ms=resolve_ms, max_overlap=arr.report.max_overlap, max_outside=arr.report.max_outside,
+                           warned=bool(arr.warnings))
                 rows[name].append(got)
         mesh_items = items_cache[(r, "mesh")]
         by_id = {it.asset_key: it for it in mesh_items}
@@ -171,7 +181,11 @@ def main(argv=None) -> int:
                 "pairs_per": float(np.mean([x["pairs"] for x in rs])), "outside": float(np.mean([x["outside"] > 0 for x in rs])),
                 "door": float(np.mean([x["door"] > 0 for x in rs])), "tpl_ok": (sum(x["tpl_ok"] for x in rs) / tpl_n) if tpl_n else None,
                 "tucked": int(sum(x["tucked"] for x in rs)), "ms_median": float(np.median(ms)), "ms_p90": float(np.percentile(ms, 90)),
-                "resolve_ms_median": float(np.median([x["resolve_ms"] for x in rs if x["seed"] == 0]))}
+                "resolve_ms_median": float(np.median([x["resolve_ms"] for x in rs if x["seed"] == 0])),
+                "warned": float(np.mean([x["warned"] for x in rs])),
+                # does the crowding warning predict trouble? share of arrangements with a collision or a mesh out of the room
+                "failed_if_warned": _share_failed([x for x in rs if x["warned"]]),
+                "failed_if_not_warned": _share_failed([x for x in rs if not x["warned"]])}
 
     result = {
         "machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version()},
@@ -191,6 +205,10 @@ def main(argv=None) -> int:
     h = result["human"]
     table.append(["human", h["rooms"], h["collide"], h["pairs_per"], h["outside"], "-", "-", "-", "-", "-"])
     print(format_table(head, table, floatfmt="{:.2f}"))
+    for name, s in result["variants"].items():
+        fw, fn = s["failed_if_warned"], s["failed_if_not_warned"]
+        print(f"{name}: {s['warned']:.0%} of arrangements warned (crowding_warnings); collision or outside: "
+              f"{'-' if fw is None else f'{fw:.0%}'} of the warned, {'-' if fn is None else f'{fn:.0%}'} of the others")
     print(f"resolve (meshes + proxies, once per list): median {result['variants']['mesh']['resolve_ms_median']:.0f} ms; wrote {args.out}")
     return 0
 
