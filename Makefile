@@ -12,7 +12,7 @@ test: setup
 	@.venv/bin/python -m pytest -q
 
 # one script per figure; about 55 minutes on 2 cores (priors_speed.py is most of it)
-BENCHMARKS = benchmarks/retrieval.py benchmarks/index_speed.py benchmarks/priors.py benchmarks/priors_speed.py benchmarks/arrangement.py
+BENCHMARKS = benchmarks/retrieval.py benchmarks/pose_recovery.py benchmarks/index_speed.py benchmarks/priors.py benchmarks/priors_speed.py benchmarks/arrangement.py
 
 bench: setup
 	@for b in $(BENCHMARKS); do .venv/bin/python $$b || exit 1; done

@@ -13,9 +13,16 @@ import re
 from functools import lru_cache
 from pathlib import Path
 
-__all__ = ["label_from_name", "label_rules", "OTHER"]
+__all__ = ["label_from_name", "label_rules", "OTHER", "FURNITURE_LABELS"]
 
 OTHER = "other"
+#: labels of free-standing furniture with a meaningful up and (mostly) front: the models
+#: pose recovery is measured on (tests/index/test_index_realdata.py, benchmarks/pose_recovery.py)
+FURNITURE_LABELS = frozenset({
+    "bed", "chair", "armchair", "sofa", "dining table", "coffee table", "desk", "wardrobe", "bookcase", "dresser",
+    "cabinet", "kitchen cabinet", "stool", "bench", "floor lamp", "toilet", "washbasin", "bathtub", "fridge", "cooker",
+    "nightstand", "tv", "piano", "radiator", "plant",
+})
 RULES_PATH = Path(__file__).with_name("data") / "labels.json"
 
 

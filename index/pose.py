@@ -18,7 +18,10 @@ reported as unsure just because they are symmetric.
 How far to trust it (measured on 100 held-out catalogue furniture models
 turned at random, y or z up, against a 160-model index: 74 of 100 right
 overall): a pose with ``confidence >= SURE_CONFIDENCE`` (0.05) was right for
-51 of 53 models (96 %), one below it for 23 of 47 (49 %). :attr:`Pose.sure`
+51 of 53 models (96 %), one below it for 23 of 47 (49 %); against the whole
+912-model catalogue index (``benchmarks/pose_recovery.py``, judged by
+:func:`pose_is_right`): 77 of 100 right, the up axis 92 of 100, sure poses
+93 % right. :attr:`Pose.sure`
 says which side a pose is on; ``furnish add`` reports the unsure ones and
 how to override them.
 
@@ -35,7 +38,7 @@ import numpy as np
 from .asset import canonical_transform
 from .errors import AssetError, FurnishError
 
-__all__ = ["DEFAULT_UPS", "TURNED_MODELS", "SURE_CONFIDENCE", "wrong_turns", "turned_library", "AXES", "rotation_from_axes", "candidate_rotations", "Pose", "recover_pose", "axes_of_rotation"]
+__all__ = ["DEFAULT_UPS", "TURNED_MODELS", "SURE_CONFIDENCE", "wrong_turns", "turned_library", "AXES", "rotation_from_axes", "candidate_rotations", "Pose", "recover_pose", "axes_of_rotation", "pose_is_right"]
 
 AXES = {
     "x": np.array([1.0, 0.0, 0.0]), "-x": np.array([-1.0, 0.0, 0.0]),
@@ -251,6 +254,42 @@ def turned_library(index, rotations, max_models: int = TURNED_MODELS, seed: int 
     if not keys:
         return np.zeros((0, 0)), np.zeros(0, dtype=object)
     return np.stack([have[k] for k in keys]).astype(np.float64), np.array([owner[k[0]] for k in keys], dtype=object)
+
+
+def pose_is_right(raw_vertices, faces, rotation, true_rotation, tol: float = 0.02, n: int = 800) -> bool:
+    """Whether ``rotation`` brings a raw mesh to the same geometry as ``true_rotation`` does.
+
+    A symmetric model has several right answers (a round table turned a
+    quarter is the same table), so a pose counts as right when it is the true
+    one, or when the two canonical meshes have the same extents (within 0.1 %
+    of the largest) and their symmetric Chamfer distance (mean nearest-vertex
+    distance, the larger of the two directions, on ``n`` seeded vertex
+    samples) is below ``tol`` times the largest extent. This is how the pose
+    test and ``benchmarks/pose_recovery.py`` judge :func:`recover_pose`.
+
+    Parameters
+    ----------
+    raw_vertices : (n, 3) float
+        The mesh as the file holds it.
+    faces : (m, 3) int
+    rotation, true_rotation : (3, 3) float
+        Quarter-turn rotations applied as ``vertices @ rotation.T``.
+    tol : float
+    n : int
+    """
+    from scipy.spatial import cKDTree
+
+    rot, true = np.asarray(rotation, dtype=np.float64).reshape(3, 3), np.asarray(true_rotation, dtype=np.float64).reshape(3, 3)
+    if np.allclose(rot, true):
+        return True
+    got, _ = canonical_transform(raw_vertices, faces, rotation=rot)
+    ref, _ = canonical_transform(raw_vertices, faces, rotation=true)
+    scale = float(np.ptp(ref, axis=0).max())
+    if not np.allclose(np.ptp(got, axis=0), np.ptp(ref, axis=0), atol=1e-3 * scale):
+        return False
+    rng = np.random.default_rng(0)
+    pa, pb = got[rng.choice(len(got), min(n, len(got)), replace=False)], ref[rng.choice(len(ref), min(n, len(ref)), replace=False)]
+    return max(float(cKDTree(ref).query(pa)[0].mean()), float(cKDTree(got).query(pb)[0].mean())) < tol * scale
 
 
 def _same_shape(a: np.ndarray, b: np.ndarray, scale: float, tol: float = 0.01, n: int = 512) -> bool:

@@ -9,15 +9,12 @@ import pytest
 import trimesh
 from typer.testing import CliRunner
 
-from index.asset import canonical_transform
 from index.importer import import_paths
-from index.pose import candidate_rotations, recover_pose
+from index.labels import FURNITURE_LABELS as FURNITURE
+from index.pose import candidate_rotations, pose_is_right, recover_pose
 from index.sh3d_catalog import load_default_catalogs
 from index.store import AssetIndex
 
-FURNITURE = {"bed", "chair", "armchair", "sofa", "dining table", "coffee table", "desk", "wardrobe", "bookcase",
-             "dresser", "cabinet", "kitchen cabinet", "stool", "bench", "floor lamp", "toilet", "washbasin", "bathtub",
-             "fridge", "cooker", "nightstand", "tv", "piano", "radiator", "plant"}
 
 
 @pytest.fixture(scope="module")
@@ -74,11 +71,7 @@ def test_pose_recovered_for_turned_models(library):
         # the file holds the canonical mesh turned by rot^-1 (so rot brings it back)
         raw = true_v @ rot  # row vectors: v_file = R^T v_canonical
         pose = recover_pose(idx, raw, mesh.faces)
-        got, _ = canonical_transform(raw, mesh.faces, rotation=np.asarray(pose.rotation).reshape(3, 3))
-        ref, _ = canonical_transform(true_v, mesh.faces)
-        scale = float(np.ptp(ref, axis=0).max())
-        same = np.allclose(np.asarray(pose.rotation).reshape(3, 3), rot) or (
-            np.allclose(np.ptp(got, axis=0), np.ptp(ref, axis=0), atol=1e-3 * scale) and _chamfer(got, ref) < 0.02 * scale)
+        same = pose_is_right(raw, mesh.faces, pose.rotation, rot)
         ok += bool(same)
         if pose.sure:
             sure.append(bool(same))
@@ -87,14 +80,6 @@ def test_pose_recovered_for_turned_models(library):
     # the confidence means something: sure poses are right far more often than the rest
     assert len(sure) >= 0.3 * len(held), f"only {len(sure)} of {len(held)} poses are sure"
     assert sum(sure) / len(sure) >= 0.85, f"{sum(sure)} of {len(sure)} sure poses right"
-
-
-def _chamfer(a, b, n=800):
-    from scipy.spatial import cKDTree
-
-    rng = np.random.default_rng(0)
-    pa, pb = a[rng.choice(len(a), min(n, len(a)), replace=False)], b[rng.choice(len(b), min(n, len(b)), replace=False)]
-    return max(float(cKDTree(b).query(pa)[0].mean()), float(cKDTree(a).query(pb)[0].mean()))
 
 
 @pytest.mark.realdata
