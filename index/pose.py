@@ -277,26 +277,22 @@ def pose_is_right(raw_vertices, faces, rotation, true_rotation, tol: float = 0.0
     tol : float
     n : int
     """
-    from scipy.spatial import cKDTree
-
     rot, true = np.asarray(rotation, dtype=np.float64).reshape(3, 3), np.asarray(true_rotation, dtype=np.float64).reshape(3, 3)
     if np.allclose(rot, true):
         return True
     got, _ = canonical_transform(raw_vertices, faces, rotation=rot)
     ref, _ = canonical_transform(raw_vertices, faces, rotation=true)
-    scale = float(np.ptp(ref, axis=0).max())
-    if not np.allclose(np.ptp(got, axis=0), np.ptp(ref, axis=0), atol=1e-3 * scale):
-        return False
-    rng = np.random.default_rng(0)
-    pa, pb = got[rng.choice(len(got), min(n, len(got)), replace=False)], ref[rng.choice(len(ref), min(n, len(ref)), replace=False)]
-    return max(float(cKDTree(ref).query(pa)[0].mean()), float(cKDTree(got).query(pb)[0].mean())) < tol * scale
+    return _same_shape(got, ref, float(np.ptp(ref, axis=0).max()), tol=tol, n=n, extent_tol=1e-3)
 
 
-def _same_shape(a: np.ndarray, b: np.ndarray, scale: float, tol: float = 0.01, n: int = 512) -> bool:
-    """True when point sets ``a`` and ``b`` coincide within ``tol * scale`` (symmetric Chamfer)."""
+def _same_shape(a: np.ndarray, b: np.ndarray, scale: float, tol: float = 0.01, n: int = 512,
+                extent_tol: float | None = None) -> bool:
+    """True when point sets ``a`` and ``b`` coincide within ``tol * scale`` (symmetric Chamfer on ``n``
+    seeded samples each) and their extents agree within ``extent_tol * scale`` (default ``tol``)."""
     from scipy.spatial import cKDTree
 
-    if not np.allclose(np.ptp(a, axis=0), np.ptp(b, axis=0), atol=tol * scale):
+    etol = tol if extent_tol is None else extent_tol
+    if not np.allclose(np.ptp(a, axis=0), np.ptp(b, axis=0), atol=etol * scale):
         return False
     rng = np.random.default_rng(0)
     pa = a[rng.choice(len(a), min(n, len(a)), replace=False)]

@@ -190,15 +190,13 @@ def crowding_warnings(floor, sizes, floor_standing, names=None, share: float = C
         ``share`` of the floor (the solver then has little room to move, and
         overlaps or objects out of the room become likely).
     """
-    import shapely
-
     floor = np.asarray(floor, dtype=np.float64)
     sizes = np.asarray(sizes, dtype=np.float64).reshape(-1, 3)
     standing = np.asarray(floor_standing, dtype=bool)
     names = names or [f"item {i}" for i in range(len(sizes))]
     area = abs(shoelace_area(floor))
     out = []
-    poly = shapely.Polygon(floor)
+    span = np.ptp(floor, axis=0)
     # the largest rectangle the floor can hold is bounded by the floor's extents along its own edges
     ext = []
     for a, b in zip(floor, np.roll(floor, -1, axis=0)):
@@ -210,8 +208,8 @@ def crowding_warnings(floor, sizes, floor_standing, names=None, share: float = C
         w, d = sizes[i, 0], sizes[i, 2]
         fits = ((ext[:, 0] >= w) & (ext[:, 1] >= d)) | ((ext[:, 0] >= d) & (ext[:, 1] >= w))
         if not fits.any() or w * d > area:
-            out.append(f"{names[i]} ({w:.2f} x {d:.2f} m) is larger than the floor ({poly.bounds[2] - poly.bounds[0]:.2f} x "
-                       f"{poly.bounds[3] - poly.bounds[1]:.2f} m): it cannot stand inside the room")
+            out.append(f"{names[i]} ({w:.2f} x {d:.2f} m) is larger than the floor ({span[0]:.2f} x {span[1]:.2f} m): "
+                       "it cannot stand inside the room")
     covered = float(np.sum(sizes[standing, 0] * sizes[standing, 2]))
     if area > 0 and covered > share * area:
         out.append(f"floor-standing furniture covers {covered:.1f} m2 of a {area:.1f} m2 floor ({covered / area:.0%}; "

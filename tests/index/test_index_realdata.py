@@ -16,7 +16,6 @@ from index.sh3d_catalog import load_default_catalogs
 from index.store import AssetIndex
 
 
-
 @pytest.fixture(scope="module")
 def library(tmp_path_factory):
     """An index of 160 furniture models, and 40 other furniture models held out as 'new'."""
