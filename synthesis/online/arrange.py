@@ -31,7 +31,7 @@ from ..learn.graph import relative_transform
 from ..learn.priors import uniform_in_polygon
 from ..learn.walls import inward_normals, point_segment_distance
 from ..room import PlacedObject, Room, box_corners, shoelace_area, wrap_angle
-from .collide import obstacles_for_room, room_penetration
+from .collide import obstacles_for_room, room_penetrations
 from .groups import TemplateLookup, adjacency, groups as connected_groups, layout_group
 from .items import Item, resolve_items
 from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
@@ -431,16 +431,18 @@ class Arranger:
         area = sizes[:, 0] * sizes[:, 2]
         tried, moved = set(), []
         rep = got["rep"]
+        # only what stands *on* an object moves with it; an attached object on the floor beside it moves alone
+        under = dict(got["supports"])
         for _ in range(len(items)):
             bad = {i for i, j, _ in rep.overlaps for i in (i, j)}
-            bad |= {i for i in range(len(items)) if room_penetration(proxies[i], pos[i], yaw[i], room.floor, obstacles)[0] > CLEAN_TOL}
-            bad = sorted((on[i] if on[i] >= 0 else i) for i in bad)
+            bad |= set(np.flatnonzero(room_penetrations(proxies, pos, yaw, room.floor, obstacles, pushes=False)[0] > CLEAN_TOL).tolist())
+            bad = sorted(under.get(i, i) for i in bad)
             todo = [i for i in bad if i not in tried]
             if not todo:
                 break
             k = min(todo, key=lambda i: area[i])
             tried.add(k)
-            kids = np.flatnonzero(on == k)
+            kids = np.array([i for i, j in got["supports"] if j == k], dtype=int)
             members = np.r_[k, kids]
             rel = np.stack([relative_transform(pos[k], yaw[k], pos[m], yaw[m]) for m in members])
             others = np.setdiff1d(np.arange(len(items)), members)

@@ -7,16 +7,24 @@ concave ones) by true penetration measures:
 * two objects: for every pair of their height bands that overlap in height,
   the minimal translation distance (separating axis test) of the two convex
   band hulls; the pair's depth is the deepest such band pair
-  (:func:`pair_penetration`, :func:`penetration_matrix`);
+  (:func:`pair_penetration`, :func:`penetration_matrix`; a candidate group
+  against the furniture already placed: :func:`cross_penetration`);
 * object and room: for every band hull vertex outside the floor polygon, its
   distance to the boundary (right for concave, L-shaped rooms); for a reflex
   corner of the room that pokes into a band hull, the distance that pushes the
-  hull off it; and for doors and windows (:func:`obstacles_for_room`), the
-  band's penetration into the opening's clearance box (:func:`room_penetration`).
+  hull off it; for a thin piece of wall right across a hull (no vertex of
+  either inside the other), the depth of the pieces outside the floor; and for
+  doors and windows (:func:`obstacles_for_room`), the band's penetration into
+  the opening's clearance box (:func:`room_penetration`, many objects at once:
+  :func:`room_penetrations`).
 
 Every measure comes with the direction that undoes it, for position-based
-dynamics: a normal (unit) for pairs, a push vector (length = depth) for the
-room. Conventions: world (x, z) arrays, positive shoelace area polygons, the
+dynamics: a normal (unit) for pairs, a push vector for the room (its length
+the depth, except out of a clearance box or a thin wall, where the shortest
+way out that stays in the room may be longer). The floor's edges are kept per
+polygon (a small cache keyed by its bytes) and points are tested against it
+with numpy (even-odd rule), not shapely: an arrangement asks thousands of
+times. Conventions: world (x, z) arrays, positive shoelace area polygons, the
 object frames of :mod:`synthesis.online.proxy`.
 
 The separating axis test is vectorised over many polygon pairs at once: hulls
@@ -30,7 +38,6 @@ import numpy as np
 import shapely
 
 from ..errors import RoomError
-from ..learn.walls import point_segment_distance
 from ..room import normalise_polygon, shoelace_area
 from .proxy import edge_normals
 
@@ -39,8 +46,10 @@ __all__ = [
     "convex_penetration",
     "pair_penetration",
     "penetration_matrix",
+    "cross_penetration",
     "outside_depth",
     "room_penetration",
+    "room_penetrations",
     "obstacles_for_room",
 ]
 
@@ -325,6 +334,71 @@ def penetration_matrix(proxies, positions, yaws, min_overlap: float = 0.01) -> t
     return depths, normals
 
 
+def cross_penetration(proxies_a, positions_a, yaws_a, proxies_b, positions_b, yaws_b, min_overlap: float = 0.01):
+    """Penetration depth of every object of set ``a`` against every object of set ``b``.
+
+    The placement's question, "how deep does each candidate pose of a group
+    go into the furniture already placed?", in one vectorised separating axis
+    test over all near band pairs (culled as in :func:`penetration_matrix`).
+
+    Parameters
+    ----------
+    proxies_a : list of CollisionProxy, length na
+    positions_a : (na, 3) float
+    yaws_a : (na,) float
+    proxies_b, positions_b, yaws_b
+        The same for the ``nb`` objects of set ``b``.
+    min_overlap : float
+        See :func:`pair_penetration`.
+
+    Returns
+    -------
+    depths : (na, nb) float64
+        ``depths[i, j]`` equals ``pair_penetration(a_i, b_j)[0]``.
+    """
+    pa, ya = _check_objects(proxies_a, positions_a, yaws_a)
+    pb, yb = _check_objects(proxies_b, positions_b, yaws_b)
+    na, nb = len(proxies_a), len(proxies_b)
+    depths = np.zeros((na, nb))
+    if na == 0 or nb == 0:
+        return depths
+    proxies = list(proxies_a) + list(proxies_b)
+    pos, yaw = np.concatenate([pa, pb]), np.concatenate([ya, yb])
+    radius = np.array([p.radius for p in proxies])
+    lo = pos[:, 1] + np.array([p.bottom for p in proxies])
+    hi = pos[:, 1] + np.array([p.height for p in proxies])
+    i, j = np.repeat(np.arange(na), nb), np.tile(np.arange(na, na + nb), na)
+    near = (np.linalg.norm(pos[i][:, [0, 2]] - pos[j][:, [0, 2]], axis=1) < radius[i] + radius[j]) & (
+        (np.minimum(hi[i], hi[j]) - np.maximum(lo[i], lo[j])) > min_overlap)
+    i, j = i[near], j[near]
+    if len(i) == 0:
+        return depths
+    used = np.unique(np.concatenate([i, j]))
+    remap = np.full(len(proxies), -1)
+    remap[used] = np.arange(len(used))
+    y, h, cnt, owner, (nr, ok) = _world([proxies[u] for u in used], pos[used], yaw[used])
+    first = np.searchsorted(owner, np.arange(len(used)))
+    nbands = np.bincount(owner, minlength=len(used))
+    ri, rj = remap[i], remap[j]
+    reps = nbands[ri] * nbands[rj]
+    pair = np.repeat(np.arange(len(i)), reps)
+    r = np.arange(len(pair)) - np.repeat(np.cumsum(reps) - reps, reps)
+    ba = first[ri[pair]] + r // nbands[rj[pair]]
+    bb = first[rj[pair]] + r % nbands[rj[pair]]
+    lo_xz, hi_xz = h.min(axis=1), h.max(axis=1)
+    keep = ((np.minimum(y[ba, 1], y[bb, 1]) - np.maximum(y[ba, 0], y[bb, 0])) > min_overlap) & (
+        (np.minimum(hi_xz[ba], hi_xz[bb]) - np.maximum(lo_xz[ba], lo_xz[bb])) > _TOUCH).all(axis=1)
+    pair, ba, bb = pair[keep], ba[keep], bb[keep]
+    if len(pair) == 0:
+        return depths
+    # a (proxy b) against b (proxy a) as pair_penetration(b_j, a_i) would: depth is symmetric
+    d, _ = _sat(h[bb], cnt[bb], h[ba], cnt[ba], (nr[bb], ok[bb]), (nr[ba], ok[ba]))
+    best = np.zeros(len(i))
+    np.maximum.at(best, pair, d)
+    depths[i, j - na] = best
+    return depths
+
+
 def _penetration_matrix_naive(proxies, positions, yaws, min_overlap: float = 0.01):
     """Reference: :func:`pair_penetration` for every pair, no culling."""
     n = len(proxies)
@@ -355,6 +429,65 @@ def _segment_closest(points, polygon):
     return dist[k, m], close[k, m]
 
 
+class _Floor:
+    """A floor polygon's edges, kept for the many room tests of one arrangement."""
+
+    __slots__ = ("ring", "s0", "s1", "d", "dd", "lo", "hi")
+
+    def __init__(self, ring):
+        self.ring = ring
+        self.s0, self.s1 = ring, np.roll(ring, -1, axis=0)
+        self.d = self.s1 - self.s0
+        self.dd = np.einsum("nd,nd->n", self.d, self.d)
+        self.lo, self.hi = np.minimum(self.s0, self.s1), np.maximum(self.s0, self.s1)
+
+    def contains(self, pts) -> np.ndarray:
+        """``(k,)`` bool: points inside (even-odd rule; points on the boundary may go either way,
+        which no depth notices: their distance to the boundary is zero)."""
+        x, z = pts[:, :1], pts[:, 1:]
+        z0, z1 = self.s0[:, 1], self.s1[:, 1]
+        up = (z0 > z) != (z1 > z)  # (k, n): the edge spans the point's z
+        dz = np.where(z1 != z0, z1 - z0, 1.0)
+        xi = self.s0[:, 0] + (z - z0) * self.d[:, 0] / dz
+        return ((up & (x < xi)).sum(axis=1) % 2) == 1
+
+    def closest(self, pts) -> tuple:
+        """Nearest boundary point to each of ``pts (k, 2)``: ``(k,)`` distance, ``(k, 2)`` point."""
+        rel = pts[:, None, :] - self.s0[None]
+        t = np.clip(np.einsum("knd,nd->kn", rel, self.d) / np.where(self.dd > 0, self.dd, 1.0), 0.0, 1.0)
+        close = self.s0[None] + t[..., None] * self.d[None]
+        dist = np.linalg.norm(close - pts[:, None, :], axis=2)
+        m = dist.argmin(axis=1)
+        k = np.arange(len(pts))
+        return dist[k, m], close[k, m]
+
+    def depth(self, pts) -> tuple:
+        """:func:`outside_depth` of ``pts (k, 2)``."""
+        depth = np.zeros(len(pts))
+        push = np.zeros((len(pts), 2))
+        if len(pts):
+            out = np.flatnonzero(~self.contains(pts))
+            if len(out):
+                depth[out], close = self.closest(pts[out])
+                push[out] = close - pts[out]
+        return depth, push
+
+
+_FLOORS: dict = {}
+
+
+def _floor_of(floor, name: str) -> _Floor:
+    """The :class:`_Floor` of a validated polygon, cached by its bytes (an arrangement asks thousands of times)."""
+    ring = _polygon(floor, name)
+    key = ring.tobytes()
+    got = _FLOORS.get(key)
+    if got is None:
+        if len(_FLOORS) >= 64:
+            _FLOORS.clear()
+        got = _FLOORS[key] = _Floor(ring.copy())
+    return got
+
+
 def outside_depth(points, polygon) -> tuple:
     """How far points lie outside a (possibly concave) polygon.
 
@@ -374,19 +507,10 @@ def outside_depth(points, polygon) -> tuple:
         nearest boundary point minus the point); zeros inside.
     """
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-    poly = _polygon(polygon, "outside_depth polygon")
+    fl = _floor_of(polygon, "outside_depth polygon")
     if not np.isfinite(pts).all():
         raise RoomError("outside_depth points: expected finite values, found NaN or infinite values")
-    depth = np.zeros(len(pts))
-    push = np.zeros((len(pts), 2))
-    if len(pts) == 0:
-        return depth, push
-    out = np.flatnonzero(~shapely.contains_xy(shapely.Polygon(poly), pts[:, 0], pts[:, 1]))
-    if len(out):
-        dist, close = _segment_closest(pts[out], poly)
-        depth[out] = dist
-        push[out] = close - pts[out]
-    return depth, push
+    return fl.depth(pts)
 
 
 def _inside_convex(points, hull):
@@ -400,16 +524,24 @@ def _inside_convex(points, hull):
 def room_penetration(proxy, position, yaw: float, floor, obstacles=(), min_overlap: float = 0.01) -> tuple:
     """Penetration of one placed object into the walls and the openings' clearances.
 
-    Three measures, the deepest wins:
+    Four measures, the deepest wins (the first listed on ties):
 
     * every band hull vertex outside ``floor``: its distance to the boundary
       (:func:`outside_depth`), push onto the boundary;
     * every floor vertex strictly inside a band hull (a reflex corner of a
       concave room poking into the object, which no hull vertex shows): the
       distance from it to the hull's boundary, push moving the hull off it;
+    * a thin piece of wall right across a band hull, with no vertex of either
+      inside the other (hull edges cross floor edges): the separating-axis
+      depth of the hull and each piece of it outside the floor;
     * every obstacle ``(y0, y1, polygon)`` (convex, world) whose height range
       overlaps a band by more than ``min_overlap``: :func:`convex_penetration`
-      (obstacle as ``a``, the band as ``b``), push ``depth * normal``.
+      (obstacle as ``a``, the band as ``b``).
+
+    For the last two the push is the shortest translation clear of the piece
+    or obstacle that takes no vertex of the object farther out of the room
+    (:func:`_exit_move`), so it may be longer than the depth: a door's
+    clearance box reaching a wall does not push the object through the wall.
 
     Parameters
     ----------
@@ -427,41 +559,199 @@ def room_penetration(proxy, position, yaw: float, floor, obstacles=(), min_overl
     depth : float
         0.0 when the object is inside the room and clear of every obstacle.
     push : (2,) float64
-        The (x, z) translation that fixes the deepest penetration (length
-        ``depth``).
+        The (x, z) translation that fixes the deepest penetration.
     """
-    floor = _polygon(floor, "room_penetration floor")
     pos = np.asarray(position, dtype=np.float64).reshape(-1)
     if pos.shape != (3,) or not np.isfinite(pos).all() or not np.isfinite(yaw):
         raise RoomError(f"room_penetration position: expected finite (3,) and yaw, found {pos.tolist()}, {yaw!r}")
-    bands = proxy.world_bands(pos, float(yaw))
-    best, push = 0.0, np.zeros(2)
-    verts = np.concatenate([h for _, _, h in bands])
-    d, p = outside_depth(verts, floor)
-    k = int(np.argmax(d))
-    if d[k] > best:
-        best, push = float(d[k]), p[k]
-    for _, _, hull in bands:
-        inside = np.flatnonzero(_inside_convex(floor, hull))
-        if len(inside):
-            dist, close = _segment_closest(floor[inside], hull)
-            k = int(np.argmax(dist))
-            if dist[k] > best:
-                best, push = float(dist[k]), floor[inside[k]] - close[k]
-    lo = [h.min(axis=0) for _, _, h in bands]
-    hi = [h.max(axis=0) for _, _, h in bands]
-    for o, (y0, y1, poly) in enumerate(obstacles):
-        poly = _polygon(poly, f"obstacle {o}")
-        plo, phi = poly.min(axis=0), poly.max(axis=0)
-        for (b0, b1, hull), blo, bhi in zip(bands, lo, hi):
-            if min(b1, y1) - max(b0, y0) <= min_overlap:
+    depth, push = room_penetrations([proxy], pos[None], [float(yaw)], floor, obstacles, min_overlap=min_overlap)
+    return float(depth[0]), push[0]
+
+
+def _obstacle_arrays(obstacles):
+    """``(polygons (o, K, 2) padded, counts (o,), heights (o, 2), lo (o, 2), hi (o, 2))`` of validated obstacles."""
+    polys = [_polygon(poly, f"obstacle {o}") for o, (_, _, poly) in enumerate(obstacles)]
+    padded, counts = _pad(polys)
+    heights = np.array([[y0, y1] for y0, y1, _ in obstacles], dtype=np.float64)
+    return padded, counts, heights, padded.min(axis=1), padded.max(axis=1)
+
+
+def room_penetrations(proxies, positions, yaws, floor, obstacles=(), min_overlap: float = 0.01,
+                      pushes: bool = True) -> tuple:
+    """:func:`room_penetration` of many placed objects at once (one vectorised pass).
+
+    Parameters
+    ----------
+    proxies : list of CollisionProxy, length n
+    positions : (n, 3) float
+    yaws : (n,) float
+    floor, obstacles, min_overlap
+        As for :func:`room_penetration`.
+    pushes : bool
+        False: depths only (the pushes out of obstacles and thin walls,
+        which search for a way that stays in the room, are left at zero).
+
+    Returns
+    -------
+    depths : (n,) float64
+    pushes : (n, 2) float64
+    """
+    fl = _floor_of(floor, "room_penetration floor")
+    pos, yaw = _check_objects(proxies, positions, yaws)
+    n = len(proxies)
+    depth, push = np.zeros(n), np.zeros((n, 2))
+    if n == 0:
+        return depth, push
+    ys, hulls, counts, owner, _ = _world(proxies, pos, yaw)
+    nb, k = hulls.shape[:2]
+    real = np.arange(k)[None, :] < counts[:, None]  # (B, K) the padding left out
+    verts = hulls[real]  # band after band
+    vband = np.repeat(np.arange(nb), counts)
+    vowner = owner[vband]
+    blo, bhi = hulls.min(axis=1), hulls.max(axis=1)
+    # every vertex within proxy.radius of the centre: a centre inside the room and farther than that
+    # from every wall leaves nothing for the three wall measures to find
+    radius = np.array([p.radius for p in proxies])
+    walled = (fl.closest(pos[:, [0, 2]])[0] <= radius + 1e-9) | ~fl.contains(pos[:, [0, 2]])
+    if walled.any():
+        _wall_measures(fl, hulls, counts, owner, verts, vband, vowner, blo, bhi, walled, depth, push, pushes)
+    if len(obstacles):
+        opoly, ocount, oy, olo, ohi = _obstacle_arrays(obstacles)
+        hit = ((np.minimum(oy[:, None, 1], ys[None, :, 1]) - np.maximum(oy[:, None, 0], ys[None, :, 0])) > min_overlap) & ~(
+            (blo[None] > ohi[:, None]).any(axis=2) | (olo[:, None] > bhi[None]).any(axis=2))  # (o, B)
+        oi, bi = np.nonzero(hit)  # obstacle after obstacle, bands in order
+        if len(oi):
+            dd, _ = _sat(opoly[oi], ocount[oi], hulls[bi], counts[bi])
+            obj = owner[bi]
+            for i in np.unique(obj[dd > depth[obj]]):
+                rows = np.flatnonzero(obj == i)
+                j = rows[int(np.argmax(dd[rows]))]
+                if dd[j] > depth[i]:
+                    depth[i] = dd[j]
+                    poly = opoly[oi[j], : ocount[oi[j]]]
+                    push[i] = _exit_move(poly, hulls[bi[j], : counts[bi[j]]], verts[vowner == i], fl)[1] if pushes else 0.0
+    return depth, push
+
+
+def _wall_measures(fl, hulls, counts, owner, verts, vband, vowner, blo, bhi, walled, depth, push, pushes=True) -> None:
+    """The first three measures of :func:`room_penetration` (the walls) for the ``walled`` objects, into
+    ``depth (n,)`` and ``push (n, 2)`` (in place)."""
+    sel = walled[vowner]
+    d = np.zeros(len(verts))
+    p = np.zeros((len(verts), 2))
+    d[sel], p[sel] = fl.depth(verts[sel])
+    # deepest vertex of each object (the first on ties)
+    order = np.lexsort((np.arange(len(d)), -d, vowner))
+    head = order[np.r_[True, vowner[order][1:] != vowner[order][:-1]]]
+    for j in head[d[head] > depth[vowner[head]]]:
+        depth[vowner[j]], push[vowner[j]] = d[j], p[j]
+    out = np.zeros(len(hulls), dtype=bool)
+    out[vband[d > 0]] = True
+    # floor vertices strictly inside each band hull (the padding's zero-length edges do not count)
+    bands = np.flatnonzero(walled[owner])
+    h = hulls[bands]
+    e = np.roll(h, -1, axis=1) - h  # (b, K, 2)
+    real = np.abs(e).sum(axis=2) > 0
+    rel = fl.ring[None, :, None, :] - h[:, None]  # (b, m, K, 2)
+    cross = e[:, None, :, 0] * rel[..., 1] - e[:, None, :, 1] * rel[..., 0]
+    held = ((cross > 1e-12) | ~real[:, None, :]).all(axis=2)  # (b, m)
+    spans = ((fl.lo[None] < bhi[bands, None]).all(axis=2) & (fl.hi[None] > blo[bands, None]).all(axis=2)).any(axis=1)
+    for r, b in enumerate(bands):
+        i = owner[b]
+        hull = hulls[b, : counts[b]]
+        if held[r].any():
+            inside = np.flatnonzero(held[r])
+            dist, close = _segment_closest(fl.ring[inside], hull)
+            j = int(np.argmax(dist))
+            if dist[j] > depth[i]:
+                depth[i], push[i] = float(dist[j]), fl.ring[inside[j]] - close[j]
+        elif not out[b] and spans[r] and _edges_cross(hull, fl.ring):
+            # a thin piece of wall crosses the hull with no vertex on either side showing it
+            for piece in _outside_pieces(hull, fl.ring):
+                dd, _ = convex_penetration(piece, hull)
+                if dd > depth[i]:
+                    depth[i] = dd
+                    push[i] = _exit_move(piece, hull, verts[vowner == i], fl)[1] if pushes else 0.0
+
+
+def _edges_cross(a, b) -> bool:
+    """Whether an edge of closed polygon ``a`` (k, 2) properly crosses an edge of ``b`` (m, 2)."""
+    a0, a1 = a, np.roll(a, -1, axis=0)
+    b0, b1 = b, np.roll(b, -1, axis=0)
+    da, db = a1 - a0, b1 - b0
+
+    def side(o, d, p):  # cross(d, p - o), broadcast (k, 1) x (1, m)
+        return d[..., 0] * (p[..., 1] - o[..., 1]) - d[..., 1] * (p[..., 0] - o[..., 0])
+
+    s1 = side(a0[:, None], da[:, None], b0[None])
+    s2 = side(a0[:, None], da[:, None], b1[None])
+    s3 = side(b0[None], db[None], a0[:, None])
+    s4 = side(b0[None], db[None], a1[:, None])
+    return bool(((s1 * s2 < -1e-12) & (s3 * s4 < -1e-12)).any())
+
+
+def _outside_pieces(hull, floor) -> list:
+    """Convex hulls ``(k, 2)`` of the parts of convex ``hull`` outside ``floor`` (shapely)."""
+    rest = shapely.Polygon(hull).difference(shapely.Polygon(floor))
+    out = []
+    for g in getattr(rest, "geoms", [rest]):
+        if g.is_empty or g.area <= 1e-10:
+            continue
+        ring = np.asarray(g.convex_hull.exterior.coords)[:-1]
+        if len(ring) >= 3:
+            out.append(ring)
+    return out
+
+
+def _exit_move(poly, hull, verts, floor) -> tuple:
+    """The shortest translation of ``hull`` clear of convex ``poly`` that keeps the object in the room.
+
+    Candidates are the separating translations along every edge normal of the
+    two polygons, both ways; the shortest one after which no vertex of the
+    object (``verts``, all its band hulls) is farther outside the floor than
+    before wins; when every one leaves the room, the plain shortest (the
+    separating axis test's answer). Without this a clearance box that
+    reaches a wall pushes an object through the wall, and the wall pushes it
+    back in: it never settles.
+
+    Parameters
+    ----------
+    poly, hull : (k, 2) float
+        Convex polygons.
+    verts : (v, 2) float
+        The object's vertices.
+    floor : _Floor or (n, 2) float
+
+    Returns ``(length, push (2,))``.
+    """
+    fl = floor if isinstance(floor, _Floor) else _floor_of(floor, "floor")
+    axes = []
+    for q in (poly, hull):
+        e = np.roll(q, -1, axis=0) - q
+        n = np.stack([-e[:, 1], e[:, 0]], axis=1)
+        ln = np.linalg.norm(n, axis=1)
+        axes.append(n[ln > 1e-12] / ln[ln > 1e-12, None])
+    ax = np.concatenate(axes)
+    pa, pb = ax @ poly.T, ax @ hull.T
+    plus = pa.max(axis=1) - pb.min(axis=1)  # move hull along +axis by this
+    minus = pb.max(axis=1) - pa.min(axis=1)  # or along -axis
+    moves = np.concatenate([ax * plus[:, None], -ax * minus[:, None]])
+    dist = np.concatenate([plus, minus])
+    order = np.argsort(dist, kind="stable")
+    order = order[dist[order] > 0]
+    if len(order):
+        allowed = float(fl.depth(verts)[0].max(initial=0.0)) + 1e-4  # no farther out than it already is
+        for chunk in (order[:1], order[1:4], order[4:]):  # the shortest move usually does
+            if not len(chunk):
                 continue
-            if (blo > phi).any() or (plo > bhi).any():
-                continue  # bounding boxes apart: no penetration
-            dd, nn = convex_penetration(poly, hull)
-            if dd > best:
-                best, push = dd, dd * nn
-    return best, np.asarray(push, dtype=np.float64)
+            moved = (verts[None] + moves[chunk][:, None, :]).reshape(-1, 2)
+            worst = fl.depth(moved)[0].reshape(len(chunk), len(verts)).max(axis=1)
+            ok = np.flatnonzero(worst <= allowed)
+            if len(ok):
+                k = int(chunk[ok[0]])
+                return float(dist[k]), moves[k]
+    k = int(np.argsort(dist, kind="stable")[0])
+    return float(max(dist[k], 0.0)), moves[k]
 
 
 def near_boundary(positions, proxies, floor, obstacles=()) -> np.ndarray:
@@ -470,16 +760,14 @@ def near_boundary(positions, proxies, floor, obstacles=()) -> np.ndarray:
     obstacle's bounding box, or whose centre is outside the floor. The others
     need no :func:`room_penetration` (a cheap, conservative cull)."""
     pos = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
-    floor = np.asarray(floor, dtype=np.float64)
+    fl = _floor_of(floor, "near_boundary floor")
     xz = pos[:, [0, 2]]
     radius = np.array([p.radius for p in proxies])
-    dist, _ = point_segment_distance(xz, floor, np.roll(floor, -1, axis=0))
-    need = dist.min(axis=1) <= radius
-    need |= ~shapely.contains_xy(shapely.Polygon(floor), xz[:, 0], xz[:, 1])
-    for _, _, poly in obstacles:
-        lo, hi = np.min(poly, axis=0), np.max(poly, axis=0)
-        gap = np.linalg.norm(np.maximum(np.maximum(lo - xz, xz - hi), 0.0), axis=1)
-        need |= gap <= radius
+    need = (fl.closest(xz)[0] <= radius) | ~fl.contains(xz)
+    if len(obstacles):
+        _, _, _, lo, hi = _obstacle_arrays(obstacles)
+        gap = np.linalg.norm(np.maximum(np.maximum(lo[None] - xz[:, None], xz[:, None] - hi[None]), 0.0), axis=2)
+        need |= (gap <= radius[:, None]).any(axis=1)
     return need
 
 

@@ -43,7 +43,7 @@ import numpy as np
 from ..learn.graph import relative_transform
 from ..learn.walls import inward_normals
 from ..room import shoelace_area, wrap_angle
-from .collide import near_boundary, penetration_matrix, room_penetration
+from .collide import near_boundary, penetration_matrix, room_penetrations
 from .groups import apply_relative
 
 __all__ = ["keep_on_top", "TemplateConstraint", "WallConstraint", "SolveReport", "solve", "template_cost", "orientation_gap"]
@@ -194,6 +194,7 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
     history = []
     settle = min(settle, iterations)
     walled = np.zeros(n, dtype=bool)
+    clean = {}  # poses already found clear of the room (see _project_room)
     for it in range(iterations):
         if it < iterations - settle:
             for t in templates:
@@ -221,14 +222,14 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
                 yaw[c.i] = wrap_angle(yaw[c.i] + wall_stiffness * wrap_angle(heading + c.orientation - yaw[c.i]))
         settling = it >= iterations - settle
         _project_collisions(pos, yaw, proxies, w, tol, walled if settling else None)
-        walled = _project_room(pos, yaw, proxies, floor, obstacles, w)
+        walled = _project_room(pos, yaw, proxies, floor, obstacles, w, clean)
         keep_on_top(pos, yaw, supports, sizes)
         if track:
             history.append(_energy(pos, yaw, proxies, floor, obstacles, templates))
     extra = 0
     while extra < max_extra:
         moved = _project_collisions(pos, yaw, proxies, w, tol, walled)
-        walled = _project_room(pos, yaw, proxies, floor, obstacles, w)
+        walled = _project_room(pos, yaw, proxies, floor, obstacles, w, clean)
         keep_on_top(pos, yaw, supports, sizes)
         if not moved and not walled.any():
             break
@@ -236,7 +237,7 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
     cost, err = template_cost(pos, yaw, templates)
     depth, _ = penetration_matrix(proxies, pos, yaw)
     over = [(i, j, float(depth[i, j])) for i in range(n) for j in range(i + 1, n) if depth[i, j] > tol]
-    outside = max((room_penetration(proxies[i], pos[i], yaw[i], floor, obstacles)[0] for i in range(n)), default=0.0)
+    outside = float(room_penetrations(proxies, pos, yaw, floor, obstacles, pushes=False)[0].max(initial=0.0))
     rep = SolveReport(iterations + extra, cost, err, float(np.max(depth, initial=0.0)), float(outside), over, history)
     return pos, yaw, rep
 
@@ -280,22 +281,28 @@ def keep_on_top(pos, yaw, supports, sizes) -> None:
         pos[i, [0, 2]] = apply_relative(pos[j], yaw[j], rel)[0][[0, 2]]
 
 
-def _project_room(pos, yaw, proxies, floor, obstacles, w) -> np.ndarray:
-    """Push objects back into the room and out of the openings' clearances; ``(n,)`` bool of those pushed."""
-    need = near_boundary(pos, proxies, floor, obstacles)
+def _project_room(pos, yaw, proxies, floor, obstacles, w, clean=None) -> np.ndarray:
+    """Push objects back into the room and out of the openings' clearances; ``(n,)`` bool of those pushed.
+
+    ``clean`` (optional, updated in place): ``{i: (x, y, z, yaw)}`` of poses found clear of the room
+    already; an object still exactly there is not tested again (most stand still while others settle).
+    """
+    idx = np.flatnonzero(near_boundary(pos, proxies, floor, obstacles) & (w > 0))
+    if clean is not None and len(idx):
+        idx = np.array([i for i in idx if clean.get(int(i)) != (*pos[i], yaw[i])], dtype=int)
     moved = np.zeros(len(pos), dtype=bool)
-    for i in np.flatnonzero(need):
-        if w[i] <= 0:
-            continue
-        depth, push = room_penetration(proxies[i], pos[i], yaw[i], floor, obstacles)
-        if depth > 1e-4:
-            pos[i, [0, 2]] += push
-            moved[i] = True
+    if len(idx):
+        depth, push = room_penetrations([proxies[i] for i in idx], pos[idx], yaw[idx], floor, obstacles)
+        hit = depth > 1e-4
+        if clean is not None:
+            clean.update({int(i): (*pos[i], yaw[i]) for i in idx[~hit]})
+        pos[idx[hit][:, None], [0, 2]] += push[hit]
+        moved[idx[hit]] = True
     return moved
 
 
 def _energy(pos, yaw, proxies, floor, obstacles, templates) -> float:
     cost, _ = template_cost(pos, yaw, templates)
     depth, _ = penetration_matrix(proxies, pos, yaw)
-    room = sum(room_penetration(proxies[i], pos[i], yaw[i], floor, obstacles)[0] for i in range(len(pos)))
+    room = float(room_penetrations(proxies, pos, yaw, floor, obstacles, pushes=False)[0].sum())
     return float(cost + np.triu(depth, 1).sum() + room)

@@ -325,6 +325,26 @@ def test_box_screen_agrees_with_shapely():
     assert got.any() and not got.all()
 
 
+def test_box_screen_sees_a_thin_wall_across_a_box():
+    from synthesis.online.placement import box_clean
+    from synthesis.room import box_corners
+
+    slit = np.array([[0, 0], [6, 0], [6, 5], [0, 5], [0, 2.55], [3, 2.55], [3, 2.45], [0, 2.45]], dtype=float)
+    size = np.array([[1.0, 0.8, 1.0]])
+    none = (np.zeros((0, 4, 2)), np.zeros(0), np.zeros(0))
+    # across the wall, every corner inside the room and no room corner inside the box
+    assert not box_clean(np.array([[[1.5, 0.0, 2.5]]]), np.zeros((1, 1)), size, slit, none, [])[0]
+    assert box_clean(np.array([[[1.5, 0.0, 1.5]]]), np.zeros((1, 1)), size, slit, none, [])[0]
+    rng = np.random.default_rng(5)
+    pos = np.zeros((400, 1, 3))
+    pos[..., 0], pos[..., 2] = rng.uniform(0, 6, (400, 1)), rng.uniform(0, 5, (400, 1))
+    yaw = rng.uniform(-np.pi, np.pi, (400, 1))
+    got = box_clean(pos, yaw, size, slit, none, [])
+    room = shapely.Polygon(slit)
+    want = np.array([room.contains(shapely.Polygon(box_corners(p[0], y[0], size[0]))) for p, y in zip(pos, yaw)])
+    assert (got == want).all() and got.any() and not got.all()
+
+
 def test_mesh_proxies_of_indexed_assets_are_cached(tmp_path, monkeypatch, priors):
     import trimesh
 

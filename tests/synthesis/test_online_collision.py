@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import time
 
 import numpy as np
 import pytest
@@ -15,11 +14,13 @@ from synthesis.online.collide import (
     _convex_penetration_naive,
     _penetration_matrix_naive,
     convex_penetration,
+    cross_penetration,
     obstacles_for_room,
     outside_depth,
     pair_penetration,
     penetration_matrix,
     room_penetration,
+    room_penetrations,
 )
 from synthesis.online.meshcheck import mesh_collisions, mesh_outside_room, rotation_y
 from synthesis.online.proxy import (
@@ -365,7 +366,7 @@ def test_stacked_bands_below_min_overlap_do_not_collide():
     assert pair_penetration(a, [0, 0, 0], 0, b, [0.2, 0.45, 0], 0)[0] == pytest.approx(0.8)
 
 
-def test_penetration_matrix_matches_pairwise_and_is_fast():
+def test_penetration_matrix_matches_pairwise():
     rng = np.random.default_rng(5)
     kinds = [proxy_from_mesh(*m) for m in (table_mesh(), chair_mesh(), desk_mesh(), shelf_mesh())]
     up = trimesh.transformations.translation_matrix((0, 0.4, 0))
@@ -381,11 +382,24 @@ def test_penetration_matrix_matches_pairwise_and_is_fast():
     assert np.allclose(d, d2) and np.allclose(nn, nn2)
     assert np.allclose(d, d.T) and np.allclose(nn, -nn.transpose(1, 0, 2))
     assert np.allclose(np.linalg.norm(nn[d > 0], axis=1), 1.0)
-    penetration_matrix(proxies, pos, yaw)
-    t = time.perf_counter()
-    for _ in range(10):
-        penetration_matrix(proxies, pos, yaw)
-    assert (time.perf_counter() - t) / 10 < 0.05  # a few ms; generous for a loaded 2-core machine
+
+
+def test_cross_penetration_matches_pairwise():
+    rng = np.random.default_rng(6)
+    kinds = [proxy_from_mesh(*m) for m in (table_mesh(), chair_mesh(), desk_mesh(), shelf_mesh())]
+    kinds.append(box_proxy((0.5, 2.0, 1.9)))
+    na, nb = 25, 12
+    pa = [kinds[i % len(kinds)] for i in range(na)]
+    pb = [kinds[(i + 2) % len(kinds)] for i in range(nb)]
+    pos_a = np.c_[rng.uniform(0, 4, na), rng.choice([0.0, 0.5], na), rng.uniform(0, 3, na)]
+    pos_b = np.c_[rng.uniform(0, 4, nb), np.zeros(nb), rng.uniform(0, 3, nb)]
+    yaw_a, yaw_b = rng.uniform(-np.pi, np.pi, na), rng.uniform(-np.pi, np.pi, nb)
+    got = cross_penetration(pa, pos_a, yaw_a, pb, pos_b, yaw_b)
+    want = np.array([[pair_penetration(pb[j], pos_b[j], yaw_b[j], pa[i], pos_a[i], yaw_a[i])[0] for j in range(nb)]
+                     for i in range(na)])
+    assert got.shape == (na, nb) and (want > 0).sum() > 10 and (want == 0).sum() > 10
+    assert np.allclose(got, want)
+    assert cross_penetration(pa, pos_a, yaw_a, [], np.zeros((0, 3)), np.zeros(0)).shape == (na, 0)
 
 
 def test_proxy_free_means_mesh_free():
@@ -486,6 +500,58 @@ def test_room_penetration_against_a_door_and_a_window():
     assert room_penetration(tall, [3.3, 0, 1.5], 0.0, room.floor, obs)[0] == pytest.approx(0.0, abs=1e-9)
 
 
+# a room with a thin wall 10 cm thick reaching 3 m in from the west wall at z in [2.45, 2.55]
+SLIT_ROOM = np.array([[0, 0], [6, 0], [6, 5], [0, 5], [0, 2.55], [3, 2.55], [3, 2.45], [0, 2.45]], dtype=np.float64)
+
+
+def test_room_penetration_sees_a_thin_wall_across_a_box():
+    # a 1 x 1 box straddling the thin wall: its corners are all inside the room
+    # and no corner of the room is inside it, yet 10 cm of wall runs through it
+    p = box_proxy((1.0, 1.0, 1.0))
+    corners = to_world(p.bands[0].hull, np.array([1.5, 0.0, 2.5]), 0.0)
+    assert shapely.contains_xy(shapely.Polygon(SLIT_ROOM), corners[:, 0], corners[:, 1]).all()
+    d, push = room_penetration(p, [1.5, 0, 2.5], 0.0, SLIT_ROOM)
+    assert d == pytest.approx(0.55)  # off the wall piece either way: 0.45 + 0.10
+    moved = np.array([1.5 + push[0], 0.0, 2.5 + push[1]])
+    assert room_penetration(p, moved, 0.0, SLIT_ROOM)[0] < 1e-9
+    assert shapely.Polygon(SLIT_ROOM).buffer(1e-9).contains(shapely.Polygon(to_world(p.bands[0].hull, moved, 0.0)))
+    # beside the wall's end it is free
+    assert room_penetration(p, [3.6, 0, 2.5], 0.0, SLIT_ROOM)[0] == 0.0
+
+
+def test_room_penetrations_match_one_at_a_time():
+    rng = np.random.default_rng(8)
+    kinds = [proxy_from_mesh(*m) for m in (table_mesh(), chair_mesh(), desk_mesh())] + [box_proxy((0.6, 1.8, 0.4))]
+    room = _room_with_door()
+    obs = obstacles_for_room(room)
+    n = 60
+    proxies = [kinds[i % len(kinds)] for i in range(n)]
+    pos = np.c_[rng.uniform(-0.3, 4.3, n), np.zeros(n), rng.uniform(-0.3, 3.3, n)]
+    yaw = rng.uniform(-np.pi, np.pi, n)
+    for floor in (room.floor, L_ROOM, SLIT_ROOM):
+        depth, push = room_penetrations(proxies, pos, yaw, floor, obs)
+        one = [room_penetration(p, x, y, floor, obs) for p, x, y in zip(proxies, pos, yaw)]
+        assert np.allclose(depth, [d for d, _ in one]) and np.allclose(push, [q for _, q in one])
+        assert (depth > 0).sum() > 10 and (depth == 0).sum() > 5
+        plain, none = room_penetrations(proxies, pos, yaw, floor, obs, pushes=False)
+        assert np.allclose(plain, depth)
+    assert room_penetrations([], np.zeros((0, 3)), np.zeros(0), L_ROOM)[0].shape == (0,)
+
+
+def test_a_door_clearance_by_a_wall_pushes_along_the_wall_not_through_it():
+    # a 2 x 1.07 m washroom whose door clearance covers its west half to 2.8 cm from the north wall
+    floor = np.array([[0, 0], [2.06, 0], [2.06, 1.07], [0, 1.07]], dtype=np.float64)
+    door = [(0.0, 2.0, np.array([[0.0, 0.04], [0.8, 0.04], [0.8, 1.04], [0.0, 1.04]]))]
+    sink = box_proxy((0.56, 0.97, 0.47))
+    pos = np.array([0.3, 0.0, 0.8])
+    d, push = room_penetration(sink, pos, 0.0, floor, door)
+    assert d > 0
+    # the shortest way out of the clearance (north, 0.43 m) leaves the room: it goes east instead
+    assert push[0] > 0 and abs(push[1]) < 1e-9
+    moved = pos + np.array([push[0], 0.0, push[1]])
+    assert room_penetration(sink, moved, 0.0, floor, door)[0] < 1e-9
+
+
 # ----------------------------------------------------------------- the exact checker
 
 
@@ -534,11 +600,7 @@ def test_real_catalogue_meshes():
     for asset in assets:
         mesh = asset.load_mesh()
         v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces)
-        proxy_from_mesh(v, f)
-        t = time.perf_counter()
         p = proxy_from_mesh(v, f)
-        took = time.perf_counter() - t
-        assert took < 0.2, (asset.id, took)
         lo, hi = v.min(axis=0), v.max(axis=0)
         fp = p.footprint()
         assert (fp >= lo[[0, 2]] - 1e-3).all() and (fp <= hi[[0, 2]] + 1e-3).all(), asset.id

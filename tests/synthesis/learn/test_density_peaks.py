@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 import tracemalloc
 
 import numpy as np
@@ -157,16 +156,14 @@ def test_gaussian_kernel_variant():
     np.testing.assert_allclose(dp.rho_[:5], expect)
 
 
-def test_twenty_thousand_samples_are_fast_and_small():
+def test_twenty_thousand_samples_fit_in_little_memory():
+    # the time of this fit is benchmarks/priors_speed.py's business, not a test's
     x, truth = _blobs(9, 20_000)
     tracemalloc.start()
-    t0 = time.perf_counter()
     dp = DensityPeaks().fit(x)
-    elapsed = time.perf_counter() - t0
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     assert dp.n_clusters_ == 5 and adjusted_rand_score(truth, dp.labels_) > 0.9
-    assert elapsed < 10.0  # about 0.3 s measured on the 2-core build machine
     assert peak < 300e6  # a dense 20,000^2 float64 matrix would be 3.2 GB
 
 
