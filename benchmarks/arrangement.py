@@ -55,6 +55,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import REPO, format_table, write_json  # noqa: E402
 
 
+#: list-length bins of the timing breakdown (pieces, inclusive)
+SIZE_BINS = ((1, 7), (8, 12), (13, 19), (20, 999))
+
+
 def rooms_with_catalogue_furniture(index, min_objects: int):
     """``[(room, [asset ids])]``: emptied SH3D rooms and their furniture that the index holds."""
     from synthesis.corpus import load_rooms
@@ -187,10 +191,19 @@ def main(argv=None) -> int:
                 "failed_if_warned": _share_failed([x for x in rs if x["warned"]]),
                 "failed_if_not_warned": _share_failed([x for x in rs if not x["warned"]])}
 
+    def by_size(rs):
+        """Median arranging time (and count) per bin of list length."""
+        out = {}
+        for lo, hi in SIZE_BINS:
+            ms = [x["ms"] for x in rs if lo <= x["n"] <= hi]
+            out[f"{lo}-{hi}"] = {"arrangements": len(ms), "ms_median": float(np.median(ms)) if ms else None}
+        return out
+
     result = {
         "machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version()},
         "priors": str(pdir), "seeds": args.seeds, "rooms": len(rooms), "pieces_left_out": skipped,
         "variants": {name: summary(rs) for name, rs in rows.items()},
+        "mesh_ms_by_list_size": by_size(rows["mesh"]),
         "human": {"rooms": len(human), "collide": float(np.mean([h["pairs"] > 0 for h in human])),
                   "pairs_per": float(np.mean([h["pairs"] for h in human])), "outside": float(np.mean([h["outside"] > 0 for h in human]))},
         "per_arrangement": rows,
@@ -209,6 +222,9 @@ def main(argv=None) -> int:
         fw, fn = s["failed_if_warned"], s["failed_if_not_warned"]
         print(f"{name}: {s['warned']:.0%} of arrangements warned (crowding_warnings); collision or outside: "
               f"{'-' if fw is None else f'{fw:.0%}'} of the warned, {'-' if fn is None else f'{fn:.0%}'} of the others")
+    print("mesh proxies, median ms by list length: " + ", ".join(
+        f"{k} pieces {v['ms_median']:.0f} ms ({v['arrangements']})" for k, v in result["mesh_ms_by_list_size"].items()
+        if v["arrangements"]))
     print(f"resolve (meshes + proxies, once per list): median {result['variants']['mesh']['resolve_ms_median']:.0f} ms; wrote {args.out}")
     return 0
 

@@ -105,7 +105,8 @@ def attach_supported(adj, sizes, look, rng):
     *on* it), else any adjacent one; among those the one with the fewest
     supported objects attached so far, ties drawn by ``rng``. An object
     goes on top only if its footprint fits on the support's top and the
-    objects already there leave room (:data:`TOP_FILL` of the top area);
+    objects already there leave room (:data:`TOP_FILL` of the top area,
+    and all of them side by side in a row across the top: :func:`_fit_in_a_row`);
     otherwise it stands on the floor beside the support it was attached to
     (eight plants drawn to one bedside table would pile up on it). Floor
     objects keep their relations to each other.
@@ -148,11 +149,13 @@ def attach_supported(adj, sizes, look, rng):
     top = np.zeros(n, dtype=bool)
     load = np.zeros(n)
     free_top = sizes[:, 0] * sizes[:, 2] * TOP_FILL  # top area still free on each object
+    tops = {}  # j -> footprints of the objects put on j so far
     for i in np.flatnonzero(supported):
         floor_nb = np.flatnonzero(adj[i] & ~supported)
         if not len(floor_nb):
             continue  # related only to other supported objects: a group of its own
-        fits = np.array([_fits_on(sizes[i], sizes[j]) and free_top[j] >= sizes[i][0] * sizes[i][2] for j in floor_nb])
+        fits = np.array([_fits_on(sizes[i], sizes[j]) and free_top[j] >= sizes[i][0] * sizes[i][2]
+                         and _fit_in_a_row(tops.get(int(j), []) + [sizes[i]], sizes[j]) for j in floor_nb])
         room = rests[i, floor_nb] & fits
         pick = floor_nb[room] if room.any() else floor_nb
         least = pick[load[pick] == load[pick].min()]
@@ -162,6 +165,7 @@ def attach_supported(adj, sizes, look, rng):
         top[i] = bool(room.any())
         if top[i]:
             free_top[j] -= sizes[i][0] * sizes[i][2]
+            tops.setdefault(j, []).append(sizes[i])
         load[j] += 1
     return out, on, top
 
@@ -216,6 +220,24 @@ def crowding_warnings(floor, sizes, floor_standing, names=None, share: float = C
                    f"human layouts stay under {share:.0%}): expect overlaps or objects pushed out of the room; "
                    "remove items or choose smaller models")
     return out
+
+
+def _fit_in_a_row(items, support) -> bool:
+    """Whether footprints ``items`` (each ``(w, h, d)``, either way round) fit side by side in one
+    row across the top of ``support``, along its width or its depth (area alone lets two
+    22 cm pots "fit" on a 38 cm bedside table, where they can only overlap)."""
+    top = (float(support[0]), float(support[2]))
+    for along, across in (top, top[::-1]):
+        total = 0.0
+        for it in items:
+            ways = [a for a, c in ((it[0], it[2]), (it[2], it[0])) if c <= across + 1e-9]
+            if not ways:
+                break
+            total += min(ways)
+        else:
+            if total <= along + 1e-9:
+                return True
+    return False
 
 
 def _fits_on(size_i, size_j) -> bool:

@@ -270,6 +270,24 @@ def test_lamps_become_leaves_on_nightstands_and_the_bed_anchors():
         assert choose_anchor(np.array([0, 1, 2]), pruned, sizes, np.random.default_rng(seed)) == 0
 
 
+def test_two_pots_do_not_share_a_small_bedside_table():
+    from synthesis.online.arrange import _fit_in_a_row, attach_supported
+    from synthesis.online.groups import TemplateLookup, adjacency
+
+    table, pot = np.array([0.38, 0.5, 0.38]), np.array([0.24, 0.49, 0.22])
+    assert _fit_in_a_row([pot], table) and not _fit_in_a_row([pot, pot], table)  # 0.44 m of pots on 0.38 m
+    assert _fit_in_a_row([pot, pot], np.array([0.5, 0.5, 0.38]))  # a 50 cm top takes both, turned
+    assert not _fit_in_a_row([np.array([0.5, 0.1, 0.5])], table)
+    pr = _lamp_priors()
+    keys = ["cat:bed", "cat:nightstand", "cat:lamp", "cat:lamp"]
+    sizes = np.array([pr.typical_size(k) for k in keys])
+    sizes[1], sizes[2], sizes[3] = table, pot, pot  # one small table, two pots that each fit on it
+    look = TemplateLookup(keys, pr, {i: sizes[i] for i in range(4)}, None)
+    for seed in range(5):
+        _, on, top = attach_supported(adjacency(keys, pr), sizes, look, np.random.default_rng(seed))
+        assert top[2:].sum() == 1 and (on[2:][top[2:]] == 1).all()  # one pot on the table's top, the other beside
+
+
 def test_lamps_stand_on_their_nightstands_in_the_arrangement():
     pr = _lamp_priors()
     arr = Arranger(pr).arrange(_room(), ["bed", "nightstand", "nightstand", "lamp", "lamp"], seed=2)
