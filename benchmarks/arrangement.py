@@ -21,6 +21,9 @@ Every result is judged by code that shares nothing with the optimiser
   (touching and standing on each other do not count: the pair must still
   collide when moved 1 cm in each of 10 directions), and colliding pairs per
   arrangement;
+* ``contact``: share with a pair of meshes touching or intersecting at all
+  (fcl with no tolerance), an object and what it stands on left out: what a
+  stricter checker would count;
 * ``outside``: share of arrangements with a mesh more than 2 cm out of the floor;
 * ``door``: share with a floor-standing mesh inside a door's 0.8 m clearance
   (by more than 2 cm, on the mesh's plan-view hull);
@@ -93,6 +96,9 @@ def judge(arr, meshes, tol: float = 0.01) -> dict:
 
     pos, yaw = arr.positions, arr.yaws
     pairs = mesh_collisions(meshes, pos, yaw, tol=tol)
+    # a stricter checker's view: any contact at all, but an object and what it stands on
+    on = {i: o.extra.get("on") for i, o in enumerate(arr.room.objects)}
+    contact = [p for p in mesh_collisions(meshes, pos, yaw, tol=0.0) if on.get(p[0]) != p[1] and on.get(p[1]) != p[0]]
     outside = [o for o in mesh_outside_room(meshes, pos, yaw, arr.room.floor, tol=0.02)]
     world = [object_world_mesh(m[0], m[1], p, y)[0] for m, p, y in zip(meshes, pos, yaw)]
     hulls = [_hull(w) for w in world]
@@ -105,7 +111,7 @@ def judge(arr, meshes, tol: float = 0.01) -> dict:
     tucked = sum(1 for i, a in enumerate(labels) if a == "chair" for j, b in enumerate(labels)
                  if b in ("dining table", "desk", "coffee table") and hulls[i].buffer(-0.01).intersects(hulls[j]))
     err = np.asarray(arr.report.template_error)
-    return {"pairs": len(pairs), "outside": len(outside), "door": door, "tucked": tucked,
+    return {"pairs": len(pairs), "contact": len(contact), "outside": len(outside), "door": door, "tucked": tucked,
             "tpl_n": int(len(err)), "tpl_ok": int((err < 0.25).sum())}
 
 
@@ -182,7 +188,8 @@ def main(argv=None) -> int:
         ms = np.array([x["ms"] for x in rs])
         tpl_n = sum(x["tpl_n"] for x in rs)
         return {"arrangements": len(rs), "collide": float(np.mean([x["pairs"] > 0 for x in rs])),
-                "pairs_per": float(np.mean([x["pairs"] for x in rs])), "outside": float(np.mean([x["outside"] > 0 for x in rs])),
+                "pairs_per": float(np.mean([x["pairs"] for x in rs])), "contact": float(np.mean([x["contact"] > 0 for x in rs])),
+                "outside": float(np.mean([x["outside"] > 0 for x in rs])),
                 "door": float(np.mean([x["door"] > 0 for x in rs])), "tpl_ok": (sum(x["tpl_ok"] for x in rs) / tpl_n) if tpl_n else None,
                 "tucked": int(sum(x["tucked"] for x in rs)), "ms_median": float(np.median(ms)), "ms_p90": float(np.percentile(ms, 90)),
                 "resolve_ms_median": float(np.median([x["resolve_ms"] for x in rs if x["seed"] == 0])),
@@ -210,13 +217,14 @@ def main(argv=None) -> int:
         "runtime_s": time.time() - t_start,
     }
     write_json(args.out, result)
-    head = ["variant", "arrangements", "collide", "pairs/arr", "outside", "door", "tpl ok", "tucked", "ms median", "ms p90"]
+    head = ["variant", "arrangements", "collide", "pairs/arr", "contact", "outside", "door", "tpl ok", "tucked", "ms median",
+            "ms p90"]
     table = []
     for name, s in result["variants"].items():
-        table.append([name, s["arrangements"], s["collide"], s["pairs_per"], s["outside"], s["door"],
+        table.append([name, s["arrangements"], s["collide"], s["pairs_per"], s["contact"], s["outside"], s["door"],
                       s["tpl_ok"] if s["tpl_ok"] is not None else "-", s["tucked"], s["ms_median"], s["ms_p90"]])
     h = result["human"]
-    table.append(["human", h["rooms"], h["collide"], h["pairs_per"], h["outside"], "-", "-", "-", "-", "-"])
+    table.append(["human", h["rooms"], h["collide"], h["pairs_per"], "-", h["outside"], "-", "-", "-", "-", "-"])
     print(format_table(head, table, floatfmt="{:.2f}"))
     for name, s in result["variants"].items():
         fw, fn = s["failed_if_warned"], s["failed_if_not_warned"]

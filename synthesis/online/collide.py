@@ -78,7 +78,7 @@ def _pad(polys):
     return out, counts
 
 
-def _sat(a, na, b, nb, normals_a=None, normals_b=None):
+def _sat(a, na, b, nb, normals_a=None, normals_b=None, margin: float = 0.0):
     """Separating axis test for P pairs of convex polygons at once.
 
     Parameters
@@ -90,6 +90,10 @@ def _sat(a, na, b, nb, normals_a=None, normals_b=None):
     normals_a, normals_b : ((P, K, 2), (P, K) bool), optional
         Their unit edge normals and which are real (:func:`synthesis.online.proxy.edge_normals`),
         when the caller has them already.
+    margin : float
+        Clearance wanted between the polygons: pairs closer than this along
+        every axis count as penetrating by ``margin - gap`` (the polygons
+        grown by ``margin / 2`` along their edge normals).
 
     Returns
     -------
@@ -118,7 +122,7 @@ def _sat(a, na, b, nb, normals_a=None, normals_b=None):
     plus = amax - bmin  # move b along +axis by this
     minus = bmax - amin  # or along -axis by this
     over = np.where(ok, np.minimum(plus, minus), np.inf)
-    dmin = over.min(axis=1)
+    dmin = over.min(axis=1) + margin
     cand = over <= dmin[:, None] + _TIE * (1.0 + np.abs(dmin[:, None]))
     # among equally shallow axes the smallest angle (x descends from 1 to -1 over [0, pi))
     pick = np.where(cand, -axes[..., 0], np.inf).argmin(axis=1)
@@ -266,7 +270,7 @@ def pair_penetration(proxy_a, pos_a, yaw_a, proxy_b, pos_b, yaw_b, min_overlap: 
     return float(d[j]), nn[j]
 
 
-def penetration_matrix(proxies, positions, yaws, min_overlap: float = 0.01) -> tuple:
+def penetration_matrix(proxies, positions, yaws, min_overlap: float = 0.01, margin: float = 0.0) -> tuple:
     """Penetration depth and normal of every pair of placed objects.
 
     Pairs whose footprint bounding circles do not overlap, or whose height
@@ -281,6 +285,10 @@ def penetration_matrix(proxies, positions, yaws, min_overlap: float = 0.01) -> t
     yaws : (n,) float
     min_overlap : float
         See :func:`pair_penetration`.
+    margin : float
+        Clearance wanted between objects, metres: a pair closer than this in
+        plan counts as penetrating by ``margin`` minus its gap (see
+        :func:`_sat`); 0 measures plain penetration.
 
     Returns
     -------
@@ -301,7 +309,7 @@ def penetration_matrix(proxies, positions, yaws, min_overlap: float = 0.01) -> t
     hi = pos[:, 1] + np.array([p.height for p in proxies])
     xz = pos[:, [0, 2]]
     i, j = np.triu_indices(n, 1)
-    near = (np.linalg.norm(xz[i] - xz[j], axis=1) < radius[i] + radius[j]) & (
+    near = (np.linalg.norm(xz[i] - xz[j], axis=1) < radius[i] + radius[j] + margin) & (
         (np.minimum(hi[i], hi[j]) - np.maximum(lo[i], lo[j])) > min_overlap)
     i, j = i[near], j[near]
     if len(i) == 0:
@@ -318,11 +326,11 @@ def penetration_matrix(proxies, positions, yaws, min_overlap: float = 0.01) -> t
     # band pairs overlapping in height by more than min_overlap, and in plan by their bounding boxes
     lo_xz, hi_xz = h.min(axis=1), h.max(axis=1)
     keep = ((np.minimum(y[ba, 1], y[bb, 1]) - np.maximum(y[ba, 0], y[bb, 0])) > min_overlap) & (
-        (np.minimum(hi_xz[ba], hi_xz[bb]) - np.maximum(lo_xz[ba], lo_xz[bb])) > _TOUCH).all(axis=1)
+        (np.minimum(hi_xz[ba], hi_xz[bb]) - np.maximum(lo_xz[ba], lo_xz[bb])) > _TOUCH - margin).all(axis=1)
     pair, ba, bb = pair[keep], ba[keep], bb[keep]
     if len(pair) == 0:
         return depths, normals
-    d, nn = _sat(h[ba], cnt[ba], h[bb], cnt[bb], (nr[ba], ok[ba]), (nr[bb], ok[bb]))
+    d, nn = _sat(h[ba], cnt[ba], h[bb], cnt[bb], (nr[ba], ok[ba]), (nr[bb], ok[bb]), margin=margin)
     # deepest band pair per object pair
     order = np.lexsort((-d, pair))
     pair, d, nn = pair[order], d[order], nn[order]

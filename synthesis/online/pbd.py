@@ -46,7 +46,13 @@ from ..room import shoelace_area, wrap_angle
 from .collide import near_boundary, penetration_matrix, room_penetrations
 from .groups import apply_relative
 
-__all__ = ["keep_on_top", "TemplateConstraint", "WallConstraint", "SolveReport", "solve", "template_cost", "orientation_gap"]
+__all__ = ["keep_on_top", "TemplateConstraint", "WallConstraint", "SolveReport", "solve", "template_cost", "orientation_gap",
+           "CLEARANCE"]
+
+#: metres: the solver pushes neighbours apart until (the separating axis test of) their proxies
+#: are at least half this far apart, so that no two meshes are left touching or a few millimetres
+#: into each other (a collision checker with no tolerance would count those)
+CLEARANCE = 0.004
 
 
 def orientation_gap(a, b):
@@ -127,7 +133,7 @@ def template_cost(positions, yaws, templates) -> tuple:
 def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(), inv_mass=None, fixed=None,
           iterations: int = 40, settle: int = 15, template_stiffness: float = 0.5, wall_stiffness: float = 0.5,
           tol: float = 0.005, track: bool = False, heights=None, floor_y: float = 0.0, max_extra: int = 40,
-          supports=(), sizes=None) -> tuple:
+          supports=(), sizes=None, clearance: float = CLEARANCE) -> tuple:
     """Minimise the template-matching energy by position-based dynamics.
 
     Parameters
@@ -159,7 +165,12 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
         still being pushed after ``iterations`` (0: none).
     template_stiffness, wall_stiffness : float in (0, 1]
     tol : float
-        Depth below which a pair counts as touching, not overlapping, metres.
+        Depth below which a pair counts as touching, not overlapping, in the
+        report, metres.
+    clearance : float
+        Gap the collision constraint aims for: a pair is pushed while its
+        proxies are nearer than ``clearance / 2`` (:data:`CLEARANCE`; 0: push
+        only pairs that overlap by more than ``tol``, the old behaviour).
     heights : (n,) float, optional
         Fixed height of each object's bottom above ``floor_y`` (0 on the
         floor, a wall cabinet's mounting height), NaN for objects standing on
@@ -193,6 +204,7 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
     pos[fixed_h, 1] = floor_y + h[fixed_h]
     history = []
     settle = min(settle, iterations)
+    push_tol = clearance / 2.0 if clearance > 0 else tol
     walled = np.zeros(n, dtype=bool)
     clean = {}  # poses already found clear of the room (see _project_room)
     for it in range(iterations):
@@ -221,14 +233,14 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
                 heading = np.arctan2(nrm[0], nrm[1])
                 yaw[c.i] = wrap_angle(yaw[c.i] + wall_stiffness * wrap_angle(heading + c.orientation - yaw[c.i]))
         settling = it >= iterations - settle
-        _project_collisions(pos, yaw, proxies, w, tol, walled if settling else None)
+        _project_collisions(pos, yaw, proxies, w, push_tol, walled if settling else None, margin=clearance)
         walled = _project_room(pos, yaw, proxies, floor, obstacles, w, clean)
         keep_on_top(pos, yaw, supports, sizes)
         if track:
             history.append(_energy(pos, yaw, proxies, floor, obstacles, templates))
     extra = 0
     while extra < max_extra:
-        moved = _project_collisions(pos, yaw, proxies, w, tol, walled)
+        moved = _project_collisions(pos, yaw, proxies, w, push_tol, walled, margin=clearance)
         walled = _project_room(pos, yaw, proxies, floor, obstacles, w, clean)
         keep_on_top(pos, yaw, supports, sizes)
         if not moved and not walled.any():
@@ -242,12 +254,13 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
     return pos, yaw, rep
 
 
-def _project_collisions(pos, yaw, proxies, w, tol, pinned=None):
+def _project_collisions(pos, yaw, proxies, w, tol, pinned=None, margin: float = 0.0):
     """Push overlapping pairs apart; ``pinned`` (n,) bool: objects the walls just pushed,
     which leave the whole push to the other object of their pair (when it can move);
     otherwise a light nightstand between a wall and a heavy bed shuttles back and forth
-    and the overlap shrinks only by the bed's small share per iteration."""
-    depth, normal = penetration_matrix(proxies, pos, yaw)
+    and the overlap shrinks only by the bed's small share per iteration. ``margin``: the clearance
+    wanted (:func:`synthesis.online.collide.penetration_matrix`)."""
+    depth, normal = penetration_matrix(proxies, pos, yaw, margin=margin)
     ii, jj = np.nonzero(np.triu(depth > tol, 1))
     moved = 0
     for i, j in zip(ii, jj):

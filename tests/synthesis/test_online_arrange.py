@@ -155,6 +155,21 @@ def test_solver_separates_pushes_inside_and_pulls_to_templates():
     assert abs(pos[0, 2] - 0.5) < 0.02 and abs(yaw[0]) < 0.02
 
 
+def test_solver_leaves_a_clearance_between_neighbours():
+    from synthesis.online.pbd import CLEARANCE
+
+    floor = np.array([[0, 0], [4, 0], [4, 4], [0, 4]], dtype=float)
+    prox = [box_proxy([1, 1, 1]), box_proxy([1, 1, 1])]
+    start = ([[1.5, 0, 2.0], [2.496, 0, 2.0]], [0.0, 0.0])  # 4 mm into each other
+    pos, yaw, rep = solve(*start, prox, floor, iterations=10, settle=10)
+    gap = shapely.Polygon(_fp(pos[0], yaw[0])).distance(shapely.Polygon(_fp(pos[1], yaw[1])))
+    assert gap >= CLEARANCE / 2 - 1e-9 and not rep.overlaps
+    # without a clearance the old rule: 4 mm is under the touching tolerance (5 mm), left as it is
+    pos, yaw, rep = solve(*start, prox, floor, iterations=10, settle=10, clearance=0.0)
+    a, b = shapely.Polygon(_fp(pos[0], yaw[0])), shapely.Polygon(_fp(pos[1], yaw[1]))
+    assert a.intersection(b).area > 0.003 and not rep.overlaps
+
+
 def _fp(p, y):
     from synthesis.room import box_corners
 
