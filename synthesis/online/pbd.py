@@ -234,17 +234,17 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
                 yaw[c.i] = wrap_angle(yaw[c.i] + wall_stiffness * wrap_angle(heading + c.orientation - yaw[c.i]))
         settling = it >= iterations - settle
         _project_collisions(pos, yaw, proxies, w, push_tol, walled if settling else None, margin=clearance)
-        walled = _project_room(pos, yaw, proxies, floor, obstacles, w, clean)
+        walled, _ = _project_room(pos, yaw, proxies, floor, obstacles, w, clean)
         keep_on_top(pos, yaw, supports, sizes)
         if track:
             history.append(_energy(pos, yaw, proxies, floor, obstacles, templates))
     extra = 0
     while extra < max_extra:
         moved = _project_collisions(pos, yaw, proxies, w, push_tol, walled, margin=clearance)
-        walled = _project_room(pos, yaw, proxies, floor, obstacles, w, clean)
+        walled, room_depth = _project_room(pos, yaw, proxies, floor, obstacles, w, clean)
         keep_on_top(pos, yaw, supports, sizes)
-        if not moved and not walled.any():
-            break
+        if not moved and room_depth <= 1e-3:
+            break  # nothing overlaps or pokes out by more than a millimetre
         extra += 1  # pushes still happening: keep settling (a crowded room needs more than `settle`)
     cost, err = template_cost(pos, yaw, templates)
     depth, _ = penetration_matrix(proxies, pos, yaw)
@@ -259,7 +259,9 @@ def _project_collisions(pos, yaw, proxies, w, tol, pinned=None, margin: float = 
     which leave the whole push to the other object of their pair (when it can move);
     otherwise a light nightstand between a wall and a heavy bed shuttles back and forth
     and the overlap shrinks only by the bed's small share per iteration. ``margin``: the clearance
-    wanted (:func:`synthesis.online.collide.penetration_matrix`)."""
+    wanted (:func:`synthesis.online.collide.penetration_matrix`). Returns how many pushed pairs
+    touch or overlap: pairs only nearer than the clearance are pushed too, but do not keep the
+    solver settling (between two walls they may never all get it)."""
     depth, normal = penetration_matrix(proxies, pos, yaw, margin=margin)
     ii, jj = np.nonzero(np.triu(depth > tol, 1))
     moved = 0
@@ -277,7 +279,7 @@ def _project_collisions(pos, yaw, proxies, w, tol, pinned=None, margin: float = 
         push = normal[i, j] * (depth[i, j] + 0.5 * tol)
         pos[j, [0, 2]] += push * (wj / wsum)
         pos[i, [0, 2]] -= push * (wi / wsum)
-        moved += 1
+        moved += int(depth[i, j] > margin + 1e-9)
     return moved
 
 
@@ -294,8 +296,10 @@ def keep_on_top(pos, yaw, supports, sizes) -> None:
         pos[i, [0, 2]] = apply_relative(pos[j], yaw[j], rel)[0][[0, 2]]
 
 
-def _project_room(pos, yaw, proxies, floor, obstacles, w, clean=None) -> np.ndarray:
-    """Push objects back into the room and out of the openings' clearances; ``(n,)`` bool of those pushed.
+def _project_room(pos, yaw, proxies, floor, obstacles, w, clean=None) -> tuple:
+    """Push objects back into the room and out of the openings' clearances.
+
+    Returns ``(pushed (n,) bool, deepest penetration found)``.
 
     ``clean`` (optional, updated in place): ``{i: (x, y, z, yaw)}`` of poses found clear of the room
     already; an object still exactly there is not tested again (most stand still while others settle).
@@ -304,6 +308,7 @@ def _project_room(pos, yaw, proxies, floor, obstacles, w, clean=None) -> np.ndar
     if clean is not None and len(idx):
         idx = np.array([i for i in idx if clean.get(int(i)) != (*pos[i], yaw[i])], dtype=int)
     moved = np.zeros(len(pos), dtype=bool)
+    deepest = 0.0
     if len(idx):
         depth, push = room_penetrations([proxies[i] for i in idx], pos[idx], yaw[idx], floor, obstacles)
         hit = depth > 1e-4
@@ -311,7 +316,8 @@ def _project_room(pos, yaw, proxies, floor, obstacles, w, clean=None) -> np.ndar
             clean.update({int(i): (*pos[i], yaw[i]) for i in idx[~hit]})
         pos[idx[hit][:, None], [0, 2]] += push[hit]
         moved[idx[hit]] = True
-    return moved
+        deepest = float(depth.max())
+    return moved, deepest
 
 
 def _energy(pos, yaw, proxies, floor, obstacles, templates) -> float:
