@@ -270,6 +270,23 @@ def pair_penetration(proxy_a, pos_a, yaw_a, proxy_b, pos_b, yaw_b, min_overlap: 
     return float(d[j]), nn[j]
 
 
+def _band_pairs(y, hulls, owner, n, i, j, min_overlap: float, margin: float = 0.0) -> tuple:
+    """Every band pair of the object pairs ``(i, j)`` (indices into the ``n`` objects of a
+    :func:`_world`) that overlaps in height by more than ``min_overlap`` and in plan by its
+    bounding boxes (within ``margin``): ``(pair (p,) index into i/j, band a (p,), band b (p,))``."""
+    first = np.searchsorted(owner, np.arange(n))
+    nb = np.bincount(owner, minlength=n)
+    reps = nb[i] * nb[j]
+    pair = np.repeat(np.arange(len(i)), reps)
+    r = np.arange(len(pair)) - np.repeat(np.cumsum(reps) - reps, reps)
+    ba = first[i[pair]] + r // nb[j[pair]]
+    bb = first[j[pair]] + r % nb[j[pair]]
+    lo_xz, hi_xz = hulls.min(axis=1), hulls.max(axis=1)
+    keep = ((np.minimum(y[ba, 1], y[bb, 1]) - np.maximum(y[ba, 0], y[bb, 0])) > min_overlap) & (
+        (np.minimum(hi_xz[ba], hi_xz[bb]) - np.maximum(lo_xz[ba], lo_xz[bb])) > _TOUCH - margin).all(axis=1)
+    return pair[keep], ba[keep], bb[keep]
+
+
 def penetration_matrix(proxies, positions, yaws, min_overlap: float = 0.01, margin: float = 0.0) -> tuple:
     """Penetration depth and normal of every pair of placed objects.
 
@@ -315,19 +332,7 @@ def penetration_matrix(proxies, positions, yaws, min_overlap: float = 0.01, marg
     if len(i) == 0:
         return depths, normals
     y, h, cnt, owner, (nr, ok) = _world(proxies, pos, yaw)
-    first = np.searchsorted(owner, np.arange(n))
-    nb = np.bincount(owner, minlength=n)
-    # every band pair of every near object pair
-    reps = nb[i] * nb[j]
-    pair = np.repeat(np.arange(len(i)), reps)
-    r = np.arange(len(pair)) - np.repeat(np.cumsum(reps) - reps, reps)
-    ba = first[i[pair]] + r // nb[j[pair]]
-    bb = first[j[pair]] + r % nb[j[pair]]
-    # band pairs overlapping in height by more than min_overlap, and in plan by their bounding boxes
-    lo_xz, hi_xz = h.min(axis=1), h.max(axis=1)
-    keep = ((np.minimum(y[ba, 1], y[bb, 1]) - np.maximum(y[ba, 0], y[bb, 0])) > min_overlap) & (
-        (np.minimum(hi_xz[ba], hi_xz[bb]) - np.maximum(lo_xz[ba], lo_xz[bb])) > _TOUCH - margin).all(axis=1)
-    pair, ba, bb = pair[keep], ba[keep], bb[keep]
+    pair, ba, bb = _band_pairs(y, h, owner, n, i, j, min_overlap, margin)
     if len(pair) == 0:
         return depths, normals
     d, nn = _sat(h[ba], cnt[ba], h[bb], cnt[bb], (nr[ba], ok[ba]), (nr[bb], ok[bb]), margin=margin)
@@ -385,18 +390,7 @@ def cross_penetration(proxies_a, positions_a, yaws_a, proxies_b, positions_b, ya
     remap = np.full(len(proxies), -1)
     remap[used] = np.arange(len(used))
     y, h, cnt, owner, (nr, ok) = _world([proxies[u] for u in used], pos[used], yaw[used])
-    first = np.searchsorted(owner, np.arange(len(used)))
-    nbands = np.bincount(owner, minlength=len(used))
-    ri, rj = remap[i], remap[j]
-    reps = nbands[ri] * nbands[rj]
-    pair = np.repeat(np.arange(len(i)), reps)
-    r = np.arange(len(pair)) - np.repeat(np.cumsum(reps) - reps, reps)
-    ba = first[ri[pair]] + r // nbands[rj[pair]]
-    bb = first[rj[pair]] + r % nbands[rj[pair]]
-    lo_xz, hi_xz = h.min(axis=1), h.max(axis=1)
-    keep = ((np.minimum(y[ba, 1], y[bb, 1]) - np.maximum(y[ba, 0], y[bb, 0])) > min_overlap) & (
-        (np.minimum(hi_xz[ba], hi_xz[bb]) - np.maximum(lo_xz[ba], lo_xz[bb])) > _TOUCH).all(axis=1)
-    pair, ba, bb = pair[keep], ba[keep], bb[keep]
+    pair, ba, bb = _band_pairs(y, h, owner, len(used), remap[i], remap[j], min_overlap)
     if len(pair) == 0:
         return depths
     # a (proxy b) against b (proxy a) as pair_penetration(b_j, a_i) would: depth is symmetric
