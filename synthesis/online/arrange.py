@@ -448,7 +448,6 @@ class Arranger:
         comes first. Returns ``(positions, yaws, report, moved)``.
         """
         pos, yaw = got["pos"].copy(), got["yaw"].copy()
-        on = got["on"]
         proxies, sizes, obstacles = setup["proxies"], setup["sizes"], setup["obstacles"]
         area = sizes[:, 0] * sizes[:, 2]
         tried, moved = set(), []

@@ -50,6 +50,7 @@ __all__ = [
     "outside_depth",
     "room_penetration",
     "room_penetrations",
+    "rings_cross",
     "obstacles_for_room",
 ]
 
@@ -270,6 +271,17 @@ def pair_penetration(proxy_a, pos_a, yaw_a, proxy_b, pos_b, yaw_b, min_overlap: 
     return float(d[j]), nn[j]
 
 
+def _near_pairs(proxies, pos, i, j, min_overlap: float, margin: float = 0.0) -> np.ndarray:
+    """Mask of the object pairs ``(i, j)`` whose footprint bounding circles come within ``margin``
+    and whose height ranges share more than ``min_overlap`` (the cheap first cull)."""
+    radius = np.array([p.radius for p in proxies])
+    lo = pos[:, 1] + np.array([p.bottom for p in proxies])
+    hi = pos[:, 1] + np.array([p.height for p in proxies])
+    xz = pos[:, [0, 2]]
+    return (np.linalg.norm(xz[i] - xz[j], axis=1) < radius[i] + radius[j] + margin) & (
+        (np.minimum(hi[i], hi[j]) - np.maximum(lo[i], lo[j])) > min_overlap)
+
+
 def _band_pairs(y, hulls, owner, n, i, j, min_overlap: float, margin: float = 0.0) -> tuple:
     """Every band pair of the object pairs ``(i, j)`` (indices into the ``n`` objects of a
     :func:`_world`) that overlaps in height by more than ``min_overlap`` and in plan by its
@@ -321,13 +333,8 @@ def penetration_matrix(proxies, positions, yaws, min_overlap: float = 0.01, marg
     normals = np.zeros((n, n, 2))
     if n < 2:
         return depths, normals
-    radius = np.array([p.radius for p in proxies])
-    lo = pos[:, 1] + np.array([p.bottom for p in proxies])
-    hi = pos[:, 1] + np.array([p.height for p in proxies])
-    xz = pos[:, [0, 2]]
     i, j = np.triu_indices(n, 1)
-    near = (np.linalg.norm(xz[i] - xz[j], axis=1) < radius[i] + radius[j] + margin) & (
-        (np.minimum(hi[i], hi[j]) - np.maximum(lo[i], lo[j])) > min_overlap)
+    near = _near_pairs(proxies, pos, i, j, min_overlap, margin)
     i, j = i[near], j[near]
     if len(i) == 0:
         return depths, normals
@@ -377,12 +384,8 @@ def cross_penetration(proxies_a, positions_a, yaws_a, proxies_b, positions_b, ya
         return depths
     proxies = list(proxies_a) + list(proxies_b)
     pos, yaw = np.concatenate([pa, pb]), np.concatenate([ya, yb])
-    radius = np.array([p.radius for p in proxies])
-    lo = pos[:, 1] + np.array([p.bottom for p in proxies])
-    hi = pos[:, 1] + np.array([p.height for p in proxies])
     i, j = np.repeat(np.arange(na), nb), np.tile(np.arange(na, na + nb), na)
-    near = (np.linalg.norm(pos[i][:, [0, 2]] - pos[j][:, [0, 2]], axis=1) < radius[i] + radius[j]) & (
-        (np.minimum(hi[i], hi[j]) - np.maximum(lo[i], lo[j])) > min_overlap)
+    near = _near_pairs(proxies, pos, i, j, min_overlap)
     i, j = i[near], j[near]
     if len(i) == 0:
         return depths
@@ -416,12 +419,9 @@ def _penetration_matrix_naive(proxies, positions, yaws, min_overlap: float = 0.0
 
 # --------------------------------------------------------------------------- room
 
-def _segment_closest(points, polygon):
-    """Closest boundary point of ``polygon`` (n, 2) to each of ``points`` (k, 2): (k,) distance, (k, 2) point."""
-    s0 = polygon
-    s1 = np.concatenate([polygon[1:], polygon[:1]])
-    d = s1 - s0  # (n, 2)
-    dd = np.einsum("nd,nd->n", d, d)
+def _closest_on_edges(points, s0, d, dd):
+    """Closest point on the segments ``s0 + t d`` (n, 2), ``dd = |d|^2``, to each of ``points`` (k, 2):
+    (k,) distance, (k, 2) point."""
     rel = points[:, None, :] - s0[None]  # (k, n, 2)
     t = np.clip(np.einsum("knd,nd->kn", rel, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
     close = s0[None] + t[..., None] * d[None]  # (k, n, 2)
@@ -429,6 +429,12 @@ def _segment_closest(points, polygon):
     m = dist.argmin(axis=1)
     k = np.arange(len(points))
     return dist[k, m], close[k, m]
+
+
+def _segment_closest(points, polygon):
+    """Closest boundary point of ``polygon`` (n, 2) to each of ``points`` (k, 2): (k,) distance, (k, 2) point."""
+    d = np.roll(polygon, -1, axis=0) - polygon
+    return _closest_on_edges(points, polygon, d, np.einsum("nd,nd->n", d, d))
 
 
 class _Floor:
@@ -455,13 +461,7 @@ class _Floor:
 
     def closest(self, pts) -> tuple:
         """Nearest boundary point to each of ``pts (k, 2)``: ``(k,)`` distance, ``(k, 2)`` point."""
-        rel = pts[:, None, :] - self.s0[None]
-        t = np.clip(np.einsum("knd,nd->kn", rel, self.d) / np.where(self.dd > 0, self.dd, 1.0), 0.0, 1.0)
-        close = self.s0[None] + t[..., None] * self.d[None]
-        dist = np.linalg.norm(close - pts[:, None, :], axis=2)
-        m = dist.argmin(axis=1)
-        k = np.arange(len(pts))
-        return dist[k, m], close[k, m]
+        return _closest_on_edges(pts, self.s0, self.d, self.dd)
 
     def depth(self, pts) -> tuple:
         """:func:`outside_depth` of ``pts (k, 2)``."""
@@ -513,14 +513,6 @@ def outside_depth(points, polygon) -> tuple:
     if not np.isfinite(pts).all():
         raise RoomError("outside_depth points: expected finite values, found NaN or infinite values")
     return fl.depth(pts)
-
-
-def _inside_convex(points, hull):
-    """Mask of points strictly inside a counter-clockwise convex hull (k, 2)."""
-    e = np.concatenate([hull[1:], hull[:1]]) - hull
-    rel = points[:, None, :] - hull[None]
-    cross = e[None, :, 0] * rel[..., 1] - e[None, :, 1] * rel[..., 0]
-    return (cross > 1e-12).all(axis=1)
 
 
 def room_penetration(proxy, position, yaw: float, floor, obstacles=(), min_overlap: float = 0.01) -> tuple:
@@ -625,13 +617,12 @@ def room_penetrations(proxies, positions, yaws, floor, obstacles=(), min_overlap
         if len(oi):
             dd, _ = _sat(opoly[oi], ocount[oi], hulls[bi], counts[bi])
             obj = owner[bi]
-            for i in np.unique(obj[dd > depth[obj]]):
+            for i in np.unique(obj[dd > depth[obj]]):  # objects an obstacle goes deeper into than the walls
                 rows = np.flatnonzero(obj == i)
                 j = rows[int(np.argmax(dd[rows]))]
-                if dd[j] > depth[i]:
-                    depth[i] = dd[j]
-                    poly = opoly[oi[j], : ocount[oi[j]]]
-                    push[i] = _exit_move(poly, hulls[bi[j], : counts[bi[j]]], verts[vowner == i], fl)[1] if pushes else 0.0
+                depth[i] = dd[j]
+                poly = opoly[oi[j], : ocount[oi[j]]]
+                push[i] = _exit_move(poly, hulls[bi[j], : counts[bi[j]]], verts[vowner == i], fl)[1] if pushes else 0.0
     return depth, push
 
 
@@ -667,7 +658,7 @@ def _wall_measures(fl, hulls, counts, owner, verts, vband, vowner, blo, bhi, wal
             j = int(np.argmax(dist))
             if dist[j] > depth[i]:
                 depth[i], push[i] = float(dist[j]), fl.ring[inside[j]] - close[j]
-        elif not out[b] and spans[r] and _edges_cross(hull, fl.ring):
+        elif not out[b] and spans[r] and rings_cross(hull, fl.ring):
             # a thin piece of wall crosses the hull with no vertex on either side showing it
             for piece in _outside_pieces(hull, fl.ring):
                 dd, _ = convex_penetration(piece, hull)
@@ -676,20 +667,22 @@ def _wall_measures(fl, hulls, counts, owner, verts, vband, vowner, blo, bhi, wal
                     push[i] = _exit_move(piece, hull, verts[vowner == i], fl)[1] if pushes else 0.0
 
 
-def _edges_cross(a, b) -> bool:
-    """Whether an edge of closed polygon ``a`` (k, 2) properly crosses an edge of ``b`` (m, 2)."""
-    a0, a1 = a, np.roll(a, -1, axis=0)
-    b0, b1 = b, np.roll(b, -1, axis=0)
-    da, db = a1 - a0, b1 - b0
+def rings_cross(polys, ring, eps: float = 1e-12) -> np.ndarray:
+    """``(...)`` bool: where an edge of a closed polygon of ``polys (..., k, 2)`` properly crosses an
+    edge of the closed polygon ``ring (m, 2)`` (each pair of edges strictly on both sides of the
+    other's line, by more than ``eps`` in the cross products)."""
+    p0 = polys[..., :, None, :]  # (..., k, 1, 2)
+    p1 = np.roll(polys, -1, axis=-2)[..., :, None, :]
+    r0 = ring[None, :, :]  # (1, m, 2)
+    r1 = np.roll(ring, -1, axis=0)[None, :, :]
 
-    def side(o, d, p):  # cross(d, p - o), broadcast (k, 1) x (1, m)
+    def side(o, d, p):  # cross(d, p - o)
         return d[..., 0] * (p[..., 1] - o[..., 1]) - d[..., 1] * (p[..., 0] - o[..., 0])
 
-    s1 = side(a0[:, None], da[:, None], b0[None])
-    s2 = side(a0[:, None], da[:, None], b1[None])
-    s3 = side(b0[None], db[None], a0[:, None])
-    s4 = side(b0[None], db[None], a1[:, None])
-    return bool(((s1 * s2 < -1e-12) & (s3 * s4 < -1e-12)).any())
+    dp, dr = p1 - p0, r1 - r0
+    s1, s2 = side(p0, dp, r0), side(p0, dp, r1)
+    s3, s4 = side(r0, dr, p0), side(r0, dr, p1)
+    return ((s1 * s2 < -eps) & (s3 * s4 < -eps)).any(axis=(-2, -1))
 
 
 def _outside_pieces(hull, floor) -> list:
@@ -705,7 +698,7 @@ def _outside_pieces(hull, floor) -> list:
     return out
 
 
-def _exit_move(poly, hull, verts, floor) -> tuple:
+def _exit_move(poly, hull, verts, fl) -> tuple:
     """The shortest translation of ``hull`` clear of convex ``poly`` that keeps the object in the room.
 
     Candidates are the separating translations along every edge normal of the
@@ -722,11 +715,10 @@ def _exit_move(poly, hull, verts, floor) -> tuple:
         Convex polygons.
     verts : (v, 2) float
         The object's vertices.
-    floor : _Floor or (n, 2) float
+    fl : _Floor
 
     Returns ``(length, push (2,))``.
     """
-    fl = floor if isinstance(floor, _Floor) else _floor_of(floor, "floor")
     axes = []
     for q in (poly, hull):
         e = np.roll(q, -1, axis=0) - q
@@ -752,7 +744,7 @@ def _exit_move(poly, hull, verts, floor) -> tuple:
             if len(ok):
                 k = int(chunk[ok[0]])
                 return float(dist[k]), moves[k]
-    k = int(np.argsort(dist, kind="stable")[0])
+    k = int(np.argmin(dist))  # the first of the shortest, as the stable sort's head
     return float(max(dist[k], 0.0)), moves[k]
 
 

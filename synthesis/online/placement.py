@@ -36,7 +36,7 @@ import numpy as np
 
 from ..learn.walls import inward_normals, point_segment_distance
 from ..room import box_corners, wrap_angle
-from .collide import cross_penetration, near_boundary, room_penetrations
+from .collide import cross_penetration, near_boundary, rings_cross, room_penetrations
 from .groups import apply_relative
 
 __all__ = ["WallPose", "sample_wall_poses", "place_group", "back_gaps", "draw_discrete", "AGAINST_WALL", "BACK_WEIGHT", "SIDE_WEIGHT", "side_gaps",
@@ -167,22 +167,6 @@ def _boxes_overlap(a, b, eps: float = 1e-6):
     return out
 
 
-def _quads_cross(quads, ring, eps: float = 1e-9) -> np.ndarray:
-    """``(...)`` bool: where an edge of a quad ``(..., 4, 2)`` properly crosses an edge of ``ring (m, 2)``."""
-    q0 = quads[..., :, None, :]  # (..., 4, 1, 2)
-    q1 = np.roll(quads, -1, axis=-2)[..., :, None, :]
-    r0 = ring[None, :, :]  # (1, m, 2)
-    r1 = np.roll(ring, -1, axis=0)[None, :, :]
-
-    def side(o, d, p):
-        return d[..., 0] * (p[..., 1] - o[..., 1]) - d[..., 1] * (p[..., 0] - o[..., 0])
-
-    dq, dr = q1 - q0, r1 - r0
-    s1, s2 = side(q0, dq, r0), side(q0, dq, r1)
-    s3, s4 = side(r0, dr, q0), side(r0, dr, q1)
-    return ((s1 * s2 < -eps) & (s3 * s4 < -eps)).any(axis=(-2, -1))
-
-
 def box_clean(positions, yaws, sizes, floor, placed_boxes, obstacles, min_overlap: float = 0.01) -> np.ndarray:
     """Which candidate group poses are clear by their bounding boxes alone.
 
@@ -222,7 +206,7 @@ def box_clean(positions, yaws, sizes, floor, placed_boxes, obstacles, min_overla
     cross = edge[:, :, None, :, 0] * rel[..., 1] - edge[:, :, None, :, 1] * rel[..., 0]
     ok &= ~(cross > 1e-6).all(axis=-1).any(axis=(1, 2))
     # a thin piece of wall across a box, with no corner on either side showing it
-    ok &= ~_quads_cross(quads, ring).any(axis=1)
+    ok &= ~rings_cross(quads, ring, eps=1e-9).any(axis=1)
     for oy0, oy1, poly in obstacles:
         hit = _boxes_overlap(quads, np.broadcast_to(np.asarray(poly, dtype=np.float64), quads.shape)) & (
             (np.minimum(y1, oy1) - np.maximum(y0, oy0)) > min_overlap)
@@ -306,21 +290,20 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
             if back[c] < best_cost:
                 best, best_cost, best_pen = poses[c], float(back[c]), 0.0
             break
-        # depth into the placed furniture, every candidate at once; then the room, cheapest candidates first
-        cpos, cyaw = np.stack([p for p, _ in poses]), np.stack([y for _, y in poses])
+        # depth into the placed furniture, every candidate at once
+        cpos, cyaw = np.stack([p for p, _ in poses]).reshape(-1, 3), np.stack([y for _, y in poses]).reshape(-1)
+        flat = [proxies[m] for _ in range(candidates) for m in members]  # candidate after candidate
         if placed:
-            cross = cross_penetration([proxies[m] for _ in range(candidates) for m in members], cpos.reshape(-1, 3),
-                                      cyaw.reshape(-1), [proxies[o] for o in idx], ppos, pyaw)
+            cross = cross_penetration(flat, cpos, cyaw, [proxies[o] for o in idx], ppos, pyaw)
             pair_pen = cross.reshape(candidates, -1).sum(axis=1)
         else:
             pair_pen = np.zeros(candidates)
         # and into the walls and the openings' clearances, for the members near them
-        flat = [proxies[m] for _ in range(candidates) for m in members]
-        near = np.flatnonzero(near_boundary(cpos.reshape(-1, 3), flat, room.floor, obstacles))
+        near = np.flatnonzero(near_boundary(cpos, flat, room.floor, obstacles))
         pen = pair_pen.copy()
         if len(near):
-            depth, _ = room_penetrations([flat[i] for i in near], cpos.reshape(-1, 3)[near], cyaw.reshape(-1)[near],
-                                         room.floor, obstacles, pushes=False)
+            depth, _ = room_penetrations([flat[i] for i in near], cpos[near], cyaw[near], room.floor, obstacles,
+                                         pushes=False)
             pen += np.bincount(near // len(members), weights=depth, minlength=candidates)
         c = int(np.argmin(pen + back))
         if pen[c] + back[c] < best_cost:
