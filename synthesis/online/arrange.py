@@ -476,14 +476,13 @@ class Arranger:
             free_yaw = np.arctan2(nrm[:, 0], nrm[:, 1])
             cxz = np.concatenate([wall.positions, free])
             cyaw = np.concatenate([wall.yaws, free_yaw])
-            poses = [group_poses(np.array([x, pos[k, 1], z]), y, rel) for (x, z), y in zip(cxz, cyaw)]
-            clean = box_clean(np.stack([p for p, _ in poses]), np.stack([y for _, y in poses]), sizes[members], room.floor,
-                              boxes, obstacles)
+            all_pos, all_yaw = group_poses(np.stack([cxz[:, 0], np.full(len(cxz), pos[k, 1]), cxz[:, 1]], axis=1), cyaw, rel)
+            clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, boxes, obstacles)
             if not clean.any():
                 continue
             ok = np.flatnonzero(clean)
             c = int(ok[np.argmin(np.linalg.norm(cxz[ok] - pos[k, [0, 2]], axis=1))])
-            pos[members], yaw[members] = poses[c]
+            pos[members], yaw[members] = all_pos[c], all_yaw[c]
             moved.append(int(k))
             pos, yaw, rep = solve(pos, yaw, proxies, room.floor, obstacles, got["templates"], (), iterations=0, settle=0,
                                   heights=got["heights"], floor_y=room.floor_y, supports=got["supports"], sizes=sizes)

@@ -183,6 +183,48 @@ def _convex_penetration_naive(a, b, directions: int = 7200):
 
 # --------------------------------------------------------------------------- objects
 
+class _BandTable:
+    """The bands of a set of distinct proxies as one padded table (local frame)."""
+
+    __slots__ = ("proxies", "slot", "start", "nbands", "y", "hulls", "counts", "normals", "valid")
+
+    def __init__(self, proxies):
+        self.proxies = proxies  # kept alive: the table is found again by their ids
+        self.slot = {id(p): u for u, p in enumerate(proxies)}
+        parts = [p.padded for p in proxies]
+        norms = [p.padded_normals for p in proxies]
+        k = max(h.shape[1] for _, h, _ in parts)
+        self.nbands = np.array([len(c) for _, _, c in parts], dtype=np.int64)
+        self.start = np.concatenate([[0], np.cumsum(self.nbands)[:-1]]).astype(np.int64)
+        self.y = np.concatenate([y for y, _, _ in parts])
+        self.counts = np.concatenate([c for _, _, c in parts])
+        self.hulls = np.concatenate([np.concatenate([h, np.repeat(h[:, :1], k - h.shape[1], axis=1)], axis=1)
+                                     for _, h, _ in parts])
+        self.normals = np.concatenate([np.concatenate([m, np.zeros((len(m), k - m.shape[1], 2))], axis=1)
+                                       for m, _ in norms])
+        self.valid = np.concatenate([np.concatenate([m, np.zeros((len(m), k - m.shape[1]), dtype=bool)], axis=1)
+                                     for _, m in norms])
+
+
+_TABLES: dict = {}
+
+
+def _band_table(proxies) -> tuple:
+    """``(table, (n,) slot of each proxy in it)``; tables are cached by the distinct proxies' ids
+    (an arrangement asks for the same few sets thousands of times)."""
+    ids = [id(p) for p in proxies]
+    key = tuple(dict.fromkeys(ids))
+    table = _TABLES.get(key)
+    if table is None:
+        if len(_TABLES) >= 256:
+            _TABLES.clear()
+        seen = {}
+        for p in proxies:
+            seen.setdefault(id(p), p)
+        table = _TABLES[key] = _BandTable(list(seen.values()))
+    return table, np.fromiter((table.slot[i] for i in ids), dtype=np.int64, count=len(ids))
+
+
 def _world(proxies, positions, yaws):
     """All bands of all objects in the world.
 
@@ -198,25 +240,21 @@ def _world(proxies, positions, yaws):
     normals : ((B, K, 2) float64, (B, K) bool)
         World unit edge normals and which are real.
     """
-    ys, hulls, counts, owner, nrm, ok = [], [], [], [], [], []
-    for i, (pr, pos, yaw) in enumerate(zip(proxies, positions, yaws)):
-        y, h, n = pr.padded
-        ln, lok = pr.padded_normals
-        c, s = np.cos(yaw), np.sin(yaw)
-        rot = np.array([[c, -s], [s, c]])
-        ys.append(y + pos[1])
-        hulls.append(h @ rot + pos[[0, 2]])
-        nrm.append(ln @ rot)
-        ok.append(lok)
-        counts.append(n)
-        owner.append(np.full(len(n), i))
-    k = max(h.shape[1] for h in hulls)
-    if any(h.shape[1] < k for h in hulls):
-        hulls = [np.concatenate([h, np.repeat(h[:, :1], k - h.shape[1], axis=1)], axis=1) for h in hulls]
-        nrm = [np.concatenate([m, np.zeros((len(m), k - m.shape[1], 2))], axis=1) for m in nrm]
-        ok = [np.concatenate([m, np.zeros((len(m), k - m.shape[1]), dtype=bool)], axis=1) for m in ok]
-    return (np.concatenate(ys), np.concatenate(hulls), np.concatenate(counts), np.concatenate(owner),
-            (np.concatenate(nrm), np.concatenate(ok)))
+    if not len(proxies):
+        return (np.zeros((0, 2)), np.zeros((0, 1, 2)), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64),
+                (np.zeros((0, 1, 2)), np.zeros((0, 1), dtype=bool)))
+    table, slot = _band_table(proxies)
+    nb = table.nbands[slot]
+    owner = np.repeat(np.arange(len(slot)), nb)
+    first = np.cumsum(nb) - nb
+    src = table.start[slot][owner] + (np.arange(len(owner)) - first[owner])
+    c, s = np.cos(yaws)[owner, None], np.sin(yaws)[owner, None]
+    h, nr = table.hulls[src], table.normals[src]
+    # (x, z) @ [[c, -s], [s, c]]: the local frame turned by yaw about +y
+    hulls = np.stack([h[..., 0] * c + h[..., 1] * s + positions[owner, 0, None],
+                      h[..., 1] * c - h[..., 0] * s + positions[owner, 2, None]], axis=-1)
+    normals = np.stack([nr[..., 0] * c + nr[..., 1] * s, nr[..., 1] * c - nr[..., 0] * s], axis=-1)
+    return table.y[src] + positions[owner, 1, None], hulls, table.counts[src], owner, (normals, table.valid[src])
 
 
 def _check_objects(proxies, positions, yaws):
@@ -640,31 +678,61 @@ def _wall_measures(fl, hulls, counts, owner, verts, vband, vowner, blo, bhi, wal
         depth[vowner[j]], push[vowner[j]] = d[j], p[j]
     out = np.zeros(len(hulls), dtype=bool)
     out[vband[d > 0]] = True
-    # floor vertices strictly inside each band hull (the padding's zero-length edges do not count)
+    # floor vertices strictly inside each band hull (the padding's zero-length edges do not count),
+    # tested only where the vertex is inside the band's bounding box
     bands = np.flatnonzero(walled[owner])
     h = hulls[bands]
     e = np.roll(h, -1, axis=1) - h  # (b, K, 2)
     real = np.abs(e).sum(axis=2) > 0
-    rel = fl.ring[None, :, None, :] - h[:, None]  # (b, m, K, 2)
-    cross = e[:, None, :, 0] * rel[..., 1] - e[:, None, :, 1] * rel[..., 0]
-    held = ((cross > 1e-12) | ~real[:, None, :]).all(axis=2)  # (b, m)
+    boxed = ((fl.ring[None] > blo[bands, None]) & (fl.ring[None] < bhi[bands, None])).all(axis=2)  # (b, m)
+    rr, mm = np.nonzero(boxed)
+    rel = fl.ring[mm][:, None, :] - h[rr]  # (P, K, 2)
+    cross = e[rr, :, 0] * rel[..., 1] - e[rr, :, 1] * rel[..., 0]
+    inside = ((cross > 1e-12) | ~real[rr]).all(axis=1)  # (P,)
+    rr, mm = rr[inside], mm[inside]
+    held_any = np.zeros(len(bands), dtype=bool)
+    held_any[rr] = True
+    if len(rr):
+        # each such vertex's distance to its hull's boundary (padding edges have zero length: their
+        # point is the first vertex, never nearer than the real edges), the farthest per band
+        dist, close = _closest_on_padded(fl.ring[mm], h[rr], e[rr])
+        order = np.lexsort((mm, -dist, rr))
+        head = order[np.r_[True, rr[order][1:] != rr[order][:-1]]]
+        far_dist = np.zeros(len(bands))
+        far_push = np.zeros((len(bands), 2))
+        far_dist[rr[head]] = dist[head]
+        far_push[rr[head]] = fl.ring[mm[head]] - close[head]
     spans = ((fl.lo[None] < bhi[bands, None]).all(axis=2) & (fl.hi[None] > blo[bands, None]).all(axis=2)).any(axis=1)
-    for r, b in enumerate(bands):
+    thin = ~held_any & ~out[bands] & spans
+    if thin.any():  # the hulls' padding edges have zero length: they cross nothing
+        thin[thin] = rings_cross(h[thin], fl.ring)
+    for r in np.flatnonzero(held_any | thin):  # the few bands with something to measure, in order
+        b = bands[r]
         i = owner[b]
-        hull = hulls[b, : counts[b]]
-        if held[r].any():
-            inside = np.flatnonzero(held[r])
-            dist, close = _segment_closest(fl.ring[inside], hull)
-            j = int(np.argmax(dist))
-            if dist[j] > depth[i]:
-                depth[i], push[i] = float(dist[j]), fl.ring[inside[j]] - close[j]
-        elif not out[b] and spans[r] and rings_cross(hull, fl.ring):
+        if held_any[r]:
+            if far_dist[r] > depth[i]:
+                depth[i], push[i] = float(far_dist[r]), far_push[r]
+        else:
             # a thin piece of wall crosses the hull with no vertex on either side showing it
+            hull = hulls[b, : counts[b]]
             for piece in _outside_pieces(hull, fl.ring):
                 dd, _ = convex_penetration(piece, hull)
                 if dd > depth[i]:
                     depth[i] = dd
                     push[i] = _exit_move(piece, hull, verts[vowner == i], fl)[1] if pushes else 0.0
+
+
+def _closest_on_padded(points, hulls, edges):
+    """Closest boundary point of padded hull ``hulls[p] (P, K, 2)`` (edges ``(P, K, 2)``) to each of
+    ``points (P, 2)``: ``(P,)`` distance, ``(P, 2)`` point."""
+    rel = points[:, None, :] - hulls
+    dd = np.einsum("pkd,pkd->pk", edges, edges)
+    t = np.clip(np.einsum("pkd,pkd->pk", rel, edges) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+    close = hulls + t[..., None] * edges
+    dist = np.linalg.norm(close - points[:, None, :], axis=2)
+    k = dist.argmin(axis=1)
+    p = np.arange(len(points))
+    return dist[p, k], close[p, k]
 
 
 def rings_cross(polys, ring, eps: float = 1e-12) -> np.ndarray:

@@ -141,7 +141,7 @@ def apply_relative(pos_i, yaw_i, rel):
     # local -> world: the transpose of relative_transform's rotation (local front +z -> (sin yaw, cos yaw))
     dx = r[..., 0] * c + r[..., 2] * s
     dz = -r[..., 0] * s + r[..., 2] * c
-    pos_j = pos_i + np.stack([dx, r[..., 1], dz], axis=-1)
+    pos_j = pos_i + np.stack([dx, np.broadcast_to(r[..., 1], dx.shape), dz], axis=-1)
     return pos_j, wrap_angle(yaw_i + r[..., 3])
 
 

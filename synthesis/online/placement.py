@@ -48,6 +48,8 @@ AGAINST_WALL = 0.5
 BACK_WEIGHT = 0.5
 #: cost per metre between a wall-standing dominant's nearer side and the nearest wall or placed footprint
 SIDE_WEIGHT = 0.2
+#: candidates whose room penetration is measured at a time, best lower bound first (place_group)
+PRUNE_CHUNK = 8
 
 
 @dataclass(frozen=True)
@@ -113,11 +115,15 @@ def sample_wall_poses(prior: dict | None, floor, size, n: int, rng) -> WallPose:
 
 
 def group_poses(dominant_pos, dominant_yaw, relatives) -> tuple:
-    """World poses of a group: ``(positions (k, 3), yaws (k,))`` for relatives ``(k, 4)`` in the dominant's frame."""
-    out = [apply_relative(dominant_pos, dominant_yaw, r) for r in np.asarray(relatives, dtype=np.float64).reshape(-1, 4)]
-    if not out:
-        return np.zeros((0, 3)), np.zeros(0)
-    return np.stack([p for p, _ in out]), np.array([y for _, y in out])
+    """World poses of a group for one or many poses of its dominant.
+
+    ``dominant_pos (..., 3)``, ``dominant_yaw (...)`` and the members' relatives ``(k, 4)`` in the
+    dominant's frame give ``(positions (..., k, 3), yaws (..., k))``.
+    """
+    rel = np.asarray(relatives, dtype=np.float64).reshape(-1, 4)
+    pos = np.asarray(dominant_pos, dtype=np.float64)
+    yaw = np.asarray(dominant_yaw, dtype=np.float64)
+    return apply_relative(pos[..., None, :], yaw[..., None], rel)
 
 
 def back_gaps(positions, yaws, depth: float, floor) -> np.ndarray:
@@ -281,33 +287,44 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
         back = back_weight * back_gaps(cand.positions, cand.yaws, sizes[dom][2], room.floor) if against else np.zeros(candidates)
         if against and side_weight > 0:
             back = back + side_weight * side_gaps(cand.positions, cand.yaws, sizes[dom][0], room.floor, boxes[0])
-        poses = [group_poses(np.array([cand.positions[c, 0], room.floor_y + elevation, cand.positions[c, 1]]), cand.yaws[c], relatives)
-                 for c in range(candidates)]
-        clean = box_clean(np.stack([p for p, _ in poses]), np.stack([y for _, y in poses]), np.asarray(sizes)[members],
-                          room.floor, boxes, obstacles)
+        dom_pos = np.stack([cand.positions[:, 0], np.full(candidates, room.floor_y + elevation), cand.positions[:, 1]], axis=1)
+        all_pos, all_yaw = group_poses(dom_pos, cand.yaws, relatives)  # (c, k, 3), (c, k)
+        clean = box_clean(all_pos, all_yaw, np.asarray(sizes)[members], room.floor, boxes, obstacles)
         if clean.any():  # clear by bounding boxes: no penetration; the back term decides among these
             c = int(np.flatnonzero(clean)[np.argmin(back[clean])])
             if back[c] < best_cost:
-                best, best_cost, best_pen = poses[c], float(back[c]), 0.0
+                best, best_cost, best_pen = (all_pos[c], all_yaw[c]), float(back[c]), 0.0
             break
         # depth into the placed furniture, every candidate at once
-        cpos, cyaw = np.stack([p for p, _ in poses]).reshape(-1, 3), np.stack([y for _, y in poses]).reshape(-1)
+        cpos, cyaw = all_pos.reshape(-1, 3), all_yaw.reshape(-1)
         flat = [proxies[m] for _ in range(candidates) for m in members]  # candidate after candidate
         if placed:
             cross = cross_penetration(flat, cpos, cyaw, [proxies[o] for o in idx], ppos, pyaw)
             pair_pen = cross.reshape(candidates, -1).sum(axis=1)
         else:
             pair_pen = np.zeros(candidates)
-        # and into the walls and the openings' clearances, for the members near them
-        near = np.flatnonzero(near_boundary(cpos, flat, room.floor, obstacles))
+        # and into the walls and the openings' clearances, for the members near them; the room term only
+        # adds, so candidates are measured best lower bound first, until none left could still win
+        k = len(members)
+        near = near_boundary(cpos, flat, room.floor, obstacles).reshape(candidates, k)
         pen = pair_pen.copy()
-        if len(near):
-            depth, _ = room_penetrations([flat[i] for i in near], cpos[near], cyaw[near], room.floor, obstacles,
-                                         pushes=False)
-            pen += np.bincount(near // len(members), weights=depth, minlength=candidates)
+        bound = pair_pen + back
+        order = np.argsort(bound, kind="stable")
+        done = np.zeros(candidates, dtype=bool)
+        for lo in range(0, candidates, PRUNE_CHUNK):
+            if lo and bound[order[lo]] > (pen + back)[done].min():
+                break
+            chunk = order[lo: lo + PRUNE_CHUNK]
+            done[chunk] = True
+            rows = (chunk[:, None] * k + np.arange(k)[None, :])[near[chunk]]
+            if len(rows):
+                depth, _ = room_penetrations([flat[i] for i in rows], cpos[rows], cyaw[rows], room.floor, obstacles,
+                                             pushes=False)
+                pen += np.bincount(rows // k, weights=depth, minlength=candidates)
+        pen[~done] = np.inf  # could not beat the best measured
         c = int(np.argmin(pen + back))
         if pen[c] + back[c] < best_cost:
-            best, best_cost, best_pen = poses[c], float(pen[c] + back[c]), float(pen[c])
+            best, best_cost, best_pen = (all_pos[c], all_yaw[c]), float(pen[c] + back[c]), float(pen[c])
         if best_pen <= 0.0:
             break  # a collision-free pose among this batch: no further batches
     return best[0], best[1], float(best_cost)

@@ -408,3 +408,30 @@ def test_mesh_proxies_of_indexed_assets_are_cached(tmp_path, monkeypatch, priors
     # removing the asset removes its cache
     idx.remove(aid)
     assert idx.cached(aid, f"proxy-bands-v{items_mod.PROXY_FORMAT}-4") is None
+
+
+def test_pruned_candidate_scoring_picks_what_full_scoring_picks(priors, monkeypatch):
+    """place_group measures the room term best lower bound first and stops early: in a room too
+    small for its furniture (no candidate clear by boxes, so the scoring path runs) the
+    arrangement is exactly the one scoring every candidate gives."""
+    from synthesis.online import placement
+
+    calls = []
+    real = placement.room_penetrations
+
+    def counted(proxies, *a, **k):
+        calls.append(len(proxies))
+        return real(proxies, *a, **k)
+
+    monkeypatch.setattr(placement, "room_penetrations", counted)
+    room = _room(((0, 0), (3.2, 0), (3.2, 1.6), (1.6, 1.6), (1.6, 3.0), (0, 3.0)))
+    items = ["bed", "nightstand", "nightstand", "desk", "chair", "plant", "bed", "desk", "chair"]
+    arranger = Arranger(priors, restarts=1, repair=False)
+    pruned = arranger.arrange(room, items, seed=4)
+    assert calls, "the scoring path did not run: the room is not crowded enough for the test"
+    n_pruned = sum(calls)
+    calls.clear()
+    monkeypatch.setattr(placement, "PRUNE_CHUNK", 10 ** 6)
+    full = arranger.arrange(room, items, seed=4)
+    assert np.array_equal(pruned.positions, full.positions) and np.array_equal(pruned.yaws, full.yaws)
+    assert n_pruned < sum(calls)  # and it measured fewer poses

@@ -231,6 +231,29 @@ def test_world_bands_offset_height_and_turn():
     assert shapely.Polygon(p.footprint()).contains(shapely.Polygon(p.bands[-1].hull).buffer(-1e-9))
 
 
+def test_world_table_matches_world_bands_for_mixed_repeated_proxies():
+    from synthesis.online.collide import _world
+
+    rng = np.random.default_rng(3)
+    kinds = [proxy_from_mesh(*m) for m in (table_mesh(), chair_mesh(), shelf_mesh())] + [box_proxy((0.5, 2.0, 1.9))]
+    order = [2, 0, 0, 3, 1, 2, 1, 0]  # repeats, different band and vertex counts
+    proxies = [kinds[k] for k in order]
+    pos = rng.uniform(-3, 3, (len(order), 3))
+    yaw = rng.uniform(-np.pi, np.pi, len(order))
+    y, hulls, counts, owner, (normals, valid) = _world(proxies, pos, yaw)
+    assert np.array_equal(owner, np.repeat(np.arange(len(order)), [len(p.bands) for p in proxies]))
+    row = 0
+    for i, p in enumerate(proxies):
+        for (y0, y1, h), (ln, lok) in zip(p.world_bands(pos[i], yaw[i]), zip(*p.padded_normals)):
+            assert counts[row] == len(h) and (y[row] == pytest.approx((y0, y1)))
+            assert np.allclose(hulls[row, : len(h)], h)
+            assert np.allclose(hulls[row, len(h):], h[0])  # padding repeats the first vertex
+            assert np.array_equal(valid[row, : len(lok)], lok) and not valid[row, len(lok):].any()
+            assert np.allclose(normals[row, : len(lok)], to_world(ln, [0, 0, 0], yaw[i]))
+            row += 1
+    assert row == len(owner)
+
+
 def test_bad_meshes_raise_clear_errors():
     v, f = chair_mesh()
     with pytest.raises(AssetError, match="vertices.*non-empty"):

@@ -73,6 +73,22 @@ def fitted():
 
 
 # -- relative transforms ---------------------------------------------------------------
+def test_group_poses_broadcast_over_many_dominant_poses():
+    from synthesis.online.placement import group_poses
+
+    rng = np.random.default_rng(2)
+    rel = np.c_[rng.uniform(-1, 1, (4, 3)), rng.uniform(-np.pi, np.pi, 4)]
+    dom, dyaw = _random_poses(rng, 6)
+    pos, yaw = group_poses(dom, dyaw, rel)
+    assert pos.shape == (6, 4, 3) and yaw.shape == (6, 4)
+    for c in range(6):
+        for k in range(4):
+            p, y = apply_relative(dom[c], dyaw[c], rel[k])
+            assert np.allclose(pos[c, k], p) and _angle_close(yaw[c, k], y)
+    one, _ = group_poses(dom[0], dyaw[0], rel)  # one dominant pose: (k, 3)
+    assert one.shape == (4, 3) and np.allclose(one, pos[0])
+
+
 def test_apply_relative_undoes_relative_transform():
     rng = np.random.default_rng(0)
     (pi, yi), (pj, yj) = _random_poses(rng, 50), _random_poses(rng, 50)
