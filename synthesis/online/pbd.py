@@ -54,6 +54,11 @@ __all__ = ["keep_on_top", "TemplateConstraint", "WallConstraint", "SolveReport",
 #: into each other (a collision checker with no tolerance would count those)
 CLEARANCE = 0.004
 
+#: the extra settling iterations stop when the deepest overlap plus the deepest room penetration
+#: got no more than STALL_PROGRESS metres shallower over the last STALL_WINDOW of them
+STALL_WINDOW = 8
+STALL_PROGRESS = 1e-3
+
 
 def orientation_gap(a, b):
     """``ori(a, b) = min(2 pi - |a - b|, |a - b|)`` for angles wrapped to [-pi, pi)."""
@@ -162,7 +167,9 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
         (w, h, d) of every object; needed with ``supports``.
     max_extra : int
         Further collision-and-room iterations while some pair or wall is
-        still being pushed after ``iterations`` (0: none).
+        still being pushed after ``iterations`` (0: none); they stop early
+        when the pushes stall (:data:`STALL_WINDOW` iterations that got the
+        deepest overlap and room penetration no shallower).
     template_stiffness, wall_stiffness : float in (0, 1]
     tol : float
         Depth below which a pair counts as touching, not overlapping, in the
@@ -239,13 +246,17 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
         if track:
             history.append(_energy(pos, yaw, proxies, floor, obstacles, templates))
     extra = 0
+    trail = []  # deepest overlap + deepest room penetration after each extra iteration
     while extra < max_extra:
-        moved = _project_collisions(pos, yaw, proxies, w, push_tol, walled, margin=clearance)
+        moved, deepest = _project_collisions(pos, yaw, proxies, w, push_tol, walled, margin=clearance)
         walled, room_depth = _project_room(pos, yaw, proxies, floor, obstacles, w, clean)
         keep_on_top(pos, yaw, supports, sizes)
         if not moved and room_depth <= 1e-3:
             break  # nothing overlaps or pokes out by more than a millimetre
         extra += 1  # pushes still happening: keep settling (a crowded room needs more than `settle`)
+        trail.append(deepest + room_depth)
+        if len(trail) > STALL_WINDOW and min(trail[-STALL_WINDOW:]) > trail[-STALL_WINDOW - 1] - STALL_PROGRESS:
+            break  # stalled: the last iterations got it no shallower (jammed; more would not help)
     cost, err = template_cost(pos, yaw, templates)
     depth, _ = penetration_matrix(proxies, pos, yaw)
     over = [(i, j, float(depth[i, j])) for i in range(n) for j in range(i + 1, n) if depth[i, j] > tol]
@@ -260,11 +271,13 @@ def _project_collisions(pos, yaw, proxies, w, tol, pinned=None, margin: float = 
     otherwise a light nightstand between a wall and a heavy bed shuttles back and forth
     and the overlap shrinks only by the bed's small share per iteration. ``margin``: the clearance
     wanted (:func:`synthesis.online.collide.penetration_matrix`). Returns how many pushed pairs
-    touch or overlap: pairs only nearer than the clearance are pushed too, but do not keep the
-    solver settling (between two walls they may never all get it)."""
+    touch or overlap (pairs only nearer than the clearance are pushed too, but do not keep the
+    solver settling: between two walls they may never all get it) and the deepest overlap
+    found, metres."""
     depth, normal = penetration_matrix(proxies, pos, yaw, margin=margin)
     ii, jj = np.nonzero(np.triu(depth > tol, 1))
     moved = 0
+    deepest = max(float(depth.max(initial=0.0)) - margin, 0.0)
     for i, j in zip(ii, jj):
         wi, wj = w[i], w[j]
         if pinned is not None and pinned[i] != pinned[j]:
@@ -280,7 +293,7 @@ def _project_collisions(pos, yaw, proxies, w, tol, pinned=None, margin: float = 
         pos[j, [0, 2]] += push * (wj / wsum)
         pos[i, [0, 2]] -= push * (wi / wsum)
         moved += int(depth[i, j] > margin + 1e-9)
-    return moved
+    return moved, deepest
 
 
 def keep_on_top(pos, yaw, supports, sizes) -> None:

@@ -170,6 +170,22 @@ def test_solver_leaves_a_clearance_between_neighbours():
     assert a.intersection(b).area > 0.003 and not rep.overlaps
 
 
+def test_solver_stops_settling_when_a_jam_stalls_and_reports_it():
+    from synthesis.online.pbd import STALL_WINDOW
+
+    # two 1 m boxes across a 1.6 m wide corridor: they cannot both fit, the walls push them back
+    floor = np.array([[0, 0], [1.6, 0], [1.6, 6], [0, 6]], dtype=float)
+    prox = [box_proxy([1, 1, 1]), box_proxy([1, 1, 1])]
+    start = ([[0.5, 0, 3.0], [1.1, 0, 3.0]], [0.0, 0.0])
+    pos, yaw, rep = solve(*start, prox, floor, iterations=10, settle=10, max_extra=200)
+    assert rep.overlaps and rep.max_overlap > 0.3  # left overlapping, and said so
+    assert rep.iterations < 10 + 3 * STALL_WINDOW < 10 + 200  # not 200 more iterations of the same pushes
+    # a pair that is only being separated slowly is not a stall: it settles clean
+    pos, yaw, rep = solve([[1.0, 0, 1.0], [1.4, 0, 1.2]], [0.0, 0.0], prox, np.array([[0, 0], [4, 0], [4, 4], [0, 4]], float),
+                          iterations=1, settle=1, max_extra=200)
+    assert not rep.overlaps
+
+
 def _fp(p, y):
     from synthesis.room import box_corners
 
