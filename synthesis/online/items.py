@@ -42,7 +42,7 @@ from index.labels import label_from_name
 
 from ..errors import AssetError, SynthesisError
 from ..learn.unseen import model_keys_of_label
-from .proxy import FORMAT_VERSION as PROXY_FORMAT
+from .proxy import BUILD_VERSION as PROXY_BUILD, FORMAT_VERSION as PROXY_FORMAT
 from .proxy import CollisionProxy, box_proxy, proxy_from_mesh
 
 __all__ = ["Item", "CLASS_ALIASES", "resolve_items", "parse_box"]
@@ -161,13 +161,19 @@ def _class_key(item: Item, priors, index, cutoff: float, k: int):
     return f"cat:{item.label}", "none", ""
 
 
+def proxy_cache_kind(max_bands: int) -> str:
+    """The index cache kind under which mesh proxies of ``max_bands`` bands are kept (it names the
+    proxy format and builder versions, so proxies built by older code are rebuilt, not reused)."""
+    return f"proxy-bands-v{PROXY_FORMAT}-b{PROXY_BUILD}-{max_bands}"
+
+
 def _mesh_proxy(index, item: Item, max_bands: int) -> CollisionProxy:
     """The item's mesh proxy: from the index's cache for an indexed asset (computed and
     cached the first time), else computed. A cache entry that no longer reads is
     recomputed; an index that cannot be written (read-only) is simply not cached."""
     import sqlite3
 
-    kind = f"proxy-bands-v{PROXY_FORMAT}-{max_bands}"
+    kind = proxy_cache_kind(max_bands)
     indexed = index is not None and item.asset_key in index
     if indexed:
         got = index.cached(item.asset_key, kind)

@@ -55,9 +55,9 @@ __all__ = ["keep_on_top", "TemplateConstraint", "WallConstraint", "SolveReport",
 CLEARANCE = 0.004
 
 #: the extra settling iterations stop when the deepest overlap plus the deepest room penetration
-#: got no more than STALL_PROGRESS metres shallower over the last STALL_WINDOW of them
+#: got less than the share STALL_PROGRESS of it shallower over the last STALL_WINDOW of them
 STALL_WINDOW = 8
-STALL_PROGRESS = 1e-3
+STALL_PROGRESS = 0.1
 
 
 def orientation_gap(a, b):
@@ -248,15 +248,15 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
     extra = 0
     trail = []  # deepest overlap + deepest room penetration after each extra iteration
     while extra < max_extra:
-        moved, deepest = _project_collisions(pos, yaw, proxies, w, push_tol, walled, margin=clearance)
+        moved, deepest = _project_collisions(pos, yaw, proxies, w, push_tol, walled, margin=clearance, final=True)
         walled, room_depth = _project_room(pos, yaw, proxies, floor, obstacles, w, clean)
         keep_on_top(pos, yaw, supports, sizes)
-        if not moved and room_depth <= 1e-3:
-            break  # nothing overlaps or pokes out by more than a millimetre
+        if not moved and not walled.any():
+            break  # a whole pass pushed nothing: nothing overlaps, nothing pokes out (by 0.1 mm)
         extra += 1  # pushes still happening: keep settling (a crowded room needs more than `settle`)
         trail.append(deepest + room_depth)
-        if len(trail) > STALL_WINDOW and min(trail[-STALL_WINDOW:]) > trail[-STALL_WINDOW - 1] - STALL_PROGRESS:
-            break  # stalled: the last iterations got it no shallower (jammed; more would not help)
+        if len(trail) > STALL_WINDOW and min(trail[-STALL_WINDOW:]) > (1.0 - STALL_PROGRESS) * trail[-STALL_WINDOW - 1]:
+            break  # stalled: the last iterations got it hardly shallower (jammed; more would not help)
     cost, err = template_cost(pos, yaw, templates)
     depth, _ = penetration_matrix(proxies, pos, yaw)
     over = [(i, j, float(depth[i, j])) for i in range(n) for j in range(i + 1, n) if depth[i, j] > tol]
@@ -265,7 +265,7 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
     return pos, yaw, rep
 
 
-def _project_collisions(pos, yaw, proxies, w, tol, pinned=None, margin: float = 0.0):
+def _project_collisions(pos, yaw, proxies, w, tol, pinned=None, margin: float = 0.0, final: bool = False):
     """Push overlapping pairs apart; ``pinned`` (n,) bool: objects the walls just pushed,
     which leave the whole push to the other object of their pair (when it can move);
     otherwise a light nightstand between a wall and a heavy bed shuttles back and forth
@@ -273,11 +273,14 @@ def _project_collisions(pos, yaw, proxies, w, tol, pinned=None, margin: float = 
     wanted (:func:`synthesis.online.collide.penetration_matrix`). Returns how many pushed pairs
     touch or overlap (pairs only nearer than the clearance are pushed too, but do not keep the
     solver settling: between two walls they may never all get it) and the deepest overlap
-    found, metres."""
+    found, metres. ``final``: push nothing unless some pair overlaps (the settling loop's
+    passes: the pass that ends it checks the state it leaves, and changes nothing)."""
     depth, normal = penetration_matrix(proxies, pos, yaw, margin=margin)
     ii, jj = np.nonzero(np.triu(depth > tol, 1))
     moved = 0
     deepest = max(float(depth.max(initial=0.0)) - margin, 0.0)
+    if final and deepest <= 1e-9:
+        return 0, 0.0  # nothing overlaps: leave the pairs inside the clearance (a push could close another gap)
     for i, j in zip(ii, jj):
         wi, wj = w[i], w[j]
         if pinned is not None and pinned[i] != pinned[j]:

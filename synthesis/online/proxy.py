@@ -33,11 +33,21 @@ How the bands are made (:func:`proxy_from_mesh`):
    outward (they still hold the geometry, and stay inside its bounding
    rectangle), which keeps the separating axis tests cheap.
 
-Convex bands are conservative: every band prism holds the mesh between its
-heights. Four table legs at the corners make a band whose hull is (nearly) the
-whole table rectangle, and so do two end panels of a bench-style table; what
-the bands free is what lies outside the hull of the supports below a top: the
-overhang of a table, the knee space of a desk standing on one side panel.
+6. a band whose geometry falls apart into separate parts (triangles sharing
+   no vertex, hulls more than :data:`PIECES_GAP` apart) becomes one band per
+   part, same heights, when there are at most ``max_pieces`` of them and their
+   hulls cover at most :data:`PIECES_SAVING` of the band's one hull
+   (:func:`_band_pieces`): a table's four legs are four small squares, so a
+   chair seat slides between them under the top until its backrest meets
+   the top's edge.
+
+Convex bands are conservative: every band prism (or the union of a band's
+pieces) holds the mesh between its heights. Two end panels of a bench-style
+table joined by the top make one part, whose hull is the whole table
+rectangle; what the bands free is what lies outside the hull of each part:
+the overhang of a table, the space between its legs, the knee space of a
+desk standing on one side panel. A part that is concave itself (an L-shaped
+corner sofa) keeps its convex hull.
 
 The bounding box stays available as the baseline (:func:`box_proxy`).
 """
@@ -54,9 +64,12 @@ from scipy.spatial import ConvexHull, QhullError
 from ..errors import AssetError
 from ..room import shoelace_area
 
-__all__ = ["Band", "CollisionProxy", "proxy_from_mesh", "box_proxy", "to_world", "edge_normals", "FORMAT_VERSION"]
+__all__ = ["Band", "CollisionProxy", "proxy_from_mesh", "box_proxy", "to_world", "edge_normals", "FORMAT_VERSION",
+           "BUILD_VERSION"]
 
 FORMAT_VERSION = 1
+#: version of what proxy_from_mesh builds (bumped when its output changes: caches keyed by it rebuild)
+BUILD_VERSION = 2
 # Tolerances, in one place: points and lengths below _EPS metres are "the same".
 _EPS = 1e-9
 # A band hull keeps at most this many vertices: rounder hulls are simplified
@@ -66,6 +79,14 @@ _EPS = 1e-9
 # r = 0.4 m) and grows by half until the hull fits.
 MAX_HULL_VERTICES = 24
 _SIMPLIFY_TOL = 0.002
+#: a band becomes up to this many convex pieces where its geometry falls apart (table legs) ...
+MAX_PIECES = 6
+#: ... when the pieces' hulls cover at most this share of the band's one hull
+PIECES_SAVING = 0.5
+#: metres: parts of a band nearer each other than this make one piece
+PIECES_GAP = 0.03
+#: a band whose geometry falls into more separate parts than this keeps its one hull
+MAX_PARTS = 64
 
 
 def edge_normals(poly, counts) -> tuple:
@@ -674,8 +695,74 @@ def _merge(bands, max_bands: int, merge_tol: float):
     return bands
 
 
+def _band_pieces(v, f, y0: float, y1: float, min_thickness: float, gap: float, top: bool = False):
+    """Convex hulls of the separate parts of the mesh between two heights.
+
+    The triangles reaching into ``(y0, y1)`` are clipped to the band; those
+    sharing a vertex (vertices welded by position) form one part, and parts
+    whose hulls come within ``gap`` of each other join. Returns a list of
+    ``(k, 2)`` hulls (each at least ``min_thickness`` wide), whose union holds
+    the clipped geometry, or None when the band holds no triangle. ``top``:
+    the band is the mesh's highest (it holds the faces lying on its top).
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    ty = v[f, 1]
+    lo, hi = ty.min(axis=1), ty.max(axis=1)
+    flat = hi - lo <= _EPS
+    # sloped triangles reaching into the band; flat ones on its floor or inside it (a flat face on a
+    # cut belongs to the band above it, as in _slab_points; the mesh's top face to the top band)
+    keep = np.flatnonzero(np.where(flat, (lo >= y0 - _EPS) & ((lo < y1 - _EPS) | (top and lo <= y1 + _EPS)),
+                                   (hi > y0 + _EPS) & (lo < y1 - _EPS)))
+    if not len(keep):
+        return None
+    tri = f[keep]
+    # weld by position, then triangles sharing a vertex are one part
+    _, weld = np.unique(np.round(v[tri.ravel()], 6), axis=0, return_inverse=True)
+    weld = weld.reshape(-1)
+    m = len(tri)
+    rows = np.repeat(np.arange(m), 3)
+    g = coo_matrix((np.ones(3 * m), (rows, m + weld)), shape=(m + weld.max() + 1,) * 2)
+    _, label = connected_components(g, directed=False)
+    part = label[:m]
+    # each triangle clipped to [y0, y1]: its corners inside and its edges' crossings of the two planes
+    a = v[tri]  # (m, 3, 3)
+    b = np.roll(a, -1, axis=1)
+    pts, owner = [], []
+    inside = (a[..., 1] >= y0 - _EPS) & (a[..., 1] <= y1 + _EPS)
+    pts.append(a[inside][:, [0, 2]])
+    owner.append(np.broadcast_to(part[:, None], inside.shape)[inside])
+    for plane in (y0, y1):
+        da, db = a[..., 1] - plane, b[..., 1] - plane
+        cross = (da * db) < 0
+        t = da[cross] / (da[cross] - db[cross])
+        pa, pb = a[cross][:, [0, 2]], b[cross][:, [0, 2]]
+        pts.append(pa + t[:, None] * (pb - pa))
+        owner.append(np.broadcast_to(part[:, None], cross.shape)[cross])
+    pts, owner = np.concatenate(pts), np.concatenate(owner)
+    ids, owner = np.unique(owner, return_inverse=True)
+    if len(ids) > MAX_PARTS:
+        return [None] * len(ids)  # foliage, a triangle soup: too many to be worth pieces
+    hulls = [_hull2d(pts[owner == k], min_thickness) for k in range(len(ids))]
+    # parts that touch or nearly do (a chair's welded-apart legs and seat) are one; merged hulls
+    # may reach others, so again until nothing changes
+    while len(hulls) > 1:
+        polys = shapely.polygons([shapely.linearrings(h) for h in hulls])
+        i, j = shapely.STRtree(polys).query(polys, predicate="dwithin", distance=gap)
+        near = i < j
+        if not near.any():
+            break
+        n = len(hulls)
+        _, comp = connected_components(coo_matrix((np.ones(int(near.sum())), (i[near], j[near])), shape=(n, n)),
+                                       directed=False)
+        hulls = [_hull2d(np.concatenate([hulls[k] for k in np.flatnonzero(comp == c)]), min_thickness)
+                 for c in range(comp.max() + 1)]
+    return hulls
+
+
 def proxy_from_mesh(vertices, faces, max_bands: int = 4, slices: int = 24, merge_tol: float = 0.1,
-                    min_thickness: float = 0.02) -> CollisionProxy:
+                    min_thickness: float = 0.02, max_pieces: int = MAX_PIECES) -> CollisionProxy:
     """Height bands of convex footprints from a mesh in the canonical frame.
 
     Parameters
@@ -684,7 +771,8 @@ def proxy_from_mesh(vertices, faces, max_bands: int = 4, slices: int = 24, merge
         Canonical frame (y up, bottom at 0, footprint centred).
     faces : (m, 3) int
     max_bands : int
-        At most this many bands come back.
+        At most this many height ranges come back (each one band, or one
+        band per piece: see ``max_pieces``).
     slices : int
         Number of slabs the height is cut into before merging.
     merge_tol : float
@@ -694,6 +782,11 @@ def proxy_from_mesh(vertices, faces, max_bands: int = 4, slices: int = 24, merge
         Smallest extent of a band, metres, in plan (a vertical panel seen from
         above becomes a rectangle this thin) and in height (a flat shelf);
         the thickened hulls are clipped to the mesh's plan extent.
+    max_pieces : int
+        A band whose geometry falls apart into separate parts (a table's four
+        legs, :func:`_band_pieces`) becomes one band per part, same heights,
+        when there are at most this many and their hulls cover at most
+        :data:`PIECES_SAVING` of the band's hull; 1: one hull per band.
 
     Returns
     -------
@@ -709,7 +802,8 @@ def proxy_from_mesh(vertices, faces, max_bands: int = 4, slices: int = 24, merge
     for name, val, ok in (("max_bands", max_bands, isinstance(max_bands, (int, np.integer)) and max_bands >= 1),
                           ("slices", slices, isinstance(slices, (int, np.integer)) and slices >= 1),
                           ("merge_tol", merge_tol, np.isfinite(merge_tol) and merge_tol >= 0),
-                          ("min_thickness", min_thickness, np.isfinite(min_thickness) and min_thickness > 0)):
+                          ("min_thickness", min_thickness, np.isfinite(min_thickness) and min_thickness > 0),
+                          ("max_pieces", max_pieces, isinstance(max_pieces, (int, np.integer)) and max_pieces >= 1)):
         if not ok:
             raise AssetError(f"proxy_from_mesh {name}: expected a positive number (an integer >= 1 for counts), "
                              f"found {val!r}")
@@ -720,13 +814,22 @@ def proxy_from_mesh(vertices, faces, max_bands: int = 4, slices: int = 24, merge
     merged = _merge(slabs, int(max_bands), float(merge_tol))
     bands = []
     t = float(min_thickness)
+    v = np.asarray(vertices, dtype=np.float64)
+    f = np.asarray(faces).astype(np.int64)
     for y0, y1, hull, *_ in merged:
+        pieces = [hull]
+        if max_pieces > 1 and y1 - y0 >= t:
+            parts = _band_pieces(v, f, y0, y1, t, PIECES_GAP, top=y1 >= hi - _EPS)
+            if parts is not None and 1 < len(parts) <= max_pieces and \
+                    sum(_area(h) for h in parts) <= PIECES_SAVING * _area(hull):
+                pieces = parts
         if y1 - y0 < t:  # a flat part: give it some height, inside the mesh's range (it keeps the old one)
             y0 = min(max(lo, (y0 + y1 - t) / 2.0), max(lo, hi - t))
             y1 = min(hi, y0 + t)
-        if (hull < rect_lo).any() or (hull > rect_hi).any():  # thickened past the mesh's extent
-            cut = shapely.clip_by_rect(shapely.Polygon(hull), rect_lo[0], rect_lo[1], rect_hi[0], rect_hi[1])
-            hull = np.asarray(cut.exterior.coords)[:-1]
-            hull = hull if _area(hull) > 0 else hull[::-1].copy()
-        bands.append(Band(y0, y1, _simplify_hull(hull, tol=_SIMPLIFY_TOL / 2.0)))
+        for piece in pieces:
+            if (piece < rect_lo).any() or (piece > rect_hi).any():  # thickened past the mesh's extent
+                cut = shapely.clip_by_rect(shapely.Polygon(piece), rect_lo[0], rect_lo[1], rect_hi[0], rect_hi[1])
+                piece = np.asarray(cut.exterior.coords)[:-1]
+                piece = piece if _area(piece) > 0 else piece[::-1].copy()
+            bands.append(Band(y0, y1, _simplify_hull(piece, tol=_SIMPLIFY_TOL / 2.0)))
     return CollisionProxy(bands=tuple(bands), kind="mesh")

@@ -408,7 +408,7 @@ def test_mesh_proxies_of_indexed_assets_are_cached(tmp_path, monkeypatch, priors
     import_paths([mesh_file], index=idx, up="y", front="z", unit="m", log=lambda *a: None)
     aid = idx.ids()[0]
     first = items_mod.resolve_items([aid], priors, idx)[0].proxy
-    assert idx.cached(aid, f"proxy-bands-v{items_mod.PROXY_FORMAT}-4") is not None
+    assert idx.cached(aid, items_mod.proxy_cache_kind(4)) is not None
 
     def boom(*a, **k):
         raise AssertionError("proxy recomputed although cached")
@@ -418,12 +418,12 @@ def test_mesh_proxies_of_indexed_assets_are_cached(tmp_path, monkeypatch, priors
     assert again == first or (len(again.bands) == len(first.bands) and all(
         np.allclose(a.hull, b.hull) and a.y0 == b.y0 and a.y1 == b.y1 for a, b in zip(again.bands, first.bands)))
     # a damaged entry is recomputed, not trusted
-    idx.cache(aid, f"proxy-bands-v{items_mod.PROXY_FORMAT}-4", b"not json")
+    idx.cache(aid, items_mod.proxy_cache_kind(4), b"not json")
     monkeypatch.undo()
     assert len(items_mod.resolve_items([aid], priors, idx)[0].proxy.bands) == len(first.bands)
     # removing the asset removes its cache
     idx.remove(aid)
-    assert idx.cached(aid, f"proxy-bands-v{items_mod.PROXY_FORMAT}-4") is None
+    assert idx.cached(aid, items_mod.proxy_cache_kind(4)) is None
 
 
 def test_pruned_candidate_scoring_picks_what_full_scoring_picks(priors, monkeypatch):

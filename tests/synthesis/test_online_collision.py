@@ -141,20 +141,60 @@ def test_box_proxy_is_one_band_the_rectangle():
 
 
 def test_table_bands_top_and_legs():
-    p = proxy_from_mesh(*table_mesh(inset=0.05))
+    # one hull per band: the legs' hull (1.1 x 0.7), not empty and not the top (1.2 x 0.8)
+    p = proxy_from_mesh(*table_mesh(inset=0.05), max_pieces=1)
     assert len(p.bands) >= 2
     top = [b for b in p.bands if b.y1 > 0.749]
     below = [b for b in p.bands if b.y1 <= 0.70 + 1e-9]
     assert top and below
     assert top[-1].y0 == pytest.approx(0.70)  # the cut snaps to the top's underside
     legs_hull = shapely.MultiPoint([(sx * 0.55, sz * 0.35) for sx in (-1, 1) for sz in (-1, 1)]).convex_hull
-    for b in below:  # the legs' hull (1.1 x 0.7), not empty and not the top (1.2 x 0.8)
+    for b in below:
         assert _same(b.hull, np.asarray(legs_hull.exterior.coords)[:-1], tol=1e-6)
     assert shoelace_area(top[-1].hull) == pytest.approx(0.96, abs=1e-6)
+    # the default: the four legs apart, one 5 cm square piece each, same heights; the top unchanged
+    q = proxy_from_mesh(*table_mesh(inset=0.05))
+    legs = [b for b in q.bands if b.y1 <= 0.70 + 1e-9]
+    assert len(legs) == 4 and len({(b.y0, b.y1) for b in legs}) == 1
+    centres = sorted(tuple(np.round(b.hull.mean(axis=0), 3)) for b in legs)
+    assert centres == sorted((sx * 0.525, sz * 0.325) for sx in (-1, 1) for sz in (-1, 1))
+    assert all(shoelace_area(b.hull) == pytest.approx(0.0025, abs=1e-6) for b in legs)
+    assert [shoelace_area(b.hull) for b in q.bands if b.y1 > 0.749] == [pytest.approx(0.96, abs=1e-6)]
     # every band hull is convex and counter-clockwise
     for b in p.bands:
         assert shoelace_area(b.hull) > 0
         assert shapely.Polygon(b.hull).convex_hull.area == pytest.approx(shoelace_area(b.hull))
+
+
+def test_a_chair_tucks_between_table_legs_with_pieces_not_with_one_hull():
+    table, chair = table_mesh(inset=0.05), chair_mesh()
+    pieces, whole = proxy_from_mesh(*table), proxy_from_mesh(*table, max_pieces=1)
+    pc = proxy_from_mesh(*chair)
+    # the chair faces the table's long side (yaw pi), its seat 0.25 m in under the top, between the legs
+    tucked = np.array([0.0, 0.0, 0.40 + 0.225 - 0.25])
+    assert pair_penetration(pieces, np.zeros(3), 0.0, pc, tucked, np.pi)[0] == 0.0
+    assert pair_penetration(whole, np.zeros(3), 0.0, pc, tucked, np.pi)[0] > 0.2  # the legs' hull stops the seat
+    assert mesh_collisions([table, chair], [np.zeros(3), tucked], [0.0, np.pi]) == []  # and the meshes agree
+    # against a leg it still collides
+    at_leg = np.array([0.525, 0.0, 0.325 + 0.2])
+    assert pair_penetration(pieces, np.zeros(3), 0.0, pc, at_leg, np.pi)[0] > 0.0
+
+
+def test_pieces_join_when_near_and_give_way_to_one_hull_when_too_many():
+    # two blocks 1 cm apart are one piece; 10 cm apart, two
+    near = _mesh([_box((0.2, 0.5, 0.2), (-0.105, 0.25, 0)), _box((0.2, 0.5, 0.2), (0.105, 0.25, 0)),
+                  _box((1.0, 0.05, 1.0), (0, 0.525, 0))])
+    far = _mesh([_box((0.2, 0.5, 0.2), (-0.4, 0.25, 0)), _box((0.2, 0.5, 0.2), (0.4, 0.25, 0)),
+                 _box((1.0, 0.05, 1.0), (0, 0.525, 0))])
+    assert sum(b.y1 <= 0.5 + 1e-9 for b in proxy_from_mesh(*near).bands) == 1
+    assert sum(b.y1 <= 0.5 + 1e-9 for b in proxy_from_mesh(*far).bands) == 2
+    # 100 thin posts under a board (a slatted base): more parts than pieces, one hull
+    posts = [_box((0.01, 0.5, 0.01), (x, 0.25, z)) for x in np.linspace(-0.45, 0.45, 10) for z in np.linspace(-0.45, 0.45, 10)]
+    p = proxy_from_mesh(*_mesh(posts + [_box((1.0, 0.05, 1.0), (0, 0.525, 0))]))
+    low = [b for b in p.bands if b.y1 <= 0.5 + 1e-9]
+    assert len(low) == 1 and shoelace_area(low[0].hull) == pytest.approx(0.91 ** 2, rel=0.05)
+    with pytest.raises(AssetError, match="max_pieces"):
+        proxy_from_mesh(*near, max_pieces=0)
 
 
 def test_flush_legs_merge_with_the_top():
@@ -625,6 +665,13 @@ def test_real_catalogue_meshes():
         v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces)
         p = proxy_from_mesh(v, f)
         lo, hi = v.min(axis=0), v.max(axis=0)
+        # conservative: points all over the surface lie in some band's prism (pieces included)
+        pts = np.concatenate([trimesh.sample.sample_surface(mesh, 4000, seed=1)[0], v])
+        inside = np.zeros(len(pts), dtype=bool)
+        for b in p.bands:
+            sel = (pts[:, 1] >= b.y0 - 1e-6) & (pts[:, 1] <= b.y1 + 1e-6)
+            inside |= sel & shapely.contains_xy(shapely.Polygon(b.hull).buffer(1e-4), pts[:, 0], pts[:, 2])
+        assert inside.all(), asset.id
         fp = p.footprint()
         assert (fp >= lo[[0, 2]] - 1e-3).all() and (fp <= hi[[0, 2]] + 1e-3).all(), asset.id
         assert p.bottom == pytest.approx(lo[1], abs=1e-6) and p.height == pytest.approx(hi[1], abs=1e-6)
