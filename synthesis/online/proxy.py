@@ -695,11 +695,21 @@ def _merge(bands, max_bands: int, merge_tol: float):
     return bands
 
 
-def _band_pieces(v, f, y0: float, y1: float, min_thickness: float, gap: float, top: bool = False):
+def _weld(v) -> np.ndarray:
+    """``(n,)`` int64: one id per distinct vertex position (to the micrometre)."""
+    q = np.round(np.asarray(v, dtype=np.float64) * 1e6).astype(np.int64)
+    order = np.lexsort(q.T[::-1])
+    step = np.r_[True, (np.diff(q[order], axis=0) != 0).any(axis=1)]
+    ids = np.empty(len(q), dtype=np.int64)
+    ids[order] = np.cumsum(step) - 1
+    return ids
+
+
+def _band_pieces(v, f, weld, y0: float, y1: float, min_thickness: float, gap: float, top: bool = False):
     """Convex hulls of the separate parts of the mesh between two heights.
 
     The triangles reaching into ``(y0, y1)`` are clipped to the band; those
-    sharing a vertex (vertices welded by position) form one part, and parts
+    sharing a vertex (``weld (n,)``: one id per vertex position) form one part, and parts
     whose hulls come within ``gap`` of each other join. Returns a list of
     ``(k, 2)`` hulls (each at least ``min_thickness`` wide), whose union holds
     the clipped geometry, or None when the band holds no triangle. ``top``:
@@ -718,12 +728,11 @@ def _band_pieces(v, f, y0: float, y1: float, min_thickness: float, gap: float, t
     if not len(keep):
         return None
     tri = f[keep]
-    # weld by position, then triangles sharing a vertex are one part
-    _, weld = np.unique(np.round(v[tri.ravel()], 6), axis=0, return_inverse=True)
-    weld = weld.reshape(-1)
+    # triangles sharing a (welded) vertex are one part
+    _, corner = np.unique(weld[tri.ravel()], return_inverse=True)
     m = len(tri)
     rows = np.repeat(np.arange(m), 3)
-    g = coo_matrix((np.ones(3 * m), (rows, m + weld)), shape=(m + weld.max() + 1,) * 2)
+    g = coo_matrix((np.ones(3 * m), (rows, m + corner.reshape(-1))), shape=(m + corner.max() + 1,) * 2)
     _, label = connected_components(g, directed=False)
     part = label[:m]
     # each triangle clipped to [y0, y1]: its corners inside and its edges' crossings of the two planes
@@ -816,10 +825,13 @@ def proxy_from_mesh(vertices, faces, max_bands: int = 4, slices: int = 24, merge
     t = float(min_thickness)
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces).astype(np.int64)
+    weld = None
     for y0, y1, hull, *_ in merged:
         pieces = [hull]
         if max_pieces > 1 and y1 - y0 >= t:
-            parts = _band_pieces(v, f, y0, y1, t, PIECES_GAP, top=y1 >= hi - _EPS)
+            if weld is None:  # one id per vertex position (meshes repeat vertices along seams)
+                weld = _weld(v)
+            parts = _band_pieces(v, f, weld, y0, y1, t, PIECES_GAP, top=y1 >= hi - _EPS)
             if parts is not None and 1 < len(parts) <= max_pieces and \
                     sum(_area(h) for h in parts) <= PIECES_SAVING * _area(hull):
                 pieces = parts
