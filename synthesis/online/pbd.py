@@ -169,7 +169,9 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
         Further collision-and-room iterations while some pair or wall is
         still being pushed after ``iterations`` (0: none); they stop early
         when the pushes stall (:data:`STALL_WINDOW` iterations that got the
-        deepest overlap and room penetration no shallower).
+        deepest overlap plus room penetration less than :data:`STALL_PROGRESS`
+        of it shallower), and they push no pair that is only inside the
+        clearance while nothing overlaps.
     template_stiffness, wall_stiffness : float in (0, 1]
     tol : float
         Depth below which a pair counts as touching, not overlapping, in the

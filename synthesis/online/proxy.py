@@ -712,7 +712,8 @@ def _band_pieces(v, f, weld, y0: float, y1: float, min_thickness: float, gap: fl
     sharing a vertex (``weld (n,)``: one id per vertex position) form one part, and parts
     whose hulls come within ``gap`` of each other join. Returns a list of
     ``(k, 2)`` hulls (each at least ``min_thickness`` wide), whose union holds
-    the clipped geometry, or None when the band holds no triangle. ``top``:
+    the clipped geometry, or None when the band holds no triangle or more than
+    :data:`MAX_PARTS` parts. ``top``:
     the band is the mesh's highest (it holds the faces lying on its top).
     """
     from scipy.sparse import coo_matrix
@@ -752,7 +753,7 @@ def _band_pieces(v, f, weld, y0: float, y1: float, min_thickness: float, gap: fl
     pts, owner = np.concatenate(pts), np.concatenate(owner)
     ids, owner = np.unique(owner, return_inverse=True)
     if len(ids) > MAX_PARTS:
-        return [None] * len(ids)  # foliage, a triangle soup: too many to be worth pieces
+        return None  # foliage, a triangle soup: too many to be worth pieces
     hulls = [_hull2d(pts[owner == k], min_thickness) for k in range(len(ids))]
     # parts that touch or nearly do (a chair's welded-apart legs and seat) are one; merged hulls
     # may reach others, so again until nothing changes
