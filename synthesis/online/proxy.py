@@ -69,7 +69,7 @@ __all__ = ["Band", "CollisionProxy", "proxy_from_mesh", "box_proxy", "to_world",
 
 FORMAT_VERSION = 1
 #: version of what proxy_from_mesh builds (bumped when its output changes: caches keyed by it rebuild)
-BUILD_VERSION = 2
+BUILD_VERSION = 3
 # Tolerances, in one place: points and lengths below _EPS metres are "the same".
 _EPS = 1e-9
 # A band hull keeps at most this many vertices: rounder hulls are simplified
@@ -82,7 +82,7 @@ _SIMPLIFY_TOL = 0.002
 #: a band becomes up to this many convex pieces where its geometry falls apart (table legs) ...
 MAX_PIECES = 6
 #: ... when the pieces' hulls cover at most this share of the band's one hull
-PIECES_SAVING = 0.5
+PIECES_SAVING = 0.65
 #: metres: parts of a band nearer each other than this make one piece
 PIECES_GAP = 0.03
 #: a band whose geometry falls into more separate parts than this keeps its one hull
