@@ -39,7 +39,9 @@ Every result is judged by code that shares nothing with the optimiser
   colliding pair or a mesh out of the room.
 
 The human layouts of the same rooms go through the same checker as a
-reference (``human``). Writes ``benchmarks/results/arrangement.json`` and prints a
+reference (``human``; for ``contact`` a pair counts as stacked when one's
+bottom is within 2 cm of the other's top and their plan hulls overlap, as
+the homes do not record what stands on what). Writes ``benchmarks/results/arrangement.json`` and prints a
 table.
 """
 
@@ -116,13 +118,27 @@ def judge(arr, meshes, tol: float = 0.01) -> dict:
 
 
 def judge_human(room, index, meshes_of, tol: float = 0.01) -> dict:
+    """The same checks on a room's own (human) layout. The homes do not say what stands on what,
+    so for ``contact`` a pair counts as stacked (left out, as the arranger's "on" pairs are) when
+    one's bottom is within 2 cm of the other's top and their plan hulls overlap."""
+    import shapely
+
+    from synthesis.online.export import object_world_mesh
     from synthesis.online.meshcheck import mesh_collisions, mesh_outside_room
 
     objs = [o for o in room.objects if o.asset_key in index and o.size[1] > 0.03 and not _primitive(o.asset_key)]
     meshes = [meshes_of(o.asset_key, o.size) for o in objs]
     pos = np.stack([o.position for o in objs])
     yaw = np.array([o.yaw for o in objs])
-    return {"pairs": len(mesh_collisions(meshes, pos, yaw, tol=tol)), "outside": len(mesh_outside_room(meshes, pos, yaw, room.floor, tol=0.02))}
+    hulls = [_hull(object_world_mesh(m[0], m[1], p, y)[0]) for m, p, y in zip(meshes, pos, yaw)]
+    top = pos[:, 1] + np.array([o.size[1] for o in objs])
+
+    def stacked(i, j):
+        return (abs(pos[i, 1] - top[j]) < 0.02 or abs(pos[j, 1] - top[i]) < 0.02) and hulls[i].intersects(hulls[j])
+
+    contact = [p for p in mesh_collisions(meshes, pos, yaw, tol=0.0) if not stacked(p[0], p[1])]
+    return {"pairs": len(mesh_collisions(meshes, pos, yaw, tol=tol)), "contact": len(contact),
+            "outside": len(mesh_outside_room(meshes, pos, yaw, room.floor, tol=0.02))}
 
 
 def _share_failed(rs):
@@ -212,7 +228,9 @@ def main(argv=None) -> int:
         "variants": {name: summary(rs) for name, rs in rows.items()},
         "mesh_ms_by_list_size": by_size(rows["mesh"]),
         "human": {"rooms": len(human), "collide": float(np.mean([h["pairs"] > 0 for h in human])),
-                  "pairs_per": float(np.mean([h["pairs"] for h in human])), "outside": float(np.mean([h["outside"] > 0 for h in human]))},
+                  "pairs_per": float(np.mean([h["pairs"] for h in human])),
+                  "contact": float(np.mean([h["contact"] > 0 for h in human])),
+                  "outside": float(np.mean([h["outside"] > 0 for h in human]))},
         "per_arrangement": rows,
         "runtime_s": time.time() - t_start,
     }
@@ -224,7 +242,7 @@ def main(argv=None) -> int:
         table.append([name, s["arrangements"], s["collide"], s["pairs_per"], s["contact"], s["outside"], s["door"],
                       s["tpl_ok"] if s["tpl_ok"] is not None else "-", s["tucked"], s["ms_median"], s["ms_p90"]])
     h = result["human"]
-    table.append(["human", h["rooms"], h["collide"], h["pairs_per"], "-", h["outside"], "-", "-", "-", "-", "-"])
+    table.append(["human", h["rooms"], h["collide"], h["pairs_per"], h["contact"], h["outside"], "-", "-", "-", "-", "-"])
     print(format_table(head, table, floatfmt="{:.2f}"))
     for name, s in result["variants"].items():
         fw, fn = s["failed_if_warned"], s["failed_if_not_warned"]
