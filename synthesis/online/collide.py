@@ -458,11 +458,12 @@ def _penetration_matrix_naive(proxies, positions, yaws, min_overlap: float = 0.0
 # --------------------------------------------------------------------------- room
 
 def _closest_on_edges(points, s0, d, dd):
-    """Closest point on the segments ``s0 + t d`` (n, 2), ``dd = |d|^2``, to each of ``points`` (k, 2):
-    (k,) distance, (k, 2) point."""
-    rel = points[:, None, :] - s0[None]  # (k, n, 2)
-    t = np.clip(np.einsum("knd,nd->kn", rel, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
-    close = s0[None] + t[..., None] * d[None]  # (k, n, 2)
+    """Closest point on the segments ``s0 + t d``, ``dd = |d|^2``, to each of ``points`` (k, 2):
+    (k,) distance, (k, 2) point. The segments are shared by all points (``s0``, ``d`` (n, 2), ``dd``
+    (n,)) or each point's own (``(k, n, 2)``, ``(k, n)``: a padded hull per point)."""
+    rel = points[:, None, :] - s0  # (k, n, 2)
+    t = np.clip(np.einsum("knd,knd->kn", rel, np.broadcast_to(d, rel.shape)) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+    close = s0 + t[..., None] * d  # (k, n, 2)
     dist = np.linalg.norm(close - points[:, None, :], axis=2)
     m = dist.argmin(axis=1)
     k = np.arange(len(points))
@@ -695,7 +696,8 @@ def _wall_measures(fl, hulls, counts, owner, verts, vband, vowner, blo, bhi, wal
     if len(rr):
         # each such vertex's distance to its hull's boundary (padding edges have zero length: their
         # point is the first vertex, never nearer than the real edges), the farthest per band
-        dist, close = _closest_on_padded(fl.ring[mm], h[rr], e[rr])
+        er = e[rr]
+        dist, close = _closest_on_edges(fl.ring[mm], h[rr], er, np.einsum("pkd,pkd->pk", er, er))
         order = np.lexsort((mm, -dist, rr))
         head = order[np.r_[True, rr[order][1:] != rr[order][:-1]]]
         far_dist = np.zeros(len(bands))
@@ -720,19 +722,6 @@ def _wall_measures(fl, hulls, counts, owner, verts, vband, vowner, blo, bhi, wal
                 if dd > depth[i]:
                     depth[i] = dd
                     push[i] = _exit_move(piece, hull, verts[vowner == i], fl)[1] if pushes else 0.0
-
-
-def _closest_on_padded(points, hulls, edges):
-    """Closest boundary point of padded hull ``hulls[p] (P, K, 2)`` (edges ``(P, K, 2)``) to each of
-    ``points (P, 2)``: ``(P,)`` distance, ``(P, 2)`` point."""
-    rel = points[:, None, :] - hulls
-    dd = np.einsum("pkd,pkd->pk", edges, edges)
-    t = np.clip(np.einsum("pkd,pkd->pk", rel, edges) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
-    close = hulls + t[..., None] * edges
-    dist = np.linalg.norm(close - points[:, None, :], axis=2)
-    k = dist.argmin(axis=1)
-    p = np.arange(len(points))
-    return dist[p, k], close[p, k]
 
 
 def rings_cross(polys, ring, eps: float = 1e-12) -> np.ndarray:
