@@ -255,7 +255,10 @@ class Arrangement:
     room : Room
         A copy of the input room holding the arranged objects (same order as
         ``items``); each object's ``extra`` says its class key, how the key
-        was found, its group and its group's dominant.
+        was found, its group and its group's dominant, and for an object
+        attached to another by :func:`attach_supported` either ``on`` (the
+        index of the object it stands on) or ``beside`` (the one it stands
+        next to, on the floor, when it did not fit on its top).
     items : list of Item
     groups : list of (k,) int arrays
         Object indices per group, the dominant first.
@@ -524,11 +527,14 @@ class Arranger:
         out = copy.copy(room)
         out.objects = []
         dominants = {int(lay.dominant) for lay, _, _ in layouts}
+        stands_on = dict(best["supports"])
         for i, it in enumerate(items):
             extra = {"key": it.key, "key_source": it.key_source, "group": int(group_of[i]), "dominant": i in dominants,
                      "proxy": it.proxy.kind}
-            if on[i] >= 0:
-                extra["on"] = int(on[i])
+            if i in stands_on:
+                extra["on"] = int(stands_on[i])
+            elif on[i] >= 0:
+                extra["beside"] = int(on[i])  # attached to it, on the floor: no contact with it is excused
             if it.donor:
                 extra["donor"] = it.donor
             if i in moved:

@@ -30,8 +30,9 @@ Position-based dynamics projects each constraint in turn, a few iterations
 
 Inverse mass is ``1 / footprint area`` (a bed moves less than its lamp).
 The last ``settle`` iterations project collision and room constraints only,
-so the result is as collision-free as the room allows; what is left is
-reported, never hidden.
+then single short moves free the pairs still a little inside each other
+(``_polish``), so the result is as collision-free as the room allows; what
+is left is reported, never hidden.
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ import numpy as np
 from ..learn.graph import relative_transform
 from ..learn.walls import inward_normals
 from ..room import shoelace_area, wrap_angle
-from .collide import near_boundary, penetration_matrix, room_penetrations
+from .collide import cross_penetration, near_boundary, penetration_matrix, room_penetrations
 from .groups import apply_relative
 
 __all__ = ["keep_on_top", "TemplateConstraint", "WallConstraint", "SolveReport", "solve", "template_cost", "orientation_gap",
@@ -58,6 +59,14 @@ CLEARANCE = 0.004
 #: got less than the share STALL_PROGRESS of it shallower over the last STALL_WINDOW of them
 STALL_WINDOW = 8
 STALL_PROGRESS = 0.1
+
+#: metres: the gap a polishing move leaves between a pair it separates (:func:`_polish`)
+POLISH_GAP = 0.0005
+#: at most this many passes of polishing moves over the pairs the settling left overlapping
+POLISH_ROUNDS = 6
+#: directions, and the longest move (metres), a polishing move tries besides the pair's normal
+POLISH_DIRECTIONS = 16
+POLISH_REACH = 0.02
 
 
 def orientation_gap(a, b):
@@ -171,7 +180,9 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
         when the pushes stall (:data:`STALL_WINDOW` iterations that got the
         deepest overlap plus room penetration less than :data:`STALL_PROGRESS`
         of it shallower), and they push no pair that is only inside the
-        clearance while nothing overlaps.
+        clearance while nothing overlaps. The pairs still overlapping after
+        them are then freed by single short moves where one exists
+        (:func:`_polish`); ``max_extra=0`` skips that too.
     template_stiffness, wall_stiffness : float in (0, 1]
     tol : float
         Depth below which a pair counts as touching, not overlapping, in the
@@ -259,6 +270,8 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
         trail.append(deepest + room_depth)
         if len(trail) > STALL_WINDOW and min(trail[-STALL_WINDOW:]) > (1.0 - STALL_PROGRESS) * trail[-STALL_WINDOW - 1]:
             break  # stalled: the last iterations got it hardly shallower (jammed; more would not help)
+    if max_extra > 0:
+        _polish(pos, yaw, proxies, floor, obstacles, w, supports, sizes)
     cost, err = template_cost(pos, yaw, templates)
     depth, _ = penetration_matrix(proxies, pos, yaw)
     over = [(i, j, float(depth[i, j])) for i in range(n) for j in range(i + 1, n) if depth[i, j] > tol]
@@ -299,6 +312,96 @@ def _project_collisions(pos, yaw, proxies, w, tol, pinned=None, margin: float = 
         pos[i, [0, 2]] -= push * (wi / wsum)
         moved += int(depth[i, j] > margin + 1e-9)
     return moved, deepest
+
+
+def _polish(pos, yaw, proxies, floor, obstacles, w, supports=(), sizes=None) -> int:
+    """Free the pairs the settling left overlapping (a few millimetres, typically), one small move at a time.
+
+    The settling loop pushes every overlapping pair at once and stops when the
+    pushes stall; pairs caught beside a jam stay a little inside each other,
+    which a collision checker with no tolerance counts. Here, deepest pair
+    first, one object of the pair (the lighter first; neither when it
+    carries another or is fixed; one standing on another only within the
+    top's limits :func:`keep_on_top` sets) tries short moves: along
+    the pair's normal by the depth plus :data:`POLISH_GAP` and twice that,
+    then in :data:`POLISH_DIRECTIONS` directions by up to :data:`POLISH_REACH`.
+    A move must leave the object no deeper in the walls or an opening's
+    clearance than it was (or 1e-4 m), push it into nothing that cannot move
+    (fixed or carrying another), and cut the sum of its
+    overlaps (by at least 0.1 mm); the shortest move that frees
+    it of everything is kept, else the one that leaves it least overlapping
+    (a neighbour it now touches is moved in the next round: two plants
+    between a cabinet and a wall). Every kept move lowers the sum of all
+    overlaps, so the rounds (:data:`POLISH_ROUNDS`) cannot cycle; a pair no
+    move frees stays as it is, and is reported.
+    Works in place; returns the number of moves kept.
+    """
+    n = len(pos)
+    tied = np.zeros(n, dtype=bool)  # carries another: stays
+    rests = {}  # i stands on rests[i]: moves only where keep_on_top would leave it
+    for i, j in supports:
+        tied[int(j)] = True
+        rests[int(i)] = int(j)
+    angles = np.linspace(0.0, 2.0 * np.pi, POLISH_DIRECTIONS, endpoint=False)
+    ring = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    kept = 0
+    for _ in range(POLISH_ROUNDS):
+        depth, normal = penetration_matrix(proxies, pos, yaw)
+        ii, jj = np.nonzero(np.triu(depth > 1e-9, 1))
+        if len(ii) == 0:
+            break
+        changed = False
+        for r in np.argsort(-depth[ii, jj], kind="stable"):
+            i, j = int(ii[r]), int(jj[r])
+            if depth[i, j] <= 1e-9:
+                continue  # freed by an earlier move of this round
+            base = depth[i, j] + POLISH_GAP
+            for k, sign in sorted(((j, 1.0), (i, -1.0)), key=lambda x: -w[x[0]]):
+                if w[k] <= 0 or tied[k]:
+                    continue
+                steps = [sign * normal[i, j] * base, sign * normal[i, j] * 2.0 * base]
+                for reach in np.unique(np.clip([base, 2.0 * base, 0.005, 0.01, POLISH_REACH], 0.0, POLISH_REACH)):
+                    steps.extend(ring * reach)
+                steps = np.asarray(steps)
+                cand = np.repeat(pos[k:k + 1], len(steps), axis=0)
+                cand[:, [0, 2]] += steps
+                others = np.flatnonzero(np.arange(n) != k)
+                d1 = cross_penetration([proxies[k]] * len(cand), cand, np.full(len(cand), yaw[k]),
+                                       [proxies[o] for o in others], pos[others], yaw[others])
+                r0 = room_penetrations([proxies[k]], pos[k:k + 1], yaw[k:k + 1], floor, obstacles, pushes=False)[0][0]
+                r1 = room_penetrations([proxies[k]] * len(cand), cand, np.full(len(cand), yaw[k]), floor, obstacles,
+                                       pushes=False)[0]
+                now = float(depth[k, others].sum())
+                total = d1.sum(axis=1)
+                # a move may push into a movable neighbour by less than it frees (the next round moves that one):
+                # the sum of this object's overlaps falls, and so the room's
+                ok = (total < now - 1e-4) & (r1 <= max(r0, 1e-4)) & \
+                    ~((d1 > 1e-9) & (tied | (w <= 0))[others][None, :]).any(axis=1)
+                if k in rests:
+                    ok &= _on_top(cand, rests[k], k, pos, yaw, sizes)
+                if not ok.any():
+                    continue
+                clean = ok & (total <= 1e-9)
+                pick = np.flatnonzero(clean if clean.any() else ok)
+                c = int(pick[np.lexsort((np.linalg.norm(steps[pick], axis=1), total[pick]))[0]])
+                pos[k] = cand[c]
+                depth, normal = penetration_matrix(proxies, pos, yaw)
+                kept += 1
+                changed = True
+                break
+        if not changed:
+            break
+    return kept
+
+
+def _on_top(cand, j, i, pos, yaw, sizes) -> np.ndarray:
+    """``(c,)`` bool: candidate positions ``cand (c, 3)`` of object i that :func:`keep_on_top` would leave
+    where they are on its support j (centre over j's top, half extents inside it where they fit)."""
+    if sizes is None:
+        return np.zeros(len(cand), dtype=bool)
+    local = relative_transform(pos[j], yaw[j], cand, np.full(len(cand), yaw[i]))[:, [0, 2]]
+    lim = np.maximum((np.asarray(sizes[j])[[0, 2]] - np.asarray(sizes[i])[[0, 2]]) / 2.0, 0.0)
+    return (np.abs(local) <= lim + 1e-9).all(axis=1)
 
 
 def keep_on_top(pos, yaw, supports, sizes) -> None:

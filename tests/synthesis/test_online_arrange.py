@@ -164,10 +164,15 @@ def test_solver_leaves_a_clearance_between_neighbours():
     pos, yaw, rep = solve(*start, prox, floor, iterations=10, settle=10)
     gap = shapely.Polygon(_fp(pos[0], yaw[0])).distance(shapely.Polygon(_fp(pos[1], yaw[1])))
     assert gap >= CLEARANCE / 2 - 1e-9 and not rep.overlaps
-    # without a clearance the old rule: 4 mm is under the touching tolerance (5 mm), left as it is
-    pos, yaw, rep = solve(*start, prox, floor, iterations=10, settle=10, clearance=0.0)
+    # without a clearance and without the extra passes (no polishing either) the old rule:
+    # 4 mm is under the touching tolerance (5 mm), left as it is
+    pos, yaw, rep = solve(*start, prox, floor, iterations=10, settle=10, clearance=0.0, max_extra=0)
     a, b = shapely.Polygon(_fp(pos[0], yaw[0])), shapely.Polygon(_fp(pos[1], yaw[1]))
     assert a.intersection(b).area > 0.003 and not rep.overlaps
+    # with them, the polishing moves free the pair all the same
+    pos, yaw, rep = solve(*start, prox, floor, iterations=10, settle=10, clearance=0.0)
+    a, b = shapely.Polygon(_fp(pos[0], yaw[0])), shapely.Polygon(_fp(pos[1], yaw[1]))
+    assert a.distance(b) > 0 and rep.max_overlap == 0.0
 
 
 def test_solver_stops_settling_when_a_jam_stalls_and_reports_it():
@@ -184,6 +189,29 @@ def test_solver_stops_settling_when_a_jam_stalls_and_reports_it():
     pos, yaw, rep = solve([[1.0, 0, 1.0], [1.4, 0, 1.2]], [0.0, 0.0], prox, np.array([[0, 0], [4, 0], [4, 4], [0, 4]], float),
                           iterations=1, settle=1, max_extra=200)
     assert not rep.overlaps
+
+
+def test_polishing_frees_a_chain_one_move_at_a_time_and_never_into_a_wall():
+    from synthesis.online.pbd import POLISH_REACH, _polish
+
+    floor = np.array([[0, 0], [10, 0], [10, 4], [0, 4]], dtype=float)
+    prox = [box_proxy([1, 1, 1])] * 3
+    yaw = np.zeros(3)
+    w = np.array([0.0, 1.0, 1.0])  # 0 is fixed
+    # fixed 0 | 1 overlaps it by 2 mm | 2 sits 1.5 mm left of 1: no single move of 1 is free,
+    # but 1 can move into 2 by less than it frees, and then 2 moves left
+    start = np.array([[2.9995, 0, 2.0], [2.0015, 0, 2.0], [1.0, 0, 2.0]])
+    pos = start.copy()
+    kept = _polish(pos, yaw, prox, floor, (), w)
+    fps = [shapely.Polygon(_fp(p, 0.0)) for p in pos]
+    assert kept >= 2 and np.array_equal(pos[0], start[0])
+    assert min(fps[0].distance(fps[1]), fps[1].distance(fps[2])) > 1e-4  # clear, not merely touching
+    assert np.abs(pos - start).max() <= 2 * POLISH_REACH and pos[2, 0] < start[2, 0]
+    # the same with 2 against the wall: no move frees 1 without pushing 2 into the wall or 1 into
+    # the fixed 0, so nothing moves (and the overlap stays for the report)
+    start = np.array([[2.498, 0, 2.0], [1.499, 0, 2.0], [0.5, 0, 2.0]])  # 1 mm into each neighbour
+    pos = start.copy()
+    assert _polish(pos, yaw, prox, floor, (), w) == 0 and np.array_equal(pos, start)
 
 
 def _fp(p, y):
@@ -331,6 +359,18 @@ def test_lamps_stand_on_their_nightstands_in_the_arrangement():
         assert shapely.Polygon(under.footprint()).contains(shapely.Point(lamp.position[[0, 2]]))
     assert all(o.position[1] == 0.0 for o in objs[:3])
     _check_clean(arr)
+
+
+def test_an_object_attached_but_not_on_top_says_beside_not_on():
+    # two 0.3 m lamps do not fit side by side on the one 0.4 m nightstand: one goes on it, one beside it
+    arr = Arranger(_lamp_priors()).arrange(_room(), ["bed", "nightstand", "lamp:0.3x0.4x0.3", "lamp:0.3x0.4x0.3"], seed=0)
+    lamps = arr.room.objects[2:]
+    assert sorted(("on" in o.extra, "beside" in o.extra) for o in lamps) == [(False, True), (True, False)]
+    for o in lamps:
+        if "on" in o.extra:
+            assert o.position[1] == pytest.approx(arr.room.objects[o.extra["on"]].size[1])
+        else:
+            assert o.extra["beside"] in (0, 1) and o.position[1] == 0.0  # on the floor, by the bed or the nightstand
 
 
 def test_mounted_and_ceiling_items_keep_their_height(priors):
