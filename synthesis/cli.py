@@ -460,7 +460,7 @@ def arrange_cmd(
     out.print(f"solver: {sv['iterations']} iterations, template cost {sv['template_cost']:.2f}, deepest overlap "
                   f"{sv['max_overlap_m'] * 100:.1f} cm, deepest outside/opening {sv['max_outside_m'] * 100:.1f} cm; "
                   f"{summary['timings_ms']['total']:.0f} ms (arranging {summary['timings_ms']['total'] - summary['timings_ms']['resolve']:.0f} ms)")
-    for w in result.warnings:
+    for w in result.warnings + result.problems:
         err.print(f"furnish: warning: {w}", highlight=False, markup=False)
     if image:
         meshes = {id(o): it.mesh for it, o in zip(result.items, result.room.objects)}

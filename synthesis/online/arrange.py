@@ -37,8 +37,8 @@ from .items import Item, resolve_items
 from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
 from .placement import AGAINST_WALL, box_clean, group_poses, place_group, sample_wall_poses
 
-__all__ = ["Arranger", "Arrangement", "attach_supported", "choose_anchor", "crowding_warnings", "SUPPORTED_HEIGHT",
-           "CROWDED_SHARE"]
+__all__ = ["Arranger", "Arrangement", "attach_supported", "choose_anchor", "crowding_warnings", "residual_problems",
+           "SUPPORTED_HEIGHT", "CROWDED_SHARE"]
 
 #: metres: an object whose templates put it this high above a partner stands on furniture (a lamp on a nightstand)
 SUPPORTED_HEIGHT = 0.15
@@ -272,7 +272,13 @@ class Arrangement:
         Draws made: the first whose solver left no overlap and nothing outside
         the room, else the best of ``Arranger.restarts``.
     warnings : list of str
-        A furniture list too large for the room (:func:`crowding_warnings`).
+        A furniture list too large for the room (:func:`crowding_warnings`),
+        known before arranging.
+    problems : list of str
+        What the arrangement left wrong, in plain words: pairs whose proxies
+        still overlap beyond the solver's touching tolerance, objects more
+        than :data:`CLEAN_TOL` out of the room or in an opening's clearance
+        (:func:`residual_problems`); empty when it is clean.
     """
 
     room: Room
@@ -283,6 +289,7 @@ class Arrangement:
     timings_ms: dict = field(default_factory=dict)
     attempts: int = 1
     warnings: list = field(default_factory=list)
+    problems: list = field(default_factory=list)
 
     @property
     def positions(self) -> np.ndarray:
@@ -315,8 +322,36 @@ class Arrangement:
                        "overlaps": [[int(i), int(j), round(d, 4)] for i, j, d in rep.overlaps]},
             "attempts": self.attempts,
             "warnings": list(self.warnings),
+            "problems": list(self.problems),
             "timings_ms": {k: round(v, 2) for k, v in self.timings_ms.items()},
         }
+
+
+def residual_problems(report, outside, names) -> list:
+    """Plain-language list of what an arrangement left wrong.
+
+    Parameters
+    ----------
+    report : SolveReport
+        Its ``overlaps`` (pairs beyond the touching tolerance) are listed.
+    outside : (n,) float
+        Each object's depth out of the room or into an opening's clearance,
+        metres (:func:`synthesis.online.collide.room_penetrations`); those
+        beyond :data:`CLEAN_TOL` are listed.
+    names : list of str
+        Item names; each message gives the item's index too (two chairs).
+
+    Returns
+    -------
+    list of str
+    """
+    tag = [f"item {i} ({n})" for i, n in enumerate(names)]
+    out = [f"{tag[i]} and {tag[j]} still overlap by {d * 100:.1f} cm" for i, j, d in report.overlaps]
+    out += [f"{tag[i]} stands {outside[i] * 100:.1f} cm out of the room or inside a door's or window's clearance"
+            for i in np.flatnonzero(np.asarray(outside) > CLEAN_TOL)]
+    if out:
+        out.append("the list does not fit as arranged: try another seed, fewer or smaller items, or a larger room")
+    return out
 
 
 class Arranger:
@@ -544,6 +579,9 @@ class Arranger:
         ms = lambda a, b: (b - a) * 1000.0
         timings = {"resolve": ms(t0, t1), **spent, "total": ms(t0, t4)}
         standing = (on < 0) & (setup["mount"] <= 0.0)
-        warnings = crowding_warnings(room.floor, setup["sizes"], standing, [it.name or it.spec for it in items])
+        names = [it.name or it.spec for it in items]
+        warnings = crowding_warnings(room.floor, setup["sizes"], standing, names)
+        outside = room_penetrations(setup["proxies"], pos, yaw, room.floor, setup["obstacles"], pushes=False)[0]
+        problems = residual_problems(rep, outside, names)
         return Arrangement(out, items, [order for _, order, _ in layouts], rep, seed, timings, attempts=best["attempt"] + 1,
-                           warnings=warnings)
+                           warnings=warnings, problems=problems)

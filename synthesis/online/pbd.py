@@ -63,10 +63,14 @@ STALL_PROGRESS = 0.1
 #: metres: the gap a polishing move leaves between a pair it separates (:func:`_polish`)
 POLISH_GAP = 0.0005
 #: at most this many passes of polishing moves over the pairs the settling left overlapping
-POLISH_ROUNDS = 6
+POLISH_ROUNDS = 20
 #: directions, and the longest move (metres), a polishing move tries besides the pair's normal
 POLISH_DIRECTIONS = 16
 POLISH_REACH = 0.02
+#: metres: pairs deeper than this are left to the repair (no move within reach frees them)
+POLISH_DEPTH = 0.01
+#: objects tried at most per solve (each a batch of candidate moves): a jammed crowded room stops there
+POLISH_TRIALS = 48
 
 
 def orientation_gap(a, b):
@@ -325,6 +329,8 @@ def _polish(pos, yaw, proxies, floor, obstacles, w, supports=(), sizes=None) -> 
     top's limits :func:`keep_on_top` sets) tries short moves: along
     the pair's normal by the depth plus :data:`POLISH_GAP` and twice that,
     then in :data:`POLISH_DIRECTIONS` directions by up to :data:`POLISH_REACH`.
+    Pairs deeper than :data:`POLISH_DEPTH` are not tried, nor more than
+    :data:`POLISH_TRIALS` objects in all (a jammed crowded room).
     A move must leave the object no deeper in the walls or an opening's
     clearance than it was (or 1e-4 m), push it into nothing that cannot move
     (fixed or carrying another), and cut the sum of its
@@ -344,10 +350,10 @@ def _polish(pos, yaw, proxies, floor, obstacles, w, supports=(), sizes=None) -> 
         rests[int(i)] = int(j)
     angles = np.linspace(0.0, 2.0 * np.pi, POLISH_DIRECTIONS, endpoint=False)
     ring = np.stack([np.cos(angles), np.sin(angles)], axis=1)
-    kept = 0
+    kept, trials = 0, 0
     for _ in range(POLISH_ROUNDS):
         depth, normal = penetration_matrix(proxies, pos, yaw)
-        ii, jj = np.nonzero(np.triu(depth > 1e-9, 1))
+        ii, jj = np.nonzero(np.triu((depth > 1e-9) & (depth <= POLISH_DEPTH), 1))
         if len(ii) == 0:
             break
         changed = False
@@ -357,11 +363,12 @@ def _polish(pos, yaw, proxies, floor, obstacles, w, supports=(), sizes=None) -> 
                 continue  # freed by an earlier move of this round
             base = depth[i, j] + POLISH_GAP
             for k, sign in sorted(((j, 1.0), (i, -1.0)), key=lambda x: -w[x[0]]):
-                if w[k] <= 0 or tied[k]:
+                if w[k] <= 0 or tied[k] or trials >= POLISH_TRIALS:
                     continue
+                trials += 1
                 steps = [sign * normal[i, j] * base, sign * normal[i, j] * 2.0 * base]
-                for reach in np.unique(np.clip([base, 2.0 * base, 0.005, 0.01, POLISH_REACH], 0.0, POLISH_REACH)):
-                    steps.extend(ring * reach)
+                for reach in np.unique(np.clip([base, 2.0 * base, 0.005, 0.01, POLISH_REACH], base, POLISH_REACH)):
+                    steps.extend(ring * reach)  # shorter moves cannot free the pair: its depth is the shortest way out
                 steps = np.asarray(steps)
                 cand = np.repeat(pos[k:k + 1], len(steps), axis=0)
                 cand[:, [0, 2]] += steps

@@ -122,6 +122,11 @@ def test_crowded_rooms_and_oversized_items_are_warned_about(priors):
     small = _room(((0, 0), (4, 0), (4, 4), (0, 4)), door=False)
     got = arr.arrange(small, ["crate:1.2x0.8x1.2"] * 14, seed=0)
     assert len(got.warnings) == 1 and "covers 20.2 m2 of a 16.0 m2 floor" in got.warnings[0]
+    # and what the arrangement then leaves wrong is listed too, pair by pair, as the report has it
+    assert len(got.report.overlaps) > 0 and got.summary()["problems"] == got.problems
+    assert sum("still overlap by" in p for p in got.problems) == len(got.report.overlaps)
+    assert "does not fit as arranged" in got.problems[-1]
+    assert Arranger(priors).arrange(_room(), ITEMS, seed=0).problems == []
     # a 5 m bed does not fit a 4 x 4 room in any quarter turn; a 3.9 x 0.5 m one does
     got = arr.arrange(small, ["bed:5.0x0.5x0.6", "bed:3.9x0.5x0.5"], seed=0)
     assert len(got.warnings) == 1 and "larger than the floor" in got.warnings[0] and "5.00 x 0.60" in got.warnings[0]
@@ -289,6 +294,9 @@ def test_cli_arrange_writes_json_png_glb(priors, tmp_path):
                                    "--out", str(out / "b.json")])
     assert res.exit_code == 0 and "warning" in res.output and "larger than the floor" in res.output, res.output
     assert "larger than the floor" in json.loads((out / "b.json").read_text())["arrangement"]["warnings"][0]
+    # and is said to stand out of the room once arranged
+    assert "out of the room" in res.output and "does not fit as arranged" in res.output, res.output
+    assert json.loads((out / "b.json").read_text())["arrangement"]["problems"]
 
 
 # -- supported objects, the anchor, mounting heights ------------------------------------
