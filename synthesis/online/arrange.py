@@ -37,8 +37,8 @@ from .items import Item, resolve_items
 from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
 from .placement import AGAINST_WALL, box_clean, group_poses, place_group, sample_wall_poses
 
-__all__ = ["Arranger", "Arrangement", "attach_supported", "choose_anchor", "crowding_warnings", "residual_problems",
-           "SUPPORTED_HEIGHT", "CROWDED_SHARE"]
+__all__ = ["Arranger", "Arrangement", "attach_supported", "choose_anchor", "crowding_warnings", "pose_warnings",
+           "residual_problems", "SUPPORTED_HEIGHT", "CROWDED_SHARE"]
 
 #: metres: an object whose templates put it this high above a partner stands on furniture (a lamp on a nightstand)
 SUPPORTED_HEIGHT = 0.15
@@ -272,8 +272,9 @@ class Arrangement:
         Draws made: the first whose solver left no overlap and nothing outside
         the room, else the best of ``Arranger.restarts``.
     warnings : list of str
-        A furniture list too large for the room (:func:`crowding_warnings`),
-        known before arranging.
+        What is known before arranging: mesh files whose recovered pose is
+        unsure (:func:`pose_warnings`), a furniture list too large for the
+        room (:func:`crowding_warnings`).
     problems : list of str
         What the arrangement left wrong, in plain words: pairs whose proxies
         still overlap beyond the solver's touching tolerance, objects more
@@ -312,7 +313,7 @@ class Arrangement:
                  "donor": it.donor, "proxy": it.proxy.kind, "bands": len(it.proxy.bands),
                  "group": int(o.extra["group"]), "dominant": bool(o.extra["dominant"]),
                  "position": [round(float(x), 4) for x in o.position], "yaw": round(float(o.yaw), 4),
-                 "size": [round(float(x), 4) for x in o.size]}
+                 "size": [round(float(x), 4) for x in o.size], "pose": it.extra.get("pose")}
                 for it, o in zip(self.items, self.room.objects)
             ],
             "groups": [[int(i) for i in g] for g in self.groups],
@@ -325,6 +326,25 @@ class Arrangement:
             "problems": list(self.problems),
             "timings_ms": {k: round(v, 2) for k, v in self.timings_ms.items()},
         }
+
+
+def pose_warnings(items) -> list:
+    """A warning per mesh-file item whose recovered pose is unsure (:attr:`index.pose.Pose.sure`).
+
+    A new mesh's up axis and front are chosen by the shape index
+    (:meth:`index.store.AssetIndex.posed_query_asset`); below the confidence
+    that makes a pose "sure" about a third of them are wrong (a chair on its
+    back stands in the room as one), so the user is told which, and how to
+    fix it.
+    """
+    out = []
+    for it in items:
+        p = it.extra.get("pose") or {}
+        if p.get("method") == "index-vote" and not p.get("sure", True):
+            out.append(f"{it.spec}: its pose was recovered with low confidence (up {p.get('up')}, front {p.get('front')}, "
+                       f"confidence {p.get('confidence', 0.0):.2f}): check the render, or add it with 'furnish add "
+                       f"--up/--front' and arrange its id")
+    return out
 
 
 def residual_problems(report, outside, names) -> list:
@@ -580,7 +600,7 @@ class Arranger:
         timings = {"resolve": ms(t0, t1), **spent, "total": ms(t0, t4)}
         standing = (on < 0) & (setup["mount"] <= 0.0)
         names = [it.name or it.spec for it in items]
-        warnings = crowding_warnings(room.floor, setup["sizes"], standing, names)
+        warnings = pose_warnings(items) + crowding_warnings(room.floor, setup["sizes"], standing, names)
         outside = room_penetrations(setup["proxies"], pos, yaw, room.floor, setup["obstacles"], pushes=False)[0]
         problems = residual_problems(rep, outside, names)
         return Arrangement(out, items, [order for _, order, _ in layouts], rep, seed, timings, attempts=best["attempt"] + 1,

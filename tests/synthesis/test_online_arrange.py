@@ -139,6 +139,19 @@ def test_crowded_rooms_and_oversized_items_are_warned_about(priors):
     assert len(crowding_warnings(diamond, [[3.0, 1, 0.4]], [True])) == 1
 
 
+def test_unsure_poses_of_new_meshes_are_warned_about(priors):
+    from synthesis.online.items import resolve_items
+
+    items = resolve_items(["bed", "nightstand", "chair"], priors)
+    items[0].extra["pose"] = {"up": "+z", "front": "-x", "confidence": 0.01, "sure": False, "method": "index-vote"}
+    items[1].extra["pose"] = {"up": "+y", "front": "+z", "confidence": 0.30, "sure": True, "method": "index-vote"}
+    items[2].extra["pose"] = {"up": "+y", "front": "+z", "confidence": 1.0, "sure": True, "method": "given"}
+    arr = Arranger(priors).arrange(_room(), items, seed=0)
+    pose = [w for w in arr.warnings if "pose" in w]
+    assert len(pose) == 1 and pose[0].startswith("bed:") and "up +z, front -x" in pose[0] and "--up/--front" in pose[0]
+    assert arr.summary()["objects"][0]["pose"]["sure"] is False
+
+
 def test_solver_separates_pushes_inside_and_pulls_to_templates():
     floor = np.array([[0, 0], [4, 0], [4, 4], [0, 4]], dtype=float)
     prox = [box_proxy([1, 1, 1]), box_proxy([1, 1, 1])]
