@@ -62,10 +62,12 @@ CEILING_LABELS = ("ceiling light", "ceiling lamp", "ceiling fan")
 
 def _mount_height(item, room) -> float:
     """Height of an item's bottom above the floor: its catalogue elevation, a ceiling
-    light's ``room.height - its height`` when it has none, else 0."""
+    light's ``room.height - its height`` when it has none, else 0. A "ceiling light"
+    taller than half the room stands on the floor (a 1.8 m floor uplight, labelled by
+    its name, hung 0.7 m above the floor)."""
     if item.elevation > 0:
         return float(item.elevation)
-    if item.label in CEILING_LABELS:
+    if item.label in CEILING_LABELS and float(item.size[1]) <= float(room.height) / 2.0:
         return max(float(room.height) - float(item.size[1]), 0.0)
     return 0.0
 
@@ -91,7 +93,7 @@ def choose_anchor(group, adj, sizes, rng) -> int:
     return int(big[0]) if len(big) == 1 else int(rng.choice(big))
 
 
-def attach_supported(adj, sizes, look, rng):
+def attach_supported(adj, sizes, look, rng, mounted=None):
     """Make objects that stand on furniture leaves of one floor object.
 
     ``M_adj`` relates classes, so two desk lamps are adjacent to the bed,
@@ -104,7 +106,9 @@ def attach_supported(adj, sizes, look, rng):
     whose footprint holds most of the template's samples (the lamp stands
     *on* it), else any adjacent one; among those the one with the fewest
     supported objects attached so far, ties drawn by ``rng``. An object
-    goes on top only if its footprint fits on the support's top and the
+    goes on top only if it has no mounting height of its own (``mounted``:
+    a wall radiator whose templates, borrowed from a wall TV, put it on a
+    dresser stays on its wall), its footprint fits on the support's top and the
     objects already there leave room (:data:`TOP_FILL` of the top area,
     and all of them side by side in a row across the top: :func:`_fit_in_a_row`);
     otherwise it stands on the floor beside the support it was attached to
@@ -117,6 +121,10 @@ def attach_supported(adj, sizes, look, rng):
     sizes : (n, 3) float
     look : TemplateLookup
     rng : numpy Generator
+    mounted : (n,) bool, optional
+        Objects with a mounting height of their own (a radiator, a wall
+        cabinet): attached like the others, but never put on a top; they
+        keep their height beside the object they are attached to.
 
     Returns
     -------
@@ -131,6 +139,7 @@ def attach_supported(adj, sizes, look, rng):
     """
     adj = np.asarray(adj, dtype=bool)
     n = len(adj)
+    mounted = np.zeros(n, dtype=bool) if mounted is None else np.asarray(mounted, dtype=bool)
     supported = np.zeros(n, dtype=bool)
     rests = np.zeros((n, n), dtype=bool)  # rests[i, j]: i stands on j
     for i in range(n):
@@ -156,8 +165,9 @@ def attach_supported(adj, sizes, look, rng):
             continue  # related only to other supported objects: a group of its own
         fits = np.array([_fits_on(sizes[i], sizes[j]) and free_top[j] >= sizes[i][0] * sizes[i][2]
                          and _fit_in_a_row(tops.get(int(j), []) + [sizes[i]], sizes[j]) for j in floor_nb])
-        room = rests[i, floor_nb] & fits
-        pick = floor_nb[room] if room.any() else floor_nb
+        room = rests[i, floor_nb] & fits & ~mounted[i]
+        near = rests[i, floor_nb] if mounted[i] else room  # a mounted object still goes with what it hangs over
+        pick = floor_nb[near] if near.any() else floor_nb
         least = pick[load[pick] == load[pick].min()]
         j = int(least[rng.integers(len(least))])
         out[i, j] = out[j, i] = True
@@ -437,7 +447,7 @@ class Arranger:
         """One draw of the whole stage (groups, placement, solver) with ``rng``."""
         t1 = time.perf_counter()
         keys, sizes, proxies, look, obstacles = (setup[k] for k in ("keys", "sizes", "proxies", "look", "obstacles"))
-        adj, on, top = attach_supported(setup["adj"], sizes, look, rng)
+        adj, on, top = attach_supported(setup["adj"], sizes, look, rng, mounted=setup["mount"] > 0)
         # every bottom's height above the floor is known: floor 0, mounted (catalogue elevation), on a top
         heights = setup["mount"].copy()
         heights[top] = heights[on[top]] + sizes[on[top], 1]  # a lamp on its nightstand: on its top

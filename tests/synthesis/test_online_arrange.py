@@ -348,6 +348,9 @@ def test_lamps_become_leaves_on_nightstands_and_the_bed_anchors():
         assert pruned[0, 1] and pruned[1, 2]  # floor relations kept
         # the bed (largest footprint) anchors the group, though nightstands have as many relations
         assert choose_anchor(np.array([0, 1, 2]), pruned, sizes, np.random.default_rng(seed)) == 0
+        # lamps with a mounting height of their own (wall lamps) are attached the same way, never put on top
+        _, on_m, top_m = attach_supported(adj, sizes, look, np.random.default_rng(seed), mounted=np.arange(5) >= 3)
+        assert not top_m.any() and sorted(on_m[3:].tolist()) == [1, 2]
 
 
 def test_two_pots_do_not_share_a_small_bedside_table():
@@ -392,6 +395,16 @@ def test_an_object_attached_but_not_on_top_says_beside_not_on():
             assert o.position[1] == pytest.approx(arr.room.objects[o.extra["on"]].size[1])
         else:
             assert o.extra["beside"] in (0, 1) and o.position[1] == 0.0  # on the floor, by the bed or the nightstand
+
+
+def test_a_tall_ceiling_light_stands_on_the_floor():
+    from synthesis.online.arrange import _mount_height
+    from synthesis.online.items import Item
+
+    room = Room("r", np.array([[0, 0], [4, 0], [4, 4], [0, 4]], float), height=2.5)
+    pendant = Item("p", "p", "Pendant", "ceiling light", np.array([0.6, 0.8, 0.6]))
+    uplight = Item("u", "u", "Floor uplight", "ceiling light", np.array([0.33, 1.81, 0.33]))
+    assert _mount_height(pendant, room) == pytest.approx(1.7) and _mount_height(uplight, room) == 0.0
 
 
 def test_mounted_and_ceiling_items_keep_their_height(priors):
