@@ -25,7 +25,7 @@ from synthesis.online.items import parse_box
 from synthesis.online.pbd import TemplateConstraint, WallConstraint, solve
 from synthesis.online.placement import sample_wall_poses
 from synthesis.online.proxy import box_proxy
-from synthesis.room import Opening, Room
+from synthesis.room import Opening, Room, box_corners
 from test_online_groups import _rooms
 
 ITEMS = ["bed", "nightstand", "nightstand", "desk", "chair", "plant"]
@@ -230,6 +230,33 @@ def test_polishing_frees_a_chain_one_move_at_a_time_and_never_into_a_wall():
     start = np.array([[2.498, 0, 2.0], [1.499, 0, 2.0], [0.5, 0, 2.0]])  # 1 mm into each neighbour
     pos = start.copy()
     assert _polish(pos, yaw, prox, floor, (), w) == 0 and np.array_equal(pos, start)
+
+
+def test_polishing_moves_an_object_on_a_top_only_within_the_top():
+    from synthesis.online.pbd import _polish
+
+    floor = np.array([[0, 0], [10, 0], [10, 4], [0, 4]], dtype=float)
+    table, lamp = [1.0, 0.5, 0.5], [0.3, 0.4, 0.3]
+    prox = [box_proxy(table), box_proxy(lamp), box_proxy(lamp)]
+    sizes = np.array([table, lamp, lamp])
+    yaw = np.zeros(3)
+    w = np.array([1.0, 10.0, 10.0])
+    supports = [(1, 0), (2, 0)]  # both lamps stand on the table (which carries them: it stays)
+    # 2 mm into each other, room to spare on the 1 m top: freed, both still over the top
+    start = np.array([[5.0, 0, 2.0], [4.851, 0.5, 2.0], [5.149, 0.5, 2.0]])
+    pos = start.copy()
+    assert _polish(pos, yaw, prox, floor, (), w, supports, sizes) >= 1 and np.array_equal(pos[0], start[0])
+    lamps = [shapely.Polygon(box_corners(p, 0.0, lamp)) for p in pos[1:]]
+    assert lamps[0].distance(lamps[1]) > 0
+    top = shapely.Polygon(box_corners(pos[0], 0.0, table)).buffer(1e-9)
+    assert all(top.contains(b) for b in lamps)
+    # a 0.6 x 0.3 m top: one lamp at its left end, the other 2 mm into it and 1.5 mm from the right
+    # end; every way out leaves the top, so nothing moves
+    small = [0.6, 0.5, 0.3]
+    prox[0], sizes[0] = box_proxy(small), small
+    start = np.array([[5.0, 0, 2.0], [4.85, 0.5, 2.0], [5.1485, 0.5, 2.0]])
+    pos = start.copy()
+    assert _polish(pos, yaw, prox, floor, (), w, supports, sizes) == 0 and np.array_equal(pos, start)
 
 
 def _fp(p, y):
