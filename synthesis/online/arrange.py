@@ -339,7 +339,8 @@ class Arrangement:
 
 
 def pose_warnings(items) -> list:
-    """A warning per mesh-file item whose recovered pose is unsure (:attr:`index.pose.Pose.sure`).
+    """A warning per item whose recovered pose is unsure (:attr:`index.pose.Pose.sure`): a mesh file, or an
+    indexed model that ``furnish add`` posed without ``--up/--front``.
 
     A new mesh's up axis and front are chosen by the shape index
     (:meth:`index.store.AssetIndex.posed_query_asset`); below the confidence
@@ -352,8 +353,8 @@ def pose_warnings(items) -> list:
         p = it.extra.get("pose") or {}
         if p.get("method") == "index-vote" and not p.get("sure", True):
             out.append(f"{it.spec}: its pose was recovered with low confidence (up {p.get('up')}, front {p.get('front')}, "
-                       f"confidence {p.get('confidence', 0.0):.2f}): check the render, or add it with 'furnish add "
-                       f"--up/--front' and arrange its id")
+                       f"confidence {p.get('confidence', 0.0):.2f}): check the render; if it is wrong, add the file with "
+                       f"'furnish add --up AXIS --front AXIS' and arrange its id")
     return out
 
 

@@ -236,6 +236,8 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
             mesh = asset.load_mesh()
             item = Item(spec, spec, asset.name, asset.extra.get("label") or "other", np.asarray(asset.size, dtype=np.float64),
                         mesh=(np.asarray(mesh.vertices), np.asarray(mesh.faces)), elevation=float(asset.elevation or 0.0))
+            if asset.extra.get("pose"):  # a model added with `furnish add`: how its pose was found
+                item.extra["pose"] = asset.extra["pose"]
         elif os.path.exists(spec):
             if index is None:
                 raise SynthesisError(f"item {spec!r}: a mesh file needs the shape index to find its pose and class")

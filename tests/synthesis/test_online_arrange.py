@@ -148,7 +148,7 @@ def test_unsure_poses_of_new_meshes_are_warned_about(priors):
     items[2].extra["pose"] = {"up": "+y", "front": "+z", "confidence": 1.0, "sure": True, "method": "given"}
     arr = Arranger(priors).arrange(_room(), items, seed=0)
     pose = [w for w in arr.warnings if "pose" in w]
-    assert len(pose) == 1 and pose[0].startswith("bed:") and "up +z, front -x" in pose[0] and "--up/--front" in pose[0]
+    assert len(pose) == 1 and pose[0].startswith("bed:") and "up +z, front -x" in pose[0] and "--up AXIS --front AXIS" in pose[0]
     assert arr.summary()["objects"][0]["pose"]["sure"] is False
 
 
@@ -508,7 +508,9 @@ def test_mesh_proxies_of_indexed_assets_are_cached(tmp_path, monkeypatch, priors
 
     import_paths([mesh_file], index=idx, up="y", front="z", unit="m", log=lambda *a: None)
     aid = idx.ids()[0]
-    first = items_mod.resolve_items([aid], priors, idx)[0].proxy
+    got = items_mod.resolve_items([aid], priors, idx)[0]
+    assert got.extra["pose"] == idx.get(aid).extra["pose"]  # how `furnish add` posed it travels with the item
+    first = got.proxy
     assert idx.cached(aid, items_mod.proxy_cache_kind(4)) is not None
 
     def boom(*a, **k):
