@@ -39,15 +39,21 @@ How the bands are made (:func:`proxy_from_mesh`):
    hulls cover at most :data:`PIECES_SAVING` of the band's one hull
    (:func:`_band_pieces`): a table's four legs are four small squares, so a
    chair seat slides between them under the top until its backrest meets
-   the top's edge.
+   the top's edge;
+7. a part (or the band's geometry, when it stays one hull) that is concave
+   in plan is cut along axis-aligned lines into convex pieces, when they
+   cover at most :data:`CUT_SAVING` of its hull (:func:`_cut_piece`): an
+   L-shaped corner sofa's seat becomes two rectangles, a U three, and a
+   coffee table or a stool fits the pocket between the arms. Each piece is
+   the hull of the geometry on its side of the cuts, including the exact
+   sections of the triangles the cuts go through (:func:`_section_points`).
 
 Convex bands are conservative: every band prism (or the union of a band's
 pieces) holds the mesh between its heights. Two end panels of a bench-style
 table joined by the top make one part, whose hull is the whole table
 rectangle; what the bands free is what lies outside the hull of each part:
 the overhang of a table, the space between its legs, the knee space of a
-desk standing on one side panel. A part that is concave itself (an L-shaped
-corner sofa) keeps its convex hull.
+desk standing on one side panel, the pocket of an L.
 
 The bounding box stays available as the baseline (:func:`box_proxy`).
 """
@@ -69,7 +75,7 @@ __all__ = ["Band", "CollisionProxy", "proxy_from_mesh", "box_proxy", "to_world",
 
 FORMAT_VERSION = 1
 #: version of what proxy_from_mesh builds (bumped when its output changes: caches keyed by it rebuild)
-BUILD_VERSION = 3
+BUILD_VERSION = 4
 # Tolerances, in one place: points and lengths below _EPS metres are "the same".
 _EPS = 1e-9
 # A band hull keeps at most this many vertices: rounder hulls are simplified
@@ -87,6 +93,16 @@ PIECES_SAVING = 0.65
 PIECES_GAP = 0.03
 #: a band whose geometry falls into more separate parts than this keeps its one hull
 MAX_PARTS = 64
+#: a concave piece (an L-shaped corner sofa) is cut in two along an axis-aligned line when the two
+#: halves' hulls cover at most this share of its hull (:func:`_cut_piece`) ...
+CUT_SAVING = 0.85
+#: ... at most this many cuts deep (an L needs one, a U two) ...
+CUT_DEPTH = 2
+#: ... trying cuts at these fractions of the piece's extent along x and along z ...
+CUT_FRACTIONS = np.linspace(0.1, 0.9, 9)
+#: ... on pieces whose hull covers at least this many m2 (a seat, not an armrest), of at most this many triangles
+CUT_MIN_AREA = 0.25
+CUT_MAX_TRIANGLES = 100_000
 
 
 def edge_normals(poly, counts) -> tuple:
@@ -711,9 +727,11 @@ def _band_pieces(v, f, weld, y0: float, y1: float, min_thickness: float, gap: fl
     The triangles reaching into ``(y0, y1)`` are clipped to the band; those
     sharing a vertex (``weld (n,)``: one id per vertex position) form one part, and parts
     whose hulls come within ``gap`` of each other join. Returns a list of
-    ``(k, 2)`` hulls (each at least ``min_thickness`` wide), whose union holds
-    the clipped geometry, or None when the band holds no triangle or more than
-    :data:`MAX_PARTS` parts. ``top``:
+    ``(hull (k, 2), points (p, 2), triangles (t,) int)`` per part: its hull
+    (at least ``min_thickness`` wide), the (x, z) points of its triangles
+    clipped to the band, and the rows of ``f`` of its triangles; the hulls'
+    union holds the clipped geometry. None when the band holds no triangle or
+    more than :data:`MAX_PARTS` parts. ``top``:
     the band is the mesh's highest (it holds the faces lying on its top).
     """
     from scipy.sparse import coo_matrix
@@ -754,6 +772,10 @@ def _band_pieces(v, f, weld, y0: float, y1: float, min_thickness: float, gap: fl
     ids, owner = np.unique(owner, return_inverse=True)
     if len(ids) > MAX_PARTS:
         return None  # foliage, a triangle soup: too many to be worth pieces
+    index_of = np.full(int(part.max()) + 1, -1)
+    index_of[ids] = np.arange(len(ids))
+    tri_part = index_of[part]  # -1: a triangle that left no point in the band (it only touches it)
+    members = [[k] for k in range(len(ids))]  # original parts making each joined part
     hulls = [_hull2d(pts[owner == k], min_thickness) for k in range(len(ids))]
     # parts that touch or nearly do (a chair's welded-apart legs and seat) are one; merged hulls
     # may reach others, so again until nothing changes
@@ -768,7 +790,102 @@ def _band_pieces(v, f, weld, y0: float, y1: float, min_thickness: float, gap: fl
                                        directed=False)
         hulls = [_hull2d(np.concatenate([hulls[k] for k in np.flatnonzero(comp == c)]), min_thickness)
                  for c in range(comp.max() + 1)]
-    return hulls
+        members = [sum((members[k] for k in np.flatnonzero(comp == c)), []) for c in range(comp.max() + 1)]
+    out = []
+    for h, mem in zip(hulls, members):
+        mem = np.asarray(mem)
+        out.append((h, pts[np.isin(owner, mem)], keep[np.isin(tri_part, mem)]))
+    return out
+
+
+def _section_points(a, axis: int, c: float, y0: float, y1: float, region) -> np.ndarray:
+    """``(k, 2)`` (x, z) end points of the triangles' sections by the vertical plane ``coordinate[axis] = c``
+    that lie in the band ``[y0, y1]`` and in ``region`` (a list of ``(axis, value, side)`` half-spaces,
+    ``side * (coordinate[axis] - value) >= 0``). With the triangles' band points on one side of the plane,
+    they are the points whose hull holds the geometry on that side: a triangle the plane cuts
+    contributes the ends of its cut, clipped to the band and the region. ``a (m, 3, 3)``: the
+    triangles' corners."""
+    span = a[..., axis]
+    a = a[(span.min(axis=1) < c + 1e-12) & (span.max(axis=1) > c - 1e-12)]  # those the plane can cut
+    sd = a[..., axis] - c
+    sd = np.where(np.abs(sd) < 1e-12, 1e-12, sd)  # a vertex on the plane counts as just past it
+    b, sb = np.roll(a, -1, axis=1), np.roll(sd, -1, axis=1)
+    cross = sd * sb < 0
+    cut = cross.sum(axis=1) == 2
+    if not cut.any():
+        return np.zeros((0, 2))
+    a, b, sd, sb, cross = a[cut], b[cut], sd[cut], sb[cut], cross[cut]
+    with np.errstate(divide="ignore", invalid="ignore"):  # edges that do not cross: not used
+        p = a + (sd / (sd - sb))[..., None] * (b - a)  # (m, 3 edges, 3): each edge's crossing
+    two = np.argsort(~cross, axis=1, kind="stable")[:, :2]  # the two edges that cross
+    p = np.take_along_axis(p, two[..., None], axis=1)
+    p0, d = p[:, 0], p[:, 1] - p[:, 0]
+    lo, hi = np.zeros(len(p0)), np.ones(len(p0))
+    for ax, val, side in [(1, y0, 1.0), (1, y1, -1.0), *region]:  # clip p0 + u d, u in [0, 1]
+        f0, fd = side * (p0[:, ax] - val) + 1e-9, side * d[:, ax]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = -f0 / fd
+        lo = np.where(fd > 1e-15, np.maximum(lo, u), lo)
+        hi = np.where(fd < -1e-15, np.minimum(hi, u), hi)
+        lo = np.where((np.abs(fd) <= 1e-15) & (f0 < 0), 2.0, lo)  # parallel and outside
+    ok = lo <= hi
+    ends = np.concatenate([p0[ok] + lo[ok, None] * d[ok], p0[ok] + hi[ok, None] * d[ok]])
+    return ends[:, [0, 2]]
+
+
+def _cut_piece(corners, points, y0: float, y1: float, min_thickness: float, budget: int, region=(), depth: int = 0):
+    """Convex pieces of a (possibly concave) part of a band: ``[hull (k, 2)]``, at most ``budget``.
+
+    ``points`` are the part's band points inside ``region`` (and on its
+    boundary lines); ``corners (m, 3, 3)`` its triangles. Of the cuts along x
+    and along z at :data:`CUT_FRACTIONS` of the points' extent, the one whose
+    two halves' hulls have the least total area is made when they cover less
+    than the part's hull, and each half is cut again, down to
+    :data:`CUT_DEPTH` cuts; the result is kept when the pieces cover at most
+    :data:`CUT_SAVING` of the part's hull (an L-shaped corner sofa's seat
+    becomes two rectangles, a U three, and the pocket between the arms is
+    free). Each half's hull is that of the part's points on its side and the
+    ends of the triangles' sections by the cut (:func:`_section_points`), so
+    the pieces' union still holds the geometry.
+    """
+    hull = _hull2d(points, min_thickness)
+    area = _area(hull)
+    if budget < 2 or depth >= CUT_DEPTH or area < CUT_MIN_AREA or len(corners) > CUT_MAX_TRIANGLES:
+        return [hull]
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    best = None
+    for k, axis in enumerate((0, 2)):
+        cuts = lo[k] + CUT_FRACTIONS * (hi[k] - lo[k])
+        # the hull of a half is the hull of its strips' hull vertices (strip j: between cuts j - 1 and j)
+        strip = np.searchsorted(cuts, points[:, k])
+        strips = []
+        for j in range(len(cuts) + 1):
+            q = points[strip == j]
+            h = _hull_ccw(q) if len(q) >= 3 else None
+            strips.append(q if h is None else h)
+        for j, c in enumerate(cuts):
+            ends = _section_points(corners, axis, float(c), y0, y1, region)
+            on = points[np.abs(points[:, k] - c) <= 1e-9]  # on the cut: in both halves
+            left = np.concatenate(strips[: j + 1] + [ends, on])
+            right = np.concatenate(strips[j + 1:] + [ends, on])
+            right = right[right[:, k] >= c - 1e-9]  # strip j + 1 starts just past c; strip j may end on it
+            if min(len(left), len(right)) < 3:
+                continue
+            total = _area(_hull2d(left, min_thickness)) + _area(_hull2d(right, min_thickness))
+            if best is None or total < best[0]:
+                best = (total, axis, k, float(c), ends)
+    if best is None or best[0] >= area * (1.0 - 1e-6):
+        return [hull]
+    _, axis, k, c, ends = best
+    side = points[:, k] - c
+    halves = [np.concatenate([points[side <= 1e-9], ends]), np.concatenate([points[side >= -1e-9], ends])]
+    out = []
+    for n, (sign, pts) in enumerate(zip((-1.0, 1.0), halves)):
+        room = budget - len(out) - (1 if n == 0 else 0)  # leave one for the other half
+        out += _cut_piece(corners, pts, y0, y1, min_thickness, room, (*region, (axis, c, sign)), depth + 1)
+    if sum(_area(h) for h in out) > CUT_SAVING * area:
+        return [hull]
+    return out
 
 
 def proxy_from_mesh(vertices, faces, max_bands: int = 4, slices: int = 24, merge_tol: float = 0.1,
@@ -796,7 +913,9 @@ def proxy_from_mesh(vertices, faces, max_bands: int = 4, slices: int = 24, merge
         A band whose geometry falls apart into separate parts (a table's four
         legs, :func:`_band_pieces`) becomes one band per part, same heights,
         when there are at most this many and their hulls cover at most
-        :data:`PIECES_SAVING` of the band's hull; 1: one hull per band.
+        :data:`PIECES_SAVING` of the band's hull; concave parts are then cut
+        into convex pieces (:func:`_cut_piece`), this many pieces per band in
+        all; 1: one hull per band.
 
     Returns
     -------
@@ -834,8 +953,17 @@ def proxy_from_mesh(vertices, faces, max_bands: int = 4, slices: int = 24, merge
                 weld = _weld(v)
             parts = _band_pieces(v, f, weld, y0, y1, t, PIECES_GAP, top=y1 >= hi - _EPS)
             if parts is not None and 1 < len(parts) <= max_pieces and \
-                    sum(_area(h) for h in parts) <= PIECES_SAVING * _area(hull):
-                pieces = parts
+                    sum(_area(h) for h, _, _ in parts) <= PIECES_SAVING * _area(hull):
+                pieces = [h for h, _, _ in parts]
+            elif parts is not None:  # one piece: the band's geometry as one part
+                parts = [(hull, np.concatenate([p for _, p, _ in parts]), np.concatenate([q for _, _, q in parts]))]
+            if parts is not None and len(pieces) == len(parts):  # concave parts cut into convex pieces
+                cut = []
+                for n, (h, p, q) in enumerate(parts):
+                    room = max_pieces - len(cut) - (len(parts) - n - 1)
+                    got = _cut_piece(v[f[q]], p, y0, y1, t, room) if room >= 2 and len(q) <= CUT_MAX_TRIANGLES else [h]
+                    cut += [h] if len(got) == 1 else got  # uncut: the part's own hull, as before
+                pieces = cut
         if y1 - y0 < t:  # a flat part: give it some height, inside the mesh's range (it keeps the old one)
             y0 = min(max(lo, (y0 + y1 - t) / 2.0), max(lo, hi - t))
             y1 = min(hi, y0 + t)

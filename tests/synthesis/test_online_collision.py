@@ -197,6 +197,36 @@ def test_pieces_join_when_near_and_give_way_to_one_hull_when_too_many():
         proxy_from_mesh(*near, max_pieces=0)
 
 
+def test_concave_parts_are_cut_into_convex_pieces_and_the_pocket_is_free():
+    from synthesis.online.proxy import CUT_SAVING
+
+    # an L-shaped block (a corner sofa's seat: two boxes welded into one part) and a U
+    ell = _mesh([_box((2.3, 0.5, 0.9), (0.0, 0.25, -0.7)), _box((0.9, 0.5, 1.4), (-0.7, 0.25, 0.45))])
+    ell_area = 2.3 * 0.9 + 0.9 * 1.4
+    pieces = proxy_from_mesh(*ell).bands
+    union = shapely.unary_union([shapely.Polygon(b.hull) for b in pieces])
+    assert len(pieces) == 2 and union.area <= 1.05 * ell_area
+    # the hull of the L is 4.31 m2: the cut saves more than CUT_SAVING asks
+    assert union.area < CUT_SAVING * shapely.MultiPoint(ell[0][:, [0, 2]]).convex_hull.area
+    # a 0.4 m stool in the pocket between the arms: free of the pieces, inside the one hull
+    stool = box_proxy([0.4, 0.45, 0.4])
+    got = penetration_matrix([proxy_from_mesh(*ell), stool], [[0, 0, 0], [0.35, 0, 0.45]], [0.0, 0.0])[0]
+    one = penetration_matrix([proxy_from_mesh(*ell, max_pieces=1), stool], [[0, 0, 0], [0.35, 0, 0.45]], [0.0, 0.0])[0]
+    assert got[0, 1] == 0.0 and one[0, 1] > 0.1
+    u = _mesh([_box((3.0, 0.5, 0.8), (0, 0.25, -0.6)), _box((0.8, 0.5, 1.2), (-1.1, 0.25, 0.4)),
+               _box((0.8, 0.5, 1.2), (1.1, 0.25, 0.4))])
+    assert len(proxy_from_mesh(*u).bands) == 3
+    # a convex block is not cut; the mesh lies in its pieces (vertices and surface samples)
+    assert len(proxy_from_mesh(*_mesh([_box((2.0, 0.5, 1.0), (0, 0.25, 0))])).bands) == 1
+    for v, f in (ell, u):
+        p = proxy_from_mesh(v, f)
+        pts = np.concatenate([trimesh.sample.sample_surface(trimesh.Trimesh(v, f), 3000, seed=2)[0], v])
+        inside = np.zeros(len(pts), dtype=bool)
+        for b in p.bands:
+            inside |= shapely.contains_xy(shapely.Polygon(b.hull).buffer(1e-6), pts[:, 0], pts[:, 2])
+        assert inside.all()
+
+
 def test_flush_legs_merge_with_the_top():
     """Legs flush with the corners have the top's hull: one band, as convex bands should."""
     p = proxy_from_mesh(*table_mesh(inset=0.0))
@@ -657,9 +687,9 @@ def test_real_catalogue_meshes():
     from index import load_default_catalogs
 
     cat = load_default_catalogs()
-    wanted = ("eTeks#roundTable", "eTeks#table", "eTeks#chair", "Blend Swap CC-0#plasticChair")
+    wanted = ("eTeks#roundTable", "eTeks#table", "eTeks#chair", "Blend Swap CC-0#plasticChair", "eTeks#cornerSofa")
     assets = [a for a in cat.assets if a.id in wanted]
-    assert len(assets) >= 2
+    assert len(assets) >= 3
     for asset in assets:
         mesh = asset.load_mesh()
         v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces)
