@@ -358,6 +358,14 @@ def pose_warnings(items) -> list:
     return out
 
 
+def _badness(report, proxies, pos, yaw, room, obstacles) -> tuple:
+    """``(objects overlapping or out of the room, total depth)`` of a state: the repair keeps a state
+    only if it is no worse by this, fewer objects in trouble first."""
+    out = room_penetrations(proxies, pos, yaw, room.floor, obstacles, pushes=False)[0]
+    bad = {i for i, j, _ in report.overlaps for i in (i, j)} | set(np.flatnonzero(out > CLEAN_TOL).tolist())
+    return len(bad), float(sum(d for _, _, d in report.overlaps) + out[out > CLEAN_TOL].sum())
+
+
 def residual_problems(report, outside, names) -> list:
     """Plain-language list of what an arrangement left wrong.
 
@@ -512,9 +520,14 @@ class Arranger:
         object out of the room) is moved, with what stands on it, to a pose
         drawn from its wall prior (or anywhere in the room, turned to its
         nearest wall) that is clear by bounding boxes, the one nearest its
-        current place; then collisions and walls are settled once more. Its
-        templates may break (that shows in ``template_error``): a free room
-        comes first. Returns ``(positions, yaws, report, moved)``.
+        current place; then collisions and walls are settled once more. When
+        no pose is clear, one clear of the room and of the furniture at least
+        half its size is taken, and the smaller objects it lands on are moved
+        in their turn (a corner sofa turned along the one wall it fits, the
+        side table there moved away). Its templates may break (that shows in
+        ``template_error``): a free room comes first; a repair that leaves
+        more objects in trouble than the draw had is undone. Returns
+        ``(positions, yaws, report, moved)``.
         """
         pos, yaw = got["pos"].copy(), got["yaw"].copy()
         proxies, sizes, obstacles = setup["proxies"], setup["sizes"], setup["obstacles"]
@@ -536,6 +549,8 @@ class Arranger:
             members = np.r_[k, kids]
             rel = np.stack([relative_transform(pos[k], yaw[k], pos[m], yaw[m]) for m in members])
             others = np.setdiff1d(np.arange(len(items)), members)
+            # smaller floor objects not yet moved may be displaced (each is repaired in its turn)
+            movable = np.array([o not in tried and under.get(o, o) == o and area[o] < 0.5 * area[k] for o in others], dtype=bool)
             boxes = (box_corners(pos[others], yaw[others], sizes[others]), pos[others, 1], pos[others, 1] + sizes[others, 1])
             prior = self.priors.wall_prior(setup["keys"][k])
             wall = sample_wall_poses(prior, room.floor, sizes[k], REPAIR_CANDIDATES, rng)
@@ -547,6 +562,9 @@ class Arranger:
             cyaw = np.concatenate([wall.yaws, free_yaw])
             all_pos, all_yaw = group_poses(np.stack([cxz[:, 0], np.full(len(cxz), pos[k, 1]), cxz[:, 1]], axis=1), cyaw, rel)
             clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, boxes, obstacles)
+            if not clean.any() and movable.any():  # no free spot: one clear of the room and the larger furniture
+                fixed = ~movable
+                clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, tuple(x[fixed] for x in boxes), obstacles)
             if not clean.any():
                 continue
             ok = np.flatnonzero(clean)
@@ -555,6 +573,9 @@ class Arranger:
             moved.append(int(k))
             pos, yaw, rep = solve(pos, yaw, proxies, room.floor, obstacles, got["templates"], (), iterations=0, settle=0,
                                   heights=got["heights"], floor_y=room.floor_y, supports=got["supports"], sizes=sizes)
+        if moved and _badness(rep, proxies, pos, yaw, room, obstacles) > _badness(got["rep"], proxies, got["pos"], got["yaw"],
+                                                                          room, obstacles):
+            return got["pos"], got["yaw"], got["rep"], []  # the repair made it worse: the draw as it was
         return pos, yaw, rep, moved
 
     def arrange(self, room: Room, items, seed: int = 0) -> Arrangement:

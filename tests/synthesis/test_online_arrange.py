@@ -152,6 +152,23 @@ def test_unsure_poses_of_new_meshes_are_warned_about(priors):
     assert arr.summary()["objects"][0]["pose"]["sure"] is False
 
 
+def test_repair_displaces_a_smaller_object_when_no_spot_is_free(priors):
+    # a 3 x 1 m room: a 2 m sofa turned across it (out of the room) and a 0.5 m cube in the middle;
+    # every pose along the wall overlaps the cube, so the sofa takes one and the cube moves on
+    arr = Arranger(priors)
+    room = _room(((0, 0), (3, 0), (3, 1.0), (0, 1.0)), door=False)
+    items = arr.resolve(["sofa:2.0x0.9x0.8", "cube:0.5x0.5x0.5"])
+    setup = arr._setup(room, items)
+    pos, yaw = np.array([[0.5, 0.0, 0.5], [1.5, 0.0, 0.5]]), np.array([np.pi / 2, 0.0])
+    _, _, rep = solve(pos, yaw, setup["proxies"], room.floor, setup["obstacles"], iterations=0, settle=0, max_extra=0)
+    got = {"pos": pos, "yaw": yaw, "rep": rep, "supports": [], "templates": [], "heights": np.zeros(2)}
+    p, y, rep2, moved = arr._repair(room, items, setup, got, np.random.default_rng(0))
+    assert moved[:1] == [0] and 1 in moved
+    boxes = [shapely.Polygon(box_corners(p[i], y[i], items[i].size)) for i in range(2)]
+    floor = shapely.Polygon(room.floor).buffer(1e-3)
+    assert all(floor.contains(b) for b in boxes) and boxes[0].intersection(boxes[1]).area < 1e-6
+
+
 def test_solver_separates_pushes_inside_and_pulls_to_templates():
     floor = np.array([[0, 0], [4, 0], [4, 4], [0, 4]], dtype=float)
     prox = [box_proxy([1, 1, 1]), box_proxy([1, 1, 1])]
