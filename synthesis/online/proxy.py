@@ -833,6 +833,39 @@ def _section_points(a, axis: int, c: float, y0: float, y1: float, region) -> np.
     return ends[:, [0, 2]]
 
 
+def _looks_filled(corners, hull, y0: float, y1: float, probes: int = 6) -> bool:
+    """True when every probe of a ``probes`` x ``probes`` grid inside ``hull`` lies under some triangle
+    of the band (one lying within ``[y0, y1]``), seen from above: the part fills its hull, so no cut
+    can free anything (a seat, a mattress). A pocket between an L's arms leaves probes uncovered.
+    Only a shortcut: a part that fails it is searched for cuts as before."""
+    lo, hi = hull.min(axis=0), hull.max(axis=0)
+    g = (np.arange(probes) + 0.5) / probes
+    pts = np.stack(np.meshgrid(lo[0] + g * (hi[0] - lo[0]), lo[1] + g * (hi[1] - lo[1])), axis=-1).reshape(-1, 2)
+    e = np.roll(hull, -1, axis=0) - hull  # counter-clockwise: inside is left of every edge
+    inside = ((e[None, :, 0] * (pts[:, None, 1] - hull[None, :, 1]) -
+               e[None, :, 1] * (pts[:, None, 0] - hull[None, :, 0])) > 0).all(axis=1)
+    pts = pts[inside]
+    ty = corners[..., 1]
+    tri = corners[(ty.min(axis=1) >= y0 - 1e-6) & (ty.max(axis=1) <= y1 + 1e-6)][..., [0, 2]]
+    if not len(pts) or not len(tri):
+        return False
+    a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
+    covered = np.zeros(len(pts), dtype=bool)
+    for start in range(0, len(tri), 4096):  # (probes, triangles) in chunks
+        sl = slice(start, start + 4096)
+        v0, v1 = b[sl] - a[sl], c[sl] - a[sl]
+        det = v0[:, 0] * v1[:, 1] - v0[:, 1] * v1[:, 0]
+        ok = np.abs(det) > 1e-12
+        d = pts[:, None, :] - a[None, sl]
+        with np.errstate(divide="ignore", invalid="ignore"):  # flat-in-plan triangles: ok is False
+            u = (d[..., 0] * v1[None, :, 1] - d[..., 1] * v1[None, :, 0]) / det
+            w = (v0[None, :, 0] * d[..., 1] - v0[None, :, 1] * d[..., 0]) / det
+            covered |= (ok & (u >= -1e-9) & (w >= -1e-9) & (u + w <= 1 + 1e-9)).any(axis=1)
+        if covered.all():
+            return True
+    return bool(covered.all())
+
+
 def _cut_piece(corners, points, y0: float, y1: float, min_thickness: float, budget: int, region=(), depth: int = 0):
     """Convex pieces of a (possibly concave) part of a band: ``[hull (k, 2)]``, at most ``budget``.
 
@@ -852,6 +885,8 @@ def _cut_piece(corners, points, y0: float, y1: float, min_thickness: float, budg
     area = _area(hull)
     if budget < 2 or depth >= CUT_DEPTH or area < CUT_MIN_AREA or len(corners) > CUT_MAX_TRIANGLES:
         return [hull]
+    if depth == 0 and _looks_filled(corners, hull, y0, y1):
+        return [hull]  # a seat, a mattress: nothing to gain, and the search costs
     lo, hi = points.min(axis=0), points.max(axis=0)
     best = None
     for k, axis in enumerate((0, 2)):
