@@ -216,8 +216,18 @@ def test_concave_parts_are_cut_into_convex_pieces_and_the_pocket_is_free():
     u = _mesh([_box((3.0, 0.5, 0.8), (0, 0.25, -0.6)), _box((0.8, 0.5, 1.2), (-1.1, 0.25, 0.4)),
                _box((0.8, 0.5, 1.2), (1.1, 0.25, 0.4))])
     assert len(proxy_from_mesh(*u).bands) == 3
-    # a convex block is not cut; the mesh lies in its pieces (vertices and surface samples)
-    assert len(proxy_from_mesh(*_mesh([_box((2.0, 0.5, 1.0), (0, 0.25, 0))])).bands) == 1
+    # a convex block is not cut (the search is skipped: its top covers its hull); the mesh lies in its
+    # pieces (vertices and surface samples)
+    from synthesis.online.proxy import _looks_filled
+
+    block = _mesh([_box((2.0, 0.5, 1.0), (0, 0.25, 0))])
+    assert len(proxy_from_mesh(*block).bands) == 1
+    square = np.array([[-1.0, -0.5], [1.0, -0.5], [1.0, 0.5], [-1.0, 0.5]])
+    assert _looks_filled(block[0][block[1]], square, 0.0, 0.5)
+    ell_hull = shapely.geometry.polygon.orient(shapely.MultiPoint(ell[0][:, [0, 2]]).convex_hull, 1.0)
+    ell_hull = np.asarray(ell_hull.exterior.coords)[:-1]  # counter-clockwise, as the proxy's hulls
+    assert not _looks_filled(ell[0][ell[1]], ell_hull, 0.0, 0.5)
+    assert _looks_filled(ell[0][ell[1]], ell_hull * 0.3 + [-0.5, -0.6], 0.0, 0.5)  # a hull inside one arm: filled
     for v, f in (ell, u):
         p = proxy_from_mesh(v, f)
         pts = np.concatenate([trimesh.sample.sample_surface(trimesh.Trimesh(v, f), 3000, seed=2)[0], v])
