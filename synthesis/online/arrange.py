@@ -513,7 +513,7 @@ class Arranger:
                 "heights": heights,
                 "ms": {"groups": (t2 - t1) * 1000.0, "placement": (t3 - t2) * 1000.0, "solve": (t4 - t3) * 1000.0}}
 
-    def _repair(self, room: Room, items: list, setup: dict, got: dict, rng) -> tuple:
+    def _repair(self, room: Room, items: list, setup: dict, got: dict, rng, displace: bool = True) -> tuple:
         """Move the objects a draw left overlapping to free spots, then settle.
 
         The smallest floor-standing object of each remaining overlap (or the
@@ -521,10 +521,11 @@ class Arranger:
         drawn from its wall prior (or anywhere in the room, turned to its
         nearest wall) that is clear by bounding boxes, the one nearest its
         current place; then collisions and walls are settled once more. When
-        no pose is clear, one clear of the room and of the furniture at least
-        half its size is taken, and the smaller objects it lands on are moved
-        in their turn (a corner sofa turned along the one wall it fits, the
-        side table there moved away). Its templates may break (that shows in
+        no pose is clear and ``displace`` (the arranger passes it for lists
+        the crowding warning does not flag: in an overfull room the moves
+        cascade and more objects end in trouble), one clear of the room and of
+        the furniture at least half its size is taken, and the smaller objects
+        it lands on are moved in their turn (two single beds in a tight L). Its templates may break (that shows in
         ``template_error``): a free room comes first; a repair that leaves
         more objects in trouble than the draw had is undone. Returns
         ``(positions, yaws, report, moved)``.
@@ -562,7 +563,7 @@ class Arranger:
             cyaw = np.concatenate([wall.yaws, free_yaw])
             all_pos, all_yaw = group_poses(np.stack([cxz[:, 0], np.full(len(cxz), pos[k, 1]), cxz[:, 1]], axis=1), cyaw, rel)
             clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, boxes, obstacles)
-            if not clean.any() and movable.any():  # no free spot: one clear of the room and the larger furniture
+            if not clean.any() and displace and movable.any():  # no free spot: one clear of the room and the larger furniture
                 fixed = ~movable
                 clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, tuple(x[fixed] for x in boxes), obstacles)
             if not clean.any():
@@ -606,9 +607,14 @@ class Arranger:
                 break
         pos, yaw, rep, layouts, on, group_of = (best[k] for k in ("pos", "yaw", "rep", "layouts", "on", "group_of"))
         moved = []
+        standing = (on < 0) & (setup["mount"] <= 0.0)
+        names = [it.name or it.spec for it in items]
+        crowded = crowding_warnings(room.floor, setup["sizes"], standing, names)
         if best["bad"] > 0.0 and self.repair:
             t_r = time.perf_counter()
-            pos, yaw, rep, moved = self._repair(room, items, setup, best, np.random.default_rng([seed, 999]))
+            # displacing smaller objects helps a room that can hold its list; in an overfull one it cascades
+            pos, yaw, rep, moved = self._repair(room, items, setup, best, np.random.default_rng([seed, 999]),
+                                                displace=not crowded)
             spent["repair"] = (time.perf_counter() - t_r) * 1000.0
         t4 = time.perf_counter()
         out = copy.copy(room)
@@ -630,9 +636,7 @@ class Arranger:
                                             float(yaw[i]), it.size, name=it.name, extra=extra))
         ms = lambda a, b: (b - a) * 1000.0
         timings = {"resolve": ms(t0, t1), **spent, "total": ms(t0, t4)}
-        standing = (on < 0) & (setup["mount"] <= 0.0)
-        names = [it.name or it.spec for it in items]
-        warnings = pose_warnings(items) + crowding_warnings(room.floor, setup["sizes"], standing, names)
+        warnings = pose_warnings(items) + crowded
         outside = room_penetrations(setup["proxies"], pos, yaw, room.floor, setup["obstacles"], pushes=False)[0]
         problems = residual_problems(rep, outside, names)
         return Arrangement(out, items, [order for _, order, _ in layouts], rep, seed, timings, attempts=best["attempt"] + 1,

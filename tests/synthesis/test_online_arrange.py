@@ -167,6 +167,10 @@ def test_repair_displaces_a_smaller_object_when_no_spot_is_free(priors):
     boxes = [shapely.Polygon(box_corners(p[i], y[i], items[i].size)) for i in range(2)]
     floor = shapely.Polygon(room.floor).buffer(1e-3)
     assert all(floor.contains(b) for b in boxes) and boxes[0].intersection(boxes[1]).area < 1e-6
+    # the list covers 62 % of this floor: the arranger would flag it as crowded and not displace
+    assert arr.arrange(room, items, seed=0).warnings
+    _, _, _, moved = arr._repair(room, items, setup, got, np.random.default_rng(0), displace=False)
+    assert 0 not in moved
 
 
 def test_solver_separates_pushes_inside_and_pulls_to_templates():
