@@ -28,7 +28,8 @@ Every result is judged by code that shares nothing with the optimiser
 * ``door``: share with a floor-standing mesh inside a door's 0.8 m clearance
   (by more than 2 cm, on the mesh's plan-view hull);
 * ``tpl ok``: share of template constraints whose pair ends within 0.25 m of
-  one of its template's samples;
+  one of its template's samples; ``tpl ok plan`` the same in plan (x, z)
+  only: heights are not the solver's to move (mounting heights, tops);
 * ``tucked``: chairs whose mesh hull overlaps a table's or desk's in plan
   (a chair pushed under the top: possible with mesh proxies only);
 * ``ms``: arranging time (groups, placement, solver; median and p90) and the
@@ -113,8 +114,9 @@ def judge(arr, meshes, tol: float = 0.01) -> dict:
     tucked = sum(1 for i, a in enumerate(labels) if a == "chair" for j, b in enumerate(labels)
                  if b in ("dining table", "desk", "coffee table") and hulls[i].buffer(-0.01).intersects(hulls[j]))
     err = np.asarray(arr.report.template_error)
+    plan = np.asarray(arr.report.template_plan_error)
     return {"pairs": len(pairs), "contact": len(contact), "outside": len(outside), "door": door, "tucked": tucked,
-            "tpl_n": int(len(err)), "tpl_ok": int((err < 0.25).sum())}
+            "tpl_n": int(len(err)), "tpl_ok": int((err < 0.25).sum()), "tpl_plan_ok": int((plan < 0.25).sum())}
 
 
 def judge_human(room, index, meshes_of, tol: float = 0.01) -> dict:
@@ -207,6 +209,7 @@ def main(argv=None) -> int:
                 "pairs_per": float(np.mean([x["pairs"] for x in rs])), "contact": float(np.mean([x["contact"] > 0 for x in rs])),
                 "outside": float(np.mean([x["outside"] > 0 for x in rs])),
                 "door": float(np.mean([x["door"] > 0 for x in rs])), "tpl_ok": (sum(x["tpl_ok"] for x in rs) / tpl_n) if tpl_n else None,
+                "tpl_plan_ok": (sum(x["tpl_plan_ok"] for x in rs) / tpl_n) if tpl_n else None,
                 "tucked": int(sum(x["tucked"] for x in rs)), "ms_median": float(np.median(ms)), "ms_p90": float(np.percentile(ms, 90)),
                 "resolve_ms_median": float(np.median([x["resolve_ms"] for x in rs if x["seed"] == 0])),
                 "warned": float(np.mean([x["warned"] for x in rs])),
@@ -235,14 +238,15 @@ def main(argv=None) -> int:
         "runtime_s": time.time() - t_start,
     }
     write_json(args.out, result)
-    head = ["variant", "arrangements", "collide", "pairs/arr", "contact", "outside", "door", "tpl ok", "tucked", "ms median",
-            "ms p90"]
+    head = ["variant", "arrangements", "collide", "pairs/arr", "contact", "outside", "door", "tpl ok", "tpl ok plan", "tucked",
+            "ms median", "ms p90"]
     table = []
     for name, s in result["variants"].items():
         table.append([name, s["arrangements"], s["collide"], s["pairs_per"], s["contact"], s["outside"], s["door"],
-                      s["tpl_ok"] if s["tpl_ok"] is not None else "-", s["tucked"], s["ms_median"], s["ms_p90"]])
+                      s["tpl_ok"] if s["tpl_ok"] is not None else "-", s["tpl_plan_ok"] if s["tpl_plan_ok"] is not None else "-",
+                      s["tucked"], s["ms_median"], s["ms_p90"]])
     h = result["human"]
-    table.append(["human", h["rooms"], h["collide"], h["pairs_per"], h["contact"], h["outside"], "-", "-", "-", "-", "-"])
+    table.append(["human", h["rooms"], h["collide"], h["pairs_per"], h["contact"], h["outside"], "-", "-", "-", "-", "-", "-"])
     print(format_table(head, table, floatfmt="{:.2f}"))
     for name, s in result["variants"].items():
         fw, fn = s["failed_if_warned"], s["failed_if_not_warned"]

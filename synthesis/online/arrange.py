@@ -329,6 +329,7 @@ class Arrangement:
             "groups": [[int(i) for i in g] for g in self.groups],
             "solver": {"iterations": rep.iterations, "template_cost": round(rep.template_cost, 4),
                        "template_error_m": [round(float(e), 4) for e in rep.template_error],
+                       "template_plan_error_m": [round(float(e), 4) for e in rep.template_plan_error],
                        "max_overlap_m": round(rep.max_overlap, 4), "max_outside_m": round(rep.max_outside, 4),
                        "overlaps": [[int(i), int(j), round(d, 4)] for i, j, d in rep.overlaps]},
             "attempts": self.attempts,

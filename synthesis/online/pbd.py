@@ -47,7 +47,8 @@ from ..room import shoelace_area, wrap_angle
 from .collide import cross_penetration, near_boundary, penetration_matrix, room_penetrations
 from .groups import apply_relative
 
-__all__ = ["keep_on_top", "TemplateConstraint", "WallConstraint", "SolveReport", "solve", "template_cost", "orientation_gap",
+__all__ = ["keep_on_top", "TemplateConstraint", "WallConstraint", "SolveReport", "solve", "template_cost", "template_plan_error",
+           "orientation_gap",
            "CLEARANCE"]
 
 #: metres: the solver pushes neighbours apart until (the separating axis test of) their proxies
@@ -119,6 +120,10 @@ class SolveReport:
         Pairs still overlapping by more than ``tol``.
     history : list of float
         ``template_cost + total penetration`` after each iteration (``solve(track=True)`` only).
+    template_plan_error : (t,) float
+        Per template constraint, the plan (x, z) distance to the sample nearest in plan, metres: what
+        the solver moves (heights are the catalogue's mounting heights or a support's top, whatever
+        ``py`` a sample says).
     """
 
     iterations: int
@@ -128,6 +133,7 @@ class SolveReport:
     max_outside: float
     overlaps: list = field(default_factory=list)
     history: list = field(default_factory=list)
+    template_plan_error: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
 def _nearest_sample(rel, samples):
@@ -146,6 +152,15 @@ def template_cost(positions, yaws, templates) -> tuple:
         total += d
         err.append(float(np.linalg.norm(rel[:3] - t.samples[k, :3])))
     return total, np.asarray(err)
+
+
+def template_plan_error(positions, yaws, templates) -> np.ndarray:
+    """``(t,)`` plan distance of each template constraint's pair to its template's nearest sample in (x, z)."""
+    out = []
+    for t in templates:
+        rel = relative_transform(positions[t.i], yaws[t.i], positions[t.j], yaws[t.j])
+        out.append(float(np.min(np.hypot(t.samples[:, 0] - rel[0], t.samples[:, 2] - rel[2]))))
+    return np.asarray(out)
 
 
 def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(), inv_mass=None, fixed=None,
@@ -280,7 +295,8 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
     depth, _ = penetration_matrix(proxies, pos, yaw)
     over = [(i, j, float(depth[i, j])) for i in range(n) for j in range(i + 1, n) if depth[i, j] > tol]
     outside = float(room_penetrations(proxies, pos, yaw, floor, obstacles, pushes=False)[0].max(initial=0.0))
-    rep = SolveReport(iterations + extra, cost, err, float(np.max(depth, initial=0.0)), float(outside), over, history)
+    rep = SolveReport(iterations + extra, cost, err, float(np.max(depth, initial=0.0)), float(outside), over, history,
+                      template_plan_error(pos, yaw, templates))
     return pos, yaw, rep
 
 

@@ -194,6 +194,15 @@ def test_solver_separates_pushes_inside_and_pulls_to_templates():
     assert abs(pos[0, 2] - 0.5) < 0.02 and abs(yaw[0]) < 0.02
 
 
+def test_template_plan_error_leaves_heights_out():
+    from synthesis.online.pbd import template_cost, template_plan_error
+
+    t = TemplateConstraint(0, 1, np.array([[1.0, 0.5, 0.0, 0.0], [3.0, 0.0, 3.0, 0.0]]))
+    pos, yaw = np.array([[0.0, 0, 0.0], [1.0, 0, 0.1]]), np.zeros(2)  # 0.1 m off in plan, 0.5 m lower
+    assert template_plan_error(pos, yaw, [t]) == pytest.approx([0.1])
+    assert template_cost(pos, yaw, [t])[1][0] == pytest.approx(np.hypot(0.1, 0.5))
+
+
 def test_solver_leaves_a_clearance_between_neighbours():
     from synthesis.online.pbd import CLEARANCE
 
