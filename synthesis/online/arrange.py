@@ -359,12 +359,17 @@ def pose_warnings(items) -> list:
     return out
 
 
+def _in_trouble(report, outside) -> set:
+    """Objects in a pair the report lists as overlapping, or more than :data:`CLEAN_TOL` out of the room
+    (``outside (n,)``: :func:`synthesis.online.collide.room_penetrations` depths)."""
+    return {i for i, j, _ in report.overlaps for i in (i, j)} | set(np.flatnonzero(np.asarray(outside) > CLEAN_TOL).tolist())
+
+
 def _badness(report, proxies, pos, yaw, room, obstacles) -> tuple:
     """``(objects overlapping or out of the room, total depth)`` of a state: the repair keeps a state
     only if it is no worse by this, fewer objects in trouble first."""
     out = room_penetrations(proxies, pos, yaw, room.floor, obstacles, pushes=False)[0]
-    bad = {i for i, j, _ in report.overlaps for i in (i, j)} | set(np.flatnonzero(out > CLEAN_TOL).tolist())
-    return len(bad), float(sum(d for _, _, d in report.overlaps) + out[out > CLEAN_TOL].sum())
+    return len(_in_trouble(report, out)), float(sum(d for _, _, d in report.overlaps) + out[out > CLEAN_TOL].sum())
 
 
 def residual_problems(report, outside, names) -> list:
@@ -526,10 +531,10 @@ class Arranger:
         the crowding warning does not flag: in an overfull room the moves
         cascade and more objects end in trouble), one clear of the room and of
         the furniture at least half its size is taken, and the smaller objects
-        it lands on are moved in their turn (two single beds in a tight L). Its templates may break (that shows in
-        ``template_error``): a free room comes first; a repair that leaves
-        more objects in trouble than the draw had is undone. Returns
-        ``(positions, yaws, report, moved)``.
+        it lands on are moved in their turn (two single beds in a tight L).
+        Its templates may break (that shows in ``template_error``): a free
+        room comes first; a repair that leaves more objects in trouble than
+        the draw had is undone. Returns ``(positions, yaws, report, moved)``.
         """
         pos, yaw = got["pos"].copy(), got["yaw"].copy()
         proxies, sizes, obstacles = setup["proxies"], setup["sizes"], setup["obstacles"]
@@ -539,9 +544,8 @@ class Arranger:
         # only what stands *on* an object moves with it; an attached object on the floor beside it moves alone
         under = dict(got["supports"])
         for _ in range(len(items)):
-            bad = {i for i, j, _ in rep.overlaps for i in (i, j)}
-            bad |= set(np.flatnonzero(room_penetrations(proxies, pos, yaw, room.floor, obstacles, pushes=False)[0] > CLEAN_TOL).tolist())
-            bad = sorted(under.get(i, i) for i in bad)
+            outside = room_penetrations(proxies, pos, yaw, room.floor, obstacles, pushes=False)[0]
+            bad = sorted(under.get(i, i) for i in _in_trouble(rep, outside))
             todo = [i for i in bad if i not in tried]
             if not todo:
                 break

@@ -48,8 +48,7 @@ from .collide import cross_penetration, near_boundary, penetration_matrix, room_
 from .groups import apply_relative
 
 __all__ = ["keep_on_top", "TemplateConstraint", "WallConstraint", "SolveReport", "solve", "template_cost", "template_plan_error",
-           "orientation_gap",
-           "CLEARANCE"]
+           "orientation_gap", "CLEARANCE"]
 
 #: metres: the solver pushes neighbours apart until (the separating axis test of) their proxies
 #: are at least half this far apart, so that no two meshes are left touching or a few millimetres
@@ -143,24 +142,27 @@ def _nearest_sample(rel, samples):
     return k, float(d[k])
 
 
-def template_cost(positions, yaws, templates) -> tuple:
-    """``(sum d_H, (t,) position error)`` of the template constraints at a state."""
-    total, err = 0.0, []
+def _template_errors(positions, yaws, templates) -> tuple:
+    """``(sum d_H, (t,) position error, (t,) plan error)`` of the template constraints at a state
+    (:func:`template_cost`, :func:`template_plan_error`), each pair's relative transform once."""
+    total, err, plan = 0.0, [], []
     for t in templates:
         rel = relative_transform(positions[t.i], yaws[t.i], positions[t.j], yaws[t.j])
         k, d = _nearest_sample(rel, t.samples)
         total += d
         err.append(float(np.linalg.norm(rel[:3] - t.samples[k, :3])))
-    return total, np.asarray(err)
+        plan.append(float(np.min(np.hypot(t.samples[:, 0] - rel[0], t.samples[:, 2] - rel[2]))))
+    return total, np.asarray(err), np.asarray(plan)
+
+
+def template_cost(positions, yaws, templates) -> tuple:
+    """``(sum d_H, (t,) position error)`` of the template constraints at a state."""
+    return _template_errors(positions, yaws, templates)[:2]
 
 
 def template_plan_error(positions, yaws, templates) -> np.ndarray:
     """``(t,)`` plan distance of each template constraint's pair to its template's nearest sample in (x, z)."""
-    out = []
-    for t in templates:
-        rel = relative_transform(positions[t.i], yaws[t.i], positions[t.j], yaws[t.j])
-        out.append(float(np.min(np.hypot(t.samples[:, 0] - rel[0], t.samples[:, 2] - rel[2]))))
-    return np.asarray(out)
+    return _template_errors(positions, yaws, templates)[2]
 
 
 def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(), inv_mass=None, fixed=None,
@@ -291,12 +293,12 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
             break  # stalled: the last iterations got it hardly shallower (jammed; more would not help)
     if max_extra > 0:
         _polish(pos, yaw, proxies, floor, obstacles, w, supports, sizes)
-    cost, err = template_cost(pos, yaw, templates)
+    cost, err, plan = _template_errors(pos, yaw, templates)
     depth, _ = penetration_matrix(proxies, pos, yaw)
     over = [(i, j, float(depth[i, j])) for i in range(n) for j in range(i + 1, n) if depth[i, j] > tol]
     outside = float(room_penetrations(proxies, pos, yaw, floor, obstacles, pushes=False)[0].max(initial=0.0))
     rep = SolveReport(iterations + extra, cost, err, float(np.max(depth, initial=0.0)), float(outside), over, history,
-                      template_plan_error(pos, yaw, templates))
+                      plan)
     return pos, yaw, rep
 
 
@@ -423,8 +425,13 @@ def _on_top(cand, j, i, pos, yaw, sizes) -> np.ndarray:
     if sizes is None:
         return np.zeros(len(cand), dtype=bool)
     local = relative_transform(pos[j], yaw[j], cand, np.full(len(cand), yaw[i]))[:, [0, 2]]
-    lim = np.maximum((np.asarray(sizes[j])[[0, 2]] - np.asarray(sizes[i])[[0, 2]]) / 2.0, 0.0)
-    return (np.abs(local) <= lim + 1e-9).all(axis=1)
+    return (np.abs(local) <= _top_limit(sizes[i], sizes[j]) + 1e-9).all(axis=1)
+
+
+def _top_limit(size_i, size_j) -> np.ndarray:
+    """``(2,)`` how far (x, z) in j's frame the centre of i may stand off j's centre on j's top: its
+    half extents inside the top where they fit, else centred."""
+    return np.maximum((np.asarray(size_j)[[0, 2]] - np.asarray(size_i)[[0, 2]]) / 2.0, 0.0)
 
 
 def keep_on_top(pos, yaw, supports, sizes) -> None:
@@ -432,7 +439,7 @@ def keep_on_top(pos, yaw, supports, sizes) -> None:
     top, its half extents inside j's footprint where they fit (in place)."""
     for i, j in supports:
         rel = relative_transform(pos[j], yaw[j], pos[i], yaw[i])
-        lim = np.maximum((sizes[j][[0, 2]] - sizes[i][[0, 2]]) / 2.0, 0.0)
+        lim = _top_limit(sizes[i], sizes[j])
         clipped = np.clip(rel[[0, 2]], -lim, lim)
         if np.allclose(clipped, rel[[0, 2]]):
             continue

@@ -841,10 +841,7 @@ def _looks_filled(corners, hull, y0: float, y1: float, probes: int = 6) -> bool:
     lo, hi = hull.min(axis=0), hull.max(axis=0)
     g = (np.arange(probes) + 0.5) / probes
     pts = np.stack(np.meshgrid(lo[0] + g * (hi[0] - lo[0]), lo[1] + g * (hi[1] - lo[1])), axis=-1).reshape(-1, 2)
-    e = np.roll(hull, -1, axis=0) - hull  # counter-clockwise: inside is left of every edge
-    inside = ((e[None, :, 0] * (pts[:, None, 1] - hull[None, :, 1]) -
-               e[None, :, 1] * (pts[:, None, 0] - hull[None, :, 0])) > 0).all(axis=1)
-    pts = pts[inside]
+    pts = pts[shapely.contains_xy(shapely.Polygon(hull), pts[:, 0], pts[:, 1])]
     ty = corners[..., 1]
     tri = corners[(ty.min(axis=1) >= y0 - 1e-6) & (ty.max(axis=1) <= y1 + 1e-6)][..., [0, 2]]
     if not len(pts) or not len(tri):
@@ -883,7 +880,7 @@ def _cut_piece(corners, points, y0: float, y1: float, min_thickness: float, budg
     """
     hull = _hull2d(points, min_thickness)
     area = _area(hull)
-    if budget < 2 or depth >= CUT_DEPTH or area < CUT_MIN_AREA or len(corners) > CUT_MAX_TRIANGLES:
+    if budget < 2 or depth >= CUT_DEPTH or area < CUT_MIN_AREA:  # (the caller leaves out parts of too many triangles)
         return [hull]
     if depth == 0 and _looks_filled(corners, hull, y0, y1):
         return [hull]  # a seat, a mattress: nothing to gain, and the search costs
@@ -992,10 +989,11 @@ def proxy_from_mesh(vertices, faces, max_bands: int = 4, slices: int = 24, merge
                 pieces = [h for h, _, _ in parts]
             elif parts is not None:  # one piece: the band's geometry as one part
                 parts = [(hull, np.concatenate([p for _, p, _ in parts]), np.concatenate([q for _, _, q in parts]))]
-            if parts is not None and len(pieces) == len(parts):  # concave parts cut into convex pieces
+            if parts is not None:  # concave parts cut into convex pieces
                 cut = []
                 for n, (h, p, q) in enumerate(parts):
                     room = max_pieces - len(cut) - (len(parts) - n - 1)
+                    # (a part of too many triangles is not searched: its corners are not even gathered)
                     got = _cut_piece(v[f[q]], p, y0, y1, t, room) if room >= 2 and len(q) <= CUT_MAX_TRIANGLES else [h]
                     cut += [h] if len(got) == 1 else got  # uncut: the part's own hull, as before
                 pieces = cut
