@@ -365,10 +365,10 @@ def _in_trouble(report, outside) -> set:
     return {i for i, j, _ in report.overlaps for i in (i, j)} | set(np.flatnonzero(np.asarray(outside) > CLEAN_TOL).tolist())
 
 
-def _badness(report, proxies, pos, yaw, room, obstacles) -> tuple:
-    """``(objects overlapping or out of the room, total depth)`` of a state: the repair keeps a state
-    only if it is no worse by this, fewer objects in trouble first."""
-    out = room_penetrations(proxies, pos, yaw, room.floor, obstacles, pushes=False)[0]
+def _badness(report, outside) -> tuple:
+    """``(objects overlapping or out of the room, total depth)`` of a state (``outside`` as for
+    :func:`_in_trouble`): the repair keeps the state that is least bad by this, fewer objects in trouble first."""
+    out = np.asarray(outside)
     return len(_in_trouble(report, out)), float(sum(d for _, _, d in report.overlaps) + out[out > CLEAN_TOL].sum())
 
 
@@ -531,10 +531,13 @@ class Arranger:
         the crowding warning does not flag: in an overfull room the moves
         cascade and more objects end in trouble), one clear of the room and of
         the furniture at least half its size is taken, and the smaller objects
-        it lands on are moved in their turn (two single beds in a tight L).
-        Its templates may break (that shows in ``template_error``): a free
-        room comes first; a repair that leaves more objects in trouble than
-        the draw had is undone. Returns ``(positions, yaws, report, moved)``.
+        it lands on are moved in their turn (two single beds in a tight L),
+        those already moved too (a corner sofa taking the place a table was
+        moved to). Its templates may break (that shows in ``template_error``):
+        a free room comes first. Of the states the moves pass through, the
+        least bad (:func:`_badness`: fewer objects in trouble, then less
+        depth) is returned, the draw itself when no move helped. Returns
+        ``(positions, yaws, report, moved)``.
         """
         pos, yaw = got["pos"].copy(), got["yaw"].copy()
         proxies, sizes, obstacles = setup["proxies"], setup["sizes"], setup["obstacles"]
@@ -543,11 +546,14 @@ class Arranger:
         rep = got["rep"]
         # only what stands *on* an object moves with it; an attached object on the floor beside it moves alone
         under = dict(got["supports"])
-        for _ in range(len(items)):
+        best = None
+        for step in range(2 * len(items) + 1):
             outside = room_penetrations(proxies, pos, yaw, room.floor, obstacles, pushes=False)[0]
+            if best is None or _badness(rep, outside) < best[0]:
+                best = (_badness(rep, outside), pos.copy(), yaw.copy(), rep, list(moved))
             bad = sorted(under.get(i, i) for i in _in_trouble(rep, outside))
             todo = [i for i in bad if i not in tried]
-            if not todo:
+            if not todo or step == 2 * len(items):
                 break
             k = min(todo, key=lambda i: area[i])
             tried.add(k)
@@ -556,7 +562,7 @@ class Arranger:
             rel = np.stack([relative_transform(pos[k], yaw[k], pos[m], yaw[m]) for m in members])
             others = np.setdiff1d(np.arange(len(items)), members)
             # smaller floor objects not yet moved may be displaced (each is repaired in its turn)
-            movable = np.array([o not in tried and under.get(o, o) == o and area[o] < 0.5 * area[k] for o in others], dtype=bool)
+            movable = np.array([under.get(o, o) == o and area[o] < 0.5 * area[k] for o in others], dtype=bool)
             boxes = (box_corners(pos[others], yaw[others], sizes[others]), pos[others, 1], pos[others, 1] + sizes[others, 1])
             prior = self.priors.wall_prior(setup["keys"][k])
             wall = sample_wall_poses(prior, room.floor, sizes[k], REPAIR_CANDIDATES, rng)
@@ -577,12 +583,13 @@ class Arranger:
             c = int(ok[np.argmin(np.linalg.norm(cxz[ok] - pos[k, [0, 2]], axis=1))])
             pos[members], yaw[members] = all_pos[c], all_yaw[c]
             moved.append(int(k))
+            for o in others[movable]:  # an object already repaired that it lands on is repaired again
+                if int(o) in tried and not box_clean(all_pos[c:c + 1], all_yaw[c:c + 1], sizes[members], room.floor,
+                                                     (boxes[0][others == o], boxes[1][others == o], boxes[2][others == o]), ()):
+                    tried.discard(int(o))
             pos, yaw, rep = solve(pos, yaw, proxies, room.floor, obstacles, got["templates"], (), iterations=0, settle=0,
                                   heights=got["heights"], floor_y=room.floor_y, supports=got["supports"], sizes=sizes)
-        if moved and _badness(rep, proxies, pos, yaw, room, obstacles) > _badness(got["rep"], proxies, got["pos"], got["yaw"],
-                                                                          room, obstacles):
-            return got["pos"], got["yaw"], got["rep"], []  # the repair made it worse: the draw as it was
-        return pos, yaw, rep, moved
+        return best[1:]  # the least bad state on the way (the draw itself when every move made it worse)
 
     def arrange(self, room: Room, items, seed: int = 0) -> Arrangement:
         """Arrange ``items`` in ``room`` (its own objects are ignored).

@@ -173,6 +173,43 @@ def test_repair_displaces_a_smaller_object_when_no_spot_is_free(priors):
     assert 0 not in moved
 
 
+def test_repair_moves_an_object_again_when_a_larger_one_needs_its_spot(priors, monkeypatch):
+    # a 2.4 x 1.5 m room: a 2 m sofa turned across it (out of the room) and a 0.5 m cube beside it, in
+    # the middle; the cube is repaired first (the smaller) to the spot nearest its own, which every pose
+    # of the sofa overlaps: the sofa takes one all the same and the cube makes way
+    import synthesis.online.arrange as arrange_module
+    from synthesis.online.arrange import _badness
+    from synthesis.online.collide import room_penetrations
+
+    arr = Arranger(priors)
+    room = _room(((0, 0), (2.4, 0), (2.4, 1.5), (0, 1.5)), door=False)
+    items = arr.resolve(["sofa:2.0x0.9x0.8", "cube:0.5x0.5x0.5"])
+    setup = arr._setup(room, items)
+    pos, yaw = np.array([[1.8, 0.0, 0.75], [1.2, 0.0, 0.75]]), np.array([np.pi / 2, 0.0])
+    _, _, rep = solve(pos, yaw, setup["proxies"], room.floor, setup["obstacles"], iterations=0, settle=0, max_extra=0)
+    got = {"pos": pos, "yaw": yaw, "rep": rep, "supports": [], "templates": [], "heights": np.zeros(2)}
+    states = []  # every state the repair's moves pass through
+
+    def recording_solve(*args, **kw):
+        out = solve(*args, **kw)
+        states.append(out)
+        return out
+
+    monkeypatch.setattr(arrange_module, "solve", recording_solve)
+    p, y, rep2, moved = arr._repair(room, items, setup, got, np.random.default_rng(0))
+    assert moved[0] == 1 and 0 in moved
+    boxes = [shapely.Polygon(box_corners(p[i], y[i], items[i].size)) for i in range(2)]
+    floor = shapely.Polygon(room.floor).buffer(1e-3)
+    assert all(floor.contains(b) for b in boxes) and boxes[0].intersection(boxes[1]).area < 1e-6
+    # what it returns is the least bad of the draw and the states on the way
+
+    def bad(q, w, r):
+        return _badness(r, room_penetrations(setup["proxies"], q, w, room.floor, setup["obstacles"], pushes=False)[0])
+
+    assert len(states) == len(moved)
+    assert bad(p, y, rep2) == min(bad(*s) for s in [(pos, yaw, rep)] + states)
+
+
 def test_solver_separates_pushes_inside_and_pulls_to_templates():
     floor = np.array([[0, 0], [4, 0], [4, 4], [0, 4]], dtype=float)
     prox = [box_proxy([1, 1, 1]), box_proxy([1, 1, 1])]
