@@ -116,10 +116,12 @@ def _sat(a, na, b, nb, normals_a=None, normals_b=None, margin: float = 0.0):
     # canonical sign: angle in [0, pi), so both orders see the same axes
     flip = (axes[..., 1] < 0) | ((axes[..., 1] == 0) & (axes[..., 0] < 0))
     axes = np.where(flip[..., None], -axes, axes)
-    pa = np.matmul(axes, a.transpose(0, 2, 1))  # (P, A, Ka) projections
-    pb = np.matmul(axes, b.transpose(0, 2, 1))
-    amin, amax = pa.min(axis=2), pa.max(axis=2)
-    bmin, bmax = pb.min(axis=2), pb.max(axis=2)
+    # projections (P, Ka, A): reduced over the middle axis, which numpy does row against row, several
+    # times faster than over a short last axis (the same values)
+    at = axes.transpose(0, 2, 1)
+    pa, pb = np.matmul(a, at), np.matmul(b, at)
+    amin, amax = pa.min(axis=1), pa.max(axis=1)
+    bmin, bmax = pb.min(axis=1), pb.max(axis=1)
     plus = amax - bmin  # move b along +axis by this
     minus = bmax - amin  # or along -axis by this
     over = np.where(ok, np.minimum(plus, minus), np.inf)
@@ -461,13 +463,16 @@ def _closest_on_edges(points, s0, d, dd):
     """Closest point on the segments ``s0 + t d``, ``dd = |d|^2``, to each of ``points`` (k, 2):
     (k,) distance, (k, 2) point. The segments are shared by all points (``s0``, ``d`` (n, 2), ``dd``
     (n,)) or each point's own (``(k, n, 2)``, ``(k, n)``: a padded hull per point)."""
-    rel = points[:, None, :] - s0  # (k, n, 2)
-    t = np.clip(np.einsum("knd,knd->kn", rel, np.broadcast_to(d, rel.shape)) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
-    close = s0 + t[..., None] * d  # (k, n, 2)
-    dist = np.linalg.norm(close - points[:, None, :], axis=2)
+    px, pz = points[:, None, 0], points[:, None, 1]  # (k, 1)
+    s0x, s0z, dx, dz = s0[..., 0], s0[..., 1], d[..., 0], d[..., 1]  # (n,) or (k, n)
+    t = ((px - s0x) * dx + (pz - s0z) * dz) / np.where(dd > 0, dd, 1.0)  # (k, n)
+    np.clip(t, 0.0, 1.0, out=t)
+    cx, cz = s0x + t * dx, s0z + t * dz
+    ex, ez = cx - px, cz - pz
+    dist = np.sqrt(ex * ex + ez * ez)  # (k, n); np.linalg.norm's values, without its overhead
     m = dist.argmin(axis=1)
     k = np.arange(len(points))
-    return dist[k, m], close[k, m]
+    return dist[k, m], np.stack([cx[k, m], cz[k, m]], axis=1)
 
 
 def _segment_closest(points, polygon):
