@@ -39,7 +39,11 @@ How the bands are made (:func:`proxy_from_mesh`):
    hulls cover at most :data:`PIECES_SAVING` of the band's one hull
    (:func:`_band_pieces`): a table's four legs are four small squares, so a
    chair seat slides between them under the top until its backrest meets
-   the top's edge;
+   the top's edge. A merged band that is one part (the legs' hull is the
+   top's, so step 4 joined them, and the top joins the legs) is split again
+   at the highest slab top below which the geometry falls apart
+   (:func:`_legs_below`), when the band count allows: legs in pieces below,
+   the top above;
 7. a part (or the band's geometry, when it stays one hull) that is concave
    in plan is cut along axis-aligned lines into convex pieces, when they
    cover at most :data:`CUT_SAVING` of its hull (:func:`_cut_piece`): an
@@ -49,11 +53,10 @@ How the bands are made (:func:`proxy_from_mesh`):
    sections of the triangles the cuts go through (:func:`_section_points`).
 
 Convex bands are conservative: every band prism (or the union of a band's
-pieces) holds the mesh between its heights. Two end panels of a bench-style
-table joined by the top make one part, whose hull is the whole table
-rectangle; what the bands free is what lies outside the hull of each part:
-the overhang of a table, the space between its legs, the knee space of a
-desk standing on one side panel, the pocket of an L.
+pieces) holds the mesh between its heights. What the bands free is what
+lies outside the hull of each part: the overhang of a table, the space
+between its legs or its end panels, the knee space of a desk standing on one
+side panel, the pocket of an L.
 
 The bounding box stays available as the baseline (:func:`box_proxy`).
 """
@@ -75,7 +78,7 @@ __all__ = ["Band", "CollisionProxy", "proxy_from_mesh", "box_proxy", "to_world",
 
 FORMAT_VERSION = 1
 #: version of what proxy_from_mesh builds (bumped when its output changes: caches keyed by it rebuild)
-BUILD_VERSION = 4
+BUILD_VERSION = 5
 # Tolerances, in one place: points and lengths below _EPS metres are "the same".
 _EPS = 1e-9
 # A band hull keeps at most this many vertices: rounder hulls are simplified
@@ -103,6 +106,8 @@ CUT_FRACTIONS = np.linspace(0.1, 0.9, 9)
 #: ... on pieces whose hull covers at least this many m2 (a seat, not an armrest), of at most this many triangles
 CUT_MIN_AREA = 0.25
 CUT_MAX_TRIANGLES = 100_000
+#: a merged band that is one part is tried for legs below its top at most at this many heights (:func:`_legs_below`)
+LEGS_TRIES = 6
 
 
 def edge_normals(poly, counts) -> tuple:
@@ -920,6 +925,32 @@ def _cut_piece(corners, points, y0: float, y1: float, min_thickness: float, budg
     return out
 
 
+def _legs_below(v, f, weld, y0: float, y1: float, cuts, min_thickness: float, max_pieces: int, tries: int = LEGS_TRIES):
+    """Where a band that is one part (its top joins everything) has separate parts below: a table's legs
+    or a bench table's end panels under the top, merged with it because their hull is the top's.
+
+    ``cuts`` are the slab tops inside the band, low to high; those in its upper half are tried from the
+    top down (at most ``tries``, evenly spread) on a thin slice just below them (``min_thickness``
+    high, cheap); where the slice falls apart (below the top and its apron), the whole band below is
+    taken when it falls into 2 to ``max_pieces`` parts covering at most :data:`PIECES_SAVING` of their
+    hull (the highest such height wins). Returns ``(height, [part hulls])`` or None.
+    """
+    cand = [c for c in cuts if y0 + 0.5 * (y1 - y0) <= c <= y1 - min_thickness][::-1]
+    if len(cand) > tries:
+        cand = [cand[int(i)] for i in np.linspace(0, len(cand) - 1, tries).round()]
+    for ys in cand:
+        thin = _band_pieces(v, f, weld, max(y0, ys - min_thickness), ys, min_thickness, PIECES_GAP)
+        if thin is None or len(thin) < 2:
+            continue
+        parts = _band_pieces(v, f, weld, y0, ys, min_thickness, PIECES_GAP)
+        if parts is None or not 1 < len(parts) <= max_pieces:
+            continue
+        hulls = [h for h, _, _ in parts]
+        if sum(_area(h) for h in hulls) <= PIECES_SAVING * _area(_hull2d(np.concatenate(hulls), min_thickness)):
+            return float(ys), hulls
+    return None
+
+
 def proxy_from_mesh(vertices, faces, max_bands: int = 4, slices: int = 24, merge_tol: float = 0.1,
                     min_thickness: float = 0.02, max_pieces: int = MAX_PIECES) -> CollisionProxy:
     """Height bands of convex footprints from a mesh in the canonical frame.
@@ -978,12 +1009,23 @@ def proxy_from_mesh(vertices, faces, max_bands: int = 4, slices: int = 24, merge
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces).astype(np.int64)
     weld = None
-    for y0, y1, hull, *_ in merged:
+    bands_split = []  # heights where a merged band was split again
+    tops = {b[3]: b[1] for b in slabs}  # each slab's highest point
+    todo = [list(b[:5]) for b in merged]
+    while todo:
+        y0, y1, hull, k0, k1 = todo.pop(0)
         pieces = [hull]
         if max_pieces > 1 and y1 - y0 >= t:
             if weld is None:  # one id per vertex position (meshes repeat vertices along seams)
                 weld = _weld(v)
             parts = _band_pieces(v, f, weld, y0, y1, t, PIECES_GAP, top=y1 >= hi - _EPS)
+            if parts is not None and len(parts) == 1 and k1 > k0 and len(merged) + len(bands_split) < max_bands:
+                low = _legs_below(v, f, weld, y0, y1, [tops[k] for k in range(k0, k1) if k in tops], t, max_pieces)
+                if low is not None:  # legs or end panels under a top: two bands, the legs in pieces
+                    ys, lower = low
+                    bands_split.append(ys)
+                    todo[:0] = [[y0, ys, _hull2d(np.concatenate(lower), t), k0, k0], [ys, y1, hull, k1, k1]]
+                    continue
             if parts is not None and 1 < len(parts) <= max_pieces and \
                     sum(_area(h) for h, _, _ in parts) <= PIECES_SAVING * _area(hull):
                 pieces = [h for h, _, _ in parts]

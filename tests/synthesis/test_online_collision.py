@@ -237,10 +237,20 @@ def test_concave_parts_are_cut_into_convex_pieces_and_the_pocket_is_free():
         assert inside.all()
 
 
-def test_flush_legs_merge_with_the_top():
-    """Legs flush with the corners have the top's hull: one band, as convex bands should."""
+def test_flush_legs_are_split_from_the_top_they_merged_with():
+    """Legs flush with the corners have the top's hull, so their slabs merge with the top's into one
+    band, which the top makes one part; that band is split again under the top: legs in pieces."""
     p = proxy_from_mesh(*table_mesh(inset=0.0))
-    assert len(p.bands) == 1 and shoelace_area(p.bands[0].hull) == pytest.approx(0.96)
+    legs = [b for b in p.bands if b.y1 <= 0.70 + 1e-9]
+    top = [b for b in p.bands if b.y1 > 0.749]
+    assert len(legs) == 4 and all(shoelace_area(b.hull) == pytest.approx(0.0025, abs=1e-6) for b in legs)
+    assert len(top) == 1 and shoelace_area(top[0].hull) == pytest.approx(0.96) and top[0].y0 >= 0.35
+    # one hull per band (max_pieces=1): nothing to split into, one band as before
+    whole = proxy_from_mesh(*table_mesh(inset=0.0), max_pieces=1)
+    assert len(whole.bands) == 1 and shoelace_area(whole.bands[0].hull) == pytest.approx(0.96)
+    # and a block with nothing apart below its top stays one band
+    block = proxy_from_mesh(*_mesh([_box((1.2, 0.05, 0.8), (0, 0.725, 0)), _box((1.2, 0.70, 0.8), (0, 0.35, 0))]))
+    assert len(block.bands) == 1
 
 
 def test_empty_space_below_a_wall_shelf_makes_no_band():
@@ -451,16 +461,20 @@ def test_chair_slides_under_a_desk_with_mesh_proxies_not_with_boxes():
     assert pair_penetration(pd, desk_pos, 0.0, pc, side, np.pi)[0] > 0.0
 
 
-def test_bench_table_end_panels_make_a_full_hull():
-    """The convex hull of two end panels is the whole rectangle: convex bands cannot free the space
-    between them (the mesh checker can), so a chair seat under such a table still collides."""
+def test_bench_table_end_panels_are_pieces_and_a_seat_fits_between():
+    """The hull of two end panels is the whole rectangle, so their band merges with the top's; split
+    again under the top, the panels are two pieces and a chair seat fits between them, as the mesh
+    checker says; against a panel it still collides."""
     bench, chair = bench_table_mesh(), chair_mesh()
     pb, pc = proxy_from_mesh(*bench), proxy_from_mesh(*chair)
-    at_seat = [b for b in pb.bands if b.y0 <= 0.45 <= b.y1]  # (here the panels' band is the top's: one band)
-    assert at_seat and shoelace_area(at_seat[0].hull) == pytest.approx(1.2 * 0.8, rel=1e-6)
+    at_seat = [b for b in pb.bands if b.y0 <= 0.45 <= b.y1]
+    assert len(at_seat) == 2 and all(shoelace_area(b.hull) == pytest.approx(0.04 * 0.8, rel=1e-6) for b in at_seat)
     pos = np.array([0.0, 0.0, 0.45])
-    assert pair_penetration(pb, np.zeros(3), 0.0, pc, pos, np.pi)[0] > 0.0
+    assert pair_penetration(pb, np.zeros(3), 0.0, pc, pos, np.pi)[0] == 0.0
     assert mesh_collisions([bench, chair], [np.zeros(3), pos], [0.0, np.pi]) == []
+    at_panel = np.array([0.5, 0.0, 0.45])
+    assert pair_penetration(pb, np.zeros(3), 0.0, pc, at_panel, np.pi)[0] > 0.0
+    assert mesh_collisions([bench, chair], [np.zeros(3), at_panel], [0.0, np.pi]) != []
 
 
 def test_stacked_bands_below_min_overlap_do_not_collide():
