@@ -26,6 +26,10 @@ by) is found in this order, and :attr:`Item.key_source` says which step gave it:
    model's size by :mod:`synthesis.online.groups`);
 5. ``"none"``: ``cat:<label>``, which the priors do not relate to anything;
    the item is a group of its own placed against a wall.
+
+A mesh file also borrows from its most similar indexed models a label when
+its name gives none, and a mounting height when they are all mounted (a
+nameless wall cabinet hangs as theirs do; :func:`_like_similar`).
 """
 
 from __future__ import annotations
@@ -69,6 +73,9 @@ CLASS_ALIASES = {
     "cabinet": ("dresser",),
 }
 
+#: a mesh file takes a mounting height when this many of its most similar models are all mounted
+MOUNT_VOTES = 3
+
 _BOX = re.compile(r"^(?P<label>[^:]+?)(?::(?P<w>[0-9.]+)x(?P<h>[0-9.]+)x(?P<d>[0-9.]+))?$")
 
 
@@ -99,7 +106,9 @@ class Item:
     elevation : float
         Mounting height of the model's bottom above the floor, metres: the
         catalogue's default elevation (a wall cabinet 1.45 m, a pendant lamp
-        1.7 m), 0 for models standing on the floor, boxes and mesh files.
+        1.7 m), 0 for models standing on the floor and boxes; a mesh file
+        borrows one from its most similar models when they are all mounted
+        (:func:`_like_similar`).
     """
 
     spec: str
@@ -139,7 +148,9 @@ def parse_box(spec: str) -> tuple:
     return label, size
 
 
-def _class_key(item: Item, priors, index, cutoff: float, k: int):
+def _class_key(item: Item, priors, index, cutoff: float, k: int, matches=None):
+    """``(key, key_source, donor)`` of an item (module docstring); ``matches``: its similar
+    indexed models when the caller has them already."""
     classes = set(priors.classes_)
     if f"model:{item.asset_key}" in classes:
         return f"model:{item.asset_key}", "own", ""
@@ -151,14 +162,41 @@ def _class_key(item: Item, priors, index, cutoff: float, k: int):
     if same_label:
         return same_label[0], "label", same_label[0][6:]
     if index is not None and item.mesh is not None and len(index):
-        query = item.asset_key if item.asset_key in index else _trimesh(item.mesh)
-        for m in index.similar(query, k=k):
+        if matches is None:
+            matches = index.similar(item.asset_key if item.asset_key in index else _trimesh(item.mesh), k=k)
+        for m in matches:
             if m.score < cutoff:
                 break
             for key in (f"model:{m.asset_id}", f"cat:{m.label}") + tuple(f"cat:{a}" for a in CLASS_ALIASES.get(m.label, ())):
                 if key in classes:
                     return key, "donor", m.asset_id
     return f"cat:{item.label}", "none", ""
+
+
+def _like_similar(item: Item, index, matches, cutoff: float, votes: int = MOUNT_VOTES) -> None:
+    """What a mesh file borrows from its most similar indexed models besides a class (in place):
+
+    * its label, when its name gives none (``other``): the most similar model's, when it scores at
+      least ``cutoff`` (so a nameless ceiling light hangs from the ceiling);
+    * a mounting height: when the ``votes`` most similar models scoring at least ``cutoff`` are all
+      mounted (catalogue elevation > 0: a wall cabinet, a radiator, a wall light), the median of
+      their elevations. Measured leave-one-out on the 912 catalogue models (windows and doors left
+      out): 44 of 110 mounted models found, 1 of 744 floor models hung (a majority of 10 instead:
+      57 found, 12 hung).
+
+    What was borrowed is in ``item.extra["borrowed"]``.
+    """
+    near = [m for m in matches[:votes] if m.score >= cutoff]
+    borrowed = {}
+    if item.label == "other" and near and near[0].label:
+        item.label = near[0].label
+        borrowed["label"] = near[0].asset_id
+    heights = [float(index.get(m.asset_id).elevation or 0.0) for m in near]
+    if near and min(heights) > 0:
+        item.elevation = float(np.median(heights))
+        borrowed["elevation"] = [m.asset_id for m in near]
+    if borrowed:
+        item.extra["borrowed"] = borrowed
 
 
 def proxy_cache_kind(max_bands: int) -> str:
@@ -231,6 +269,7 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
     out = []
     for spec in specs:
         spec = str(spec)
+        from_file = False
         if index is not None and spec in index:
             asset = index.get(spec)
             mesh = asset.load_mesh()
@@ -247,6 +286,7 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
             item = Item(spec, spec, asset.name, label, np.asarray(asset.size, dtype=np.float64),
                         mesh=(np.asarray(mesh.vertices), np.asarray(mesh.faces)))
             item.extra["pose"] = asset.extra.get("pose", {})
+            from_file = True
         else:
             label, size = parse_box(spec)
             item = Item(spec, f"box:{label}", label, label, np.zeros(3))
@@ -259,7 +299,12 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
                                          f"typical size of {label!r}; give one as {label}:WxHxD in metres{hint}")
                 size = np.asarray(typical, dtype=np.float64)
             item.size = size
-        item.key, item.key_source, item.donor = _class_key(item, priors, index, cutoff, k)
+        if from_file:
+            matches = index.similar(_trimesh(item.mesh), k=k) if len(index) else []
+            item.key, item.key_source, item.donor = _class_key(item, priors, index, cutoff, k, matches=matches)
+            _like_similar(item, index, matches, cutoff)
+        else:
+            item.key, item.key_source, item.donor = _class_key(item, priors, index, cutoff, k)
         if proxy == "mesh" and item.mesh is not None:
             item.proxy = _mesh_proxy(index, item, max_bands)
         else:

@@ -621,3 +621,36 @@ def test_pruned_candidate_scoring_picks_what_full_scoring_picks(priors, monkeypa
     full = arranger.arrange(room, items, seed=4)
     assert np.array_equal(pruned.positions, full.positions) and np.array_equal(pruned.yaws, full.yaws)
     assert n_pruned < sum(calls)  # and it measured fewer poses
+
+
+def test_mesh_files_borrow_a_label_and_a_mounting_height_from_similar_models():
+    from types import SimpleNamespace
+
+    from synthesis.online.items import Item, _like_similar
+
+    heights = {"wall1": 1.45, "wall2": 1.5, "wall3": 1.4, "base": 0.0, "far": 1.45}
+    index = SimpleNamespace(get=lambda aid: SimpleNamespace(elevation=heights[aid]))
+
+    def match(aid, score, label="kitchen cabinet"):
+        return SimpleNamespace(asset_id=aid, score=score, label=label)
+
+    def item(label="other"):
+        return Item("piece.obj", "piece.obj", "piece", label, np.array([0.6, 0.7, 0.35]))
+
+    # the three nearest (scoring at least the cut-off) all hang on a wall: it hangs at their median
+    it = item()
+    _like_similar(it, index, [match("wall1", 0.99), match("wall2", 0.98), match("wall3", 0.97), match("base", 0.96)], 0.95)
+    assert it.elevation == pytest.approx(1.45) and it.label == "kitchen cabinet"
+    assert it.extra["borrowed"] == {"label": "wall1", "elevation": ["wall1", "wall2", "wall3"]}
+    # one of them stands on the floor: it stands on the floor too; a name's label is kept
+    it = item("cabinet")
+    _like_similar(it, index, [match("wall1", 0.99), match("base", 0.98), match("wall3", 0.97)], 0.95)
+    assert it.elevation == 0.0 and it.label == "cabinet" and "borrowed" not in it.extra
+    # models below the cut-off lend nothing
+    it = item()
+    _like_similar(it, index, [match("far", 0.90), match("wall1", 0.80)], 0.95)
+    assert it.elevation == 0.0 and it.label == "other"
+    # the arrangement says what was borrowed
+    it = item()
+    _like_similar(it, index, [match("wall2", 0.99)], 0.95)
+    assert it.elevation == 1.5 and it.extra["borrowed"]["elevation"] == ["wall2"]

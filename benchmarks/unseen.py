@@ -1,0 +1,167 @@
+"""The home furniture lists as models nobody has seen: nameless mesh files in any pose.
+
+The furniture lists of ``benchmarks/arrangement.py`` (the Sweet Home 3D
+example-home rooms with 3 or more catalogue pieces) are arranged twice, in
+their own rooms, ``--seeds`` seeds each, with the iTHOR/RoboTHOR priors:
+
+* ``named``: each piece by its asset id in the default index (its label
+  from its catalogue name gives its class; what ``benchmarks/arrangement.py``
+  measures);
+* ``unseen``: each distinct model written to a mesh file called
+  ``piece_<k>.obj`` (no name to read a class from), turned by a random
+  candidate pose (y or z up, any of the four fronts; seeded), and resolved
+  against a copy of the index from which every model of these lists is
+  removed. So ``furnish`` must recover each file's pose and take its class
+  from similar known models (``key_source`` ``donor``, cut-off 0.95), as for
+  a user's own model. (The index's whitening and score calibration were
+  fitted with those models in; only their entries are removed.)
+
+Reported per variant: ``pose right`` (share of the unseen pieces whose
+recovered pose is the true one, or one giving the same geometry within 2 %
+Chamfer, :func:`index.pose.pose_is_right`), ``class right`` (share whose
+class key is the one the named piece gets), and the independent mesh
+checks of :func:`arrangement.judge` (collide, contact, outside, door,
+tpl ok; templates are those of the class each piece was given). A piece in
+a wrong pose is judged as it was placed. Writes
+``benchmarks/results/unseen.json`` and prints a table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import REPO, format_table, write_json  # noqa: E402
+from arrangement import judge, rooms_with_catalogue_furniture  # noqa: E402
+
+
+def write_unseen(index, ids, folder: Path, rng) -> dict:
+    """Each asset of ``ids`` as ``folder/piece_<k>.obj``, turned by a random y- or z-up candidate pose:
+    ``{asset id: (path, vertices in the file (n, 3), faces (m, 3), true rotation (3, 3))}``."""
+    import trimesh
+
+    from index.pose import candidate_rotations
+
+    cands = [c for c in candidate_rotations() if c[0] in ("y", "z")]
+    out = {}
+    for k, aid in enumerate(ids):
+        mesh = index.get(aid).load_mesh()
+        v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces)
+        true = cands[int(rng.integers(len(cands)))][2]
+        raw = v @ true  # the file holds the canonical mesh turned by true^-1 (as benchmarks/pose_recovery.py)
+        path = folder / f"piece_{k:03d}.obj"
+        trimesh.Trimesh(raw, f, process=False).export(path)
+        out[aid] = (path, raw, f, true)
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--priors", default="ithor", help="priors set name or folder (default ithor)")
+    ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=0, help="seed of the file poses")
+    ap.add_argument("--rooms", type=int, default=0, help="at most this many rooms (0: all)")
+    ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "unseen.json")
+    args = ap.parse_args(argv)
+
+    from index.pose import pose_is_right, rotation_from_axes
+    from index.store import AssetIndex
+    from synthesis.learn.priors import LayoutPriors, default_priors_path
+    from synthesis.online.arrange import Arranger
+
+    index = AssetIndex.open()
+    pdir = Path(args.priors) if Path(args.priors).exists() else default_priors_path(args.priors)
+    priors = LayoutPriors.load(pdir)
+    rooms, _ = rooms_with_catalogue_furniture(index, 3)
+    if args.rooms:
+        rooms = rooms[: args.rooms]
+    held = sorted({a for _, ids in rooms for a in ids})
+    t_start = time.time()
+    with tempfile.TemporaryDirectory(prefix="furnish-unseen-") as tmp:
+        tmp = Path(tmp)
+        shutil.copytree(index.path, tmp / "index")
+        reduced = AssetIndex.open(tmp / "index")
+        reduced.remove(held)
+        (tmp / "files").mkdir()
+        files = write_unseen(index, held, tmp / "files", np.random.default_rng(args.seed))
+        named_arr, unseen_arr = Arranger(priors, index), Arranger(priors, reduced)
+        named = dict(zip(held, named_arr.resolve(held)))
+        t0 = time.perf_counter()
+        unseen = dict(zip(held, unseen_arr.resolve([str(files[a][0]) for a in held])))
+        resolve_ms = (time.perf_counter() - t0) * 1000.0 / len(held)
+        pieces = []
+        for aid in held:
+            it, (_, raw, f, true) = unseen[aid], files[aid]
+            pose = it.extra.get("pose", {})
+            rot = rotation_from_axes(pose.get("up", "y"), pose.get("front", "z"))
+            pieces.append({"asset_id": aid, "label": named[aid].label, "named_key": named[aid].key, "key": it.key,
+                           "key_source": it.key_source, "donor": it.donor, "up": pose.get("up"), "front": pose.get("front"),
+                           "pose_right": pose_is_right(raw, f, rot, true), "class_right": it.key == named[aid].key,
+                           "named_elevation": named[aid].elevation, "elevation": it.elevation,
+                           "borrowed": it.extra.get("borrowed")})
+        print(f"{len(held)} models written and resolved ({resolve_ms:.0f} ms each: pose, class, proxy) "
+              f"{time.time() - t_start:.0f} s", flush=True)
+        rows = {"named": [], "unseen": []}
+        for r, (room, ids) in enumerate(rooms):
+            for name, arranger, by_id in (("named", named_arr, named), ("unseen", unseen_arr, unseen)):
+                items = [by_id[a] for a in ids]
+                meshes = [it.mesh for it in items]
+                for seed in range(args.seeds):
+                    arr = arranger.arrange(room, items, seed=seed)
+                    got = judge(arr, meshes)
+                    got.update(room=room.id, seed=seed, n=len(items), warned=bool(arr.warnings),
+                               ms=arr.timings_ms["total"] - arr.timings_ms["resolve"])
+                    rows[name].append(got)
+            print(f"  {r + 1}/{len(rooms)} {room.id} ({len(ids)} pieces) {time.time() - t_start:.0f} s", flush=True)
+
+    by_piece = {p["asset_id"]: p for p in pieces}
+    count = {a: sum(ids.count(a) for _, ids in rooms) for a in held}  # pieces in the lists, not models
+
+    def share(key):
+        return float(sum(count[a] * by_piece[a][key] for a in held) / sum(count.values()))
+
+    def summary(rs):
+        return {"arrangements": len(rs), "collide": float(np.mean([x["pairs"] > 0 for x in rs])),
+                "contact": float(np.mean([x["contact"] > 0 for x in rs])),
+                "outside": float(np.mean([x["outside"] > 0 for x in rs])),
+                "door": float(np.mean([x["door"] > 0 for x in rs])),
+                "tpl_ok": float(sum(x["tpl_ok"] for x in rs) / max(1, sum(x["tpl_n"] for x in rs))),
+                "tpl_plan_ok": float(sum(x["tpl_plan_ok"] for x in rs) / max(1, sum(x["tpl_n"] for x in rs))),
+                "ms_median": float(np.median([x["ms"] for x in rs]))}
+
+    variants = {name: summary(rs) for name, rs in rows.items()}
+    variants["unseen"].update(pose_right=share("pose_right"), class_right=share("class_right"),
+                              resolve_ms_per_model=resolve_ms)
+    result = {"machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version()},
+              "priors": str(pdir), "rooms": len(rooms), "models": len(held), "pieces": int(sum(count.values())),
+              "reduced_index_models": len(index) - len(held), "seeds": args.seeds, "variants": variants,
+              "per_model": pieces, "per_arrangement": rows, "runtime_s": time.time() - t_start}
+    write_json(args.out, result)
+    fmt = lambda x: "-" if x is None else f"{x:.3f}"  # noqa: E731
+    head = ["pieces as", "arrangements", "pose right", "class right", "collide", "contact", "outside", "door", "tpl ok",
+            "tpl ok plan", "ms median"]
+    print(format_table(head, [[name, s["arrangements"], fmt(s.get("pose_right")), fmt(s.get("class_right")), fmt(s["collide"]),
+                               fmt(s["contact"]), fmt(s["outside"]), fmt(s["door"]), fmt(s["tpl_ok"]), fmt(s["tpl_plan_ok"]),
+                               f"{s['ms_median']:.0f}"] for name, s in variants.items()]))
+    mounted = [p for p in pieces if p["named_elevation"] > 0]
+    print(f"mounted models (catalogue elevation): {len(mounted)}, hung when unseen: "
+          f"{sum(p['elevation'] > 0 for p in mounted)}; floor models hung: "
+          f"{sum(p['elevation'] > 0 for p in pieces if p['named_elevation'] <= 0)}")
+    wrong = [p for p in pieces if not p["class_right"]]
+    print("classes taken wrongly (model: named -> unseen):",
+          ", ".join(f"{p['label']} {p['named_key']} -> {p['key']}" for p in wrong) or "none")
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
