@@ -30,6 +30,9 @@ Every result is judged by code that shares nothing with the optimiser
 * ``tpl ok``: share of template constraints whose pair ends within 0.25 m of
   one of its template's samples; ``tpl ok plan`` the same in plan (x, z)
   only: heights are not the solver's to move (mounting heights, tops);
+* ``hung afloat``: share of the objects hung on a wall (a mounting height of
+  their own, ceiling lights left out) whose mesh hull ends more than 2 cm
+  from every wall;
 * ``tucked``: chairs whose mesh hull overlaps a table's or desk's in plan
   (a chair pushed under the top: possible with mesh proxies only);
 * ``ms``: arranging time (groups, placement, solver; median and p90) and the
@@ -93,6 +96,7 @@ def judge(arr, meshes, tol: float = 0.01) -> dict:
     """Independent checks of one arrangement (module docstring)."""
     import shapely
 
+    from synthesis.online.arrange import CEILING_LABELS
     from synthesis.online.collide import obstacles_for_room
     from synthesis.online.export import object_world_mesh
     from synthesis.online.meshcheck import mesh_collisions, mesh_outside_room
@@ -110,12 +114,17 @@ def judge(arr, meshes, tol: float = 0.01) -> dict:
     on_floor = [abs(p[1] - arr.room.floor_y) < 0.05 for p in pos]
     door = sum(1 for h, f in zip(hulls, on_floor) if f and any(h.intersection(d).buffer(0).area > 0 and
                                                             h.buffer(-0.02).intersects(d) for d in doors))
+    # objects hung on a wall (a mounting height of their own, not a ceiling light) more than 2 cm from every wall
+    ring = shapely.LinearRing(arr.room.floor)
+    hung = [i for i, it in enumerate(arr.items) if it.elevation > 0 and it.label not in CEILING_LABELS]
+    afloat = sum(1 for i in hung if hulls[i].distance(ring) > 0.02)
     labels = [o.category for o in arr.room.objects]
     tucked = sum(1 for i, a in enumerate(labels) if a == "chair" for j, b in enumerate(labels)
                  if b in ("dining table", "desk", "coffee table") and hulls[i].buffer(-0.01).intersects(hulls[j]))
     err = np.asarray(arr.report.template_error)
     plan = np.asarray(arr.report.template_plan_error)
     return {"pairs": len(pairs), "contact": len(contact), "outside": len(outside), "door": door, "tucked": tucked,
+            "hung": len(hung), "afloat": afloat,
             "tpl_n": int(len(err)), "tpl_ok": int((err < 0.25).sum()), "tpl_plan_ok": int((plan < 0.25).sum())}
 
 
@@ -141,6 +150,12 @@ def judge_human(room, index, meshes_of, tol: float = 0.01) -> dict:
     contact = [p for p in mesh_collisions(meshes, pos, yaw, tol=0.0) if not stacked(p[0], p[1])]
     return {"pairs": len(mesh_collisions(meshes, pos, yaw, tol=tol)), "contact": len(contact),
             "outside": len(mesh_outside_room(meshes, pos, yaw, room.floor, tol=0.02))}
+
+
+def _share_afloat(rs):
+    """Share of the objects hung on a wall that ended more than 2 cm from every wall (None when none)."""
+    n = sum(x["hung"] for x in rs)
+    return float(sum(x["afloat"] for x in rs) / n) if n else None
 
 
 def _share_failed(rs):
@@ -210,7 +225,7 @@ def main(argv=None) -> int:
                 "outside": float(np.mean([x["outside"] > 0 for x in rs])),
                 "door": float(np.mean([x["door"] > 0 for x in rs])), "tpl_ok": (sum(x["tpl_ok"] for x in rs) / tpl_n) if tpl_n else None,
                 "tpl_plan_ok": (sum(x["tpl_plan_ok"] for x in rs) / tpl_n) if tpl_n else None,
-                "tucked": int(sum(x["tucked"] for x in rs)), "ms_median": float(np.median(ms)), "ms_p90": float(np.percentile(ms, 90)),
+                "tucked": int(sum(x["tucked"] for x in rs)), "afloat": _share_afloat(rs), "ms_median": float(np.median(ms)), "ms_p90": float(np.percentile(ms, 90)),
                 "resolve_ms_median": float(np.median([x["resolve_ms"] for x in rs if x["seed"] == 0])),
                 "warned": float(np.mean([x["warned"] for x in rs])),
                 # does the crowding warning predict trouble? share of arrangements with a collision or a mesh out of the room
@@ -238,15 +253,15 @@ def main(argv=None) -> int:
         "runtime_s": time.time() - t_start,
     }
     write_json(args.out, result)
-    head = ["variant", "arrangements", "collide", "pairs/arr", "contact", "outside", "door", "tpl ok", "tpl ok plan", "tucked",
-            "ms median", "ms p90"]
+    head = ["variant", "arrangements", "collide", "pairs/arr", "contact", "outside", "door", "hung afloat", "tpl ok",
+            "tpl ok plan", "tucked", "ms median", "ms p90"]
     table = []
     for name, s in result["variants"].items():
         table.append([name, s["arrangements"], s["collide"], s["pairs_per"], s["contact"], s["outside"], s["door"],
-                      s["tpl_ok"] if s["tpl_ok"] is not None else "-", s["tpl_plan_ok"] if s["tpl_plan_ok"] is not None else "-",
+                      s["afloat"] if s["afloat"] is not None else "-", s["tpl_ok"] if s["tpl_ok"] is not None else "-", s["tpl_plan_ok"] if s["tpl_plan_ok"] is not None else "-",
                       s["tucked"], s["ms_median"], s["ms_p90"]])
     h = result["human"]
-    table.append(["human", h["rooms"], h["collide"], h["pairs_per"], h["contact"], h["outside"], "-", "-", "-", "-", "-", "-"])
+    table.append(["human", h["rooms"], h["collide"], h["pairs_per"], h["contact"], h["outside"], "-", "-", "-", "-", "-", "-", "-"])
     print(format_table(head, table, floatfmt="{:.2f}"))
     for name, s in result["variants"].items():
         fw, fn = s["failed_if_warned"], s["failed_if_not_warned"]

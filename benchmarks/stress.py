@@ -21,7 +21,8 @@ Every result is judged by the independent mesh checker of
 triangles, its own room test): ``collide`` (a pair still colliding when
 moved 1 cm in any of 10 directions), ``contact`` (any contact at all, an
 object and what it stands on left out), ``outside`` (a mesh more than 2 cm
-out of the floor), ``door`` (in a door's 0.8 m clearance). ``warned``: the
+out of the floor), ``door`` (in a door's 0.8 m clearance), ``hung afloat`` (share of
+the objects hung on a wall ending more than 2 cm from every wall). ``warned``: the
 share :func:`synthesis.online.arrange.crowding_warnings` warned about (a
 list too large for the room); ``failed unwarned``: share of the *unwarned*
 arrangements with a collision, a contact or a mesh out, the failures a user
@@ -46,7 +47,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import REPO, format_table, write_json  # noqa: E402
-from arrangement import judge, rooms_with_catalogue_furniture  # noqa: E402
+from arrangement import _share_afloat, judge, rooms_with_catalogue_furniture  # noqa: E402
 
 KINDS = ("other room", "rectangle", "L-shape")
 DENSITIES = {"roomy": (1.1, 1.6), "tight": (0.8, 1.1)}
@@ -128,7 +129,7 @@ def main(argv=None) -> int:
                 "collide": float(np.mean([x["pairs"] > 0 for x in rs])),
                 "contact": float(np.mean([x["contact"] > 0 for x in rs])),
                 "outside": float(np.mean([x["outside"] > 0 for x in rs])),
-                "door": float(np.mean([x["door"] > 0 for x in rs])),
+                "door": float(np.mean([x["door"] > 0 for x in rs])), "afloat": _share_afloat(rs),
                 "failed_unwarned": float(np.mean([failed(x) for x in quiet])) if quiet else None,
                 "unreported": float(np.mean([(x["pairs"] > 0 or x["outside"] > 0) and not x["warned"] and not x["problems"]
                                              for x in rs])),
@@ -145,9 +146,10 @@ def main(argv=None) -> int:
               "priors": str(pdir), "lists": len(lists), "seed": args.seed, "cells": cells, "per_arrangement": rows,
               "runtime_s": time.time() - t_start}
     write_json(args.out, result)
-    head = ["rooms", "arrangements", "warned", "collide", "contact", "outside", "door", "failed unwarned", "unreported",
-            "ms median", "ms p90"]
+    head = ["rooms", "arrangements", "warned", "collide", "contact", "outside", "door", "hung afloat", "failed unwarned",
+            "unreported", "ms median", "ms p90"]
     table = [[name, s["arrangements"], s["warned"], s["collide"], s["contact"], s["outside"], s["door"],
+              s["afloat"] if s["afloat"] is not None else "-",
               s["failed_unwarned"] if s["failed_unwarned"] is not None else "-", s["unreported"], s["ms_median"], s["ms_p90"]]
              for name, s in cells.items()]
     print(format_table(head, table, floatfmt="{:.3f}"))

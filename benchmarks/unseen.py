@@ -21,7 +21,9 @@ recovered pose is the true one, or one giving the same geometry within 2 %
 Chamfer, :func:`index.pose.pose_is_right`), ``class right`` (share whose
 class key is the one the named piece gets), and the independent mesh
 checks of :func:`arrangement.judge` (collide, contact, outside, door,
-tpl ok; templates are those of the class each piece was given). A piece in
+hung afloat, tpl ok; templates are those of the class each piece was
+given; a piece hung on a wall counts as hung only when it has a mounting
+height, its own when named, borrowed when unseen). A piece in
 a wrong pose is judged as it was placed. Writes
 ``benchmarks/results/unseen.json`` and prints a table.
 """
@@ -41,7 +43,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import REPO, format_table, write_json  # noqa: E402
-from arrangement import judge, rooms_with_catalogue_furniture  # noqa: E402
+from arrangement import _share_afloat, judge, rooms_with_catalogue_furniture  # noqa: E402
 
 
 def write_unseen(index, ids, folder: Path, rng) -> dict:
@@ -133,7 +135,7 @@ def main(argv=None) -> int:
         return {"arrangements": len(rs), "collide": float(np.mean([x["pairs"] > 0 for x in rs])),
                 "contact": float(np.mean([x["contact"] > 0 for x in rs])),
                 "outside": float(np.mean([x["outside"] > 0 for x in rs])),
-                "door": float(np.mean([x["door"] > 0 for x in rs])),
+                "door": float(np.mean([x["door"] > 0 for x in rs])), "afloat": _share_afloat(rs),
                 "tpl_ok": float(sum(x["tpl_ok"] for x in rs) / max(1, sum(x["tpl_n"] for x in rs))),
                 "tpl_plan_ok": float(sum(x["tpl_plan_ok"] for x in rs) / max(1, sum(x["tpl_n"] for x in rs))),
                 "ms_median": float(np.median([x["ms"] for x in rs]))}
@@ -147,10 +149,10 @@ def main(argv=None) -> int:
               "per_model": pieces, "per_arrangement": rows, "runtime_s": time.time() - t_start}
     write_json(args.out, result)
     fmt = lambda x: "-" if x is None else f"{x:.3f}"  # noqa: E731
-    head = ["pieces as", "arrangements", "pose right", "class right", "collide", "contact", "outside", "door", "tpl ok",
-            "tpl ok plan", "ms median"]
+    head = ["pieces as", "arrangements", "pose right", "class right", "collide", "contact", "outside", "door",
+            "hung afloat", "tpl ok", "tpl ok plan", "ms median"]
     print(format_table(head, [[name, s["arrangements"], fmt(s.get("pose_right")), fmt(s.get("class_right")), fmt(s["collide"]),
-                               fmt(s["contact"]), fmt(s["outside"]), fmt(s["door"]), fmt(s["tpl_ok"]), fmt(s["tpl_plan_ok"]),
+                               fmt(s["contact"]), fmt(s["outside"]), fmt(s["door"]), fmt(s["afloat"]), fmt(s["tpl_ok"]), fmt(s["tpl_plan_ok"]),
                                f"{s['ms_median']:.0f}"] for name, s in variants.items()]))
     mounted = [p for p in pieces if p["named_elevation"] > 0]
     print(f"mounted models (catalogue elevation): {len(mounted)}, hung when unseen: "

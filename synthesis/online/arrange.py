@@ -14,6 +14,15 @@ doors, windows; any objects it holds are ignored) and a furniture list
 4. template matching with collisions by position-based dynamics
    (:mod:`synthesis.online.pbd`).
 
+An object with a mounting height of its own (a wall cabinet, a radiator: a
+catalogue elevation, or one a mesh file borrowed) is hung on a wall: placed
+where its group puts it, it is moved onto the nearest wall with its back on
+it, facing the room (:func:`flush_to_wall`), kept there by a wall constraint
+of stiffness 1 while its templates move it along the wall, and one that a
+window's clearance pushed off the wall is moved along the walls by the repair
+(:func:`off_wall`; what stays off is listed in ``Arrangement.problems``).
+Ceiling lights hang from the ceiling instead (:func:`_mount_height`).
+
 Every random choice comes from ``numpy.random.default_rng(seed)``: one seed,
 one arrangement.
 """
@@ -58,6 +67,8 @@ CROWDED_SHARE = 0.6
 
 #: labels hung from the ceiling when the model gives no mounting height
 CEILING_LABELS = ("ceiling light", "ceiling lamp", "ceiling fan")
+#: metres between a wall and the back of an object hung on it
+WALL_GAP = 0.002
 
 
 def _mount_height(item, room) -> float:
@@ -70,6 +81,59 @@ def _mount_height(item, room) -> float:
     if item.label in CEILING_LABELS and float(item.size[1]) <= float(room.height) / 2.0:
         return max(float(room.height) - float(item.size[1]), 0.0)
     return 0.0
+
+
+def _wall_hung(item) -> bool:
+    """An object hung on a wall: a mounting height of its own (catalogue elevation, or borrowed by a
+    mesh file) that is not a ceiling light's."""
+    return item.elevation > 0 and item.label not in CEILING_LABELS
+
+
+def flush_to_wall(xz, depth, floor):
+    """Poses with the back on the nearest wall, facing the room (an object hung on a wall).
+
+    Parameters
+    ----------
+    xz : (k, 2) float
+        Where the objects are (or would be).
+    depth : (k,) float
+        Their depths (canonical z extent).
+    floor : (m, 2) float
+
+    Returns
+    -------
+    positions : (k, 2) float
+        Each moved along its nearest wall's inward normal until its back is :data:`WALL_GAP` from
+        the wall's line.
+    yaws : (k,) float
+        Facing along that normal.
+    walls : (k,) int
+        The floor edge each one hangs on.
+    """
+    floor = np.asarray(floor, dtype=np.float64)
+    xz = np.asarray(xz, dtype=np.float64).reshape(-1, 2)
+    dist, _ = point_segment_distance(xz, floor, np.roll(floor, -1, axis=0))
+    w = np.argmin(dist, axis=1)
+    nrm = inward_normals(floor)[w]
+    along = np.einsum("kd,kd->k", xz - floor[w], nrm)
+    target = np.asarray(depth, dtype=np.float64).reshape(-1) / 2.0 + WALL_GAP
+    return xz + (target - along)[:, None] * nrm, np.arctan2(nrm[:, 0], nrm[:, 1]), w
+
+
+def off_wall(positions, yaws, sizes, hung, floor) -> np.ndarray:
+    """``(n,)`` metres between each hung object's back (the middle of its back edge) and the nearest
+    wall, beyond :data:`WALL_GAP`; 0 for the objects not ``hung (n,) bool``. A window's clearance
+    can push a wall cabinet into the room, where it would hang in the air."""
+    out = np.zeros(len(hung))
+    idx = np.flatnonzero(hung)
+    if len(idx):
+        pos, yaw = np.asarray(positions, dtype=np.float64)[idx], np.asarray(yaws, dtype=np.float64)[idx]
+        half = np.asarray(sizes, dtype=np.float64)[idx, 2] / 2.0
+        back = pos[:, [0, 2]] - half[:, None] * np.stack([np.sin(yaw), np.cos(yaw)], axis=1)
+        floor = np.asarray(floor, dtype=np.float64)
+        dist, _ = point_segment_distance(back, floor, np.roll(floor, -1, axis=0))
+        out[idx] = np.maximum(dist.min(axis=1) - WALL_GAP, 0.0)
+    return out
 
 
 def choose_anchor(group, adj, sizes, rng) -> int:
@@ -366,14 +430,18 @@ def _in_trouble(report, outside) -> set:
     return {i for i, j, _ in report.overlaps for i in (i, j)} | set(np.flatnonzero(np.asarray(outside) > CLEAN_TOL).tolist())
 
 
-def _badness(report, outside) -> tuple:
-    """``(objects overlapping or out of the room, total depth)`` of a state (``outside`` as for
-    :func:`_in_trouble`): the repair keeps the state that is least bad by this, fewer objects in trouble first."""
+def _badness(report, outside, hanging=None) -> tuple:
+    """``(objects overlapping or out of the room, objects hung off their wall, total depth)`` of a state
+    (``outside`` as for :func:`_in_trouble`, ``hanging``: :func:`off_wall` distances): the repair keeps
+    the state that is least bad by this, fewer objects in trouble first; a cabinet floating off its
+    wall is never traded for a collision."""
     out = np.asarray(outside)
-    return len(_in_trouble(report, out)), float(sum(d for _, _, d in report.overlaps) + out[out > CLEAN_TOL].sum())
+    hang = np.zeros(len(out)) if hanging is None else np.asarray(hanging)
+    return (len(_in_trouble(report, out)), int((hang > CLEAN_TOL).sum()),
+            float(sum(d for _, _, d in report.overlaps) + out[out > CLEAN_TOL].sum() + hang[hang > CLEAN_TOL].sum()))
 
 
-def residual_problems(report, outside, names) -> list:
+def residual_problems(report, outside, names, hanging=None) -> list:
     """Plain-language list of what an arrangement left wrong.
 
     Parameters
@@ -386,6 +454,8 @@ def residual_problems(report, outside, names) -> list:
         beyond :data:`CLEAN_TOL` are listed.
     names : list of str
         Item names; each message gives the item's index too (two chairs).
+    hanging : (n,) float, optional
+        :func:`off_wall` distances; objects hung more than :data:`CLEAN_TOL` off their wall are listed.
 
     Returns
     -------
@@ -395,6 +465,9 @@ def residual_problems(report, outside, names) -> list:
     out = [f"{tag[i]} and {tag[j]} still overlap by {d * 100:.1f} cm" for i, j, d in report.overlaps]
     out += [f"{tag[i]} stands {outside[i] * 100:.1f} cm out of the room or inside a door's or window's clearance"
             for i in np.flatnonzero(np.asarray(outside) > CLEAN_TOL)]
+    if hanging is not None:
+        out += [f"{tag[i]} hangs {hanging[i] * 100:.1f} cm off the wall (no free stretch of wall took it)"
+                for i in np.flatnonzero(np.asarray(hanging) > CLEAN_TOL)]
     if out:
         out.append("the list does not fit as arranged: try another seed, fewer or smaller items, or a larger room")
     return out
@@ -457,7 +530,8 @@ class Arranger:
         return {"keys": keys, "sizes": sizes, "proxies": [it.proxy for it in items],
                 "look": TemplateLookup(keys, self.priors, {i: sizes[i] for i in range(len(items))}, None),
                 "adj": adjacency(keys, self.priors), "obstacles": obstacles_for_room(room),
-                "mount": np.array([_mount_height(it, room) for it in items])}
+                "mount": np.array([_mount_height(it, room) for it in items]),
+                "hung": np.array([_wall_hung(it) for it in items], dtype=bool)}
 
     def _attempt(self, room: Room, items: list, setup: dict, rng) -> dict:
         """One draw of the whole stage (groups, placement, solver) with ``rng``."""
@@ -491,14 +565,23 @@ class Arranger:
             p, y, _ = place_group(order, rel, prior, proxies, sizes, room, obstacles, placed, rng, candidates=self.candidates,
                                   elevation=float(heights[lay.dominant]))
             pos[order], yaw[order] = p, y
+            hung = order[setup["hung"][order]]
+            if len(hung):  # hung on the wall nearest the place its template (or wall prior) gave it
+                xz, yaw[hung], _ = flush_to_wall(pos[hung][:, [0, 2]], sizes[hung, 2], room.floor)
+                pos[hung, 0], pos[hung, 2] = xz[:, 0], xz[:, 1]
             group_of[order] = gi
             placed.extend((int(i), pos[i].copy(), float(yaw[i])) for i in order)
-            if prior is None or float(prior.get("against_wall", 1.0)) >= AGAINST_WALL:
+            if (prior is None or float(prior.get("against_wall", 1.0)) >= AGAINST_WALL) and not setup["hung"][lay.dominant]:
                 d = lay.dominant
                 dist, _ = point_segment_distance(pos[d:d + 1, [0, 2]], room.floor, np.roll(room.floor, -1, axis=0))
                 w = int(np.argmin(dist[0]))
                 heading = np.arctan2(normals[w, 0], normals[w, 1])
                 walls.append(WallConstraint(d, w, float(dist[0, w]), float(wrap_angle(yaw[d] - heading))))
+        hung = np.flatnonzero(setup["hung"])
+        if len(hung):  # and kept there: the back on that wall (stiffness 1), along it where the templates pull
+            _, _, on_wall = flush_to_wall(pos[hung][:, [0, 2]], sizes[hung, 2], room.floor)
+            walls += [WallConstraint(int(i), int(w), float(sizes[i, 2] / 2.0 + WALL_GAP), 0.0, stiffness=1.0)
+                      for i, w in zip(hung, on_wall)]
         t3 = time.perf_counter()
         templates = []
         for lay, order, _ in layouts:
@@ -536,9 +619,12 @@ class Arranger:
         those already moved too (a corner sofa taking the place a table was
         moved to). Its templates may break (that shows in ``template_error``):
         a free room comes first. Of the states the moves pass through, the
-        least bad (:func:`_badness`: fewer objects in trouble, then less
-        depth) is returned, the draw itself when no move helped. Returns
-        ``(positions, yaws, report, moved)``.
+        least bad (:func:`_badness`: fewer objects overlapping or out, then
+        fewer hung off their wall, then less depth) is returned, the draw
+        itself when no move helped. An object hung on a wall (a mounting
+        height of its own) that a window's clearance pushed off its wall is in
+        trouble too, and moves along the walls (:func:`flush_to_wall`).
+        Returns ``(positions, yaws, report, moved)``.
         """
         pos, yaw = got["pos"].copy(), got["yaw"].copy()
         proxies, sizes, obstacles = setup["proxies"], setup["sizes"], setup["obstacles"]
@@ -550,9 +636,10 @@ class Arranger:
         best = None
         for step in range(2 * len(items) + 1):
             outside = room_penetrations(proxies, pos, yaw, room.floor, obstacles, pushes=False)[0]
-            if best is None or _badness(rep, outside) < best[0]:
-                best = (_badness(rep, outside), pos.copy(), yaw.copy(), rep, list(moved))
-            bad = sorted(under.get(i, i) for i in _in_trouble(rep, outside))
+            hanging = off_wall(pos, yaw, sizes, setup["hung"], room.floor)  # a cabinet off its wall is in trouble too
+            if best is None or _badness(rep, outside, hanging) < best[0]:
+                best = (_badness(rep, outside, hanging), pos.copy(), yaw.copy(), rep, list(moved))
+            bad = sorted(under.get(i, i) for i in _in_trouble(rep, np.maximum(outside, hanging)))
             todo = [i for i in bad if i not in tried]
             if not todo or step == 2 * len(items):
                 break
@@ -573,6 +660,8 @@ class Arranger:
             free_yaw = np.arctan2(nrm[:, 0], nrm[:, 1])
             cxz = np.concatenate([wall.positions, free])
             cyaw = np.concatenate([wall.yaws, free_yaw])
+            if setup["hung"][k]:  # an object hung on a wall moves along the walls
+                cxz, cyaw, _ = flush_to_wall(cxz, np.full(len(cxz), sizes[k, 2]), room.floor)
             all_pos, all_yaw = group_poses(np.stack([cxz[:, 0], np.full(len(cxz), pos[k, 1]), cxz[:, 1]], axis=1), cyaw, rel)
             clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, boxes, obstacles)
             if not clean.any() and displace and movable.any():  # no free spot: one clear of the room and the larger furniture
@@ -623,7 +712,9 @@ class Arranger:
         standing = (on < 0) & (setup["mount"] <= 0.0)
         names = [it.name or it.spec for it in items]
         crowded = crowding_warnings(room.floor, setup["sizes"], standing, names)
-        if best["bad"] > 0.0 and self.repair:
+        # an object hung on a wall that a window's clearance pushed off it is the repair's too (not worth a new draw)
+        hanging = off_wall(pos, yaw, setup["sizes"], setup["hung"], room.floor).max(initial=0.0) > CLEAN_TOL
+        if (best["bad"] > 0.0 or hanging) and self.repair:
             t_r = time.perf_counter()
             # displacing smaller objects helps a room that can hold its list; in an overfull one it cascades
             pos, yaw, rep, moved = self._repair(room, items, setup, best, np.random.default_rng([seed, 999]),
@@ -651,6 +742,6 @@ class Arranger:
         timings = {"resolve": ms(t0, t1), **spent, "total": ms(t0, t4)}
         warnings = pose_warnings(items) + crowded
         outside = room_penetrations(setup["proxies"], pos, yaw, room.floor, setup["obstacles"], pushes=False)[0]
-        problems = residual_problems(rep, outside, names)
+        problems = residual_problems(rep, outside, names, off_wall(pos, yaw, setup["sizes"], setup["hung"], room.floor))
         return Arrangement(out, items, [order for _, order, _ in layouts], rep, seed, timings, attempts=best["attempt"] + 1,
                            warnings=warnings, problems=problems)

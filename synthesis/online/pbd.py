@@ -90,12 +90,15 @@ class TemplateConstraint:
 
 @dataclass(frozen=True)
 class WallConstraint:
-    """Object ``i`` keeps centre distance ``distance`` from floor edge ``wall`` and orientation ``orientation`` to it."""
+    """Object ``i`` keeps centre distance ``distance`` from floor edge ``wall`` and orientation ``orientation`` to it
+    (``stiffness``: this constraint's own, in place of the solver's ``wall_stiffness``; 1 for an object
+    hung on the wall, whose back stays on it)."""
 
     i: int
     wall: int
     distance: float
     orientation: float
+    stiffness: float | None = None
 
 
 @dataclass
@@ -270,9 +273,10 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
                     continue
                 nrm = normals[c.wall]
                 d = float((pos[c.i, [0, 2]] - a[c.wall]) @ nrm)
-                pos[c.i, [0, 2]] += wall_stiffness * (c.distance - d) * nrm
+                k = wall_stiffness if c.stiffness is None else c.stiffness
+                pos[c.i, [0, 2]] += k * (c.distance - d) * nrm
                 heading = np.arctan2(nrm[0], nrm[1])
-                yaw[c.i] = wrap_angle(yaw[c.i] + wall_stiffness * wrap_angle(heading + c.orientation - yaw[c.i]))
+                yaw[c.i] = wrap_angle(yaw[c.i] + k * wrap_angle(heading + c.orientation - yaw[c.i]))
         settling = it >= iterations - settle
         _project_collisions(pos, yaw, proxies, w, push_tol, walled if settling else None, margin=clearance)
         walled, _ = _project_room(pos, yaw, proxies, floor, obstacles, w, clean)

@@ -654,3 +654,39 @@ def test_mesh_files_borrow_a_label_and_a_mounting_height_from_similar_models():
     it = item()
     _like_similar(it, index, [match("wall2", 0.99)], 0.95)
     assert it.elevation == 1.5 and it.extra["borrowed"]["elevation"] == ["wall2"]
+
+
+def test_flush_to_wall_puts_backs_on_the_nearest_wall_facing_the_room():
+    from synthesis.online.arrange import WALL_GAP, flush_to_wall, off_wall
+
+    floor = np.array([[0, 0], [4, 0], [4, 3], [0, 3]], dtype=float)
+    xz, yaw, w = flush_to_wall([[1.0, 0.7], [3.5, 2.0], [2.0, 2.9]], [0.4, 0.2, 0.1], floor)
+    assert np.allclose(xz, [[1.0, 0.2 + WALL_GAP], [3.9 - WALL_GAP, 2.0], [2.0, 2.95 - WALL_GAP]])
+    # each faces the room: local +z along the wall's inward normal
+    assert np.allclose(np.stack([np.sin(yaw), np.cos(yaw)], 1), [[0, 1], [-1, 0], [0, -1]], atol=1e-12)
+    pos = np.stack([xz[:, 0], np.zeros(3), xz[:, 1]], axis=1)
+    sizes = np.array([[0.6, 0.5, 0.4], [0.6, 0.5, 0.2], [0.6, 0.5, 0.1]])
+    assert np.allclose(off_wall(pos, yaw, sizes, np.ones(3, bool), floor), 0.0, atol=1e-12)
+    pos[0, 2] += 0.3  # pushed 30 cm into the room
+    assert off_wall(pos, yaw, sizes, np.array([True, True, False]), floor) == pytest.approx([0.3, 0.0, 0.0])
+
+
+def test_objects_hung_on_a_wall_end_on_a_wall(priors):
+    """Objects with a mounting height of their own (a wall planter, a wall shelf of the chair class,
+    whose template puts it 0.6 m in front of the desk) end with their back on a wall, facing the
+    room, at their height and out of the window's clearance, or the arrangement says so."""
+    from synthesis.online.arrange import off_wall
+
+    arr = Arranger(priors)
+    room = _room()
+    room.windows.append(Opening("window", [0.0, 0.9, 2.2], np.pi / 2, [1.2, 1.2, 0.1]))  # in the wall x = 0
+    items = arr.resolve(["bed", "nightstand", "desk", "chair:0.5x0.3x0.3", "plant:0.3x0.4x0.2"])
+    items[3].elevation, items[4].elevation = 1.0, 1.2
+    hung = np.array([0, 0, 0, 1, 1], dtype=bool)
+    for seed in range(4):
+        got = arr.arrange(room, items, seed=seed)
+        hang = off_wall(got.positions, got.yaws, np.stack([it.size for it in items]), hung, room.floor)
+        assert hang.max() < 0.01, (seed, hang, got.problems)
+        for i in (3, 4):
+            assert abs(got.positions[i, 1] - items[i].elevation) < 1e-9
+        assert not got.problems
