@@ -22,6 +22,7 @@ __all__ = [
     "write_json",
     "write_npz",
     "format_table",
+    "index_and_priors",
 ]
 
 REPO = Path(__file__).resolve().parents[1]
@@ -101,3 +102,13 @@ def format_table(header, rows, floatfmt: str = "{:.3f}") -> str:
     sep = "  ".join("-" * w for w in widths)
     body = ["  ".join(c.rjust(w) if i else c.ljust(w) for i, (c, w) in enumerate(zip(r, widths))) for r in cells]
     return "\n".join([line, sep, *body])
+
+
+def index_and_priors(priors):
+    """``(index, priors folder, LayoutPriors)``: the default shape index and a priors set by name
+    (``ithor``, ``sh3d``...) or folder, as the arranging benchmarks take them."""
+    from index.store import AssetIndex
+    from synthesis.learn.priors import LayoutPriors, default_priors_path
+
+    pdir = Path(priors) if Path(priors).exists() else default_priors_path(priors)
+    return AssetIndex.open(), pdir, LayoutPriors.load(pdir)

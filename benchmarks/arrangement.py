@@ -61,7 +61,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import REPO, format_table, write_json  # noqa: E402
+from _common import REPO, format_table, index_and_priors, write_json  # noqa: E402
 
 
 #: list-length bins of the timing breakdown (pieces, inclusive)
@@ -172,13 +172,9 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "arrangement.json")
     args = ap.parse_args(argv)
 
-    from index.store import AssetIndex
-    from synthesis.learn.priors import LayoutPriors, default_priors_path
     from synthesis.online.arrange import Arranger
 
-    index = AssetIndex.open()
-    pdir = Path(args.priors) if Path(args.priors).exists() else default_priors_path(args.priors)
-    priors = LayoutPriors.load(pdir)
+    index, pdir, priors = index_and_priors(args.priors)
     rooms, skipped = rooms_with_catalogue_furniture(index, args.min_objects)
     if args.rooms:
         rooms = rooms[: args.rooms]

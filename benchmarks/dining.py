@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import REPO, format_table, write_json  # noqa: E402
+from _common import REPO, format_table, index_and_priors, write_json  # noqa: E402
 from arrangement import judge  # noqa: E402
 
 TABLE_LABELS = ("dining table", "table", "desk")
@@ -59,13 +59,9 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "dining.json")
     args = ap.parse_args(argv)
 
-    from index.store import AssetIndex
-    from synthesis.learn.priors import LayoutPriors, default_priors_path
     from synthesis.online.arrange import Arranger
 
-    index = AssetIndex.open()
-    pdir = Path(args.priors) if Path(args.priors).exists() else default_priors_path(args.priors)
-    priors = LayoutPriors.load(pdir)
+    index, pdir, priors = index_and_priors(args.priors)
     labels = {aid: index.get(aid).extra.get("label") for aid in index.ids()}
     tables = sorted(a for a, lab in labels.items() if lab in TABLE_LABELS)
     chairs = sorted(a for a, lab in labels.items() if lab == "chair" and _chair_sized(index.get(a).size))

@@ -46,7 +46,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import REPO, format_table, write_json  # noqa: E402
+from _common import REPO, format_table, index_and_priors, write_json  # noqa: E402
 from arrangement import _share_afloat, judge, rooms_with_catalogue_furniture  # noqa: E402
 
 KINDS = ("other room", "rectangle", "L-shape")
@@ -83,13 +83,10 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "stress.json")
     args = ap.parse_args(argv)
 
-    from index.store import AssetIndex
-    from synthesis.learn.priors import LayoutPriors, default_priors_path
     from synthesis.online.arrange import Arranger
 
-    index = AssetIndex.open()
-    pdir = Path(args.priors) if Path(args.priors).exists() else default_priors_path(args.priors)
-    arranger = Arranger(LayoutPriors.load(pdir), index)
+    index, pdir, priors = index_and_priors(args.priors)
+    arranger = Arranger(priors, index)
     homes, _ = rooms_with_catalogue_furniture(index, 3)
     lists = homes[: args.lists] if args.lists else homes
     areas = np.array([r.area for r, _ in homes])

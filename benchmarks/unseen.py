@@ -42,7 +42,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import REPO, format_table, write_json  # noqa: E402
+from _common import REPO, format_table, index_and_priors, write_json  # noqa: E402
 from arrangement import _share_afloat, judge, rooms_with_catalogue_furniture  # noqa: E402
 
 
@@ -77,12 +77,9 @@ def main(argv=None) -> int:
 
     from index.pose import pose_is_right, rotation_from_axes
     from index.store import AssetIndex
-    from synthesis.learn.priors import LayoutPriors, default_priors_path
     from synthesis.online.arrange import Arranger
 
-    index = AssetIndex.open()
-    pdir = Path(args.priors) if Path(args.priors).exists() else default_priors_path(args.priors)
-    priors = LayoutPriors.load(pdir)
+    index, pdir, priors = index_and_priors(args.priors)
     rooms, _ = rooms_with_catalogue_furniture(index, 3)
     if args.rooms:
         rooms = rooms[: args.rooms]

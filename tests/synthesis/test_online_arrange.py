@@ -152,16 +152,22 @@ def test_unsure_poses_of_new_meshes_are_warned_about(priors):
     assert arr.summary()["objects"][0]["pose"]["sure"] is False
 
 
+def _sofa_and_cube(priors, width, depth, positions):
+    """A ``width`` x ``depth`` m room with a 2 m sofa turned across it and a 0.5 m cube at ``positions``,
+    settled as a draw would leave them: ``(arranger, room, items, setup, draw)`` for ``Arranger._repair``."""
+    arr = Arranger(priors)
+    room = _room(((0, 0), (width, 0), (width, depth), (0, depth)), door=False)
+    items = arr.resolve(["sofa:2.0x0.9x0.8", "cube:0.5x0.5x0.5"])
+    setup = arr._setup(room, items)
+    pos, yaw = np.array(positions, dtype=float), np.array([np.pi / 2, 0.0])
+    _, _, rep = solve(pos, yaw, setup["proxies"], room.floor, setup["obstacles"], iterations=0, settle=0, max_extra=0)
+    return arr, room, items, setup, {"pos": pos, "yaw": yaw, "rep": rep, "supports": [], "templates": [], "heights": np.zeros(2)}
+
+
 def test_repair_displaces_a_smaller_object_when_no_spot_is_free(priors):
     # a 3 x 1 m room: a 2 m sofa turned across it (out of the room) and a 0.5 m cube in the middle;
     # every pose along the wall overlaps the cube, so the sofa takes one and the cube moves on
-    arr = Arranger(priors)
-    room = _room(((0, 0), (3, 0), (3, 1.0), (0, 1.0)), door=False)
-    items = arr.resolve(["sofa:2.0x0.9x0.8", "cube:0.5x0.5x0.5"])
-    setup = arr._setup(room, items)
-    pos, yaw = np.array([[0.5, 0.0, 0.5], [1.5, 0.0, 0.5]]), np.array([np.pi / 2, 0.0])
-    _, _, rep = solve(pos, yaw, setup["proxies"], room.floor, setup["obstacles"], iterations=0, settle=0, max_extra=0)
-    got = {"pos": pos, "yaw": yaw, "rep": rep, "supports": [], "templates": [], "heights": np.zeros(2)}
+    arr, room, items, setup, got = _sofa_and_cube(priors, 3.0, 1.0, [[0.5, 0.0, 0.5], [1.5, 0.0, 0.5]])
     p, y, rep2, moved = arr._repair(room, items, setup, got, np.random.default_rng(0))
     assert moved[:1] == [0] and 1 in moved
     boxes = [shapely.Polygon(box_corners(p[i], y[i], items[i].size)) for i in range(2)]
@@ -181,13 +187,8 @@ def test_repair_moves_an_object_again_when_a_larger_one_needs_its_spot(priors, m
     from synthesis.online.arrange import _badness
     from synthesis.online.collide import room_penetrations
 
-    arr = Arranger(priors)
-    room = _room(((0, 0), (2.4, 0), (2.4, 1.5), (0, 1.5)), door=False)
-    items = arr.resolve(["sofa:2.0x0.9x0.8", "cube:0.5x0.5x0.5"])
-    setup = arr._setup(room, items)
-    pos, yaw = np.array([[1.8, 0.0, 0.75], [1.2, 0.0, 0.75]]), np.array([np.pi / 2, 0.0])
-    _, _, rep = solve(pos, yaw, setup["proxies"], room.floor, setup["obstacles"], iterations=0, settle=0, max_extra=0)
-    got = {"pos": pos, "yaw": yaw, "rep": rep, "supports": [], "templates": [], "heights": np.zeros(2)}
+    arr, room, items, setup, got = _sofa_and_cube(priors, 2.4, 1.5, [[1.8, 0.0, 0.75], [1.2, 0.0, 0.75]])
+    pos, yaw, rep = got["pos"], got["yaw"], got["rep"]
     states = []  # every state the repair's moves pass through
 
     def recording_solve(*args, **kw):
