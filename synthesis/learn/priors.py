@@ -53,7 +53,7 @@ __all__ = ["LayoutPriors", "Template", "room_part", "merge_parts", "test_pair", 
 
 FORMAT_NAME = "furnish-layout-priors"
 FORMAT_VERSION = 1
-CODE_VERSION = "priors-1"
+CODE_VERSION = "priors-2"  # 2: wall priors say which classes hang and how high
 
 
 def default_priors_path(name: str = "sh3d") -> Path:
@@ -248,8 +248,14 @@ def template_labels(samples: np.ndarray, params: dict, seed: int) -> np.ndarray:
     return labels
 
 
+#: metres: an instance whose bottom is higher than this above the floor, on no other object, hangs
+HUNG_ELEVATION = 0.05
+
+
 def _wall_prior(key, table: np.ndarray, params: dict) -> dict:
-    """Discrete wall distributions of one class (distance, gap, orientation)."""
+    """Discrete wall distributions of one class (distance, gap, orientation), the share of its
+    instances against a wall, and the share that hangs (above the floor on no other object: a
+    painting, a light switch) with their median height (``elevation``)."""
     out = {"n": int(len(table))}
     if len(table) < 3:
         return out
@@ -259,6 +265,12 @@ def _wall_prior(key, table: np.ndarray, params: dict) -> dict:
         out[name] = {"values": dist.values.tolist(), "weights": dist.weights.tolist(), "centers": np.asarray(dist.centers).tolist(),
                      "n_noise": int(dist.n_noise)}
     out["against_wall"] = float(np.mean(np.abs(table[:, 1]) < params.get("wall_gap", 0.1)))
+    # how the class hangs: share of its instances above the floor and standing on nothing, and their height
+    lift, held = table[:, WALL_FIELDS.index("elevation")], table[:, WALL_FIELDS.index("supported")] > 0
+    hung = (lift > HUNG_ELEVATION) & ~held
+    out["hung"] = float(np.mean(hung))
+    if hung.any():
+        out["elevation"] = float(np.median(lift[hung]))
     return out
 
 
@@ -461,9 +473,26 @@ class LayoutPriors:
         return None
 
     def wall_prior(self, key: str) -> dict | None:
-        """Wall distributions of a class (``distance``, ``gap``, ``orientation``), or None."""
+        """Wall distributions of a class (``distance``, ``gap``, ``orientation``; ``against_wall``,
+        ``hung`` and ``elevation``: see :func:`_wall_prior`), or None."""
         self._fitted()
         return self.walls_.get(key)
+
+    def mounting_height(self, key: str, share: float = 0.8, min_count: int = 5, max_depth: float = 0.15):
+        """Height a class hangs on a wall at (the median bottom height of its hanging instances),
+        when at least ``share`` of its at least ``min_count`` corpus instances hang (above the floor,
+        on no other object) and it is thin (typical depth at most ``max_depth`` metres): iTHOR's
+        paintings, mirrors, light switches and towel holders, not its microwaves, toasters and
+        sinks, which stand on countertops the corpus holds as structure, not as objects. Else None;
+        priors saved before this was learned give None (``furnish learn`` refits them)."""
+        self._fitted()
+        got = self.walls_.get(key) or {}
+        size = self.sizes_.get(key)
+        if got.get("n", 0) < min_count or got.get("hung", 0.0) < share or "elevation" not in got:
+            return None
+        if size is None or float(size[2]) > max_depth:
+            return None
+        return float(got["elevation"])
 
     def typical_size(self, key: str):
         """Median (w, h, d) of a class in the corpus, or None."""

@@ -20,6 +20,14 @@ a plot with x right and z up), the nearest wall is the polygon edge closest to
     in [0, 1] from the edge's start.
 ``wall_length``
     Length of that edge, metres.
+``elevation``
+    Height of the object's bottom above the floor, metres.
+``supported``
+    1.0 where the object stands on another one (its bottom within
+    :data:`SUPPORT_TOL` of that one's top, its centre over that one's
+    footprint box: a lamp on a nightstand, a TV on its stand), else 0.0. An
+    object above the floor and on nothing hangs (a painting, a light switch,
+    a wall cabinet).
 """
 
 from __future__ import annotations
@@ -30,7 +38,9 @@ from ..room import wrap_angle
 
 __all__ = ["point_segment_distance", "inward_normals", "wall_attributes", "WALL_FIELDS"]
 
-WALL_FIELDS = ("distance", "gap", "orientation", "along", "wall_length")
+WALL_FIELDS = ("distance", "gap", "orientation", "along", "wall_length", "elevation", "supported")
+#: metres between an object's bottom and another's top for the one to stand on the other
+SUPPORT_TOL = 0.03
 
 
 def point_segment_distance(points, seg_a, seg_b):
@@ -83,10 +93,21 @@ def wall_attributes(room) -> dict:
     # half extent of the footprint box along the wall normal
     c, s = np.cos(orientation), np.sin(orientation)
     half = 0.5 * (np.abs(c) * size[:, 2] + np.abs(s) * size[:, 0])
+    bottom = np.array([o.position[1] for o in room.objects], dtype=np.float64)
+    top = bottom + size[:, 1]
+    # j supports i: i's bottom at j's top and i's centre inside j's footprint box (in j's frame)
+    rel = centres[:, None, :] - centres[None, :, :]  # (i, j, 2)
+    cj, sj = np.cos(yaw)[None, :], np.sin(yaw)[None, :]
+    lx = rel[..., 0] * cj - rel[..., 1] * sj  # j's local x (room.box_corners convention: local +x is (cos, -sin))
+    lz = rel[..., 0] * sj + rel[..., 1] * cj
+    over = (np.abs(lx) <= size[None, :, 0] / 2.0) & (np.abs(lz) <= size[None, :, 2] / 2.0)
+    on = over & (np.abs(bottom[:, None] - top[None, :]) <= SUPPORT_TOL) & ~np.eye(n, dtype=bool)
     return {
         "distance": dist[rows, k],
         "gap": dist[rows, k] - half,
         "orientation": orientation,
         "along": t[rows, k],
         "wall_length": np.linalg.norm(b - a, axis=1)[k],
+        "elevation": bottom - float(getattr(room, "floor_y", 0.0)),
+        "supported": on.any(axis=1).astype(np.float64),
     }

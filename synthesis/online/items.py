@@ -270,7 +270,8 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
     for spec in specs:
         spec = str(spec)
         from_file = False
-        if index is not None and spec in index:
+        indexed = index is not None and spec in index  # the catalogue says where it stands
+        if indexed:
             asset = index.get(spec)
             mesh = asset.load_mesh()
             item = Item(spec, spec, asset.name, asset.extra.get("label") or "other", np.asarray(asset.size, dtype=np.float64),
@@ -305,6 +306,11 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
             _like_similar(item, index, matches, cutoff)
         else:
             item.key, item.key_source, item.donor = _class_key(item, priors, index, cutoff, k)
+        if item.elevation == 0 and not indexed:  # a box or a file: its class may hang (a painting, a light switch)
+            height = priors.mounting_height(item.key) if item.key in set(priors.classes_) else None
+            if height is not None:
+                item.elevation = height
+                item.extra.setdefault("borrowed", {})["elevation"] = item.key
         if proxy == "mesh" and item.mesh is not None:
             item.proxy = _mesh_proxy(index, item, max_bands)
         else:

@@ -129,3 +129,49 @@ def test_dask_local_cluster_gives_the_same_priors():
     assert _same(here.pairs(), there.pairs())
     for pair in here.templates_:
         np.testing.assert_array_equal(here.templates_[pair][0], there.templates_[pair][0])
+
+
+def _hanging_rooms(n_rooms=12, seed=0):
+    """Rooms with a bed at the back wall, a painting hung over it (bottom 1.2 m, 3 cm deep), a
+    nightstand with a lamp on it, and a microwave "hung" at 0.9 m against a side wall (it stands on
+    a countertop the corpus does not hold, as in iTHOR; 40 cm deep)."""
+    rng = np.random.default_rng(seed)
+    rooms = []
+    for r in range(n_rooms):
+        w, d = rng.uniform(4.0, 5.0), rng.uniform(4.0, 5.0)
+        bx = rng.uniform(1.5, w - 1.5)
+        objs = [PlacedObject("bed#1", "bed", [bx, 0, 1.0], 0.0, [1.6, 0.5, 2.0]),
+                PlacedObject("painting#1", "painting", [bx + rng.normal(0, 0.05), 1.2 + rng.normal(0, 0.01), 0.015], 0.0,
+                             [0.8, 0.6, 0.03]),
+                PlacedObject("ns#1", "nightstand", [bx + 1.1, 0, 0.25], 0.0, [0.4, 0.5, 0.4]),
+                PlacedObject("lamp#1", "desk lamp", [bx + 1.1, 0.5, 0.25], 0.0, [0.2, 0.4, 0.2]),
+                PlacedObject("mw#1", "microwave", [w - 0.2, 0.9, rng.uniform(1.0, d - 1.0)], -np.pi / 2, [0.5, 0.3, 0.4])]
+        rooms.append(Room(f"synthetic/hang{r}", [[0, 0], [w, 0], [w, d], [0, d]], objects=objs))
+    return rooms
+
+
+def test_priors_learn_which_classes_hang_on_walls_and_how_high(tmp_path):
+    p = LayoutPriors(seed=0).fit(_hanging_rooms(), corpus="synthetic")
+    assert p.wall_prior("cat:painting")["hung"] == 1.0
+    assert p.mounting_height("cat:painting") == pytest.approx(1.2, abs=0.02)
+    assert p.wall_prior("cat:desk lamp")["hung"] == 0.0  # it stands on the nightstand
+    assert p.mounting_height("cat:desk lamp") is None and p.mounting_height("cat:bed") is None
+    assert p.wall_prior("cat:microwave")["hung"] == 1.0 and p.mounting_height("cat:microwave") is None  # not thin
+    again = LayoutPriors.load(p.save(tmp_path / "pr"))
+    assert again.mounting_height("cat:painting") == pytest.approx(p.mounting_height("cat:painting"))
+
+
+def test_a_painting_box_hangs_on_a_wall_at_its_class_height():
+    from synthesis.online.arrange import Arranger, off_wall
+
+    p = LayoutPriors(seed=0).fit(_hanging_rooms(), corpus="synthetic")
+    arr = Arranger(p)
+    room = Room("test/room", [[0, 0], [4.5, 0], [4.5, 4.0], [0, 4.0]])
+    items = arr.resolve(["bed", "painting", "nightstand", "microwave"])
+    assert items[1].elevation == pytest.approx(p.mounting_height("cat:painting"))
+    assert items[3].elevation == 0.0
+    got = arr.arrange(room, items, seed=0)
+    assert got.positions[1, 1] == pytest.approx(items[1].elevation)
+    hung = np.array([False, True, False, False])
+    assert off_wall(got.positions, got.yaws, np.stack([it.size for it in items]), hung, room.floor)[1] < 0.01
+    assert got.summary()["objects"][1]["borrowed"] == {"elevation": "cat:painting"}
