@@ -53,6 +53,9 @@ __all__ = ["Arranger", "Arrangement", "attach_supported", "choose_anchor", "crow
 SUPPORTED_HEIGHT = 0.15
 #: share of a support's top area that the objects standing on it may cover
 TOP_FILL = 0.8
+#: an object alone on a top may be this many times as long as the top along each side (centred on it:
+#: iTHOR's TVs are 1.14 m wide on 1.01 m stands; it stood on the floor behind its stand)
+OVERHANG = 1.25
 
 
 #: metres a proxy may stand out of the room and still count as clean
@@ -227,8 +230,10 @@ def attach_supported(adj, sizes, look, rng, mounted=None):
         floor_nb = np.flatnonzero(adj[i] & ~supported)
         if not len(floor_nb):
             continue  # related only to other supported objects: a group of its own
-        fits = np.array([_fits_on(sizes[i], sizes[j]) and free_top[j] >= sizes[i][0] * sizes[i][2]
-                         and _fit_in_a_row(tops.get(int(j), []) + [sizes[i]], sizes[j]) for j in floor_nb])
+        # alone on a top it may overhang a little (centred); beside others it must fit their row and the free area
+        fits = np.array([_fits_on(sizes[i], sizes[j]) if not tops.get(int(j)) else
+                         (_fits_on(sizes[i], sizes[j], 1.0) and free_top[j] >= sizes[i][0] * sizes[i][2]
+                          and _fit_in_a_row(tops[int(j)] + [sizes[i]], sizes[j])) for j in floor_nb])
         room = rests[i, floor_nb] & fits & ~mounted[i]
         near = rests[i, floor_nb] if mounted[i] else room  # a mounted object still goes with what it hangs over
         pick = floor_nb[near] if near.any() else floor_nb
@@ -314,10 +319,11 @@ def _fit_in_a_row(items, support) -> bool:
     return False
 
 
-def _fits_on(size_i, size_j) -> bool:
-    """Whether a footprint ``size_i`` fits on the top of ``size_j`` (either way round)."""
+def _fits_on(size_i, size_j, overhang: float = OVERHANG) -> bool:
+    """Whether a footprint ``size_i`` fits on the top of ``size_j`` (either way round), each side at
+    most ``overhang`` times the top's (a TV a little wider than its stand stands on it, centred)."""
     a, b = sorted((size_i[0], size_i[2])), sorted((size_j[0], size_j[2]))
-    return a[0] <= b[0] and a[1] <= b[1]
+    return a[0] <= overhang * b[0] and a[1] <= overhang * b[1]
 
 
 @dataclass

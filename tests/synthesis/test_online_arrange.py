@@ -466,6 +466,29 @@ def test_two_pots_do_not_share_a_small_bedside_table():
         assert top[2:].sum() == 1 and (on[2:][top[2:]] == 1).all()  # one pot on the table's top, the other beside
 
 
+def test_a_tv_a_little_wider_than_its_stand_stands_on_it_centred():
+    from synthesis.online.arrange import attach_supported
+    from synthesis.online.groups import TemplateLookup, adjacency
+    from synthesis.online.pbd import keep_on_top
+
+    pr = _lamp_priors()
+    keys = ["cat:bed", "cat:nightstand", "cat:lamp"]
+    sizes = np.array([pr.typical_size(k) for k in keys])
+    look = TemplateLookup(keys, pr, {i: sizes[i] for i in range(3)}, None)
+    # the "lamp" is a 1.14 m TV on a 1.01 m stand (iTHOR's typical sizes): it overhangs by 13 cm, alone on the top
+    sizes[1], sizes[2] = [1.01, 0.75, 0.39], [1.14, 0.81, 0.32]
+    for seed in range(3):
+        _, on, top = attach_supported(adjacency(keys, pr), sizes, look, np.random.default_rng(seed))
+        assert top[2] and on[2] == 1
+    pos = np.array([[0, 0, 0], [2.0, 0, 1.0], [2.3, 0.75, 1.2]], dtype=float)
+    keep_on_top(pos, np.zeros(3), [(2, 1)], sizes)
+    assert np.allclose(pos[2, [0, 2]], [2.0, 1.0 + (0.39 - 0.32) / 2])  # centred along the width, inside across it
+    # twice the stand's width is too much: it stands on the floor beside it
+    sizes[2] = [2.1, 0.8, 0.32]
+    _, on, top = attach_supported(adjacency(keys, pr), sizes, look, np.random.default_rng(0))
+    assert not top[2] and on[2] == 1
+
+
 def test_lamps_stand_on_their_nightstands_in_the_arrangement():
     pr = _lamp_priors()
     arr = Arranger(pr).arrange(_room(), ["bed", "nightstand", "nightstand", "lamp", "lamp"], seed=2)
