@@ -14,7 +14,10 @@ their own rooms, ``--seeds`` seeds each, with the iTHOR/RoboTHOR priors:
   removed. So ``furnish`` must recover each file's pose and take its class
   from similar known models (``key_source`` ``donor``, cut-off 0.95), as for
   a user's own model. (The index's whitening and score calibration were
-  fitted with those models in; only their entries are removed.)
+  fitted with those models in; only their entries are removed.) The copy
+  lives in a temporary folder (about 0.45 GB for the default index) and is
+  deleted at the end; of the default index only its proxy cache may grow
+  (the named pieces' proxies, cached as any arrangement caches them).
 
 Reported per variant: ``pose right`` (share of the unseen pieces whose
 recovered pose is the true one, or one giving the same geometry within 2 %
