@@ -450,11 +450,11 @@ def arrange_cmd(
     summary = result.summary()
     write_room_json(result.room, output, extra={"arrangement": summary})
     err.print(f"wrote {output}")
-    table = Table("item", "class key", "from", "group", "x", "z", "yaw°")
+    table = Table("item", "class key", "from", "group", "x", "z", "up", "yaw°")  # up: bottom above the floor (m)
     for o in summary["objects"]:
         table.add_row(o["item"], o["key"], o["key_source"] + (f" ({o['donor']})" if o["donor"] else ""),
                       f"{o['group']}{'*' if o['dominant'] else ''}", f"{o['position'][0]:.2f}", f"{o['position'][2]:.2f}",
-                      f"{np.degrees(o['yaw']):.0f}")
+                      f"{o['position'][1] - float(result.room.floor_y):.2f}", f"{np.degrees(o['yaw']):.0f}")
     out.print(table)
     sv = summary["solver"]
     out.print(f"solver: {sv['iterations']} iterations, template cost {sv['template_cost']:.2f}, deepest overlap "

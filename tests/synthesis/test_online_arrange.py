@@ -394,6 +394,7 @@ def test_cli_arrange_writes_json_png_glb(priors, tmp_path):
     assert res.exit_code == 0, res.output
     data = json.loads((out / "a.json").read_text())
     assert len(data["objects"]) == 3 and data["arrangement"]["objects"][0]["key"] == "cat:bed"
+    assert "up" in res.output.split("\n")[next(i for i, line in enumerate(res.output.split("\n")) if "class key" in line)]
     assert (out / "a.png").stat().st_size > 1000 and (out / "a.glb").stat().st_size > 1000
     res = CliRunner().invoke(app, ["arrange", str(room), "unicorn", "--priors", str(pdir), "--index", str(tmp_path / "noindex")])
     assert res.exit_code != 0 and "unicorn" in str(res.exception or res.output)
