@@ -35,6 +35,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..room import wrap_angle
+from .graph import relative_transform
 
 __all__ = ["point_segment_distance", "inward_normals", "wall_attributes", "WALL_FIELDS"]
 
@@ -93,14 +94,11 @@ def wall_attributes(room) -> dict:
     # half extent of the footprint box along the wall normal
     c, s = np.cos(orientation), np.sin(orientation)
     half = 0.5 * (np.abs(c) * size[:, 2] + np.abs(s) * size[:, 0])
-    bottom = np.array([o.position[1] for o in room.objects], dtype=np.float64)
-    top = bottom + size[:, 1]
+    pos = np.stack([o.position for o in room.objects]).astype(np.float64)
+    bottom, top = pos[:, 1], pos[:, 1] + size[:, 1]
     # j supports i: i's bottom at j's top and i's centre inside j's footprint box (in j's frame)
-    rel = centres[:, None, :] - centres[None, :, :]  # (i, j, 2)
-    cj, sj = np.cos(yaw)[None, :], np.sin(yaw)[None, :]
-    lx = rel[..., 0] * cj - rel[..., 1] * sj  # j's local x (room.box_corners convention: local +x is (cos, -sin))
-    lz = rel[..., 0] * sj + rel[..., 1] * cj
-    over = (np.abs(lx) <= size[None, :, 0] / 2.0) & (np.abs(lz) <= size[None, :, 2] / 2.0)
+    rel = relative_transform(pos[None, :], yaw[None, :], pos[:, None], yaw[:, None])  # (i, j, 4)
+    over = (np.abs(rel[..., 0]) <= size[None, :, 0] / 2.0) & (np.abs(rel[..., 2]) <= size[None, :, 2] / 2.0)
     on = over & (np.abs(bottom[:, None] - top[None, :]) <= SUPPORT_TOL) & ~np.eye(n, dtype=bool)
     return {
         "distance": dist[rows, k],
@@ -108,6 +106,6 @@ def wall_attributes(room) -> dict:
         "orientation": orientation,
         "along": t[rows, k],
         "wall_length": np.linalg.norm(b - a, axis=1)[k],
-        "elevation": bottom - float(getattr(room, "floor_y", 0.0)),
+        "elevation": bottom - float(room.floor_y),
         "supported": on.any(axis=1).astype(np.float64),
     }

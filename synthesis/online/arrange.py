@@ -572,9 +572,12 @@ class Arranger:
                                   elevation=float(heights[lay.dominant]))
             pos[order], yaw[order] = p, y
             hung = order[setup["hung"][order]]
-            if len(hung):  # hung on the wall nearest the place its template (or wall prior) gave it
-                xz, yaw[hung], _ = flush_to_wall(pos[hung][:, [0, 2]], sizes[hung, 2], room.floor)
+            if len(hung):  # hung on the wall nearest the place its template (or wall prior) gave it, and kept
+                xz, yaw[hung], on_wall = flush_to_wall(pos[hung][:, [0, 2]], sizes[hung, 2], room.floor)
                 pos[hung, 0], pos[hung, 2] = xz[:, 0], xz[:, 1]
+                # there: the back on that wall (stiffness 1), along it where the templates pull
+                walls += [WallConstraint(int(i), int(w), float(sizes[i, 2] / 2.0 + WALL_GAP), 0.0, stiffness=1.0)
+                          for i, w in zip(hung, on_wall)]
             group_of[order] = gi
             placed.extend((int(i), pos[i].copy(), float(yaw[i])) for i in order)
             if (prior is None or float(prior.get("against_wall", 1.0)) >= AGAINST_WALL) and not setup["hung"][lay.dominant]:
@@ -583,11 +586,6 @@ class Arranger:
                 w = int(np.argmin(dist[0]))
                 heading = np.arctan2(normals[w, 0], normals[w, 1])
                 walls.append(WallConstraint(d, w, float(dist[0, w]), float(wrap_angle(yaw[d] - heading))))
-        hung = np.flatnonzero(setup["hung"])
-        if len(hung):  # and kept there: the back on that wall (stiffness 1), along it where the templates pull
-            _, _, on_wall = flush_to_wall(pos[hung][:, [0, 2]], sizes[hung, 2], room.floor)
-            walls += [WallConstraint(int(i), int(w), float(sizes[i, 2] / 2.0 + WALL_GAP), 0.0, stiffness=1.0)
-                      for i, w in zip(hung, on_wall)]
         t3 = time.perf_counter()
         templates = []
         for lay, order, _ in layouts:
@@ -643,8 +641,9 @@ class Arranger:
         for step in range(2 * len(items) + 1):
             outside = room_penetrations(proxies, pos, yaw, room.floor, obstacles, pushes=False)[0]
             hanging = off_wall(pos, yaw, sizes, setup["hung"], room.floor)  # a cabinet off its wall is in trouble too
-            if best is None or _badness(rep, outside, hanging) < best[0]:
-                best = (_badness(rep, outside, hanging), pos.copy(), yaw.copy(), rep, list(moved))
+            score = _badness(rep, outside, hanging)
+            if best is None or score < best[0]:
+                best = (score, pos.copy(), yaw.copy(), rep, list(moved))
             bad = sorted(under.get(i, i) for i in _in_trouble(rep, np.maximum(outside, hanging)))
             todo = [i for i in bad if i not in tried]
             if not todo or step == 2 * len(items):
@@ -655,7 +654,7 @@ class Arranger:
             members = np.r_[k, kids]
             rel = np.stack([relative_transform(pos[k], yaw[k], pos[m], yaw[m]) for m in members])
             others = np.setdiff1d(np.arange(len(items)), members)
-            # smaller floor objects not yet moved may be displaced (each is repaired in its turn)
+            # smaller floor objects may be displaced (each is repaired in its turn, again if it was already)
             movable = np.array([under.get(o, o) == o and area[o] < 0.5 * area[k] for o in others], dtype=bool)
             boxes = (box_corners(pos[others], yaw[others], sizes[others]), pos[others, 1], pos[others, 1] + sizes[others, 1])
             prior = self.priors.wall_prior(setup["keys"][k])

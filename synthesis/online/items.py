@@ -300,14 +300,13 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
                                          f"typical size of {label!r}; give one as {label}:WxHxD in metres{hint}")
                 size = np.asarray(typical, dtype=np.float64)
             item.size = size
+        # a file's similar models, found once: they lend a class and maybe a label and a mounting height
+        matches = (index.similar(_trimesh(item.mesh), k=k) if len(index) else []) if from_file else None
+        item.key, item.key_source, item.donor = _class_key(item, priors, index, cutoff, k, matches=matches)
         if from_file:
-            matches = index.similar(_trimesh(item.mesh), k=k) if len(index) else []
-            item.key, item.key_source, item.donor = _class_key(item, priors, index, cutoff, k, matches=matches)
             _like_similar(item, index, matches, cutoff)
-        else:
-            item.key, item.key_source, item.donor = _class_key(item, priors, index, cutoff, k)
         if item.elevation == 0 and not indexed:  # a box or a file: its class may hang (a painting, a light switch)
-            height = priors.mounting_height(item.key) if item.key in set(priors.classes_) else None
+            height = priors.mounting_height(item.key)  # None for a class the priors do not know
             if height is not None:
                 item.elevation = height
                 item.extra.setdefault("borrowed", {})["elevation"] = item.key
