@@ -11,6 +11,10 @@ are not these). Variants:
 
 * ``mesh``: the default (height bands of convex footprints from each mesh);
 * ``box``: bounding-box proxies, the baseline METHOD.md keeps;
+* ``mesh, free angles, no top fallback``: the default without holding square
+  classes square to their walls and without putting objects that stand on
+  furniture on a top their templates do not name (``Arranger(square=False,
+  tops=False)``: what it did before these two rules);
 * ``no-pbd``: mesh proxies, group placement only (no template matching, no
   restarts, no repair).
 
@@ -33,6 +37,13 @@ Every result is judged by code that shares nothing with the optimiser
 * ``hung afloat``: share of the objects hung on a wall (a mounting height of
   their own, ceiling lights left out) whose mesh hull ends more than 2 cm
   from every wall;
+* ``askew``: share of the objects of classes that stand square to their
+  walls in the priors' corpus (:meth:`~synthesis.learn.priors.LayoutPriors.stands_square`:
+  tables, sofas, beds, cabinets) left more than 5 degrees off the axes of
+  their nearest wall;
+* ``stranded``: share of the objects of classes that stand on other
+  furniture in the corpus (:meth:`~synthesis.learn.priors.LayoutPriors.stands_on_tops`:
+  desk lamps) left standing on the floor;
 * ``tucked``: chairs whose mesh hull overlaps a table's or desk's in plan
   (a chair pushed under the top: possible with mesh proxies only);
 * ``ms``: arranging time (groups, placement, solver; median and p90) and the
@@ -92,8 +103,9 @@ def _hull(v):
     return shapely.MultiPoint(np.asarray(v)[:, [0, 2]]).convex_hull
 
 
-def judge(arr, meshes, tol: float = 0.01) -> dict:
-    """Independent checks of one arrangement (module docstring)."""
+def judge(arr, meshes, tol: float = 0.01, priors=None) -> dict:
+    """Independent checks of one arrangement (module docstring); with ``priors``, also ``askew`` and
+    ``stranded`` (and the counts they are shares of, ``square`` and ``on_tops``)."""
     import shapely
 
     from synthesis.online.arrange import CEILING_LABELS
@@ -123,9 +135,25 @@ def judge(arr, meshes, tol: float = 0.01) -> dict:
                  if b in ("dining table", "desk", "coffee table") and hulls[i].buffer(-0.01).intersects(hulls[j]))
     err = np.asarray(arr.report.template_error)
     plan = np.asarray(arr.report.template_plan_error)
-    return {"pairs": len(pairs), "contact": len(contact), "outside": len(outside), "door": door, "tucked": tucked,
-            "hung": len(hung), "afloat": afloat,
-            "tpl_n": int(len(err)), "tpl_ok": int((err < 0.25).sum()), "tpl_plan_ok": int((plan < 0.25).sum())}
+    out = {"pairs": len(pairs), "contact": len(contact), "outside": len(outside), "door": door, "tucked": tucked,
+           "hung": len(hung), "afloat": afloat,
+           "tpl_n": int(len(err)), "tpl_ok": int((err < 0.25).sum()), "tpl_plan_ok": int((plan < 0.25).sum())}
+    if priors is not None:
+        # classes that stand square to their walls in the corpus, left more than 5 degrees off the nearest wall's axes
+        from synthesis.learn.walls import inward_normals, point_segment_distance
+        from synthesis.room import wrap_angle
+
+        fl = np.asarray(arr.room.floor, dtype=np.float64)
+        dist, _ = point_segment_distance(pos[:, [0, 2]], fl, np.roll(fl, -1, axis=0))
+        nrm = inward_normals(fl)[np.argmin(dist, axis=1)]
+        rel = wrap_angle(np.asarray(yaw) - np.arctan2(nrm[:, 0], nrm[:, 1]))
+        off = np.degrees(np.abs(wrap_angle(rel - np.round(rel / (np.pi / 2)) * (np.pi / 2))))
+        square = [i for i, it in enumerate(arr.items) if priors.stands_square(it.key)]
+        # classes that stand on other furniture in the corpus, left on the floor
+        tops = [i for i, it in enumerate(arr.items) if priors.stands_on_tops(it.key) and it.elevation <= 0]
+        out.update(square=len(square), askew=int(sum(off[i] > 5.0 for i in square)), on_tops=len(tops),
+                   stranded=int(sum(on.get(i) is None for i in tops)))
+    return out
 
 
 def judge_human(room, index, meshes_of, tol: float = 0.01) -> dict:
@@ -158,6 +186,12 @@ def _share_afloat(rs):
     return float(sum(x["afloat"] for x in rs) / n) if n else None
 
 
+def _share(rs, part, whole):
+    """``sum(part) / sum(whole)`` over arrangements (None when ``whole`` sums to 0)."""
+    n = sum(x[whole] for x in rs)
+    return float(sum(x[part] for x in rs) / n) if n else None
+
+
 def _share_failed(rs):
     """Share of arrangements with a colliding mesh pair or a mesh out of the floor (None when there are none)."""
     return float(np.mean([x["pairs"] > 0 or x["outside"] > 0 for x in rs])) if rs else None
@@ -180,6 +214,7 @@ def main(argv=None) -> int:
         rooms = rooms[: args.rooms]
     print(f"{len(rooms)} rooms, {sum(len(i) for _, i in rooms)} pieces ({skipped} pieces not in the index left out)", flush=True)
     variants = {"mesh": dict(proxy="mesh"), "box": dict(proxy="box"),
+                "mesh, free angles, no top fallback": dict(proxy="mesh", square=False, tops=False),
                 "no-pbd": dict(proxy="mesh", iterations=0, settle=0, settle_extra=0, restarts=1, repair=False)}
     arrangers = {name: Arranger(priors, index, **kw) for name, kw in variants.items()}
     items_cache = {}
@@ -197,7 +232,7 @@ def main(argv=None) -> int:
             meshes = [it.mesh for it in items]
             for seed in range(args.seeds):
                 arr = arranger.arrange(room, items, seed=seed)
-                got = judge(arr, meshes)
+                got = judge(arr, meshes, priors=priors)
                 got.update(room=room.id, seed=seed, n=len(items), ms=arr.timings_ms["total"] - arr.timings_ms["resolve"],
                            resolve_ms=resolve_ms, max_overlap=arr.report.max_overlap, max_outside=arr.report.max_outside,
                            warned=bool(arr.warnings))
@@ -221,7 +256,8 @@ def main(argv=None) -> int:
                 "outside": float(np.mean([x["outside"] > 0 for x in rs])),
                 "door": float(np.mean([x["door"] > 0 for x in rs])), "tpl_ok": (sum(x["tpl_ok"] for x in rs) / tpl_n) if tpl_n else None,
                 "tpl_plan_ok": (sum(x["tpl_plan_ok"] for x in rs) / tpl_n) if tpl_n else None,
-                "tucked": int(sum(x["tucked"] for x in rs)), "afloat": _share_afloat(rs), "ms_median": float(np.median(ms)), "ms_p90": float(np.percentile(ms, 90)),
+                "tucked": int(sum(x["tucked"] for x in rs)), "afloat": _share_afloat(rs),
+                "askew": _share(rs, "askew", "square"), "stranded": _share(rs, "stranded", "on_tops"), "ms_median": float(np.median(ms)), "ms_p90": float(np.percentile(ms, 90)),
                 "resolve_ms_median": float(np.median([x["resolve_ms"] for x in rs if x["seed"] == 0])),
                 "warned": float(np.mean([x["warned"] for x in rs])),
                 # does the crowding warning predict trouble? share of arrangements with a collision or a mesh out of the room
@@ -249,15 +285,16 @@ def main(argv=None) -> int:
         "runtime_s": time.time() - t_start,
     }
     write_json(args.out, result)
-    head = ["variant", "arrangements", "collide", "pairs/arr", "contact", "outside", "door", "hung afloat", "tpl ok",
-            "tpl ok plan", "tucked", "ms median", "ms p90"]
+    head = ["variant", "arrangements", "collide", "pairs/arr", "contact", "outside", "door", "hung afloat", "askew", "stranded",
+            "tpl ok", "tpl ok plan", "tucked", "ms median", "ms p90"]
     table = []
+    dash = lambda x: "-" if x is None else x  # noqa: E731
     for name, s in result["variants"].items():
         table.append([name, s["arrangements"], s["collide"], s["pairs_per"], s["contact"], s["outside"], s["door"],
-                      s["afloat"] if s["afloat"] is not None else "-", s["tpl_ok"] if s["tpl_ok"] is not None else "-", s["tpl_plan_ok"] if s["tpl_plan_ok"] is not None else "-",
+                      dash(s["afloat"]), dash(s["askew"]), dash(s["stranded"]), dash(s["tpl_ok"]), dash(s["tpl_plan_ok"]),
                       s["tucked"], s["ms_median"], s["ms_p90"]])
     h = result["human"]
-    table.append(["human", h["rooms"], h["collide"], h["pairs_per"], h["contact"], h["outside"], "-", "-", "-", "-", "-", "-", "-"])
+    table.append(["human", h["rooms"], h["collide"], h["pairs_per"], h["contact"], h["outside"]] + ["-"] * 9)
     print(format_table(head, table, floatfmt="{:.2f}"))
     for name, s in result["variants"].items():
         fw, fn = s["failed_if_warned"], s["failed_if_not_warned"]

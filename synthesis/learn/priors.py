@@ -47,13 +47,14 @@ import numpy as np
 from .csr import MEASURES, all_measures
 from .density_peaks import DensityPeaks, density_peaks_1d
 from .graph import class_keys, cooccurrence, invert_samples, relative_transform, room_edges, room_keys
+from ..room import wrap_angle
 from .walls import WALL_FIELDS, wall_attributes
 
 __all__ = ["LayoutPriors", "Template", "room_part", "merge_parts", "test_pair", "uniform_in_polygon", "default_priors_path", "FORMAT_VERSION"]
 
 FORMAT_NAME = "furnish-layout-priors"
 FORMAT_VERSION = 1
-CODE_VERSION = "priors-2"  # 2: wall priors say which classes hang and how high
+CODE_VERSION = "priors-3"  # 2: wall priors say which classes hang and how high; 3: which stand on tops
 
 
 def default_priors_path(name: str = "sh3d") -> Path:
@@ -250,12 +251,20 @@ def template_labels(samples: np.ndarray, params: dict, seed: int) -> np.ndarray:
 
 #: metres: an instance whose bottom is higher than this above the floor, on no other object, hangs
 HUNG_ELEVATION = 0.05
+#: share of a class's wall-orientation weight within SQUARE_TOL of a multiple of 90 degrees from
+#: which it stands square to the walls (:meth:`LayoutPriors.stands_square`)
+SQUARE_SHARE = 0.9
+SQUARE_TOL = np.radians(5.0)
+#: metres: a template whose samples sit this high above its dominant's bottom, over its footprint,
+#: puts the member on the dominant's top (:meth:`LayoutPriors.support_classes`)
+SUPPORT_HEIGHT = 0.15
 
 
 def _wall_prior(key, table: np.ndarray, params: dict) -> dict:
     """Discrete wall distributions of one class (distance, gap, orientation), the share of its
-    instances against a wall, and the share that hangs (above the floor on no other object: a
-    painting, a light switch) with their median height (``elevation``)."""
+    instances against a wall, the share that hangs (above the floor on no other object: a
+    painting, a light switch) with their median height (``elevation``), and the share that
+    stands on another object's top (``on_top``: a desk lamp, a TV)."""
     out = {"n": int(len(table))}
     if len(table) < 3:
         return out
@@ -269,6 +278,7 @@ def _wall_prior(key, table: np.ndarray, params: dict) -> dict:
     lift, held = table[:, WALL_FIELDS.index("elevation")], table[:, WALL_FIELDS.index("supported")] > 0
     hung = (lift > HUNG_ELEVATION) & ~held
     out["hung"] = float(np.mean(hung))
+    out["on_top"] = float(np.mean((lift > HUNG_ELEVATION) & held))  # a lamp on a nightstand
     if hung.any():
         out["elevation"] = float(np.median(lift[hung]))
     return out
@@ -418,6 +428,7 @@ class LayoutPriors:
         import functools
 
         self._check()
+        self._supports = None  # support_classes() of the previous fit
         rooms = list(rooms)
         keymap = class_keys(rooms, self.min_model_instances, self.min_model_rooms) if self.by == "model" else None
         merged = self._reduce_rooms(rooms, keymap)
@@ -493,6 +504,48 @@ class LayoutPriors:
         if size is None or float(size[2]) > max_depth:
             return None
         return float(got["elevation"])
+
+    def stands_on_tops(self, key: str, share: float = 0.8, min_count: int = 5) -> bool:
+        """Whether a class stands on other furniture: at least ``share`` of its at least
+        ``min_count`` corpus instances stand on another object's top (iTHOR's desk lamps, 93 %, and
+        TVs, not its house plants). False for priors saved before this was learned (``furnish learn``)."""
+        self._fitted()
+        got = self.walls_.get(key) or {}
+        return bool(got.get("n", 0) >= min_count and got.get("on_top", 0.0) >= share)
+
+    def support_classes(self) -> list:
+        """Classes some template puts another class on: the median height of the samples at least
+        :data:`SUPPORT_HEIGHT` above the class's bottom and at least half of them over its typical
+        footprint (iTHOR: desks, dining tables, dressers, side tables, TV stands). Sorted."""
+        self._fitted()
+        if getattr(self, "_supports", None) is None:
+            out = set()
+            for a, b in self.templates_:
+                for top, s in ((a, self.templates_[(a, b)][0]), (b, invert_samples(self.templates_[(a, b)][0]))):
+                    typ = self.sizes_.get(top)
+                    if typ is None or not len(s) or np.median(s[:, 1]) < SUPPORT_HEIGHT:
+                        continue
+                    over = (np.abs(s[:, 0]) <= typ[0] / 2.0) & (np.abs(s[:, 2]) <= typ[2] / 2.0)
+                    if over.mean() >= 0.5:
+                        out.add(top)
+            self._supports = sorted(out)
+        return list(self._supports)
+
+    def stands_square(self, key: str, share: float = SQUARE_SHARE, tol: float = SQUARE_TOL) -> bool:
+        """Whether a class stands square to its walls: at least ``share`` of the weight of its
+        wall-orientation distribution lies within ``tol`` radians of a multiple of 90 degrees
+        (iTHOR's tables, sofas, beds, cabinets, plants; not its chairs, 45 %, stools, 30 %, or
+        armchairs, 79 %). False for a class with no orientation prior."""
+        self._fitted()
+        dist = (self.walls_.get(key) or {}).get("orientation") or {}
+        if not dist.get("values"):
+            return False
+        v = np.asarray(dist["values"], dtype=np.float64)
+        w = np.asarray(dist["weights"], dtype=np.float64)
+        if w.sum() <= 0:
+            return False
+        off = np.abs(wrap_angle(v - np.round(v / (np.pi / 2.0)) * (np.pi / 2.0)))
+        return bool(w[off <= tol].sum() / w.sum() >= share)
 
     def typical_size(self, key: str):
         """Median (w, h, d) of a class in the corpus, or None."""

@@ -37,20 +37,21 @@ import numpy as np
 
 from ..errors import SynthesisError
 from ..learn.graph import relative_transform
-from ..learn.priors import uniform_in_polygon
+from ..learn.priors import SUPPORT_HEIGHT, uniform_in_polygon
 from ..learn.walls import inward_normals, point_segment_distance
 from ..room import PlacedObject, Room, box_corners, shoelace_area, wrap_angle
 from .collide import obstacles_for_room, room_penetrations
 from .groups import TemplateLookup, adjacency, groups as connected_groups, layout_group
 from .items import Item, resolve_items
 from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
-from .placement import AGAINST_WALL, box_clean, group_poses, place_group, sample_wall_poses
+from .placement import AGAINST_WALL, box_clean, group_poses, place_group, sample_wall_poses, wall_scan_poses
 
-__all__ = ["Arranger", "Arrangement", "attach_supported", "choose_anchor", "crowding_warnings", "pose_warnings",
+__all__ = ["Arranger", "Arrangement", "attach_supported", "top_fallbacks", "choose_anchor", "crowding_warnings", "pose_warnings",
            "residual_problems", "SUPPORTED_HEIGHT", "CROWDED_SHARE"]
 
-#: metres: an object whose templates put it this high above a partner stands on furniture (a lamp on a nightstand)
-SUPPORTED_HEIGHT = 0.15
+#: metres: an object whose templates put it this high above a partner stands on furniture (a lamp on a
+#: nightstand); the priors' rule for which classes carry others
+SUPPORTED_HEIGHT = SUPPORT_HEIGHT
 #: share of a support's top area that the objects standing on it may cover
 TOP_FILL = 0.8
 #: an object alone on a top may be this many times as long as the top along each side (centred on it:
@@ -60,6 +61,8 @@ OVERHANG = 1.25
 
 #: metres a proxy may stand out of the room and still count as clean
 CLEAN_TOL = 0.01
+#: the repair may displace floor objects whose footprint is below this share of the one it moves
+DISPLACE_SHARE = 1.0
 #: poses tried per object moved by the repair step (from its wall prior, and as many anywhere in the room)
 REPAIR_CANDIDATES = 200
 
@@ -160,7 +163,7 @@ def choose_anchor(group, adj, sizes, rng) -> int:
     return int(big[0]) if len(big) == 1 else int(rng.choice(big))
 
 
-def attach_supported(adj, sizes, look, rng, mounted=None):
+def attach_supported(adj, sizes, look, rng, mounted=None, rest=None):
     """Make objects that stand on furniture leaves of one floor object.
 
     ``M_adj`` relates classes, so two desk lamps are adjacent to the bed,
@@ -192,6 +195,9 @@ def attach_supported(adj, sizes, look, rng, mounted=None):
         Objects with a mounting height of their own (a radiator, a wall
         cabinet): attached like the others, but never put on a top; they
         keep their height beside the object they are attached to.
+    rest : (n, n) bool, optional
+        ``rest[i, j]``: i may stand on j even where its template with j
+        puts it beside j's footprint (:func:`top_fallbacks`).
 
     Returns
     -------
@@ -208,7 +214,7 @@ def attach_supported(adj, sizes, look, rng, mounted=None):
     n = len(adj)
     mounted = np.zeros(n, dtype=bool) if mounted is None else np.asarray(mounted, dtype=bool)
     supported = np.zeros(n, dtype=bool)
-    rests = np.zeros((n, n), dtype=bool)  # rests[i, j]: i stands on j
+    rests = np.zeros((n, n), dtype=bool) if rest is None else np.array(rest, dtype=bool)  # rests[i, j]: i stands on j
     for i in range(n):
         for j in np.flatnonzero(adj[i]):
             t = look(int(j), int(i))
@@ -216,8 +222,7 @@ def attach_supported(adj, sizes, look, rng, mounted=None):
                 continue
             if np.median(t.samples[:, 1]) >= SUPPORTED_HEIGHT:
                 supported[i] = True
-                over = (np.abs(t.samples[:, 0]) <= sizes[j][0] / 2) & (np.abs(t.samples[:, 2]) <= sizes[j][2] / 2)
-                rests[i, j] = over.mean() >= 0.5
+                rests[i, j] |= _over_top(t.samples, sizes[j])
     out = adj.copy()
     out[supported] = False
     out[:, supported] = False
@@ -247,6 +252,75 @@ def attach_supported(adj, sizes, look, rng, mounted=None):
             tops.setdefault(j, []).append(sizes[i])
         load[j] += 1
     return out, on, top
+
+
+def _over_top(samples, size) -> bool:
+    """Whether at least half of a template's ``samples (m, 4)`` lie over a footprint of ``size`` (w, h, d)."""
+    over = (np.abs(samples[:, 0]) <= size[0] / 2) & (np.abs(samples[:, 2]) <= size[2] / 2)
+    return bool(over.mean() >= 0.5)
+
+
+def top_fallbacks(keys, sizes, adj, look, priors, mounted=None) -> tuple:
+    """Give objects that stand on furniture something to stand on when their templates find nothing.
+
+    A class that stands on other objects' tops in the corpus
+    (:meth:`~synthesis.learn.priors.LayoutPriors.stands_on_tops`: a desk lamp)
+    whose templates with the list's objects put it on none of them (a lamp with
+    a bed and a dresser but no nightstand: its bed template puts it beside the
+    bed, at a nightstand's height; its dresser template half beside the
+    dresser) would stand on the floor. Such an object may rest on every object
+    of the list whose class carries others in the corpus
+    (:meth:`~synthesis.learn.priors.LayoutPriors.support_classes`: the
+    dresser) and whose top it fits: one it is related to keeps its template;
+    one the priors do not relate it to at all is related to it with a template
+    of one sample, centred on the top, facing the same way.
+    :func:`attach_supported` (given ``rest``) then puts it on one of them.
+
+    Parameters
+    ----------
+    keys : list of str
+    sizes : (n, 3) float
+    adj : (n, n) bool
+    look : TemplateLookup
+    priors : LayoutPriors
+    mounted : (n,) bool, optional
+        Objects with a mounting height of their own: neither moved onto a top nor carrying one.
+
+    Returns
+    -------
+    adj : (n, n) bool
+        ``adj`` with the new relations (symmetric).
+    templates : dict {(support key, key): (1, 4) samples}
+        The one-sample templates, for :class:`~synthesis.online.groups.TemplateLookup`.
+    rest : (n, n) bool
+        ``rest[i, j]``: i may stand on j (for :func:`attach_supported`).
+    """
+    adj = np.array(adj, dtype=bool, copy=True)
+    n = len(keys)
+    mounted = np.zeros(n, dtype=bool) if mounted is None else np.asarray(mounted, dtype=bool)
+    on_tops = {k: priors.stands_on_tops(k) for k in set(keys)}
+    carriers = set(priors.support_classes())
+    extra, rest = {}, np.zeros((n, n), dtype=bool)
+
+    def high(j, i):  # i's template with j puts it at a top's height (on j or beside it)
+        t = look(int(j), int(i))
+        return t is not None and len(t.samples) and np.median(t.samples[:, 1]) >= SUPPORTED_HEIGHT
+
+    for i in range(n):
+        if not on_tops[keys[i]] or mounted[i]:
+            continue
+        if any(high(j, i) and _fits_on(sizes[i], sizes[j]) and _over_top(look(int(j), i).samples, sizes[j])
+               for j in np.flatnonzero(adj[i])):
+            continue  # its templates put it on one of them already
+        for j in range(n):
+            if j == i or keys[j] not in carriers or on_tops[keys[j]] or mounted[j] or not _fits_on(sizes[i], sizes[j]):
+                continue
+            if adj[i, j] and high(j, i):
+                rest[i, j] = True
+            elif priors.template(keys[j], keys[i]) is None:
+                adj[i, j] = adj[j, i] = rest[i, j] = True
+                extra[(keys[j], keys[i])] = np.array([[0.0, float(sizes[j][1]), 0.0, 0.0]])
+    return adj, extra, rest
 
 
 def crowding_warnings(floor, sizes, floor_standing, names=None, share: float = CROWDED_SHARE) -> list:
@@ -507,10 +581,18 @@ class Arranger:
         When even the cleanest draw leaves an overlap, move the objects
         concerned to free spots and settle again (:meth:`_repair`; the
         objects moved are marked ``extra["repaired"]``).
+    square : bool
+        Hold objects of classes that stand square to their walls in the
+        corpus square to their nearest wall (``solve(square=...)``); False
+        leaves them at the angles templates and placement give.
+    tops : bool
+        Put objects of classes that stand on furniture on a top in the list
+        when their templates find none (:func:`top_fallbacks`).
     """
 
     def __init__(self, priors, index=None, proxy: str = "mesh", candidates: int = 48, iterations: int = 40,
-                 settle: int = 15, cutoff: float = 0.95, restarts: int = 4, repair: bool = True, settle_extra: int = 40):
+                 settle: int = 15, cutoff: float = 0.95, restarts: int = 4, repair: bool = True, settle_extra: int = 40,
+                 square: bool = True, tops: bool = True):
         self.priors = priors
         self.index = index
         self.proxy = proxy
@@ -521,6 +603,8 @@ class Arranger:
         self.restarts = restarts
         self.repair = repair
         self.settle_extra = settle_extra
+        self.square = square
+        self.tops = tops
 
     def resolve(self, specs) -> list:
         """Items from specs (asset ids, mesh files, ``LABEL[:WxHxD]``); :class:`Item` objects pass through."""
@@ -533,24 +617,31 @@ class Arranger:
         ``M_adj``, the openings' clearances and the mounting heights."""
         keys = [it.key for it in items]
         sizes = np.stack([it.size for it in items])
+        mount = np.array([_mount_height(it, room) for it in items])
+        by_size = {i: sizes[i] for i in range(len(items))}
+        adj = adjacency(keys, self.priors)
+        extra, rest = {}, None
+        if self.tops:
+            adj, extra, rest = top_fallbacks(keys, sizes, adj, TemplateLookup(keys, self.priors, by_size, None), self.priors,
+                                             mounted=mount > 0)
         return {"keys": keys, "sizes": sizes, "proxies": [it.proxy for it in items],
-                "look": TemplateLookup(keys, self.priors, {i: sizes[i] for i in range(len(items))}, None),
-                "adj": adjacency(keys, self.priors), "obstacles": obstacles_for_room(room),
-                "mount": np.array([_mount_height(it, room) for it in items]),
-                "hung": np.array([_wall_hung(it) for it in items], dtype=bool)}
+                "look": TemplateLookup(keys, self.priors, by_size, extra), "templates": extra,
+                "adj": adj, "rest": rest, "obstacles": obstacles_for_room(room), "mount": mount,
+                "hung": np.array([_wall_hung(it) for it in items], dtype=bool),
+                "square": np.array([self.square and self.priors.stands_square(k) for k in keys], dtype=bool)}
 
     def _attempt(self, room: Room, items: list, setup: dict, rng) -> dict:
         """One draw of the whole stage (groups, placement, solver) with ``rng``."""
         t1 = time.perf_counter()
         keys, sizes, proxies, look, obstacles = (setup[k] for k in ("keys", "sizes", "proxies", "look", "obstacles"))
-        adj, on, top = attach_supported(setup["adj"], sizes, look, rng, mounted=setup["mount"] > 0)
+        adj, on, top = attach_supported(setup["adj"], sizes, look, rng, mounted=setup["mount"] > 0, rest=setup["rest"])
         # every bottom's height above the floor is known: floor 0, mounted (catalogue elevation), on a top
         heights = setup["mount"].copy()
         heights[top] = heights[on[top]] + sizes[on[top], 1]  # a lamp on its nightstand: on its top
         layouts = []
         for g in connected_groups(adj):
             floor_members = g[on[g] < 0] if (on[g] < 0).any() else g
-            lay = layout_group(g, adj, keys, self.priors, rng, sizes={int(i): sizes[i] for i in g},
+            lay = layout_group(g, adj, keys, self.priors, rng, sizes={int(i): sizes[i] for i in g}, templates=setup["templates"],
                                dominant=choose_anchor(floor_members, adj, sizes, rng))
             order = [lay.dominant] + [m.index for m in lay.members]
             rel = np.stack([np.zeros(4)] + [np.asarray(m.relative, dtype=np.float64) for m in lay.members])
@@ -600,7 +691,8 @@ class Arranger:
         pos, yaw, rep = solve(pos, yaw, proxies, room.floor, obstacles, templates, walls,
                               iterations=self.iterations, settle=self.settle, max_extra=self.settle_extra,
                               heights=heights, floor_y=room.floor_y,
-                              supports=[(int(i), int(on[i])) for i in np.flatnonzero(top)], sizes=sizes)
+                              supports=[(int(i), int(on[i])) for i in np.flatnonzero(top)], sizes=sizes,
+                              square=setup["square"])
         t4 = time.perf_counter()
         return {"pos": pos, "yaw": yaw, "rep": rep, "layouts": layouts, "on": on, "group_of": group_of,
                 "templates": templates, "walls": walls, "supports": [(int(i), int(on[i])) for i in np.flatnonzero(top)],
@@ -655,7 +747,7 @@ class Arranger:
             rel = np.stack([relative_transform(pos[k], yaw[k], pos[m], yaw[m]) for m in members])
             others = np.setdiff1d(np.arange(len(items)), members)
             # smaller floor objects may be displaced (each is repaired in its turn, again if it was already)
-            movable = np.array([under.get(o, o) == o and area[o] < 0.5 * area[k] for o in others], dtype=bool)
+            movable = np.array([under.get(o, o) == o and area[o] < DISPLACE_SHARE * area[k] for o in others], dtype=bool)
             boxes = (box_corners(pos[others], yaw[others], sizes[others]), pos[others, 1], pos[others, 1] + sizes[others, 1])
             prior = self.priors.wall_prior(setup["keys"][k])
             wall = sample_wall_poses(prior, room.floor, sizes[k], REPAIR_CANDIDATES, rng)
@@ -663,8 +755,9 @@ class Arranger:
             dist, _ = point_segment_distance(free, room.floor, np.roll(room.floor, -1, axis=0))
             nrm = inward_normals(room.floor)[np.argmin(dist, axis=1)]
             free_yaw = np.arctan2(nrm[:, 0], nrm[:, 1])
-            cxz = np.concatenate([wall.positions, free])
-            cyaw = np.concatenate([wall.yaws, free_yaw])
+            scan = wall_scan_poses(prior, room.floor, sizes[k])  # and every place along the walls, into the corners
+            cxz = np.concatenate([wall.positions, scan.positions, free])
+            cyaw = np.concatenate([wall.yaws, scan.yaws, free_yaw])
             if setup["hung"][k]:  # an object hung on a wall moves along the walls
                 cxz, cyaw, _ = flush_to_wall(cxz, np.full(len(cxz), sizes[k, 2]), room.floor)
             all_pos, all_yaw = group_poses(np.stack([cxz[:, 0], np.full(len(cxz), pos[k, 1]), cxz[:, 1]], axis=1), cyaw, rel)

@@ -26,7 +26,13 @@ Position-based dynamics projects each constraint in turn, a few iterations
 4. **room** constraints: an object poking out of the room or into an
    opening's clearance is pushed back by the full depth (walls do not move);
 5. **support** constraints: an object standing on another (a lamp on a
-   nightstand) is moved back over its support's top.
+   nightstand) is moved back over its support's top;
+6. **square** (ours, not the paper's): an object of a class that stands
+   square to its walls in the corpus (a table, a sofa) is turned to the
+   nearest multiple of 90 degrees from its nearest wall after the template
+   constraints, which may otherwise leave it at any angle (a template
+   sample's relative yaw, a member pulled round); its partners' templates
+   then turn them with it.
 
 Inverse mass is ``1 / footprint area`` (a bed moves less than its lamp).
 The last ``settle`` iterations project collision and room constraints only,
@@ -42,13 +48,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..learn.graph import relative_transform
-from ..learn.walls import inward_normals
+from ..learn.walls import inward_normals, point_segment_distance
 from ..room import shoelace_area, wrap_angle
 from .collide import cross_penetration, near_boundary, penetration_matrix, room_penetrations
 from .groups import apply_relative
 
 __all__ = ["keep_on_top", "TemplateConstraint", "WallConstraint", "SolveReport", "solve", "template_cost", "template_plan_error",
-           "orientation_gap", "CLEARANCE"]
+           "orientation_gap", "square_to_walls", "CLEARANCE"]
 
 #: metres: the solver pushes neighbours apart until (the separating axis test of) their proxies
 #: are at least half this far apart, so that no two meshes are left touching or a few millimetres
@@ -77,6 +83,17 @@ def orientation_gap(a, b):
     """``ori(a, b) = min(2 pi - |a - b|, |a - b|)`` for angles wrapped to [-pi, pi)."""
     d = np.abs(wrap_angle(np.asarray(a) - np.asarray(b)))
     return np.minimum(2.0 * np.pi - d, d)
+
+
+def square_to_walls(xz, yaws, floor) -> np.ndarray:
+    """``(n,)`` yaws turned to the nearest multiple of 90 degrees from the inward normal of the
+    floor edge nearest each ``xz (n, 2)`` point (``floor (m, 2)``)."""
+    floor = np.asarray(floor, dtype=np.float64)
+    dist, _ = point_segment_distance(np.asarray(xz, dtype=np.float64).reshape(-1, 2), floor, np.roll(floor, -1, axis=0))
+    nrm = inward_normals(floor)[np.argmin(dist, axis=1)]
+    heading = np.arctan2(nrm[:, 0], nrm[:, 1])
+    rel = wrap_angle(np.asarray(yaws, dtype=np.float64) - heading)
+    return wrap_angle(heading + np.round(rel / (np.pi / 2.0)) * (np.pi / 2.0))
 
 
 @dataclass(frozen=True)
@@ -171,7 +188,7 @@ def template_plan_error(positions, yaws, templates) -> np.ndarray:
 def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(), inv_mass=None, fixed=None,
           iterations: int = 40, settle: int = 15, template_stiffness: float = 0.5, wall_stiffness: float = 0.5,
           tol: float = 0.005, track: bool = False, heights=None, floor_y: float = 0.0, max_extra: int = 40,
-          supports=(), sizes=None, clearance: float = CLEARANCE) -> tuple:
+          supports=(), sizes=None, clearance: float = CLEARANCE, square=None) -> tuple:
     """Minimise the template-matching energy by position-based dynamics.
 
     Parameters
@@ -215,6 +232,11 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
         Gap the collision constraint aims for: a pair is pushed while its
         proxies are nearer than ``clearance / 2`` (:data:`CLEARANCE`; 0: push
         only pairs that overlap by more than ``tol``, the old behaviour).
+    square : (n,) bool, optional
+        Objects that stand square to the walls: after the template and wall
+        constraints of every iteration, each one's yaw is set to the nearest
+        multiple of 90 degrees from its nearest wall's inward normal (its
+        template partners follow it; :meth:`~synthesis.learn.priors.LayoutPriors.stands_square`).
     heights : (n,) float, optional
         Fixed height of each object's bottom above ``floor_y`` (0 on the
         floor, a wall cabinet's mounting height), NaN for objects standing on
@@ -250,6 +272,8 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
     settle = min(settle, iterations)
     push_tol = clearance / 2.0 if clearance > 0 else tol
     walled = np.zeros(n, dtype=bool)
+    is_square = np.zeros(n, dtype=bool) if square is None else np.asarray(square, dtype=bool).reshape(n) & (w > 0)
+    squared = np.flatnonzero(is_square)
     clean = {}  # poses already found clear of the room (see _project_room)
     for it in range(iterations):
         if it < iterations - settle:
@@ -267,7 +291,11 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
                 if w[j] > 0:
                     if not fixed_h[j]:
                         pos[j, 1] = tp[1]
-                    yaw[j] = wrap_angle(yaw[j] + template_stiffness * wrap_angle(ty - yaw[j]))
+                    if is_square[j] and not is_square[i] and w[i] > 0:
+                        # j is held square to the walls: i turns instead (a chair to its table)
+                        yaw[i] = wrap_angle(yaw[i] + template_stiffness * wrap_angle(yaw[j] - t.samples[k, 3] - yaw[i]))
+                    else:
+                        yaw[j] = wrap_angle(yaw[j] + template_stiffness * wrap_angle(ty - yaw[j]))
             for c in walls:
                 if w[c.i] <= 0:
                     continue
@@ -277,6 +305,8 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
                 pos[c.i, [0, 2]] += k * (c.distance - d) * nrm
                 heading = np.arctan2(nrm[0], nrm[1])
                 yaw[c.i] = wrap_angle(yaw[c.i] + k * wrap_angle(heading + c.orientation - yaw[c.i]))
+            if len(squared):
+                yaw[squared] = square_to_walls(pos[squared][:, [0, 2]], yaw[squared], floor)
         settling = it >= iterations - settle
         _project_collisions(pos, yaw, proxies, w, push_tol, walled if settling else None, margin=clearance)
         walled, _ = _project_room(pos, yaw, proxies, floor, obstacles, w, clean)

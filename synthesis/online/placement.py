@@ -39,7 +39,7 @@ from ..room import box_corners, wrap_angle
 from .collide import cross_penetration, near_boundary, rings_cross, room_penetrations
 from .groups import apply_relative
 
-__all__ = ["WallPose", "sample_wall_poses", "place_group", "back_gaps", "draw_discrete", "AGAINST_WALL", "BACK_WEIGHT", "SIDE_WEIGHT", "side_gaps",
+__all__ = ["WallPose", "sample_wall_poses", "wall_scan_poses", "place_group", "back_gaps", "draw_discrete", "AGAINST_WALL", "BACK_WEIGHT", "SIDE_WEIGHT", "side_gaps",
            "box_clean", "group_poses"]
 
 #: share of a class's corpus objects within ``wall_gap`` of a wall above which it is placed against one
@@ -112,6 +112,65 @@ def sample_wall_poses(prior: dict | None, floor, size, n: int, rng) -> WallPose:
     pos = a[wall] + direction * along[:, None] + normal[wall] * off[:, None]
     heading = np.arctan2(normal[wall, 0], normal[wall, 1])
     return WallPose(pos, wrap_angle(heading + orient), wall)
+
+
+def wall_scan_poses(prior: dict | None, floor, size, step: float = 0.05, gap: float = 0.002) -> WallPose:
+    """Every pose against a wall, ``step`` metres apart, for an object of ``size`` (w, h, d).
+
+    The deterministic complement of :func:`sample_wall_poses` for the repair
+    step: on each wall long enough for the footprint, positions from one
+    corner to the other (both ends flush with the corners, where a narrow
+    free stretch of a small room most often is), the footprint ``gap``
+    metres off the wall, for each orientation (to the degree) the class's wall
+    prior gives at least a tenth of its weight (facing the room when it gives none).
+
+    Parameters
+    ----------
+    prior : dict or None
+        A class's wall prior (its ``orientation`` is used), None for "facing the room".
+    floor : (m, 2) float
+        Positive-area room polygon.
+    size : (3,) float
+    step : float
+        Metres between neighbouring positions along a wall.
+    gap : float
+        Metres between the footprint and the wall.
+
+    Returns
+    -------
+    WallPose
+        ``positions (n, 2)``, ``yaws (n,)``, ``walls (n,)``; empty when no wall is long enough.
+    """
+    if step <= 0:
+        raise ValueError(f"wall_scan_poses: step must be positive metres, got {step!r}")
+    floor = np.asarray(floor, dtype=np.float64)
+    a, b = floor, np.roll(floor, -1, axis=0)
+    length = np.linalg.norm(b - a, axis=1)
+    normal = inward_normals(floor)
+    size = np.asarray(size, dtype=np.float64)
+    dist = (prior or {}).get("orientation") or {}
+    orients = [0.0]
+    if dist.get("values"):
+        w = np.asarray(dist["weights"], dtype=np.float64)
+        w = w / w.sum() if w.sum() > 0 else np.full(len(w), 1.0 / len(w))
+        deg = np.round(np.degrees(np.asarray(dist["values"], dtype=np.float64))).astype(int) % 360  # to the degree
+        share = np.bincount(deg, weights=w, minlength=360)
+        orients = np.radians(np.flatnonzero(share >= 0.1)).tolist() or [float(np.radians(np.argmax(share)))]
+    pos, yaws, walls = [], [], []
+    for o in orients:
+        c, s = abs(np.cos(o)), abs(np.sin(o))
+        half_normal = 0.5 * (c * size[2] + s * size[0])
+        half_along = 0.5 * (c * size[0] + s * size[2])
+        for k in np.flatnonzero(length >= 2.0 * half_along):
+            span = length[k] - 2.0 * half_along
+            along = half_along + np.linspace(0.0, span, int(np.ceil(span / step)) + 1)
+            direction = (b[k] - a[k]) / length[k]
+            pos.append(a[k] + direction * along[:, None] + normal[k] * (half_normal + gap))
+            yaws.append(np.full(len(along), wrap_angle(np.arctan2(normal[k, 0], normal[k, 1]) + o)))
+            walls.append(np.full(len(along), k))
+    if not pos:
+        return WallPose(np.zeros((0, 2)), np.zeros(0), np.zeros(0, dtype=int))
+    return WallPose(np.concatenate(pos), np.concatenate(yaws), np.concatenate(walls))
 
 
 def group_poses(dominant_pos, dominant_yaw, relatives) -> tuple:

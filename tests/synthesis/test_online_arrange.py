@@ -25,7 +25,7 @@ from synthesis.online.items import parse_box
 from synthesis.online.pbd import TemplateConstraint, WallConstraint, solve
 from synthesis.online.placement import sample_wall_poses
 from synthesis.online.proxy import box_proxy
-from synthesis.room import Opening, Room, box_corners
+from synthesis.room import Opening, Room, box_corners, wrap_angle
 from test_online_groups import _rooms
 
 ITEMS = ["bed", "nightstand", "nightstand", "desk", "chair", "plant"]
@@ -152,16 +152,21 @@ def test_unsure_poses_of_new_meshes_are_warned_about(priors):
     assert arr.summary()["objects"][0]["pose"]["sure"] is False
 
 
-def _sofa_and_cube(priors, width, depth, positions):
-    """A ``width`` x ``depth`` m room with a 2 m sofa turned across it and a 0.5 m cube at ``positions``,
-    settled as a draw would leave them: ``(arranger, room, items, setup, draw)`` for ``Arranger._repair``."""
+def _two_in_a_room(priors, width, depth, specs, positions, yaws):
+    """A ``width`` x ``depth`` m room with the two items ``specs`` at ``positions``/``yaws``, settled as a
+    draw would leave them: ``(arranger, room, items, setup, draw)`` for ``Arranger._repair``."""
     arr = Arranger(priors)
     room = _room(((0, 0), (width, 0), (width, depth), (0, depth)), door=False)
-    items = arr.resolve(["sofa:2.0x0.9x0.8", "cube:0.5x0.5x0.5"])
+    items = arr.resolve(specs)
     setup = arr._setup(room, items)
-    pos, yaw = np.array(positions, dtype=float), np.array([np.pi / 2, 0.0])
+    pos, yaw = np.array(positions, dtype=float), np.array(yaws, dtype=float)
     _, _, rep = solve(pos, yaw, setup["proxies"], room.floor, setup["obstacles"], iterations=0, settle=0, max_extra=0)
     return arr, room, items, setup, {"pos": pos, "yaw": yaw, "rep": rep, "supports": [], "templates": [], "heights": np.zeros(2)}
+
+
+def _sofa_and_cube(priors, width, depth, positions):
+    """:func:`_two_in_a_room` with a 2 m sofa turned across the room and a 0.5 m cube."""
+    return _two_in_a_room(priors, width, depth, ["sofa:2.0x0.9x0.8", "cube:0.5x0.5x0.5"], positions, [np.pi / 2, 0.0])
 
 
 def test_repair_displaces_a_smaller_object_when_no_spot_is_free(priors):
@@ -177,6 +182,52 @@ def test_repair_displaces_a_smaller_object_when_no_spot_is_free(priors):
     assert arr.arrange(room, items, seed=0).warnings
     _, _, _, moved = arr._repair(room, items, setup, got, np.random.default_rng(0), displace=False)
     assert 0 not in moved
+
+
+def test_repair_displaces_an_object_nearly_as_large(priors, monkeypatch):
+    # a 2.1 x 0.9 m room: a 0.8 m cabinet 0.2 m out of it and a 0.6 m cube in the middle leave no free 0.8 m;
+    # the cube (0.56 of the cabinet's footprint) is displaced and makes way, as a washbasin for a toilet in a small bathroom
+    import synthesis.online.arrange as arrange_module
+
+    def run():
+        arr, room, items, setup, got = _two_in_a_room(priors, 2.1, 0.9, ["cabinet:0.8x0.9x0.8", "cube:0.6x0.5x0.6"],
+                                                      [[1.9, 0.0, 0.45], [1.05, 0.0, 0.45]], [0.0, 0.0])
+        p, y, _, moved = arr._repair(room, items, setup, got, np.random.default_rng(0))
+        boxes = [shapely.Polygon(box_corners(p[i], y[i], items[i].size)) for i in range(2)]
+        floor = shapely.Polygon(room.floor).buffer(1e-3)
+        return moved, all(floor.contains(b) for b in boxes) and boxes[0].intersection(boxes[1]).area < 1e-6
+
+    moved, clean = run()
+    assert moved[:1] == [0] and clean
+    monkeypatch.setattr(arrange_module, "DISPLACE_SHARE", 0.5)  # only objects under half its size make way
+    moved, clean = run()
+    assert not clean
+
+
+def test_wall_scan_poses_cover_every_wall_into_both_corners():
+    from synthesis.online.placement import wall_scan_poses
+
+    floor = np.array([[0, 0], [3, 0], [3, 1.0], [1.5, 1.0], [1.5, 2.0], [0, 2.0]], dtype=float)
+    size = np.array([0.4, 0.6, 0.8])
+    got = wall_scan_poses(None, floor, size, step=0.05, gap=0.002)
+    room = shapely.Polygon(floor).buffer(1e-6)
+    boxes = [shapely.Polygon(box_corners(np.array([x, 0.0, z]), y, size)) for (x, z), y in zip(got.positions, got.yaws)]
+    assert all(room.contains(b) for b in boxes)
+    edges = [shapely.LineString([floor[k], floor[(k + 1) % len(floor)]]) for k in range(len(floor))]
+    for k, edge in enumerate(edges):
+        mine = [b for b, w in zip(boxes, got.walls) if w == k]
+        assert len(mine) >= int((edge.length - 0.4) / 0.05) + 1  # every wall here is long enough
+        # backs 2 mm off their wall, and the two end poses flush with the wall's ends
+        assert all(abs(b.distance(edge) - 0.002) < 1e-6 for b in mine)
+        ends = [shapely.Point(floor[k]), shapely.Point(floor[(k + 1) % len(floor)])]
+        assert all(min(b.distance(e) for b in mine) < 0.0021 for e in ends)
+    # a prior's orientations with weight are scanned too; too short walls give none; the step is checked
+    turned = wall_scan_poses({"orientation": {"values": [0.0, np.pi / 2], "weights": [0.5, 0.5]}}, floor, size)
+    centre_off = [shapely.Point(*q).distance(edges[w]) for q, w in zip(turned.positions, turned.walls)]
+    assert np.isclose(centre_off, 0.402).any() and np.isclose(centre_off, 0.202).any()  # back, then side to the wall
+    assert len(wall_scan_poses(None, floor, [3.5, 1.0, 0.5]).yaws) == 0
+    with pytest.raises(ValueError, match="step"):
+        wall_scan_poses(None, floor, size, step=0.0)
 
 
 def test_repair_moves_an_object_again_when_a_larger_one_needs_its_spot(priors, monkeypatch):
@@ -230,6 +281,26 @@ def test_solver_separates_pushes_inside_and_pulls_to_templates():
     w = WallConstraint(0, 0, 0.5, 0.0)
     pos, yaw, rep = solve([[2.0, 0, 1.5]], [1.0], prox[:1], floor, walls=[w], iterations=30, settle=0)
     assert abs(pos[0, 2] - 0.5) < 0.02 and abs(yaw[0]) < 0.02
+
+
+def test_solver_turns_square_objects_to_their_walls_and_their_partners_follow():
+    floor = np.array([[0, 0], [4, 0], [4, 4], [0, 4]], dtype=float)
+    prox = [box_proxy([1.2, 0.75, 0.8]), box_proxy([0.45, 0.9, 0.45])]
+    # a table left 25 degrees askew (a template sample's yaw) and a chair whose template puts it 0.7 m in front
+    t = TemplateConstraint(0, 1, np.array([[0.0, 0.0, 0.7, np.pi]]))
+    start = ([[2.0, 0, 2.0], [2.5, 0, 3.0]], [np.radians(25.0), 0.0])
+    pos, yaw, _ = solve(*start, prox, floor, templates=[t], iterations=30, settle=0, square=[True, False])
+    assert abs(wrap_angle(yaw[0])) < 1e-9  # squared to the walls (the nearest multiple of 90 degrees)
+    rel = relative_transform(pos[0], yaw[0], pos[1], yaw[1])
+    assert np.allclose(rel[[0, 2]], [0.0, 0.7], atol=0.05) and abs(abs(rel[3]) - np.pi) < 0.05  # the chair followed
+    pos, yaw, _ = solve(*start, prox, floor, templates=[t], iterations=30, settle=0)
+    assert abs(np.degrees(yaw[0]) - 25.0) < 1e-6  # not square: left as drawn
+    # each yaw goes to the nearest multiple of 90 degrees from its nearest wall's inward normal
+    from synthesis.online.pbd import square_to_walls
+
+    tri = np.array([[0, 0], [4, 0], [0, 4]], dtype=float)  # the hypotenuse's normal points at -135 degrees
+    got = square_to_walls([[2.0, 0.1], [1.9, 1.9]], np.radians([80.0, -120.0]), tri)
+    assert np.allclose(np.degrees(got), [90.0, -135.0])
 
 
 def test_template_plan_error_leaves_heights_out():

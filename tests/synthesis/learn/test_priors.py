@@ -161,6 +161,18 @@ def test_priors_learn_which_classes_hang_on_walls_and_how_high(tmp_path):
     assert again.mounting_height("cat:painting") == pytest.approx(p.mounting_height("cat:painting"))
 
 
+def test_priors_say_which_classes_stand_square_to_their_walls(tmp_path):
+    # the bed, nightstand and painting stand square to the walls; an armchair in the middle at any angle
+    rooms = _hanging_rooms(16, seed=3)
+    rng = np.random.default_rng(4)
+    for room in rooms:
+        room.objects.append(PlacedObject("arm#1", "armchair", [2.0, 0, 2.5], float(rng.uniform(-np.pi, np.pi)), [0.8, 0.8, 0.8]))
+    p = LayoutPriors(seed=0).fit(rooms, corpus="synthetic")
+    assert p.stands_square("cat:bed") and p.stands_square("cat:nightstand") and p.stands_square("cat:painting")
+    assert not p.stands_square("cat:armchair") and not p.stands_square("cat:no such class")
+    assert LayoutPriors.load(p.save(tmp_path / "pr")).stands_square("cat:bed")
+
+
 def test_a_painting_box_hangs_on_a_wall_at_its_class_height():
     from synthesis.online.arrange import Arranger, off_wall
 
@@ -175,3 +187,63 @@ def test_a_painting_box_hangs_on_a_wall_at_its_class_height():
     hung = np.array([False, True, False, False])
     assert off_wall(got.positions, got.yaws, np.stack([it.size for it in items]), hung, room.floor)[1] < 0.01
     assert got.summary()["objects"][1]["borrowed"] == {"elevation": "cat:painting"}
+
+
+def test_a_lamp_with_no_nightstand_stands_on_a_top_the_corpus_puts_other_things_on(monkeypatch):
+    # the corpus: lamps on nightstands beside beds, and dressers against a side wall carrying a vase;
+    # a lamp's templates with a bed and a dresser put it beside them, so such a list put it on the floor
+    from synthesis.online.arrange import Arranger
+
+    rng = np.random.default_rng(5)
+    rooms = []
+    for r in range(30):
+        w, d = rng.uniform(4.0, 5.5), rng.uniform(4.0, 5.5)
+        bx, dz = rng.uniform(1.2, w - 1.2), rng.uniform(1.0, d - 1.0)
+        j = rng.normal(0, 0.02, 4)
+        objs = [PlacedObject("bed#1", "bed", [bx, 0, 1.0], 0.0, [1.6, 0.5, 2.0]),
+                PlacedObject("ns#1", "nightstand", [bx + 1.1 + j[0], 0, 0.25 + j[1]], 0.0, [0.4, 0.5, 0.4]),
+                PlacedObject("lamp#1", "desk lamp", [bx + 1.1 + j[0] + j[2] / 2, 0.5, 0.25 + j[1] + j[3] / 2], 0.0, [0.2, 0.4, 0.2]),
+                PlacedObject("dr#1", "dresser", [0.25, 0, dz], np.pi / 2, [1.0, 0.8, 0.5]),
+                PlacedObject("vase#1", "vase", [0.25 + j[2], 0.8, dz + j[3] * 5], np.pi / 2, [0.15, 0.3, 0.15])]
+        rooms.append(Room(f"synthetic/lamps{r}", [[0, 0], [w, 0], [w, d], [0, d]], objects=objs))
+    p = LayoutPriors(seed=0).fit(rooms, corpus="synthetic")
+    assert p.stands_on_tops("cat:desk lamp") and p.stands_on_tops("cat:vase") and not p.stands_on_tops("cat:bed")
+    assert {"cat:nightstand", "cat:dresser"} <= set(p.support_classes()) and "cat:bed" not in p.support_classes()
+    room = Room("test/room", [[0, 0], [4.5, 0], [4.5, 4.0], [0, 4.0]])
+    items = ["bed:1.6x0.5x2.0", "desk lamp:0.2x0.4x0.2", "dresser:1.0x0.8x0.5"]
+    for seed in (0, 1):
+        got = Arranger(p).arrange(room, items, seed=seed)
+        assert got.room.objects[1].extra.get("on") == 2 and got.positions[1, 1] == pytest.approx(0.8)
+    monkeypatch.setattr(LayoutPriors, "stands_on_tops", lambda self, key, **kw: False)
+    got = Arranger(p).arrange(room, items, seed=0)
+    assert "on" not in got.room.objects[1].extra and got.positions[1, 1] == pytest.approx(0.0)
+
+
+def test_top_fallbacks_relate_an_unrelated_carrier_with_a_template_on_its_top():
+    from synthesis.online.arrange import top_fallbacks
+    from synthesis.online.groups import TemplateLookup
+
+    class Priors:  # lamps stand on tops, dressers and desks carry things; the priors relate nothing
+        def stands_on_tops(self, key):
+            return key == "cat:desk lamp"
+
+        def support_classes(self):
+            return ["cat:desk", "cat:dresser"]
+
+        def template(self, a, b):
+            return None
+
+        def typical_size(self, key):
+            return None
+
+    keys = ["cat:bed", "cat:desk lamp", "cat:dresser", "cat:desk"]
+    sizes = np.array([[1.6, 0.5, 2.0], [0.2, 0.4, 0.2], [1.0, 0.8, 0.5], [0.15, 0.75, 0.15]])  # the desk's top is too small
+    adj = np.zeros((4, 4), dtype=bool)
+    got_adj, templates, rest = top_fallbacks(keys, sizes, adj, TemplateLookup(keys, Priors(), {}, None), Priors())
+    assert np.argwhere(got_adj).tolist() == [[1, 2], [2, 1]] and np.argwhere(rest).tolist() == [[1, 2]]
+    assert list(templates) == [("cat:dresser", "cat:desk lamp")]
+    np.testing.assert_allclose(templates[("cat:dresser", "cat:desk lamp")], [[0.0, 0.8, 0.0, 0.0]])
+    # an object with a mounting height of its own is left alone
+    got_adj, templates, rest = top_fallbacks(keys, sizes, adj, TemplateLookup(keys, Priors(), {}, None), Priors(),
+                                             mounted=np.array([False, True, False, False]))
+    assert not got_adj.any() and not templates and not rest.any()
