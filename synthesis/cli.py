@@ -421,6 +421,8 @@ def arrange_cmd(
     priors: str = typer.Option("sh3d", help="Priors set name or folder."),
     seed: int = typer.Option(0, help="Seed of every random choice (one seed, one arrangement)."),
     proxy: str = typer.Option("mesh", help="Collision proxies: mesh (height bands of convex footprints) or box."),
+    free_angles: bool = typer.Option(False, "--free-angles", help="Leave tables, sofas, beds... at the angles their "
+                                     "templates give instead of square to their nearest wall."),
     output: Path = typer.Option(Path("out/arranged.json"), "--out", "-o", help="JSON of the arranged room."),
     image: Optional[Path] = typer.Option(None, help="Also write a top-down PNG."),
     glb: Optional[Path] = typer.Option(None, help="Also write a binary glTF scene."),
@@ -446,7 +448,7 @@ def arrange_cmd(
 
     folder = index_path or default_index_path()
     idx = AssetIndex.open(folder) if folder.exists() else None  # boxes need no index
-    result = Arranger(_load_priors(priors), idx, proxy=proxy).arrange(target, items, seed=seed)
+    result = Arranger(_load_priors(priors), idx, proxy=proxy, square=not free_angles).arrange(target, items, seed=seed)
     summary = result.summary()
     write_room_json(result.room, output, extra={"arrangement": summary})
     err.print(f"wrote {output}")

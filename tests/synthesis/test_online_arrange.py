@@ -479,6 +479,27 @@ def test_cli_arrange_writes_json_png_glb(priors, tmp_path):
     assert json.loads((out / "b.json").read_text())["arrangement"]["problems"]
 
 
+def test_cli_arrange_free_angles_turns_the_square_rule_off(priors, tmp_path, monkeypatch):
+    import synthesis.online.arrange as arrange_module
+
+    made = []
+
+    class Recording(Arranger):
+        def __init__(self, *a, **kw):
+            made.append(kw)
+            super().__init__(*a, **kw)
+
+    monkeypatch.setattr(arrange_module, "Arranger", Recording)  # the command imports it when it runs
+    pdir = priors.save(tmp_path / "priors")
+    room = tmp_path / "room.json"
+    room.write_text(json.dumps({"format": "furnish-room", "id": "mine", "floor": [[0, 0], [5, 0], [5, 4.5], [0, 4.5]]}))
+    for flags, square in (([], True), (["--free-angles"], False)):
+        res = CliRunner().invoke(app, ["arrange", str(room), "bed", "--priors", str(pdir), "--index", str(tmp_path / "noindex"),
+                                       "--out", str(tmp_path / "a.json")] + flags)
+        assert res.exit_code == 0, res.output
+        assert made[-1]["square"] is square
+
+
 # -- supported objects, the anchor, mounting heights ------------------------------------
 def _lamp_priors():
     """Handmade priors: bed and nightstand related (nightstands both sides), a lamp
