@@ -11,10 +11,11 @@ are not these). Variants:
 
 * ``mesh``: the default (height bands of convex footprints from each mesh);
 * ``box``: bounding-box proxies, the baseline METHOD.md keeps;
-* ``mesh, free angles, no top fallback``: the default without holding square
-  classes square to their walls and without putting objects that stand on
-  furniture on a top their templates do not name (``Arranger(square=False,
-  tops=False)``: what it did before these two rules);
+* ``mesh, without session 9's rules``: the default without holding square
+  classes square to their walls, without putting objects that stand on
+  furniture on a top their templates do not name and without relating a
+  support to its load's partners (``Arranger(square=False, tops=False,
+  carry=False)``: what it did before these three rules);
 * ``no-pbd``: mesh proxies, group placement only (no template matching, no
   restarts, no repair).
 
@@ -214,7 +215,7 @@ def main(argv=None) -> int:
         rooms = rooms[: args.rooms]
     print(f"{len(rooms)} rooms, {sum(len(i) for _, i in rooms)} pieces ({skipped} pieces not in the index left out)", flush=True)
     variants = {"mesh": dict(proxy="mesh"), "box": dict(proxy="box"),
-                "mesh, free angles, no top fallback": dict(proxy="mesh", square=False, tops=False),
+                "mesh, without session 9's rules": dict(proxy="mesh", square=False, tops=False, carry=False),
                 "no-pbd": dict(proxy="mesh", iterations=0, settle=0, settle_extra=0, restarts=1, repair=False)}
     arrangers = {name: Arranger(priors, index, **kw) for name, kw in variants.items()}
     items_cache = {}

@@ -46,7 +46,7 @@ from .items import Item, resolve_items
 from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
 from .placement import AGAINST_WALL, box_clean, group_poses, place_group, sample_wall_poses, wall_scan_poses
 
-__all__ = ["Arranger", "Arrangement", "attach_supported", "top_fallbacks", "choose_anchor", "crowding_warnings", "pose_warnings",
+__all__ = ["Arranger", "Arrangement", "attach_supported", "top_fallbacks", "carried_templates", "choose_anchor", "crowding_warnings", "pose_warnings",
            "residual_problems", "SUPPORTED_HEIGHT", "CROWDED_SHARE"]
 
 #: metres: an object whose templates put it this high above a partner stands on furniture (a lamp on a
@@ -59,6 +59,11 @@ TOP_FILL = 0.8
 OVERHANG = 1.25
 
 
+#: metres beyond a partner's half diagonal from which an object on a top carries the relation to its
+#: support (:func:`carried_templates`)
+CARRY_REACH = 1.0
+#: radians: a carried relation's samples turn the object one way (60 % of them within this of their mean)
+CARRY_TURN = np.radians(30.0)
 #: metres a proxy may stand out of the room and still count as clean
 CLEAN_TOL = 0.01
 #: the repair may displace floor objects whose footprint is below this share of the one it moves
@@ -250,8 +255,73 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None):
         if top[i]:
             free_top[j] -= sizes[i][0] * sizes[i][2]
             tops.setdefault(j, []).append(sizes[i])
+            # what it was related to besides its support now relates to the support it stands on
+            # (a sofa to the dresser carrying its TV), where a template says how (carried_templates)
+            for q in floor_nb:
+                if q != j and not out[q, j] and look(int(q), j) is not None:
+                    out[q, j] = out[j, q] = True
         load[j] += 1
     return out, on, top
+
+
+def carried_templates(keys, sizes, adj, look, rest=None, mounted=None) -> dict:
+    """Templates between a floor object and the support of an object both relate to.
+
+    An object that stands on furniture keeps only its relation to its support
+    (:func:`attach_supported`), so a TV put on a dresser forgot the sofa that
+    should face it (iTHOR relates sofas and TVs, not sofas and dressers or TV
+    stands). For each object ``i`` of the list that may stand on ``j`` (its
+    template with ``j`` puts it on ``j``'s top, or ``rest[i, j]``) and is
+    related to other floor objects that the priors do not relate to ``j``
+    and whose templates put ``i`` across the room from them, turned one way
+    (the median sample more than :data:`CARRY_REACH` beyond their half
+    diagonal, 60 % of the samples' relative yaws within :data:`CARRY_TURN` of
+    their mean: a TV 2-4 m in front of a sofa, facing it; not a plant by a
+    dresser or on a table across the room, which would tie every group a
+    plant touches into one), the largest of them, ``q``, gets the
+    template ``(q, j)``: ``q``'s samples of ``i`` at floor level, so the
+    support stands where its load should (centred under it, turned as it is).
+    One partner only: a TV related to a sofa, an armchair and a dining table
+    would otherwise join the living room and the dining group into one.
+    Objects with a mounting height of their own (``mounted``) carry nothing.
+    :func:`attach_supported` relates ``q`` and ``j`` when ``i`` ends on ``j``.
+
+    Returns
+    -------
+    dict {(key of q, key of j): (m, 4) samples}
+        For :class:`~synthesis.online.groups.TemplateLookup` (already at the objects' sizes).
+    """
+    n = len(keys)
+    adj = np.asarray(adj, dtype=bool)
+    rest = np.zeros((n, n), dtype=bool) if rest is None else np.asarray(rest, dtype=bool)
+    mounted = np.zeros(n, dtype=bool) if mounted is None else np.asarray(mounted, dtype=bool)
+    area = sizes[:, 0] * sizes[:, 2]
+    out = {}
+    for i in np.flatnonzero(~mounted):
+        def across(q):  # q's template puts i across the room from q, turned one way
+            t = look(int(q), int(i))
+            if t is None or not len(t.samples):
+                return False
+            reach = float(np.median(np.hypot(t.samples[:, 0], t.samples[:, 2])))
+            turn = np.angle(np.mean(np.exp(1j * t.samples[:, 3])))  # the samples' mean relative yaw
+            one_way = np.mean(np.abs(wrap_angle(t.samples[:, 3] - turn)) < CARRY_TURN) >= 0.6
+            return one_way and reach >= float(np.hypot(sizes[q][0], sizes[q][2])) / 2.0 + CARRY_REACH
+        supports = [j for j in np.flatnonzero(adj[i]) if _fits_on(sizes[i], sizes[j]) and (rest[i, j] or _on_top_of(look(int(j), int(i)), sizes[j]))]
+        partners = [q for q in np.flatnonzero(adj[i]) if not mounted[q] and q not in supports and across(q)]
+        if not supports or not partners:
+            continue
+        q = max(partners, key=lambda q: area[q])
+        for j in supports:
+            if not adj[q, j] and (keys[q], keys[j]) not in out:
+                samples = np.array(look(int(q), int(i)).samples, dtype=np.float64, copy=True)
+                samples[:, 1] = 0.0
+                out[(keys[q], keys[j])] = samples
+    return out
+
+
+def _on_top_of(t, size) -> bool:
+    """Whether template ``t`` (or None) puts its member on the top of an object of ``size`` (w, h, d)."""
+    return t is not None and len(t.samples) > 0 and bool(np.median(t.samples[:, 1]) >= SUPPORTED_HEIGHT) and _over_top(t.samples, size)
 
 
 def _over_top(samples, size) -> bool:
@@ -588,11 +658,14 @@ class Arranger:
     tops : bool
         Put objects of classes that stand on furniture on a top in the list
         when their templates find none (:func:`top_fallbacks`).
+    carry : bool
+        Relate the support of an object on a top to the object's other
+        partners (a sofa to the dresser carrying its TV: :func:`carried_templates`).
     """
 
     def __init__(self, priors, index=None, proxy: str = "mesh", candidates: int = 48, iterations: int = 40,
                  settle: int = 15, cutoff: float = 0.95, restarts: int = 4, repair: bool = True, settle_extra: int = 40,
-                 square: bool = True, tops: bool = True):
+                 square: bool = True, tops: bool = True, carry: bool = True):
         self.priors = priors
         self.index = index
         self.proxy = proxy
@@ -605,6 +678,7 @@ class Arranger:
         self.settle_extra = settle_extra
         self.square = square
         self.tops = tops
+        self.carry = carry
 
     def resolve(self, specs) -> list:
         """Items from specs (asset ids, mesh files, ``LABEL[:WxHxD]``); :class:`Item` objects pass through."""
@@ -624,6 +698,9 @@ class Arranger:
         if self.tops:
             adj, extra, rest = top_fallbacks(keys, sizes, adj, TemplateLookup(keys, self.priors, by_size, None), self.priors,
                                              mounted=mount > 0)
+        if self.carry:
+            extra = {**carried_templates(keys, sizes, adj, TemplateLookup(keys, self.priors, by_size, extra), rest,
+                                         mounted=mount > 0), **extra}
         return {"keys": keys, "sizes": sizes, "proxies": [it.proxy for it in items],
                 "look": TemplateLookup(keys, self.priors, by_size, extra), "templates": extra,
                 "adj": adj, "rest": rest, "obstacles": obstacles_for_room(room), "mount": mount,

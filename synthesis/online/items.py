@@ -21,9 +21,10 @@ by) is found in this order, and :attr:`Item.key_source` says which step gave it:
 3. ``"label"``: a ``model:`` class of the priors whose indexed model has the
    same label (``model:eTeks#bedsideTable`` for any nightstand);
 4. ``"donor"``: the class of its most similar indexed model that the priors
-   know, when that model's calibrated score reaches ``cutoff`` (METHOD.md
-   "Unseen models": templates of similar known models, rescaled to the new
-   model's size by :mod:`synthesis.online.groups`);
+   know, when that model's calibrated score reaches ``cutoff`` and its real
+   size is within :data:`DONOR_SIZE_RATIO` of the item's along every axis
+   (METHOD.md "Unseen models": templates of similar known models, rescaled to
+   the new model's size by :mod:`synthesis.online.groups`);
 5. ``"none"``: ``cat:<label>``, which the priors do not relate to anything;
    the item is a group of its own placed against a wall.
 
@@ -51,6 +52,10 @@ from .proxy import CollisionProxy, box_proxy, proxy_from_mesh
 
 __all__ = ["Item", "CLASS_ALIASES", "resolve_items", "parse_box"]
 
+#: a donor's real size may differ from the item's by at most this factor along each axis: shape
+#: descriptors are scale-free, so a staircase's nearest models were chairs (leave-one-out on the 300
+#: catalogue models whose label iTHOR knows, 226 take the right class with this cut as without it, 223 with 2)
+DONOR_SIZE_RATIO = 3.0
 #: furnish labels (index.labels) -> other corpora's class names, tried when ``cat:<label>`` is unknown
 CLASS_ALIASES = {
     "nightstand": ("side table",),
@@ -164,9 +169,13 @@ def _class_key(item: Item, priors, index, cutoff: float, k: int, matches=None):
     if index is not None and item.mesh is not None and len(index):
         if matches is None:
             matches = index.similar(item.asset_key if item.asset_key in index else _trimesh(item.mesh), k=k)
+        size = np.asarray(item.size, dtype=np.float64)
         for m in matches:
             if m.score < cutoff:
                 break
+            other = np.asarray(m.size, dtype=np.float64)
+            if (np.maximum(other / size, size / other) > DONOR_SIZE_RATIO).any():
+                continue  # a 3 m staircase shaped like a chair is no chair
             for key in (f"model:{m.asset_id}", f"cat:{m.label}") + tuple(f"cat:{a}" for a in CLASS_ALIASES.get(m.label, ())):
                 if key in classes:
                     return key, "donor", m.asset_id

@@ -740,6 +740,31 @@ def test_pruned_candidate_scoring_picks_what_full_scoring_picks(priors, monkeypa
     assert n_pruned < sum(calls)  # and it measured fewer poses
 
 
+def test_a_donor_far_from_the_item_s_size_lends_no_class(monkeypatch):
+    from types import SimpleNamespace
+
+    import synthesis.online.items as items_mod
+    from synthesis.online.items import Item, _class_key
+
+    prio = SimpleNamespace(classes_=["cat:chair", "cat:bed"])
+
+    class Index:  # two indexed models, none of them a model: class of the priors
+        def __len__(self):
+            return 2
+
+    def match(aid, label, size, score=0.99):
+        return SimpleNamespace(asset_id=aid, score=score, label=label, size=tuple(size))
+
+    stairs = Item("stairs.obj", "stairs.obj", "stairs", "staircase", np.array([1.0, 3.0, 2.6]),
+                  mesh=(np.zeros((3, 3)), np.zeros((1, 3), int)))
+    near = [match("beach_chair", "chair", [0.6, 0.9, 1.0]), match("bunk", "bed", [1.0, 1.8, 2.0])]
+    # the nearest, a chair, is 3.3 times smaller along y: the next, a bunk bed within 3 times on every axis, lends
+    assert _class_key(stairs, prio, Index(), 0.95, 10, matches=near) == ("cat:bed", "donor", "bunk")
+    assert _class_key(stairs, prio, Index(), 0.95, 10, matches=near[:1]) == ("cat:staircase", "none", "")
+    monkeypatch.setattr(items_mod, "DONOR_SIZE_RATIO", 1e9)  # no size test: the chair lends its class
+    assert _class_key(stairs, prio, Index(), 0.95, 10, matches=near)[0] == "cat:chair"
+
+
 def test_mesh_files_borrow_a_label_and_a_mounting_height_from_similar_models():
     from types import SimpleNamespace
 

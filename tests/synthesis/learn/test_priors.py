@@ -247,3 +247,42 @@ def test_top_fallbacks_relate_an_unrelated_carrier_with_a_template_on_its_top():
     got_adj, templates, rest = top_fallbacks(keys, sizes, adj, TemplateLookup(keys, Priors(), {}, None), Priors(),
                                              mounted=np.array([False, True, False, False]))
     assert not got_adj.any() and not templates and not rest.any()
+
+
+def test_a_sofa_is_related_to_the_dresser_carrying_the_tv_it_faces():
+    from synthesis.online.arrange import attach_supported, carried_templates
+    from synthesis.online.groups import TemplateLookup
+
+    class Priors:  # no templates of their own: the test's are the caller's
+        def template(self, a, b):
+            return None
+
+        def typical_size(self, key):
+            return None
+
+    rng = np.random.default_rng(0)
+    on_dresser = np.c_[rng.normal(0, 0.05, 20), np.full(20, 0.8), rng.normal(0, 0.03, 20), rng.normal(0, 0.05, 20)]
+    facing = np.c_[rng.normal(0, 0.3, 20), np.full(20, 0.8), rng.uniform(2.0, 4.0, 20), np.pi + rng.normal(0, 0.1, 20)]
+    anyhow = np.c_[rng.normal(0, 0.3, 20), np.full(20, 0.8), rng.uniform(2.0, 4.0, 20), rng.uniform(-np.pi, np.pi, 20)]
+    keys = ["cat:sofa", "cat:dresser", "cat:tv", "cat:armchair"]
+    sizes = np.array([[2.0, 0.8, 0.9], [1.0, 0.8, 0.5], [0.9, 0.6, 0.2], [0.8, 0.8, 0.8]])
+    adj = np.zeros((4, 4), dtype=bool)
+    adj[2, [0, 1, 3]] = adj[[0, 1, 3], 2] = True
+    tpl = {("cat:dresser", "cat:tv"): on_dresser, ("cat:sofa", "cat:tv"): facing, ("cat:armchair", "cat:tv"): facing}
+    got = carried_templates(keys, sizes, adj, TemplateLookup(keys, Priors(), {}, tpl))
+    # the largest partner facing it from across the room: the sofa, not the armchair; at floor level
+    assert list(got) == [("cat:sofa", "cat:dresser")]
+    np.testing.assert_allclose(got[("cat:sofa", "cat:dresser")][:, [0, 2, 3]], facing[:, [0, 2, 3]])
+    assert (got[("cat:sofa", "cat:dresser")][:, 1] == 0).all()
+    look = TemplateLookup(keys, Priors(), {}, {**tpl, **got})
+    out, on, top = attach_supported(adj, sizes, look, np.random.default_rng(0))
+    assert on[2] == 1 and top[2] and out[0, 1] and out[1, 0] and not out[3, 1]  # the TV on the dresser, the sofa facing it
+    # a partner whose samples turn it any way (a plant), or one beside it, carries nothing; nor does a mounted object
+    tpl[("cat:sofa", "cat:tv")] = tpl[("cat:armchair", "cat:tv")] = anyhow
+    assert carried_templates(keys, sizes, adj, TemplateLookup(keys, Priors(), {}, tpl)) == {}
+    near = facing.copy()
+    near[:, 2] = 0.9
+    tpl[("cat:sofa", "cat:tv")] = near
+    assert carried_templates(keys, sizes, adj, TemplateLookup(keys, Priors(), {}, tpl)) == {}
+    tpl[("cat:sofa", "cat:tv")] = facing
+    assert carried_templates(keys, sizes, adj, TemplateLookup(keys, Priors(), {}, tpl), mounted=[False, False, True, False]) == {}
