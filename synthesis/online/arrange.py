@@ -46,7 +46,7 @@ from .items import Item, resolve_items
 from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
 from .placement import AGAINST_WALL, box_clean, group_poses, place_group, sample_wall_poses, wall_scan_poses
 
-__all__ = ["Arranger", "Arrangement", "attach_supported", "top_fallbacks", "carried_templates", "choose_anchor", "crowding_warnings", "pose_warnings",
+__all__ = ["Arranger", "Arrangement", "attach_supported", "top_fallbacks", "carried_templates", "sight_line", "choose_anchor", "crowding_warnings", "pose_warnings",
            "residual_problems", "SUPPORTED_HEIGHT", "CROWDED_SHARE"]
 
 #: metres: an object whose templates put it this high above a partner stands on furniture (a lamp on a
@@ -62,6 +62,9 @@ OVERHANG = 1.25
 #: metres beyond a partner's half diagonal from which an object on a top carries the relation to its
 #: support (:func:`carried_templates`)
 CARRY_REACH = 1.0
+#: metres: the height band of the view between a sofa and its TV's support that later groups keep clear
+#: (a coffee table, 0.45 m, stands below it; a dining table, 0.74 m, does not)
+SIGHT_HEIGHTS = (0.55, 1.8)
 #: radians: a carried relation's samples turn the object one way (60 % of them within this of their mean)
 CARRY_TURN = np.radians(30.0)
 #: metres a proxy may stand out of the room and still count as clean
@@ -317,6 +320,27 @@ def carried_templates(keys, sizes, adj, look, rest=None, mounted=None) -> dict:
                 samples[:, 1] = 0.0
                 out[(keys[q], keys[j])] = samples
     return out
+
+
+def sight_line(pos_q, yaw_q, size_q, pos_j, size_j, heights=SIGHT_HEIGHTS):
+    """The view from ``q`` (a sofa) to ``j`` (the dresser carrying the TV it faces) as an obstacle.
+
+    ``(y0, y1, polygon (4, 2))`` for :func:`synthesis.online.placement.place_group`,
+    as the openings' clearances are: the rectangle in ``q``'s frame from its
+    front edge to ``j``'s near edge, as wide as the narrower of the two, from
+    ``heights[0]`` (a coffee table below it stays) to ``heights[1]``; None when
+    ``j`` is not in front of ``q``. ``pos_* (3,)``, ``size_* (3,)`` (w, h, d).
+    """
+    rel = relative_transform(pos_q, yaw_q, pos_j, 0.0)
+    near = float(size_q[2]) / 2.0
+    far = float(rel[2]) - max(float(size_j[0]), float(size_j[2])) / 2.0
+    if far <= near:
+        return None
+    half = min(float(size_q[0]), float(size_j[0])) / 2.0
+    local = np.array([[-half, near], [half, near], [half, far], [-half, far]])
+    c, s = np.cos(yaw_q), np.sin(yaw_q)
+    world = np.stack([pos_q[0] + c * local[:, 0] + s * local[:, 1], pos_q[2] - s * local[:, 0] + c * local[:, 1]], axis=1)
+    return float(heights[0]), float(heights[1]), world if shoelace_area(world) > 0 else world[::-1].copy()
 
 
 def _on_top_of(t, size) -> bool:
@@ -698,11 +722,13 @@ class Arranger:
         if self.tops:
             adj, extra, rest = top_fallbacks(keys, sizes, adj, TemplateLookup(keys, self.priors, by_size, None), self.priors,
                                              mounted=mount > 0)
+        carried = {}
         if self.carry:
-            extra = {**carried_templates(keys, sizes, adj, TemplateLookup(keys, self.priors, by_size, extra), rest,
-                                         mounted=mount > 0), **extra}
+            carried = carried_templates(keys, sizes, adj, TemplateLookup(keys, self.priors, by_size, extra), rest,
+                                        mounted=mount > 0)
+            extra = {**carried, **extra}
         return {"keys": keys, "sizes": sizes, "proxies": [it.proxy for it in items],
-                "look": TemplateLookup(keys, self.priors, by_size, extra), "templates": extra,
+                "look": TemplateLookup(keys, self.priors, by_size, extra), "templates": extra, "carried": set(carried),
                 "adj": adj, "rest": rest, "obstacles": obstacles_for_room(room), "mount": mount,
                 "hung": np.array([_wall_hung(it) for it in items], dtype=bool),
                 "square": np.array([self.square and self.priors.stands_square(k) for k in keys], dtype=bool)}
@@ -730,15 +756,19 @@ class Arranger:
         n = len(items)
         pos = np.zeros((n, 3))
         yaw = np.zeros(n)
-        placed = []
+        placed, sights = [], []
         group_of = np.zeros(n, dtype=int)
         walls = []
         normals = inward_normals(room.floor)
         for gi, (lay, order, rel) in enumerate(layouts):
             prior = self.priors.wall_prior(keys[lay.dominant])
-            p, y, _ = place_group(order, rel, prior, proxies, sizes, room, obstacles, placed, rng, candidates=self.candidates,
-                                  elevation=float(heights[lay.dominant]))
+            p, y, _ = place_group(order, rel, prior, proxies, sizes, room, obstacles + sights, placed, rng,
+                                  candidates=self.candidates, elevation=float(heights[lay.dominant]))
             pos[order], yaw[order] = p, y
+            # the view between a sofa and the support of the TV it faces stays clear of the groups placed after
+            sights += [sight_line(pos[q], yaw[q], sizes[q], pos[j], sizes[j]) for q in order for j in order
+                       if adj[q, j] and (keys[q], keys[j]) in setup["carried"]]
+            sights = [x for x in sights if x is not None]
             hung = order[setup["hung"][order]]
             if len(hung):  # hung on the wall nearest the place its template (or wall prior) gave it, and kept
                 xz, yaw[hung], on_wall = flush_to_wall(pos[hung][:, [0, 2]], sizes[hung, 2], room.floor)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import shapely
 import pytest
 
 from synthesis.errors import PriorsError
@@ -286,3 +287,18 @@ def test_a_sofa_is_related_to_the_dresser_carrying_the_tv_it_faces():
     assert carried_templates(keys, sizes, adj, TemplateLookup(keys, Priors(), {}, tpl)) == {}
     tpl[("cat:sofa", "cat:tv")] = facing
     assert carried_templates(keys, sizes, adj, TemplateLookup(keys, Priors(), {}, tpl), mounted=[False, False, True, False]) == {}
+
+
+def test_the_view_from_a_sofa_to_its_tv_is_a_band_between_them():
+    from synthesis.online.arrange import SIGHT_HEIGHTS, sight_line
+
+    sofa, dresser = np.array([2.0, 0.8, 0.9]), np.array([1.0, 0.8, 0.5])
+    y0, y1, poly = sight_line(np.array([1.0, 0.0, 1.0]), 0.0, sofa, np.array([1.0, 0.0, 4.0]), dresser)
+    assert (y0, y1) == SIGHT_HEIGHTS and y0 > 0.5 > 0.45  # a coffee table stands below it
+    band = shapely.Polygon(poly)
+    assert band.is_valid and band.area > 0
+    assert np.allclose(band.bounds, [0.5, 1.45, 1.5, 3.5])  # front edge to the dresser's near edge, the dresser's width
+    # turned a quarter (the sofa facing +x): the band turns with it; behind the sofa there is none
+    _, _, turned = sight_line(np.array([1.0, 0.0, 1.0]), np.pi / 2, sofa, np.array([4.0, 0.0, 1.0]), dresser)
+    assert np.allclose(shapely.Polygon(turned).bounds, [1.45, 0.5, 3.5, 1.5])
+    assert sight_line(np.array([1.0, 0.0, 1.0]), 0.0, sofa, np.array([1.0, 0.0, -2.0]), dresser) is None
