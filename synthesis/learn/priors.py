@@ -50,7 +50,8 @@ from .graph import class_keys, cooccurrence, invert_samples, relative_transform,
 from ..room import wrap_angle
 from .walls import WALL_FIELDS, wall_attributes
 
-__all__ = ["LayoutPriors", "Template", "room_part", "merge_parts", "test_pair", "uniform_in_polygon", "default_priors_path", "FORMAT_VERSION"]
+__all__ = ["LayoutPriors", "Template", "room_part", "merge_parts", "test_pair", "uniform_in_polygon", "default_priors_path", "FORMAT_VERSION",
+           "puts_on_top"]
 
 FORMAT_NAME = "furnish-layout-priors"
 FORMAT_VERSION = 1
@@ -258,6 +259,16 @@ SQUARE_TOL = np.radians(5.0)
 #: metres: a template whose samples sit this high above its dominant's bottom, over its footprint,
 #: puts the member on the dominant's top (:meth:`LayoutPriors.support_classes`)
 SUPPORT_HEIGHT = 0.15
+
+
+def puts_on_top(samples, size, height: float = SUPPORT_HEIGHT) -> bool:
+    """Whether template samples ``(m, 4)`` put the member on the top of a dominant of ``size`` (w, h, d):
+    their median height at least ``height`` above its bottom, at least half of them over its footprint."""
+    s = np.asarray(samples, dtype=np.float64).reshape(-1, 4)
+    if not len(s) or np.median(s[:, 1]) < height:
+        return False
+    over = (np.abs(s[:, 0]) <= size[0] / 2.0) & (np.abs(s[:, 2]) <= size[2] / 2.0)
+    return bool(over.mean() >= 0.5)
 
 
 def _wall_prior(key, table: np.ndarray, params: dict) -> dict:
@@ -514,19 +525,14 @@ class LayoutPriors:
         return bool(got.get("n", 0) >= min_count and got.get("on_top", 0.0) >= share)
 
     def support_classes(self) -> list:
-        """Classes some template puts another class on: the median height of the samples at least
-        :data:`SUPPORT_HEIGHT` above the class's bottom and at least half of them over its typical
-        footprint (iTHOR: desks, dining tables, dressers, side tables, TV stands). Sorted."""
+        """Classes some template puts another class on (:func:`puts_on_top` over the class's typical
+        size; iTHOR: desks, dining tables, dressers, side tables, TV stands). Sorted."""
         self._fitted()
         if getattr(self, "_supports", None) is None:
             out = set()
             for a, b in self.templates_:
                 for top, s in ((a, self.templates_[(a, b)][0]), (b, invert_samples(self.templates_[(a, b)][0]))):
-                    typ = self.sizes_.get(top)
-                    if typ is None or not len(s) or np.median(s[:, 1]) < SUPPORT_HEIGHT:
-                        continue
-                    over = (np.abs(s[:, 0]) <= typ[0] / 2.0) & (np.abs(s[:, 2]) <= typ[2] / 2.0)
-                    if over.mean() >= 0.5:
+                    if self.sizes_.get(top) is not None and puts_on_top(s, self.sizes_[top]):
                         out.add(top)
             self._supports = sorted(out)
         return list(self._supports)

@@ -37,7 +37,7 @@ import numpy as np
 
 from ..errors import SynthesisError
 from ..learn.graph import relative_transform
-from ..learn.priors import SUPPORT_HEIGHT, uniform_in_polygon
+from ..learn.priors import SUPPORT_HEIGHT, puts_on_top, uniform_in_polygon
 from ..learn.walls import inward_normals, point_segment_distance
 from ..room import PlacedObject, Room, box_corners, shoelace_area, wrap_angle
 from .collide import obstacles_for_room, room_penetrations
@@ -46,8 +46,8 @@ from .items import Item, resolve_items
 from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
 from .placement import AGAINST_WALL, box_clean, group_poses, place_group, sample_wall_poses, wall_scan_poses
 
-__all__ = ["Arranger", "Arrangement", "attach_supported", "top_fallbacks", "carried_templates", "sight_line", "choose_anchor", "crowding_warnings", "pose_warnings",
-           "residual_problems", "SUPPORTED_HEIGHT", "CROWDED_SHARE"]
+__all__ = ["Arranger", "Arrangement", "attach_supported", "top_fallbacks", "carried_templates", "sight_line", "choose_anchor",
+           "crowding_warnings", "pose_warnings", "residual_problems", "SUPPORTED_HEIGHT", "CROWDED_SHARE"]
 
 #: metres: an object whose templates put it this high above a partner stands on furniture (a lamp on a
 #: nightstand); the priors' rule for which classes carry others
@@ -230,7 +230,7 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None):
                 continue
             if np.median(t.samples[:, 1]) >= SUPPORTED_HEIGHT:
                 supported[i] = True
-                rests[i, j] |= _over_top(t.samples, sizes[j])
+                rests[i, j] |= puts_on_top(t.samples, sizes[j])
     out = adj.copy()
     out[supported] = False
     out[:, supported] = False
@@ -309,7 +309,8 @@ def carried_templates(keys, sizes, adj, look, rest=None, mounted=None) -> dict:
             turn = np.angle(np.mean(np.exp(1j * t.samples[:, 3])))  # the samples' mean relative yaw
             one_way = np.mean(np.abs(wrap_angle(t.samples[:, 3] - turn)) < CARRY_TURN) >= 0.6
             return one_way and reach >= float(np.hypot(sizes[q][0], sizes[q][2])) / 2.0 + CARRY_REACH
-        supports = [j for j in np.flatnonzero(adj[i]) if _fits_on(sizes[i], sizes[j]) and (rest[i, j] or _on_top_of(look(int(j), int(i)), sizes[j]))]
+        supports = [j for j in np.flatnonzero(adj[i])
+                    if _fits_on(sizes[i], sizes[j]) and (rest[i, j] or _on_top_of(look(int(j), int(i)), sizes[j]))]
         partners = [q for q in np.flatnonzero(adj[i]) if not mounted[q] and q not in supports and across(q)]
         if not supports or not partners:
             continue
@@ -345,13 +346,7 @@ def sight_line(pos_q, yaw_q, size_q, pos_j, size_j, heights=SIGHT_HEIGHTS):
 
 def _on_top_of(t, size) -> bool:
     """Whether template ``t`` (or None) puts its member on the top of an object of ``size`` (w, h, d)."""
-    return t is not None and len(t.samples) > 0 and bool(np.median(t.samples[:, 1]) >= SUPPORTED_HEIGHT) and _over_top(t.samples, size)
-
-
-def _over_top(samples, size) -> bool:
-    """Whether at least half of a template's ``samples (m, 4)`` lie over a footprint of ``size`` (w, h, d)."""
-    over = (np.abs(samples[:, 0]) <= size[0] / 2) & (np.abs(samples[:, 2]) <= size[2] / 2)
-    return bool(over.mean() >= 0.5)
+    return t is not None and puts_on_top(t.samples, size)
 
 
 def top_fallbacks(keys, sizes, adj, look, priors, mounted=None) -> tuple:
@@ -403,8 +398,7 @@ def top_fallbacks(keys, sizes, adj, look, priors, mounted=None) -> tuple:
     for i in range(n):
         if not on_tops[keys[i]] or mounted[i]:
             continue
-        if any(high(j, i) and _fits_on(sizes[i], sizes[j]) and _over_top(look(int(j), i).samples, sizes[j])
-               for j in np.flatnonzero(adj[i])):
+        if any(_fits_on(sizes[i], sizes[j]) and _on_top_of(look(int(j), i), sizes[j]) for j in np.flatnonzero(adj[i])):
             continue  # its templates put it on one of them already
         for j in range(n):
             if j == i or keys[j] not in carriers or on_tops[keys[j]] or mounted[j] or not _fits_on(sizes[i], sizes[j]):
