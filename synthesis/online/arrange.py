@@ -239,6 +239,7 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None):
     load = np.zeros(n)
     free_top = sizes[:, 0] * sizes[:, 2] * TOP_FILL  # top area still free on each object
     tops = {}  # j -> footprints of the objects put on j so far
+    carry = []  # (partner, support): candidate carried relations
     for i in np.flatnonzero(supported):
         floor_nb = np.flatnonzero(adj[i] & ~supported)
         if not len(floor_nb):
@@ -258,12 +259,15 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None):
         if top[i]:
             free_top[j] -= sizes[i][0] * sizes[i][2]
             tops.setdefault(j, []).append(sizes[i])
-            # what it was related to besides its support now relates to the support it stands on
-            # (a sofa to the dresser carrying its TV), where a template says how (carried_templates)
-            for q in floor_nb:
-                if q != j and not out[q, j] and look(int(q), j) is not None:
-                    out[q, j] = out[j, q] = True
+            carry += [(int(q), j) for q in floor_nb if q != j]
         load[j] += 1
+    # what an object on a top was related to besides its support now relates to the support (a sofa to the
+    # dresser carrying its TV) where a template says how (carried_templates), unless something hangs on the
+    # wall over that support (a radiator beside it): the carried relation would pull it off its wall
+    hangs_by = {int(j) for j in on[mounted & (on >= 0)]}
+    for q, j in carry:
+        if j not in hangs_by and not out[q, j] and look(q, j) is not None:
+            out[q, j] = out[j, q] = True
     return out, on, top
 
 
@@ -287,7 +291,10 @@ def carried_templates(keys, sizes, adj, look, rest=None, mounted=None) -> dict:
     One partner only: a TV related to a sofa, an armchair and a dining table
     would otherwise join the living room and the dining group into one.
     Objects with a mounting height of their own (``mounted``) carry nothing.
-    :func:`attach_supported` relates ``q`` and ``j`` when ``i`` ends on ``j``.
+    :func:`attach_supported` relates ``q`` and ``j`` when ``i`` ends on ``j``
+    and nothing with a mounting height is attached to ``j`` (three radiators
+    that borrowed a wall TV's class hung beside the dresser the sofa then drew
+    into the room, off their walls).
 
     Returns
     -------

@@ -278,6 +278,15 @@ def test_a_sofa_is_related_to_the_dresser_carrying_the_tv_it_faces():
     look = TemplateLookup(keys, Priors(), {}, {**tpl, **got})
     out, on, top = attach_supported(adj, sizes, look, np.random.default_rng(0))
     assert on[2] == 1 and top[2] and out[0, 1] and out[1, 0] and not out[3, 1]  # the TV on the dresser, the sofa facing it
+    # unless something hangs on the wall by that dresser (a radiator): the sofa would pull it off its wall
+    keys5, sizes5 = keys + ["cat:radiator"], np.vstack([sizes, [[0.6, 0.6, 0.1]]])
+    adj5 = np.zeros((5, 5), dtype=bool)
+    adj5[:4, :4] = adj
+    adj5[4, 1] = adj5[1, 4] = True
+    behind = np.c_[rng.normal(0, 0.1, 20), np.full(20, 0.3), np.full(20, -0.3), np.zeros(20)]
+    look5 = TemplateLookup(keys5, Priors(), {}, {**tpl, **got, ("cat:dresser", "cat:radiator"): behind})
+    out5, on5, top5 = attach_supported(adj5, sizes5, look5, np.random.default_rng(0), mounted=[False] * 4 + [True])
+    assert on5[4] == 1 and not top5[4] and on5[2] == 1 and top5[2] and not out5[0, 1]
     # a partner whose samples turn it any way (a plant), or one beside it, carries nothing; nor does a mounted object
     tpl[("cat:sofa", "cat:tv")] = tpl[("cat:armchair", "cat:tv")] = anyhow
     assert carried_templates(keys, sizes, adj, TemplateLookup(keys, Priors(), {}, tpl)) == {}
