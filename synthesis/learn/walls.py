@@ -37,7 +37,7 @@ import numpy as np
 from ..room import wrap_angle
 from .graph import relative_transform
 
-__all__ = ["point_segment_distance", "inward_normals", "wall_attributes", "WALL_FIELDS"]
+__all__ = ["point_segment_distance", "inward_normals", "nearest_wall", "wall_attributes", "WALL_FIELDS"]
 
 WALL_FIELDS = ("distance", "gap", "orientation", "along", "wall_length", "elevation", "supported")
 #: metres between an object's bottom and another's top for the one to stand on the other
@@ -73,6 +73,25 @@ def inward_normals(polygon) -> np.ndarray:
     e = np.roll(p, -1, axis=0) - p
     n = np.stack([-e[:, 1], e[:, 0]], axis=1)
     return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-18)
+
+
+def nearest_wall(points, polygon) -> tuple:
+    """The edge of a positive-area ``polygon (m, 2)`` nearest each of ``points (k, 2)``.
+
+    Returns
+    -------
+    wall : (k,) int
+        Its index (the first of the nearest on ties).
+    distance : (k,) float
+        Metres to it.
+    heading : (k,) float
+        The yaw facing along its inward normal, into the room.
+    """
+    poly = np.asarray(polygon, dtype=np.float64)
+    dist, _ = point_segment_distance(np.asarray(points, dtype=np.float64).reshape(-1, 2), poly, np.roll(poly, -1, axis=0))
+    wall = np.argmin(dist, axis=1)
+    normal = inward_normals(poly)[wall]
+    return wall, dist[np.arange(len(wall)), wall], np.arctan2(normal[:, 0], normal[:, 1])
 
 
 def wall_attributes(room) -> dict:

@@ -38,7 +38,7 @@ import numpy as np
 from ..errors import SynthesisError
 from ..learn.graph import relative_transform
 from ..learn.priors import SUPPORT_HEIGHT, puts_on_top, uniform_in_polygon
-from ..learn.walls import inward_normals, point_segment_distance
+from ..learn.walls import inward_normals, nearest_wall
 from ..room import PlacedObject, Room, box_corners, shoelace_area, wrap_angle
 from .collide import obstacles_for_room, room_penetrations
 from .groups import TemplateLookup, adjacency, groups as connected_groups, layout_group
@@ -126,12 +126,11 @@ def flush_to_wall(xz, depth, floor):
     """
     floor = np.asarray(floor, dtype=np.float64)
     xz = np.asarray(xz, dtype=np.float64).reshape(-1, 2)
-    dist, _ = point_segment_distance(xz, floor, np.roll(floor, -1, axis=0))
-    w = np.argmin(dist, axis=1)
+    w, _, heading = nearest_wall(xz, floor)
     nrm = inward_normals(floor)[w]
     along = np.einsum("kd,kd->k", xz - floor[w], nrm)
     target = np.asarray(depth, dtype=np.float64).reshape(-1) / 2.0 + WALL_GAP
-    return xz + (target - along)[:, None] * nrm, np.arctan2(nrm[:, 0], nrm[:, 1]), w
+    return xz + (target - along)[:, None] * nrm, heading, w
 
 
 def off_wall(positions, yaws, sizes, hung, floor) -> np.ndarray:
@@ -144,9 +143,7 @@ def off_wall(positions, yaws, sizes, hung, floor) -> np.ndarray:
         pos, yaw = np.asarray(positions, dtype=np.float64)[idx], np.asarray(yaws, dtype=np.float64)[idx]
         half = np.asarray(sizes, dtype=np.float64)[idx, 2] / 2.0
         back = pos[:, [0, 2]] - half[:, None] * np.stack([np.sin(yaw), np.cos(yaw)], axis=1)
-        floor = np.asarray(floor, dtype=np.float64)
-        dist, _ = point_segment_distance(back, floor, np.roll(floor, -1, axis=0))
-        out[idx] = np.maximum(dist.min(axis=1) - WALL_GAP, 0.0)
+        out[idx] = np.maximum(nearest_wall(back, floor)[1] - WALL_GAP, 0.0)
     return out
 
 
@@ -760,16 +757,15 @@ class Arranger:
         placed, sights = [], []
         group_of = np.zeros(n, dtype=int)
         walls = []
-        normals = inward_normals(room.floor)
         for gi, (lay, order, rel) in enumerate(layouts):
             prior = self.priors.wall_prior(keys[lay.dominant])
             p, y, _ = place_group(order, rel, prior, proxies, sizes, room, obstacles + sights, placed, rng,
                                   candidates=self.candidates, elevation=float(heights[lay.dominant]))
             pos[order], yaw[order] = p, y
             # the view between a sofa and the support of the TV it faces stays clear of the groups placed after
-            sights += [sight_line(pos[q], yaw[q], sizes[q], pos[j], sizes[j]) for q in order for j in order
-                       if adj[q, j] and (keys[q], keys[j]) in setup["carried"]]
-            sights = [x for x in sights if x is not None]
+            views = (sight_line(pos[q], yaw[q], sizes[q], pos[j], sizes[j]) for q in order for j in order
+                     if adj[q, j] and (keys[q], keys[j]) in setup["carried"])
+            sights += [v for v in views if v is not None]
             hung = order[setup["hung"][order]]
             if len(hung):  # hung on the wall nearest the place its template (or wall prior) gave it, and kept
                 xz, yaw[hung], on_wall = flush_to_wall(pos[hung][:, [0, 2]], sizes[hung, 2], room.floor)
@@ -781,10 +777,8 @@ class Arranger:
             placed.extend((int(i), pos[i].copy(), float(yaw[i])) for i in order)
             if (prior is None or float(prior.get("against_wall", 1.0)) >= AGAINST_WALL) and not setup["hung"][lay.dominant]:
                 d = lay.dominant
-                dist, _ = point_segment_distance(pos[d:d + 1, [0, 2]], room.floor, np.roll(room.floor, -1, axis=0))
-                w = int(np.argmin(dist[0]))
-                heading = np.arctan2(normals[w, 0], normals[w, 1])
-                walls.append(WallConstraint(d, w, float(dist[0, w]), float(wrap_angle(yaw[d] - heading))))
+                (w,), (dist,), (heading,) = nearest_wall(pos[d:d + 1, [0, 2]], room.floor)
+                walls.append(WallConstraint(d, int(w), float(dist), float(wrap_angle(yaw[d] - heading))))
         t3 = time.perf_counter()
         templates = []
         for lay, order, _ in layouts:
@@ -860,9 +854,7 @@ class Arranger:
             prior = self.priors.wall_prior(setup["keys"][k])
             wall = sample_wall_poses(prior, room.floor, sizes[k], REPAIR_CANDIDATES, rng)
             free = uniform_in_polygon(room.floor, REPAIR_CANDIDATES, rng)
-            dist, _ = point_segment_distance(free, room.floor, np.roll(room.floor, -1, axis=0))
-            nrm = inward_normals(room.floor)[np.argmin(dist, axis=1)]
-            free_yaw = np.arctan2(nrm[:, 0], nrm[:, 1])
+            free_yaw = nearest_wall(free, room.floor)[2]  # turned to the nearest wall
             scan = wall_scan_poses(prior, room.floor, sizes[k])  # and every place along the walls, into the corners
             cxz = np.concatenate([wall.positions, scan.positions, free])
             cyaw = np.concatenate([wall.yaws, scan.yaws, free_yaw])

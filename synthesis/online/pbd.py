@@ -48,7 +48,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..learn.graph import relative_transform
-from ..learn.walls import inward_normals, point_segment_distance
+from ..learn.walls import inward_normals, nearest_wall
 from ..room import shoelace_area, wrap_angle
 from .collide import cross_penetration, near_boundary, penetration_matrix, room_penetrations
 from .groups import apply_relative
@@ -88,10 +88,7 @@ def orientation_gap(a, b):
 def square_to_walls(xz, yaws, floor) -> np.ndarray:
     """``(n,)`` yaws turned to the nearest multiple of 90 degrees from the inward normal of the
     floor edge nearest each ``xz (n, 2)`` point (``floor (m, 2)``)."""
-    floor = np.asarray(floor, dtype=np.float64)
-    dist, _ = point_segment_distance(np.asarray(xz, dtype=np.float64).reshape(-1, 2), floor, np.roll(floor, -1, axis=0))
-    nrm = inward_normals(floor)[np.argmin(dist, axis=1)]
-    heading = np.arctan2(nrm[:, 0], nrm[:, 1])
+    heading = nearest_wall(xz, floor)[2]
     rel = wrap_angle(np.asarray(yaws, dtype=np.float64) - heading)
     return wrap_angle(heading + np.round(rel / (np.pi / 2.0)) * (np.pi / 2.0))
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from synthesis.learn.graph import class_keys, cooccurrence, invert_samples, merge_edges, relative_transform, room_edges, room_keys
-from synthesis.learn.walls import wall_attributes
+from synthesis.learn.walls import nearest_wall, wall_attributes
 from synthesis.room import PlacedObject, Room
 
 
@@ -82,3 +82,12 @@ def test_wall_attributes_square_room():
     np.testing.assert_allclose(att["orientation"], [0.0, 0.0], atol=1e-12)
     np.testing.assert_allclose(att["along"][1], 0.5, atol=1e-12)
     np.testing.assert_allclose(att["wall_length"], [4.0, 4.0])
+
+
+def test_nearest_wall_index_distance_and_heading_into_the_room():
+    floor = np.array([[0, 0], [4, 0], [4, 3], [0, 3]], dtype=float)  # edges: z=0, x=4, z=3, x=0
+    wall, dist, heading = nearest_wall([[1.0, 0.5], [3.8, 1.5], [2.0, 2.0], [0.2, 1.5], [2.0, 1.5]], floor)
+    assert wall.tolist() == [0, 1, 2, 3, 0]  # the last is 1.5 m from both z walls: the first of them
+    np.testing.assert_allclose(dist, [0.5, 0.2, 1.0, 0.2, 1.5])
+    facing = np.stack([np.sin(heading), np.cos(heading)], axis=1)  # yaw theta faces (sin theta, cos theta)
+    np.testing.assert_allclose(facing, [[0, 1], [-1, 0], [0, -1], [1, 0], [0, 1]], atol=1e-12)  # into the room
