@@ -481,7 +481,10 @@ class AssetIndex:
             return vec, np.array([rec["width"], rec["height"], rec["depth"]]), query
         if isinstance(query, (str, Path)):
             asset = self.posed_query_asset(query)
-            return self.descriptor(asset.load_mesh(), asset.size), asset.size, None
+            sha = mesh_content_sha(asset)
+            # a file already indexed in the same pose is that asset: left out of its own results
+            own = self.catalogue.id_of_sha(sha) if sha else None
+            return self.descriptor(asset.load_mesh(), asset.size), asset.size, own
         if isinstance(query, trimesh.Trimesh):
             size = query.extents if len(query.vertices) else None
             return self.descriptor(query), size, None
@@ -507,7 +510,8 @@ class AssetIndex:
         ----------
         query : str, Path or trimesh.Trimesh
             An asset id in the index (excluded from its own results), a mesh
-            file, or a mesh in the canonical frame.
+            file (excluded too when the index holds it in the pose recovered
+            for the query), or a mesh in the canonical frame.
         k : int
         category : str, optional
             Keep only matches whose category or label equals this.

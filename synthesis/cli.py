@@ -190,7 +190,7 @@ def index_upgrade(path: Optional[Path] = typer.Option(None, help="Index folder (
 
 
 @index_app.command("info")
-def index_info(path: Optional[Path] = typer.Option(None, help="Index folder."), json_out: bool = typer.Option(False, "--json")):
+def index_info(path: Optional[Path] = typer.Option(None, "--index", "--path", help="Index folder."), json_out: bool = typer.Option(False, "--json")):
     """What the index holds."""
     from index.store import AssetIndex
 

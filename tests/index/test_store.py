@@ -301,3 +301,17 @@ def test_import_paths_uses_the_empty_index_it_is_given(tmp_path, monkeypatch):
     rep = import_paths([f], index=idx, up="y", front="z", unit="m", log=lambda *a: None)
     assert len(rep.added) == 1 and len(idx) == 1
     assert not (tmp_path / "home" / "index").exists()
+
+
+def test_query_by_an_indexed_file_leaves_it_out(tmp_path, assets):
+    idx = AssetIndex.open(tmp_path / "idx", describer=BoxDescriber())
+    idx.add(assets)
+    slab = next(a for a in assets if a.id == "test#slab")
+    res = idx.similar(slab.mesh.path, k=3)
+    assert "test#slab" not in [m.asset_id for m in res]
+    assert res[0].asset_id == "test#slab2"
+    # a file the index does not hold is compared with everything
+    other = tmp_path / "new" / "slab.obj"
+    other.parent.mkdir()
+    trimesh.creation.box(extents=[2, 0.1, 1.05]).export(other)
+    assert "test#slab" in [m.asset_id for m in idx.similar(other, k=3)]
