@@ -25,7 +25,8 @@ by) is found in this order, and :attr:`Item.key_source` says which step gave it:
    size is within :data:`DONOR_SIZE_RATIO` of the item's along every axis
    (METHOD.md "Unseen models": templates of similar known models, rescaled to
    the new model's size by :mod:`synthesis.online.groups`);
-5. ``"none"``: ``cat:<label>``, which the priors do not relate to anything;
+5. ``"none"``: ``cat:<label>`` (for a nameless mesh file, the label it
+   borrows below), which the priors do not relate to anything;
    the item is a group of its own placed against a wall.
 
 A mesh file also borrows from its most similar indexed models a label when
@@ -314,6 +315,8 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
         item.key, item.key_source, item.donor = _class_key(item, priors, index, cutoff, k, matches=matches)
         if from_file:
             _like_similar(item, index, matches, cutoff)
+            if item.key_source == "none":  # no class the priors know: name it by the label it borrowed
+                item.key = f"cat:{item.label}"
         if item.elevation == 0 and not indexed:  # a box or a file: its class may hang (a painting, a light switch)
             height = priors.mounting_height(item.key)  # None for a class the priors do not know
             if height is not None:

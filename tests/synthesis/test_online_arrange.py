@@ -832,3 +832,31 @@ def test_objects_hung_on_a_wall_end_on_a_wall(priors):
         for i in (3, 4):
             assert abs(got.positions[i, 1] - items[i].elevation) < 1e-9
         assert not got.problems
+
+
+def test_a_nameless_file_is_keyed_by_the_label_it_borrows(tmp_path, priors):
+    import trimesh
+
+    from index import AssetIndex
+    from index.importer import import_paths
+    from synthesis.online.items import resolve_items
+
+    lib = tmp_path / "lib"
+    lib.mkdir()
+    # three radiators (a class these priors do not know) and an unrelated pole, in the index
+    for k, (w, h) in enumerate([(0.6, 0.6), (1.0, 0.55), (0.8, 0.7)]):
+        fins = [trimesh.creation.box(extents=[0.03, h, 0.1]) for _ in range(int(w / 0.06))]
+        for i, fin in enumerate(fins):
+            fin.apply_translation([i * 0.06, h / 2, 0.0])
+        trimesh.util.concatenate(fins).export(lib / f"radiator{k}.obj")
+    trimesh.creation.cylinder(radius=0.05, height=2.0).export(lib / "pole.obj")
+    idx = AssetIndex.open(tmp_path / "idx")
+    import_paths([lib], index=idx, up="y", front="z", unit="m", log=lambda *a: None)
+    fins = [trimesh.creation.box(extents=[0.03, 0.62, 0.1]) for _ in range(11)]
+    for i, fin in enumerate(fins):
+        fin.apply_translation([i * 0.06, 0.31, 0.0])
+    piece = tmp_path / "piece_007.obj"  # no name to read a label from
+    trimesh.util.concatenate(fins).export(piece)
+    it = resolve_items([str(piece)], priors, idx)[0]
+    assert it.label == "radiator" and it.extra["borrowed"]["label"].startswith("lib#radiator")
+    assert (it.key, it.key_source) == ("cat:radiator", "none")
