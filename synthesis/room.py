@@ -71,6 +71,27 @@ def normalise_polygon(polygon, name: str = "polygon", tol: float = 1e-9) -> np.n
     return p[::-1].copy() if area < 0 else p
 
 
+def floor_crossing(polygon, share: float = 0.01) -> str | None:
+    """Where an ``(n, 2)`` polygon crosses itself (shapely's words), or None when it does not.
+
+    A polygon that only touches itself (a vertex on another edge: a Sweet
+    Home 3D attic drawn that way) is accepted: it encloses one region, whose
+    area its repaired form keeps within ``share``; a bow tie does not.
+    """
+    import shapely
+    from shapely.validation import explain_validity
+
+    poly = shapely.Polygon(polygon)
+    if poly.is_valid:
+        return None
+    fixed = shapely.make_valid(poly)  # a polygon, or pieces of one (with zero-area slivers where it touches itself)
+    parts = [g for g in getattr(fixed, "geoms", [fixed]) if g.area > 0]
+    area = abs(shoelace_area(polygon))
+    if len(parts) == 1 and parts[0].geom_type == "Polygon" and abs(parts[0].area - area) <= share * area:
+        return None
+    return explain_validity(poly)
+
+
 def box_corners(position, yaw, size) -> np.ndarray:
     """The ``(..., 4, 2)`` (x, z) corners of box footprints centred at ``position``.
 
@@ -227,6 +248,10 @@ class Room:
 
     def __post_init__(self):
         self.floor = normalise_polygon(self.floor, name=f"room {self.id!r} floor")
+        crossing = floor_crossing(self.floor)
+        if crossing is not None:
+            raise RoomError(f"room {self.id!r} floor: the polygon crosses itself ({crossing}); expected its vertices "
+                            "in order around the room")
 
     @property
     def area(self) -> float:
