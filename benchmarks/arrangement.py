@@ -16,6 +16,9 @@ are not these). Variants:
   furniture on a top their templates do not name and without relating a
   support to its load's partners (``Arranger(square=False, tops=False,
   carry=False)``: what it did before these three rules);
+* ``mesh, not back to walls``: the default without moving wall-standing
+  objects that solving left in the room back to a free place along a wall
+  (``Arranger(to_walls=False)``, session 10);
 * ``no-pbd``: mesh proxies, group placement only (no template matching, no
   restarts, no repair).
 
@@ -45,6 +48,10 @@ Every result is judged by code that shares nothing with the optimiser
 * ``stranded``: share of the objects of classes that stand on other
   furniture in the corpus (:meth:`~synthesis.learn.priors.LayoutPriors.stands_on_tops`:
   desk lamps) left standing on the floor;
+* ``adrift`` (session 10): share of the floor objects of classes that stand
+  against a wall in the corpus (their wall prior's ``against_wall`` share at
+  least :data:`synthesis.online.placement.AGAINST_WALL`: cabinets, dressers,
+  beds, desks) whose mesh ends more than 0.3 m from every wall;
 * ``tucked``: chairs whose mesh hull overlaps a table's or desk's in plan
   (a chair pushed under the top: possible with mesh proxies only);
 * ``ms``: arranging time (groups, placement, solver; median and p90) and the
@@ -104,9 +111,13 @@ def _hull(v):
     return shapely.MultiPoint(np.asarray(v)[:, [0, 2]]).convex_hull
 
 
+#: metres from every wall beyond which a wall-standing object counts as ``adrift``
+ADRIFT = 0.3
+
+
 def judge(arr, meshes, tol: float = 0.01, priors=None) -> dict:
-    """Independent checks of one arrangement (module docstring); with ``priors``, also ``askew`` and
-    ``stranded`` (and the counts they are shares of, ``square`` and ``on_tops``)."""
+    """Independent checks of one arrangement (module docstring); with ``priors``, also ``askew``,
+    ``stranded`` and ``adrift`` (and the counts they are shares of, ``square``, ``on_tops`` and ``walled``)."""
     import shapely
 
     from synthesis.online.arrange import CEILING_LABELS
@@ -154,6 +165,12 @@ def judge(arr, meshes, tol: float = 0.01, priors=None) -> dict:
         tops = [i for i, it in enumerate(arr.items) if priors.stands_on_tops(it.key) and it.elevation <= 0]
         out.update(square=len(square), askew=int(sum(off[i] > 5.0 for i in square)), on_tops=len(tops),
                    stranded=int(sum(on.get(i) is None for i in tops)))
+        # classes that stand against a wall in the corpus, on the floor, their mesh more than 0.3 m from every wall
+        from synthesis.online.placement import AGAINST_WALL
+
+        walled = [i for i, it in enumerate(arr.items) if on_floor[i] and on.get(i) is None and it.elevation <= 0
+                  and float((priors.wall_prior(it.key) or {}).get("against_wall", 0.0)) >= AGAINST_WALL]
+        out.update(walled=len(walled), adrift=int(sum(hulls[i].distance(ring) > ADRIFT for i in walled)))
     return out
 
 
@@ -216,6 +233,7 @@ def main(argv=None) -> int:
     print(f"{len(rooms)} rooms, {sum(len(i) for _, i in rooms)} pieces ({skipped} pieces not in the index left out)", flush=True)
     variants = {"mesh": dict(proxy="mesh"), "box": dict(proxy="box"),
                 "mesh, without session 9's rules": dict(proxy="mesh", square=False, tops=False, carry=False),
+                "mesh, not back to walls": dict(proxy="mesh", to_walls=False),
                 "no-pbd": dict(proxy="mesh", iterations=0, settle=0, settle_extra=0, restarts=1, repair=False)}
     arrangers = {name: Arranger(priors, index, **kw) for name, kw in variants.items()}
     items_cache = {}
@@ -258,7 +276,8 @@ def main(argv=None) -> int:
                 "door": float(np.mean([x["door"] > 0 for x in rs])), "tpl_ok": (sum(x["tpl_ok"] for x in rs) / tpl_n) if tpl_n else None,
                 "tpl_plan_ok": (sum(x["tpl_plan_ok"] for x in rs) / tpl_n) if tpl_n else None,
                 "tucked": int(sum(x["tucked"] for x in rs)), "afloat": _share_afloat(rs),
-                "askew": _share(rs, "askew", "square"), "stranded": _share(rs, "stranded", "on_tops"), "ms_median": float(np.median(ms)), "ms_p90": float(np.percentile(ms, 90)),
+                "askew": _share(rs, "askew", "square"), "stranded": _share(rs, "stranded", "on_tops"),
+                "adrift": _share(rs, "adrift", "walled"), "ms_median": float(np.median(ms)), "ms_p90": float(np.percentile(ms, 90)),
                 "resolve_ms_median": float(np.median([x["resolve_ms"] for x in rs if x["seed"] == 0])),
                 "warned": float(np.mean([x["warned"] for x in rs])),
                 # does the crowding warning predict trouble? share of arrangements with a collision or a mesh out of the room
@@ -287,15 +306,15 @@ def main(argv=None) -> int:
     }
     write_json(args.out, result)
     head = ["variant", "arrangements", "collide", "pairs/arr", "contact", "outside", "door", "hung afloat", "askew", "stranded",
-            "tpl ok", "tpl ok plan", "tucked", "ms median", "ms p90"]
+            "adrift", "tpl ok", "tpl ok plan", "tucked", "ms median", "ms p90"]
     table = []
     dash = lambda x: "-" if x is None else x  # noqa: E731
     for name, s in result["variants"].items():
         table.append([name, s["arrangements"], s["collide"], s["pairs_per"], s["contact"], s["outside"], s["door"],
-                      dash(s["afloat"]), dash(s["askew"]), dash(s["stranded"]), dash(s["tpl_ok"]), dash(s["tpl_plan_ok"]),
+                      dash(s["afloat"]), dash(s["askew"]), dash(s["stranded"]), dash(s["adrift"]), dash(s["tpl_ok"]), dash(s["tpl_plan_ok"]),
                       s["tucked"], s["ms_median"], s["ms_p90"]])
     h = result["human"]
-    table.append(["human", h["rooms"], h["collide"], h["pairs_per"], h["contact"], h["outside"]] + ["-"] * 9)
+    table.append(["human", h["rooms"], h["collide"], h["pairs_per"], h["contact"], h["outside"]] + ["-"] * 10)
     print(format_table(head, table, floatfmt="{:.2f}"))
     for name, s in result["variants"].items():
         fw, fn = s["failed_if_warned"], s["failed_if_not_warned"]

@@ -12,7 +12,9 @@ doors, windows; any objects it holds are ignored) and a furniture list
    keeping clear of walls, door swings, windows and earlier groups
    (:mod:`synthesis.online.placement`);
 4. template matching with collisions by position-based dynamics
-   (:mod:`synthesis.online.pbd`).
+   (:mod:`synthesis.online.pbd`), then a repair of what is left overlapping,
+   and a wall-standing object that the solver pushed out into the room
+   moved back to a free place along a wall (:meth:`Arranger._to_walls`).
 
 An object with a mounting height of its own (a wall cabinet, a radiator: a
 catalogue elevation, or one a mesh file borrowed) is hung on a wall: placed
@@ -44,11 +46,16 @@ from .collide import obstacles_for_room, room_penetrations
 from .groups import TemplateLookup, adjacency, groups as connected_groups, layout_group
 from .items import Item, resolve_items
 from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
-from .placement import AGAINST_WALL, box_clean, group_poses, place_group, sample_wall_poses, wall_scan_poses
+from .placement import AGAINST_WALL, WallPose, box_clean, group_poses, place_group, sample_wall_poses, wall_scan_poses
 
 __all__ = ["Arranger", "Arrangement", "attach_supported", "top_fallbacks", "carried_templates", "sight_line", "choose_anchor",
            "crowding_warnings", "pose_warnings", "residual_problems", "SUPPORTED_HEIGHT", "CROWDED_SHARE"]
 
+#: metres between a wall-standing object's back and the nearest wall beyond which it is moved back to
+#: a wall after solving, when a free place along one exists (:meth:`Arranger._to_walls`)
+STRANDED_GAP = 0.3
+#: metres at most that a wall-standing member of a group is moved straight back to the wall behind it
+BACK_SHIFT = 1.0
 #: metres: an object whose templates put it this high above a partner stands on furniture (a lamp on a
 #: nightstand); the priors' rule for which classes carry others
 SUPPORTED_HEIGHT = SUPPORT_HEIGHT
@@ -131,6 +138,19 @@ def flush_to_wall(xz, depth, floor):
     along = np.einsum("kd,kd->k", xz - floor[w], nrm)
     target = np.asarray(depth, dtype=np.float64).reshape(-1) / 2.0 + WALL_GAP
     return xz + (target - along)[:, None] * nrm, heading, w
+
+
+def _ray_to_walls(point, direction, floor) -> float:
+    """Metres from ``point`` (2,) along unit ``direction`` (2,) to the first floor edge it meets (inf: none)."""
+    a = np.asarray(floor, dtype=np.float64)
+    e = np.roll(a, -1, axis=0) - a
+    q = a - np.asarray(point, dtype=np.float64)
+    den = direction[0] * e[:, 1] - direction[1] * e[:, 0]
+    ok = np.abs(den) > 1e-12
+    t = np.where(ok, (q[:, 0] * e[:, 1] - q[:, 1] * e[:, 0]) / np.where(ok, den, 1.0), np.inf)
+    u = np.where(ok, (q[:, 0] * direction[1] - q[:, 1] * direction[0]) / np.where(ok, den, 1.0), -1.0)
+    hit = ok & (t >= 0) & (u >= 0) & (u <= 1)
+    return float(t[hit].min()) if hit.any() else float("inf")
 
 
 def off_wall(positions, yaws, sizes, hung, floor) -> np.ndarray:
@@ -683,11 +703,15 @@ class Arranger:
     carry : bool
         Relate the support of an object on a top to the object's other
         partners (a sofa to the dresser carrying its TV: :func:`carried_templates`).
+    to_walls : bool
+        Move a wall-standing object that solving left more than
+        :data:`STRANDED_GAP` from every wall back to a free place along one
+        (:meth:`_to_walls`; marked ``extra["repaired"]`` too).
     """
 
     def __init__(self, priors, index=None, proxy: str = "mesh", candidates: int = 48, iterations: int = 40,
                  settle: int = 15, cutoff: float = 0.95, restarts: int = 4, repair: bool = True, settle_extra: int = 40,
-                 square: bool = True, tops: bool = True, carry: bool = True):
+                 square: bool = True, tops: bool = True, carry: bool = True, to_walls: bool = True):
         self.priors = priors
         self.index = index
         self.proxy = proxy
@@ -701,6 +725,7 @@ class Arranger:
         self.square = square
         self.tops = tops
         self.carry = carry
+        self.to_walls = to_walls
 
     def resolve(self, specs) -> list:
         """Items from specs (asset ids, mesh files, ``LABEL[:WxHxD]``); :class:`Item` objects pass through."""
@@ -879,6 +904,74 @@ class Arranger:
                                   heights=got["heights"], floor_y=room.floor_y, supports=got["supports"], sizes=sizes)
         return best[1:]  # the least bad state on the way (the draw itself when every move made it worse)
 
+    def _to_walls(self, room: Room, setup: dict, got: dict, pos, yaw, rep) -> tuple:
+        """Move wall-standing objects that solving left in the room back to a wall, where there is room.
+
+        A floor object whose class stands against a wall (its wall prior's
+        ``against_wall`` share at least :data:`AGAINST_WALL`) whose back ends
+        more than :data:`STRANDED_GAP` from every wall is moved, with what
+        stands on it:
+
+        * alone in its group (a crowded kitchen's cabinets push one another
+          out of the row): to the place nearest it along the walls
+          (:func:`wall_scan_poses`);
+        * a member of a group, not its dominant (a dresser carrying the TV
+          where the sofa's template put it): straight back, facing as it did,
+          to the wall behind it, when that is at most :data:`BACK_SHIFT` away
+          (a dominant stays: its group is laid out around it);
+
+        in both cases only to a place clear of the room, the openings'
+        clearances and every other object by bounding boxes. Nothing else
+        moves, so nothing collides that did not; without such a place it
+        stays. Returns ``(positions, yaws, report, moved)``.
+        """
+        sizes, keys = setup["sizes"], setup["keys"]
+        on = dict(got["supports"])
+        floor_objs = [i for i in range(len(sizes)) if i not in on and setup["mount"][i] <= 0.0 and not setup["hung"][i]]
+        group_of = got["group_of"]
+        dominants = {int(lay.dominant) for lay, _, _ in got["layouts"]}
+        moved = []
+        for k in floor_objs:
+            prior = self.priors.wall_prior(keys[k])
+            if prior is None or float(prior.get("against_wall", 1.0)) < AGAINST_WALL:
+                continue
+            grouped = sum(group_of[j] == group_of[k] for j in floor_objs) > 1
+            if grouped and k in dominants:
+                continue  # its group is laid out around it: moving it alone would break them all
+            facing = np.array([np.sin(yaw[k]), np.cos(yaw[k])])
+            back = pos[k, [0, 2]] - sizes[k, 2] / 2.0 * facing
+            if nearest_wall(back[None], room.floor)[1][0] <= STRANDED_GAP:
+                continue
+            kids = np.array([i for i, j in got["supports"] if j == k], dtype=int)
+            members = np.r_[k, kids]
+            others = np.setdiff1d(np.arange(len(sizes)), members)
+            boxes = (box_corners(pos[others], yaw[others], sizes[others]), pos[others, 1], pos[others, 1] + sizes[others, 1])
+            if grouped:  # its templates place it: only straight back, facing as it does, to the wall behind it
+                behind = _ray_to_walls(back, -facing, room.floor)
+                if not (STRANDED_GAP < behind <= BACK_SHIFT):
+                    continue
+                scan = WallPose((pos[k, [0, 2]] - (behind - WALL_GAP) * facing)[None], np.array([yaw[k]]), np.zeros(1, dtype=int))
+            else:
+                scan = wall_scan_poses(prior, room.floor, sizes[k])
+            if not len(scan.positions):
+                continue
+            rel = np.stack([relative_transform(pos[k], yaw[k], pos[m], yaw[m]) for m in members])
+            dom = np.stack([scan.positions[:, 0], np.full(len(scan.positions), pos[k, 1]), scan.positions[:, 1]], axis=1)
+            all_pos, all_yaw = group_poses(dom, scan.yaws, rel)
+            clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, boxes, setup["obstacles"])
+            if not clean.any():
+                continue
+            ok = np.flatnonzero(clean)
+            c = int(ok[np.argmin(np.linalg.norm(scan.positions[ok] - pos[k, [0, 2]], axis=1))])
+            pos, yaw = pos.copy(), yaw.copy()
+            pos[members], yaw[members] = all_pos[c], all_yaw[c]
+            moved.append(int(k))
+        if moved:
+            pos, yaw, rep = solve(pos, yaw, setup["proxies"], room.floor, setup["obstacles"], got["templates"], (),
+                                  iterations=0, settle=0, heights=got["heights"], floor_y=room.floor_y,
+                                  supports=got["supports"], sizes=sizes)
+        return pos, yaw, rep, moved
+
     def arrange(self, room: Room, items, seed: int = 0) -> Arrangement:
         """Arrange ``items`` in ``room`` (its own objects are ignored).
 
@@ -918,6 +1011,9 @@ class Arranger:
             pos, yaw, rep, moved = self._repair(room, items, setup, best, np.random.default_rng([seed, 999]),
                                                 displace=not crowded)
             spent["repair"] = (time.perf_counter() - t_r) * 1000.0
+        if self.to_walls:
+            pos, yaw, rep, back = self._to_walls(room, setup, best, pos, yaw, rep)
+            moved = moved + [k for k in back if k not in moved]
         t4 = time.perf_counter()
         out = copy.copy(room)
         out.objects = []

@@ -451,6 +451,24 @@ def test_room_json_errors_name_the_field(tmp_path):
     bad.write_text(json.dumps({"format": "other"}))
     with pytest.raises(SynthesisError, match="furnish-room"):
         room_from_json(bad)
+    # a bow tie (the vertices out of order) is refused, with where it crosses; both orientations are fine
+    bad.write_text(json.dumps({"format": "furnish-room", "floor": [[0, 0], [4, 3], [4, 0], [0, 4]]}))
+    with pytest.raises(SynthesisError, match=r"r.json.*crosses itself \(Self-intersection\[2.28"):
+        room_from_json(bad)
+    bad.write_text(json.dumps({"format": "furnish-room", "floor": [[0, 0], [0, 4], [4, 3], [4, 0]]}))
+    assert room_from_json(bad).area == pytest.approx(14.0)
+
+
+def test_a_floor_that_only_touches_itself_is_a_room():
+    from synthesis.errors import RoomError
+    from synthesis.room import floor_crossing
+
+    spike = [[0, 0], [4, 0], [4, 3], [2, 3], [2, 4], [2, 3], [0, 3]]  # a zero-width sliver, as a Sweet Home 3D attic has
+    assert not shapely.Polygon(spike).is_valid and floor_crossing(spike) is None
+    assert Room("attic", spike).area == pytest.approx(12.0)
+    assert floor_crossing([[0, 0], [4, 3], [4, 0], [0, 3]]) is not None
+    with pytest.raises(RoomError, match="crosses itself"):
+        Room("bow", [[0, 0], [4, 3], [4, 0], [0, 4]])
 
 
 def test_cli_arrange_writes_json_png_glb(priors, tmp_path):
@@ -860,3 +878,41 @@ def test_a_nameless_file_is_keyed_by_the_label_it_borrows(tmp_path, priors):
     it = resolve_items([str(piece)], priors, idx)[0]
     assert it.label == "radiator" and it.extra["borrowed"]["label"].startswith("lib#radiator")
     assert (it.key, it.key_source) == ("cat:radiator", "none")
+
+
+def test_a_wall_standing_object_left_in_the_room_goes_back_to_a_free_wall(priors):
+    from types import SimpleNamespace
+
+    from synthesis.learn.walls import nearest_wall
+
+    # a desk (its class stands at a wall in the corpus) alone in its group, left in the middle of a 5 x 4.5 m room
+    arr, room, items, setup, got = _two_in_a_room(priors, 5.0, 4.5, ["desk:1.2x0.75x0.6", "plant:0.3x1.0x0.3"],
+                                                  [[2.5, 0.0, 2.25], [1.0, 0.0, 3.5]], [0.3, 0.0])
+    got["group_of"], got["layouts"] = np.array([0, 1]), []
+
+    def back_gap(p, y):
+        back = p[0, [0, 2]] - 0.3 * np.array([np.sin(y[0]), np.cos(y[0])])
+        return float(nearest_wall(back[None], room.floor)[1][0])
+
+    p, y, rep, moved = arr._to_walls(room, setup, got, got["pos"], got["yaw"], got["rep"])
+    assert moved == [0] and back_gap(p, y) < 0.01
+    np.testing.assert_allclose(p[1], got["pos"][1])  # nothing else moves
+    desk = shapely.Polygon(box_corners(p[0], y[0], items[0].size))
+    assert shapely.Polygon(room.floor).buffer(1e-3).contains(desk) and not rep.overlaps
+    # a member of a group (its templates place it) only moves straight back, facing as it did, to the wall behind it
+    got["group_of"] = np.array([0, 0])
+    start = got["pos"].copy()
+    start[0] = [2.5, 0.0, 1.1]  # its back 0.8 m from the wall z = 0, facing +z
+    p, y, _, moved = arr._to_walls(room, setup, got, start, np.array([0.0, 0.0]), got["rep"])
+    assert moved == [0] and y[0] == 0.0 and p[0, 0] == 2.5 and abs(p[0, 2] - 0.3) < 0.01
+    # not when the wall behind it is more than a metre away, nor when it is its group's dominant
+    assert arr._to_walls(room, setup, got, got["pos"], got["yaw"], got["rep"])[3] == []
+    got["layouts"] = [(SimpleNamespace(dominant=0), None, None)]
+    assert arr._to_walls(room, setup, got, start, np.array([0.0, 0.0]), got["rep"])[3] == []
+    # with no free place along any wall, it stays
+    arr2, room2, items2, setup2, got2 = _two_in_a_room(priors, 1.5, 1.5, ["desk:1.2x0.75x0.6", "plant:1.3x1.0x1.3"],
+                                                       [[0.75, 0.0, 0.75], [0.75, 0.0, 0.75]], [0.0, 0.0])
+    got2["group_of"], got2["layouts"] = np.array([0, 1]), []
+    assert arr2._to_walls(room2, setup2, got2, got2["pos"], got2["yaw"], got2["rep"])[3] == []
+    # and the arranger can be told not to
+    assert Arranger(priors, to_walls=False).to_walls is False
