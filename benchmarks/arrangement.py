@@ -20,7 +20,7 @@ are not these). Variants:
   objects that solving left in the room back to a free place along a wall
   (``Arranger(to_walls=False)``, session 10);
 * ``no-pbd``: mesh proxies, group placement only (no template matching, no
-  restarts, no repair).
+  restarts, no repair, no move back to the walls).
 
 Every result is judged by code that shares nothing with the optimiser
 (:mod:`synthesis.online.meshcheck`: fcl on the triangles, its own room test):
@@ -234,7 +234,7 @@ def main(argv=None) -> int:
     variants = {"mesh": dict(proxy="mesh"), "box": dict(proxy="box"),
                 "mesh, without session 9's rules": dict(proxy="mesh", square=False, tops=False, carry=False),
                 "mesh, not back to walls": dict(proxy="mesh", to_walls=False),
-                "no-pbd": dict(proxy="mesh", iterations=0, settle=0, settle_extra=0, restarts=1, repair=False)}
+                "no-pbd": dict(proxy="mesh", iterations=0, settle=0, settle_extra=0, restarts=1, repair=False, to_walls=False)}
     arrangers = {name: Arranger(priors, index, **kw) for name, kw in variants.items()}
     items_cache = {}
     rows = {name: [] for name in variants}

@@ -39,11 +39,17 @@ from ..room import box_corners, wrap_angle
 from .collide import cross_penetration, near_boundary, rings_cross, room_penetrations
 from .groups import apply_relative
 
-__all__ = ["WallPose", "sample_wall_poses", "wall_scan_poses", "place_group", "back_gaps", "draw_discrete", "AGAINST_WALL", "BACK_WEIGHT", "SIDE_WEIGHT", "side_gaps",
+__all__ = ["WallPose", "chord_walls", "sample_wall_poses", "wall_scan_poses", "place_group", "back_gaps", "draw_discrete", "AGAINST_WALL", "BACK_WEIGHT", "SIDE_WEIGHT", "side_gaps",
            "box_clean", "group_poses"]
 
 #: share of a class's corpus objects within ``wall_gap`` of a wall above which it is placed against one
 AGAINST_WALL = 0.5
+#: metres: floor edges shorter than this, in runs, may be a curved wall (:func:`chord_walls`)
+SHORT_EDGE = 0.6
+#: metres a curved wall's chord may stray from the dropped vertices (:func:`chord_walls`)
+CHORD_TOL = 0.05
+#: short edges in a row from which they are taken for a curved wall (:func:`chord_walls`)
+MIN_RUN = 4
 #: cost per metre between a wall-standing dominant's back edge and the nearest wall, beside penetration metres
 BACK_WEIGHT = 0.5
 #: cost per metre between a wall-standing dominant's nearer side and the nearest wall or placed footprint
@@ -71,6 +77,65 @@ def draw_discrete(dist: dict | None, n: int, rng, default: float = 0.0) -> np.nd
     return v[rng.choice(len(v), size=n, p=w)]
 
 
+def chord_walls(floor, short: float = SHORT_EDGE, tol: float = CHORD_TOL) -> np.ndarray:
+    """The floor polygon with each curved wall taken as chords, for drawing poses along walls.
+
+    A round wall or a bow window comes as a run of edges too short for a
+    cabinet to stand against any one of them. Each run of at least
+    :data:`MIN_RUN` consecutive edges shorter than ``short`` metres is simplified (Douglas-Peucker, shapely)
+    to the fewest chords that keep every dropped vertex within ``tol``
+    metres; longer edges, and the corners between them, are kept as they are,
+    so a room of straight walls comes back unchanged. An object drawn against
+    a chord stands at most ``tol`` off the curve (or into it, for a wall that
+    bulges into the room: the room tests reject or push those).
+
+    Parameters
+    ----------
+    floor : (m, 2) float
+        Positive-area room polygon.
+    short, tol : float
+
+    Returns
+    -------
+    (k, 2) float
+        A positive-area polygon whose vertices are some of ``floor``'s (``floor``
+        itself when nothing is simplified or the result would not be a simple polygon).
+    """
+    import shapely
+
+    floor = np.asarray(floor, dtype=np.float64)
+    n = len(floor)
+    edge_short = np.linalg.norm(np.roll(floor, -1, axis=0) - floor, axis=1) < short
+    if edge_short.sum() < MIN_RUN:
+        return floor
+    if edge_short.all():  # a round room: the whole ring at once
+        got = shapely.Polygon(floor).simplify(tol, preserve_topology=True)
+        out = np.asarray(got.exterior.coords)[:-1] if got.geom_type == "Polygon" and not got.is_empty else floor
+        return out if len(out) >= 3 and got.is_valid else floor
+    start = int(np.flatnonzero(~edge_short)[0])  # walk from the start of a long edge
+    order = (start + np.arange(n)) % n
+    out, i = [], 0
+    while i < n:
+        v = order[i]
+        if not edge_short[v]:
+            out.append(floor[v])
+            i += 1
+            continue
+        j = i
+        while j < n and edge_short[order[j]]:
+            j += 1  # edges order[i] .. order[j - 1] are short: vertices order[i] .. order[j] (mod n)
+        run = floor[[order[t % n] for t in range(i, j + 1)]]
+        if len(run) > MIN_RUN:  # a few short edges are a jog or a niche, not a curve: kept
+            run = np.asarray(shapely.LineString(run).simplify(tol, preserve_topology=False).coords)
+        out.extend(run[:-1])
+        i = j
+    out = np.asarray(out)
+    poly = shapely.Polygon(out)
+    if len(out) < 3 or not poly.is_valid or poly.area <= 0:
+        return floor
+    return out
+
+
 def sample_wall_poses(prior: dict | None, floor, size, n: int, rng) -> WallPose:
     """``n`` candidate poses for an object of ``size`` (w, h, d) from its wall prior.
 
@@ -84,8 +149,10 @@ def sample_wall_poses(prior: dict | None, floor, size, n: int, rng) -> WallPose:
     size : (3,) float
     n : int
     rng : numpy Generator
+
+    Poses are drawn along :func:`chord_walls` (a curved wall's chords).
     """
-    floor = np.asarray(floor, dtype=np.float64)
+    floor = chord_walls(floor)
     a, b = floor, np.roll(floor, -1, axis=0)
     length = np.linalg.norm(b - a, axis=1)
     normal = inward_normals(floor)
@@ -143,7 +210,7 @@ def wall_scan_poses(prior: dict | None, floor, size, step: float = 0.05, gap: fl
     """
     if step <= 0:
         raise ValueError(f"wall_scan_poses: step must be positive metres, got {step!r}")
-    floor = np.asarray(floor, dtype=np.float64)
+    floor = chord_walls(floor)  # a curved wall's chords
     a, b = floor, np.roll(floor, -1, axis=0)
     length = np.linalg.norm(b - a, axis=1)
     normal = inward_normals(floor)

@@ -916,3 +916,28 @@ def test_a_wall_standing_object_left_in_the_room_goes_back_to_a_free_wall(priors
     assert arr2._to_walls(room2, setup2, got2, got2["pos"], got2["yaw"], got2["rep"])[3] == []
     # and the arranger can be told not to
     assert Arranger(priors, to_walls=False).to_walls is False
+
+
+def test_a_curved_wall_is_taken_as_chords_for_poses_along_it(monkeypatch):
+    import synthesis.online.placement as placement
+    from synthesis.learn.walls import point_segment_distance
+    from synthesis.online.placement import CHORD_TOL, chord_walls, wall_scan_poses
+    from synthesis.room import normalise_polygon
+
+    square = np.array([[0, 0], [4, 0], [4, 3], [0, 3.0]])
+    assert chord_walls(square) is square
+    niche = normalise_polygon([[0, 0], [4, 0], [4, 3], [2.4, 3], [2.4, 3.3], [1.6, 3.3], [1.6, 3], [0, 3]])
+    np.testing.assert_array_equal(chord_walls(niche), niche)  # a niche of three short edges is no curve
+    # a room closed by a half circle of radius 2 m cut into 40 edges of 0.16 m
+    t = np.linspace(0.0, np.pi, 41)
+    apse = normalise_polygon(np.r_[[[0.0, 0.0], [4.0, 0.0]], np.c_[2 + 2 * np.cos(t), 3 + 2 * np.sin(t)]])
+    got = chord_walls(apse)
+    assert 4 < len(got) < len(apse)
+    assert all(any(np.allclose(v, w) for w in apse) for v in got)  # vertices of the floor only
+    dist, _ = point_segment_distance(apse, got, np.roll(got, -1, axis=0))
+    assert dist.min(axis=1).max() <= CHORD_TOL + 1e-9
+    # a 0.6 m cabinet finds places along the curve only through its chords
+    size = np.array([0.6, 0.85, 0.6])
+    assert (wall_scan_poses(None, apse, size).positions[:, 1] > 3.2).any()
+    monkeypatch.setattr(placement, "chord_walls", lambda floor, **kw: np.asarray(floor, dtype=float))
+    assert not (wall_scan_poses(None, apse, size).positions[:, 1] > 3.2).any()  # no single edge of the curve holds it
