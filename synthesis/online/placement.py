@@ -150,7 +150,8 @@ def sample_wall_poses(prior: dict | None, floor, size, n: int, rng) -> WallPose:
     n : int
     rng : numpy Generator
 
-    Poses are drawn along :func:`chord_walls` (a curved wall's chords).
+    Poses are drawn along :func:`chord_walls` (a curved wall's chords); the
+    returned ``walls`` index its edges.
     """
     floor = chord_walls(floor)
     a, b = floor, np.roll(floor, -1, axis=0)
