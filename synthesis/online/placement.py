@@ -50,6 +50,8 @@ SHORT_EDGE = 0.6
 CHORD_TOL = 0.05
 #: short edges in a row from which they are taken for a curved wall (:func:`chord_walls`)
 MIN_RUN = 4
+#: metres of passage a free-standing group keeps from the furniture placed before it, where it can
+PASSAGE = 0.6
 #: cost per metre between a wall-standing dominant's back edge and the nearest wall, beside penetration metres
 BACK_WEIGHT = 0.5
 #: cost per metre between a wall-standing dominant's nearer side and the nearest wall or placed footprint
@@ -305,6 +307,30 @@ def _boxes_overlap(a, b, eps: float = 1e-6):
     return out
 
 
+def clearances(positions, yaws, sizes, placed_corners) -> np.ndarray:
+    """``(c,)`` plan distance from each candidate group pose to the nearest placed footprint.
+
+    Parameters
+    ----------
+    positions : (c, k, 3) float
+        Each candidate's members' positions.
+    yaws : (c, k) float
+    sizes : (k, 3) float
+    placed_corners : (n, 4, 2) float
+        Footprints already in the room; none may overlap a candidate (the
+        distances are between boundaries: corners to edges, both ways).
+    """
+    cand = box_corners(positions, yaws, np.broadcast_to(sizes, positions.shape))  # (c, k, 4, 2)
+    c = cand.shape[0]
+    pts = cand.reshape(-1, 2)
+    placed = np.asarray(placed_corners, dtype=np.float64)
+    a, b = placed.reshape(-1, 2), np.roll(placed, -1, axis=1).reshape(-1, 2)
+    d1, _ = point_segment_distance(pts, a, b)  # candidate corners to placed edges
+    ca, cb = pts, np.roll(cand, -1, axis=2).reshape(-1, 2)
+    d2, _ = point_segment_distance(placed.reshape(-1, 2), ca, cb)  # placed corners to candidate edges
+    return np.minimum(d1.reshape(c, -1).min(axis=1), d2.T.reshape(c, -1).min(axis=1))
+
+
 def box_clean(positions, yaws, sizes, floor, placed_boxes, obstacles, min_overlap: float = 0.01) -> np.ndarray:
     """Which candidate group poses are clear by their bounding boxes alone.
 
@@ -423,7 +449,11 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
         all_pos, all_yaw = group_poses(dom_pos, cand.yaws, relatives)  # (c, k, 3), (c, k)
         clean = box_clean(all_pos, all_yaw, np.asarray(sizes)[members], room.floor, boxes, obstacles)
         if clean.any():  # clear by bounding boxes: no penetration; the back term decides among these
-            c = int(np.flatnonzero(clean)[np.argmin(back[clean])])
+            ok = np.flatnonzero(clean)
+            if not against and len(boxes[0]):  # a free-standing group keeps a passage from the furniture placed
+                room_gap = np.minimum(clearances(all_pos[ok], all_yaw[ok], np.asarray(sizes)[members], boxes[0]), PASSAGE)
+                ok = ok[room_gap >= room_gap.max() - 1e-9]
+            c = int(ok[np.argmin(back[ok])])
             if back[c] < best_cost:
                 best, best_cost, best_pen = (all_pos[c], all_yaw[c]), float(back[c]), 0.0
             break

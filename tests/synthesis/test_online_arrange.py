@@ -941,3 +941,42 @@ def test_a_curved_wall_is_taken_as_chords_for_poses_along_it(monkeypatch):
     assert (wall_scan_poses(None, apse, size).positions[:, 1] > 3.2).any()
     monkeypatch.setattr(placement, "chord_walls", lambda floor, **kw: np.asarray(floor, dtype=float))
     assert not (wall_scan_poses(None, apse, size).positions[:, 1] > 3.2).any()  # no single edge of the curve holds it
+
+
+def test_clearances_between_footprints():
+    from synthesis.online.placement import clearances
+
+    placed = box_corners(np.array([[0.0, 0.0, 0.0]]), np.zeros(1), np.array([[1.0, 0.5, 1.0]]))  # x, z in [-0.5, 0.5]
+    pos = np.array([[[2.0, 0.0, 0.0]], [[1.0, 0.0, 0.0]], [[0.0, 0.0, 1.5]], [[1.5, 0.0, 1.5]]])  # (4 candidates, 1 member, 3)
+    got = clearances(pos, np.zeros((4, 1)), np.array([[1.0, 0.5, 1.0]]), placed)
+    np.testing.assert_allclose(got, [1.0, 0.0, 0.5, np.sqrt(0.5)], atol=1e-9)
+    # a turned candidate: its corner is what comes nearest
+    turned = clearances(np.array([[[2.0, 0.0, 0.0]]]), np.full((1, 1), np.pi / 4), np.array([[1.0, 0.5, 1.0]]), placed)
+    np.testing.assert_allclose(turned, [1.5 - np.sqrt(0.5)], atol=1e-9)
+
+
+def test_a_free_standing_group_keeps_a_passage_from_placed_furniture(priors, monkeypatch):
+    import synthesis.online.placement as placement
+    from synthesis.online.placement import PASSAGE, clearances, place_group
+    from synthesis.online.proxy import box_proxy
+
+    room = _room(((0, 0), (6, 0), (6, 5), (0, 5)), door=False)
+    sizes = np.array([[2.0, 0.8, 1.0], [1.0, 0.75, 1.0]])
+    proxies = [box_proxy(s) for s in sizes]
+    placed = [(0, np.array([3.0, 0.0, 2.5]), 0.0)]  # a 2 x 1 m piece in the middle of the room
+    prior = {"against_wall": 0.0, "distance": {"values": [1.0, 1.5, 2.0, 2.5], "weights": [0.25] * 4}}
+    corners = box_corners(np.array([[3.0, 0.0, 2.5]]), np.zeros(1), sizes[:1])
+
+    def gaps():
+        out = []
+        for seed in range(12):
+            pos, yaw, cost = place_group([1], np.zeros((1, 4)), prior, proxies, sizes, room, [], placed,
+                                         np.random.default_rng(seed))
+            assert cost == 0.0
+            out.append(float(clearances(pos[None], yaw[None], sizes[1:], corners)[0]))
+        return np.array(out)
+
+    kept = gaps()
+    assert (kept >= PASSAGE - 1e-9).all()
+    monkeypatch.setattr(placement, "PASSAGE", 0.0)  # without the preference some draws end nearer
+    assert (gaps() < PASSAGE).any()
