@@ -46,7 +46,7 @@ from .collide import obstacles_for_room, room_penetrations
 from .groups import TemplateLookup, adjacency, groups as connected_groups, layout_group
 from .items import Item, resolve_items
 from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
-from .placement import AGAINST_WALL, WallPose, box_clean, group_poses, place_group, sample_wall_poses, wall_scan_poses
+from .placement import AGAINST_WALL, PASSAGE, WallPose, box_clean, group_poses, place_group, sample_wall_poses, wall_scan_poses
 
 __all__ = ["Arranger", "Arrangement", "attach_supported", "top_fallbacks", "carried_templates", "sight_line", "choose_anchor",
            "crowding_warnings", "pose_warnings", "residual_problems", "SUPPORTED_HEIGHT", "CROWDED_SHARE"]
@@ -56,6 +56,9 @@ __all__ = ["Arranger", "Arrangement", "attach_supported", "top_fallbacks", "carr
 STRANDED_GAP = 0.3
 #: metres at most that a wall-standing member of a group is moved straight back to the wall behind it
 BACK_SHIFT = 1.0
+#: footprint share of the floor (floor-standing items) up to which free-standing groups keep a passage
+#: (:data:`synthesis.online.placement.PASSAGE`) from the furniture placed before them
+ROOMY_SHARE = 0.4
 #: metres: an object whose templates put it this high above a partner stands on furniture (a lamp on a
 #: nightstand); the priors' rule for which classes carry others
 SUPPORTED_HEIGHT = SUPPORT_HEIGHT
@@ -780,12 +783,16 @@ class Arranger:
         pos = np.zeros((n, 3))
         yaw = np.zeros(n)
         placed, sights = [], []
+        # a passage around free-standing groups only where the floor can spare it: spread early, the
+        # groups of a crowded room leave no place for the later ones
+        floor_share = float(np.sum((sizes[:, 0] * sizes[:, 2])[setup["mount"] <= 0.0])) / max(room.area, 1e-9)
+        passage = PASSAGE if floor_share <= ROOMY_SHARE else 0.0
         group_of = np.zeros(n, dtype=int)
         walls = []
         for gi, (lay, order, rel) in enumerate(layouts):
             prior = self.priors.wall_prior(keys[lay.dominant])
             p, y, _ = place_group(order, rel, prior, proxies, sizes, room, obstacles + sights, placed, rng,
-                                  candidates=self.candidates, elevation=float(heights[lay.dominant]))
+                                  candidates=self.candidates, elevation=float(heights[lay.dominant]), passage=passage)
             pos[order], yaw[order] = p, y
             # the view between a sofa and the support of the TV it faces stays clear of the groups placed after
             views = (sight_line(pos[q], yaw[q], sizes[q], pos[j], sizes[j]) for q in order for j in order

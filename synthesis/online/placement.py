@@ -385,7 +385,7 @@ def box_clean(positions, yaws, sizes, floor, placed_boxes, obstacles, min_overla
 
 def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstacles, placed, rng, candidates: int = 48,
                 back_weight: float = BACK_WEIGHT, elevation: float = 0.0, batches: int = 4,
-                side_weight: float = SIDE_WEIGHT):
+                side_weight: float = SIDE_WEIGHT, passage: float | None = None):
     """Choose the pose of one group in the room.
 
     Parameters
@@ -419,6 +419,11 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
     batches : int
         Further batches of ``candidates`` drawn while no candidate so far is
         free of penetration (a crowded room), at most this many in all.
+    passage : float, optional
+        Metres of plan distance from the furniture placed before it up to
+        which a free-standing floor group (its dominant not against a wall,
+        not hung) prefers its clear candidates (default :data:`PASSAGE`; 0:
+        the first clear one, as before session 10).
 
     Returns
     -------
@@ -450,8 +455,9 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
         clean = box_clean(all_pos, all_yaw, np.asarray(sizes)[members], room.floor, boxes, obstacles)
         if clean.any():  # clear by bounding boxes: no penetration; the back term decides among these
             ok = np.flatnonzero(clean)
-            if not against and len(boxes[0]):  # a free-standing group keeps a passage from the furniture placed
-                room_gap = np.minimum(clearances(all_pos[ok], all_yaw[ok], np.asarray(sizes)[members], boxes[0]), PASSAGE)
+            want = PASSAGE if passage is None else passage
+            if want > 0 and not against and elevation <= 0 and len(boxes[0]):  # a free-standing floor group keeps a passage
+                room_gap = np.minimum(clearances(all_pos[ok], all_yaw[ok], np.asarray(sizes)[members], boxes[0]), want)
                 ok = ok[room_gap >= room_gap.max() - 1e-9]
             c = int(ok[np.argmin(back[ok])])
             if back[c] < best_cost:
