@@ -980,3 +980,23 @@ def test_a_free_standing_group_keeps_a_passage_from_placed_furniture(priors, mon
     assert (kept >= PASSAGE - 1e-9).all()
     monkeypatch.setattr(placement, "PASSAGE", 0.0)  # without the preference some draws end nearer
     assert (gaps() < PASSAGE).any()
+
+
+def test_the_passage_is_kept_only_where_the_floor_can_spare_it(priors, monkeypatch):
+    import synthesis.online.arrange as arrange_module
+    from synthesis.online.placement import PASSAGE
+
+    asked = []
+    real = arrange_module.place_group
+
+    def spy(*args, **kwargs):
+        asked.append(kwargs.get("passage"))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(arrange_module, "place_group", spy)
+    arr = Arranger(priors)
+    arr.arrange(_room(), ["desk", "chair", "plant"], seed=0)  # a few pieces in 22.5 m2
+    assert asked and set(asked) == {PASSAGE}
+    asked.clear()
+    arr.arrange(_room(((0, 0), (3, 0), (3, 2.5), (0, 2.5))), ["bed", "desk", "sofa:2.0x0.9x0.9"], seed=0)  # half the floor
+    assert asked and set(asked) == {0.0}
