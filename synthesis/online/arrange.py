@@ -46,7 +46,8 @@ from .collide import obstacles_for_room, room_penetrations
 from .groups import TemplateLookup, adjacency, groups as connected_groups, layout_group
 from .items import Item, resolve_items
 from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
-from .placement import AGAINST_WALL, PASSAGE, WallPose, box_clean, group_poses, place_group, sample_wall_poses, wall_scan_poses
+from .placement import (AGAINST_WALL, PASSAGE, WallPose, back_gaps, box_clean, group_poses, place_group, sample_wall_poses,
+                        wall_scan_poses)
 
 __all__ = ["Arranger", "Arrangement", "attach_supported", "top_fallbacks", "carried_templates", "sight_line", "choose_anchor",
            "crowding_warnings", "pose_warnings", "residual_problems", "SUPPORTED_HEIGHT", "CROWDED_SHARE"]
@@ -156,6 +157,29 @@ def _ray_to_walls(point, direction, floor) -> float:
     return float(t[hit].min()) if hit.any() else float("inf")
 
 
+def _carried_moves(pos, yaw, sizes, k, supports, cxz, cyaw) -> tuple:
+    """Object ``k`` moved to each candidate (x, z) ``cxz (c, 2)`` / yaw ``cyaw (c,)`` at its own height,
+    with what stands on it (``supports``: ``(i, j)`` pairs, i on j) carried rigidly.
+
+    Returns ``members (m,)`` (k first), ``others`` (every other object), ``boxes`` (their bounding
+    boxes for :func:`~synthesis.online.placement.box_clean`), ``all_pos (c, m, 3)``, ``all_yaw (c, m)``.
+    """
+    members = np.r_[k, np.array([i for i, j in supports if j == k], dtype=int)]
+    rel = np.stack([relative_transform(pos[k], yaw[k], pos[m], yaw[m]) for m in members])
+    others = np.setdiff1d(np.arange(len(sizes)), members)
+    boxes = (box_corners(pos[others], yaw[others], sizes[others]), pos[others, 1], pos[others, 1] + sizes[others, 1])
+    dom = np.stack([cxz[:, 0], np.full(len(cxz), pos[k, 1]), cxz[:, 1]], axis=1)
+    all_pos, all_yaw = group_poses(dom, cyaw, rel)
+    return members, others, boxes, all_pos, all_yaw
+
+
+def _settled(room, setup: dict, got: dict, pos, yaw) -> tuple:
+    """``solve`` with no iterations: ``(positions, yaws, report)`` of a state the repair moves reached
+    (supports put on their tops; the report measures overlaps and template errors)."""
+    return solve(pos, yaw, setup["proxies"], room.floor, setup["obstacles"], got["templates"], (), iterations=0, settle=0,
+                 heights=got["heights"], floor_y=room.floor_y, supports=got["supports"], sizes=setup["sizes"])
+
+
 def off_wall(positions, yaws, sizes, hung, floor) -> np.ndarray:
     """``(n,)`` metres between each hung object's back (the middle of its back edge) and the nearest
     wall, beyond :data:`WALL_GAP`; 0 for the objects not ``hung (n,) bool``. A window's clearance
@@ -164,9 +188,7 @@ def off_wall(positions, yaws, sizes, hung, floor) -> np.ndarray:
     idx = np.flatnonzero(hung)
     if len(idx):
         pos, yaw = np.asarray(positions, dtype=np.float64)[idx], np.asarray(yaws, dtype=np.float64)[idx]
-        half = np.asarray(sizes, dtype=np.float64)[idx, 2] / 2.0
-        back = pos[:, [0, 2]] - half[:, None] * np.stack([np.sin(yaw), np.cos(yaw)], axis=1)
-        out[idx] = np.maximum(nearest_wall(back, floor)[1] - WALL_GAP, 0.0)
+        out[idx] = np.maximum(back_gaps(pos[:, [0, 2]], yaw, np.asarray(sizes, dtype=np.float64)[idx, 2], floor) - WALL_GAP, 0.0)
     return out
 
 
@@ -748,6 +770,9 @@ class Arranger:
         if self.tops:
             adj, extra, rest = top_fallbacks(keys, sizes, adj, TemplateLookup(keys, self.priors, by_size, None), self.priors,
                                              mounted=mount > 0)
+        # a passage around free-standing groups only where the floor can spare it: spread early, the
+        # groups of a crowded room leave no place for the later ones
+        floor_share = float(np.sum((sizes[:, 0] * sizes[:, 2])[mount <= 0.0])) / max(room.area, 1e-9)
         carried = {}
         if self.carry:
             carried = carried_templates(keys, sizes, adj, TemplateLookup(keys, self.priors, by_size, extra), rest,
@@ -757,7 +782,8 @@ class Arranger:
                 "look": TemplateLookup(keys, self.priors, by_size, extra), "templates": extra, "carried": set(carried),
                 "adj": adj, "rest": rest, "obstacles": obstacles_for_room(room), "mount": mount,
                 "hung": np.array([_wall_hung(it) for it in items], dtype=bool),
-                "square": np.array([self.square and self.priors.stands_square(k) for k in keys], dtype=bool)}
+                "square": np.array([self.square and self.priors.stands_square(k) for k in keys], dtype=bool),
+                "passage": PASSAGE if floor_share <= ROOMY_SHARE else 0.0}
 
     def _attempt(self, room: Room, items: list, setup: dict, rng) -> dict:
         """One draw of the whole stage (groups, placement, solver) with ``rng``."""
@@ -783,16 +809,12 @@ class Arranger:
         pos = np.zeros((n, 3))
         yaw = np.zeros(n)
         placed, sights = [], []
-        # a passage around free-standing groups only where the floor can spare it: spread early, the
-        # groups of a crowded room leave no place for the later ones
-        floor_share = float(np.sum((sizes[:, 0] * sizes[:, 2])[setup["mount"] <= 0.0])) / max(room.area, 1e-9)
-        passage = PASSAGE if floor_share <= ROOMY_SHARE else 0.0
         group_of = np.zeros(n, dtype=int)
         walls = []
         for gi, (lay, order, rel) in enumerate(layouts):
             prior = self.priors.wall_prior(keys[lay.dominant])
             p, y, _ = place_group(order, rel, prior, proxies, sizes, room, obstacles + sights, placed, rng,
-                                  candidates=self.candidates, elevation=float(heights[lay.dominant]), passage=passage)
+                                  candidates=self.candidates, elevation=float(heights[lay.dominant]), passage=setup["passage"])
             pos[order], yaw[order] = p, y
             # the view between a sofa and the support of the TV it faces stays clear of the groups placed after
             views = (sight_line(pos[q], yaw[q], sizes[q], pos[j], sizes[j]) for q in order for j in order
@@ -876,13 +898,6 @@ class Arranger:
                 break
             k = min(todo, key=lambda i: area[i])
             tried.add(k)
-            kids = np.array([i for i, j in got["supports"] if j == k], dtype=int)
-            members = np.r_[k, kids]
-            rel = np.stack([relative_transform(pos[k], yaw[k], pos[m], yaw[m]) for m in members])
-            others = np.setdiff1d(np.arange(len(items)), members)
-            # smaller floor objects may be displaced (each is repaired in its turn, again if it was already)
-            movable = np.array([under.get(o, o) == o and area[o] < DISPLACE_SHARE * area[k] for o in others], dtype=bool)
-            boxes = (box_corners(pos[others], yaw[others], sizes[others]), pos[others, 1], pos[others, 1] + sizes[others, 1])
             prior = self.priors.wall_prior(setup["keys"][k])
             wall = sample_wall_poses(prior, room.floor, sizes[k], REPAIR_CANDIDATES, rng)
             free = uniform_in_polygon(room.floor, REPAIR_CANDIDATES, rng)
@@ -892,7 +907,9 @@ class Arranger:
             cyaw = np.concatenate([wall.yaws, scan.yaws, free_yaw])
             if setup["hung"][k]:  # an object hung on a wall moves along the walls
                 cxz, cyaw, _ = flush_to_wall(cxz, np.full(len(cxz), sizes[k, 2]), room.floor)
-            all_pos, all_yaw = group_poses(np.stack([cxz[:, 0], np.full(len(cxz), pos[k, 1]), cxz[:, 1]], axis=1), cyaw, rel)
+            members, others, boxes, all_pos, all_yaw = _carried_moves(pos, yaw, sizes, k, got["supports"], cxz, cyaw)
+            # smaller floor objects may be displaced (each is repaired in its turn, again if it was already)
+            movable = np.array([under.get(o, o) == o and area[o] < DISPLACE_SHARE * area[k] for o in others], dtype=bool)
             clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, boxes, obstacles)
             if not clean.any() and displace and movable.any():  # no free spot: one clear of the room and the larger furniture
                 fixed = ~movable
@@ -907,8 +924,7 @@ class Arranger:
                 if int(o) in tried and not box_clean(all_pos[c:c + 1], all_yaw[c:c + 1], sizes[members], room.floor,
                                                      (boxes[0][others == o], boxes[1][others == o], boxes[2][others == o]), ()):
                     tried.discard(int(o))
-            pos, yaw, rep = solve(pos, yaw, proxies, room.floor, obstacles, got["templates"], (), iterations=0, settle=0,
-                                  heights=got["heights"], floor_y=room.floor_y, supports=got["supports"], sizes=sizes)
+            pos, yaw, rep = _settled(room, setup, got, pos, yaw)
         return best[1:]  # the least bad state on the way (the draw itself when every move made it worse)
 
     def _to_walls(self, room: Room, setup: dict, got: dict, pos, yaw, rep) -> tuple:
@@ -936,25 +952,21 @@ class Arranger:
         on = dict(got["supports"])
         floor_objs = [i for i in range(len(sizes)) if i not in on and setup["mount"][i] <= 0.0 and not setup["hung"][i]]
         group_of = got["group_of"]
+        group_size = np.bincount(group_of[floor_objs], minlength=int(group_of.max(initial=0)) + 1)  # floor objects per group
         dominants = {int(lay.dominant) for lay, _, _ in got["layouts"]}
         moved = []
         for k in floor_objs:
             prior = self.priors.wall_prior(keys[k])
             if prior is None or float(prior.get("against_wall", 1.0)) < AGAINST_WALL:
                 continue
-            grouped = sum(group_of[j] == group_of[k] for j in floor_objs) > 1
+            grouped = group_size[group_of[k]] > 1
             if grouped and k in dominants:
                 continue  # its group is laid out around it: moving it alone would break them all
-            facing = np.array([np.sin(yaw[k]), np.cos(yaw[k])])
-            back = pos[k, [0, 2]] - sizes[k, 2] / 2.0 * facing
-            if nearest_wall(back[None], room.floor)[1][0] <= STRANDED_GAP:
+            if back_gaps(pos[k:k + 1, [0, 2]], yaw[k:k + 1], sizes[k, 2], room.floor)[0] <= STRANDED_GAP:
                 continue
-            kids = np.array([i for i, j in got["supports"] if j == k], dtype=int)
-            members = np.r_[k, kids]
-            others = np.setdiff1d(np.arange(len(sizes)), members)
-            boxes = (box_corners(pos[others], yaw[others], sizes[others]), pos[others, 1], pos[others, 1] + sizes[others, 1])
             if grouped:  # its templates place it: only straight back, facing as it does, to the wall behind it
-                behind = _ray_to_walls(back, -facing, room.floor)
+                facing = np.array([np.sin(yaw[k]), np.cos(yaw[k])])
+                behind = _ray_to_walls(pos[k, [0, 2]] - sizes[k, 2] / 2.0 * facing, -facing, room.floor)
                 if not (STRANDED_GAP < behind <= BACK_SHIFT):
                     continue
                 scan = WallPose((pos[k, [0, 2]] - (behind - WALL_GAP) * facing)[None], np.array([yaw[k]]), np.zeros(1, dtype=int))
@@ -962,9 +974,7 @@ class Arranger:
                 scan = wall_scan_poses(prior, room.floor, sizes[k])
             if not len(scan.positions):
                 continue
-            rel = np.stack([relative_transform(pos[k], yaw[k], pos[m], yaw[m]) for m in members])
-            dom = np.stack([scan.positions[:, 0], np.full(len(scan.positions), pos[k, 1]), scan.positions[:, 1]], axis=1)
-            all_pos, all_yaw = group_poses(dom, scan.yaws, rel)
+            members, _, boxes, all_pos, all_yaw = _carried_moves(pos, yaw, sizes, k, got["supports"], scan.positions, scan.yaws)
             clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, boxes, setup["obstacles"])
             if not clean.any():
                 continue
@@ -974,9 +984,7 @@ class Arranger:
             pos[members], yaw[members] = all_pos[c], all_yaw[c]
             moved.append(int(k))
         if moved:
-            pos, yaw, rep = solve(pos, yaw, setup["proxies"], room.floor, setup["obstacles"], got["templates"], (),
-                                  iterations=0, settle=0, heights=got["heights"], floor_y=room.floor_y,
-                                  supports=got["supports"], sizes=sizes)
+            pos, yaw, rep = _settled(room, setup, got, pos, yaw)
         return pos, yaw, rep, moved
 
     def arrange(self, room: Room, items, seed: int = 0) -> Arrangement:

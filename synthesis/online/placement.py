@@ -255,12 +255,14 @@ def group_poses(dominant_pos, dominant_yaw, relatives) -> tuple:
     return apply_relative(pos[..., None, :], yaw[..., None], rel)
 
 
-def back_gaps(positions, yaws, depth: float, floor) -> np.ndarray:
+def back_gaps(positions, yaws, depth, floor) -> np.ndarray:
     """``(n,)`` distance from the middle of each footprint's back edge to the nearest wall, metres.
 
-    ``positions`` are ``(n, 2)`` (x, z) footprint centres, ``yaws (n,)``, ``depth`` the footprint depth.
+    ``positions`` are ``(n, 2)`` (x, z) footprint centres, ``yaws (n,)``, ``depth`` the footprint
+    depth (one for all, or ``(n,)``).
     """
     yaws = np.asarray(yaws, dtype=np.float64)
+    depth = np.asarray(depth, dtype=np.float64).reshape(-1, 1)
     back = np.asarray(positions, dtype=np.float64).reshape(-1, 2) - 0.5 * depth * np.stack([np.sin(yaws), np.cos(yaws)], axis=1)
     floor = np.asarray(floor, dtype=np.float64)
     dist, _ = point_segment_distance(back, floor, np.roll(floor, -1, axis=0))
