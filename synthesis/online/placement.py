@@ -310,7 +310,7 @@ def _boxes_overlap(a, b, eps: float = 1e-6):
 
 
 def clearances(positions, yaws, sizes, placed_corners) -> np.ndarray:
-    """``(c,)`` plan distance from each candidate group pose to the nearest placed footprint.
+    """``(c,)`` plan distance from each candidate group pose to the nearest placed footprint (shapely).
 
     Parameters
     ----------
@@ -319,18 +319,13 @@ def clearances(positions, yaws, sizes, placed_corners) -> np.ndarray:
     yaws : (c, k) float
     sizes : (k, 3) float
     placed_corners : (n, 4, 2) float
-        Footprints already in the room; none may overlap a candidate (the
-        distances are between boundaries: corners to edges, both ways).
+        Footprints already in the room.
     """
+    import shapely
+
     cand = box_corners(positions, yaws, np.broadcast_to(sizes, positions.shape))  # (c, k, 4, 2)
-    c = cand.shape[0]
-    pts = cand.reshape(-1, 2)
-    placed = np.asarray(placed_corners, dtype=np.float64)
-    a, b = placed.reshape(-1, 2), np.roll(placed, -1, axis=1).reshape(-1, 2)
-    d1, _ = point_segment_distance(pts, a, b)  # candidate corners to placed edges
-    ca, cb = pts, np.roll(cand, -1, axis=2).reshape(-1, 2)
-    d2, _ = point_segment_distance(placed.reshape(-1, 2), ca, cb)  # placed corners to candidate edges
-    return np.minimum(d1.reshape(c, -1).min(axis=1), d2.T.reshape(c, -1).min(axis=1))
+    d = shapely.distance(shapely.polygons(cand.reshape(-1, 4, 2))[:, None], shapely.polygons(np.asarray(placed_corners))[None, :])
+    return d.reshape(len(cand), -1).min(axis=1)
 
 
 def box_clean(positions, yaws, sizes, floor, placed_boxes, obstacles, min_overlap: float = 0.01) -> np.ndarray:
