@@ -19,6 +19,8 @@ are not these). Variants:
 * ``mesh, not back to walls``: the default without moving wall-standing
   objects that solving left in the room back to a free place along a wall
   (``Arranger(to_walls=False)``, session 10);
+* ``mesh, on bounding-box tops``: the default with objects on tops left at
+  their support's bounding-box top (``Arranger(surfaces=False)``, session 11);
 * ``no-pbd``: mesh proxies, group placement only (no template matching, no
   restarts, no repair, no move back to the walls).
 
@@ -52,6 +54,11 @@ Every result is judged by code that shares nothing with the optimiser
   against a wall in the corpus (their wall prior's ``against_wall`` share at
   least :data:`synthesis.online.placement.AGAINST_WALL`: cabinets, dressers,
   beds, desks) whose mesh ends more than 0.3 m from every wall;
+* ``floating`` (session 11): share of the objects standing on another's top
+  whose mesh bottom ends more than 1 cm above the support's mesh beneath
+  it, or whose bottom is less than half over the support (rays cast
+  straight down from points spread over the object's bottom faces onto the
+  support's triangles);
 * ``tucked``: chairs whose mesh hull overlaps a table's or desk's in plan
   (a chair pushed under the top: possible with mesh proxies only);
 * ``ms``: arranging time (groups, placement, solver; median and p90) and the
@@ -171,7 +178,38 @@ def judge(arr, meshes, tol: float = 0.01, priors=None) -> dict:
         walled = [i for i, it in enumerate(arr.items) if on_floor[i] and on.get(i) is None and it.elevation <= 0
                   and float((priors.wall_prior(it.key) or {}).get("against_wall", 0.0)) >= AGAINST_WALL]
         out.update(walled=len(walled), adrift=int(sum(hulls[i].distance(ring) > ADRIFT for i in walled)))
+    tops = [(i, j) for i, j in on.items() if j is not None]
+    out.update(perched=len(tops), floating=sum(_floating((world[i], meshes[i][1]), (world[j], meshes[j][1])) for i, j in tops))
     return out
+
+
+#: metres above its support's mesh beyond which an object on a top counts as ``floating``
+FLOAT_GAP = 0.01
+
+
+def _floating(obj, support, gap: float = FLOAT_GAP, samples: int = 400) -> bool:
+    """Whether an object (world mesh ``obj`` ((v, f))) floats above the world mesh ``support`` or hangs
+    half off it: rays straight down from points spread over its bottom faces (those within 1 cm of its
+    lowest point; its lowest vertices when it has none) onto the support's triangles."""
+    import open3d as o3d
+    import trimesh
+
+    v, f = np.asarray(obj[0], dtype=np.float64), np.asarray(obj[1])
+    low = v[:, 1] < v[:, 1].min() + 0.01
+    bottom = f[low[f].all(axis=1)]
+    if len(bottom) and trimesh.Trimesh(v, bottom, process=False).area > 1e-8:
+        pts = trimesh.sample.sample_surface_even(trimesh.Trimesh(v, bottom, process=False), samples, seed=0)[0]
+    else:
+        pts = v[low]
+    scene = o3d.t.geometry.RaycastingScene()
+    scene.add_triangles(o3d.core.Tensor(np.asarray(support[0], dtype=np.float32)),
+                        o3d.core.Tensor(np.asarray(support[1], dtype=np.uint32)))
+    rays = np.zeros((len(pts), 6), dtype=np.float32)
+    rays[:, :3] = pts + [0.0, 0.05, 0.0]  # from just above the bottom: a bottom sunk a little in still counts
+    rays[:, 4] = -1.0
+    t = scene.cast_rays(o3d.core.Tensor(rays))["t_hit"].numpy()
+    hit = np.isfinite(t)
+    return bool(hit.mean() < 0.5 or (t[hit] - 0.05).min() > gap)
 
 
 def judge_human(room, index, meshes_of, tol: float = 0.01) -> dict:
@@ -234,6 +272,7 @@ def main(argv=None) -> int:
     variants = {"mesh": dict(proxy="mesh"), "box": dict(proxy="box"),
                 "mesh, without session 9's rules": dict(proxy="mesh", square=False, tops=False, carry=False),
                 "mesh, not back to walls": dict(proxy="mesh", to_walls=False),
+                "mesh, on bounding-box tops": dict(proxy="mesh", surfaces=False),
                 "no-pbd": dict(proxy="mesh", iterations=0, settle=0, settle_extra=0, restarts=1, repair=False, to_walls=False)}
     arrangers = {name: Arranger(priors, index, **kw) for name, kw in variants.items()}
     items_cache = {}
@@ -277,7 +316,8 @@ def main(argv=None) -> int:
                 "tpl_plan_ok": (sum(x["tpl_plan_ok"] for x in rs) / tpl_n) if tpl_n else None,
                 "tucked": int(sum(x["tucked"] for x in rs)), "afloat": _share_afloat(rs),
                 "askew": _share(rs, "askew", "square"), "stranded": _share(rs, "stranded", "on_tops"),
-                "adrift": _share(rs, "adrift", "walled"), "ms_median": float(np.median(ms)), "ms_p90": float(np.percentile(ms, 90)),
+                "adrift": _share(rs, "adrift", "walled"), "floating": _share(rs, "floating", "perched"),
+                "ms_median": float(np.median(ms)), "ms_p90": float(np.percentile(ms, 90)),
                 "resolve_ms_median": float(np.median([x["resolve_ms"] for x in rs if x["seed"] == 0])),
                 "warned": float(np.mean([x["warned"] for x in rs])),
                 # does the crowding warning predict trouble? share of arrangements with a collision or a mesh out of the room
@@ -306,15 +346,15 @@ def main(argv=None) -> int:
     }
     write_json(args.out, result)
     head = ["variant", "arrangements", "collide", "pairs/arr", "contact", "outside", "door", "hung afloat", "askew", "stranded",
-            "adrift", "tpl ok", "tpl ok plan", "tucked", "ms median", "ms p90"]
+            "adrift", "floating", "tpl ok", "tpl ok plan", "tucked", "ms median", "ms p90"]
     table = []
     dash = lambda x: "-" if x is None else x  # noqa: E731
     for name, s in result["variants"].items():
         table.append([name, s["arrangements"], s["collide"], s["pairs_per"], s["contact"], s["outside"], s["door"],
-                      dash(s["afloat"]), dash(s["askew"]), dash(s["stranded"]), dash(s["adrift"]), dash(s["tpl_ok"]), dash(s["tpl_plan_ok"]),
+                      dash(s["afloat"]), dash(s["askew"]), dash(s["stranded"]), dash(s["adrift"]), dash(s["floating"]), dash(s["tpl_ok"]), dash(s["tpl_plan_ok"]),
                       s["tucked"], s["ms_median"], s["ms_p90"]])
     h = result["human"]
-    table.append(["human", h["rooms"], h["collide"], h["pairs_per"], h["contact"], h["outside"]] + ["-"] * 10)
+    table.append(["human", h["rooms"], h["collide"], h["pairs_per"], h["contact"], h["outside"]] + ["-"] * 11)
     print(format_table(head, table, floatfmt="{:.2f}"))
     for name, s in result["variants"].items():
         fw, fn = s["failed_if_warned"], s["failed_if_not_warned"]

@@ -22,7 +22,8 @@ triangles, its own room test): ``collide`` (a pair still colliding when
 moved 1 cm in any of 10 directions), ``contact`` (any contact at all, an
 object and what it stands on left out), ``outside`` (a mesh more than 2 cm
 out of the floor), ``door`` (in a door's 0.8 m clearance), ``hung afloat`` (share of
-the objects hung on a wall ending more than 2 cm from every wall). ``warned``: the
+the objects hung on a wall ending more than 2 cm from every wall), ``floating`` (share of the objects
+on another's top more than 1 cm above its mesh or half off it). ``warned``: the
 share :func:`synthesis.online.arrange.crowding_warnings` warned about (a
 list too large for the room); ``failed unwarned``: share of the *unwarned*
 arrangements with a collision, a contact or a mesh out, the failures a user
@@ -47,7 +48,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import REPO, format_table, index_and_priors, write_json  # noqa: E402
-from arrangement import _share_afloat, judge, rooms_with_catalogue_furniture  # noqa: E402
+from arrangement import _share, _share_afloat, judge, rooms_with_catalogue_furniture  # noqa: E402
 
 KINDS = ("other room", "rectangle", "L-shape")
 DENSITIES = {"roomy": (1.1, 1.6), "tight": (0.8, 1.1)}
@@ -127,6 +128,7 @@ def main(argv=None) -> int:
                 "contact": float(np.mean([x["contact"] > 0 for x in rs])),
                 "outside": float(np.mean([x["outside"] > 0 for x in rs])),
                 "door": float(np.mean([x["door"] > 0 for x in rs])), "afloat": _share_afloat(rs),
+                "floating": _share(rs, "floating", "perched"),
                 "failed_unwarned": float(np.mean([failed(x) for x in quiet])) if quiet else None,
                 "unreported": float(np.mean([(x["pairs"] > 0 or x["outside"] > 0) and not x["warned"] and not x["problems"]
                                              for x in rs])),
@@ -143,10 +145,10 @@ def main(argv=None) -> int:
               "priors": str(pdir), "lists": len(lists), "seed": args.seed, "cells": cells, "per_arrangement": rows,
               "runtime_s": time.time() - t_start}
     write_json(args.out, result)
-    head = ["rooms", "arrangements", "warned", "collide", "contact", "outside", "door", "hung afloat", "failed unwarned",
+    head = ["rooms", "arrangements", "warned", "collide", "contact", "outside", "door", "hung afloat", "floating", "failed unwarned",
             "unreported", "ms median", "ms p90"]
     table = [[name, s["arrangements"], s["warned"], s["collide"], s["contact"], s["outside"], s["door"],
-              s["afloat"] if s["afloat"] is not None else "-",
+              s["afloat"] if s["afloat"] is not None else "-", s["floating"] if s["floating"] is not None else "-",
               s["failed_unwarned"] if s["failed_unwarned"] is not None else "-", s["unreported"], s["ms_median"], s["ms_p90"]]
              for name, s in cells.items()]
     print(format_table(head, table, floatfmt="{:.3f}"))

@@ -420,6 +420,8 @@ def arrange_cmd(
     corpus: str = typer.Option("sh3d-homes", help="Corpus of a room id: sh3d-homes or ithor."),
     priors: str = typer.Option("sh3d", help="Priors set name or folder."),
     seed: int = typer.Option(0, help="Seed of every random choice (one seed, one arrangement)."),
+    count: int = typer.Option(1, help="Arrangements to make, with seeds SEED, SEED+1, ...; the items are resolved "
+                                      "once and each output file gets a -seed<k> suffix when COUNT > 1."),
     proxy: str = typer.Option("mesh", help="Collision proxies: mesh (height bands of convex footprints) or box."),
     free_angles: bool = typer.Option(False, "--free-angles", help="Leave tables, sofas, beds... at the angles their "
                                      "templates give instead of square to their nearest wall."),
@@ -432,9 +434,10 @@ def arrange_cmd(
     from index.store import AssetIndex, default_index_path
 
     from .online.arrange import Arranger
-    from .online.export import object_world_mesh, room_from_json, write_glb, write_room_json
-    from .render import render_room
+    from .online.export import room_from_json
 
+    if count < 1:
+        raise typer.BadParameter(f"expected at least 1 arrangement, found {count}", param_hint="--count")
     if Path(room).suffix.lower() == ".json" or Path(room).is_file():
         target = room_from_json(room)
     else:
@@ -444,26 +447,52 @@ def arrange_cmd(
             target = find_room(load_rooms(corpus), room)
         except KeyError as exc:
             raise typer.BadParameter(str(exc.args[0]), param_hint="ROOM") from None
-    import numpy as np
 
     folder = index_path or default_index_path()
     idx = AssetIndex.open(folder) if folder.exists() else None  # boxes need no index
-    result = Arranger(_load_priors(priors), idx, proxy=proxy, square=not free_angles).arrange(target, items, seed=seed)
+    arranger = Arranger(_load_priors(priors), idx, proxy=proxy, square=not free_angles)
+    resolved = arranger.resolve(items) if count > 1 else items  # once: meshes, classes and proxies serve every seed
+    rows = []
+    for k in range(seed, seed + count):
+        paths = [p if p is None or count == 1 else p.with_name(f"{p.stem}-seed{k}{p.suffix}") for p in (output, image, glb)]
+        result = arranger.arrange(target, resolved, seed=k)
+        _write_arrangement(result, target, k, *paths, detail=count == 1)
+        sv = result.summary()["solver"]
+        rows.append((k, paths[0], result, sv))
+    if count > 1:
+        table = Table("seed", "JSON", "deepest overlap cm", "deepest outside cm", "warnings", "problems", "ms")
+        for k, path, result, sv in rows:
+            table.add_row(str(k), str(path), f"{sv['max_overlap_m'] * 100:.1f}", f"{sv['max_outside_m'] * 100:.1f}",
+                          str(len(result.warnings)), str(len(result.problems)),
+                          f"{result.timings_ms['total'] - result.timings_ms['resolve']:.0f}")
+        out.print(table)
+
+
+def _write_arrangement(result, target, seed: int, output: Path, image, glb, detail: bool = True) -> None:
+    """Write one arrangement's JSON (and PNG, glTF when asked); print its table and warnings (``detail``)
+    or only its warnings, each prefixed by its seed."""
+    import numpy as np
+
+    from .online.export import object_world_mesh, write_glb, write_room_json
+    from .render import render_room
+
     summary = result.summary()
     write_room_json(result.room, output, extra={"arrangement": summary})
     err.print(f"wrote {output}")
-    table = Table("item", "class key", "from", "group", "x", "z", "up", "yaw°")  # up: bottom above the floor (m)
-    for o in summary["objects"]:
-        table.add_row(o["item"], o["key"], o["key_source"] + (f" ({o['donor']})" if o["donor"] else ""),
-                      f"{o['group']}{'*' if o['dominant'] else ''}", f"{o['position'][0]:.2f}", f"{o['position'][2]:.2f}",
-                      f"{o['position'][1] - float(result.room.floor_y):.2f}", f"{np.degrees(o['yaw']):.0f}")
-    out.print(table)
-    sv = summary["solver"]
-    out.print(f"solver: {sv['iterations']} iterations, template cost {sv['template_cost']:.2f}, deepest overlap "
+    if detail:
+        table = Table("item", "class key", "from", "group", "x", "z", "up", "yaw°")  # up: bottom above the floor (m)
+        for o in summary["objects"]:
+            table.add_row(o["item"], o["key"], o["key_source"] + (f" ({o['donor']})" if o["donor"] else ""),
+                          f"{o['group']}{'*' if o['dominant'] else ''}", f"{o['position'][0]:.2f}", f"{o['position'][2]:.2f}",
+                          f"{o['position'][1] - float(result.room.floor_y):.2f}", f"{np.degrees(o['yaw']):.0f}")
+        out.print(table)
+        sv = summary["solver"]
+        out.print(f"solver: {sv['iterations']} iterations, template cost {sv['template_cost']:.2f}, deepest overlap "
                   f"{sv['max_overlap_m'] * 100:.1f} cm, deepest outside/opening {sv['max_outside_m'] * 100:.1f} cm; "
                   f"{summary['timings_ms']['total']:.0f} ms (arranging {summary['timings_ms']['total'] - summary['timings_ms']['resolve']:.0f} ms)")
+    prefix = "" if detail else f"seed {seed}: "
     for w in result.warnings + result.problems:
-        err.print(f"furnish: warning: {w}", highlight=False, markup=False)
+        err.print(f"furnish: warning: {prefix}{w}", highlight=False, markup=False)
     if image:
         meshes = {id(o): it.mesh for it, o in zip(result.items, result.room.objects)}
 

@@ -68,6 +68,9 @@ TOP_FILL = 0.8
 #: an object alone on a top may be this many times as long as the top along each side (centred on it:
 #: iTHOR's TVs are 1.14 m wide on 1.01 m stands; it stood on the floor behind its stand)
 OVERHANG = 1.25
+#: metres above its support's mesh surface beyond which an object on a top is lowered onto it
+#: (:func:`_rest_on_surfaces`)
+RESTING_TOL = 0.002
 
 
 #: metres beyond a partner's half diagonal from which an object on a top carries the relation to its
@@ -690,6 +693,31 @@ def residual_problems(report, outside, names, hanging=None) -> list:
     return out
 
 
+def _rest_on_surfaces(pos, items, supports, yaw) -> dict:
+    """Lower each object ``i`` of ``supports`` (``(i, j)`` pairs, i on j) onto j's mesh surface
+    under it (in place on ``pos``); returns ``{i: metres lowered}`` (0 where the surface is the
+    bounding-box top or either has no mesh)."""
+    from shapesim.views import RayScene
+
+    from .resting import resting_height
+
+    scenes, out = {}, {}
+    for i, j in supports:
+        if items[i].mesh is None or items[j].mesh is None:
+            continue
+        if j not in scenes:
+            scenes[j] = RayScene(*items[j].mesh)
+        rel = relative_transform(pos[j], yaw[j], pos[i], yaw[i])
+        h = resting_height(items[j].mesh, items[i].mesh, rel[[0, 2, 3]], scene=scenes[j])
+        if h is None:
+            continue
+        drop = float(pos[i, 1] - (pos[j, 1] + h))
+        if drop > RESTING_TOL:  # only ever down, onto the surface: the solver's height is the box top
+            pos[i, 1] -= drop
+            out[int(i)] = drop
+    return out
+
+
 class Arranger:
     """The online stage with fixed priors, index and parameters.
 
@@ -732,11 +760,18 @@ class Arranger:
         Move a wall-standing object that solving left more than
         :data:`STRANDED_GAP` from every wall back to a free place along one
         (:meth:`_to_walls`; marked ``extra["repaired"]`` too).
+    surfaces : bool
+        Lower each object standing on another's top from the support's
+        bounding-box top, where the solver puts it, onto the support's mesh
+        surface under it (:func:`synthesis.online.resting.resting_height`; a TV
+        on a unit whose sides rise past its shelf); the amount is
+        ``extra["lowered"]``. Objects or supports without meshes stay.
     """
 
     def __init__(self, priors, index=None, proxy: str = "mesh", candidates: int = 48, iterations: int = 40,
                  settle: int = 15, cutoff: float = 0.95, restarts: int = 4, repair: bool = True, settle_extra: int = 40,
-                 square: bool = True, tops: bool = True, carry: bool = True, to_walls: bool = True):
+                 square: bool = True, tops: bool = True, carry: bool = True, to_walls: bool = True,
+                 surfaces: bool = True):
         self.priors = priors
         self.index = index
         self.proxy = proxy
@@ -751,6 +786,7 @@ class Arranger:
         self.tops = tops
         self.carry = carry
         self.to_walls = to_walls
+        self.surfaces = surfaces
 
     def resolve(self, specs) -> list:
         """Items from specs (asset ids, mesh files, ``LABEL[:WxHxD]``); :class:`Item` objects pass through."""
@@ -1029,6 +1065,7 @@ class Arranger:
         if self.to_walls:
             pos, yaw, rep, back = self._to_walls(room, setup, best, pos, yaw, rep)
             moved = moved + [k for k in back if k not in moved]
+        lowered = _rest_on_surfaces(pos, items, best["supports"], yaw) if self.surfaces else {}
         t4 = time.perf_counter()
         out = copy.copy(room)
         out.objects = []
@@ -1039,6 +1076,8 @@ class Arranger:
                      "proxy": it.proxy.kind}
             if i in stands_on:
                 extra["on"] = int(stands_on[i])
+                if lowered.get(i):
+                    extra["lowered"] = round(lowered[i], 4)
             elif on[i] >= 0:
                 extra["beside"] = int(on[i])  # attached to it, on the floor: no contact with it is excused
             if it.donor:

@@ -455,14 +455,18 @@ def _on_top(cand, j, i, pos, yaw, sizes) -> np.ndarray:
     where they are on its support j (centre over j's top, half extents inside it where they fit)."""
     if sizes is None:
         return np.zeros(len(cand), dtype=bool)
-    local = relative_transform(pos[j], yaw[j], cand, np.full(len(cand), yaw[i]))[:, [0, 2]]
-    return (np.abs(local) <= _top_limit(sizes[i], sizes[j]) + 1e-9).all(axis=1)
+    local = relative_transform(pos[j], yaw[j], cand, np.full(len(cand), yaw[i]))
+    return (np.abs(local[:, [0, 2]]) <= _top_limit(sizes[i], sizes[j], float(local[0, 3])) + 1e-9).all(axis=1)
 
 
-def _top_limit(size_i, size_j) -> np.ndarray:
+def _top_limit(size_i, size_j, turn: float = 0.0) -> np.ndarray:
     """``(2,)`` how far (x, z) in j's frame the centre of i may stand off j's centre on j's top: its
-    half extents inside the top where they fit, else centred."""
-    return np.maximum((np.asarray(size_j)[[0, 2]] - np.asarray(size_i)[[0, 2]]) / 2.0, 0.0)
+    half extents inside the top where they fit, else centred. ``turn``: i's yaw relative to j's (a
+    lamp turned a quarter on its nightstand shows its depth along the nightstand's width)."""
+    c, s = abs(np.cos(turn)), abs(np.sin(turn))
+    w, d = float(size_i[0]), float(size_i[2])
+    extent = np.array([c * w + s * d, s * w + c * d])  # i's footprint box, turned, along j's axes
+    return np.maximum((np.asarray(size_j, dtype=np.float64)[[0, 2]] - extent) / 2.0, 0.0)
 
 
 def keep_on_top(pos, yaw, supports, sizes) -> None:
@@ -470,7 +474,7 @@ def keep_on_top(pos, yaw, supports, sizes) -> None:
     top, its half extents inside j's footprint where they fit (in place)."""
     for i, j in supports:
         rel = relative_transform(pos[j], yaw[j], pos[i], yaw[i])
-        lim = _top_limit(sizes[i], sizes[j])
+        lim = _top_limit(sizes[i], sizes[j], float(rel[3]))
         clipped = np.clip(rel[[0, 2]], -lim, lim)
         if np.allclose(clipped, rel[[0, 2]]):
             continue

@@ -497,6 +497,29 @@ def test_cli_arrange_writes_json_png_glb(priors, tmp_path):
     assert json.loads((out / "b.json").read_text())["arrangement"]["problems"]
 
 
+def test_cli_arrange_count_writes_one_arrangement_per_seed_as_single_runs_would(priors, tmp_path):
+    pdir = priors.save(tmp_path / "priors")
+    room = tmp_path / "room.json"
+    room.write_text(json.dumps({"format": "furnish-room", "id": "mine", "floor": [[0, 0], [5, 0], [5, 4.5], [0, 4.5]]}))
+    base = ["arrange", str(room), "bed", "nightstand", "desk", "chair", "--priors", str(pdir), "--index", str(tmp_path / "noindex")]
+    res = CliRunner().invoke(app, base + ["--seed", "3", "--count", "3", "--out", str(tmp_path / "m" / "a.json"),
+                                          "--image", str(tmp_path / "m" / "a.png")])
+    assert res.exit_code == 0, res.output
+    made = sorted(p.name for p in (tmp_path / "m").iterdir())
+    assert made == ["a-seed3.json", "a-seed3.png", "a-seed4.json", "a-seed4.png", "a-seed5.json", "a-seed5.png"]
+    assert "seed" in res.output and "deepest overlap" in res.output  # the summary table
+    # each file is the arrangement a single run with that seed writes
+    res = CliRunner().invoke(app, base + ["--seed", "4", "--out", str(tmp_path / "one.json")])
+    assert res.exit_code == 0, res.output
+    single = json.loads((tmp_path / "one.json").read_text())["objects"]
+    batch = json.loads((tmp_path / "m" / "a-seed4.json").read_text())["objects"]
+    assert [o["position"] for o in single] == [o["position"] for o in batch]
+    seeds = [json.loads((tmp_path / "m" / f"a-seed{k}.json").read_text())["objects"] for k in (3, 5)]
+    assert [o["position"] for o in seeds[0]] != [o["position"] for o in seeds[1]]
+    res = CliRunner().invoke(app, base + ["--count", "0"])
+    assert res.exit_code != 0 and "--count" in res.output
+
+
 def test_cli_arrange_free_angles_turns_the_square_rule_off(priors, tmp_path, monkeypatch):
     import synthesis.online.arrange as arrange_module
 

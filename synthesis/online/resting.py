@@ -1,0 +1,93 @@
+"""How high an object stands on another's top: on the support's surface, not on its bounding box.
+
+The solver puts an object that stands on another (a lamp on a nightstand, a
+TV on a TV unit) at the support's bounding-box top. A support whose top is
+not its highest point everywhere (a TV unit whose sides rise past its shelf,
+a nightstand with a raised rim) leaves the object floating above its real
+surface. :func:`resting_height` finds the surface: rays cast straight down
+through the object's plan footprint (its convex hull in plan, hull corners
+and a grid inside) onto the support's triangles; the object rests on the
+highest hit, so nothing of the support under any part of the object is
+above its bottom (a back rail under the object's footprint holds it up; the
+support's geometry beside the footprint does not matter).
+
+Frames: meshes are canonical (:mod:`synthesis.footprint`): bottom at y = 0,
+footprint centred on the origin, front +z. Relative placements are
+``(x, z, yaw)`` of the object in the support's frame.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+
+__all__ = ["GRID", "footprint_samples", "surface_heights", "resting_height"]
+
+#: metres between the grid points sampled inside a footprint
+GRID = 0.01
+#: at most this many grid points per footprint (the spacing grows beyond it)
+MAX_SAMPLES = 2500
+
+
+def footprint_samples(vertices, spacing: float = GRID, max_samples: int = MAX_SAMPLES) -> np.ndarray:
+    """Plan points ``(m, 2)`` (x, z) covering a mesh's footprint: its plan convex hull's corners and
+    a grid of ``spacing`` metres inside it (coarser when it would exceed ``max_samples`` points)."""
+    v = np.asarray(vertices, dtype=np.float64)
+    if v.ndim != 2 or v.shape[1] != 3 or not len(v):
+        raise ValueError(f"vertices: expected (n, 3) with n > 0, found {v.shape}")
+    hull = shapely.MultiPoint(v[:, [0, 2]]).convex_hull
+    corners = np.asarray(shapely.get_coordinates(hull), dtype=np.float64)
+    if hull.area <= 0:
+        return corners
+    lo, hi = np.asarray(hull.bounds[:2]), np.asarray(hull.bounds[2:])
+    spacing = max(float(spacing), float(np.sqrt(hull.area / max_samples)))
+    gx = np.arange(lo[0] + spacing / 2.0, hi[0], spacing)
+    gz = np.arange(lo[1] + spacing / 2.0, hi[1], spacing)
+    grid = np.stack(np.meshgrid(gx, gz, indexing="ij"), axis=-1).reshape(-1, 2)
+    inside = grid[shapely.contains_xy(hull, grid[:, 0], grid[:, 1])] if len(grid) else grid
+    return np.vstack([corners, inside])
+
+
+def surface_heights(vertices, faces, points, scene=None) -> np.ndarray:
+    """``(m,)`` height of a mesh's highest surface above each plan point ``(m, 2)`` (x, z) of its
+    frame; NaN where a vertical line through the point misses the mesh.
+
+    ``scene``: a :class:`shapesim.views.RayScene` of the mesh, to reuse one across calls."""
+    from shapesim.views import RayScene
+
+    v = np.asarray(vertices, dtype=np.float64)
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    if scene is None:
+        scene = RayScene(v, faces)
+    start = float(v[:, 1].max()) + 1.0
+    rays = np.zeros((len(pts), 6))
+    rays[:, 0], rays[:, 1], rays[:, 2], rays[:, 4] = pts[:, 0], start, pts[:, 1], -1.0
+    t = scene.cast(rays)
+    return np.where(np.isfinite(t), start - t, np.nan)
+
+
+def resting_height(support, obj, relative, scene=None):
+    """Height above the support's bottom at which ``obj`` rests on ``support``'s surface.
+
+    Parameters
+    ----------
+    support, obj : (vertices (n, 3), faces (m, 3))
+        Canonical meshes (bottom at y = 0).
+    relative : (3,) float
+        ``(x, z, yaw)`` of the object in the support's frame.
+    scene : shapesim.views.RayScene, optional
+        The support's ray scene, to reuse.
+
+    Returns
+    -------
+    float or None
+        The highest support surface under the object's footprint; None when no vertical line
+        through the footprint meets the support (it stands beside it, not on it).
+    """
+    x, z, yaw = (float(a) for a in relative)
+    pts = footprint_samples(obj[0])
+    c, s = np.cos(yaw), np.sin(yaw)
+    # local (x, z) -> support frame: x' = c x + s z, z' = -s x + c z (the y rotation of synthesis.footprint)
+    moved = np.stack([c * pts[:, 0] + s * pts[:, 1] + x, -s * pts[:, 0] + c * pts[:, 1] + z], axis=1)
+    h = surface_heights(support[0], support[1], moved, scene=scene)
+    return float(np.nanmax(h)) if np.isfinite(h).any() else None

@@ -1,0 +1,103 @@
+"""Objects on tops rest on the support's mesh surface (synthesis.online.resting, Arranger(surfaces=))
+and stay inside its top when turned (pbd.keep_on_top).
+
+Meshes are built here with trimesh: a "TV unit" whose two side panels rise 6 cm past its shelf, so
+its bounding-box top is not where anything stands between them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import shapely
+import trimesh
+
+from synthesis.online.resting import footprint_samples, resting_height, surface_heights
+
+
+def _box(w, h, d, x=0.0, y=0.0, z=0.0):
+    m = trimesh.creation.box((w, h, d))
+    m.apply_translation((x, y + h / 2.0, z))
+    return m
+
+
+def _canonical(*parts):
+    m = trimesh.util.concatenate(parts)
+    return np.asarray(m.vertices, dtype=np.float64), np.asarray(m.faces)
+
+
+def _unit():
+    """1.0 x 0.5 m TV unit: a body 0.5 m tall, side panels 5 cm wide up to 0.56 m."""
+    return _canonical(_box(1.0, 0.5, 0.5), _box(0.05, 0.56, 0.5, x=-0.475), _box(0.05, 0.56, 0.5, x=0.475))
+
+
+def test_surface_heights_find_the_highest_surface_under_each_point():
+    v, f = _unit()
+    h = surface_heights(v, f, np.array([[0.0, 0.0], [0.47, 0.0], [0.0, 0.2], [2.0, 0.0]]))
+    assert h[:3] == pytest.approx([0.5, 0.56, 0.5], abs=1e-4)
+    assert np.isnan(h[3])  # beside the unit: no surface
+
+
+def test_footprint_samples_cover_the_plan_hull():
+    v, _ = _canonical(_box(0.3, 0.2, 0.1))
+    pts = footprint_samples(v)
+    hull = shapely.MultiPoint(v[:, [0, 2]]).convex_hull
+    assert len(pts) > 100 and shapely.contains_xy(hull.buffer(1e-9), pts[:, 0], pts[:, 1]).all()
+    # a grid fine enough that no part of the footprint is more than a grid step from a sample
+    probe = np.random.default_rng(0).uniform([-0.15, -0.05], [0.15, 0.05], size=(200, 2))
+    gap = np.min(np.linalg.norm(probe[:, None] - pts[None], axis=2), axis=1)
+    assert gap.max() < 0.011
+
+
+def test_resting_height_is_the_shelf_between_the_panels_and_the_panel_under_an_overhang():
+    unit = _unit()
+    tv = _canonical(_box(0.6, 0.4, 0.2))
+    assert resting_height(unit, tv, (0.0, 0.0, 0.0)) == pytest.approx(0.5, abs=1e-4)
+    # slid so its end is over a side panel, it rests on the panel
+    assert resting_height(unit, tv, (0.3, 0.0, 0.0)) == pytest.approx(0.56, abs=1e-4)
+    # turned a quarter, a 0.6 m long box centred on the shelf spans 0.2 m across: still the shelf
+    assert resting_height(unit, tv, (0.0, 0.0, np.pi / 2)) == pytest.approx(0.5, abs=1e-4)
+    assert resting_height(unit, tv, (3.0, 0.0, 0.0)) is None  # nowhere over the unit
+
+
+def test_an_object_turned_on_a_top_keeps_its_turned_footprint_inside_it():
+    from synthesis.online.pbd import _top_limit, keep_on_top
+
+    lamp, stand = np.array([0.12, 0.5, 0.3]), np.array([0.5, 0.48, 0.41])
+    # unturned the lamp's 12 cm width lies along the stand's 50 cm width; turned a quarter its 30 cm depth does
+    assert _top_limit(lamp, stand) == pytest.approx([0.19, 0.055])
+    assert _top_limit(lamp, stand, np.pi / 2) == pytest.approx([0.10, 0.145])
+    sizes = np.array([stand, lamp])
+    pos = np.array([[0.0, 0.0, 0.0], [0.19, 0.48, 0.0]])
+    keep_on_top(pos, np.array([0.0, np.pi / 2]), [(1, 0)], sizes)
+    assert pos[1, 0] == pytest.approx(0.10)  # pulled in until its turned footprint is on the top
+
+
+def test_arranged_objects_on_a_raised_sided_unit_rest_on_its_shelf():
+    from synthesis.online.arrange import Arranger
+    from synthesis.online.items import Item
+    from synthesis.online.proxy import box_proxy
+    from test_online_arrange import _lamp_priors, _room
+
+    unit = _unit()
+    lamp = _canonical(_box(0.2, 0.4, 0.2))
+
+    def item(name, label, mesh):
+        v = mesh[0]
+        it = Item(name, name, name, label, v.max(axis=0) - v.min(axis=0), key=f"cat:{label}", mesh=mesh)
+        it.proxy = box_proxy(it.size)
+        return it
+
+    def items():
+        return [item("bed", "bed", _canonical(_box(1.6, 0.5, 2.0))), item("ns", "nightstand", unit),
+                item("lamp", "lamp", lamp)]
+
+    pr = _lamp_priors()
+    arr = Arranger(pr).arrange(_room(), items(), seed=0)
+    o = arr.room.objects[2]
+    assert o.extra.get("on") == 1, "the lamp should stand on the unit"
+    rel = arr.positions[2] - arr.positions[1]
+    assert rel[1] == pytest.approx(0.5, abs=0.003) and o.extra["lowered"] == pytest.approx(0.06, abs=0.003)
+    # without the surface step it floats at the panels' height, 6 cm above the shelf
+    off = Arranger(pr, surfaces=False).arrange(_room(), items(), seed=0)
+    assert (off.positions[2] - off.positions[1])[1] == pytest.approx(0.56, abs=1e-6) and "lowered" not in off.room.objects[2].extra
