@@ -48,6 +48,7 @@ from .items import Item, resolve_items
 from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
 from .placement import (AGAINST_WALL, PASSAGE, WallPose, back_gaps, box_clean, group_poses, place_group, sample_wall_poses,
                         wall_scan_poses)
+from .resting import base_box, resting_height
 
 __all__ = ["Arranger", "Arrangement", "attach_supported", "top_fallbacks", "carried_templates", "sight_line", "choose_anchor",
            "crowding_warnings", "pose_warnings", "residual_problems", "SUPPORTED_HEIGHT", "CROWDED_SHARE"]
@@ -180,7 +181,8 @@ def _settled(room, setup: dict, got: dict, pos, yaw) -> tuple:
     """``solve`` with no iterations: ``(positions, yaws, report)`` of a state the repair moves reached
     (supports put on their tops; the report measures overlaps and template errors)."""
     return solve(pos, yaw, setup["proxies"], room.floor, setup["obstacles"], got["templates"], (), iterations=0, settle=0,
-                 heights=got["heights"], floor_y=room.floor_y, supports=got["supports"], sizes=setup["sizes"])
+                 heights=got["heights"], floor_y=room.floor_y, supports=got["supports"], sizes=setup["sizes"],
+                 bases=setup["bases"])
 
 
 def off_wall(positions, yaws, sizes, hung, floor) -> np.ndarray:
@@ -693,22 +695,22 @@ def residual_problems(report, outside, names, hanging=None) -> list:
     return out
 
 
-def _rest_on_surfaces(pos, items, supports, yaw) -> dict:
-    """Lower each object ``i`` of ``supports`` (``(i, j)`` pairs, i on j) onto j's mesh surface
-    under it (in place on ``pos``); returns ``{i: metres lowered}`` (0 where the surface is the
-    bounding-box top or either has no mesh)."""
+def _rest_on_surfaces(pos, yaw, items, supports) -> dict:
+    """Lower each object ``i`` of ``supports`` (``(i, j)`` pairs, i on j) straight down until its mesh
+    meets j's (:func:`~synthesis.online.resting.resting_height`; in place on ``pos``). Returns
+    ``{i: metres lowered}``, without the objects left where they were (j's surface is its box top
+    under i, or either has no mesh)."""
     from shapesim.views import RayScene
-
-    from .resting import resting_height
 
     scenes, out = {}, {}
     for i, j in supports:
         if items[i].mesh is None or items[j].mesh is None:
             continue
-        if j not in scenes:
-            scenes[j] = RayScene(*items[j].mesh)
+        for k in (i, j):
+            if k not in scenes:
+                scenes[k] = RayScene(*items[k].mesh)
         rel = relative_transform(pos[j], yaw[j], pos[i], yaw[i])
-        h = resting_height(items[j].mesh, items[i].mesh, rel[[0, 2, 3]], scene=scenes[j])
+        h = resting_height(items[j].mesh, items[i].mesh, rel[[0, 2, 3]], scene=scenes[j], obj_scene=scenes[i])
         if h is None:
             continue
         drop = float(pos[i, 1] - (pos[j, 1] + h))
@@ -762,10 +764,14 @@ class Arranger:
         (:meth:`_to_walls`; marked ``extra["repaired"]`` too).
     surfaces : bool
         Lower each object standing on another's top from the support's
-        bounding-box top, where the solver puts it, onto the support's mesh
-        surface under it (:func:`synthesis.online.resting.resting_height`; a TV
-        on a unit whose sides rise past its shelf); the amount is
-        ``extra["lowered"]``. Objects or supports without meshes stay.
+        bounding-box top, where the solver puts it, straight down until its
+        mesh meets the support's (:func:`synthesis.online.resting.resting_height`;
+        a TV on a unit whose sides rise past its shelf); the amount is
+        ``extra["lowered"]``. Objects or supports without meshes stay. The
+        solver's report is of the state before: once lowered, the object's
+        proxy bands may reach into its support's top band (proxies are convex
+        hulls), while its mesh rests on the support's, so that pair is no
+        collision.
     """
 
     def __init__(self, priors, index=None, proxy: str = "mesh", candidates: int = 48, iterations: int = 40,
@@ -818,6 +824,7 @@ class Arranger:
                 "look": TemplateLookup(keys, self.priors, by_size, extra), "templates": extra, "carried": set(carried),
                 "adj": adj, "rest": rest, "obstacles": obstacles_for_room(room), "mount": mount,
                 "hung": np.array([_wall_hung(it) for it in items], dtype=bool),
+                "bases": np.stack([base_box(None if it.mesh is None else it.mesh[0], it.size) for it in items]),
                 "square": np.array([self.square and self.priors.stands_square(k) for k in keys], dtype=bool),
                 "passage": PASSAGE if floor_share <= ROOMY_SHARE else 0.0}
 
@@ -884,7 +891,7 @@ class Arranger:
                               iterations=self.iterations, settle=self.settle, max_extra=self.settle_extra,
                               heights=heights, floor_y=room.floor_y,
                               supports=[(int(i), int(on[i])) for i in np.flatnonzero(top)], sizes=sizes,
-                              square=setup["square"])
+                              square=setup["square"], bases=setup["bases"])
         t4 = time.perf_counter()
         return {"pos": pos, "yaw": yaw, "rep": rep, "layouts": layouts, "on": on, "group_of": group_of,
                 "templates": templates, "walls": walls, "supports": [(int(i), int(on[i])) for i in np.flatnonzero(top)],
@@ -1065,7 +1072,7 @@ class Arranger:
         if self.to_walls:
             pos, yaw, rep, back = self._to_walls(room, setup, best, pos, yaw, rep)
             moved = moved + [k for k in back if k not in moved]
-        lowered = _rest_on_surfaces(pos, items, best["supports"], yaw) if self.surfaces else {}
+        lowered = _rest_on_surfaces(pos, yaw, items, best["supports"]) if self.surfaces else {}
         t4 = time.perf_counter()
         out = copy.copy(room)
         out.objects = []

@@ -185,7 +185,7 @@ def template_plan_error(positions, yaws, templates) -> np.ndarray:
 def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(), inv_mass=None, fixed=None,
           iterations: int = 40, settle: int = 15, template_stiffness: float = 0.5, wall_stiffness: float = 0.5,
           tol: float = 0.005, track: bool = False, heights=None, floor_y: float = 0.0, max_extra: int = 40,
-          supports=(), sizes=None, clearance: float = CLEARANCE, square=None) -> tuple:
+          supports=(), sizes=None, clearance: float = CLEARANCE, square=None, bases=None) -> tuple:
     """Minimise the template-matching energy by position-based dynamics.
 
     Parameters
@@ -208,10 +208,14 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
         Total iterations, and how many of the last ones project only
         collision and room constraints.
     supports : sequence of (i, j)
-        Object i stands on object j: after every iteration i's centre is
-        moved over j's top, its half extents inside it where they fit.
+        Object i stands on object j: after every iteration i is moved so
+        that its base lies on j's top where it fits (:func:`keep_on_top`).
     sizes : (n, 3) float, optional
         (w, h, d) of every object; needed with ``supports``.
+    bases : (n, 4) float, optional
+        ``(cx, cz, w, d)`` of each object's base in its own frame (the plan
+        box of what it stands on: a lamp's foot, not its arm); default its
+        whole footprint box ``(0, 0, w, d)``.
     max_extra : int
         Further collision-and-room iterations while some pair or wall is
         still being pushed after ``iterations`` (0: none); they stop early
@@ -307,7 +311,7 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
         settling = it >= iterations - settle
         _project_collisions(pos, yaw, proxies, w, push_tol, walled if settling else None, margin=clearance)
         walled, _ = _project_room(pos, yaw, proxies, floor, obstacles, w, clean)
-        keep_on_top(pos, yaw, supports, sizes)
+        keep_on_top(pos, yaw, supports, sizes, bases)
         if track:
             history.append(_energy(pos, yaw, proxies, floor, obstacles, templates))
     extra = 0
@@ -315,7 +319,7 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
     while extra < max_extra:
         moved, deepest = _project_collisions(pos, yaw, proxies, w, push_tol, walled, margin=clearance, final=True)
         walled, room_depth = _project_room(pos, yaw, proxies, floor, obstacles, w, clean)
-        keep_on_top(pos, yaw, supports, sizes)
+        keep_on_top(pos, yaw, supports, sizes, bases)
         if not moved and not walled.any():
             break  # a whole pass pushed nothing: nothing overlaps, nothing pokes out (by 0.1 mm)
         extra += 1  # pushes still happening: keep settling (a crowded room needs more than `settle`)
@@ -323,7 +327,7 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
         if len(trail) > STALL_WINDOW and min(trail[-STALL_WINDOW:]) > (1.0 - STALL_PROGRESS) * trail[-STALL_WINDOW - 1]:
             break  # stalled: the last iterations got it hardly shallower (jammed; more would not help)
     if max_extra > 0:
-        _polish(pos, yaw, proxies, floor, obstacles, w, supports, sizes)
+        _polish(pos, yaw, proxies, floor, obstacles, w, supports, sizes, bases)
     cost, err, plan = _template_errors(pos, yaw, templates)
     depth, _ = penetration_matrix(proxies, pos, yaw)
     over = [(i, j, float(depth[i, j])) for i in range(n) for j in range(i + 1, n) if depth[i, j] > tol]
@@ -367,7 +371,7 @@ def _project_collisions(pos, yaw, proxies, w, tol, pinned=None, margin: float = 
     return moved, deepest
 
 
-def _polish(pos, yaw, proxies, floor, obstacles, w, supports=(), sizes=None) -> int:
+def _polish(pos, yaw, proxies, floor, obstacles, w, supports=(), sizes=None, bases=None) -> int:
     """Free the pairs the settling left overlapping (a few millimetres, typically), one small move at a time.
 
     The settling loop pushes every overlapping pair at once and stops when the
@@ -434,7 +438,7 @@ def _polish(pos, yaw, proxies, floor, obstacles, w, supports=(), sizes=None) -> 
                 ok = (total < now - 1e-4) & (r1 <= max(r0, 1e-4)) & \
                     ~((d1 > 1e-9) & (tied | (w <= 0))[others][None, :]).any(axis=1)
                 if k in rests:
-                    ok &= _on_top(cand, rests[k], k, pos, yaw, sizes)
+                    ok &= _on_top(cand, rests[k], k, pos, yaw, sizes, bases)
                 if not ok.any():
                     continue
                 clean = ok & (total <= 1e-9)
@@ -450,32 +454,36 @@ def _polish(pos, yaw, proxies, floor, obstacles, w, supports=(), sizes=None) -> 
     return kept
 
 
-def _on_top(cand, j, i, pos, yaw, sizes) -> np.ndarray:
+def _on_top(cand, j, i, pos, yaw, sizes, bases=None) -> np.ndarray:
     """``(c,)`` bool: candidate positions ``cand (c, 3)`` of object i that :func:`keep_on_top` would leave
-    where they are on its support j (centre over j's top, half extents inside it where they fit)."""
+    where they are on its support j (its base on j's top where it fits)."""
     if sizes is None:
         return np.zeros(len(cand), dtype=bool)
     local = relative_transform(pos[j], yaw[j], cand, np.full(len(cand), yaw[i]))
-    return (np.abs(local[:, [0, 2]]) <= _top_limit(sizes[i], sizes[j], float(local[0, 3])) + 1e-9).all(axis=1)
+    lo, hi = _top_range(sizes[i], sizes[j], float(local[0, 3]), None if bases is None else bases[i])
+    return ((local[:, [0, 2]] >= lo - 1e-9) & (local[:, [0, 2]] <= hi + 1e-9)).all(axis=1)
 
 
-def _top_limit(size_i, size_j, turn: float = 0.0) -> np.ndarray:
-    """``(2,)`` how far (x, z) in j's frame the centre of i may stand off j's centre on j's top: its
-    half extents inside the top where they fit, else centred. ``turn``: i's yaw relative to j's (a
-    lamp turned a quarter on its nightstand shows its depth along the nightstand's width)."""
-    c, s = abs(np.cos(turn)), abs(np.sin(turn))
-    w, d = float(size_i[0]), float(size_i[2])
-    extent = np.array([c * w + s * d, s * w + c * d])  # i's footprint box, turned, along j's axes
-    return np.maximum((np.asarray(size_j, dtype=np.float64)[[0, 2]] - extent) / 2.0, 0.0)
+def _top_range(size_i, size_j, turn: float = 0.0, base=None) -> tuple:
+    """``(lo (2,), hi (2,))``: where (x, z) in j's frame the centre of i may stand on j's top: i's base
+    (``base`` = ``(cx, cz, w, d)`` in i's frame, default its whole footprint box), turned by ``turn``
+    (i's yaw relative to j's), inside the top where it fits, else centred on it. A lamp's foot must be
+    on its nightstand; its arm may reach past the edge."""
+    c, s = np.cos(turn), np.sin(turn)
+    cx, cz, w, d = (0.0, 0.0, float(size_i[0]), float(size_i[2])) if base is None else (float(b) for b in base)
+    extent = np.array([abs(c) * w + abs(s) * d, abs(s) * w + abs(c) * d])  # the base box, turned, along j's axes
+    offset = np.array([c * cx + s * cz, -s * cx + c * cz])  # the base's centre from i's, in j's frame
+    room = np.maximum((np.asarray(size_j, dtype=np.float64)[[0, 2]] - extent) / 2.0, 0.0)
+    return -room - offset, room - offset
 
 
-def keep_on_top(pos, yaw, supports, sizes) -> None:
-    """For each ``(i, j)`` of ``supports`` move i horizontally so its centre is over j's
-    top, its half extents inside j's footprint where they fit (in place)."""
+def keep_on_top(pos, yaw, supports, sizes, bases=None) -> None:
+    """For each ``(i, j)`` of ``supports`` move i horizontally so its base (``bases (n, 4)``: ``(cx, cz, w, d)``
+    in i's frame; default its whole footprint box) lies on j's top where it fits, else centred on it (in place)."""
     for i, j in supports:
         rel = relative_transform(pos[j], yaw[j], pos[i], yaw[i])
-        lim = _top_limit(sizes[i], sizes[j], float(rel[3]))
-        clipped = np.clip(rel[[0, 2]], -lim, lim)
+        lo, hi = _top_range(sizes[i], sizes[j], float(rel[3]), None if bases is None else bases[i])
+        clipped = np.clip(rel[[0, 2]], lo, hi)
         if np.allclose(clipped, rel[[0, 2]]):
             continue
         rel[[0, 2]] = clipped

@@ -4,12 +4,17 @@ The solver puts an object that stands on another (a lamp on a nightstand, a
 TV on a TV unit) at the support's bounding-box top. A support whose top is
 not its highest point everywhere (a TV unit whose sides rise past its shelf,
 a nightstand with a raised rim) leaves the object floating above its real
-surface. :func:`resting_height` finds the surface: rays cast straight down
-through the object's plan footprint (its convex hull in plan, hull corners
-and a grid inside) onto the support's triangles; the object rests on the
-highest hit, so nothing of the support under any part of the object is
-above its bottom (a back rail under the object's footprint holds it up; the
-support's geometry beside the footprint does not matter).
+surface. :func:`resting_height` drops the object straight down onto it:
+through points covering the object's plan footprint (its convex hull in
+plan, hull corners and a grid inside), rays cast down onto the support's
+triangles give the support's surface and rays cast up onto the object's
+give the height of its underside (0 under its foot, more under a TV's
+screen); it stops where the first point meets, so nothing of the support is
+inside it (a back rail under its foot holds it up; a side panel under a
+TV's screen, not reaching the screen, does not).
+
+:func:`base_box` is the part of an object that must be on the top (its
+foot), for :func:`synthesis.online.pbd.keep_on_top`.
 
 Frames: meshes are canonical (:mod:`synthesis.footprint`): bottom at y = 0,
 footprint centred on the origin, front +z. Relative placements are
@@ -21,12 +26,27 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
-__all__ = ["GRID", "footprint_samples", "surface_heights", "resting_height"]
+__all__ = ["GRID", "BASE_HEIGHT", "base_box", "footprint_samples", "surface_heights", "resting_height"]
 
 #: metres between the grid points sampled inside a footprint
 GRID = 0.01
 #: at most this many grid points per footprint (the spacing grows beyond it)
 MAX_SAMPLES = 2500
+#: metres above its lowest point within which a mesh's vertices make its base
+BASE_HEIGHT = 0.01
+
+
+def base_box(vertices, size=None, height: float = BASE_HEIGHT) -> np.ndarray:
+    """``(4,)`` ``(cx, cz, w, d)``: the plan box, in the object's frame, of what a canonical mesh stands
+    on (its vertices within ``height`` of its lowest point: a lamp's foot, a TV's stand, a vase's
+    bottom), at least 1 cm each way; without vertices, the whole footprint of ``size`` (w, h, d)."""
+    if vertices is None:
+        return np.array([0.0, 0.0, float(size[0]), float(size[2])])
+    v = np.asarray(vertices, dtype=np.float64)
+    low = v[v[:, 1] <= v[:, 1].min() + height][:, [0, 2]]
+    lo, hi = low.min(axis=0), low.max(axis=0)
+    c, e = (lo + hi) / 2.0, np.maximum(hi - lo, 0.01)
+    return np.array([c[0], c[1], e[0], e[1]])
 
 
 def footprint_samples(vertices, spacing: float = GRID, max_samples: int = MAX_SAMPLES) -> np.ndarray:
@@ -48,9 +68,10 @@ def footprint_samples(vertices, spacing: float = GRID, max_samples: int = MAX_SA
     return np.vstack([corners, inside])
 
 
-def surface_heights(vertices, faces, points, scene=None) -> np.ndarray:
+def surface_heights(vertices, faces, points, scene=None, from_below: bool = False) -> np.ndarray:
     """``(m,)`` height of a mesh's highest surface above each plan point ``(m, 2)`` (x, z) of its
-    frame; NaN where a vertical line through the point misses the mesh.
+    frame (``from_below``: its lowest surface); NaN where a vertical line through the point misses
+    the mesh.
 
     ``scene``: a :class:`shapesim.views.RayScene` of the mesh, to reuse one across calls."""
     from shapesim.views import RayScene
@@ -59,15 +80,20 @@ def surface_heights(vertices, faces, points, scene=None) -> np.ndarray:
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     if scene is None:
         scene = RayScene(v, faces)
-    start = float(v[:, 1].max()) + 1.0
+    start = float(v[:, 1].min()) - 1.0 if from_below else float(v[:, 1].max()) + 1.0
     rays = np.zeros((len(pts), 6))
-    rays[:, 0], rays[:, 1], rays[:, 2], rays[:, 4] = pts[:, 0], start, pts[:, 1], -1.0
+    rays[:, 0], rays[:, 1], rays[:, 2], rays[:, 4] = pts[:, 0], start, pts[:, 1], 1.0 if from_below else -1.0
     t = scene.cast(rays)
-    return np.where(np.isfinite(t), start - t, np.nan)
+    return np.where(np.isfinite(t), start + t if from_below else start - t, np.nan)
 
 
-def resting_height(support, obj, relative, scene=None):
+def resting_height(support, obj, relative, scene=None, obj_scene=None):
     """Height above the support's bottom at which ``obj`` rests on ``support``'s surface.
+
+    The object drops straight down until some part of it meets the support: over every plan point
+    of its footprint, the support's highest surface there less the height of the object's own
+    underside there (0 under its foot, more under a TV's screen or a lamp's arm); the largest of
+    these is where it stops.
 
     Parameters
     ----------
@@ -75,19 +101,20 @@ def resting_height(support, obj, relative, scene=None):
         Canonical meshes (bottom at y = 0).
     relative : (3,) float
         ``(x, z, yaw)`` of the object in the support's frame.
-    scene : shapesim.views.RayScene, optional
-        The support's ray scene, to reuse.
+    scene, obj_scene : shapesim.views.RayScene, optional
+        The support's and the object's ray scenes, to reuse.
 
     Returns
     -------
     float or None
-        The highest support surface under the object's footprint; None when no vertical line
-        through the footprint meets the support (it stands beside it, not on it).
+        The height of the object's bottom; None when no vertical line through the footprint meets
+        both (it stands beside the support, not on it).
     """
     x, z, yaw = (float(a) for a in relative)
     pts = footprint_samples(obj[0])
+    under = surface_heights(obj[0], obj[1], pts, scene=obj_scene, from_below=True) - float(np.min(obj[0][:, 1]))
     c, s = np.cos(yaw), np.sin(yaw)
     # local (x, z) -> support frame: x' = c x + s z, z' = -s x + c z (the y rotation of synthesis.footprint)
     moved = np.stack([c * pts[:, 0] + s * pts[:, 1] + x, -s * pts[:, 0] + c * pts[:, 1] + z], axis=1)
-    h = surface_heights(support[0], support[1], moved, scene=scene)
-    return float(np.nanmax(h)) if np.isfinite(h).any() else None
+    gap = surface_heights(support[0], support[1], moved, scene=scene) - under
+    return float(np.nanmax(gap)) if np.isfinite(gap).any() else None

@@ -60,17 +60,49 @@ def test_resting_height_is_the_shelf_between_the_panels_and_the_panel_under_an_o
     assert resting_height(unit, tv, (3.0, 0.0, 0.0)) is None  # nowhere over the unit
 
 
+def test_a_tv_whose_screen_clears_the_side_panels_rests_on_its_foot():
+    unit = _unit()  # shelf at 0.5 m, side panels up to 0.56 m at x = +-0.475
+    # a 1 m screen from 8 cm above its bottom, on a 30 x 20 cm foot: it spans both panels
+    tv = _canonical(_box(0.3, 0.02, 0.2), _box(0.04, 0.06, 0.04, y=0.02), _box(1.0, 0.5, 0.05, y=0.08))
+    assert resting_height(unit, tv, (0.0, 0.0, 0.0)) == pytest.approx(0.5, abs=1e-4)
+    # panels 10 cm above the shelf: the screen meets them first, its foot 2 cm above the shelf
+    tall = _canonical(_box(1.0, 0.5, 0.5), _box(0.05, 0.6, 0.5, x=-0.475), _box(0.05, 0.6, 0.5, x=0.475))
+    assert resting_height(tall, tv, (0.0, 0.0, 0.0)) == pytest.approx(0.52, abs=1e-4)
+
+
 def test_an_object_turned_on_a_top_keeps_its_turned_footprint_inside_it():
-    from synthesis.online.pbd import _top_limit, keep_on_top
+    from synthesis.online.pbd import _top_range, keep_on_top
 
     lamp, stand = np.array([0.12, 0.5, 0.3]), np.array([0.5, 0.48, 0.41])
     # unturned the lamp's 12 cm width lies along the stand's 50 cm width; turned a quarter its 30 cm depth does
-    assert _top_limit(lamp, stand) == pytest.approx([0.19, 0.055])
-    assert _top_limit(lamp, stand, np.pi / 2) == pytest.approx([0.10, 0.145])
+    lo, hi = _top_range(lamp, stand)
+    assert hi == pytest.approx([0.19, 0.055]) and lo == pytest.approx(-hi)
+    assert _top_range(lamp, stand, np.pi / 2)[1] == pytest.approx([0.10, 0.145])
     sizes = np.array([stand, lamp])
     pos = np.array([[0.0, 0.0, 0.0], [0.19, 0.48, 0.0]])
     keep_on_top(pos, np.array([0.0, np.pi / 2]), [(1, 0)], sizes)
     assert pos[1, 0] == pytest.approx(0.10)  # pulled in until its turned footprint is on the top
+
+
+def test_only_the_base_must_be_on_the_top():
+    from synthesis.online.pbd import _top_range, keep_on_top
+    from synthesis.online.resting import base_box
+
+    # an arm lamp: a 10 x 10 cm foot at the back of a 12 x 30 cm footprint, the arm reaching forward
+    lamp = _canonical(_box(0.10, 0.02, 0.10, z=-0.10), _box(0.02, 0.45, 0.02, z=-0.10, y=0.02),
+                      _box(0.12, 0.03, 0.30, y=0.44))
+    base = base_box(lamp[0])
+    assert base == pytest.approx([0.0, -0.10, 0.10, 0.10], abs=1e-6)
+    size, stand = lamp[0].max(axis=0) - lamp[0].min(axis=0), np.array([0.38, 0.5, 0.38])
+    lo, hi = _top_range(size, stand, 0.0, base)
+    # the foot may go to the top's back or front edge: the whole lamp from 0.14 m behind the centre to 0.24 in front
+    assert lo == pytest.approx([-0.14, -0.04]) and hi == pytest.approx([0.14, 0.24])
+    sizes, bases = np.array([stand, size]), np.array([[0, 0, 0.38, 0.38], base])
+    pos = np.array([[0.0, 0.0, 0.0], [0.0, 0.5, 0.30]])
+    keep_on_top(pos, np.zeros(2), [(1, 0)], sizes, bases)
+    assert pos[1, 2] == pytest.approx(0.24)  # its foot at the front edge, the arm beyond it
+    keep_on_top(pos, np.zeros(2), [(1, 0)], sizes)  # without bases: the whole footprint box stays on the top
+    assert pos[1, 2] == pytest.approx(0.04)
 
 
 def test_arranged_objects_on_a_raised_sided_unit_rest_on_its_shelf():
