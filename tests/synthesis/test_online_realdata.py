@@ -67,3 +67,37 @@ def test_real_bedroom_is_refurnished_without_collisions(setup):
     near_bed = shapely.Polygon(bed.footprint()).buffer(0.5)
     stands = [o for o in arr.room.objects if o.category == "nightstand"]
     assert sum(near_bed.contains(shapely.Point(o.position[[0, 2]])) for o in stands) >= 2
+
+
+def test_real_objects_on_tops_rest_on_the_support_mesh_with_their_foot_on_it(setup):
+    """Rays of this test's own (open3d): the lowest points of each object standing on another are on
+    the support's triangles (within 5 mm), and at least half of the object's foot is over them."""
+    import open3d as o3d
+
+    from synthesis.online.arrange import Arranger
+    from synthesis.online.export import object_world_mesh
+
+    room, idx, priors = setup
+    ids = ["eTeks#bed", "eTeks#bedsideTable", "Blend Swap CC-BY#bedsideTable", "eTeks#workLamp", "eTeks#workLamp", "eTeks#wardrobe",
+           "eTeks#squareTable", "eTeks#chair"]  # the list make demo arranges
+    arranger = Arranger(priors, idx)
+    items = arranger.resolve(ids)
+    checked = 0
+    for seed in range(8):  # seed 6 put a lamp half off its nightstand with the whole-box clip
+        arr = arranger.arrange(room, items, seed=seed)
+        for i, o in enumerate(arr.room.objects):
+            j = o.extra.get("on")
+            if j is None:
+                continue
+            v, _ = object_world_mesh(items[i].mesh[0], items[i].mesh[1], arr.positions[i], arr.yaws[i])
+            sv, sf = object_world_mesh(items[j].mesh[0], items[j].mesh[1], arr.positions[j], arr.yaws[j])
+            scene = o3d.t.geometry.RaycastingScene()
+            scene.add_triangles(o3d.core.Tensor(sv.astype(np.float32)), o3d.core.Tensor(np.asarray(sf, dtype=np.uint32)))
+            foot = v[v[:, 1] < v[:, 1].min() + 0.01]
+            rays = np.hstack([foot + [0.0, 0.05, 0.0], np.tile([0.0, -1.0, 0.0], (len(foot), 1))]).astype(np.float32)
+            t = scene.cast_rays(o3d.core.Tensor(rays))["t_hit"].numpy()
+            hit = np.isfinite(t)
+            assert hit.mean() >= 0.5, f"seed {seed}: {o.name} has {hit.mean():.0%} of its foot over {arr.room.objects[j].name}"
+            assert abs((t[hit] - 0.05).min()) < 0.005, f"seed {seed}: {o.name} is {(t[hit] - 0.05).min() * 100:.1f} cm above its support"
+            checked += 1
+    assert checked >= 8  # the two lamps, on their nightstands, in the arrangements that put them there
