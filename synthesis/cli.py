@@ -456,9 +456,8 @@ def arrange_cmd(
     for k in range(seed, seed + count):
         paths = [p if p is None or count == 1 else p.with_name(f"{p.stem}-seed{k}{p.suffix}") for p in (output, image, glb)]
         result = arranger.arrange(target, resolved, seed=k)
-        _write_arrangement(result, target, k, *paths, detail=count == 1)
-        sv = result.summary()["solver"]
-        rows.append((k, paths[0], result, sv))
+        summary = _write_arrangement(result, target, k, *paths, detail=count == 1)
+        rows.append((k, paths[0], result, summary["solver"]))
     if count > 1:
         table = Table("seed", "JSON", "deepest overlap cm", "deepest outside cm", "warnings", "problems", "ms")
         for k, path, result, sv in rows:
@@ -468,9 +467,9 @@ def arrange_cmd(
         out.print(table)
 
 
-def _write_arrangement(result, target, seed: int, output: Path, image, glb, detail: bool = True) -> None:
+def _write_arrangement(result, target, seed: int, output: Path, image, glb, detail: bool = True) -> dict:
     """Write one arrangement's JSON (and PNG, glTF when asked); print its table and warnings (``detail``)
-    or only its warnings, each prefixed by its seed."""
+    or only its warnings, each prefixed by its seed. Returns its ``summary()``."""
     import numpy as np
 
     from .online.export import object_world_mesh, write_glb, write_room_json
@@ -503,6 +502,7 @@ def _write_arrangement(result, target, seed: int, output: Path, image, glb, deta
         err.print(f"wrote {render_room(result.room, image, mesh_source=source, title=f'{target.id} arranged (seed {seed})')}")
     if glb:
         err.print(f"wrote {write_glb(result, glb)}")
+    return summary
 
 
 def main() -> None:

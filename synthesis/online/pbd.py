@@ -52,6 +52,7 @@ from ..learn.walls import inward_normals, nearest_wall
 from ..room import shoelace_area, wrap_angle
 from .collide import cross_penetration, near_boundary, penetration_matrix, room_penetrations
 from .groups import apply_relative
+from .proxy import to_world
 
 __all__ = ["keep_on_top", "TemplateConstraint", "WallConstraint", "SolveReport", "solve", "template_cost", "template_plan_error",
            "orientation_gap", "square_to_walls", "CLEARANCE"]
@@ -472,7 +473,7 @@ def _top_range(size_i, size_j, turn: float = 0.0, base=None) -> tuple:
     c, s = np.cos(turn), np.sin(turn)
     cx, cz, w, d = (0.0, 0.0, float(size_i[0]), float(size_i[2])) if base is None else (float(b) for b in base)
     extent = np.array([abs(c) * w + abs(s) * d, abs(s) * w + abs(c) * d])  # the base box, turned, along j's axes
-    offset = np.array([c * cx + s * cz, -s * cx + c * cz])  # the base's centre from i's, in j's frame
+    offset = to_world([[cx, cz]], (0.0, 0.0), turn)[0]  # the base's centre from i's, in j's frame
     room = np.maximum((np.asarray(size_j, dtype=np.float64)[[0, 2]] - extent) / 2.0, 0.0)
     return -room - offset, room - offset
 

@@ -26,6 +26,8 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
+from .proxy import to_world
+
 __all__ = ["GRID", "BASE_HEIGHT", "base_box", "footprint_samples", "surface_heights", "resting_height"]
 
 #: metres between the grid points sampled inside a footprint
@@ -113,8 +115,6 @@ def resting_height(support, obj, relative, scene=None, obj_scene=None):
     x, z, yaw = (float(a) for a in relative)
     pts = footprint_samples(obj[0])
     under = surface_heights(obj[0], obj[1], pts, scene=obj_scene, from_below=True) - float(np.min(obj[0][:, 1]))
-    c, s = np.cos(yaw), np.sin(yaw)
-    # local (x, z) -> support frame: x' = c x + s z, z' = -s x + c z (the y rotation of synthesis.footprint)
-    moved = np.stack([c * pts[:, 0] + s * pts[:, 1] + x, -s * pts[:, 0] + c * pts[:, 1] + z], axis=1)
+    moved = to_world(pts, (x, z), yaw)  # the object's plan points in the support's frame
     gap = surface_heights(support[0], support[1], moved, scene=scene) - under
     return float(np.nanmax(gap)) if np.isfinite(gap).any() else None
