@@ -38,7 +38,7 @@ import numpy as np
 from .asset import canonical_transform
 from .errors import AssetError, FurnishError
 
-__all__ = ["DEFAULT_UPS", "TURNED_MODELS", "SURE_CONFIDENCE", "wrong_turns", "turned_library", "AXES", "rotation_from_axes", "candidate_rotations", "Pose", "recover_pose", "axes_of_rotation", "pose_is_right"]
+__all__ = ["DEFAULT_UPS", "TURNED_MODELS", "POSE_K", "SURE_CONFIDENCE", "wrong_turns", "turned_library", "AXES", "rotation_from_axes", "candidate_rotations", "Pose", "recover_pose", "axes_of_rotation", "pose_is_right"]
 
 AXES = {
     "x": np.array([1.0, 0.0, 0.0]), "-x": np.array([-1.0, 0.0, 0.0]),
@@ -51,6 +51,8 @@ AXES = {
 DEFAULT_UPS = ("y", "z")
 #: indexed models whose wrong-pose descriptors pose recovery compares against
 TURNED_MODELS = 250
+#: nearest upright (and wrong-pose) known models averaged per candidate pose
+POSE_K = 3
 #: confidence from which a recovered pose counts as sure (see the module docstring)
 SURE_CONFIDENCE = 0.05
 
@@ -110,7 +112,7 @@ class Pose:
                 "distance": round(self.distance, 6), "neighbour": self.neighbour, "method": "index-vote"}
 
 
-def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = 1, exclude=(), ups=DEFAULT_UPS, shortlist: int = 32,
+def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exclude=(), ups=DEFAULT_UPS, shortlist: int = 32,
                  turned_models: int = TURNED_MODELS) -> Pose:
     """Choose the up axis and front of a raw mesh by matching against ``index``.
 
