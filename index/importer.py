@@ -19,10 +19,10 @@ import numpy as np
 
 from .asset import Asset
 from .errors import AssetError, FurnishError
-from .pose import SURE_CONFIDENCE, axes_of_rotation, recover_pose, rotation_from_axes
+from .pose import AXES, DEFAULT_UPS, SURE_CONFIDENCE, axes_of_rotation, recover_pose, rotation_from_axes
 from .store import AddReport, AssetIndex
 
-__all__ = ["import_paths", "posed_asset", "pose_for"]
+__all__ = ["import_paths", "posed_asset", "pose_for", "Y_UP_FILE_TYPES"]
 
 
 def posed_asset(asset: Asset, rotation, pose_info: dict) -> Asset:
@@ -36,18 +36,51 @@ def posed_asset(asset: Asset, rotation, pose_info: dict) -> Asset:
     return replace(asset, mesh=mesh, size=size, extra=extra)
 
 
+#: file types whose up axis their format fixes: glTF 2.0 is +y up by specification
+Y_UP_FILE_TYPES = ("glb", "gltf")
+
+
+def _default_front(up: str) -> str:
+    """The front taken when only ``up`` is known and nothing can vote (an empty index): +z for a
+    y or x up axis, -y for a z up axis (z-up modellers look at a model's front along +y)."""
+    return "-y" if up.lstrip("-") == "z" else "z"
+
+
 def pose_for(index: AssetIndex, asset: Asset, up=None, front=None) -> Asset:
-    """``asset`` turned into the pose given (``up``/``front``) or recovered against ``index``."""
-    if up is not None or front is not None:
-        rot = rotation_from_axes(up or "y", front or "z")
+    """``asset`` turned into the pose given (``up``/``front``) or recovered against ``index``.
+
+    Both given: that pose. One given: the other is recovered among the poses it allows
+    (``up`` alone: its 4 fronts; ``front`` alone: the y and z up axes perpendicular to
+    it). Neither: recovered among y and z up, or among the 4 fronts of +y up for a glTF
+    file (``Y_UP_FILE_TYPES``: the format fixes +y up). ``extra["pose"]["method"]`` says
+    which; an empty index keeps the file's axes (or the given ones).
+    """
+    if up is not None and front is not None:
+        rot = rotation_from_axes(up, front)
         u, f = axes_of_rotation(rot)
         return posed_asset(asset, rot, {"up": u, "front": f, "confidence": 1.0, "method": "given"})
+    for what, axis in (("up", up), ("front", front)):
+        if axis is not None and axis not in AXES:
+            raise AssetError(f"{what}: expected one of {sorted(AXES)}, got {axis!r}")
+    gltf = asset.mesh.file_type in Y_UP_FILE_TYPES and up is None and front is None
+    if up is not None or gltf:
+        ups, fronts, method = ((up or "y"),), None, ("index-vote, up given" if up else "index-vote, glTF is y up")
+    elif front is not None:
+        ups = tuple(u for u in DEFAULT_UPS if abs(float(AXES[u] @ AXES[front])) < 0.5)
+        fronts, method = (front,), "index-vote, front given"
+    else:
+        ups, fronts, method = DEFAULT_UPS, None, "index-vote"
     if len(index) == 0:
-        return posed_asset(asset, np.eye(3), {"up": "y", "front": "z", "confidence": 0.0, "method": "file axes (empty index)"})
+        u = ups[0]
+        f = front or _default_front(u)
+        rot = rotation_from_axes(u, f)
+        return posed_asset(asset, rot, {"up": u, "front": f, "confidence": 0.0, "method": "file axes (empty index)"})
     raw = asset.mesh.load_raw()
     v = np.asarray(raw.vertices, dtype=np.float64) @ np.asarray(asset.mesh.rotation, dtype=np.float64).reshape(3, 3).T
-    pose = recover_pose(index, v, np.asarray(raw.faces), unit=asset.mesh.unit)
-    return posed_asset(asset, np.asarray(pose.rotation).reshape(3, 3), pose.as_dict())
+    pose = recover_pose(index, v, np.asarray(raw.faces), unit=asset.mesh.unit, ups=ups, fronts=fronts)
+    info = pose.as_dict()
+    info["method"] = method
+    return posed_asset(asset, np.asarray(pose.rotation).reshape(3, 3), info)
 
 
 def import_paths(paths, index_path=None, category=None, name=None, unit="auto", up=None, front=None, log=print, index=None) -> AddReport:
@@ -97,7 +130,7 @@ def import_paths(paths, index_path=None, category=None, name=None, unit="auto", 
                     continue
                 p = assets[-1].extra["pose"]
                 line = f"{asset.id}: up {p['up']}, front {p['front']} (confidence {p['confidence']:.2f}, {p.get('method')})"
-                if p.get("method") == "index-vote" and not p.get("sure", True):
+                if p.get("method", "").startswith("index-vote") and not p.get("sure", True):
                     line += (f"; UNSURE (below {SURE_CONFIDENCE}): check it with 'furnish similar \"{asset.id}\" --image "
                              "sheet.png' and add it again with --up/--front if it is wrong")
                 log(line)

@@ -15,13 +15,17 @@ known). Poses that leave the mesh geometrically unchanged (a round table
 turned a quarter) are not counted as rivals, so symmetric models are not
 reported as unsure just because they are symmetric.
 
-How far to trust it (measured on 100 held-out catalogue furniture models
-turned at random, y or z up, against a 160-model index: 74 of 100 right
-overall): a pose with ``confidence >= SURE_CONFIDENCE`` (0.05) was right for
-51 of 53 models (96 %), one below it for 23 of 47 (49 %); against the whole
-912-model catalogue index (``benchmarks/pose_recovery.py``, judged by
-:func:`pose_is_right`): 77 of 100 right, the up axis 92 of 100, sure poses
-93 % right. :attr:`Pose.sure`
+How far to trust it (``benchmarks/pose_recovery.py``: 100 held-out catalogue
+furniture models turned at random, y or z up, against the whole 912-model
+catalogue index, judged by :func:`pose_is_right`): 77 of 100 right, the up
+axis 94 of 100; a pose with ``confidence >= SURE_CONFIDENCE`` (0.05) was
+right for 41 of 43 models (95 %), one below it for 36 of 57 (63 %).
+Averaging the ``POSE_K`` = 3 nearest known models per pose instead of the
+nearest one was right at least as often in each of 19 paired library draws
+of 160 to 912 models (scratch, cached descriptors of all catalogue models in
+every pose: 0.66 -> 0.69 at 160 models, 0.74 -> 0.78 at 912), and took the
+unseen-model benchmark's pieces from 76 to 88 % right.
+:attr:`Pose.sure`
 says which side a pose is on; ``furnish add`` reports the unsure ones and
 how to override them.
 
@@ -113,7 +117,7 @@ class Pose:
 
 
 def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exclude=(), ups=DEFAULT_UPS, shortlist: int = 32,
-                 turned_models: int = TURNED_MODELS) -> Pose:
+                 turned_models: int = TURNED_MODELS, fronts=None) -> Pose:
     """Choose the up axis and front of a raw mesh by matching against ``index``.
 
     For each candidate pose the mesh is turned, described, and its ``k``
@@ -143,7 +147,11 @@ def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exc
         Asset ids not to vote (for held-out tests).
     ups : tuple of str
         File axes considered as up: by default ``("y", "z")``, the two
-        conventions meshes come in; ``AXES`` tries all six (24 poses).
+        conventions meshes come in; ``AXES`` tries all six (24 poses); one
+        axis (the user's ``--up``, a glTF file's ``y``) leaves its 4 fronts.
+    fronts : tuple of str, optional
+        File axes considered as the front (default: every axis perpendicular
+        to the up axis).
     shortlist : int
         Neighbours per pose fetched from faiss before re-ranking.
     turned_models : int
@@ -152,11 +160,13 @@ def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exc
     """
     if len(index) == 0:
         raise AssetError("cannot recover a pose against an empty index; pass up and front explicitly")
-    unknown = [u for u in ups if u not in AXES]
+    unknown = [u for u in tuple(ups) + tuple(fronts or ()) if u not in AXES]
     if unknown:
-        raise AssetError(f"ups: unknown axis names {unknown}; expected some of {sorted(AXES)}")
+        raise AssetError(f"ups/fronts: unknown axis names {unknown}; expected some of {sorted(AXES)}")
     exclude = set(exclude)
-    cands = [c for c in candidate_rotations() if c[0] in ups]
+    cands = [c for c in candidate_rotations() if c[0] in ups and (fronts is None or c[1] in fronts)]
+    if not cands:
+        raise AssetError(f"no pose has its up axis among {list(ups)} and its front among {list(fronts)}")
     descs, shapes = [], []
     for up, front, rot in cands:
         v, f = canonical_transform(vertices, faces, rotation=rot, unit=unit)

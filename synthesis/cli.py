@@ -208,8 +208,8 @@ def add_cmd(
     category: Optional[str] = typer.Option(None, help="Category for every added model."),
     name: Optional[str] = typer.Option(None, help="Name (single file only)."),
     unit: str = typer.Option("auto", help="m, cm, mm, in, a number of metres per unit, or auto."),
-    up: Optional[str] = typer.Option(None, help="Up axis of the files: x, y, z, -x, -y, -z (default: found by matching)."),
-    front: Optional[str] = typer.Option(None, help="Front axis of the files (default: found by matching)."),
+    up: Optional[str] = typer.Option(None, help="Up axis of the files: x, y, z, -x, -y, -z (default: found by matching, y or z; +y for glTF files, as their format says). Given alone, the front is still found by matching."),
+    front: Optional[str] = typer.Option(None, help="Front axis of the files (default: found by matching). Given alone, the up axis is found among y and z."),
     index_path: Optional[Path] = typer.Option(None, "--index", help="Index folder."),
 ):
     """Add furniture models to the index."""

@@ -639,7 +639,7 @@ def pose_warnings(items) -> list:
     out = []
     for it in items:
         p = it.extra.get("pose") or {}
-        if p.get("method") == "index-vote" and not p.get("sure", True):
+        if str(p.get("method", "")).startswith("index-vote") and not p.get("sure", True):
             out.append(f"{it.spec}: its pose was recovered with low confidence (up {p.get('up')}, front {p.get('front')}, "
                        f"confidence {p.get('confidence', 0.0):.2f}): check the render; if it is wrong, add the file with "
                        f"'furnish add --up AXIS --front AXIS' and arrange its id")

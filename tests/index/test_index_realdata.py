@@ -55,9 +55,11 @@ def test_pose_recovered_for_turned_models(library):
     """Held-out models turned by random quarter turns (and y/z swaps) come back
     to their canonical pose (symmetric turns count as right).
 
-    The issue's target is 90 %; measured here: 29 of 40 overall (see the
-    README), so this guards the measured level, not the target; the poses
-    reported as sure (20 of these 40) are right 95 % of the time."""
+    The issue's target is 90 %; measured here: 27 of 40 overall (29 with
+    the nearest model alone instead of the 3 nearest, which is the better
+    choice on larger draws: see the README), so this guards the measured
+    level, not the target; the poses reported as sure (19 of these 40) are
+    right 18 times."""
     idx, held = library
     rng = np.random.default_rng(11)
     cands = [c for c in candidate_rotations() if c[0] in ("y", "z")]

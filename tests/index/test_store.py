@@ -315,3 +315,40 @@ def test_query_by_an_indexed_file_leaves_it_out(tmp_path, assets):
     other.parent.mkdir()
     trimesh.creation.box(extents=[2, 0.1, 1.05]).export(other)
     assert "test#slab" in [m.asset_id for m in idx.similar(other, k=3)]
+
+
+def test_pose_with_one_axis_given_or_fixed_by_the_format(tmp_path, assets):
+    """``pose_for``: one given axis leaves the other to the vote; glTF files are y up by their format."""
+    from index.errors import AssetError
+    from index.importer import pose_for
+    from index.meshfiles import assets_from_path
+
+    idx = AssetIndex.open(tmp_path / "idx", describer=BoxDescriber())
+    idx.add(assets)
+    lying = trimesh.creation.box(extents=[0.1, 0.1, 2.0])  # a pole stored z up
+    for suffix in ("obj", "glb"):
+        lying.export(tmp_path / f"pole_zup.{suffix}")
+    obj = assets_from_path(tmp_path / "pole_zup.obj", unit="m").assets[0]
+    glb = assets_from_path(tmp_path / "pole_zup.glb", unit="m").assets[0]
+    # the vote stands the OBJ up on its z axis; a glTF file keeps +y up, only its front is voted
+    voted = pose_for(idx, obj)
+    assert voted.extra["pose"]["up"] == "z" and voted.extra["pose"]["method"] == "index-vote"
+    assert np.isclose(voted.size[1], 2.0)
+    kept = pose_for(idx, glb)
+    assert kept.extra["pose"]["up"] == "y" and "glTF" in kept.extra["pose"]["method"]
+    assert np.isclose(kept.size[1], 0.1)
+    assert pose_for(idx, glb, up="z").extra["pose"]["up"] == "z"  # the user's word beats the format's
+    # --up alone: the front is voted among the 4 about it (a z up with the old default front z failed)
+    got = pose_for(idx, obj, up="z").extra["pose"]
+    assert got["up"] == "z" and got["front"] in ("x", "-x", "y", "-y") and got["method"] == "index-vote, up given"
+    # --front alone: the up axis among y and z that are perpendicular to it
+    got = pose_for(idx, obj, front="x").extra["pose"]
+    assert (got["up"], got["front"]) == ("z", "x") and got["method"] == "index-vote, front given"
+    got = pose_for(idx, obj, front="z").extra["pose"]  # only y up is left: no choice, so sure
+    assert (got["up"], got["front"]) == ("y", "z") and got["confidence"] == 1.0
+    # an empty index keeps the given axis, with a perpendicular front
+    empty = AssetIndex.open(tmp_path / "empty", describer=BoxDescriber())
+    got = pose_for(empty, obj, up="z").extra["pose"]
+    assert (got["up"], got["front"], got["confidence"]) == ("z", "-y", 0.0)
+    with pytest.raises(AssetError, match="up: expected one of"):
+        pose_for(idx, obj, up="w")
