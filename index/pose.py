@@ -142,7 +142,8 @@ def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exc
     unit : float
         Metres per file unit.
     k : int
-        Nearest known models averaged per pose.
+        Nearest known models averaged per pose, upright and wrong-pose alike
+        (``POSE_K``; see the module docstring for why 3).
     exclude : iterable of str
         Asset ids not to vote (for held-out tests).
     ups : tuple of str
