@@ -54,9 +54,13 @@ def contact_sheet(index, query, matches, path, cols: int = 4) -> Path:
     Parameters
     ----------
     index : AssetIndex
-    query : asset id, mesh path or trimesh.Trimesh
+    query : asset id, mesh path, Asset or trimesh.Trimesh
+        A mesh path is shown in the pose the index finds for it; an
+        :class:`~index.asset.Asset` (``index.posed_query_asset(...)``) as it is.
     matches : list of Match
     """
+    from .asset import Asset
+
     import matplotlib
 
     matplotlib.use("Agg")
@@ -66,10 +70,10 @@ def contact_sheet(index, query, matches, path, cols: int = 4) -> Path:
     panels = []
     if isinstance(query, trimesh.Trimesh):
         panels.append((query, "query"))
-    elif isinstance(query, (str, Path)) and Path(query).exists():
-        asset = index.posed_query_asset(query)
+    elif isinstance(query, Asset) or (isinstance(query, (str, Path)) and Path(query).exists()):
+        asset = query if isinstance(query, Asset) else index.posed_query_asset(query)
         pose = asset.extra.get("pose", {})
-        panels.append((asset.load_mesh(), f"query: {Path(query).name}\nup {pose.get('up')}, front {pose.get('front')}"))
+        panels.append((asset.load_mesh(), f"query: {Path(asset.mesh.path).name}\nup {pose.get('up')}, front {pose.get('front')}"))
     else:
         panels.append((index.get(str(query)).load_mesh(), f"query: {query}"))
     for m in matches:

@@ -479,8 +479,8 @@ class AssetIndex:
                 raise KeyError(f"{query!r} is neither an asset id in the index at {self.path} nor an existing mesh file")
             rec = self.catalogue.record(query)
             return vec, np.array([rec["width"], rec["height"], rec["depth"]]), query
-        if isinstance(query, (str, Path)):
-            asset = self.posed_query_asset(query)
+        if isinstance(query, (str, Path, Asset)):
+            asset = query if isinstance(query, Asset) else self.posed_query_asset(query)
             sha = mesh_content_sha(asset)
             # a file already indexed in the same pose is that asset: left out of its own results
             own = self.catalogue.id_of_sha(sha) if sha else None
@@ -488,12 +488,13 @@ class AssetIndex:
         if isinstance(query, trimesh.Trimesh):
             size = query.extents if len(query.vertices) else None
             return self.descriptor(query), size, None
-        raise TypeError(f"query must be an asset id, a mesh file path or a trimesh.Trimesh, got {type(query).__name__}")
+        raise TypeError(f"query must be an asset id, a mesh file path, an Asset or a trimesh.Trimesh, got {type(query).__name__}")
 
     def posed_query_asset(self, path, up=None, front=None) -> Asset:
         """A mesh file as an :class:`Asset` in the pose this index recognises
-        (see :mod:`index.importer`): the file's own axes when ``up``/``front``
-        are given or the index is empty, else the recovered pose."""
+        (:func:`index.importer.pose_for`): the given ``up``/``front`` (one of
+        them given: the other recovered), else the recovered pose; the
+        file's own axes (or the given one) when the index is empty."""
         from .importer import pose_for
         from .meshfiles import assets_from_path
 
@@ -508,10 +509,12 @@ class AssetIndex:
 
         Parameters
         ----------
-        query : str, Path or trimesh.Trimesh
+        query : str, Path, Asset or trimesh.Trimesh
             An asset id in the index (excluded from its own results), a mesh
             file (excluded too when the index holds it in the pose recovered
-            for the query), or a mesh in the canonical frame.
+            for the query), an :class:`Asset` already posed (a file in given
+            axes: ``posed_query_asset(path, up=..., front=...)``; excluded the
+            same way), or a mesh in the canonical frame.
         k : int
         category : str, optional
             Keep only matches whose category or label equals this.

@@ -231,13 +231,30 @@ def similar_cmd(
     json_out: bool = typer.Option(False, "--json"),
     image: Optional[Path] = typer.Option(None, help="Write a contact sheet PNG of the query and its matches."),
     index_path: Optional[Path] = typer.Option(None, "--index", help="Index folder."),
+    up: Optional[str] = typer.Option(None, help="A mesh file's up axis (x, y, z, -x, -y, -z; default: found by matching, as furnish add)."),
+    front: Optional[str] = typer.Option(None, help="A mesh file's front axis (default: found by matching)."),
 ):
-    """The most similar indexed models, best first, with calibrated scores in [0, 1]."""
+    """The most similar indexed models, best first, with calibrated scores in [0, 1].
+
+    A mesh file is compared in the pose the index finds for it (or --up/--front), said on stderr."""
+    from index.errors import FurnishError
     from index.store import AssetIndex
 
     idx = AssetIndex.open(index_path)
+    asked = query
+    if query not in idx and Path(query).exists():
+        try:
+            asked = idx.posed_query_asset(Path(query), up=up, front=front)
+        except FurnishError as exc:
+            raise typer.BadParameter(str(exc), param_hint="QUERY/--up/--front") from None
+        p = asked.extra.get("pose", {})
+        sure = "" if "sure" not in p else (", sure" if p["sure"] else ", UNSURE: pass --up/--front if the sheet shows it wrong")
+        err.print(f"query pose: up {p.get('up')}, front {p.get('front')} ({p.get('method')}, confidence "
+                  f"{p.get('confidence', 0.0):.2f}{sure})", highlight=False, markup=False)
+    elif up is not None or front is not None:
+        raise typer.BadParameter("--up/--front apply to a mesh file, not to an indexed asset id", param_hint="--up/--front")
     try:
-        matches = idx.similar(query, k=k, category=category, size_ratio=size_ratio)
+        matches = idx.similar(asked, k=k, category=category, size_ratio=size_ratio)
     except KeyError as exc:
         raise typer.BadParameter(str(exc.args[0]), param_hint="QUERY") from None
     if json_out:
@@ -253,7 +270,7 @@ def similar_cmd(
     if image is not None:
         from index.contact_sheet import contact_sheet
 
-        contact_sheet(idx, query, matches, image)
+        contact_sheet(idx, asked, matches, image)
         err.print(f"wrote {image}")
 
 
