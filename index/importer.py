@@ -19,10 +19,10 @@ import numpy as np
 
 from .asset import Asset
 from .errors import AssetError, FurnishError
-from .pose import AXES, DEFAULT_UPS, SURE_CONFIDENCE, axes_of_rotation, recover_pose, rotation_from_axes
+from .pose import AXES, DEFAULT_UPS, SURE_CONFIDENCE, axes_of_rotation, recover_pose, rotation_from_axes, voted_unsure
 from .store import AddReport, AssetIndex
 
-__all__ = ["import_paths", "posed_asset", "pose_for", "Y_UP_FILE_TYPES"]
+__all__ = ["import_paths", "posed_asset", "pose_for", "pose_line", "Y_UP_FILE_TYPES"]
 
 
 def posed_asset(asset: Asset, rotation, pose_info: dict) -> Asset:
@@ -83,6 +83,11 @@ def pose_for(index: AssetIndex, asset: Asset, up=None, front=None) -> Asset:
     return posed_asset(asset, np.asarray(pose.rotation).reshape(3, 3), info)
 
 
+def pose_line(info: dict) -> str:
+    """A recorded pose (``extra["pose"]``) in words: ``up z, front -x (confidence 0.44, index-vote)``."""
+    return f"up {info.get('up')}, front {info.get('front')} (confidence {info.get('confidence', 0.0):.2f}, {info.get('method')})"
+
+
 def import_paths(paths, index_path=None, category=None, name=None, unit="auto", up=None, front=None, log=print, index=None) -> AddReport:
     """Add the models found at ``paths`` to the index; returns an :class:`AddReport`.
 
@@ -128,9 +133,8 @@ def import_paths(paths, index_path=None, category=None, name=None, unit="auto", 
                 except FurnishError as exc:
                     report.failed.append((asset.id, str(exc)))
                     continue
-                p = assets[-1].extra["pose"]
-                line = f"{asset.id}: up {p['up']}, front {p['front']} (confidence {p['confidence']:.2f}, {p.get('method')})"
-                if p.get("method", "").startswith("index-vote") and not p.get("sure", True):
+                line = f"{asset.id}: {pose_line(assets[-1].extra['pose'])}"
+                if voted_unsure(assets[-1].extra["pose"]):
                     line += (f"; UNSURE (below {SURE_CONFIDENCE}): check it with 'furnish similar \"{asset.id}\" --image "
                              "sheet.png' and add it again with --up/--front if it is wrong")
                 log(line)

@@ -42,7 +42,7 @@ import numpy as np
 from .asset import canonical_transform
 from .errors import AssetError, FurnishError
 
-__all__ = ["DEFAULT_UPS", "TURNED_MODELS", "POSE_K", "SURE_CONFIDENCE", "wrong_turns", "turned_library", "AXES", "rotation_from_axes", "candidate_rotations", "Pose", "recover_pose", "axes_of_rotation", "pose_is_right"]
+__all__ = ["DEFAULT_UPS", "TURNED_MODELS", "POSE_K", "SURE_CONFIDENCE", "wrong_turns", "turned_library", "AXES", "rotation_from_axes", "candidate_rotations", "Pose", "recover_pose", "voted_unsure", "axes_of_rotation", "pose_is_right"]
 
 AXES = {
     "x": np.array([1.0, 0.0, 0.0]), "-x": np.array([-1.0, 0.0, 0.0]),
@@ -114,6 +114,12 @@ class Pose:
     def as_dict(self) -> dict:
         return {"up": self.up, "front": self.front, "confidence": round(self.confidence, 4), "sure": self.sure,
                 "distance": round(self.distance, 6), "neighbour": self.neighbour, "method": "index-vote"}
+
+
+def voted_unsure(info: dict) -> bool:
+    """Whether a recorded pose (an asset's ``extra["pose"]``) was chosen by the index's vote
+    (``method`` "index-vote", with or without a given axis) and is not sure."""
+    return str(info.get("method", "")).startswith("index-vote") and not info.get("sure", True)
 
 
 def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exclude=(), ups=DEFAULT_UPS, shortlist: int = 32,

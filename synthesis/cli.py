@@ -238,6 +238,8 @@ def similar_cmd(
 
     A mesh file is compared in the pose the index finds for it (or --up/--front), said on stderr."""
     from index.errors import FurnishError
+    from index.importer import pose_line
+    from index.pose import voted_unsure
     from index.store import AssetIndex
 
     idx = AssetIndex.open(index_path)
@@ -248,9 +250,8 @@ def similar_cmd(
         except FurnishError as exc:
             raise typer.BadParameter(str(exc), param_hint="QUERY/--up/--front") from None
         p = asked.extra.get("pose", {})
-        sure = "" if "sure" not in p else (", sure" if p["sure"] else ", UNSURE: pass --up/--front if the sheet shows it wrong")
-        err.print(f"query pose: up {p.get('up')}, front {p.get('front')} ({p.get('method')}, confidence "
-                  f"{p.get('confidence', 0.0):.2f}{sure})", highlight=False, markup=False)
+        hint = "; UNSURE: check it with --image and pass --up/--front if it is wrong" if voted_unsure(p) else ""
+        err.print(f"query pose: {pose_line(p)}{hint}", highlight=False, markup=False)
     elif up is not None or front is not None:
         raise typer.BadParameter("--up/--front apply to a mesh file, not to an indexed asset id", param_hint="--up/--front")
     try:

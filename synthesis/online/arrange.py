@@ -37,6 +37,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from index.pose import voted_unsure
+
 from ..errors import SynthesisError
 from ..learn.graph import relative_transform
 from ..learn.priors import SUPPORT_HEIGHT, puts_on_top, uniform_in_polygon
@@ -639,7 +641,7 @@ def pose_warnings(items) -> list:
     out = []
     for it in items:
         p = it.extra.get("pose") or {}
-        if str(p.get("method", "")).startswith("index-vote") and not p.get("sure", True):
+        if voted_unsure(p):
             out.append(f"{it.spec}: its pose was recovered with low confidence (up {p.get('up')}, front {p.get('front')}, "
                        f"confidence {p.get('confidence', 0.0):.2f}): check the render; if it is wrong, add the file with "
                        f"'furnish add --up AXIS --front AXIS' and arrange its id")

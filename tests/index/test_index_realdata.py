@@ -151,7 +151,7 @@ def test_cli_similar_json_and_image(library, tmp_path):
     # a file in given axes: compared in that pose (the mesh was written canonical, y up, front z), said on stderr
     res = runner.invoke(app, ["similar", str(mesh_file), "--up", "y", "--front", "z", "-k", "3", "--json", "--index", str(idx.path)])
     assert res.exit_code == 0, res.output
-    assert "query pose: up y, front z (given" in res.stderr
+    assert "query pose: up y, front z (confidence 1.00, given)" in res.stderr
     assert [m["asset_id"] for m in json.loads(res.stdout)] == [m.asset_id for m in idx.similar(held[2].load_mesh(), k=3)]
     res = runner.invoke(app, ["similar", str(mesh_file), "--up", "q", "--index", str(idx.path)])
     assert res.exit_code != 0 and "up: expected one of" in res.output
