@@ -46,6 +46,15 @@ def _default_front(up: str) -> str:
     return "-y" if up.lstrip("-") == "z" else "z"
 
 
+def _check_axes(up, front) -> None:
+    """Raise :class:`AssetError` for an unknown axis name, or ``up`` and ``front`` not perpendicular."""
+    for what, axis in (("up", up), ("front", front)):
+        if axis is not None and axis not in AXES:
+            raise AssetError(f"{what}: expected one of {sorted(AXES)}, got {axis!r}")
+    if up is not None and front is not None:
+        rotation_from_axes(up, front)
+
+
 def pose_for(index: AssetIndex, asset: Asset, up=None, front=None) -> Asset:
     """``asset`` turned into the pose given (``up``/``front``) or recovered against ``index``.
 
@@ -55,13 +64,11 @@ def pose_for(index: AssetIndex, asset: Asset, up=None, front=None) -> Asset:
     file (``Y_UP_FILE_TYPES``: the format fixes +y up). ``extra["pose"]["method"]`` says
     which; an empty index keeps the file's axes (or the given ones).
     """
+    _check_axes(up, front)
     if up is not None and front is not None:
         rot = rotation_from_axes(up, front)
         u, f = axes_of_rotation(rot)
         return posed_asset(asset, rot, {"up": u, "front": f, "confidence": 1.0, "method": "given"})
-    for what, axis in (("up", up), ("front", front)):
-        if axis is not None and axis not in AXES:
-            raise AssetError(f"{what}: expected one of {sorted(AXES)}, got {axis!r}")
     gltf = asset.mesh.file_type in Y_UP_FILE_TYPES and up is None and front is None
     if up is not None or gltf:
         ups, fronts, method = ((up or "y"),), None, ("index-vote, up given" if up else "index-vote, glTF is y up")
@@ -107,6 +114,7 @@ def import_paths(paths, index_path=None, category=None, name=None, unit="auto", 
     from .meshfiles import assets_from_path
     from .sh3d_catalog import read_catalog
 
+    _check_axes(up, front)  # once, before any file: not the same failure for each of a folder's files
     if index is None:  # not "index or ...": an empty index is falsy (len 0) and must still be used
         index = AssetIndex.open(index_path)
     report = AddReport()

@@ -352,3 +352,20 @@ def test_pose_with_one_axis_given_or_fixed_by_the_format(tmp_path, assets):
     assert (got["up"], got["front"], got["confidence"]) == ("z", "-y", 0.0)
     with pytest.raises(AssetError, match="up: expected one of"):
         pose_for(idx, obj, up="w")
+
+
+def test_bad_axes_refused_once_before_any_file(tmp_path, assets):
+    """import_paths checks --up/--front before reading files: one clear error, the index untouched."""
+    from index.errors import AssetError
+    from index.importer import import_paths
+
+    idx = AssetIndex.open(tmp_path / "idx", describer=BoxDescriber())
+    idx.add(assets)
+    folder = tmp_path / "new"
+    folder.mkdir()
+    for i in range(3):
+        trimesh.creation.box(extents=[0.2 + i, 0.3, 0.4]).export(folder / f"b{i}.obj")
+    for up, front, msg in (("z", "z", "perpendicular"), ("up", None, "up: expected one of"), (None, "+x", "front: expected one of")):
+        with pytest.raises(AssetError, match=msg):
+            import_paths([folder], index=idx, up=up, front=front, log=lambda m: None)
+    assert len(idx) == len(assets)
