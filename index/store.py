@@ -115,6 +115,7 @@ class AssetIndex:
         spec = self.catalogue.get_meta("descriptor")
         #: descriptor version the stored vectors were computed with, when it is not the describer's (see :meth:`upgrade`)
         self.stale_version = None
+        self._turned_memo = None  # index.pose.turned_library's last answer, keyed by the catalogue generation
         if spec is None:
             with self._lock, self.catalogue.transaction():
                 self.catalogue.set_meta("descriptor", {"version": describer.version, "dim": int(describer.dim)})

@@ -84,6 +84,30 @@ def test_pose_recovered_for_turned_models(library):
 
 
 @pytest.mark.realdata
+def test_turned_library_read_once_per_generation(library, monkeypatch):
+    """The wrong-pose library is decoded once per catalogue generation, not at every pose recovery."""
+    from index.pose import turned_library
+
+    idx, _ = library
+    rots = [c[2] for c in candidate_rotations() if c[0] in ("y", "z")]
+    first, owners = turned_library(idx, rots, max_models=20)
+    calls = []
+    real = idx.catalogue.turned
+    monkeypatch.setattr(idx.catalogue, "turned", lambda *a, **k: calls.append(1) or real(*a, **k))
+    again, owners2 = turned_library(idx, rots, max_models=20)
+    assert calls == [] and np.array_equal(first, again) and list(owners) == list(owners2)
+    assert first.dtype == np.float64 and len(first) > 0
+    turned_library(idx, rots, max_models=30)  # another sample size: read again
+    assert calls == [1]
+    gen = idx.catalogue.get_meta("generation")
+    with idx._lock, idx.catalogue.transaction():
+        idx.catalogue.bump_generation()  # what every add or remove does
+    assert idx.catalogue.get_meta("generation") != gen
+    turned_library(idx, rots, max_models=30)
+    assert calls == [1, 1]
+
+
+@pytest.mark.realdata
 def test_add_new_files_with_pose_and_unit(library, tmp_path):
     idx, held = library
     asset = held[0]
