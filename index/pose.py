@@ -237,7 +237,8 @@ def turned_library(index, rotations, max_models: int = TURNED_MODELS, seed: int 
     keeps the last library it returned (float32, which holds the stored
     half-precision values exactly) until the catalogue's generation changes,
     so a process posing many files reads and decodes it once (0.5 s of a
-    0.8 s pose recovery on the 912-model index).
+    0.8 s pose recovery on the 912-model index; it holds about 115 MB for
+    the default 250 models of 6,067-d descriptors in 19 turns).
 
     Returns
     -------
