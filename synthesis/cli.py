@@ -244,7 +244,7 @@ def similar_cmd(
 
     idx = AssetIndex.open(index_path)
     asked = query
-    if query not in idx and Path(query).exists():
+    if Path(query).exists():  # a file first, as AssetIndex.similar reads its query
         try:
             asked = idx.posed_query_asset(Path(query), up=up, front=front)
         except FurnishError as exc:
