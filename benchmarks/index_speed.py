@@ -5,11 +5,14 @@ ms per mesh, the descriptor of the default index). Index sizes beyond the
 920 real models use synthetic entries: clustered random descriptors of
 ``--dim`` dimensions written straight into a catalogue (as ``furnish index
 build`` would after describing), then the derived state (whitening, the
-calibration, faiss) is built and queried by asset id:
+calibration, faiss, in both spaces: the whitened shape space and the blended
+space, with 31 class labels) and queried by asset id, in each space:
 
 * ``faiss ms``: the faiss search alone (one query vector, k = 10);
 * ``similar ms``: :meth:`AssetIndex.similar` end to end (vector lookup in
   SQLite, projection, faiss, the catalogue rows of the 10 matches).
+
+``build s`` is the whole derived state (both spaces).
 
 Writes ``benchmarks/results/index_speed.json`` and prints a table.
 """
@@ -47,6 +50,9 @@ class SyntheticDescriber:
 
     def make_projection(self):
         return self._real.make_projection()
+
+    def make_blend(self):
+        return self._real.make_blend()
 
     def make_calibration(self):
         return self._real.make_calibration()
@@ -96,34 +102,45 @@ def synthetic_index(path: Path, n: int, dim: int, seed: int):
     return idx, insert_s, build_s
 
 
-def query_times(idx, n_queries: int, seed: int) -> dict:
+def _space(idx, space: str):
+    """(projection of descriptors (n, d) -> float32, faiss index) of one space."""
+    if space == "blend":
+        return (lambda v: np.ascontiguousarray(idx._blend.transform(v), dtype=np.float32)), idx._blend_faiss
+    return idx._project, idx._faiss
+
+
+def query_times(idx, n_queries: int, seed: int, space: str = "shape") -> dict:
     rng = np.random.default_rng(seed)
     n = len(idx)
     ids = [f"synthetic#{i}" for i in rng.choice(n, n_queries, replace=False)]
-    idx.similar(ids[0], k=10)  # warm up
+    idx.similar(ids[0], k=10, space=space)  # warm up
+    project, index = _space(idx, space)
     faiss_ms, similar_ms = [], []
     for aid in ids:
-        x = idx._project(idx.catalogue.vector(aid)[None])
+        x = project(idx.catalogue.vector(aid)[None])
         t = time.perf_counter()
-        idx._faiss.search(x, 11)
+        index.search(x, 11)
         faiss_ms.append((time.perf_counter() - t) * 1000)
         t = time.perf_counter()
-        got = idx.similar(aid, k=10)
+        got = idx.similar(aid, k=10, space=space)
         similar_ms.append((time.perf_counter() - t) * 1000)
-        assert len(got) == 10
+        assert len(got) == 10 and got[0].space == space
     return {"faiss_median_ms": float(np.median(faiss_ms)), "faiss_p90_ms": float(np.percentile(faiss_ms, 90)),
             "similar_median_ms": float(np.median(similar_ms)), "similar_p90_ms": float(np.percentile(similar_ms, 90))}
 
 
-def recall_at_10(idx, n_queries: int, seed: int) -> float:
+def recall_at_10(idx, n_queries: int, seed: int, space: str = "shape") -> float:
     """Share of the exact top 10 (brute force in the projected space) that faiss returns."""
-    if len(idx) <= 20_000:
+    from index.store import IVF_THRESHOLD
+
+    if len(idx) <= IVF_THRESHOLD:
         return 1.0
     rows, vecs = idx.catalogue.vectors()
-    x = idx._project(vecs)
+    project, index = _space(idx, space)
+    x = project(vecs)
     rng = np.random.default_rng(seed)
     q = rng.choice(len(x), n_queries, replace=False)
-    _, got = idx._faiss.search(x[q], 10)
+    _, got = index.search(x[q], 10)
     hits = 0
     for qi, g in zip(q, got):
         d = ((x - x[qi]) ** 2).sum(1)
@@ -148,17 +165,22 @@ def main(argv=None) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         for n in args.sizes:
             idx, insert_s, build_s = synthetic_index(Path(tmp) / f"idx{n}", n, args.dim, args.seed)
-            q = query_times(idx, min(args.queries, n), args.seed)
-            rec = {"entries": n, "faiss": idx.faiss_type(),
-                   "insert_s": insert_s, "build_s": build_s, "recall_at_10": recall_at_10(idx, 50, args.seed), **q}
+            assert idx.default_space() == "blend", idx.blend_missing
+            rec = {"entries": n, "faiss": idx.faiss_type(), "insert_s": insert_s, "build_s": build_s, "spaces": {}}
+            for space in ("shape", "blend"):
+                q = query_times(idx, min(args.queries, n), args.seed, space)
+                rec["spaces"][space] = {"dim": int(_space(idx, space)[1].d), "recall_at_10": recall_at_10(idx, 50, args.seed, space), **q}
+                r = rec["spaces"][space]
+                rows.append([n, space, r["dim"], rec["faiss"], insert_s, build_s, q["faiss_median_ms"], q["faiss_p90_ms"],
+                             q["similar_median_ms"], q["similar_p90_ms"], r["recall_at_10"]])
             result["sizes"][str(n)] = rec
-            rows.append([n, rec["faiss"], insert_s, build_s, q["faiss_median_ms"], q["faiss_p90_ms"], q["similar_median_ms"], q["similar_p90_ms"], rec["recall_at_10"]])
             idx.close()
     result["runtime_s"] = time.perf_counter() - started
     write_json(args.out, result)
     ex = result["extraction"]
     print(f"descriptor extraction after loading: median {ex['median_ms']:.1f} ms, p90 {ex['p90_ms']:.1f} ms over {ex['meshes']} catalogue meshes")
-    print(format_table(["entries", "faiss index", "insert s", "build s", "faiss ms", "faiss p90", "similar ms", "similar p90", "recall@10"], rows, "{:.2f}"))
+    print(format_table(["entries", "space", "dim", "faiss index", "insert s", "build s", "faiss ms", "faiss p90", "similar ms",
+                        "similar p90", "recall@10"], rows, "{:.2f}"))
     print(f"wrote {args.out}")
     return result
 

@@ -20,6 +20,14 @@ of the space it searches:
   tier (recall in the first ``C - 1`` results, ``C`` the class size), second
   tier (recall in the first ``2 (C - 1)``), mean average precision (mAP),
   overall and per class;
+- ``best`` in the **blended space** the index searches by default
+  (:class:`shapesim.BlendedProjection` as ``index.describer`` makes it: the
+  whitened axes beside discriminant axes fitted on name-rule class labels),
+  fitted, for each of 4 stratified folds of the labelled set, on the default
+  index's 912 catalogue models less that fold's models (what an index of the
+  other models would hold), the fold's models then querying the whole set.
+  Needs the default index (``make demo`` builds it); without it the row is
+  left out and the table says so;
 - the same with the **query's own library left out** of the results (models
   from another library only; queries whose class has no member elsewhere are
   skipped and counted);
@@ -218,6 +226,54 @@ def cross_validated_rankings(X, fit_labels, strata, folds: int = FOLDS, seed: in
     return I, int(Z.shape[1])
 
 
+def blend_rankings(X, ids, strata, folds: int = FOLDS, seed: int = 0):
+    """Rankings ``I`` ``(n, n)`` in the index's blended space, each fold fitted without its models.
+
+    The default index (:func:`index.store.default_index_path`) gives the
+    library: its descriptors and name-rule labels. For each fold of the
+    labelled models ``ids`` (stratified by ``strata``, the benchmark labels, as
+    :func:`cross_validated_rankings`), the describer's
+    :class:`shapesim.BlendedProjection` is fitted on the index's models less
+    the fold's, the labelled set ``X`` is projected and the fold's models query
+    all of it (faiss exact L2). Returns ``(I, dim, library size, reason)``;
+    ``I`` is None with the reason when there is no usable default index.
+    """
+    import faiss
+
+    from index.describer import default_describer
+    from index.store import AssetIndex, default_index_path
+
+    path = default_index_path()
+    if not (path / "catalogue.sqlite").is_file():
+        return None, 0, 0, f"no default index at {path} (make demo builds it)"
+    describer = default_describer()
+    with AssetIndex.open(path, describer=describer, stale_ok=True) as idx:
+        if idx.stale_version is not None:
+            return None, 0, 0, f"the default index at {path} holds descriptors {idx.stale_version!r}; run furnish index upgrade"
+        rows, vecs = idx.catalogue.vectors()
+        by_row = {r["row"]: r for r in idx.catalogue.records(rows)}
+    lib_ids = np.array([by_row[int(r)]["asset_id"] for r in rows])
+    lib_labels = np.array([by_row[int(r)]["label"] or "other" for r in rows])
+    vecs = np.asarray(vecs, dtype=np.float64)
+    rng = np.random.default_rng(seed)
+    strata = np.asarray(strata)
+    fold = np.empty(len(X), dtype=np.int64)
+    for lab in sorted(set(strata.tolist())):
+        idx_ = np.flatnonzero(strata == lab)
+        fold[rng.permutation(idx_)] = np.arange(len(idx_)) % folds
+    I = np.empty((len(X), len(X)), dtype=np.int64)
+    ids = np.asarray(ids)
+    for k in range(folds):
+        train = ~np.isin(lib_ids, ids[fold == k])
+        blend = describer.make_blend().fit(vecs[train], lib_labels[train])
+        Z = np.ascontiguousarray(blend.transform(X), dtype=np.float32)
+        index = faiss.IndexFlatL2(Z.shape[1])
+        index.add(Z)
+        q = np.flatnonzero(fold == k)
+        _, I[q] = index.search(Z[q], len(Z))
+    return I, int(Z.shape[1]), int(len(rows)), None
+
+
 def calibration_report(X, labels):
     """Cut-off table of the calibrated similarity (fitted on ``X`` itself)."""
     from shapesim import Calibration, pairwise_distances
@@ -371,6 +427,21 @@ def main(argv=None) -> int:
             "other_libraries": retrieval_metrics(I, labels[best_ok], libraries[best_ok], cross_library=True),
             "extraction_ms": results["best"]["extraction_ms"],
         }
+        I, dim, lib_n, why = blend_rankings(best_X, np.array([r["asset_id"] for r in rows])[best_ok], labels[best_ok])
+        if I is None:
+            print(f"best+blend left out: {why}")
+        else:
+            results["best+blend (index default)"] = {
+                "version": PRESETS["best"].version + "+blend",
+                "dim": dim,
+                "models": int(len(best_X)),
+                "projection": {"folds": FOLDS, "library": lib_n,
+                               "fitted_on": "the default index's models less the query fold, index.labels name-rule labels",
+                               "note": "index.describer.ShapeDescriber.make_blend(); each fold's queries search all models"},
+                "leave_one_out": retrieval_metrics(I, labels[best_ok], libraries[best_ok]),
+                "other_libraries": retrieval_metrics(I, labels[best_ok], libraries[best_ok], cross_library=True),
+                "extraction_ms": results["best"]["extraction_ms"],
+            }
         from index.labels import label_from_name
 
         name_labels = np.array([label_from_name(r["name"]) for r in rows])[best_ok]

@@ -208,6 +208,10 @@ class Catalogue:
         vecs = np.stack([self._decode(v) for _, v in got])
         return rows, vecs
 
+    def labels(self) -> dict:
+        """Row -> class label of every asset."""
+        return {int(r): str(lab) for r, lab in self._db.execute("SELECT row, label FROM assets")}
+
     def vector(self, asset_id: str) -> np.ndarray | None:
         got = self._db.execute(
             "SELECT v.vec FROM vectors v JOIN assets a ON a.row=v.row WHERE a.asset_id=?", (asset_id,)

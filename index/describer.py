@@ -1,6 +1,6 @@
 """The describer the asset index uses: shapesim's descriptor, projection and calibration.
 
-An index needs four things from shapesim, gathered here so that
+An index needs five things from shapesim, gathered here so that
 :class:`index.store.AssetIndex` depends on one small interface:
 
 ``version`` / ``dim``
@@ -11,6 +11,10 @@ An index needs four things from shapesim, gathered here so that
 ``make_projection()``
     An unfitted :class:`shapesim.PCAWhitener` (fitted on the library by the
     index from ``MIN_FOR_PROJECTION`` entries on).
+``make_blend()``
+    An unfitted :class:`shapesim.BlendedProjection` (the whitened axes beside
+    discriminant axes fitted on the library's class labels: the default space
+    of ``AssetIndex.similar``).
 ``make_calibration()``
     An unfitted :class:`shapesim.Calibration` (fitted on the projected
     library: a score is the fraction of library pairs farther apart).
@@ -46,6 +50,11 @@ class ShapeDescriber:
         from shapesim import PCAWhitener
 
         return PCAWhitener(n_components=self.whiten_components)
+
+    def make_blend(self):
+        from shapesim import BlendedProjection
+
+        return BlendedProjection(n_components=self.whiten_components)
 
     def make_calibration(self):
         from shapesim import Calibration

@@ -101,7 +101,7 @@ def merge_templates(index, query, partner: str, templates_for, k: int = 10, cuto
         Empty (0 samples) when no donor passes the cut-off or none has a template.
     """
     if matches is None:
-        matches = index.similar(query, k=k)
+        matches = index.similar(query, k=k, space="shape")  # the space the cut-off was measured in
     if size is None:
         size = query_size(index, query)
     parts, donors, scores, used = [], [], [], []

@@ -20,9 +20,11 @@ turns), :mod:`~shapesim.views`, :mod:`~shapesim.voxels`,
 :mod:`~shapesim.descriptor` (spec, version, extractor),
 :mod:`~shapesim.presets`, :mod:`~shapesim.whitening`,
 :mod:`~shapesim.projection` (optional, supervised by library labels),
+:mod:`~shapesim.blend` (whitened and discriminant axes side by side),
 :mod:`~shapesim.calibration`, :mod:`~shapesim.pose`.
 """
 
+from .blend import BlendedProjection
 from .calibration import Calibration, calibrated_similarity, pairwise_distances
 from .descriptor import BLOCKS, CODE_VERSION, BlockSpec, Descriptor, DescriptorSpec, MeshContext, describe, describe_many
 from .errors import DescriptorError, FurnishError, MeshError, NotFittedError
@@ -66,6 +68,7 @@ __all__ = [
     "PCAWhitener",
     "pca_whiten",
     "DiscriminantProjection",
+    "BlendedProjection",
     "Calibration",
     "calibrated_similarity",
     "pairwise_distances",

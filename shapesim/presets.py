@@ -33,8 +33,9 @@ benchmark's own run took 21.6 ms at a load average of 3.9.)
 
 (whitening: :class:`~shapesim.whitening.PCAWhitener` with 32 axes fitted on
 the library; the supervised :class:`~shapesim.projection.DiscriminantProjection`
-fitted on name-rule labels reaches mAP 0.64, NN 0.70 under 4-fold
-cross-validation.) What helped, on top of the issue's concatenation with
+fitted on name-rule labels reaches mAP 0.64, NN 0.68 under 4-fold
+cross-validation; the two side by side, :class:`~shapesim.blend.BlendedProjection`,
+the space ``AssetIndex.similar`` searches by default, mAP 0.62, NN 0.73.) What helped, on top of the issue's concatenation with
 the log size: gradient histograms instead of DCT coefficients of the depth
 views (+0.05 mAP alone), half-stretched instead of isotropic or cube views,
 a smooth distance field instead of occupancy (+0.06 alone), mirror

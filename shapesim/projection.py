@@ -1,10 +1,12 @@
 """A discriminant projection of descriptors, fitted on a library's class labels (optional).
 
-The only **supervised** step in shapesim, and not part of the default
-descriptor: an index whose assets carry class labels (Sweet Home 3D models
-get one from their names, ``index.labels.label_from_name``) may fit it on its
-library and search in the projected space, where models of one class are
-pulled together and classes pushed apart.
+The only **supervised** step in shapesim, and not part of the descriptor: an
+index whose assets carry class labels (Sweet Home 3D models get one from
+their names, ``index.labels.label_from_name``) fits it on its library, where
+models of one class are pulled together and classes pushed apart, as the
+class half of its default search space (:class:`~shapesim.blend.BlendedProjection`:
+alone it lowers the nearest-neighbour accuracy, beside the whitened axes it
+does not).
 
 Method: descriptors are first reduced by :class:`~shapesim.whitening.PCAWhitener`
 (``n_pca`` axes, shrunk whitening, not normalised), then regularised linear

@@ -233,6 +233,8 @@ def similar_cmd(
     index_path: Optional[Path] = typer.Option(None, "--index", help="Index folder."),
     up: Optional[str] = typer.Option(None, help="A mesh file's up axis (x, y, z, -x, -y, -z; default: found by matching, as furnish add)."),
     front: Optional[str] = typer.Option(None, help="A mesh file's front axis (default: found by matching)."),
+    space: Optional[str] = typer.Option(None, help="blend (shape and the classes the library's names teach; the default "
+                                                  "when the index has it) or shape (the geometry alone)."),
 ):
     """The most similar indexed models, best first, with calibrated scores in [0, 1].
 
@@ -255,14 +257,18 @@ def similar_cmd(
     elif up is not None or front is not None:
         raise typer.BadParameter("--up/--front apply to a mesh file, not to an indexed asset id", param_hint="--up/--front")
     try:
-        matches = idx.similar(asked, k=k, category=category, size_ratio=size_ratio)
+        matches = idx.similar(asked, k=k, category=category, size_ratio=size_ratio, space=space)
     except KeyError as exc:
         raise typer.BadParameter(str(exc.args[0]), param_hint="QUERY") from None
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc), param_hint="-k/--size-ratio/--space") from None
+    searched = space or idx.default_space()
     if json_out:
         print(json.dumps([{"asset_id": m.asset_id, "score": round(m.score, 4), "category": m.category, "label": m.label,
-                           "name": m.name, "source": m.source, "size": [round(s, 4) for s in m.size]} for m in matches], indent=1))
+                           "name": m.name, "source": m.source, "size": [round(s, 4) for s in m.size], "space": m.space}
+                          for m in matches], indent=1))
     else:
-        table = Table(title=f"models similar to {query}")
+        table = Table(title=f"models similar to {query} ({searched} space)")
         for col in ("#", "asset id", "score", "label", "category", "size w x h x d (m)", "library"):
             table.add_column(col)
         for i, m in enumerate(matches, 1):

@@ -105,7 +105,7 @@ def unseen_template(priors, index, query, partner: str, k: int = 10, cutoff: flo
         query, size = posed.load_mesh(), (posed.size if size is None else size)
     if size is None:
         size = query_size(index, query)
-    matches = index.similar(query, k=k)
+    matches = index.similar(query, k=k, space="shape")  # as merge_templates searches
 
     def model_template(donor, key):
         t = priors.template(f"model:{donor}", key)

@@ -57,6 +57,12 @@ __all__ = ["Item", "CLASS_ALIASES", "resolve_items", "parse_box"]
 #: descriptors are scale-free, so a staircase's nearest models were chairs (leave-one-out on the 300
 #: catalogue models whose label iTHOR knows, 226 take the right class with this cut as without it, 223 with 2)
 DONOR_SIZE_RATIO = 3.0
+#: the index space donors are looked up in: the geometry alone. The blended space (shape beside
+#: class axes, ``AssetIndex.similar``'s default) was measured in session 11 as the only space:
+#: unseen files took the right class more often (68 -> 74 %), but named catalogue models borrowed
+#: worse classes (a cooker and a kitchen cabinet "fridge", not "dresser"; stress benchmark's
+#: unwarned failures 1.7 -> 2.4 %), so synthesis keeps the space its cut-offs were measured in.
+DONOR_SPACE = "shape"
 #: furnish labels (index.labels) -> other corpora's class names, tried when ``cat:<label>`` is unknown
 CLASS_ALIASES = {
     "nightstand": ("side table",),
@@ -169,7 +175,7 @@ def _class_key(item: Item, priors, index, cutoff: float, k: int, matches=None):
         return same_label[0], "label", same_label[0][6:]
     if index is not None and item.mesh is not None and len(index):
         if matches is None:
-            matches = index.similar(item.asset_key if item.asset_key in index else _trimesh(item.mesh), k=k)
+            matches = index.similar(item.asset_key if item.asset_key in index else _trimesh(item.mesh), k=k, space=DONOR_SPACE)
         size = np.asarray(item.size, dtype=np.float64)
         for m in matches:
             if m.score < cutoff:
@@ -311,7 +317,7 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
                 size = np.asarray(typical, dtype=np.float64)
             item.size = size
         # a file's similar models, found once: they lend a class and maybe a label and a mounting height
-        matches = (index.similar(_trimesh(item.mesh), k=k) if len(index) else []) if from_file else None
+        matches = (index.similar(_trimesh(item.mesh), k=k, space=DONOR_SPACE) if len(index) else []) if from_file else None
         item.key, item.key_source, item.donor = _class_key(item, priors, index, cutoff, k, matches=matches)
         if from_file:
             _like_similar(item, index, matches, cutoff)

@@ -51,6 +51,21 @@ def test_similar_on_an_indexed_id(library):
 
 
 @pytest.mark.realdata
+def test_blended_space_finds_more_of_a_new_models_class(library):
+    """The 40 held-out models (never seen by the index, so the blend's class axes were fitted
+    without them) find more models of their own class in the blended space than in the shape
+    space: 32 / 125 of 40 / 200 first / top-5 matches against 29 / 117 when this test was written."""
+    idx, held = library
+    assert idx.default_space() == "blend" and idx.info()["blend"]["classes"] >= 10
+    hits = {}
+    for space in ("blend", "shape"):
+        found = [idx.similar(a.load_mesh(), k=5, space=space) for a in held]
+        hits[space] = (sum(m[0].label == a.extra["label"] for m, a in zip(found, held)),
+                       sum(x.label == a.extra["label"] for m, a in zip(found, held) for x in m))
+    assert hits["blend"][0] >= hits["shape"][0] and hits["blend"][1] > hits["shape"][1], hits
+
+
+@pytest.mark.realdata
 def test_pose_recovered_for_turned_models(library):
     """Held-out models turned by random quarter turns (and y/z swaps) come back
     to their canonical pose (symmetric turns count as right).
@@ -181,3 +196,12 @@ def test_cli_similar_json_and_image(library, tmp_path):
     assert res.exit_code != 0 and "up: expected one of" in res.output
     res = runner.invoke(app, ["similar", idx.ids()[3], "--up", "z", "--index", str(idx.path)])
     assert res.exit_code != 0 and "apply to a mesh file" in res.output
+    # the space: blend by default, shape when asked, and said in the JSON and the table
+    for space in ("blend", "shape"):
+        res = runner.invoke(app, ["similar", idx.ids()[3], "-k", "3", "--json", "--space", space, "--index", str(idx.path)])
+        assert res.exit_code == 0 and {m["space"] for m in json.loads(res.stdout)} == {space}
+        assert [m["asset_id"] for m in json.loads(res.stdout)] == [m.asset_id for m in idx.similar(idx.ids()[3], k=3, space=space)]
+    res = runner.invoke(app, ["similar", idx.ids()[3], "-k", "3", "--index", str(idx.path)])
+    assert res.exit_code == 0 and "(blend space)" in res.stdout
+    res = runner.invoke(app, ["similar", idx.ids()[3], "--space", "class", "--index", str(idx.path)])
+    assert res.exit_code != 0 and "space must be one of" in res.output

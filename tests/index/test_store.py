@@ -369,3 +369,90 @@ def test_bad_axes_refused_once_before_any_file(tmp_path, assets):
         with pytest.raises(AssetError, match=msg):
             import_paths([folder], index=idx, up=up, front=front, log=lambda m: None)
     assert len(idx) == len(assets)
+
+
+class SpacesDescriber(BoxDescriber):
+    """BoxDescriber with shapesim's whitening, blend and calibration (small sizes)."""
+
+    version = "test-spaces-1"
+
+    def make_projection(self):
+        from shapesim import PCAWhitener
+
+        return PCAWhitener(n_components=3)
+
+    def make_blend(self):
+        from shapesim import BlendedProjection
+
+        return BlendedProjection(n_components=3, n_pca=4)
+
+    def make_calibration(self):
+        from shapesim import Calibration
+
+        return Calibration()
+
+
+def _two_class_library(tmp_path, n=12, label_b="lamp"):
+    rng = np.random.default_rng(4)
+    out = []
+    for i in range(n):  # tall thin poles and flat slabs, sizes spread within each class
+        out.append(_asset(tmp_path, f"pole{i}", [0.1 + 0.05 * rng.random(), 1.5 + rng.random(), 0.1 + 0.05 * rng.random()], label_b))
+        out.append(_asset(tmp_path, f"slab{i}", [1.5 + rng.random(), 0.1 + 0.05 * rng.random(), 0.8 + rng.random()], "table"))
+    return out
+
+
+def test_blended_space_is_the_default_and_persists(tmp_path, monkeypatch):
+    import json
+
+    import index.store as store
+
+    monkeypatch.setattr(store, "MIN_FOR_BLEND", 16)
+    monkeypatch.setattr(store, "MIN_FOR_PROJECTION", 16)
+    path = tmp_path / "idx"
+    idx = AssetIndex.open(path, describer=SpacesDescriber())
+    idx.add(_two_class_library(tmp_path))
+    assert idx.default_space() == "blend" and idx.info()["blend"] == {"classes": 2, "dim": 3 + 1}
+    blend = idx.similar("test#pole3", k=6)
+    shape = idx.similar("test#pole3", k=6, space="shape")
+    assert {m.space for m in blend} == {"blend"} and {m.space for m in shape} == {"shape"}
+    assert all(m.label == "lamp" for m in blend[:5])
+    assert blend[0].score >= blend[-1].score and all(0.0 <= m.score <= 1.0 for m in blend)
+    assert (path / "blend.faiss").is_file() and json.loads((path / "faiss.json").read_text())["derived"] == store.DERIVED_FORMAT
+    # the shape space is the one an index without a blend searches: same matches, same scores
+    class NoBlend(SpacesDescriber):
+        make_blend = None
+
+    plain = AssetIndex.open(tmp_path / "plain", describer=NoBlend())
+    plain.add(_two_class_library(tmp_path))
+    assert plain.default_space() == "shape" and plain.info()["blend"] == {"missing": "the describer has no blended space"}
+    assert [(m.asset_id, round(m.score, 6)) for m in plain.similar("test#pole3", k=6)] == \
+           [(m.asset_id, round(m.score, 6)) for m in shape]
+    idx.close()
+    again = AssetIndex.open(path, describer=SpacesDescriber())
+    assert [(m.asset_id, m.distance) for m in again.similar("test#pole3", k=6)] == [(m.asset_id, m.distance) for m in blend]
+    assert again._blend_faiss is not None
+    # derived files of an older format (before the blend) are rebuilt on open, not trusted
+    side = json.loads((path / "faiss.json").read_text())
+    (path / "faiss.json").write_text(json.dumps({k: v for k, v in side.items() if k != "derived"}))
+    (path / "blend.faiss").unlink()
+    again.close()
+    third = AssetIndex.open(path, describer=SpacesDescriber())
+    assert [(m.asset_id, m.distance) for m in third.similar("test#pole3", k=6)] == [(m.asset_id, m.distance) for m in blend]
+    assert (path / "blend.faiss").is_file()
+    with pytest.raises(ValueError, match="space must be one of"):
+        third.similar("test#pole3", space="class")
+
+
+def test_no_blend_without_enough_labelled_models(tmp_path, monkeypatch):
+    import index.store as store
+
+    monkeypatch.setattr(store, "MIN_FOR_PROJECTION", 16)
+    idx = AssetIndex.open(tmp_path / "idx", describer=SpacesDescriber())
+    idx.add(_two_class_library(tmp_path, label_b="other"))  # 12 tables, 12 unnamed: below MIN_FOR_BLEND (64)
+    assert idx.default_space() == "shape"
+    assert "12 assets carry a class label" in idx.info()["blend"]["missing"]
+    assert {m.space for m in idx.similar("test#slab1", k=3)} == {"shape"}
+    with pytest.raises(ValueError, match="no blended space .*12 assets"):
+        idx.similar("test#slab1", k=3, space="blend")
+    idx.close()
+    assert "12 assets" in AssetIndex.open(tmp_path / "idx", describer=SpacesDescriber()).info()["blend"]["missing"]

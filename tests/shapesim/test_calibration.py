@@ -110,3 +110,59 @@ def test_discriminant_projection_pulls_classes_apart_and_round_trips():
         DiscriminantProjection().transform(X)
     with pytest.raises(DescriptorError, match="2 or more classes"):
         DiscriminantProjection().fit(X, ["a"] * 90)
+
+
+def _mean_pair_distance(A):
+    D = pairwise_distances(np.asarray(A, dtype=np.float64))
+    return D[np.triu_indices(len(D), 1)].mean()
+
+
+def test_blended_projection_puts_both_parts_on_one_scale_and_round_trips():
+    from shapesim import BlendedProjection
+
+    rng = np.random.default_rng(2)
+    centres = rng.normal(size=(3, 20)) * 0.6
+    y = np.repeat(["a", "b", "c"], 30)
+    X = centres[np.repeat(np.arange(3), 30)] + rng.normal(size=(90, 20))
+    X[:, :10] += rng.normal(size=(90, 10)) * 4.0  # loud directions that carry no class
+    b = BlendedProjection(n_components=8, n_pca=20, weight=1.0)
+    assert b.fit(X, y) is b
+    Y = b.transform(X).astype(float)
+    assert Y.shape == (90, 8 + 2) and b.dim == 10 and list(b.classes_) == ["a", "b", "c"]
+    # each part's mean pairwise distance on the library is 1 (times sqrt(weight) for the class part)
+    assert _mean_pair_distance(Y[:, :8]) == pytest.approx(1.0, rel=1e-4)
+    assert _mean_pair_distance(Y[:, 8:]) == pytest.approx(1.0, rel=1e-4)
+    # the shape part is the plain whitener's output, rescaled
+    W = PCAWhitener(n_components=8).fit(X).transform(X).astype(float)
+    assert np.allclose(Y[:, :8] * b.scales_[0], W, atol=1e-5)
+    four = BlendedProjection(n_components=8, n_pca=20, weight=4.0).fit(X, y).transform(X).astype(float)
+    assert _mean_pair_distance(four[:, 8:]) == pytest.approx(2.0, rel=1e-4)
+
+    def nn_accuracy(A):
+        D = pairwise_distances(np.asarray(A, dtype=np.float64))
+        np.fill_diagonal(D, np.inf)
+        return (y[D.argmin(1)] == y).mean()
+
+    assert nn_accuracy(Y) > nn_accuracy(W) + 0.1  # the class axes help where the loud directions mislead
+    back = BlendedProjection.from_arrays(b.to_arrays())
+    assert np.allclose(back.transform(X), Y, atol=1e-6) and back.weight == 1.0
+    with pytest.raises(NotFittedError):
+        BlendedProjection().transform(X)
+    with pytest.raises(DescriptorError, match="2 or more classes"):
+        BlendedProjection().fit(X, ["a"] * 90)
+    with pytest.raises(DescriptorError, match="weight"):
+        BlendedProjection(weight=-1.0).fit(X, y)
+
+
+def test_blended_projection_reuses_only_a_matching_whitener():
+    from shapesim import BlendedProjection
+
+    rng = np.random.default_rng(3)
+    X = rng.normal(size=(60, 12))
+    y = np.repeat(["a", "b"], 30)
+    shape = PCAWhitener(n_components=6).fit(X)
+    assert BlendedProjection(n_components=6, n_pca=12).fit(X, y, whitener=shape).whitener_ is shape
+    other = PCAWhitener(n_components=6, power=1.0).fit(X)  # another whitening: not the blend's shape part
+    got = BlendedProjection(n_components=6, n_pca=12).fit(X, y, whitener=other)
+    assert got.whitener_ is not other and got.whitener_.power == 0.5
+    assert BlendedProjection(n_components=4, n_pca=12).fit(X, y, whitener=shape).whitener_ is not shape
