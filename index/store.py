@@ -632,7 +632,8 @@ class AssetIndex:
             raise ValueError(f"{self.path}: this index has no blended space ({self.blend_missing}); use space='shape'")
         if self._faiss is None:
             return [[] for _ in queries]
-        space = self.default_space() if space is None else space
+        if space is None:
+            space = "blend" if self._blend_faiss is not None else "shape"  # default_space(), the index just checked
         got = [self._query_vector(q) for q in queries]
         descs = np.stack([g[0] for g in got])
         if space == "blend":
