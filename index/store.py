@@ -480,15 +480,15 @@ class AssetIndex:
         self.blend_missing = str(arrays["why_no_blend"]) if "why_no_blend" in arrays.files else None
 
     def _rebuild_faiss(self) -> None:
-        """Rebuild from the catalogue; write vectors.faiss and state.npz atomically (caller holds the lock)."""
+        """Rebuild from the catalogue; write vectors.faiss and state.npz atomically (caller holds the lock).
+
+        The rebuilt state is in use before it is written, so a failed write (an
+        ``OSError``, raised on) leaves this object working and the folder as it was."""
         import faiss
 
         from .sources import atomic_write_text
 
-        rows, vecs = self.catalogue.vectors()
-        index = self._build(rows, vecs)
-        blend = self._build_blend(rows, vecs)
-        gen = self.catalogue.get_meta("generation")
+        index, blend, gen, entries = self._derive()
         for name, built in (("vectors.faiss", index), ("blend.faiss", blend)):
             target = self.path / name
             if built is not None:
@@ -507,8 +507,17 @@ class AssetIndex:
         np.savez(tmp_state, **arrays)
         os.replace(tmp_state, state)
         atomic_write_text(self.path / "faiss.json",
-                          json.dumps({"generation": gen, "entries": int(len(rows)), "derived": DERIVED_FORMAT}))
+                          json.dumps({"generation": gen, "entries": entries, "derived": DERIVED_FORMAT}))
+
+    def _derive(self) -> tuple:
+        """Build the derived state from the catalogue and use it (nothing written):
+        ``(shape faiss index, blend faiss index, generation, entries)``."""
+        rows, vecs = self.catalogue.vectors()
+        index = self._build(rows, vecs)
+        blend = self._build_blend(rows, vecs)
+        gen = self.catalogue.get_meta("generation")
         self._faiss, self._blend_faiss, self._faiss_gen = index, blend, gen
+        return index, blend, gen, int(len(rows))
 
     def _check_current(self) -> None:
         if self.stale_version is not None:
@@ -543,8 +552,17 @@ class AssetIndex:
                 return
             except (RuntimeError, OSError, ValueError, KeyError):
                 pass  # damaged derived files: rebuilt from the catalogue below
-        with self._lock:
-            self._rebuild_faiss()
+        try:
+            with self._lock:
+                self._rebuild_faiss()
+        except OSError as exc:  # a folder this process cannot write (a shared, read-only index)
+            if self._faiss_gen != gen:  # not even the lock: rebuilt in memory only
+                self._derive()
+            import warnings
+
+            warnings.warn(f"{self.path}: the derived state (faiss, projections) was rebuilt but cannot be written "
+                          f"({exc}); it is used from memory and rebuilt at every open until the folder is writable",
+                          RuntimeWarning, stacklevel=3)
 
     # -- queries ---------------------------------------------------------------------
     def _query_vector(self, query):

@@ -456,3 +456,31 @@ def test_no_blend_without_enough_labelled_models(tmp_path, monkeypatch):
         idx.similar("test#slab1", k=3, space="blend")
     idx.close()
     assert "12 assets" in AssetIndex.open(tmp_path / "idx", describer=SpacesDescriber()).info()["blend"]["missing"]
+
+
+def test_derived_state_rebuilt_in_memory_when_the_folder_cannot_be_written(tmp_path, assets, monkeypatch):
+    import json
+
+    path = tmp_path / "idx"
+    idx = AssetIndex.open(path, describer=BoxDescriber())
+    idx.add(assets)
+    before = [m.asset_id for m in idx.similar("test#pole", k=5)]
+    idx.close()
+    side = json.loads((path / "faiss.json").read_text())
+    (path / "faiss.json").write_text(json.dumps({k: v for k, v in side.items() if k != "derived"}))  # an older format
+    stamp = (path / "faiss.json").read_text()
+
+    def refuse(*_args, **_kw):
+        raise PermissionError(13, "Permission denied", str(path / ".lock"))
+
+    for where in ("lock", "write"):
+        ro = AssetIndex.open(path, describer=BoxDescriber())
+        if where == "lock":  # a read-only folder: not even the lock file can be made
+            monkeypatch.setattr(type(ro._lock), "acquire", refuse)
+        else:
+            monkeypatch.setattr("index.store.np.savez", refuse)
+        with pytest.warns(RuntimeWarning, match="cannot be written"):
+            got = [m.asset_id for m in ro.similar("test#pole", k=5)]
+        assert got == before and (path / "faiss.json").read_text() == stamp
+        monkeypatch.undo()
+        ro.close()
