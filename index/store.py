@@ -650,8 +650,7 @@ class AssetIndex:
             raise ValueError(f"{self.path}: this index has no blended space ({self.blend_missing}); use space='shape'")
         if self._faiss is None:
             return [[] for _ in queries]
-        if space is None:
-            space = "blend" if self._blend_faiss is not None else "shape"  # default_space(), the index just checked
+        space = self._default_space() if space is None else space
         got = [self._query_vector(q) for q in queries]
         descs = np.stack([g[0] for g in got])
         if space == "blend":
@@ -696,6 +695,9 @@ class AssetIndex:
     def default_space(self) -> str:
         """The space :meth:`similar` searches when not told: ``"blend"`` when the index has one."""
         self._ensure_faiss()
+        return self._default_space()
+
+    def _default_space(self) -> str:
         return "blend" if self._blend_faiss is not None else "shape"
 
 

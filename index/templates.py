@@ -93,7 +93,9 @@ def merge_templates(index, query, partner: str, templates_for, k: int = 10, cuto
     size : (3,) float, optional
         The new model's (w, h, d); default its indexed size or its mesh extent.
     matches : list of Match, optional
-        ``index.similar(query, k=k)`` when the caller already has it (not searched again).
+        ``index.similar(query, k=k, space="shape")`` when the caller already has it (not
+        searched again). The shape space: the cut-off was measured there, and a donor
+        lends its geometry's templates, not its name.
 
     Returns
     -------
