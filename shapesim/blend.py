@@ -19,8 +19,8 @@ first (good nearest neighbours), the discriminant space pulls every model of
 a class together (good recall further down the list); each alone fails at
 the other. Measured on the labelled set (``benchmarks/retrieval.py``; the
 discriminant part fitted on the 912-model index less the query's fold, so no
-query ever helped shape the space it is searched in): mAP 0.56 -> 0.62, NN
-0.72 -> 0.72; with the query's own library left out mAP 0.56 -> 0.62.
+query ever helped shape the space it is searched in; 357 models): mAP 0.56 ->
+0.62, NN 0.72 -> 0.73; with the query's own library left out mAP 0.56 -> 0.62.
 ``weight = 1`` (each part on the same footing) was chosen a priori; the
 discriminant step keeps 256 PCA axes (128 gave mAP 0.61, 64 0.59) with
 shrinkage 0.5.

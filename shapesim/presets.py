@@ -2,7 +2,7 @@
 
 Every preset is a :class:`~shapesim.descriptor.DescriptorSpec`; ``BEST`` is the
 default of :func:`shapesim.describe`. Measured on the labelled Sweet Home 3D
-set (``benchmarks/labels/sh3d_labels.csv``: 358 models, 35 classes, 5
+set (``benchmarks/labels/sh3d_labels.csv``: 358 models when this table was made, 357 since session 13; 35 classes, 5
 libraries; ``benchmarks/retrieval.py``: faiss exact L2, leave-one-out;
 "other lib." leaves the query's own library out; extraction after loading
 (validation, simplification, every block), median on the 2-core machine at a

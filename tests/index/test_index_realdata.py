@@ -54,7 +54,7 @@ def test_similar_on_an_indexed_id(library):
 def test_blended_space_finds_more_of_a_new_models_class(library):
     """The 40 held-out models (never seen by the index, so the blend's class axes were fitted
     without them) find more models of their own class in the blended space than in the shape
-    space: 32 / 125 of 40 / 200 first / top-5 matches against 29 / 117 when this test was written."""
+    space: 27 / 125 of 40 / 200 first / top-5 matches against 25 / 118 when this test was written."""
     idx, held = library
     assert idx.default_space() == "blend" and idx.info()["blend"]["classes"] >= 10
     hits = {}
@@ -70,11 +70,12 @@ def test_pose_recovered_for_turned_models(library):
     """Held-out models turned by random quarter turns (and y/z swaps) come back
     to their canonical pose (symmetric turns count as right).
 
-    The issue's target is 90 %; measured here: 27 of 40 overall (29 with
-    the nearest model alone instead of the 3 nearest, which is the better
-    choice on larger draws: see the README), so this guards the measured
-    level, not the target; the poses reported as sure (19 of these 40) are
-    right 18 times."""
+    The issue's target is 90 %; measured here: 31 of 40 overall since
+    session 13 (whose label fix took one model out of the pool, so the draw
+    changed; the draw before: 27 of 40, 29 with the nearest model alone
+    instead of the 3 nearest, which is the better choice on larger draws: see
+    the README), so this guards the measured level, not the target; the poses
+    reported as sure (17 of these 40) are right 17 times."""
     idx, held = library
     rng = np.random.default_rng(11)
     cands = [c for c in candidate_rotations() if c[0] in ("y", "z")]
