@@ -196,6 +196,17 @@ def retrieval_metrics(I, labels, libraries, cross_library=False):
     }
 
 
+def stratified_folds(strata, folds: int = FOLDS, seed: int = 0) -> np.ndarray:
+    """Fold ``(n,) int64`` of each model: every class (``strata``) dealt round the folds in a seeded order."""
+    rng = np.random.default_rng(seed)
+    strata = np.asarray(strata)
+    fold = np.empty(len(strata), dtype=np.int64)
+    for lab in sorted(set(strata.tolist())):
+        idx = np.flatnonzero(strata == lab)
+        fold[rng.permutation(idx)] = np.arange(len(idx)) % folds
+    return fold
+
+
 def cross_validated_rankings(X, fit_labels, strata, folds: int = FOLDS, seed: int = 0, **params):
     """Rankings ``I`` ``(n, n)`` where each query is searched in a space fitted without its fold, and the space's dims.
 
@@ -208,12 +219,7 @@ def cross_validated_rankings(X, fit_labels, strata, folds: int = FOLDS, seed: in
 
     from shapesim.projection import DiscriminantProjection
 
-    rng = np.random.default_rng(seed)
-    strata = np.asarray(strata)
-    fold = np.empty(len(X), dtype=np.int64)
-    for lab in sorted(set(strata.tolist())):
-        idx = np.flatnonzero(strata == lab)
-        fold[rng.permutation(idx)] = np.arange(len(idx)) % folds
+    fold = stratified_folds(strata, folds, seed)
     I = np.empty((len(X), len(X)), dtype=np.int64)
     for k in range(folds):
         train = fold != k
@@ -255,12 +261,7 @@ def blend_rankings(X, ids, strata, folds: int = FOLDS, seed: int = 0):
     lib_ids = np.array([by_row[int(r)]["asset_id"] for r in rows])
     lib_labels = np.array([by_row[int(r)]["label"] or "other" for r in rows])
     vecs = np.asarray(vecs, dtype=np.float64)
-    rng = np.random.default_rng(seed)
-    strata = np.asarray(strata)
-    fold = np.empty(len(X), dtype=np.int64)
-    for lab in sorted(set(strata.tolist())):
-        idx_ = np.flatnonzero(strata == lab)
-        fold[rng.permutation(idx_)] = np.arange(len(idx_)) % folds
+    fold = stratified_folds(strata, folds, seed)
     I = np.empty((len(X), len(X)), dtype=np.int64)
     ids = np.asarray(ids)
     for k in range(folds):

@@ -14,7 +14,8 @@ An index needs five things from shapesim, gathered here so that
 ``make_blend()``
     An unfitted :class:`shapesim.BlendedProjection` (the whitened axes beside
     discriminant axes fitted on the library's class labels: the default space
-    of ``AssetIndex.similar``).
+    of ``AssetIndex.similar``; fitted by the index from ``MIN_FOR_BLEND``
+    labelled entries on, reusing the fitted whitening).
 ``make_calibration()``
     An unfitted :class:`shapesim.Calibration` (fitted on the projected
     library: a score is the fraction of library pairs farther apart).

@@ -13,7 +13,8 @@ whitening hurts: it lowers mAP from 0.49 to 0.30 on the labelled set, while
 
 State is plain arrays (``mean_``, ``components_``, ``scale_``), stored with
 :meth:`to_arrays` in an ``.npz`` and restored with :meth:`from_arrays`.
-:func:`pca_whiten` is the one-off twin.
+:func:`pca_whiten` is the one-off twin; :func:`principal_axes` finds the axes
+(through the Gram matrix when there are fewer descriptors than dimensions).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ import numpy as np
 
 from .errors import DescriptorError, NotFittedError
 
-__all__ = ["PCAWhitener", "pca_whiten"]
+__all__ = ["PCAWhitener", "pca_whiten", "principal_axes"]
 
 FORMAT_VERSION = 1
 
@@ -72,14 +73,13 @@ class PCAWhitener:
         if not 0.0 <= float(self.power) <= 1.0 or float(self.shrinkage) < 0.0:
             raise DescriptorError(f"PCAWhitener: power must lie in [0, 1] and shrinkage be >= 0, got {self.power}, {self.shrinkage}")
         mean = X.mean(axis=0)
-        _, s, vt = np.linalg.svd(X - mean, full_matrices=False)
-        var = s**2 / len(X)
         k = min(len(X) - 1, X.shape[1]) if self.n_components is None else min(int(self.n_components), len(X) - 1, X.shape[1])
         if k < 1:
             raise DescriptorError(f"PCAWhitener: n_components must be >= 1, got {self.n_components}")
-        var = var[:k]
+        s, vt = principal_axes(X - mean, k)
+        var = s**2 / len(X)
         self.mean_ = mean
-        self.components_ = vt[:k]
+        self.components_ = vt
         self.explained_variance_ = var
         self.scale_ = (var + float(self.shrinkage) * float(var.mean())) ** (float(self.power) / 2.0)
         self.scale_ = np.where(self.scale_ > 0, self.scale_, 1.0)
@@ -135,6 +135,37 @@ class PCAWhitener:
         except KeyError as exc:
             raise DescriptorError(f"PCAWhitener.from_arrays: missing array {exc}") from None
         return out
+
+
+def principal_axes(Xc, k: int, rcond: float = 1e-4):
+    """The ``k`` leading singular values ``(k,)`` and right singular vectors ``(k, d)`` of
+    centred rows ``Xc`` ``(n, d)``.
+
+    With fewer rows than columns (a library of a few hundred 6,067-d descriptors)
+    they come from the ``n x n`` Gram matrix ``Xc Xc^T`` (``eigh``), about ten
+    times faster than the SVD of ``Xc`` (0.5 against 4.9 s on the 912-model
+    index); its eigenvalues carry an absolute error of about machine epsilon
+    times the largest, so the SVD is used instead when the ``k``-th singular
+    value is below ``rcond`` times the first (on the index, the 256th is 0.019
+    of the first; the two agree to 1e-13 in the singular values, 1e-12 in the
+    axes). Each axis's sign is fixed so that its largest coordinate is
+    positive (the SVD's and the Gram route's signs are arbitrary).
+    """
+    n, d = Xc.shape
+    if n < d:
+        w, U = np.linalg.eigh(Xc @ Xc.T)
+        top = np.argsort(w)[::-1][:k]
+        s = np.sqrt(np.maximum(w[top], 0.0))
+        if s[0] > 0 and s[-1] > rcond * s[0]:
+            vt = (U[:, top].T @ Xc) / s[:, None]
+        else:
+            _, s, vt = np.linalg.svd(Xc, full_matrices=False)
+            s, vt = s[:k], vt[:k]
+    else:
+        _, s, vt = np.linalg.svd(Xc, full_matrices=False)
+        s, vt = s[:k], vt[:k]
+    flip = np.sign(vt[np.arange(len(vt)), np.abs(vt).argmax(axis=1)])
+    return s, vt * np.where(flip == 0, 1.0, flip)[:, None]
 
 
 def pca_whiten(library, queries=None, **params):

@@ -84,6 +84,13 @@ def test_whitener_is_an_estimator_with_plain_array_state(library):
     assert np.allclose(np.cov(Z.T, bias=True), np.eye(5), atol=1e-4)
 
 
+def _nn_accuracy(A, y):
+    """Share of rows whose nearest other row has their label."""
+    D = pairwise_distances(np.asarray(A, dtype=np.float64))
+    np.fill_diagonal(D, np.inf)
+    return (y[D.argmin(1)] == y).mean()
+
+
 def test_discriminant_projection_pulls_classes_apart_and_round_trips():
     from shapesim import DiscriminantProjection
 
@@ -97,13 +104,7 @@ def test_discriminant_projection_pulls_classes_apart_and_round_trips():
     assert list(p.classes_) == ["a", "b", "c"]  # "other" is ignored
     Z = p.transform(X).astype(float)
     assert Z.shape == (90, 2) and np.allclose(np.linalg.norm(Z, axis=1), 1.0, atol=1e-5)
-
-    def nn_accuracy(A):
-        D = pairwise_distances(A)
-        np.fill_diagonal(D, np.inf)
-        return (y[D.argmin(1)] == y).mean()
-
-    assert nn_accuracy(Z) > nn_accuracy(X) + 0.1
+    assert _nn_accuracy(Z, y) > _nn_accuracy(X, y) + 0.1
     back = DiscriminantProjection.from_arrays(p.to_arrays())
     assert np.allclose(back.transform(X), Z, atol=1e-6)
     with pytest.raises(NotFittedError):
@@ -137,13 +138,7 @@ def test_blended_projection_puts_both_parts_on_one_scale_and_round_trips():
     assert np.allclose(Y[:, :8] * b.scales_[0], W, atol=1e-5)
     four = BlendedProjection(n_components=8, n_pca=20, weight=4.0).fit(X, y).transform(X).astype(float)
     assert _mean_pair_distance(four[:, 8:]) == pytest.approx(2.0, rel=1e-4)
-
-    def nn_accuracy(A):
-        D = pairwise_distances(np.asarray(A, dtype=np.float64))
-        np.fill_diagonal(D, np.inf)
-        return (y[D.argmin(1)] == y).mean()
-
-    assert nn_accuracy(Y) > nn_accuracy(W) + 0.1  # the class axes help where the loud directions mislead
+    assert _nn_accuracy(Y, y) > _nn_accuracy(W, y) + 0.1  # the class axes help where the loud directions mislead
     back = BlendedProjection.from_arrays(b.to_arrays())
     assert np.allclose(back.transform(X), Y, atol=1e-6) and back.weight == 1.0
     with pytest.raises(NotFittedError):
@@ -166,3 +161,27 @@ def test_blended_projection_reuses_only_a_matching_whitener():
     got = BlendedProjection(n_components=6, n_pca=12).fit(X, y, whitener=other)
     assert got.whitener_ is not other and got.whitener_.power == 0.5
     assert BlendedProjection(n_components=4, n_pca=12).fit(X, y, whitener=shape).whitener_ is not shape
+
+
+def test_principal_axes_through_the_gram_matrix_agree_with_the_svd():
+    from shapesim.whitening import principal_axes
+
+    rng = np.random.default_rng(5)
+    X = rng.normal(size=(40, 300)) * np.linspace(3.0, 0.5, 300)  # fewer rows than columns: the Gram route
+    Xc = X - X.mean(axis=0)
+    s, vt = principal_axes(Xc, 20)
+    _, s_ref, vt_ref = np.linalg.svd(Xc, full_matrices=False)
+    assert np.allclose(s, s_ref[:20], rtol=1e-10)
+    signs = np.sign((vt * vt_ref[:20]).sum(axis=1))
+    assert np.allclose(vt, signs[:, None] * vt_ref[:20], atol=1e-9)
+    assert (vt[np.arange(20), np.abs(vt).argmax(axis=1)] > 0).all()  # the sign rule
+    # rank 5 asked for 10 axes: the Gram route would divide by ~0, the SVD answers
+    low = rng.normal(size=(30, 5)) @ rng.normal(size=(5, 200))
+    s_low, vt_low = principal_axes(low - low.mean(axis=0), 10)
+    assert np.isfinite(vt_low).all() and np.allclose(np.linalg.norm(vt_low, axis=1), 1.0)
+    # whitened distances do not depend on the route (nor on the axes' signs)
+    W = PCAWhitener(n_components=20).fit(X)
+    D = pairwise_distances(W.transform(X).astype(np.float64))
+    Z = (Xc @ vt_ref[:20].T) / W.scale_
+    Z /= np.linalg.norm(Z, axis=1, keepdims=True)
+    assert np.allclose(D, pairwise_distances(Z), atol=1e-5)
