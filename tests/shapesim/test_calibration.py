@@ -91,14 +91,20 @@ def _nn_accuracy(A, y):
     return (y[D.argmin(1)] == y).mean()
 
 
-def test_discriminant_projection_pulls_classes_apart_and_round_trips():
-    from shapesim import DiscriminantProjection
-
-    rng = np.random.default_rng(1)
+def _three_classes(seed):
+    """90 descriptors ``(90, 20)`` in 3 classes whose 10 loudest directions carry no class; ``(X, y, rng)``."""
+    rng = np.random.default_rng(seed)
     centres = rng.normal(size=(3, 20)) * 0.6
     y = np.repeat(["a", "b", "c"], 30)
     X = centres[np.repeat(np.arange(3), 30)] + rng.normal(size=(90, 20))
     X[:, :10] += rng.normal(size=(90, 10)) * 4.0  # loud directions that carry no class
+    return X, y, rng
+
+
+def test_discriminant_projection_pulls_classes_apart_and_round_trips():
+    from shapesim import DiscriminantProjection
+
+    X, y, rng = _three_classes(1)
     p = DiscriminantProjection(n_pca=20)
     assert p.fit(np.vstack([X, rng.normal(size=(5, 20))]), np.r_[y, ["other"] * 5]) is p
     assert list(p.classes_) == ["a", "b", "c"]  # "other" is ignored
@@ -121,11 +127,7 @@ def _mean_pair_distance(A):
 def test_blended_projection_puts_both_parts_on_one_scale_and_round_trips():
     from shapesim import BlendedProjection
 
-    rng = np.random.default_rng(2)
-    centres = rng.normal(size=(3, 20)) * 0.6
-    y = np.repeat(["a", "b", "c"], 30)
-    X = centres[np.repeat(np.arange(3), 30)] + rng.normal(size=(90, 20))
-    X[:, :10] += rng.normal(size=(90, 10)) * 4.0  # loud directions that carry no class
+    X, y, _ = _three_classes(2)
     b = BlendedProjection(n_components=8, n_pca=20, weight=1.0)
     assert b.fit(X, y) is b
     Y = b.transform(X).astype(float)
