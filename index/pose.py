@@ -42,7 +42,7 @@ import numpy as np
 from .asset import canonical_transform
 from .errors import AssetError, FurnishError
 
-__all__ = ["DEFAULT_UPS", "TURNED_MODELS", "POSE_K", "SURE_CONFIDENCE", "wrong_turns", "turned_library", "AXES", "rotation_from_axes", "candidate_rotations", "Pose", "recover_pose", "voted_unsure", "axes_of_rotation", "pose_is_right"]
+__all__ = ["DEFAULT_UPS", "TURNED_MODELS", "POSE_K", "SURE_CONFIDENCE", "wrong_turns", "turned_library", "turned_norms", "AXES", "rotation_from_axes", "candidate_rotations", "Pose", "recover_pose", "voted_unsure", "axes_of_rotation", "pose_is_right"]
 
 AXES = {
     "x": np.array([1.0, 0.0, 0.0]), "-x": np.array([-1.0, 0.0, 0.0]),
@@ -195,8 +195,9 @@ def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exc
     dist = np.take_along_axis(d, order[:, :k], axis=1).mean(axis=1)
     keep_t = np.array([o not in exclude for o in owners], dtype=bool) if len(owners) else np.zeros(0, dtype=bool)
     if keep_t.any():
-        t = turned[keep_t]
-        d_wrong = np.sqrt(np.maximum((descs**2).sum(1)[:, None] + (t**2).sum(1)[None, :] - 2.0 * descs @ t.T, 0.0))
+        t_sq = turned_norms(index, turned)
+        t, t_sq = (turned, t_sq) if keep_t.all() else (turned[keep_t], t_sq[keep_t])
+        d_wrong = np.sqrt(np.maximum((descs**2).sum(1)[:, None] + t_sq[None, :] - 2.0 * descs @ t.T, 0.0))
         d_wrong = np.sort(d_wrong, axis=1)[:, :k].mean(axis=1)
         # "looks more like an upright model than like a model lying wrong"
         upright = d_wrong / np.maximum(dist + d_wrong, 1e-12)
@@ -234,15 +235,17 @@ def turned_library(index, rotations, max_models: int = TURNED_MODELS, seed: int 
     A seeded sample of the index's rows; descriptors are computed once
     (shapesim's cheap multi-pose description) and cached in the catalogue's
     ``turned`` table, so later calls only read them. The index object also
-    keeps the last library it returned (float32, which holds the stored
-    half-precision values exactly) until the catalogue's generation changes,
-    so a process posing many files reads and decodes it once (0.5 s of a
-    0.8 s pose recovery on the 912-model index; it holds about 115 MB for
-    the default 250 models of 6,067-d descriptors in 19 turns).
+    keeps the last library it returned, with each row's squared norm
+    (:func:`turned_norms`), until the catalogue's generation changes, so a
+    process posing many files reads and decodes it once (0.5 s of a 0.8 s
+    pose recovery on the 912-model index) and converts it once (0.1 s more;
+    float64, exact for the stored half-precision values; about 230 MB for the
+    default 250 models of 6,067-d descriptors in 19 turns).
 
     Returns
     -------
-    vectors : (m, d) float64
+    vectors : (m, d) float64, read-only
+        The kept array itself, not a copy.
     owners : (m,) object
         Asset id each row belongs to.
     """
@@ -255,7 +258,7 @@ def turned_library(index, rotations, max_models: int = TURNED_MODELS, seed: int 
     key = (index.catalogue.get_meta("generation"), tuple(sorted(turns)), int(max_models), int(seed))
     memo = getattr(index, "_turned_memo", None)
     if memo is not None and memo[0] == key:
-        return memo[1].astype(np.float64), memo[2]
+        return memo[1], memo[2]
     recs = index.catalogue.records()
     pick = np.sort(np.random.default_rng(seed).permutation(len(recs))[:max_models])
     chosen = [recs[i] for i in pick]
@@ -281,10 +284,21 @@ def turned_library(index, rotations, max_models: int = TURNED_MODELS, seed: int 
     keys = sorted(have)
     if not keys:
         return np.zeros((0, 0)), np.zeros(0, dtype=object)
-    vectors = np.stack([have[k] for k in keys]).astype(np.float32)
+    vectors = np.stack([have[k] for k in keys]).astype(np.float32).astype(np.float64)
+    vectors.setflags(write=False)
     owners = np.array([owner[k[0]] for k in keys], dtype=object)
-    index._turned_memo = key, vectors, owners  # the generation read before the records: a later write invalidates it
-    return vectors.astype(np.float64), owners
+    # the generation read before the records: a later write invalidates it
+    index._turned_memo = key, vectors, owners, (vectors**2).sum(1)
+    return vectors, owners
+
+
+def turned_norms(index, vectors) -> np.ndarray:
+    """Squared norms ``(m,)`` of the rows of ``vectors``: the ones kept with the index's
+    wrong-pose library when ``vectors`` is that library (:func:`turned_library`), else computed."""
+    memo = getattr(index, "_turned_memo", None)
+    if memo is not None and memo[1] is vectors:
+        return memo[3]
+    return (np.asarray(vectors, dtype=np.float64) ** 2).sum(1)
 
 
 def pose_is_right(raw_vertices, faces, rotation, true_rotation, tol: float = 0.02, n: int = 800) -> bool:

@@ -113,6 +113,13 @@ def test_turned_library_read_once_per_generation(library, monkeypatch):
     again, owners2 = turned_library(idx, rots, max_models=20)
     assert calls == [] and np.array_equal(first, again) and list(owners) == list(owners2)
     assert first.dtype == np.float64 and len(first) > 0
+    # kept converted, with the rows' squared norms, and handed out as is: read-only, never copied
+    assert again is first and not first.flags.writeable
+    from index.pose import turned_norms
+
+    assert turned_norms(idx, first) is turned_norms(idx, again)
+    assert np.array_equal(turned_norms(idx, first), (first**2).sum(1))
+    assert np.array_equal(turned_norms(idx, first.copy()), (first**2).sum(1))  # not the kept array: computed
     turned_library(idx, rots, max_models=30)  # another sample size: read again
     assert calls == [1]
     gen = idx.catalogue.get_meta("generation")
