@@ -27,8 +27,10 @@ library pairs farther apart), and the faiss index over the projected vectors
 the whitened axes beside discriminant axes fitted on the assets' class labels
 (from their names), with its own calibration and ``blend.faiss``. It is
 fitted when at least ``MIN_FOR_BLEND`` assets carry a label (not ``other``) of
-a class with 2 or more members, in 2 or more classes; otherwise (a library of
-unnamed meshes) every query searches the shape space, and :meth:`AssetIndex.info`
+a class with 2 or more members, in ``MIN_BLEND_CLASSES`` (20) or more classes
+(with fewer, measured, the class axes hurt more than they help); otherwise
+(a library of unnamed meshes, or of a few kinds of model) every query
+searches the shape space, and :meth:`AssetIndex.info`
 says why. ``space="shape"`` asks for the geometry alone (what synthesis uses to
 borrow classes and templates, and pose recovery to shortlist). faiss index type (chosen from
 ``benchmarks/index_speed.py``): exact L2 (``IndexFlatL2``) up to
@@ -62,6 +64,12 @@ PROJECTION_SAMPLE = 20_000
 CALIBRATION_SAMPLE = 5_000
 #: fewest labelled assets (of classes with 2 or more members, not "other") for which the blend is fitted
 MIN_FOR_BLEND = 64
+#: fewest such classes for which the blend is fitted. Measured (session 13, the labelled set's 35
+#: classes searched, the discriminant part fitted on the index less the query fold with only its k
+#: most common labels kept, the rest "other"; whitened space 0.549 mAP / 0.709 NN): k = 2: 0.48 /
+#: 0.68, 5: 0.53 / 0.70, 10: 0.57 / 0.70, 15: 0.59 / 0.70, 20: 0.61 / 0.72, 30: 0.62 / 0.71, all
+#: 44: 0.62 / 0.73. With few classes the class axes pull everything else towards them.
+MIN_BLEND_CLASSES = 20
 #: the spaces :meth:`AssetIndex.similar` can search
 SPACES = ("blend", "shape")
 #: format of the derived files (faiss.json, state.npz, *.faiss); an index folder of another is rebuilt on open
@@ -442,10 +450,10 @@ class AssetIndex:
         counts = Counter(labels.tolist())
         usable = [lab for lab in labels if lab not in blend.ignore and counts[lab] >= blend.min_members]
         classes = len(set(usable))
-        if len(usable) < MIN_FOR_BLEND or classes < 2:
+        if len(usable) < MIN_FOR_BLEND or classes < max(2, MIN_BLEND_CLASSES):
             self.blend_missing = (f"{len(usable)} assets carry a class label shared with another asset, in {classes} "
-                                  f"classes; the blended space needs {MIN_FOR_BLEND} in 2 or more (labels come from "
-                                  "the models' names: index.labels)")
+                                  f"classes; the blended space needs {MIN_FOR_BLEND} in {max(2, MIN_BLEND_CLASSES)} or "
+                                  "more (labels come from the models' names: index.labels)")
             return None
         pick = np.random.default_rng(0).permutation(len(vecs))[:PROJECTION_SAMPLE]  # _build's sample
         # the shape projection, fitted on the same sample, is the blend's shape part when it is the same whitener

@@ -407,6 +407,7 @@ def test_blended_space_is_the_default_and_persists(tmp_path, monkeypatch):
     import index.store as store
 
     monkeypatch.setattr(store, "MIN_FOR_BLEND", 16)
+    monkeypatch.setattr(store, "MIN_BLEND_CLASSES", 2)
     monkeypatch.setattr(store, "MIN_FOR_PROJECTION", 16)
     path = tmp_path / "idx"
     idx = AssetIndex.open(path, describer=SpacesDescriber())
@@ -456,6 +457,12 @@ def test_no_blend_without_enough_labelled_models(tmp_path, monkeypatch):
         idx.similar("test#slab1", k=3, space="blend")
     idx.close()
     assert "12 assets" in AssetIndex.open(tmp_path / "idx", describer=SpacesDescriber()).info()["blend"]["missing"]
+    # enough labelled assets but too few classes (2 < MIN_BLEND_CLASSES): no blend either
+    monkeypatch.setattr(store, "MIN_FOR_BLEND", 16)
+    few = AssetIndex.open(tmp_path / "few", describer=SpacesDescriber())
+    few.add(_two_class_library(tmp_path))
+    assert few.default_space() == "shape" and f"in 2 classes; the blended space needs 16 in {store.MIN_BLEND_CLASSES}" in \
+        few.info()["blend"]["missing"]
 
 
 def test_derived_state_rebuilt_in_memory_when_the_folder_cannot_be_written(tmp_path, assets, monkeypatch):
