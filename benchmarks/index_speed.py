@@ -104,9 +104,7 @@ def synthetic_index(path: Path, n: int, dim: int, seed: int):
 
 def _space(idx, space: str):
     """(projection of descriptors (n, d) -> float32, faiss index) of one space."""
-    if space == "blend":
-        return (lambda v: np.ascontiguousarray(idx._blend.transform(v), dtype=np.float32)), idx._blend_faiss
-    return idx._project, idx._faiss
+    return (lambda v: idx._project(v, space)), (idx._blend_faiss if space == "blend" else idx._faiss)
 
 
 def query_times(idx, n_queries: int, seed: int, space: str = "shape") -> dict:

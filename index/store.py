@@ -411,10 +411,12 @@ class AssetIndex:
             return None
         return type(faiss.downcast_index(self._faiss.index)).__name__
 
-    def _project(self, x: np.ndarray) -> np.ndarray:
+    def _project(self, x: np.ndarray, space: str = "shape") -> np.ndarray:
+        """Descriptors ``(n, d)`` in a space's coordinates, ``(n, k) float32`` (what its faiss index holds)."""
         x = np.asarray(x, dtype=np.float64)
-        if self._proj is not None:
-            x = self._proj.transform(x)
+        proj = self._blend if space == "blend" else self._proj
+        if proj is not None:
+            x = proj.transform(x)
         return np.ascontiguousarray(x, dtype=np.float32)
 
     def _build(self, rows: np.ndarray, vecs: np.ndarray):
@@ -434,8 +436,6 @@ class AssetIndex:
 
     def _build_blend(self, rows: np.ndarray, vecs: np.ndarray):
         """faiss index, projection and calibration of the blended space, or None (``blend_missing`` says why)."""
-        from collections import Counter
-
         self._blend, self._bcal, self.blend_missing = None, None, None
         make = getattr(self.describer, "make_blend", None)
         if len(rows) == 0:
@@ -447,9 +447,8 @@ class AssetIndex:
         blend = make()
         by_row = self.catalogue.labels()
         labels = np.array([by_row.get(int(r), "") or "other" for r in rows])
-        counts = Counter(labels.tolist())
-        usable = [lab for lab in labels if lab not in blend.ignore and counts[lab] >= blend.min_members]
-        classes = len(set(usable))
+        usable = labels[blend.fit_mask(labels)]
+        classes = len(set(usable.tolist()))
         if len(usable) < MIN_FOR_BLEND or classes < max(2, MIN_BLEND_CLASSES):
             self.blend_missing = (f"{len(usable)} assets carry a class label shared with another asset, in {classes} "
                                   f"classes; the blended space needs {MIN_FOR_BLEND} in {max(2, MIN_BLEND_CLASSES)} or "
@@ -458,7 +457,7 @@ class AssetIndex:
         pick = np.random.default_rng(0).permutation(len(vecs))[:PROJECTION_SAMPLE]  # _build's sample
         # the shape projection, fitted on the same sample, is the blend's shape part when it is the same whitener
         self._blend = blend.fit(np.asarray(vecs, dtype=np.float64)[pick], labels[pick], whitener=self._proj)
-        x = np.ascontiguousarray(self._blend.transform(np.asarray(vecs, dtype=np.float64)), dtype=np.float32)
+        x = self._project(vecs, "blend")
         make_cal = getattr(self.describer, "make_calibration", None)
         if make_cal is not None:
             self._bcal = make_cal().fit(x[np.random.default_rng(1).permutation(len(x))[:CALIBRATION_SAMPLE]])
@@ -660,11 +659,8 @@ class AssetIndex:
             return [[] for _ in queries]
         space = self._default_space() if space is None else space
         got = [self._query_vector(q) for q in queries]
-        descs = np.stack([g[0] for g in got])
-        if space == "blend":
-            x, index, cal = np.ascontiguousarray(self._blend.transform(descs), dtype=np.float32), self._blend_faiss, self._bcal
-        else:
-            x, index, cal = self._project(descs), self._faiss, self._cal
+        x = self._project(np.stack([g[0] for g in got]), space)
+        index, cal = (self._blend_faiss, self._bcal) if space == "blend" else (self._faiss, self._cal)
         n = len(self)
         fetch = min(n, k + 1 if category is None and size_ratio is None else max(4 * k, 64))
         results = [None] * len(got)

@@ -126,6 +126,11 @@ class BlendedProjection:
         c = self.discriminant_.transform(X).astype(np.float64) * (np.sqrt(float(self.weight)) / self.scales_[1])
         return np.hstack([w, c]).astype(np.float32)
 
+    def fit_mask(self, labels) -> np.ndarray:
+        """``(n,) bool``: the labels the discriminant part learns from
+        (:meth:`DiscriminantProjection.fit_mask`)."""
+        return DiscriminantProjection(min_members=self.min_members, ignore=tuple(self.ignore)).fit_mask(labels)
+
     @property
     def dim(self) -> int:
         """Length of a blended descriptor."""

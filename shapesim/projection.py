@@ -85,8 +85,7 @@ class DiscriminantProjection:
             raise DescriptorError(f"DiscriminantProjection.fit: expected finite (n, d) descriptors and n labels, got {X.shape} and {labels.shape}")
         if not 0.0 <= float(self.shrinkage) <= 1.0:
             raise DescriptorError(f"DiscriminantProjection: shrinkage must lie in [0, 1], got {self.shrinkage}")
-        counts = Counter(labels.tolist())
-        use = np.array([lab not in self.ignore and counts[lab] >= int(self.min_members) for lab in labels])
+        use = self.fit_mask(labels)
         classes = sorted({lab for lab, u in zip(labels, use) if u})
         if len(classes) < 2:
             raise DescriptorError(f"DiscriminantProjection.fit: needs 2 or more classes with >= {self.min_members} members, found {len(classes)}")
@@ -116,6 +115,13 @@ class DiscriminantProjection:
         self.components_ = vecs * np.sqrt(vals)[None, :]
         self.classes_ = np.array(classes)
         return self
+
+    def fit_mask(self, labels) -> np.ndarray:
+        """``(n,) bool``: the labels :meth:`fit` learns from (not in ``ignore``, of a class
+        with at least ``min_members`` members)."""
+        labels = np.asarray(labels).astype(str)
+        counts = Counter(labels.tolist())
+        return np.array([lab not in self.ignore and counts[lab] >= int(self.min_members) for lab in labels], dtype=bool)
 
     def transform(self, X):
         """Projected, L2-normalised descriptors, ``(n, k) float32``."""
