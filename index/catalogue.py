@@ -208,6 +208,11 @@ class Catalogue:
         vecs = np.stack([self._decode(v) for _, v in got])
         return rows, vecs
 
+    def set_label(self, row: int, label: str, category: str, extra: dict) -> None:
+        """Replace one asset's class label, category and ``extra`` (inside the caller's transaction)."""
+        self._db.execute("UPDATE assets SET label=?, category=?, extra=? WHERE row=?",
+                         (str(label), str(category), json.dumps(extra, default=str), int(row)))
+
     def labels(self) -> dict:
         """Row -> class label of every asset."""
         return {int(r): str(lab) for r, lab in self._db.execute("SELECT row, label FROM assets")}

@@ -13,7 +13,7 @@ import re
 from functools import lru_cache
 from pathlib import Path
 
-__all__ = ["label_from_name", "label_rules", "OTHER", "FURNITURE_LABELS"]
+__all__ = ["label_from_name", "label_rules", "rules_digest", "label_is_from_name", "OTHER", "FURNITURE_LABELS", "FROM_NAME"]
 
 OTHER = "other"
 #: labels of free-standing furniture with a meaningful up and (mostly) front: the models
@@ -24,6 +24,8 @@ FURNITURE_LABELS = frozenset({
     "nightstand", "tv", "piano", "radiator", "plant",
 })
 RULES_PATH = Path(__file__).with_name("data") / "labels.json"
+#: ``extra["label_from"]`` of an asset whose label the importers read from its name with these rules
+FROM_NAME = "name"
 
 
 @lru_cache(maxsize=1)
@@ -31,6 +33,32 @@ def label_rules() -> tuple:
     """The compiled rules: ``((label, (regex, ...)), ...)`` in priority order."""
     data = json.loads(RULES_PATH.read_text())
     return tuple((label, tuple(re.compile(p) for p in patterns)) for label, patterns in data["rules"])
+
+
+@lru_cache(maxsize=1)
+def rules_digest() -> str:
+    """Short digest (12 hex digits) of the rules themselves (not of the file's comments): an index
+    records the digest its name-derived labels were made with, so a changed rule is noticed."""
+    import hashlib
+
+    rules = json.loads(RULES_PATH.read_text())["rules"]
+    return hashlib.sha1(json.dumps(rules, sort_keys=True).encode()).hexdigest()[:12]
+
+
+def label_is_from_name(extra: dict) -> bool:
+    """Whether an asset's label was read from its name by these rules (and so follows a change of them).
+
+    ``extra["label_from"] == FROM_NAME`` says so (the importers set it). An
+    asset without the key is from before it was recorded: its label is from
+    the name when a furnish importer made it (a Sweet Home 3D catalogue entry,
+    ``extra["catalogue"]``, or a mesh file, ``extra["unit_chosen"]``); a label
+    set through the Python API (``Asset(extra={"label": ...})``) is the
+    caller's and is never re-read.
+    """
+    extra = extra or {}
+    if "label_from" in extra:
+        return extra["label_from"] == FROM_NAME
+    return "catalogue" in extra or "unit_chosen" in extra
 
 
 def label_from_name(name: str) -> str:

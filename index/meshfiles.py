@@ -38,7 +38,7 @@ import numpy as np
 
 from .asset import Asset, MeshRef, canonical_transform
 from .errors import ArchiveError, AssetError
-from .labels import label_from_name
+from .labels import FROM_NAME, label_from_name
 from .meshio import MESH_SUFFIXES, load_mesh_file
 from .sh3d_catalog import IDENTITY, CatalogResult
 
@@ -187,10 +187,12 @@ def asset_from_file(file, asset_id: str, unit="auto", name: str | None = None, c
     name = name or _nice_name(file.stem)
     label = label_from_name(name)
     extra = {
-        "label": label, "unit": unit_label, "unit_chosen": how, "format": file_type,
+        "label": label, "label_from": FROM_NAME, "unit": unit_label, "unit_chosen": how, "format": file_type,
         "vertices": str(len(v)), "faces": str(len(faces)),
         "raw_extent": " ".join(f"{x:.6g}" for x in raw_extent),
     }
+    if category is None:
+        extra["category_from"] = "label"  # follows the label if index.labels' rules change (AssetIndex.relabel)
     ref = MeshRef(path=os.path.abspath(file), member=None, file_type=file_type, rotation=rot, unit=metres)
     return Asset(id=asset_id, name=name, category=category or label, source=library, licence=licence,
                  size=size, mesh=ref, extra=extra)

@@ -36,7 +36,7 @@ import numpy as np
 from .asset import Asset, MeshRef, canonical_transform
 from .errors import ArchiveError, AssetError, CatalogueError
 from .javaprops import parse_properties
-from .labels import label_from_name
+from .labels import FROM_NAME, label_from_name
 from .meshio import MESH_SUFFIXES, open_zip
 from .safezip import safe_member_name
 
@@ -197,7 +197,7 @@ def _entry_asset(fields: dict, n: int, archive, archive_path: str, member: str, 
     rotation = _rotation(fields, where)
     tags = tuple(t.strip() for t in fields.get("tags", "").split(",") if t.strip())
     extra = {k: v for k, v in fields.items() if k not in _CONSUMED}
-    extra.update(label=label_from_name(name), catalogue=f"{os.path.basename(archive_path)}!{member}", entry=str(n))
+    extra.update(label=label_from_name(name), label_from=FROM_NAME, catalogue=f"{os.path.basename(archive_path)}!{member}", entry=str(n))
     for key in ("id", "name"):
         if key in library_keys:
             extra[f"library_{key}"] = library_keys[key]

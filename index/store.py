@@ -164,8 +164,12 @@ class AssetIndex:
         self.stale_version = None
         self._turned_memo = None  # index.pose.turned_library's last answer, keyed by the catalogue generation
         if spec is None:
+            from .labels import rules_digest
+
             with self._lock, self.catalogue.transaction():
                 self.catalogue.set_meta("descriptor", {"version": describer.version, "dim": int(describer.dim)})
+                if len(self.catalogue) == 0:  # every label it will hold is read by these rules
+                    self.catalogue.set_meta("label_rules", rules_digest())
         elif spec["version"] != describer.version:
             if not stale_ok:
                 raise FurnishError(
@@ -343,6 +347,58 @@ class AssetIndex:
         report.added.extend(aid for _, aid, _ in staged)
         return report
 
+    @property
+    def labels_stale(self) -> bool:
+        """True when assets' labels read from their names may come from other rules than this
+        furnish's (``index.labels.rules_digest``): an index made before a rule changed, or one
+        that does not say which rules made it. :meth:`relabel` re-reads them."""
+        from .labels import rules_digest
+
+        return len(self) > 0 and self.catalogue.get_meta("label_rules") != rules_digest()
+
+    def relabel(self, progress=None) -> list:
+        """Re-read from their names, with this furnish's rules, the labels that were read from names.
+
+        Only assets whose label came from their name
+        (:func:`index.labels.label_is_from_name`) change; a label given through
+        the API stays. A category follows the label only where it was the
+        label (a mesh file added without ``--category``: ``extra["category_from"]
+        == "label"``, or, in an index from before that was recorded, a mesh
+        file whose category equals its label); a catalogue's or a user's
+        category stays. In one transaction under the
+        lock: the changed labels, the rules' digest (``label_rules``), and a new
+        generation when anything changed (the blended space, fitted on the
+        labels, is then rebuilt). Returns ``[(asset_id, old label, new
+        label)]`` of the labels that changed.
+        """
+        from .labels import FROM_NAME, label_from_name, label_is_from_name, rules_digest
+
+        changes = []
+        for rec in self.catalogue.records():
+            extra = dict(rec.get("extra") or {})
+            if label_is_from_name(extra):
+                new = label_from_name(rec["name"])
+                follows = extra.get("category_from", "label" if "unit_chosen" in extra and rec["category"] == rec["label"] else None)
+                category = new if follows == "label" else rec["category"]
+                if (new, category) != (rec["label"], rec["category"]) or extra.get("label") != new or "label_from" not in extra:
+                    extra.update(label=new, label_from=FROM_NAME)
+                    if follows == "label":
+                        extra["category_from"] = "label"
+                    changes.append((rec, extra, new, category))
+            if progress is not None:
+                progress(rec["asset_id"])
+        with self._lock:
+            with self.catalogue.transaction():
+                for rec, extra, new, category in changes:
+                    self.catalogue.set_label(rec["row"], new, category, extra)
+                self.catalogue.set_meta("label_rules", rules_digest())
+                moved = [(rec["asset_id"], rec["label"], new) for rec, _, new, _ in changes if rec["label"] != new]
+                if moved:
+                    self.catalogue.bump_generation()
+            if moved and self.stale_version is None:  # a stale index rebuilds after upgrade()
+                self._rebuild_faiss()
+        return moved
+
     # -- cached derived data (collision proxies) -------------------------------------
     def cached(self, asset_id: str, kind: str) -> bytes | None:
         """Bytes cached for an indexed asset under ``kind`` (a name with its version,
@@ -399,6 +455,8 @@ class AssetIndex:
                       if self._blend is not None else {"missing": self.blend_missing}),
             "sources": dict(Counter(r["source"] for r in recs).most_common()),
             "labels": dict(Counter(r["label"] for r in recs).most_common(15)),
+            "label_rules": ("current" if not self.labels_stale else
+                            "labels from names may be of other rules than this furnish's; 'furnish index upgrade' re-reads them"),
         }
 
     # -- faiss -----------------------------------------------------------------------

@@ -160,6 +160,8 @@ def index_build(
     idx = AssetIndex.open(folder, stale_ok=True)
     if idx.stale_version is not None:
         _upgrade(idx)
+    if idx.labels_stale:
+        _relabel(idx)
     bar, tick = _progress(len(cat.assets), "indexing")
     with bar:
         rep = idx.add(cat.assets, progress=tick)
@@ -177,16 +179,30 @@ def _upgrade(idx) -> None:
     err.print(f"re-described {len(rep.added)}, removed {len(rep.failed)}")
 
 
+def _relabel(idx) -> None:
+    from index.labels import rules_digest
+
+    err.print(f"re-reading the labels read from model names, with this furnish's label rules ({rules_digest()})")
+    moved = idx.relabel()
+    for aid, old, new in moved:
+        err.print(f"relabelled {aid}: {old} -> {new}", highlight=False, markup=False)
+    err.print(f"relabelled {len(moved)} of {len(idx)} assets")
+
+
 @index_app.command("upgrade")
 def index_upgrade(path: Optional[Path] = typer.Option(None, help="Index folder (default $FURNISH_HOME/index).")):
-    """Re-describe every asset of an index made by another descriptor version (keeps the catalogue and your own models)."""
+    """Bring an index made by an older furnish up to date, keeping the catalogue and your own models:
+    re-describe every asset when the descriptor version changed, re-read name-derived labels when the label rules did."""
     from index.store import AssetIndex
 
     idx = AssetIndex.open(path, stale_ok=True)
-    if idx.stale_version is None:
-        err.print(f"the index at {idx.path} is current ({idx.describer.version}); nothing to do")
+    if idx.stale_version is None and not idx.labels_stale:
+        err.print(f"nothing to do: the index at {idx.path} is current (descriptor {idx.describer.version}, label rules)")
         return
-    _upgrade(idx)
+    if idx.stale_version is not None:
+        _upgrade(idx)
+    if idx.labels_stale:
+        _relabel(idx)
 
 
 @index_app.command("info")

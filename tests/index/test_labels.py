@@ -17,3 +17,125 @@ from index.labels import OTHER, label_from_name
 ])
 def test_label_from_name(name, label):
     assert label_from_name(name) == label
+
+
+# ---- re-reading an index's labels when the rules change ------------------------------
+
+import json  # noqa: E402
+import sqlite3  # noqa: E402
+
+import numpy as np  # noqa: E402
+import trimesh  # noqa: E402
+from typer.testing import CliRunner  # noqa: E402
+
+from index.asset import Asset, MeshRef  # noqa: E402
+from index.labels import FROM_NAME, label_is_from_name, rules_digest  # noqa: E402
+from index.meshfiles import asset_from_file  # noqa: E402
+from index.store import AssetIndex  # noqa: E402
+
+
+class _Box:
+    version, dim = "test-box-1", 3
+
+    def describe(self, vertices, faces, size):
+        ext = np.ptp(vertices, axis=0)
+        return (ext / ext.sum()).astype(np.float32)
+
+
+def _three_screens(tmp_path):
+    """An index whose labels were read by older rules, where "screen" meant a TV: a mesh file
+    named "Screen" (label from its name, recorded), one from before the provenance was recorded
+    (a mesh file's extra without ``label_from``), and one labelled by the API caller."""
+    files = []
+    for i, ext in enumerate(([1.2, 1.6, 0.05], [1.0, 1.5, 0.04], [0.9, 0.6, 0.1])):
+        files.append(tmp_path / f"m{i}.obj")
+        trimesh.creation.box(extents=ext).export(files[-1])
+    named = asset_from_file(files[0], "user#screen", name="Screen")
+    assert named.extra["label_from"] == FROM_NAME and named.extra["label"] == OTHER
+    legacy = asset_from_file(files[1], "user#folding", name="Folding screen")
+    legacy.extra.pop("label_from")
+    assert named.extra["category_from"] == "label" and named.category == OTHER
+    given = Asset(id="api#screen", name="Screen", category="tv", source="api", licence="CC0",
+                  size=np.array([0.9, 0.6, 0.1]), mesh=MeshRef(path=str(files[2]), file_type="obj"), extra={"label": "tv"})
+    path = tmp_path / "idx"
+    idx = AssetIndex.open(path, describer=_Box())
+    assert not idx.labels_stale and idx.info()["label_rules"] == "current"
+    idx.add([named, legacy, given])
+    idx.close()
+    db = sqlite3.connect(path / "catalogue.sqlite")  # what the older rules had written
+    for aid in ("user#screen", "user#folding"):
+        extra = json.loads(db.execute("SELECT extra FROM assets WHERE asset_id=?", (aid,)).fetchone()[0])
+        extra["label"] = "tv"
+        if aid == "user#folding":  # from before the category's provenance was recorded too
+            extra.pop("category_from")
+        db.execute("UPDATE assets SET label='tv', category='tv', extra=? WHERE asset_id=?", (json.dumps(extra), aid))
+    db.execute("UPDATE meta SET value=? WHERE key='label_rules'", (json.dumps("0123456789ab"),))
+    db.commit()
+    db.close()
+    return path
+
+
+def test_label_provenance():
+    assert label_is_from_name({"label": "tv", "label_from": FROM_NAME})
+    assert not label_is_from_name({"label": "tv", "label_from": "user"})
+    assert not label_is_from_name({"label": "tv"})  # set through the API
+    assert label_is_from_name({"label": "tv", "catalogue": "x.sh3f!a.obj"})  # older index, a catalogue entry
+    assert label_is_from_name({"label": "tv", "unit_chosen": "auto"})  # older index, a mesh file
+    assert len(rules_digest()) == 12 and rules_digest() == rules_digest()
+
+
+def test_relabel_rereads_only_labels_read_from_names(tmp_path):
+    idx = AssetIndex.open(_three_screens(tmp_path), describer=_Box())
+    assert idx.labels_stale and "furnish index upgrade" in idx.info()["label_rules"]
+    gen = idx.catalogue.get_meta("generation")
+    moved = idx.relabel()
+    assert sorted(moved) == [("user#folding", "tv", OTHER), ("user#screen", "tv", OTHER)]
+    assert not idx.labels_stale and idx.catalogue.get_meta("label_rules") == rules_digest()
+    assert idx.catalogue.get_meta("generation") == gen + 1  # the blended space is fitted on labels
+    assert idx.get("user#screen").extra["label"] == OTHER and idx.get("user#folding").extra["label_from"] == FROM_NAME
+    assert idx.get("api#screen").extra["label"] == "tv" and idx.get("api#screen").category == "tv"
+    # a mesh file's category was its label and follows it, the caller's stays
+    assert idx.get("user#screen").category == OTHER and idx.get("user#folding").category == OTHER
+    assert sorted(m.asset_id for m in idx.similar("api#screen", k=3, category=OTHER)) == ["user#folding", "user#screen"]
+    assert [m.asset_id for m in idx.similar("user#screen", k=3, category="tv")] == ["api#screen"]
+    assert idx.relabel() == [] and idx.catalogue.get_meta("generation") == gen + 1
+
+
+def test_relabel_crash_leaves_the_labels_as_they_were(tmp_path, monkeypatch):
+    from index.catalogue import Catalogue
+
+    idx = AssetIndex.open(_three_screens(tmp_path), describer=_Box())
+    calls = []
+
+    real = Catalogue.set_label
+
+    def boom(self, row, label, category, extra):
+        calls.append(row)
+        if len(calls) == 2:
+            raise RuntimeError("disk gone")
+        real(self, row, label, category, extra)
+
+    monkeypatch.setattr(Catalogue, "set_label", boom)
+    with pytest.raises(RuntimeError):
+        idx.relabel()
+    monkeypatch.undo()
+    again = AssetIndex.open(idx.path, describer=_Box())
+    assert again.get("user#screen").extra["label"] == "tv" and again.catalogue.record("user#screen")["label"] == "tv"
+    assert again.labels_stale
+
+
+def test_cli_upgrade_rereads_stale_labels(tmp_path, monkeypatch):
+    from synthesis import cli
+
+    path = _three_screens(tmp_path)
+    real_open = AssetIndex.open
+    monkeypatch.setattr(AssetIndex, "open", classmethod(lambda cls, p=None, describer=None, stale_ok=False:
+                                                        real_open.__func__(cls, p, _Box(), stale_ok)))
+    runner = CliRunner()
+    res = runner.invoke(cli.app, ["index", "upgrade", "--path", str(path)])
+    assert res.exit_code == 0, res.output
+    assert "relabelled user#screen: tv -> other" in res.output and "relabelled 2 of 3" in res.output
+    res = runner.invoke(cli.app, ["index", "info", "--path", str(path), "--json"])
+    assert json.loads(res.output)["label_rules"] == "current"
+    res = runner.invoke(cli.app, ["index", "upgrade", "--path", str(path)])
+    assert res.exit_code == 0 and "nothing to do" in res.output
