@@ -32,7 +32,15 @@ arrangements with a collision or a mesh out that neither the warning nor
 the arrangement's own list of what it left wrong (``Arrangement.problems``)
 mentions: the failures a user is never told about.
 
-Writes ``benchmarks/results/stress.json`` and prints a table.
+``--drop-unfit`` arranges with ``Arranger.arrange(..., drop_unfit=True)``:
+items are left out, one at a time and each named, until the rest stand
+clear; ``items dropped`` is the share of the listed items left out, ``arr.
+with drops`` the share of arrangements that left any out, and the checks
+judge what was placed. ``warned`` then still means a warning about the
+list as given, before arranging (the drops' own warnings are not counted).
+
+Writes ``benchmarks/results/stress.json`` (``stress_drop.json`` with
+``--drop-unfit``) and prints a table.
 """
 
 from __future__ import annotations
@@ -81,8 +89,13 @@ def main(argv=None) -> int:
     ap.add_argument("--priors", default="ithor", help="priors set name or folder (default ithor)")
     ap.add_argument("--lists", type=int, default=0, help="at most this many furniture lists (0: all)")
     ap.add_argument("--seed", type=int, default=0, help="seed of the rooms drawn and of the arrangements")
-    ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "stress.json")
+    ap.add_argument("--drop-unfit", action="store_true",
+                    help="arrange with drop_unfit=True (items left out until the rest fit; counted in 'dropped')")
+    ap.add_argument("--out", type=Path, default=None,
+                    help="JSON to write (default benchmarks/results/stress.json, stress_drop.json with --drop-unfit)")
     args = ap.parse_args(argv)
+    if args.out is None:
+        args.out = REPO / "benchmarks" / "results" / ("stress_drop.json" if args.drop_unfit else "stress.json")
 
     from synthesis.online.arrange import Arranger
 
@@ -95,7 +108,6 @@ def main(argv=None) -> int:
     rows, t_start = [], time.time()
     for li, (src, ids) in enumerate(lists):
         items = arranger.resolve(ids)
-        meshes = [it.mesh for it in items]
         for density, (lo, hi) in DENSITIES.items():
             for kind in KINDS:
                 if kind == "other room":
@@ -108,11 +120,13 @@ def main(argv=None) -> int:
                 else:
                     room = random_room(kind, src.area * rng.uniform(lo, hi), rng, f"{kind}/{li}/{density}")
                 seed = int(rng.integers(2**31))
-                arr = arranger.arrange(room, items, seed=seed)
-                got = judge(arr, meshes)
+                arr = arranger.arrange(room, items, seed=seed, drop_unfit=args.drop_unfit)
+                got = judge(arr, [it.mesh for it in arr.items])  # what was placed (all of it, unless dropped)
                 got.update(list=src.id, room=room.id, kind=kind, density="-" if kind == "other room" else density,
                            seed=seed, n=len(items), ms=arr.timings_ms["total"] - arr.timings_ms["resolve"],
-                           warned=bool(arr.warnings), problems=len(arr.problems), attempts=arr.attempts,
+                           warned=len(arr.warnings) > len(arr.dropped),  # a drop adds its own warning
+                           problems=len(arr.problems), attempts=arr.attempts,
+                           dropped=len(arr.dropped),
                            footprint_share=float(sum(it.size[0] * it.size[2] for it in items) / room.area))
                 rows.append(got)
         print(f"  {li + 1}/{len(lists)} {src.id} ({len(ids)} pieces) {time.time() - t_start:.0f} s", flush=True)
@@ -132,6 +146,8 @@ def main(argv=None) -> int:
                 "failed_unwarned": float(np.mean([failed(x) for x in quiet])) if quiet else None,
                 "unreported": float(np.mean([(x["pairs"] > 0 or x["outside"] > 0) and not x["warned"] and not x["problems"]
                                              for x in rs])),
+                "dropped_items": float(sum(x.get("dropped", 0) for x in rs) / sum(x["n"] for x in rs)),
+                "with_drops": float(np.mean([x.get("dropped", 0) > 0 for x in rs])),
                 "ms_median": float(np.median(ms)), "ms_p90": float(np.percentile(ms, 90))}
 
     cells = {}
@@ -142,14 +158,16 @@ def main(argv=None) -> int:
                 cells[f"{kind}, {density}" if density != "-" else kind] = summary(rs)
     cells["all"] = summary(rows)
     result = {"machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version()},
-              "priors": str(pdir), "lists": len(lists), "seed": args.seed, "cells": cells, "per_arrangement": rows,
+              "priors": str(pdir), "lists": len(lists), "seed": args.seed, "drop_unfit": args.drop_unfit,
+              "cells": cells, "per_arrangement": rows,
               "runtime_s": time.time() - t_start}
     write_json(args.out, result)
     head = ["rooms", "arrangements", "warned", "collide", "contact", "outside", "door", "hung afloat", "floating", "failed unwarned",
-            "unreported", "ms median", "ms p90"]
+            "unreported", "items dropped", "arr. with drops", "ms median", "ms p90"]
     table = [[name, s["arrangements"], s["warned"], s["collide"], s["contact"], s["outside"], s["door"],
               s["afloat"] if s["afloat"] is not None else "-", s["floating"] if s["floating"] is not None else "-",
-              s["failed_unwarned"] if s["failed_unwarned"] is not None else "-", s["unreported"], s["ms_median"], s["ms_p90"]]
+              s["failed_unwarned"] if s["failed_unwarned"] is not None else "-", s["unreported"],
+              s["dropped_items"], s["with_drops"], s["ms_median"], s["ms_p90"]]
              for name, s in cells.items()]
     print(format_table(head, table, floatfmt="{:.3f}"))
     print(f"wrote {args.out}")

@@ -465,6 +465,10 @@ def arrange_cmd(
     proxy: str = typer.Option("mesh", help="Collision proxies: mesh (height bands of convex footprints) or box."),
     free_angles: bool = typer.Option(False, "--free-angles", help="Leave tables, sofas, beds... at the angles their "
                                      "templates give instead of square to their nearest wall."),
+    drop_unfit: bool = typer.Option(False, "--drop-unfit", help="When the list does not fit, leave items out (each "
+                                    "named in a warning and in the JSON's 'dropped') until the rest stand clear of "
+                                    "each other and inside the room, instead of placing every item and listing what "
+                                    "overlaps."),
     output: Path = typer.Option(Path("out/arranged.json"), "--out", "-o", help="JSON of the arranged room."),
     image: Optional[Path] = typer.Option(None, help="Also write a top-down PNG."),
     glb: Optional[Path] = typer.Option(None, help="Also write a binary glTF scene."),
@@ -495,14 +499,14 @@ def arrange_cmd(
     rows = []
     for k in range(seed, seed + count):
         paths = [p if p is None or count == 1 else p.with_name(f"{p.stem}-seed{k}{p.suffix}") for p in (output, image, glb)]
-        result = arranger.arrange(target, resolved, seed=k)
+        result = arranger.arrange(target, resolved, seed=k, drop_unfit=drop_unfit)
         summary = _write_arrangement(result, target, k, *paths, detail=count == 1)
         rows.append((k, paths[0], result, summary["solver"]))
     if count > 1:
-        table = Table("seed", "JSON", "deepest overlap cm", "deepest outside cm", "warnings", "problems", "ms")
+        table = Table("seed", "JSON", "deepest overlap cm", "deepest outside cm", "warnings", "problems", "dropped", "ms")
         for k, path, result, sv in rows:
             table.add_row(str(k), str(path), f"{sv['max_overlap_m'] * 100:.1f}", f"{sv['max_outside_m'] * 100:.1f}",
-                          str(len(result.warnings)), str(len(result.problems)),
+                          str(len(result.warnings)), str(len(result.problems)), str(len(result.dropped)),
                           f"{result.timings_ms['total'] - result.timings_ms['resolve']:.0f}")
         out.print(table)
 

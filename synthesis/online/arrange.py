@@ -578,6 +578,19 @@ class Arrangement:
         still overlap beyond the solver's touching tolerance, objects more
         than :data:`CLEAN_TOL` out of the room or in an opening's clearance
         (:func:`residual_problems`); empty when it is clean.
+    outside : list of float
+        Per object, metres its proxy stands out of the room or into a door's or
+        window's clearance (:func:`synthesis.online.collide.room_penetrations`;
+        up to :data:`CLEAN_TOL` counts as clean).
+    trouble : list of int
+        The objects those problems are about (in an overlapping pair, or more
+        than :data:`CLEAN_TOL` out of the room or in an opening's clearance),
+        by index; hung-off-wall ones not included.
+    dropped : list of dict
+        Only with ``arrange(..., drop_unfit=True)``: the items left out so
+        that the rest fit, in the order they were dropped: ``index`` (in the
+        list given), ``item`` (its spec), ``name``, ``reason``. Empty
+        otherwise; ``warnings`` names each one too.
     """
 
     room: Room
@@ -589,6 +602,9 @@ class Arrangement:
     attempts: int = 1
     warnings: list = field(default_factory=list)
     problems: list = field(default_factory=list)
+    outside: list = field(default_factory=list)
+    trouble: list = field(default_factory=list)
+    dropped: list = field(default_factory=list)
 
     @property
     def positions(self) -> np.ndarray:
@@ -622,6 +638,8 @@ class Arrangement:
                        "max_overlap_m": round(rep.max_overlap, 4), "max_outside_m": round(rep.max_outside, 4),
                        "overlaps": [[int(i), int(j), round(d, 4)] for i, j, d in rep.overlaps]},
             "attempts": self.attempts,
+            "trouble": [int(k) for k in self.trouble],
+            "dropped": [dict(d) for d in self.dropped],
             "warnings": list(self.warnings),
             "problems": list(self.problems),
             "timings_ms": {k: round(v, 2) for k, v in self.timings_ms.items()},
@@ -652,6 +670,25 @@ def _in_trouble(report, outside) -> set:
     """Objects in a pair the report lists as overlapping, or more than :data:`CLEAN_TOL` out of the room
     (``outside (n,)``: :func:`synthesis.online.collide.room_penetrations` depths)."""
     return {i for i, j, _ in report.overlaps for i in (i, j)} | set(np.flatnonzero(np.asarray(outside) > CLEAN_TOL).tolist())
+
+
+def _least_needed(arr) -> int:
+    """Index of the object :meth:`Arranger.arrange` leaves out first when ``drop_unfit``: of those in
+    ``arr.trouble``, the one in the most problems (each overlapping pair it is in, and standing out of
+    the room), then one that is not the dominant of a group with other members, then the smallest
+    footprint, then the later in the list."""
+    involved = {int(k): int(arr.outside[k] > CLEAN_TOL) for k in arr.trouble}
+    for i, j, _ in arr.report.overlaps:
+        involved[int(i)] = involved.get(int(i), 0) + 1
+        involved[int(j)] = involved.get(int(j), 0) + 1
+    group_size = {int(m): len(g) for g in arr.groups for m in g}
+    objs = arr.room.objects
+
+    def key(k):
+        leads = bool(objs[k].extra.get("dominant")) and group_size.get(k, 1) > 1
+        return (-involved[k], leads, float(objs[k].size[0] * objs[k].size[2]), -k)
+
+    return min(involved, key=key)
 
 
 def _badness(report, outside, hanging=None) -> tuple:
@@ -1032,8 +1069,26 @@ class Arranger:
             pos, yaw, rep = _settled(room, setup, got, pos, yaw)
         return pos, yaw, rep, moved
 
-    def arrange(self, room: Room, items, seed: int = 0) -> Arrangement:
+    def arrange(self, room: Room, items, seed: int = 0, drop_unfit: bool = False) -> Arrangement:
         """Arrange ``items`` in ``room`` (its own objects are ignored).
+
+        Parameters
+        ----------
+        room : Room
+        items : list
+            Asset ids, mesh files, ``LABEL[:WxHxD]`` boxes or resolved :class:`Item` objects.
+        seed : int
+        drop_unfit : bool
+            False (default): every item is placed, and what the arrangement
+            leaves wrong is listed in ``problems``. True: while objects still
+            overlap or stand out of the room (``trouble``), leave one of them
+            out and arrange the rest again with the same seed, until the rest
+            is clean (or one item is left): the one in the most problems,
+            then one that no group is laid out around, then the smallest
+            footprint. Each is listed in ``Arrangement.dropped`` and in
+            ``warnings`` (after the warnings about the list as given, which
+            stay), never left out silently. For lists that must come out
+            collision-free (synthetic scene datasets).
 
         Raises
         ------
@@ -1044,6 +1099,31 @@ class Arranger:
         items = self.resolve(list(items))
         if not items:
             raise SynthesisError("items: the furniture list is empty")
+        arr = self._arrange(room, items, seed, t0)
+        if not drop_unfit:
+            return arr
+        before = list(arr.warnings)  # about the list as given (crowding, unsure poses), kept whatever is dropped
+        kept, dropped, spent = list(range(len(items))), [], dict(arr.timings_ms)
+        while arr.trouble and len(kept) > 1:
+            k = _least_needed(arr)
+            name = lambda j: f"item {kept[j]} ({items[kept[j]].name or items[kept[j]].spec})"  # noqa: E731
+            why = [f"overlapped {name(b if a == k else a)} by {d * 100:.1f} cm" for a, b, d in arr.report.overlaps if k in (a, b)]
+            if arr.outside[k] > CLEAN_TOL:
+                why.insert(0, f"stood {arr.outside[k] * 100:.1f} cm out of the room or in a door's or window's clearance")
+            i = kept.pop(k)
+            dropped.append({"index": i, "item": items[i].spec, "name": items[i].name or items[i].spec, "reason": "; ".join(why)})
+            arr = self._arrange(room, [items[j] for j in kept], seed, time.perf_counter())
+            for key, v in arr.timings_ms.items():  # every draw's stages summed; resolving was done once
+                if key not in ("resolve", "total"):
+                    spent[key] = spent.get(key, 0.0) + v
+        arr.dropped = dropped
+        arr.timings_ms = {**spent, "total": (time.perf_counter() - t0) * 1000.0}
+        arr.warnings = before + [f"item {d['index']} ({d['name']}) left out so that the rest fit: {d['reason']}"
+                                 for d in dropped]
+        return arr
+
+    def _arrange(self, room: Room, items: list, seed: int, t0: float) -> Arrangement:
+        """One arrangement of resolved ``items`` (:meth:`arrange`'s work; ``t0``: when resolving began)."""
         t1 = time.perf_counter()
         setup = self._setup(room, items)
         best, spent = None, {"setup": (time.perf_counter() - t1) * 1000.0, "groups": 0.0, "placement": 0.0, "solve": 0.0}
@@ -1101,4 +1181,5 @@ class Arranger:
         outside = room_penetrations(setup["proxies"], pos, yaw, room.floor, setup["obstacles"], pushes=False)[0]
         problems = residual_problems(rep, outside, names, off_wall(pos, yaw, setup["sizes"], setup["hung"], room.floor))
         return Arrangement(out, items, [order for _, order, _ in layouts], rep, seed, timings, attempts=best["attempt"] + 1,
-                           warnings=warnings, problems=problems)
+                           warnings=warnings, problems=problems, outside=[float(x) for x in outside],
+                           trouble=sorted(int(k) for k in _in_trouble(rep, outside)))

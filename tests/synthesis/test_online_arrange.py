@@ -19,7 +19,7 @@ from synthesis.cli import app
 from synthesis.errors import SynthesisError
 from synthesis.learn.graph import relative_transform
 from synthesis.learn.priors import LayoutPriors
-from synthesis.online.arrange import Arranger
+from synthesis.online.arrange import CLEAN_TOL, Arranger
 from synthesis.online.export import room_from_json, write_glb, write_room_json
 from synthesis.online.items import parse_box
 from synthesis.online.pbd import TemplateConstraint, WallConstraint, solve
@@ -137,6 +137,34 @@ def test_crowded_rooms_and_oversized_items_are_warned_about(priors):
     assert crowding_warnings(diamond, [[2.7, 1, 0.4]], [True]) == []
     assert crowding_warnings(diamond, [[3.0, 1, 0.4]], [False]) == []
     assert len(crowding_warnings(diamond, [[3.0, 1, 0.4]], [True])) == 1
+
+
+def test_drop_unfit_leaves_out_what_does_not_fit_and_says_so(priors):
+    arr = Arranger(priors, restarts=2)
+    small = _room(((0, 0), (4, 0), (4, 4), (0, 4)), door=False)
+    crates = [f"crate:{w}x0.8x1.2" for w in (1.2, 1.0, 1.2, 0.9, 1.2, 1.1, 1.2, 1.2, 1.0, 1.2, 1.2, 1.2, 1.2, 1.2)]
+    kept_all = arr.arrange(small, crates, seed=0)
+    assert len(kept_all.room.objects) == len(crates) and kept_all.trouble and kept_all.dropped == []
+    assert set(kept_all.trouble) == {k for i, j, _ in kept_all.report.overlaps for k in (i, j)} | \
+        {k for k, d in enumerate(kept_all.outside) if d > CLEAN_TOL}
+    got = arr.arrange(small, crates, seed=0, drop_unfit=True)
+    # what is left is clean by the arranger's own test and by an independent one (shapely on the boxes)
+    assert got.trouble == [] and got.problems == [] and got.report.overlaps == []
+    _check_clean(got)
+    # every item is either placed or listed as dropped, by its index in the list given, never both
+    assert got.dropped and len(got.room.objects) + len(got.dropped) == len(crates)
+    idx = [d["index"] for d in got.dropped]
+    assert len(set(idx)) == len(idx) and all(0 <= i < len(crates) for i in idx)
+    assert sorted(o.size[0] for o in got.room.objects) == sorted(
+        float(c.split(":")[1].split("x")[0]) for k, c in enumerate(crates) if k not in idx)
+    for d in got.dropped:
+        assert d["item"] == crates[d["index"]] and d["reason"].startswith(("overlapped item", "stood "))
+        assert any(w.startswith(f"item {d['index']} (") and "left out so that the rest fit" in w for w in got.warnings)
+    assert got.summary()["dropped"] == got.dropped and kept_all.summary()["trouble"] == kept_all.trouble
+    # a list that fits loses nothing
+    fine = Arranger(priors).arrange(_room(), ITEMS, seed=0, drop_unfit=True)
+    assert fine.dropped == [] and len(fine.room.objects) == len(ITEMS)
+    assert np.allclose(fine.positions, Arranger(priors).arrange(_room(), ITEMS, seed=0).positions)
 
 
 def test_unsure_poses_of_new_meshes_are_warned_about(priors):
@@ -495,6 +523,14 @@ def test_cli_arrange_writes_json_png_glb(priors, tmp_path):
     # and is said to stand out of the room once arranged
     assert "out of the room" in res.output and "does not fit as arranged" in res.output, res.output
     assert json.loads((out / "b.json").read_text())["arrangement"]["problems"]
+    # --drop-unfit leaves it out instead, and says so
+    res = CliRunner().invoke(app, ["arrange", str(room), "bed:6x0.5x6", "nightstand", "--priors", str(pdir), "--index",
+                                   str(tmp_path / "noindex"), "--out", str(out / "c.json"), "--drop-unfit"])
+    assert res.exit_code == 0 and "item 0 (bed) left out so that the rest fit" in res.output, res.output
+    got = json.loads((out / "c.json").read_text())
+    assert [d["index"] for d in got["arrangement"]["dropped"]] == [0] and len(got["objects"]) == 1
+    assert got["arrangement"]["problems"] == []
+    assert "larger than the floor" in got["arrangement"]["warnings"][0]  # what was known of the list as given stays
 
 
 def test_cli_arrange_count_writes_one_arrangement_per_seed_as_single_runs_would(priors, tmp_path):
