@@ -17,6 +17,7 @@ BENCHMARKS = benchmarks/retrieval.py benchmarks/pose_recovery.py benchmarks/inde
 bench: setup
 	@for b in $(BENCHMARKS); do .venv/bin/python $$b || exit 1; done
 	@.venv/bin/python benchmarks/stress.py --priors sh3d --out benchmarks/results/stress_sh3d.json
+	@.venv/bin/python benchmarks/stress.py --drop-unfit
 
 clean-venv:
 	rm -rf .venv
