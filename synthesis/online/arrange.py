@@ -45,7 +45,7 @@ from ..learn.priors import SUPPORT_HEIGHT, puts_on_top, uniform_in_polygon
 from ..learn.walls import inward_normals, nearest_wall
 from ..room import PlacedObject, Room, box_corners, shoelace_area, wrap_angle
 from .collide import obstacles_for_room, room_penetrations
-from .groups import TemplateLookup, adjacency, groups as connected_groups, layout_group
+from .groups import TemplateLookup, adjacency, apply_relative, groups as connected_groups, layout_group
 from .items import Item, resolve_items
 from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
 from .placement import (AGAINST_WALL, PASSAGE, WallPose, back_gaps, box_clean, group_poses, place_group, sample_wall_poses,
@@ -74,6 +74,10 @@ OVERHANG = 1.25
 #: metres above its support's mesh surface beyond which an object on a top is lowered onto it
 #: (:func:`_rest_on_surfaces`)
 RESTING_TOL = 0.002
+#: share of an object's base that must be over its support's surface where it rests; below it the object
+#: first slides towards the support's centre (:func:`_rest_on_surfaces`), in this many steps at most
+ON_TOP_SHARE = 0.5
+SLIDE_STEPS = 8
 
 
 #: metres beyond a partner's half diagonal from which an object on a top carries the relation to its
@@ -738,10 +742,19 @@ def _rest_on_surfaces(pos, yaw, items, supports) -> dict:
     """Lower each object ``i`` of ``supports`` (``(i, j)`` pairs, i on j) straight down until its mesh
     meets j's (:func:`~synthesis.online.resting.resting_height`; in place on ``pos``). Returns
     ``{i: metres lowered}``, without the objects left where they were (j's surface is its box top
-    under i, or either has no mesh)."""
+    under i, or either has no mesh).
+
+    An object whose base is less than :data:`ON_TOP_SHARE` over j's surface where it would rest
+    (the solver keeps it on j's bounding-box top, whose corners a round top does not reach; it
+    would drop past the rim onto the table's foot, into the top) first slides straight towards
+    j's centre, in :data:`SLIDE_STEPS` steps, to the first place where its base is held and its
+    proxy overlaps no other object more than where it was; when none is, it is lowered as it is."""
     from shapesim.views import RayScene
 
+    from .collide import penetration_matrix
+
     scenes, out = {}, {}
+    proxies = [it.proxy for it in items]
     for i, j in supports:
         if items[i].mesh is None or items[j].mesh is None:
             continue
@@ -749,7 +762,32 @@ def _rest_on_surfaces(pos, yaw, items, supports) -> dict:
             if k not in scenes:
                 scenes[k] = RayScene(*items[k].mesh)
         rel = relative_transform(pos[j], yaw[j], pos[i], yaw[i])
-        h = resting_height(items[j].mesh, items[i].mesh, rel[[0, 2, 3]], scene=scenes[j], obj_scene=scenes[i])
+        h, share = resting_height(items[j].mesh, items[i].mesh, rel[[0, 2, 3]], scene=scenes[j], obj_scene=scenes[i],
+                                  cover=True)
+        if share < ON_TOP_SHARE:
+            others = np.array([k for k in range(len(items)) if k not in (i, j)], dtype=int)
+
+            def worst(p):
+                if not len(others):
+                    return 0.0
+                sel = np.r_[i, others]
+                d, _ = penetration_matrix([proxies[k] for k in sel], p[sel], yaw[sel])
+                return float(d[0].max())
+
+            before = worst(pos)
+            for t in np.arange(1, SLIDE_STEPS + 1) / SLIDE_STEPS:
+                r = rel.copy()
+                r[[0, 2]] *= 1.0 - t
+                h2, share2 = resting_height(items[j].mesh, items[i].mesh, r[[0, 2, 3]], scene=scenes[j],
+                                            obj_scene=scenes[i], cover=True)
+                if share2 < ON_TOP_SHARE:
+                    continue
+                trial = pos.copy()
+                trial[i, [0, 2]] = apply_relative(pos[j], yaw[j], r)[0][[0, 2]]
+                if worst(trial) <= before + 1e-4:
+                    pos[i, [0, 2]] = trial[i, [0, 2]]
+                    h = h2
+                    break
         if h is None:
             continue
         drop = float(pos[i, 1] - (pos[j, 1] + h))

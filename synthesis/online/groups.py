@@ -63,6 +63,18 @@ c. each candidate c, as a relative transform in the dominant's frame, gets
    template E[q, m], ``e_q`` being the (x, z) distance of m-seen-from-q to
    the nearest sample of E[q, m] (so a nightstand placed relative to the
    other nightstand still lands beside the bed, not on the far side of it);
+c'. side balance: while more of the samples already drawn from that template
+   relative to r stand on r's left than on its right (or the other way
+   round; ``|x| >= SIDE_MARGIN``, samples on r's centre line count for
+   neither), the candidates on the other side weigh ``1 + SIDE_BOOST``
+   times more. iTHOR's bed / side table template is one cluster holding
+   both sides of the headboard, plus samples a metre further out, so rule
+   (b) cannot send the second nightstand across and rule (c) alone left
+   both on one side of the bed in 32 % of 300 draws; with the balance 6 %
+   (two chairs at a dining table 30 -> 6 %, two armchairs at a sofa 68 ->
+   28 %). The Sweet Home 3D example homes put their 6 pairs of nightstands
+   on both sides of the bed; iTHOR 8 of its 11 pairs of side tables within
+   2 m of a bed;
 d. one candidate is drawn with probability proportional to its weight
    (uniformly when every weight is zero).
 
@@ -92,7 +104,8 @@ from ..learn.graph import invert_samples, relative_transform
 from ..room import wrap_angle
 
 __all__ = ["Member", "GroupLayout", "adjacency", "groups", "choose_dominant", "layout_group",
-           "compose", "apply_relative", "invert", "TemplateLookup", "DEFAULT_SIZE", "CONSISTENCY_SCALE", "SPREAD_SCALE", "DENSITY_RADIUS", "SOURCES"]
+           "compose", "apply_relative", "invert", "TemplateLookup", "DEFAULT_SIZE", "CONSISTENCY_SCALE", "SPREAD_SCALE", "DENSITY_RADIUS",
+           "SIDE_BOOST", "SIDE_MARGIN", "SOURCES"]
 
 DEFAULT_SIZE = np.array([0.5, 0.5, 0.5])
 """(w, h, d) metres assumed for an object whose size is known neither from ``sizes`` nor from the priors."""
@@ -105,6 +118,12 @@ DENSITY_RADIUS = 0.3
 
 SPREAD_SCALE = 0.6
 """Metres: a candidate nearer than this to a member already placed is down-weighted in proportion (rule c)."""
+SIDE_BOOST = 9.0
+"""Rule (c'): while more of the samples drawn from one template relative to one r stand on one side of r (left or
+right, ``|x| >= SIDE_MARGIN``) than on the other, candidates on the other side get ``1 + SIDE_BOOST`` times their
+weight (the second nightstand the other side of the bed); 0 turns the rule off."""
+SIDE_MARGIN = 0.1
+"""Metres off r's centre line (its z axis) from which a sample stands on r's left or right (rule c')."""
 
 SOURCES = ("template", "inverted", "chain", "none")
 
@@ -414,6 +433,11 @@ def _draw(tpl: _Tpl, ref_rel: np.ndarray, used: dict, placed: dict, consistency:
         rows = fresh
     cand = compose(ref_rel, tpl.samples[rows])  # (k, 4) in the dominant's frame
     logw = np.log(_density(tpl)[rows])
+    if taken and SIDE_BOOST > 0:  # rule (c'): the side of r where fewer of this template's draws stand
+        side = lambda x: np.where(np.abs(x) >= SIDE_MARGIN, np.sign(x), 0.0)  # noqa: E731  (-1 left, +1 right, 0 ahead/behind)
+        lean = float(side(tpl.samples[sorted(taken), 0]).sum())  # > 0: more stand on r's right
+        if lean != 0.0:
+            logw += np.log1p(SIDE_BOOST) * (side(tpl.samples[rows, 0]) == -np.sign(lean))
     if placed:
         pts = np.stack([r[[0, 2]] for r in placed.values()])  # (p, 2)
         dist = np.linalg.norm(cand[:, None, [0, 2]] - pts[None], axis=-1).min(axis=1)

@@ -289,6 +289,37 @@ def test_four_chairs_four_seats_and_no_noise():
     assert len({m.sample for m in lay.members}) == 5 and all(m.sample < 24 for m in lay.members)
 
 
+def test_a_second_nightstand_takes_the_other_side_when_one_cluster_holds_both(monkeypatch):
+    """Rule (c'): iTHOR's bed / side table template clusters both sides of the headboard as one; the side
+    balance still sends the second nightstand across (the cluster rule (b) cannot)."""
+    import synthesis.online.groups as groups_mod
+
+    rng = np.random.default_rng(1)
+    # one cluster: two spots left of the headboard 0.8 m apart, one right (the left busier, as in iTHOR's)
+    spots = np.r_[np.tile([[-1.1, 0, -0.9, 0]], (8, 1)), np.tile([[-1.9, 0, -0.9, 0]], (8, 1)),
+                  np.tile([[1.1, 0, -0.9, 0]], (8, 1))]
+    samples = spots + np.c_[rng.normal(0, 0.03, (24, 3)), np.zeros(24)]
+    priors = _handmade(related=[(BED, NS)], templates={(BED, NS): (samples, np.zeros(24, dtype=np.int64))})
+    keys = [BED, NS, NS]
+    adj = adjacency(keys, priors)
+
+    def same_side_share():
+        same = 0
+        for seed in range(200):
+            lay = layout_group(np.arange(3), adj, keys, priors, rng=seed, dominant=0)
+            xs = [m.relative[0] for m in lay.members]
+            same += np.sign(xs[0]) == np.sign(xs[1])
+        return same / 200
+
+    balanced = same_side_share()
+    monkeypatch.setattr(groups_mod, "SIDE_BOOST", 0.0)
+    by_density = same_side_share()
+    # without the rule the second draw follows the density, away from the first (rule c's spread): after a
+    # left spot the other left spot is as likely as the right one, so about a third of the beds get both on
+    # one side; with it the right side is ten times as likely
+    assert by_density > 0.2 and balanced < 0.12, (by_density, balanced)  # expected 1/3 and 6 %
+
+
 def test_rescaling_with_sizes_follows_rescale_samples_on_the_dominant_size():
     stored = np.array([1.1, 0.1, -0.75, 0.0])
     priors = _handmade(related=[(BED, NS)], templates={(BED, NS): (np.array([stored]), np.array([0]))},

@@ -133,3 +133,35 @@ def test_arranged_objects_on_a_raised_sided_unit_rest_on_its_shelf():
     # without the surface step it floats at the panels' height, 6 cm above the shelf
     off = Arranger(pr, surfaces=False).arrange(_room(), items(), seed=0)
     assert (off.positions[2] - off.positions[1])[1] == pytest.approx(0.56, abs=1e-6) and "lowered" not in off.room.objects[2].extra
+
+
+def _round_table():
+    """A 1 m round top (0.70-0.74 m) on a pedestal, standing on a 0.9 m square foot 5 cm thick: the
+    corners of the top's bounding box are over the foot, not the top."""
+    top = trimesh.creation.cylinder(radius=0.5, height=0.04, sections=48)
+    top.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, [1, 0, 0]))
+    top.apply_translation((0, 0.72, 0))
+    post = _box(0.1, 0.65, 0.1, y=0.05)
+    return _canonical(top, post, _box(0.9, 0.05, 0.9))
+
+
+def test_a_vase_off_a_round_top_slides_onto_it_instead_of_dropping_onto_the_foot():
+    from types import SimpleNamespace
+
+    from synthesis.online.arrange import ON_TOP_SHARE, _rest_on_surfaces
+    from synthesis.online.proxy import proxy_from_mesh
+
+    table, vase = _round_table(), _canonical(_box(0.1, 0.3, 0.1))
+    assert resting_height(table, vase, (0.0, 0.0, 0.0), cover=True) == pytest.approx((0.74, 1.0), abs=2e-3)
+    # at the bounding box's corner (where the solver's box top lets it stand) only the foot is beneath it
+    h, share = resting_height(table, vase, (0.43, 0.43, 0.0), cover=True)
+    assert h == pytest.approx(0.05, abs=2e-3) and share < ON_TOP_SHARE
+    items = [SimpleNamespace(mesh=m, proxy=proxy_from_mesh(*m)) for m in (table, vase)]
+    pos = np.array([[2.0, 0.0, 3.0], [2.43, 0.74, 3.43]])
+    yaw = np.zeros(2)
+    lowered = _rest_on_surfaces(pos, yaw, items, [(1, 0)])
+    # it slid towards the centre until its base was on the top, and stays at the top's height
+    assert lowered == {} and pos[1, 1] == pytest.approx(0.74)
+    off = np.hypot(*(pos[1, [0, 2]] - pos[0, [0, 2]]))
+    assert 0.0 < off < 0.5 and np.allclose((pos[1, [0, 2]] - pos[0, [0, 2]]) / off, [np.sqrt(0.5)] * 2)
+    assert resting_height(table, vase, (pos[1, 0] - 2.0, pos[1, 2] - 3.0, 0.0), cover=True)[1] >= ON_TOP_SHARE
