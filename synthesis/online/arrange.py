@@ -706,7 +706,7 @@ def _badness(report, outside, hanging=None) -> tuple:
             float(sum(d for _, _, d in report.overlaps) + out[out > CLEAN_TOL].sum() + hang[hang > CLEAN_TOL].sum()))
 
 
-def residual_problems(report, outside, names, hanging=None) -> list:
+def residual_problems(report, outside, names, hanging=None, unheld=()) -> list:
     """Plain-language list of what an arrangement left wrong.
 
     Parameters
@@ -721,6 +721,9 @@ def residual_problems(report, outside, names, hanging=None) -> list:
         Item names; each message gives the item's index too (two chairs).
     hanging : (n,) float, optional
         :func:`off_wall` distances; objects hung more than :data:`CLEAN_TOL` off their wall are listed.
+    unheld : list of (i, j)
+        Objects standing on j with less than :data:`ON_TOP_SHARE` of their base over its surface
+        (:func:`_rest_on_surfaces`).
 
     Returns
     -------
@@ -733,27 +736,29 @@ def residual_problems(report, outside, names, hanging=None) -> list:
     if hanging is not None:
         out += [f"{tag[i]} hangs {hanging[i] * 100:.1f} cm off the wall (no free stretch of wall took it)"
                 for i in np.flatnonzero(np.asarray(hanging) > CLEAN_TOL)]
+    out += [f"{tag[i]} stands with less than half its base on {tag[j]}" for i, j in unheld]
     if out:
         out.append("the list does not fit as arranged: try another seed, fewer or smaller items, or a larger room")
     return out
 
 
-def _rest_on_surfaces(pos, yaw, items, supports) -> dict:
+def _rest_on_surfaces(pos, yaw, items, supports) -> tuple:
     """Lower each object ``i`` of ``supports`` (``(i, j)`` pairs, i on j) straight down until its mesh
     meets j's (:func:`~synthesis.online.resting.resting_height`; in place on ``pos``). Returns
-    ``{i: metres lowered}``, without the objects left where they were (j's surface is its box top
-    under i, or either has no mesh).
+    ``({i: metres lowered}, [(i, j) still held by less than ON_TOP_SHARE]``; the first without the
+    objects left where they were (j's surface is its box top under i, or either has no mesh).
 
     An object whose base is less than :data:`ON_TOP_SHARE` over j's surface where it would rest
     (the solver keeps it on j's bounding-box top, whose corners a round top does not reach; it
     would drop past the rim onto the table's foot, into the top) first slides straight towards
     j's centre, in :data:`SLIDE_STEPS` steps, to the first place where its base is held and its
-    proxy overlaps no other object more than where it was; when none is, it is lowered as it is."""
+    proxy overlaps no other object more than where it was; when none is, it stays where the solver
+    put it, not lowered, and is returned among the unheld (``Arrangement.problems`` lists it)."""
     from shapesim.views import RayScene
 
     from .collide import penetration_matrix
 
-    scenes, out = {}, {}
+    scenes, out, unheld = {}, {}, []
     proxies = [it.proxy for it in items]
     for i, j in supports:
         if items[i].mesh is None or items[j].mesh is None:
@@ -786,15 +791,18 @@ def _rest_on_surfaces(pos, yaw, items, supports) -> dict:
                 trial[i, [0, 2]] = apply_relative(pos[j], yaw[j], r)[0][[0, 2]]
                 if worst(trial) <= before + 1e-4:
                     pos[i, [0, 2]] = trial[i, [0, 2]]
-                    h = h2
+                    h, share = h2, share2
                     break
+            if share < ON_TOP_SHARE:  # left on the box top: a drop past the rim would end inside the support
+                unheld.append((int(i), int(j)))
+                continue
         if h is None:
             continue
         drop = float(pos[i, 1] - (pos[j, 1] + h))
         if drop > RESTING_TOL:  # only ever down, onto the surface: the solver's height is the box top
             pos[i, 1] -= drop
             out[int(i)] = drop
-    return out
+    return out, unheld
 
 
 class Arranger:
@@ -1192,7 +1200,7 @@ class Arranger:
         if self.to_walls:
             pos, yaw, rep, back = self._to_walls(room, setup, best, pos, yaw, rep)
             moved = moved + [k for k in back if k not in moved]
-        lowered = _rest_on_surfaces(pos, yaw, items, best["supports"]) if self.surfaces else {}
+        lowered, unheld = _rest_on_surfaces(pos, yaw, items, best["supports"]) if self.surfaces else ({}, [])
         t4 = time.perf_counter()
         out = copy.copy(room)
         out.objects = []
@@ -1217,7 +1225,8 @@ class Arranger:
         timings = {"resolve": ms(t0, t1), **spent, "total": ms(t0, t4)}
         warnings = pose_warnings(items) + crowded
         outside = room_penetrations(setup["proxies"], pos, yaw, room.floor, setup["obstacles"], pushes=False)[0]
-        problems = residual_problems(rep, outside, names, off_wall(pos, yaw, setup["sizes"], setup["hung"], room.floor))
+        problems = residual_problems(rep, outside, names, off_wall(pos, yaw, setup["sizes"], setup["hung"], room.floor),
+                                     unheld=unheld)
         return Arrangement(out, items, [order for _, order, _ in layouts], rep, seed, timings, attempts=best["attempt"] + 1,
                            warnings=warnings, problems=problems, outside=[float(x) for x in outside],
                            trouble=sorted(int(k) for k in _in_trouble(rep, outside)))

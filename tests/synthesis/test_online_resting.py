@@ -159,9 +159,30 @@ def test_a_vase_off_a_round_top_slides_onto_it_instead_of_dropping_onto_the_foot
     items = [SimpleNamespace(mesh=m, proxy=proxy_from_mesh(*m)) for m in (table, vase)]
     pos = np.array([[2.0, 0.0, 3.0], [2.43, 0.74, 3.43]])
     yaw = np.zeros(2)
-    lowered = _rest_on_surfaces(pos, yaw, items, [(1, 0)])
+    lowered, unheld = _rest_on_surfaces(pos, yaw, items, [(1, 0)])
     # it slid towards the centre until its base was on the top, and stays at the top's height
-    assert lowered == {} and pos[1, 1] == pytest.approx(0.74)
+    assert lowered == {} and unheld == [] and pos[1, 1] == pytest.approx(0.74)
     off = np.hypot(*(pos[1, [0, 2]] - pos[0, [0, 2]]))
     assert 0.0 < off < 0.5 and np.allclose((pos[1, [0, 2]] - pos[0, [0, 2]]) / off, [np.sqrt(0.5)] * 2)
     assert resting_height(table, vase, (pos[1, 0] - 2.0, pos[1, 2] - 3.0, 0.0), cover=True)[1] >= ON_TOP_SHARE
+
+
+def test_an_object_that_cannot_slide_onto_its_top_is_reported(monkeypatch):
+    from types import SimpleNamespace
+
+    import synthesis.online.arrange as arrange_mod
+    from synthesis.online.arrange import _rest_on_surfaces, residual_problems
+    from synthesis.online.pbd import SolveReport
+    from synthesis.online.proxy import proxy_from_mesh
+
+    monkeypatch.setattr(arrange_mod, "SLIDE_STEPS", 1)  # its one step, to the centre, is blocked by a third object
+    table, vase = _round_table(), _canonical(_box(0.1, 0.3, 0.1))
+    items = [SimpleNamespace(mesh=m, proxy=proxy_from_mesh(*m)) for m in (table, vase, vase)]
+    pos = np.array([[2.0, 0.0, 3.0], [2.43, 0.74, 3.43], [2.0, 0.74, 3.0]])
+    lowered, unheld = _rest_on_surfaces(pos, np.zeros(3), items, [(1, 0)])
+    # left where it was, on the box top, not dropped past the rim onto the foot (into the top)
+    assert unheld == [(1, 0)] and lowered == {} and np.allclose(pos[1], [2.43, 0.74, 3.43])
+    rep = SolveReport.__new__(SolveReport)
+    rep.overlaps = []
+    got = residual_problems(rep, np.zeros(3), ["table", "vase", "vase"], unheld=unheld)
+    assert got[0] == "item 1 (vase) stands with less than half its base on item 0 (table)"
