@@ -117,6 +117,9 @@ def import_paths(paths, index_path=None, category=None, name=None, unit="auto", 
     _check_axes(up, front)  # once, before any file: not the same failure for each of a folder's files
     if index is None:  # not "index or ...": an empty index is falsy (len 0) and must still be used
         index = AssetIndex.open(index_path)
+    if index.labels_stale:
+        log(f"note: the labels of {index.path} were read from model names by other rules than this furnish's; "
+            "'furnish index upgrade' re-reads them (the models added now get this furnish's)")
     report = AddReport()
     for raw_path in paths:
         path = Path(raw_path)

@@ -139,3 +139,16 @@ def test_cli_upgrade_rereads_stale_labels(tmp_path, monkeypatch):
     assert json.loads(res.output)["label_rules"] == "current"
     res = runner.invoke(cli.app, ["index", "upgrade", "--path", str(path)])
     assert res.exit_code == 0 and "nothing to do" in res.output
+
+
+def test_adding_to_an_index_with_stale_labels_says_so(tmp_path):
+    from index.importer import import_paths
+
+    path = _three_screens(tmp_path)
+    new = tmp_path / "Coffee_table.obj"
+    trimesh.creation.box(extents=[1.0, 0.4, 0.6]).export(new)
+    said = []
+    rep = import_paths([new], index=AssetIndex.open(path, describer=_Box()), up="y", front="z", log=said.append)
+    assert rep.added and any("furnish index upgrade" in m for m in said)
+    again = AssetIndex.open(path, describer=_Box())
+    assert again.get(rep.added[0]).extra["label"] == "coffee table" and again.labels_stale
