@@ -74,9 +74,8 @@ OVERHANG = 1.25
 #: metres above its support's mesh surface beyond which an object on a top is lowered onto it
 #: (:func:`_rest_on_surfaces`)
 RESTING_TOL = 0.002
-#: share of an object's base that must be over its support's surface where it rests; below it the object
-#: first slides towards the support's centre (:func:`_rest_on_surfaces`), in this many steps at most
-ON_TOP_SHARE = 0.5
+#: steps in which an object whose drop onto its support would end inside the support slides towards the
+#: support's centre at most (:func:`_rest_on_surfaces`)
 SLIDE_STEPS = 8
 
 
@@ -722,8 +721,8 @@ def residual_problems(report, outside, names, hanging=None, unheld=()) -> list:
     hanging : (n,) float, optional
         :func:`off_wall` distances; objects hung more than :data:`CLEAN_TOL` off their wall are listed.
     unheld : list of (i, j)
-        Objects standing on j with less than :data:`ON_TOP_SHARE` of their base over its surface
-        (:func:`_rest_on_surfaces`).
+        Objects left on j's bounding-box top, above its surface, because dropping them onto it would
+        put them inside it (:func:`_rest_on_surfaces`).
 
     Returns
     -------
@@ -736,7 +735,7 @@ def residual_problems(report, outside, names, hanging=None, unheld=()) -> list:
     if hanging is not None:
         out += [f"{tag[i]} hangs {hanging[i] * 100:.1f} cm off the wall (no free stretch of wall took it)"
                 for i in np.flatnonzero(np.asarray(hanging) > CLEAN_TOL)]
-    out += [f"{tag[i]} stands with less than half its base on {tag[j]}" for i, j in unheld]
+    out += [f"{tag[i]} is left above {tag[j]}: dropped onto its surface it would sink into it" for i, j in unheld]
     if out:
         out.append("the list does not fit as arranged: try another seed, fewer or smaller items, or a larger room")
     return out
@@ -745,15 +744,15 @@ def residual_problems(report, outside, names, hanging=None, unheld=()) -> list:
 def _rest_on_surfaces(pos, yaw, items, supports) -> tuple:
     """Lower each object ``i`` of ``supports`` (``(i, j)`` pairs, i on j) straight down until its mesh
     meets j's (:func:`~synthesis.online.resting.resting_height`; in place on ``pos``). Returns
-    ``({i: metres lowered}, [(i, j) still held by less than ON_TOP_SHARE]``; the first without the
-    objects left where they were (j's surface is its box top under i, or either has no mesh).
+    ``({i: metres lowered}, [(i, j) left on j's box top]``; the first without the objects left where
+    they were (j's surface is its box top under i, or either has no mesh).
 
-    An object whose base is less than :data:`ON_TOP_SHARE` over j's surface where it would rest
-    (the solver keeps it on j's bounding-box top, whose corners a round top does not reach; it
-    would drop past the rim onto the table's foot, into the top) first slides straight towards
-    j's centre, in :data:`SLIDE_STEPS` steps, to the first place where its base is held and its
-    proxy overlaps no other object more than where it was; when none is, it stays where the solver
-    put it, not lowered, and is returned among the unheld (``Arrangement.problems`` lists it)."""
+    A drop that would end with i's mesh inside j's (:func:`_sinks_into`: the solver keeps i on j's
+    bounding-box top, whose corners a round top does not reach, and a vase past the rim falls onto
+    the table's foot, into the top) is not made: i first slides straight towards j's centre, in
+    :data:`SLIDE_STEPS` steps, to the first place where it drops clear of j and its proxy overlaps
+    no other object more than where it was; when there is none it stays where the solver put it,
+    not lowered, among the second list (``Arrangement.problems`` names it)."""
     from shapesim.views import RayScene
 
     from .collide import penetration_matrix
@@ -767,9 +766,10 @@ def _rest_on_surfaces(pos, yaw, items, supports) -> tuple:
             if k not in scenes:
                 scenes[k] = RayScene(*items[k].mesh)
         rel = relative_transform(pos[j], yaw[j], pos[i], yaw[i])
-        h, share = resting_height(items[j].mesh, items[i].mesh, rel[[0, 2, 3]], scene=scenes[j], obj_scene=scenes[i],
-                                  cover=True)
-        if share < ON_TOP_SHARE:
+        h = resting_height(items[j].mesh, items[i].mesh, rel[[0, 2, 3]], scene=scenes[j], obj_scene=scenes[i])
+        if h is None:
+            continue
+        if pos[i, 1] - (pos[j, 1] + h) > RESTING_TOL and _sinks_into(items, pos, yaw, i, j, pos[j, 1] + h):
             others = np.array([k for k in range(len(items)) if k not in (i, j)], dtype=int)
 
             def worst(p):
@@ -779,30 +779,36 @@ def _rest_on_surfaces(pos, yaw, items, supports) -> tuple:
                 d, _ = penetration_matrix([proxies[k] for k in sel], p[sel], yaw[sel])
                 return float(d[0].max())
 
-            before = worst(pos)
+            before, found = worst(pos), None
             for t in np.arange(1, SLIDE_STEPS + 1) / SLIDE_STEPS:
                 r = rel.copy()
                 r[[0, 2]] *= 1.0 - t
-                h2, share2 = resting_height(items[j].mesh, items[i].mesh, r[[0, 2, 3]], scene=scenes[j],
-                                            obj_scene=scenes[i], cover=True)
-                if share2 < ON_TOP_SHARE:
+                h2 = resting_height(items[j].mesh, items[i].mesh, r[[0, 2, 3]], scene=scenes[j], obj_scene=scenes[i])
+                if h2 is None:
                     continue
                 trial = pos.copy()
                 trial[i, [0, 2]] = apply_relative(pos[j], yaw[j], r)[0][[0, 2]]
-                if worst(trial) <= before + 1e-4:
-                    pos[i, [0, 2]] = trial[i, [0, 2]]
-                    h, share = h2, share2
+                if not _sinks_into(items, trial, yaw, i, j, pos[j, 1] + h2) and worst(trial) <= before + 1e-4:
+                    found = trial[i, [0, 2]], h2
                     break
-            if share < ON_TOP_SHARE:  # left on the box top: a drop past the rim would end inside the support
+            if found is None:
                 unheld.append((int(i), int(j)))
                 continue
-        if h is None:
-            continue
+            pos[i, [0, 2]], h = found
         drop = float(pos[i, 1] - (pos[j, 1] + h))
         if drop > RESTING_TOL:  # only ever down, onto the surface: the solver's height is the box top
             pos[i, 1] -= drop
             out[int(i)] = drop
     return out, unheld
+
+
+def _sinks_into(items, pos, yaw, i, j, y) -> bool:
+    """Whether object ``i``'s mesh, at ``pos[i]``'s plan position and height ``y``, collides with ``j``'s
+    (exact, on the triangles; touching within 5 mm is not colliding: :func:`synthesis.online.meshcheck.mesh_collisions`)."""
+    from .meshcheck import mesh_collisions
+
+    at = np.array([pos[j], [pos[i, 0], y, pos[i, 2]]])
+    return bool(mesh_collisions([items[j].mesh, items[i].mesh], at, np.array([yaw[j], yaw[i]]), tol=0.005))
 
 
 class Arranger:

@@ -28,7 +28,7 @@ import shapely
 
 from .proxy import to_world
 
-__all__ = ["GRID", "BASE_HEIGHT", "COVER_TOL", "base_box", "footprint_samples", "surface_heights", "resting_height"]
+__all__ = ["GRID", "BASE_HEIGHT", "base_box", "footprint_samples", "surface_heights", "resting_height"]
 
 #: metres between the grid points sampled inside a footprint
 GRID = 0.01
@@ -36,8 +36,6 @@ GRID = 0.01
 MAX_SAMPLES = 2500
 #: metres above its lowest point within which a mesh's vertices make its base
 BASE_HEIGHT = 0.01
-#: metres: a support's surface this close below an object's resting height still holds it (``resting_height(cover=True)``)
-COVER_TOL = 0.01
 
 
 def base_box(vertices, size=None, height: float = BASE_HEIGHT) -> np.ndarray:
@@ -91,7 +89,7 @@ def surface_heights(vertices, faces, points, scene=None, from_below: bool = Fals
     return np.where(np.isfinite(t), start + t if from_below else start - t, np.nan)
 
 
-def resting_height(support, obj, relative, scene=None, obj_scene=None, cover: bool = False):
+def resting_height(support, obj, relative, scene=None, obj_scene=None):
     """Height above the support's bottom at which ``obj`` rests on ``support``'s surface.
 
     The object drops straight down until some part of it meets the support: over every plan point
@@ -108,31 +106,15 @@ def resting_height(support, obj, relative, scene=None, obj_scene=None, cover: bo
     scene, obj_scene : shapesim.views.RayScene, optional
         The support's and the object's ray scenes, to reuse.
 
-    cover : bool
-        Also return the share of the object's base (the footprint points where its underside is
-        within ``BASE_HEIGHT`` of its bottom: a lamp's foot, a vase's bottom) over which the support
-        has a surface at that height or above (within ``COVER_TOL``): 1 for a vase on a table top,
-        near 0 for one that stands off a round top's rim and would drop onto the table's foot.
-
     Returns
     -------
     float or None
         The height of the object's bottom; None when no vertical line through the footprint meets
-        both (it stands beside the support, not on it). With ``cover``, ``(height, share)``
-        (``(None, 0.0)`` for None).
+        both (it stands beside the support, not on it).
     """
     x, z, yaw = (float(a) for a in relative)
     pts = footprint_samples(obj[0])
     under = surface_heights(obj[0], obj[1], pts, scene=obj_scene, from_below=True) - float(np.min(obj[0][:, 1]))
     moved = to_world(pts, (x, z), yaw)  # the object's plan points in the support's frame
-    top = surface_heights(support[0], support[1], moved, scene=scene)
-    gap = top - under
-    if not np.isfinite(gap).any():
-        return (None, 0.0) if cover else None
-    h = float(np.nanmax(gap))
-    if not cover:
-        return h
-    with np.errstate(invalid="ignore"):
-        base = np.isfinite(under) & (under <= BASE_HEIGHT + COVER_TOL)
-        held = np.isfinite(top) & (top >= h - COVER_TOL)
-    return h, float(held[base].mean() if base.any() else held.mean())
+    gap = surface_heights(support[0], support[1], moved, scene=scene) - under
+    return float(np.nanmax(gap)) if np.isfinite(gap).any() else None

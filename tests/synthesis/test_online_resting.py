@@ -145,44 +145,54 @@ def _round_table():
     return _canonical(top, post, _box(0.9, 0.05, 0.9))
 
 
-def test_a_vase_off_a_round_top_slides_onto_it_instead_of_dropping_onto_the_foot():
-    from types import SimpleNamespace
-
-    from synthesis.online.arrange import ON_TOP_SHARE, _rest_on_surfaces
-    from synthesis.online.proxy import proxy_from_mesh
-
-    table, vase = _round_table(), _canonical(_box(0.1, 0.3, 0.1))
-    assert resting_height(table, vase, (0.0, 0.0, 0.0), cover=True) == pytest.approx((0.74, 1.0), abs=2e-3)
-    # at the bounding box's corner (where the solver's box top lets it stand) only the foot is beneath it
-    h, share = resting_height(table, vase, (0.43, 0.43, 0.0), cover=True)
-    assert h == pytest.approx(0.05, abs=2e-3) and share < ON_TOP_SHARE
-    items = [SimpleNamespace(mesh=m, proxy=proxy_from_mesh(*m)) for m in (table, vase)]
-    pos = np.array([[2.0, 0.0, 3.0], [2.43, 0.74, 3.43]])
-    yaw = np.zeros(2)
-    lowered, unheld = _rest_on_surfaces(pos, yaw, items, [(1, 0)])
-    # it slid towards the centre until its base was on the top, and stays at the top's height
-    assert lowered == {} and unheld == [] and pos[1, 1] == pytest.approx(0.74)
-    off = np.hypot(*(pos[1, [0, 2]] - pos[0, [0, 2]]))
-    assert 0.0 < off < 0.5 and np.allclose((pos[1, [0, 2]] - pos[0, [0, 2]]) / off, [np.sqrt(0.5)] * 2)
-    assert resting_height(table, vase, (pos[1, 0] - 2.0, pos[1, 2] - 3.0, 0.0), cover=True)[1] >= ON_TOP_SHARE
-
-
-def test_an_object_that_cannot_slide_onto_its_top_is_reported(monkeypatch):
+def _on_round_table(monkeypatch, low=0.5):
+    """A 0.3 m vase on a round table, at the bounding box's corner (0.4, 0.4) where the solver's box top lets
+    it stand, partly under the rim. ``resting_height`` is made to miss the top there (as a drop onto a
+    table's foot past a rim does; the real one sees the top under part of this vase) and answer ``low``,
+    and the real height once the vase is within 0.3 m of the centre."""
     from types import SimpleNamespace
 
     import synthesis.online.arrange as arrange_mod
-    from synthesis.online.arrange import _rest_on_surfaces, residual_problems
-    from synthesis.online.pbd import SolveReport
     from synthesis.online.proxy import proxy_from_mesh
 
-    monkeypatch.setattr(arrange_mod, "SLIDE_STEPS", 1)  # its one step, to the centre, is blocked by a third object
-    table, vase = _round_table(), _canonical(_box(0.1, 0.3, 0.1))
-    items = [SimpleNamespace(mesh=m, proxy=proxy_from_mesh(*m)) for m in (table, vase, vase)]
-    pos = np.array([[2.0, 0.0, 3.0], [2.43, 0.74, 3.43], [2.0, 0.74, 3.0]])
+    real = arrange_mod.resting_height
+
+    def missing_the_top(support, obj, relative, scene=None, obj_scene=None):
+        return low if np.hypot(relative[0], relative[1]) > 0.3 else real(support, obj, relative, scene, obj_scene)
+
+    monkeypatch.setattr(arrange_mod, "resting_height", missing_the_top)
+    table, vase = _round_table(), _canonical(_box(0.3, 0.3, 0.3))
+    return [SimpleNamespace(mesh=m, proxy=proxy_from_mesh(*m)) for m in (table, vase, vase)]
+
+
+def test_a_drop_that_would_sink_into_the_support_slides_towards_its_centre_first(monkeypatch):
+    from synthesis.online.arrange import _rest_on_surfaces, _sinks_into
+
+    items = _on_round_table(monkeypatch)[:2]
+    pos, yaw = np.array([[2.0, 0.0, 3.0], [2.4, 0.74, 3.4]]), np.zeros(2)
+    assert _sinks_into(items, pos, yaw, 1, 0, 0.5) and not _sinks_into(items, pos, yaw, 1, 0, 0.74)
+    lowered, unheld = _rest_on_surfaces(pos, yaw, items, [(1, 0)])
+    # it slid straight towards the centre until the drop ends on the top, not in it
+    assert lowered == {} and unheld == [] and pos[1, 1] == pytest.approx(0.74)
+    off = pos[1, [0, 2]] - pos[0, [0, 2]]
+    assert 0.0 < np.hypot(*off) <= 0.3 and np.allclose(off / np.hypot(*off), [np.sqrt(0.5)] * 2)
+    # a drop that ends clear of the support is made as before
+    pos = np.array([[2.0, 0.0, 3.0], [2.4, 0.9, 3.4]])
+    lowered, unheld = _rest_on_surfaces(pos, yaw, _on_round_table(monkeypatch, low=0.8)[:2], [(1, 0)])
+    assert lowered == {1: pytest.approx(0.1)} and np.allclose(pos[1], [2.4, 0.8, 3.4])
+
+
+def test_an_object_that_cannot_slide_clear_stays_on_the_box_top_and_is_reported(monkeypatch):
+    import synthesis.online.arrange as arrange_mod
+    from synthesis.online.arrange import _rest_on_surfaces, residual_problems
+    from synthesis.online.pbd import SolveReport
+
+    items = _on_round_table(monkeypatch)
+    monkeypatch.setattr(arrange_mod, "SLIDE_STEPS", 1)  # its one step, to the centre, is taken by the other vase
+    pos = np.array([[2.0, 0.0, 3.0], [2.4, 0.74, 3.4], [2.0, 0.74, 3.0]])
     lowered, unheld = _rest_on_surfaces(pos, np.zeros(3), items, [(1, 0)])
-    # left where it was, on the box top, not dropped past the rim onto the foot (into the top)
-    assert unheld == [(1, 0)] and lowered == {} and np.allclose(pos[1], [2.43, 0.74, 3.43])
+    assert unheld == [(1, 0)] and lowered == {} and np.allclose(pos[1], [2.4, 0.74, 3.4])
     rep = SolveReport.__new__(SolveReport)
     rep.overlaps = []
     got = residual_problems(rep, np.zeros(3), ["table", "vase", "vase"], unheld=unheld)
-    assert got[0] == "item 1 (vase) stands with less than half its base on item 0 (table)"
+    assert got[0] == "item 1 (vase) is left above item 0 (table): dropped onto its surface it would sink into it"
