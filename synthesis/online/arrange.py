@@ -77,6 +77,8 @@ RESTING_TOL = 0.002
 #: steps in which an object whose drop onto its support would end inside the support slides towards the
 #: support's centre at most (:func:`_rest_on_surfaces`)
 SLIDE_STEPS = 8
+#: metres below its resting height on the support's centre at which a slid object is not on the top yet
+SLIDE_TOL = 0.01
 
 
 #: metres beyond a partner's half diagonal from which an object on a top carries the relation to its
@@ -721,8 +723,8 @@ def residual_problems(report, outside, names, hanging=None, unheld=()) -> list:
     hanging : (n,) float, optional
         :func:`off_wall` distances; objects hung more than :data:`CLEAN_TOL` off their wall are listed.
     unheld : list of (i, j)
-        Objects left on j's bounding-box top, above its surface, because dropping them onto it would
-        put them inside it (:func:`_rest_on_surfaces`).
+        Objects left on j's bounding-box top, not on its surface: beside it, or where dropping them
+        onto it would put them inside it (:func:`_rest_on_surfaces`).
 
     Returns
     -------
@@ -735,7 +737,8 @@ def residual_problems(report, outside, names, hanging=None, unheld=()) -> list:
     if hanging is not None:
         out += [f"{tag[i]} hangs {hanging[i] * 100:.1f} cm off the wall (no free stretch of wall took it)"
                 for i in np.flatnonzero(np.asarray(hanging) > CLEAN_TOL)]
-    out += [f"{tag[i]} is left above {tag[j]}: dropped onto its surface it would sink into it" for i, j in unheld]
+    out += [f"{tag[i]} is left on {tag[j]}'s bounding box, not on its surface: no place towards its centre takes it"
+            for i, j in unheld]
     if out:
         out.append("the list does not fit as arranged: try another seed, fewer or smaller items, or a larger room")
     return out
@@ -749,9 +752,11 @@ def _rest_on_surfaces(pos, yaw, items, supports) -> tuple:
 
     A drop that would end with i's mesh inside j's (:func:`_sinks_into`: the solver keeps i on j's
     bounding-box top, whose corners a round top does not reach, and a vase past the rim falls onto
-    the table's foot, into the top) is not made: i first slides straight towards j's centre, in
-    :data:`SLIDE_STEPS` steps, to the first place where it drops clear of j and its proxy overlaps
-    no other object more than where it was; when there is none it stays where the solver put it,
+    the table's foot, into the top) is not made, and an object with nothing of j under it at all
+    (beside a round top, in the air) is not left there: i first slides straight towards j's centre, in
+    :data:`SLIDE_STEPS` steps, to the first place where it rests as high as on j's centre (within
+    :data:`SLIDE_TOL`), drops clear of j and its proxy overlaps no other object more than where it
+    was; when there is none it stays where the solver put it,
     not lowered, among the second list (``Arrangement.problems`` names it)."""
     from shapesim.views import RayScene
 
@@ -767,9 +772,8 @@ def _rest_on_surfaces(pos, yaw, items, supports) -> tuple:
                 scenes[k] = RayScene(*items[k].mesh)
         rel = relative_transform(pos[j], yaw[j], pos[i], yaw[i])
         h = resting_height(items[j].mesh, items[i].mesh, rel[[0, 2, 3]], scene=scenes[j], obj_scene=scenes[i])
-        if h is None:
-            continue
-        if pos[i, 1] - (pos[j, 1] + h) > RESTING_TOL and _sinks_into(items, pos, yaw, i, j, pos[j, 1] + h):
+        beside = h is None  # nothing of j under i: the solver's box top reaches past a round top
+        if beside or (pos[i, 1] - (pos[j, 1] + h) > RESTING_TOL and _sinks_into(items, pos, yaw, i, j, pos[j, 1] + h)):
             others = np.array([k for k in range(len(items)) if k not in (i, j)], dtype=int)
 
             def worst(p):
@@ -780,11 +784,15 @@ def _rest_on_surfaces(pos, yaw, items, supports) -> tuple:
                 return float(d[0].max())
 
             before, found = worst(pos), None
+            centre = rel.copy()
+            centre[[0, 2]] = 0.0
+            # as high as it would rest on j's centre: onto the top, not onto a round table's foot past its rim
+            floor_h = resting_height(items[j].mesh, items[i].mesh, centre[[0, 2, 3]], scene=scenes[j], obj_scene=scenes[i])
             for t in np.arange(1, SLIDE_STEPS + 1) / SLIDE_STEPS:
                 r = rel.copy()
                 r[[0, 2]] *= 1.0 - t
                 h2 = resting_height(items[j].mesh, items[i].mesh, r[[0, 2, 3]], scene=scenes[j], obj_scene=scenes[i])
-                if h2 is None:
+                if h2 is None or (floor_h is not None and h2 < floor_h - SLIDE_TOL):
                     continue
                 trial = pos.copy()
                 trial[i, [0, 2]] = apply_relative(pos[j], yaw[j], r)[0][[0, 2]]

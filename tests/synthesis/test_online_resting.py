@@ -195,4 +195,19 @@ def test_an_object_that_cannot_slide_clear_stays_on_the_box_top_and_is_reported(
     rep = SolveReport.__new__(SolveReport)
     rep.overlaps = []
     got = residual_problems(rep, np.zeros(3), ["table", "vase", "vase"], unheld=unheld)
-    assert got[0] == "item 1 (vase) is left above item 0 (table): dropped onto its surface it would sink into it"
+    assert got[0] == "item 1 (vase) is left on item 0 (table)'s bounding box, not on its surface: no place towards its centre takes it"
+
+
+def test_an_object_with_nothing_of_its_support_under_it_slides_onto_it():
+    from types import SimpleNamespace
+
+    from synthesis.online.arrange import _rest_on_surfaces
+    from synthesis.online.proxy import proxy_from_mesh
+
+    table, vase = _round_table(), _canonical(_box(0.1, 0.3, 0.1))
+    assert resting_height(table, vase, (0.56, 0.56, 0.0)) is None  # past the rim and the foot: in the air
+    items = [SimpleNamespace(mesh=m, proxy=proxy_from_mesh(*m)) for m in (table, vase)]
+    pos = np.array([[2.0, 0.0, 3.0], [2.56, 0.74, 3.56]])
+    lowered, unheld = _rest_on_surfaces(pos, np.zeros(2), items, [(1, 0)])
+    assert unheld == [] and pos[1, 1] == pytest.approx(0.74, abs=2e-3) and np.hypot(*(pos[1, [0, 2]] - [2.0, 3.0])) < 0.5
+    assert resting_height(table, vase, (pos[1, 0] - 2.0, pos[1, 2] - 3.0, 0.0)) == pytest.approx(0.74, abs=2e-3)
