@@ -434,8 +434,8 @@ def _draw(tpl: _Tpl, ref_rel: np.ndarray, used: dict, placed: dict, consistency:
     cand = compose(ref_rel, tpl.samples[rows])  # (k, 4) in the dominant's frame
     logw = np.log(_density(tpl)[rows])
     if taken and SIDE_BOOST > 0:  # rule (c'): the side of r where fewer of this template's draws stand
-        side = lambda x: np.where(np.abs(x) >= SIDE_MARGIN, np.sign(x), 0.0)  # noqa: E731  (-1 left, +1 right, 0 ahead/behind)
-        lean = float(side(tpl.samples[sorted(taken), 0]).sum())  # > 0: more stand on r's right
+        side = lambda x: np.where(np.abs(x) >= SIDE_MARGIN, np.sign(x), 0.0)  # noqa: E731  (-1 one side of r, +1 the other, 0 ahead or behind)
+        lean = float(side(tpl.samples[sorted(taken), 0]).sum())  # > 0: more stand on r's +x side
         if lean != 0.0:
             logw += np.log1p(SIDE_BOOST) * (side(tpl.samples[rows, 0]) == -np.sign(lean))
     if placed:
