@@ -13,7 +13,7 @@ import re
 from functools import lru_cache
 from pathlib import Path
 
-__all__ = ["label_from_name", "label_rules", "rules_digest", "label_is_from_name", "OTHER", "FURNITURE_LABELS", "FROM_NAME"]
+__all__ = ["label_from_name", "label_rules", "rules_digest", "label_is_from_name", "category_follows_label", "OTHER", "FURNITURE_LABELS", "FROM_NAME"]
 
 OTHER = "other"
 #: labels of free-standing furniture with a meaningful up and (mostly) front: the models
@@ -59,6 +59,17 @@ def label_is_from_name(extra: dict) -> bool:
     if "label_from" in extra:
         return extra["label_from"] == FROM_NAME
     return "catalogue" in extra or "unit_chosen" in extra
+
+
+def category_follows_label(extra: dict, category: str, label: str) -> bool:
+    """Whether an asset's category is its name-read label (and so follows a change of the rules):
+    ``extra["category_from"] == "label"`` (a mesh file added without ``--category``), or, for an
+    asset from before that was recorded, a mesh file (``extra["unit_chosen"]``) whose category
+    equals its label. A catalogue's or a user's category is never changed."""
+    extra = extra or {}
+    if "category_from" in extra:
+        return extra["category_from"] == "label"
+    return "unit_chosen" in extra and category == label
 
 
 def label_from_name(name: str) -> str:

@@ -362,27 +362,25 @@ class AssetIndex:
         Only assets whose label came from their name
         (:func:`index.labels.label_is_from_name`) change; a label given through
         the API stays. A category follows the label only where it was the
-        label (a mesh file added without ``--category``: ``extra["category_from"]
-        == "label"``, or, in an index from before that was recorded, a mesh
-        file whose category equals its label); a catalogue's or a user's
-        category stays. In one transaction under the
+        label (:func:`index.labels.category_follows_label`); a catalogue's or
+        a user's category stays. In one transaction under the
         lock: the changed labels, the rules' digest (``label_rules``), and a new
         generation when anything changed (the blended space, fitted on the
         labels, is then rebuilt). Returns ``[(asset_id, old label, new
         label)]`` of the labels that changed.
         """
-        from .labels import FROM_NAME, label_from_name, label_is_from_name, rules_digest
+        from .labels import FROM_NAME, category_follows_label, label_from_name, label_is_from_name, rules_digest
 
         changes = []
         for rec in self.catalogue.records():
             extra = dict(rec.get("extra") or {})
             if label_is_from_name(extra):
                 new = label_from_name(rec["name"])
-                follows = extra.get("category_from", "label" if "unit_chosen" in extra and rec["category"] == rec["label"] else None)
-                category = new if follows == "label" else rec["category"]
+                follows = category_follows_label(extra, rec["category"], rec["label"])
+                category = new if follows else rec["category"]
                 if (new, category) != (rec["label"], rec["category"]) or extra.get("label") != new or "label_from" not in extra:
                     extra.update(label=new, label_from=FROM_NAME)
-                    if follows == "label":
+                    if follows:
                         extra["category_from"] = "label"
                     changes.append((rec, extra, new, category))
             if progress is not None:

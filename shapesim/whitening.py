@@ -152,16 +152,14 @@ def principal_axes(Xc, k: int, rcond: float = 1e-4):
     positive (the SVD's and the Gram route's signs are arbitrary).
     """
     n, d = Xc.shape
+    vt = None
     if n < d:
         w, U = np.linalg.eigh(Xc @ Xc.T)
         top = np.argsort(w)[::-1][:k]
         s = np.sqrt(np.maximum(w[top], 0.0))
         if s[0] > 0 and s[-1] > rcond * s[0]:
             vt = (U[:, top].T @ Xc) / s[:, None]
-        else:
-            _, s, vt = np.linalg.svd(Xc, full_matrices=False)
-            s, vt = s[:k], vt[:k]
-    else:
+    if vt is None:  # n >= d, or too ill-conditioned for the Gram route
         _, s, vt = np.linalg.svd(Xc, full_matrices=False)
         s, vt = s[:k], vt[:k]
     flip = np.sign(vt[np.arange(len(vt)), np.abs(vt).argmax(axis=1)])

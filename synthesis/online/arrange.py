@@ -771,9 +771,13 @@ def _rest_on_surfaces(pos, yaw, items, supports) -> tuple:
             if k not in scenes:
                 scenes[k] = RayScene(*items[k].mesh)
         rel = relative_transform(pos[j], yaw[j], pos[i], yaw[i])
-        h = resting_height(items[j].mesh, items[i].mesh, rel[[0, 2, 3]], scene=scenes[j], obj_scene=scenes[i])
-        beside = h is None  # nothing of j under i: the solver's box top reaches past a round top
-        if beside or (pos[i, 1] - (pos[j, 1] + h) > RESTING_TOL and _sinks_into(items, pos, yaw, i, j, pos[j, 1] + h)):
+
+        def rest_at(r):  # i's resting height on j at relative pose r (x, y, z, yaw in j's frame)
+            return resting_height(items[j].mesh, items[i].mesh, r[[0, 2, 3]], scene=scenes[j], obj_scene=scenes[i])
+
+        h = rest_at(rel)
+        # nothing of j under i (the solver's box top reaches past a round top), or a drop into j
+        if h is None or (pos[i, 1] - (pos[j, 1] + h) > RESTING_TOL and _sinks_into(items, pos, yaw, i, j, pos[j, 1] + h)):
             others = np.array([k for k in range(len(items)) if k not in (i, j)], dtype=int)
 
             def worst(p):
@@ -786,12 +790,11 @@ def _rest_on_surfaces(pos, yaw, items, supports) -> tuple:
             before, found = worst(pos), None
             centre = rel.copy()
             centre[[0, 2]] = 0.0
-            # as high as it would rest on j's centre: onto the top, not onto a round table's foot past its rim
-            floor_h = resting_height(items[j].mesh, items[i].mesh, centre[[0, 2, 3]], scene=scenes[j], obj_scene=scenes[i])
+            floor_h = rest_at(centre)  # as high as on j's centre: onto the top, not a round table's foot past its rim
             for t in np.arange(1, SLIDE_STEPS + 1) / SLIDE_STEPS:
                 r = rel.copy()
                 r[[0, 2]] *= 1.0 - t
-                h2 = resting_height(items[j].mesh, items[i].mesh, r[[0, 2, 3]], scene=scenes[j], obj_scene=scenes[i])
+                h2 = rest_at(r)
                 if h2 is None or (floor_h is not None and h2 < floor_h - SLIDE_TOL):
                     continue
                 trial = pos.copy()

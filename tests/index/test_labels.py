@@ -29,7 +29,7 @@ import trimesh  # noqa: E402
 from typer.testing import CliRunner  # noqa: E402
 
 from index.asset import Asset, MeshRef  # noqa: E402
-from index.labels import FROM_NAME, label_is_from_name, rules_digest  # noqa: E402
+from index.labels import FROM_NAME, category_follows_label, label_is_from_name, rules_digest  # noqa: E402
 from index.meshfiles import asset_from_file  # noqa: E402
 from index.store import AssetIndex  # noqa: E402
 
@@ -82,6 +82,11 @@ def test_label_provenance():
     assert label_is_from_name({"label": "tv", "catalogue": "x.sh3f!a.obj"})  # older index, a catalogue entry
     assert label_is_from_name({"label": "tv", "unit_chosen": "auto"})  # older index, a mesh file
     assert len(rules_digest()) == 12 and rules_digest() == rules_digest()
+    assert category_follows_label({"category_from": "label"}, "tv", "other")
+    assert not category_follows_label({"unit_chosen": "auto", "category_from": "user"}, "tv", "tv")
+    assert category_follows_label({"unit_chosen": "auto"}, "tv", "tv")  # older index, a mesh file
+    assert not category_follows_label({"unit_chosen": "auto"}, "Bedroom", "tv")
+    assert not category_follows_label({"catalogue": "x.sh3f!a.obj"}, "tv", "tv")  # a catalogue's category
 
 
 def test_relabel_rereads_only_labels_read_from_names(tmp_path):
