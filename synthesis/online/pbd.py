@@ -388,7 +388,8 @@ def _polish(pos, yaw, proxies, floor, obstacles, w, supports=(), sizes=None, bas
     A move must leave the object no deeper in the walls or an opening's
     clearance than it was (or 1e-4 m), push it into nothing that cannot move
     (fixed or carrying another), and cut the sum of its
-    overlaps (by at least 0.1 mm); the shortest move that frees
+    overlaps (by at least 0.1 mm, or to nothing: a pair left 0.02 mm deep
+    cannot lose 0.1 mm); the shortest move that frees
     it of everything is kept, else the one that leaves it least overlapping
     (a neighbour it now touches is moved in the next round: two plants
     between a cabinet and a wall). Every kept move lowers the sum of all
@@ -436,7 +437,8 @@ def _polish(pos, yaw, proxies, floor, obstacles, w, supports=(), sizes=None, bas
                 total = d1.sum(axis=1)
                 # a move may push into a movable neighbour by less than it frees (the next round moves that one):
                 # the sum of this object's overlaps falls, and so the room's
-                ok = (total < now - 1e-4) & (r1 <= max(r0, 1e-4)) & \
+                # (or frees it of everything: a pair left less than 0.1 mm deep cannot lose 0.1 mm more)
+                ok = ((total < now - 1e-4) | (total <= 1e-9)) & (r1 <= max(r0, 1e-4)) & \
                     ~((d1 > 1e-9) & (tied | (w <= 0))[others][None, :]).any(axis=1)
                 if k in rests:
                     ok &= _on_top(cand, rests[k], k, pos, yaw, sizes, bases)

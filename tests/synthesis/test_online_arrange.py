@@ -399,6 +399,20 @@ def test_polishing_frees_a_chain_one_move_at_a_time_and_never_into_a_wall():
     assert _polish(pos, yaw, prox, floor, (), w) == 0 and np.array_equal(pos, start)
 
 
+def test_polishing_frees_a_pair_left_less_than_a_tenth_of_a_millimetre_deep():
+    from synthesis.online.pbd import _polish
+
+    floor = np.array([[0, 0], [10, 0], [10, 4], [0, 4]], dtype=float)
+    prox = [box_proxy([1, 1, 1])] * 2
+    yaw = np.zeros(2)
+    # 0.03 mm into each other: no move can cut the overlap by 0.1 mm, but one frees the pair
+    start = np.array([[2.0, 0, 2.0], [2.99997, 0, 2.0]])
+    pos = start.copy()
+    assert _polish(pos, yaw, prox, floor, (), np.ones(2)) == 1
+    fps = [shapely.Polygon(_fp(p, 0.0)) for p in pos]
+    assert fps[0].distance(fps[1]) > 1e-4 and np.abs(pos - start).max() < 0.005
+
+
 def test_polishing_moves_an_object_on_a_top_only_within_the_top():
     from synthesis.online.pbd import _polish
 
