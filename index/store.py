@@ -73,7 +73,7 @@ MIN_BLEND_CLASSES = 20
 #: the spaces :meth:`AssetIndex.similar` can search
 SPACES = ("blend", "shape")
 #: format of the derived files (faiss.json, state.npz, *.faiss); an index folder of another is rebuilt on open
-DERIVED_FORMAT = 2
+DERIVED_FORMAT = 3
 
 
 def _faiss_over(rows: np.ndarray, x: np.ndarray):
@@ -523,7 +523,9 @@ class AssetIndex:
         out = {}
         for prefix, est in (("proj_", self._proj), ("cal_", self._cal), ("blend_", self._blend), ("bcal_", self._bcal)):
             if est is not None:
-                out.update({prefix + k: v for k, v in est.to_arrays().items()})
+                # the blend's shape part is the shape space's whitener (_build_blend): stored once, under proj_
+                shared = {"shared_whitener": True} if est is self._blend and est.whitener_ is self._proj else {}
+                out.update({prefix + k: v for k, v in est.to_arrays(**shared).items()})
         if self.blend_missing is not None:
             out["why_no_blend"] = np.array(self.blend_missing)
         return out
@@ -537,7 +539,7 @@ class AssetIndex:
         if cal:
             self._cal = type(self.describer.make_calibration()).from_arrays(cal)
         if blend:
-            self._blend = type(self.describer.make_blend()).from_arrays(blend)
+            self._blend = type(self.describer.make_blend()).from_arrays(blend, whitener=self._proj)
         if bcal:
             self._bcal = type(self.describer.make_calibration()).from_arrays(bcal)
         self.blend_missing = str(arrays["why_no_blend"]) if "why_no_blend" in arrays.files else None

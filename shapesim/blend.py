@@ -143,24 +143,40 @@ class BlendedProjection:
         """The class labels the discriminant part was fitted on."""
         return self.discriminant_.classes_
 
-    def to_arrays(self) -> dict:
-        """State and parameters as plain arrays (for ``np.savez``)."""
+    def to_arrays(self, shared_whitener: bool = False) -> dict:
+        """State and parameters as plain arrays (for ``np.savez``).
+
+        ``shared_whitener``: leave the whitener out (its 32 x d axes are most of
+        the state), for a caller that stores the same fitted
+        :class:`~shapesim.whitening.PCAWhitener` itself (the index's shape
+        space) and hands it back to :meth:`from_arrays`."""
         if not hasattr(self, "scales_"):
             raise NotFittedError("BlendedProjection: nothing to store before fit")
-        out = {"format_version": np.array(FORMAT_VERSION), "weight": np.array(float(self.weight)), "scales_": self.scales_}
-        out.update({"w_" + k: v for k, v in self.whitener_.to_arrays().items()})
+        out = {"format_version": np.array(FORMAT_VERSION), "weight": np.array(float(self.weight)), "scales_": self.scales_,
+               "shared_whitener": np.array(bool(shared_whitener))}
+        if not shared_whitener:
+            out.update({"w_" + k: v for k, v in self.whitener_.to_arrays().items()})
         out.update({"l_" + k: v for k, v in self.discriminant_.to_arrays().items()})
         return out
 
     @classmethod
-    def from_arrays(cls, arrays) -> "BlendedProjection":
-        """Inverse of :meth:`to_arrays` (accepts an open ``np.load`` result or a dict)."""
+    def from_arrays(cls, arrays, whitener=None) -> "BlendedProjection":
+        """Inverse of :meth:`to_arrays` (accepts an open ``np.load`` result or a dict).
+
+        ``whitener``: the fitted :class:`~shapesim.whitening.PCAWhitener` of
+        arrays stored with ``shared_whitener=True`` (needed then, ignored
+        otherwise)."""
         keys = list(arrays.files if hasattr(arrays, "files") else arrays.keys())
         try:
             version = int(arrays["format_version"])
             if version != FORMAT_VERSION:
                 raise DescriptorError(f"BlendedProjection: stored format {version}, expected {FORMAT_VERSION}")
-            whitener = PCAWhitener.from_arrays({k[2:]: arrays[k] for k in keys if k.startswith("w_")})
+            if "shared_whitener" in keys and bool(arrays["shared_whitener"]):
+                if not isinstance(whitener, PCAWhitener) or not hasattr(whitener, "components_"):
+                    raise DescriptorError("BlendedProjection.from_arrays: the arrays were stored without their "
+                                          f"whitener (shared_whitener); expected a fitted PCAWhitener, found {whitener!r}")
+            else:
+                whitener = PCAWhitener.from_arrays({k[2:]: arrays[k] for k in keys if k.startswith("w_")})
             disc = DiscriminantProjection.from_arrays({k[2:]: arrays[k] for k in keys if k.startswith("l_")})
             out = cls(n_components=whitener.n_components, n_pca=disc.n_pca, shrinkage=disc.shrinkage,
                       weight=float(arrays["weight"]), min_members=disc.min_members, ignore=tuple(disc.ignore))

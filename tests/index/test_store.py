@@ -432,6 +432,11 @@ def test_blended_space_is_the_default_and_persists(tmp_path, monkeypatch):
     again = AssetIndex.open(path, describer=SpacesDescriber())
     assert [(m.asset_id, m.distance) for m in again.similar("test#pole3", k=6)] == [(m.asset_id, m.distance) for m in blend]
     assert again._blend_faiss is not None
+    # the blend's shape part is the shape space's whitener: stored once, and one object again after reading
+    with np.load(path / "state.npz") as z:
+        assert bool(z["blend_shared_whitener"]) and not any(k.startswith("blend_w_") for k in z.files)
+        assert any(k.startswith("proj_") for k in z.files)
+    assert again._blend.whitener_ is again._proj
     # derived files of an older format (before the blend) are rebuilt on open, not trusted
     side = json.loads((path / "faiss.json").read_text())
     (path / "faiss.json").write_text(json.dumps({k: v for k, v in side.items() if k != "derived"}))

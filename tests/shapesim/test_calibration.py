@@ -143,6 +143,13 @@ def test_blended_projection_puts_both_parts_on_one_scale_and_round_trips():
     assert _nn_accuracy(Y, y) > _nn_accuracy(W, y) + 0.1  # the class axes help where the loud directions mislead
     back = BlendedProjection.from_arrays(b.to_arrays())
     assert np.allclose(back.transform(X), Y, atol=1e-6) and back.weight == 1.0
+    # stored without its whitener, for a caller that keeps the same whitener itself
+    shared = b.to_arrays(shared_whitener=True)
+    assert not any(k.startswith("w_") for k in shared) and len(shared) < len(b.to_arrays())
+    again = BlendedProjection.from_arrays(shared, whitener=b.whitener_)
+    assert again.whitener_ is b.whitener_ and np.allclose(again.transform(X), Y, atol=1e-6)
+    with pytest.raises(DescriptorError, match="without their whitener"):
+        BlendedProjection.from_arrays(shared)
     with pytest.raises(NotFittedError):
         BlendedProjection().transform(X)
     with pytest.raises(DescriptorError, match="2 or more classes"):
