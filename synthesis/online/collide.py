@@ -56,6 +56,11 @@ __all__ = [
 
 # Tolerances, in one place (metres): overlaps up to _TOUCH count as touching.
 _TOUCH = 1e-12
+#: metres two bands of objects that overlap in height (by more than ``min_overlap``) must share in
+#: height to be tested against each other: ``min_overlap`` is for objects standing on one another, and
+#: at band level it hid real contacts (a plant's leaves ending 0.2 mm above the underside of the
+#: table top beside it, its wide band and the top's band sharing 0.2 mm of height)
+BAND_OVERLAP = 1e-4
 _TIE = 1e-12
 
 
@@ -282,8 +287,10 @@ def pair_penetration(proxy_a, pos_a, yaw_a, proxy_b, pos_b, yaw_b, min_overlap: 
         Footprint centre, y at the object's bottom.
     yaw_a, yaw_b : float
     min_overlap : float
-        Bands count as overlapping in height when their y intervals share
-        more than this many metres (objects standing on each other touch).
+        Objects count as overlapping in height when their y ranges share
+        more than this many metres (objects standing on each other touch);
+        the bands of two such objects, when theirs share more than this or
+        :data:`BAND_OVERLAP` (0.1 mm), whichever is less.
 
     Returns
     -------
@@ -301,7 +308,7 @@ def pair_penetration(proxy_a, pos_a, yaw_a, proxy_b, pos_b, yaw_b, min_overlap: 
     ia, ib = np.flatnonzero(owner == 0), np.flatnonzero(owner == 1)
     ia, ib = np.repeat(ia, len(ib)), np.tile(ib, len(ia))
     lo_xz, hi_xz = h.min(axis=1), h.max(axis=1)
-    keep = ((np.minimum(y[ia, 1], y[ib, 1]) - np.maximum(y[ia, 0], y[ib, 0])) > min_overlap) & (
+    keep = ((np.minimum(y[ia, 1], y[ib, 1]) - np.maximum(y[ia, 0], y[ib, 0])) > min(min_overlap, BAND_OVERLAP)) & (
         (np.minimum(hi_xz[ia], hi_xz[ib]) - np.maximum(lo_xz[ia], lo_xz[ib])) > _TOUCH).all(axis=1)
     if not keep.any():
         return 0.0, np.zeros(2)
@@ -324,7 +331,8 @@ def _near_pairs(proxies, pos, i, j, min_overlap: float, margin: float = 0.0) -> 
 
 def _band_pairs(y, hulls, owner, n, i, j, min_overlap: float, margin: float = 0.0) -> tuple:
     """Every band pair of the object pairs ``(i, j)`` (indices into the ``n`` objects of a
-    :func:`_world`) that overlaps in height by more than ``min_overlap`` and in plan by its
+    :func:`_world`) that overlaps in height by more than ``min_overlap`` or :data:`BAND_OVERLAP`,
+    whichever is less, and in plan by its
     bounding boxes (within ``margin``): ``(pair (p,) index into i/j, band a (p,), band b (p,))``."""
     first = np.searchsorted(owner, np.arange(n))
     nb = np.bincount(owner, minlength=n)
@@ -334,7 +342,7 @@ def _band_pairs(y, hulls, owner, n, i, j, min_overlap: float, margin: float = 0.
     ba = first[i[pair]] + r // nb[j[pair]]
     bb = first[j[pair]] + r % nb[j[pair]]
     lo_xz, hi_xz = hulls.min(axis=1), hulls.max(axis=1)
-    keep = ((np.minimum(y[ba, 1], y[bb, 1]) - np.maximum(y[ba, 0], y[bb, 0])) > min_overlap) & (
+    keep = ((np.minimum(y[ba, 1], y[bb, 1]) - np.maximum(y[ba, 0], y[bb, 0])) > min(min_overlap, BAND_OVERLAP)) & (
         (np.minimum(hi_xz[ba], hi_xz[bb]) - np.maximum(lo_xz[ba], lo_xz[bb])) > _TOUCH - margin).all(axis=1)
     return pair[keep], ba[keep], bb[keep]
 

@@ -483,6 +483,23 @@ def test_stacked_bands_below_min_overlap_do_not_collide():
     assert pair_penetration(a, [0, 0, 0], 0, b, [0.2, 0.45, 0], 0)[0] == pytest.approx(0.8)
 
 
+def test_bands_sharing_a_fraction_of_a_millimetre_of_height_still_collide():
+    # a "table": a thin leg up to 0.6831 m, its top from there to 0.74 m; a "plant" beside it whose
+    # widest part (0.6 to 0.6833 m) reaches under the top's edge: the objects share 0.68 m of height,
+    # the two bands only 0.2 mm, and the meshes intersect there
+    leg = trimesh.creation.box((0.05, 0.6831, 0.05), trimesh.transformations.translation_matrix((0, 0.6831 / 2, 0)))
+    top = trimesh.creation.box((1.0, 0.74 - 0.6831, 1.0), trimesh.transformations.translation_matrix((0, (0.74 + 0.6831) / 2, 0)))
+    stem = trimesh.creation.box((0.05, 0.6, 0.05), trimesh.transformations.translation_matrix((0, 0.3, 0)))
+    crown = trimesh.creation.box((0.4, 0.0833, 0.4), trimesh.transformations.translation_matrix((0, 0.6 + 0.0833 / 2, 0)))
+    table, plant = _mesh([leg, top]), _mesh([stem, crown])
+    pt, pp = proxy_from_mesh(*table), proxy_from_mesh(*plant)
+    assert min(b.y1 for b in pp.bands if b.y1 > 0.65) - 0.6831 < 0.01  # the bands share less than min_overlap
+    pos = [np.zeros(3), np.array([0.65, 0.0, 0.0])]  # the crown 5 cm under the top's edge
+    assert mesh_collisions([table, plant], pos, [0.0, 0.0], tol=0.0) != []
+    assert pair_penetration(pt, pos[0], 0.0, pp, pos[1], 0.0)[0] == pytest.approx(0.05, abs=1e-6)
+    assert penetration_matrix([pt, pp], np.stack(pos), np.zeros(2))[0][0, 1] == pytest.approx(0.05, abs=1e-6)
+
+
 def test_penetration_matrix_matches_pairwise():
     rng = np.random.default_rng(5)
     kinds = [proxy_from_mesh(*m) for m in (table_mesh(), chair_mesh(), desk_mesh(), shelf_mesh())]
@@ -529,8 +546,8 @@ def test_proxy_free_means_mesh_free():
     for _ in range(25):
         pos = np.c_[rng.uniform(0, 1.8, 4), np.zeros(4), rng.uniform(0, 1.8, 4)]
         yaw = rng.uniform(-np.pi, np.pi, 4)
-        d, _ = penetration_matrix(proxies, pos, yaw, min_overlap=0.0)
-        hits = {(i, j) for i, j, _ in mesh_collisions(meshes, pos, yaw, tol=0.005)}
+        d, _ = penetration_matrix(proxies, pos, yaw)  # the default min_overlap (objects standing side by side)
+        hits = {(i, j) for i, j, _ in mesh_collisions(meshes, pos, yaw, tol=0.0)}  # any contact at all
         seen += len(hits)
         for i, j in hits:
             assert d[i, j] > 0.0
