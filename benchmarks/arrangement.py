@@ -36,7 +36,7 @@ Every result is judged by code that shares nothing with the optimiser
   stricter checker would count;
 * ``outside``: share of arrangements with a mesh more than 2 cm out of the floor;
 * ``door``: share with a floor-standing mesh inside a door's 0.8 m clearance
-  (by more than 2 cm, on the mesh's plan-view hull);
+  (by more than 2 cm: some triangle of the mesh, seen from above, reaches the clearance shrunk by 2 cm);
 * ``tpl ok``: share of template constraints whose pair ends within 0.25 m of
   one of its template's samples; ``tpl ok plan`` the same in plan (x, z)
   only: heights are not the solver's to move (mounting heights, tops);
@@ -120,6 +120,30 @@ def _hull(v):
 
 #: metres from every wall beyond which a wall-standing object counts as ``adrift``
 ADRIFT = 0.3
+#: metres a floor-standing mesh may reach into a door's clearance before it counts as ``door``
+DOOR_TOL = 0.02
+
+
+def _mesh_reaches(world, area) -> bool:
+    """Whether a world mesh ``(vertices (n, 3), faces (m, 3))`` reaches the plan polygon ``area``: some
+    triangle's plan projection (its edges, or the triangle itself) meets it. The mesh's own triangles, not
+    its plan hull, which a plant's leaves spread past the pot (session 15; the hull counted such plants)."""
+    import shapely
+
+    if area.is_empty:
+        return False
+    v, f = np.asarray(world[0], dtype=np.float64), np.asarray(world[1]).astype(np.int64).reshape(-1, 3)
+    tri = v[f][:, :, [0, 2]]  # (m, 3, 2)
+    lo, hi = np.asarray(area.bounds[:2]), np.asarray(area.bounds[2:])
+    near = ((tri.max(axis=1) >= lo) & (tri.min(axis=1) <= hi)).all(axis=1)
+    tri = tri[near]
+    if not len(tri):
+        return False
+    edges = shapely.linestrings(np.concatenate([tri, tri[:, :1]], axis=1))
+    if shapely.intersects(edges, area).any():
+        return True
+    # no edge meets it: only a triangle holding the whole area does
+    return bool(shapely.contains(shapely.polygons(tri), shapely.Point(area.representative_point())).any())
 
 
 def judge(arr, meshes, tol: float = 0.01, priors=None) -> dict:
@@ -143,8 +167,8 @@ def judge(arr, meshes, tol: float = 0.01, priors=None) -> dict:
     doors = [shapely.Polygon(poly) for (y0, y1, poly), op in zip(obstacles_for_room(arr.room), arr.room.doors + arr.room.windows)
              if op.kind == "door"]
     on_floor = [abs(p[1] - arr.room.floor_y) < 0.05 for p in pos]
-    door = sum(1 for h, f in zip(hulls, on_floor) if f and any(h.intersection(d).buffer(0).area > 0 and
-                                                            h.buffer(-0.02).intersects(d) for d in doors))
+    door = sum(1 for w, m, h, f in zip(world, meshes, hulls, on_floor)
+               if f and any(h.intersects(d) and _mesh_reaches((w, m[1]), d.buffer(-DOOR_TOL)) for d in doors))
     # objects hung on a wall (a mounting height of their own, not a ceiling light) more than 2 cm from every wall
     ring = shapely.LinearRing(arr.room.floor)
     hung = [i for i, it in enumerate(arr.items) if it.elevation > 0 and it.label not in CEILING_LABELS]

@@ -22,3 +22,18 @@ def test_floating_flags_a_gap_and_an_overhang_not_an_object_resting_on_the_top()
     assert B._floating(_box(0.2, 0.3, 0.2, y=0.52), table)  # 2 cm above it
     assert B._floating(_box(0.2, 0.3, 0.2, x=0.35, y=0.5), table)  # three quarters off the edge
     assert not B._floating(_box(0.2, 0.3, 0.2, x=0.25, y=0.5), table)  # a quarter off: most of it holds
+
+
+def test_door_test_looks_at_the_triangles_not_the_plan_hull():
+    import shapely
+
+    clearance = shapely.box(0.0, 0.0, 0.9, 0.8).buffer(-B.DOOR_TOL)
+    # an L of two thin boxes whose plan hull crosses the clearance's corner while neither box reaches it
+    legs = [_box(0.05, 1.0, 1.0, x=1.2, z=0.3), _box(1.0, 1.0, 0.05, x=0.5, z=1.2)]
+    ell = (np.concatenate([legs[0][0], legs[1][0]]), np.concatenate([legs[0][1], legs[1][1] + len(legs[0][0])]))
+    hull = shapely.MultiPoint(ell[0][:, [0, 2]]).convex_hull
+    assert hull.buffer(-B.DOOR_TOL).intersects(clearance)  # the old test: in the door
+    assert not B._mesh_reaches(ell, clearance)
+    assert B._mesh_reaches(_box(0.3, 1.0, 0.3, x=0.9, z=0.5), clearance)  # 15 cm into it
+    assert not B._mesh_reaches(_box(0.3, 1.0, 0.3, x=1.04, z=0.5), clearance)  # 1 cm into it: within the tolerance
+    assert B._mesh_reaches(_box(3.0, 0.01, 3.0, x=0.45, z=0.4), clearance)  # one flat triangle holds it all
