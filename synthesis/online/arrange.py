@@ -184,12 +184,14 @@ def _carried_moves(pos, yaw, sizes, k, supports, cxz, cyaw) -> tuple:
     return members, others, boxes, all_pos, all_yaw
 
 
-def _settled(room, setup: dict, got: dict, pos, yaw) -> tuple:
+def _settled(room, setup: dict, got: dict, pos, yaw, walls_hold: bool = False) -> tuple:
     """``solve`` with no iterations: ``(positions, yaws, report)`` of a state the repair moves reached
-    (supports put on their tops; the report measures overlaps and template errors)."""
+    (supports put on their tops; the report measures overlaps and template errors). ``walls_hold``:
+    an object in an opening's clearance with no way out inside the room stays in it (the repair's
+    settling; ``solve``)."""
     return solve(pos, yaw, setup["proxies"], room.floor, setup["obstacles"], got["templates"], (), iterations=0, settle=0,
                  heights=got["heights"], floor_y=room.floor_y, supports=got["supports"], sizes=setup["sizes"],
-                 bases=setup["bases"])
+                 bases=setup["bases"], walls_hold=walls_hold)
 
 
 def off_wall(positions, yaws, sizes, hung, floor) -> np.ndarray:
@@ -696,14 +698,18 @@ def _least_needed(arr) -> int:
     return min(involved, key=key)
 
 
-def _badness(report, outside, hanging=None) -> tuple:
-    """``(objects overlapping or out of the room, objects hung off their wall, total depth)`` of a state
-    (``outside`` as for :func:`_in_trouble`, ``hanging``: :func:`off_wall` distances): the repair keeps
-    the state that is least bad by this, fewer objects in trouble first; a cabinet floating off its
-    wall is never traded for a collision."""
+def _badness(report, outside, hanging=None, walls=None) -> tuple:
+    """``(objects overlapping or out of the room, objects through a wall, objects hung off their wall,
+    total depth)`` of a state (``outside`` as for :func:`_in_trouble`, ``hanging``: :func:`off_wall`
+    distances, ``walls``: the depths out of the walls alone, the openings' clearances left out): the
+    repair keeps the state that is least bad by this, fewer objects in trouble first; a cabinet
+    floating off its wall is never traded for a collision, and of two states with as many objects in
+    trouble the one with fewer through a wall wins (a shower in a door's clearance can be stood
+    there, one through the wall cannot)."""
     out = np.asarray(outside)
     hang = np.zeros(len(out)) if hanging is None else np.asarray(hanging)
-    return (len(_in_trouble(report, out)), int((hang > CLEAN_TOL).sum()),
+    through = 0 if walls is None else int((np.asarray(walls) > CLEAN_TOL).sum())
+    return (len(_in_trouble(report, out)), through, int((hang > CLEAN_TOL).sum()),
             float(sum(d for _, _, d in report.overlaps) + out[out > CLEAN_TOL].sum() + hang[hang > CLEAN_TOL].sum()))
 
 
@@ -1015,9 +1021,16 @@ class Arranger:
         it lands on are moved in their turn (two single beds in a tight L),
         those already moved too (a corner sofa taking the place a table was
         moved to). Its templates may break (that shows in ``template_error``):
-        a free room comes first. Of the states the moves pass through, the
+        a free room comes first. An object through a wall with no pose clear
+        by boxes takes one clear of the walls and the furniture that stands in
+        a door's or window's clearance, where there is one (a shower in a
+        tiny bathroom: in the door's swing rather than through the wall; said
+        in ``problems`` as before), and the settling after each move pushes
+        nothing out of a clearance through a wall (``walls_hold``). Of the
+        states the moves pass through, the
         least bad (:func:`_badness`: fewer objects overlapping or out, then
-        fewer hung off their wall, then less depth) is returned, the draw
+        fewer through a wall, then fewer hung off their wall, then less
+        depth) is returned, the draw
         itself when no move helped. An object hung on a wall (a mounting
         height of its own) that a window's clearance pushed off its wall is in
         trouble too, and moves along the walls (:func:`flush_to_wall`).
@@ -1033,8 +1046,9 @@ class Arranger:
         best = None
         for step in range(2 * len(items) + 1):
             outside = room_penetrations(proxies, pos, yaw, room.floor, obstacles, pushes=False)[0]
+            walls = room_penetrations(proxies, pos, yaw, room.floor, (), pushes=False)[0]
             hanging = off_wall(pos, yaw, sizes, setup["hung"], room.floor)  # a cabinet off its wall is in trouble too
-            score = _badness(rep, outside, hanging)
+            score = _badness(rep, outside, hanging, walls)
             if best is None or score < best[0]:
                 best = (score, pos.copy(), yaw.copy(), rep, list(moved))
             bad = sorted(under.get(i, i) for i in _in_trouble(rep, np.maximum(outside, hanging)))
@@ -1059,6 +1073,9 @@ class Arranger:
             if not clean.any() and displace and movable.any():  # no free spot: one clear of the room and the larger furniture
                 fixed = ~movable
                 clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, tuple(x[fixed] for x in boxes), obstacles)
+            if not clean.any() and walls[k] > CLEAN_TOL:
+                # through a wall and no free spot: one inside the walls, if only in a door's or window's clearance
+                clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, boxes, ())
             if not clean.any():
                 continue
             ok = np.flatnonzero(clean)
@@ -1069,7 +1086,7 @@ class Arranger:
                 if int(o) in tried and not box_clean(all_pos[c:c + 1], all_yaw[c:c + 1], sizes[members], room.floor,
                                                      (boxes[0][others == o], boxes[1][others == o], boxes[2][others == o]), ()):
                     tried.discard(int(o))
-            pos, yaw, rep = _settled(room, setup, got, pos, yaw)
+            pos, yaw, rep = _settled(room, setup, got, pos, yaw, walls_hold=True)  # not back through a wall
         return best[1:]  # the least bad state on the way (the draw itself when every move made it worse)
 
     def _to_walls(self, room: Room, setup: dict, got: dict, pos, yaw, rep) -> tuple:

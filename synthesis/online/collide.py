@@ -61,6 +61,8 @@ _TOUCH = 1e-12
 #: at band level it hid real contacts (a plant's leaves ending 0.2 mm above the underside of the
 #: table top beside it, its wide band and the top's band sharing 0.2 mm of height)
 BAND_OVERLAP = 1e-4
+#: bisection steps that cut a way out of an obstacle short where the walls stop it (:func:`_exit_move`)
+EXIT_BISECTIONS = 12
 _TIE = 1e-12
 
 
@@ -623,7 +625,7 @@ def _obstacle_arrays(obstacles):
 
 
 def room_penetrations(proxies, positions, yaws, floor, obstacles=(), min_overlap: float = 0.01,
-                      pushes: bool = True) -> tuple:
+                      pushes: bool = True, walls_hold: bool = False) -> tuple:
     """:func:`room_penetration` of many placed objects at once (one vectorised pass).
 
     Parameters
@@ -636,6 +638,11 @@ def room_penetrations(proxies, positions, yaws, floor, obstacles=(), min_overlap
     pushes : bool
         False: depths only (the pushes out of obstacles and thin walls,
         which search for a way that stays in the room, are left at zero).
+    walls_hold : bool
+        Out of an obstacle with no way out that stays in the room: True
+        pushes only as far as the walls let it (it stays partly in the
+        clearance), False takes the shortest way out, through the wall
+        (:func:`_exit_move`).
 
     Returns
     -------
@@ -674,7 +681,8 @@ def room_penetrations(proxies, positions, yaws, floor, obstacles=(), min_overlap
                 j = rows[int(np.argmax(dd[rows]))]
                 depth[i] = dd[j]
                 poly = opoly[oi[j], : ocount[oi[j]]]
-                push[i] = _exit_move(poly, hulls[bi[j], : counts[bi[j]]], verts[vowner == i], fl)[1] if pushes else 0.0
+                push[i] = _exit_move(poly, hulls[bi[j], : counts[bi[j]]], verts[vowner == i], fl,
+                                     walls_hold)[1] if pushes else 0.0
     return depth, push
 
 
@@ -768,7 +776,7 @@ def _outside_pieces(hull, floor) -> list:
     return out
 
 
-def _exit_move(poly, hull, verts, fl) -> tuple:
+def _exit_move(poly, hull, verts, fl, walls_hold: bool = False) -> tuple:
     """The shortest translation of ``hull`` clear of convex ``poly`` that keeps the object in the room.
 
     Candidates are the separating translations along every edge normal of the
@@ -777,7 +785,12 @@ def _exit_move(poly, hull, verts, fl) -> tuple:
     before wins; when every one leaves the room, the plain shortest (the
     separating axis test's answer). Without this a clearance box that
     reaches a wall pushes an object through the wall, and the wall pushes it
-    back in: it never settles.
+    back in: it never settles. With ``walls_hold`` (the repair's settling,
+    session 15), when every one leaves the room each is instead cut short
+    where the walls stop it (:data:`EXIT_BISECTIONS` bisection steps) and
+    the one that leaves the object least deep in the obstacle is taken (no
+    move when none gets anywhere): a shower with no place clear of a tiny
+    bathroom's door clearance stays in the door's swing, inside the walls.
 
     Parameters
     ----------
@@ -814,6 +827,18 @@ def _exit_move(poly, hull, verts, fl) -> tuple:
             if len(ok):
                 k = int(chunk[ok[0]])
                 return float(dist[k]), moves[k]
+        if walls_hold:
+            # each way out as far as the walls let it (bisection on the share of the move taken)
+            t_lo, t_hi = np.zeros(len(order)), np.ones(len(order))
+            for _ in range(EXIT_BISECTIONS):
+                t = (t_lo + t_hi) / 2.0
+                moved = (verts[None] + (t[:, None] * moves[order])[:, None, :]).reshape(-1, 2)
+                fits = fl.depth(moved)[0].reshape(len(order), len(verts)).max(axis=1) <= allowed
+                t_lo, t_hi = np.where(fits, t, t_lo), np.where(fits, t_hi, t)
+            k = int(np.argmin(dist[order] * (1.0 - t_lo)))  # the least left in the obstacle
+            if t_lo[k] <= 0.0:
+                return 0.0, np.zeros(2)
+            return float(dist[order[k]] * t_lo[k]), moves[order[k]] * t_lo[k]
     k = int(np.argmin(dist))  # the first of the shortest, as the stable sort's head
     return float(max(dist[k], 0.0)), moves[k]
 

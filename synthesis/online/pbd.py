@@ -186,7 +186,8 @@ def template_plan_error(positions, yaws, templates) -> np.ndarray:
 def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(), inv_mass=None, fixed=None,
           iterations: int = 40, settle: int = 15, template_stiffness: float = 0.5, wall_stiffness: float = 0.5,
           tol: float = 0.005, track: bool = False, heights=None, floor_y: float = 0.0, max_extra: int = 40,
-          supports=(), sizes=None, clearance: float = CLEARANCE, square=None, bases=None) -> tuple:
+          supports=(), sizes=None, clearance: float = CLEARANCE, square=None, bases=None,
+          walls_hold: bool = False) -> tuple:
     """Minimise the template-matching energy by position-based dynamics.
 
     Parameters
@@ -248,6 +249,11 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
     track : bool
         Record the energy after every iteration in ``report.history`` (costs
         as much again as the iterations themselves).
+    walls_hold : bool
+        An object in a door's or window's clearance with no way out that
+        stays in the room is pushed only as far as the walls let it, not
+        through the wall (:func:`synthesis.online.collide.room_penetrations`;
+        the arranger's repair settles so).
 
     Returns
     -------
@@ -311,7 +317,7 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
                 yaw[squared] = square_to_walls(pos[squared][:, [0, 2]], yaw[squared], floor)
         settling = it >= iterations - settle
         _project_collisions(pos, yaw, proxies, w, push_tol, walled if settling else None, margin=clearance)
-        walled, _ = _project_room(pos, yaw, proxies, floor, obstacles, w, clean)
+        walled, _ = _project_room(pos, yaw, proxies, floor, obstacles, w, clean, walls_hold)
         keep_on_top(pos, yaw, supports, sizes, bases)
         if track:
             history.append(_energy(pos, yaw, proxies, floor, obstacles, templates))
@@ -319,7 +325,7 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
     trail = []  # deepest overlap + deepest room penetration after each extra iteration
     while extra < max_extra:
         moved, deepest = _project_collisions(pos, yaw, proxies, w, push_tol, walled, margin=clearance, final=True)
-        walled, room_depth = _project_room(pos, yaw, proxies, floor, obstacles, w, clean)
+        walled, room_depth = _project_room(pos, yaw, proxies, floor, obstacles, w, clean, walls_hold)
         keep_on_top(pos, yaw, supports, sizes, bases)
         if not moved and not walled.any():
             break  # a whole pass pushed nothing: nothing overlaps, nothing pokes out (by 0.1 mm)
@@ -493,7 +499,7 @@ def keep_on_top(pos, yaw, supports, sizes, bases=None) -> None:
         pos[i, [0, 2]] = apply_relative(pos[j], yaw[j], rel)[0][[0, 2]]
 
 
-def _project_room(pos, yaw, proxies, floor, obstacles, w, clean=None) -> tuple:
+def _project_room(pos, yaw, proxies, floor, obstacles, w, clean=None, walls_hold: bool = False) -> tuple:
     """Push objects back into the room and out of the openings' clearances.
 
     Returns ``(pushed (n,) bool, deepest penetration found)``.
@@ -507,7 +513,8 @@ def _project_room(pos, yaw, proxies, floor, obstacles, w, clean=None) -> tuple:
     moved = np.zeros(len(pos), dtype=bool)
     deepest = 0.0
     if len(idx):
-        depth, push = room_penetrations([proxies[i] for i in idx], pos[idx], yaw[idx], floor, obstacles)
+        depth, push = room_penetrations([proxies[i] for i in idx], pos[idx], yaw[idx], floor, obstacles,
+                                        walls_hold=walls_hold)
         hit = depth > 1e-4
         if clean is not None:
             clean.update({int(i): (*pos[i], yaw[i]) for i in idx[~hit]})

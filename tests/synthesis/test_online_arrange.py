@@ -232,6 +232,26 @@ def test_repair_displaces_an_object_nearly_as_large(priors, monkeypatch):
     assert not clean
 
 
+def test_repair_takes_a_door_clearance_rather_than_a_wall(priors):
+    # a 1.3 x 1.0 m room whose 0.9 m door keeps 0.8 m in front of it clear: a 0.8 m square shower has
+    # no pose clear of the clearance, and the draw left it 0.5 m through the far wall
+    from synthesis.online.collide import room_penetrations
+
+    arr = Arranger(priors)
+    room = _room(((0, 0), (1.3, 0), (1.3, 1.0), (0, 1.0)), door=False)
+    room.doors.append(Opening("door", [0.65, 0.0, 0.0], 0.0, [0.9, 2.0, 0.1]))
+    items = arr.resolve(["shower:0.8x2.0x0.8"])
+    setup = arr._setup(room, items)
+    pos, yaw = np.array([[0.65, 0.0, 1.1]]), np.zeros(1)
+    _, _, rep = solve(pos, yaw, setup["proxies"], room.floor, setup["obstacles"], iterations=0, settle=0, max_extra=0)
+    got = {"pos": pos, "yaw": yaw, "rep": rep, "supports": [], "templates": [], "heights": np.zeros(1)}
+    p, y, _, moved = arr._repair(room, items, setup, got, np.random.default_rng(0))
+    walls = room_penetrations(setup["proxies"], p, y, room.floor, (), pushes=False)[0]
+    both = room_penetrations(setup["proxies"], p, y, room.floor, setup["obstacles"], pushes=False)[0]
+    assert moved == [0] and walls[0] <= CLEAN_TOL  # inside the walls now
+    assert both[0] > 0.1  # in the door's clearance (there is no other place), which problems still names
+
+
 def test_wall_scan_poses_cover_every_wall_into_both_corners():
     from synthesis.online.placement import wall_scan_poses
 
