@@ -818,12 +818,15 @@ def _exit_move(poly, hull, verts, fl, walls_hold: bool = False) -> tuple:
     order = order[dist[order] > 0]
     if len(order):
         allowed = float(fl.depth(verts)[0].max(initial=0.0)) + 1e-4  # no farther out than it already is
+
+        def out_after(shifts):  # (c,) how far out of the floor the object's deepest vertex is after each shift (c, 2)
+            moved = (verts[None] + shifts[:, None, :]).reshape(-1, 2)
+            return fl.depth(moved)[0].reshape(len(shifts), len(verts)).max(axis=1)
+
         for chunk in (order[:1], order[1:4], order[4:]):  # the shortest move usually does
             if not len(chunk):
                 continue
-            moved = (verts[None] + moves[chunk][:, None, :]).reshape(-1, 2)
-            worst = fl.depth(moved)[0].reshape(len(chunk), len(verts)).max(axis=1)
-            ok = np.flatnonzero(worst <= allowed)
+            ok = np.flatnonzero(out_after(moves[chunk]) <= allowed)
             if len(ok):
                 k = int(chunk[ok[0]])
                 return float(dist[k]), moves[k]
@@ -832,8 +835,7 @@ def _exit_move(poly, hull, verts, fl, walls_hold: bool = False) -> tuple:
             t_lo, t_hi = np.zeros(len(order)), np.ones(len(order))
             for _ in range(EXIT_BISECTIONS):
                 t = (t_lo + t_hi) / 2.0
-                moved = (verts[None] + (t[:, None] * moves[order])[:, None, :]).reshape(-1, 2)
-                fits = fl.depth(moved)[0].reshape(len(order), len(verts)).max(axis=1) <= allowed
+                fits = out_after(t[:, None] * moves[order]) <= allowed
                 t_lo, t_hi = np.where(fits, t, t_lo), np.where(fits, t_hi, t)
             k = int(np.argmin(dist[order] * (1.0 - t_lo)))  # the least left in the obstacle
             if t_lo[k] <= 0.0:
