@@ -7,7 +7,11 @@ by matching the 24 axis-aligned rotations against the models already indexed
 (an empty index keeps the file's own axes and records confidence 0). The
 chosen pose, its confidence and whether it counts as sure are stored with
 the asset (``extra["pose"]``); unsure poses are reported with how to check
-and override them.
+and override them. A file whose unit was left to ``--unit auto`` and could be
+in more than one unit (metres, centimetres, millimetres, inches) gets the one
+under which its shape looks most like the indexed models (:mod:`index.units`),
+recorded in ``extra["unit_vote"]``; an unsure vote is reported with its
+runner-up.
 """
 
 from __future__ import annotations
@@ -20,9 +24,11 @@ import numpy as np
 from .asset import Asset
 from .errors import AssetError, FurnishError
 from .pose import AXES, DEFAULT_UPS, SURE_CONFIDENCE, axes_of_rotation, recover_pose, rotation_from_axes, voted_unsure
+from .meshfiles import UNITS
 from .store import AddReport, AssetIndex
+from .units import SURE_UNIT_MARGIN, plausible_units, vote_unit
 
-__all__ = ["import_paths", "posed_asset", "pose_for", "pose_line", "Y_UP_FILE_TYPES"]
+__all__ = ["import_paths", "posed_asset", "pose_for", "with_unit", "unit_line", "pose_line", "Y_UP_FILE_TYPES"]
 
 
 def posed_asset(asset: Asset, rotation, pose_info: dict) -> Asset:
@@ -55,7 +61,7 @@ def _check_axes(up, front) -> None:
         rotation_from_axes(up, front)
 
 
-def pose_for(index: AssetIndex, asset: Asset, up=None, front=None) -> Asset:
+def pose_for(index: AssetIndex, asset: Asset, up=None, front=None, exclude=()) -> Asset:
     """``asset`` turned into the pose given (``up``/``front``) or recovered against ``index``.
 
     Both given: that pose. One given: the other is recovered among the poses it allows
@@ -63,12 +69,19 @@ def pose_for(index: AssetIndex, asset: Asset, up=None, front=None) -> Asset:
     it). Neither: recovered among y and z up, or among the 4 fronts of +y up for a glTF
     file (``Y_UP_FILE_TYPES``: the format fixes +y up). ``extra["pose"]["method"]`` says
     which; an empty index keeps the file's axes (or the given ones).
+
+    A file whose unit was left to ``"auto"`` (``extra["unit_chosen"]``) and could be
+    in more than one unit has it chosen by its shape in that pose
+    (:func:`index.units.vote_unit`; ``extra["unit_chosen"]`` becomes ``"shape vote"``
+    and ``extra["unit_vote"]`` holds the costs); when that changes the unit, a
+    recovered pose is recovered again at the new one. ``exclude``: asset ids that
+    vote neither the pose nor the unit (held-out tests).
     """
     _check_axes(up, front)
     if up is not None and front is not None:
         rot = rotation_from_axes(up, front)
         u, f = axes_of_rotation(rot)
-        return posed_asset(asset, rot, {"up": u, "front": f, "confidence": 1.0, "method": "given"})
+        given = {"up": u, "front": f, "confidence": 1.0, "method": "given"}
     gltf = asset.mesh.file_type in Y_UP_FILE_TYPES and up is None and front is None
     if up is not None or gltf:
         ups, fronts, method = ((up or "y"),), None, ("index-vote, up given" if up else "index-vote, glTF is y up")
@@ -78,16 +91,61 @@ def pose_for(index: AssetIndex, asset: Asset, up=None, front=None) -> Asset:
     else:
         ups, fronts, method = DEFAULT_UPS, None, "index-vote"
     if len(index) == 0:
+        if up is not None and front is not None:
+            return posed_asset(asset, rot, given)
         u = ups[0]
         f = front or _default_front(u)
         rot = rotation_from_axes(u, f)
         return posed_asset(asset, rot, {"up": u, "front": f, "confidence": 0.0, "method": "file axes (empty index)"})
+    if up is not None and front is not None and asset.extra.get("unit_chosen") != "auto":
+        return posed_asset(asset, rot, given)  # nothing to vote: no mesh read
     raw = asset.mesh.load_raw()
     v = np.asarray(raw.vertices, dtype=np.float64) @ np.asarray(asset.mesh.rotation, dtype=np.float64).reshape(3, 3).T
-    pose = recover_pose(index, v, np.asarray(raw.faces), unit=asset.mesh.unit, ups=ups, fronts=fronts)
-    info = pose.as_dict()
-    info["method"] = method
-    return posed_asset(asset, np.asarray(pose.rotation).reshape(3, 3), info)
+    faces = np.asarray(raw.faces)
+
+    def recovered(unit):
+        if up is not None and front is not None:
+            return rot, given
+        pose = recover_pose(index, v, faces, unit=unit, ups=ups, fronts=fronts, exclude=exclude)
+        info = pose.as_dict()
+        info["method"] = method
+        return np.asarray(pose.rotation).reshape(3, 3), info
+
+    pose_rot, info = recovered(asset.mesh.unit)
+    cands = plausible_units(float(np.ptp(v, axis=0).max())) if asset.extra.get("unit_chosen") == "auto" else []
+    if len(cands) > 1:
+        vote = vote_unit(index, v, faces, rotation=pose_rot, candidates=cands, exclude=exclude)
+        if vote.unit != asset.extra.get("unit"):
+            asset = with_unit(asset, vote.unit)
+            pose_rot, info = recovered(asset.mesh.unit)
+        extra = dict(asset.extra, unit_chosen="shape vote", unit_vote=vote.as_dict())
+        asset = replace(asset, extra=extra)
+    return posed_asset(asset, pose_rot, info)
+
+
+def with_unit(asset: Asset, unit: str) -> Asset:
+    """``asset`` read in another unit (a name of :data:`index.meshfiles.UNITS`): its mesh's
+    metres per unit, its size and ``extra["unit"]`` change, nothing else."""
+    if unit not in UNITS:
+        raise AssetError(f"unit: expected one of {sorted(UNITS)}, got {unit!r}")
+    factor = UNITS[unit] / float(asset.mesh.unit)
+    extra = dict(asset.extra, unit=unit)
+    return replace(asset, mesh=replace(asset.mesh, unit=UNITS[unit]), size=np.asarray(asset.size) * factor, extra=extra)
+
+
+def unit_line(extra: dict) -> str:
+    """How an imported file's unit was chosen, in words ("" when it was given or fixed by the format)."""
+    vote = extra.get("unit_vote")
+    if extra.get("unit_chosen") == "shape vote" and vote:
+        line = f"unit {extra.get('unit')} by shape (runner-up {vote.get('runner_up')}"
+        line += f", {vote['margin']:.0%} behind)" if vote.get("margin") is not None else ")"
+        if not vote.get("sure", True):
+            line += (f"; UNSURE (runner-up less than {SURE_UNIT_MARGIN:.0%} behind): add it again with "
+                     f"--unit {vote.get('runner_up')} if {extra.get('unit')} is wrong")
+        return line
+    if extra.get("unit_chosen") == "auto":
+        return f"unit {extra.get('unit')} (auto)"
+    return ""
 
 
 def pose_line(info: dict) -> str:
@@ -148,7 +206,8 @@ def import_paths(paths, index_path=None, category=None, name=None, unit="auto", 
                 if voted_unsure(assets[-1].extra["pose"]):
                     line += (f"; UNSURE (below {SURE_CONFIDENCE}): check it with 'furnish similar \"{asset.id}\" --image "
                              "sheet.png' and add it again with --up/--front if it is wrong")
-                log(line)
+                units = unit_line(assets[-1].extra)
+                log(line + (f"; {units}" if units else ""))
         got = index.add(assets)
         report.added.extend(got.added)
         report.unchanged.extend(got.unchanged)

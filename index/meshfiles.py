@@ -19,7 +19,11 @@ Mesh files carry no unit. ``unit`` is ``"m"``, ``"cm"``, ``"mm"``, ``"in"``,
   :data:`AUTO_LARGEST` (0.05 .. 6 m); otherwise the unit among cm and mm that
   brings it within that range is chosen, the one giving a size nearest 1 m
   (on a log scale) when both do. The choice is recorded in ``extra["unit"]``
-  (and ``extra["unit_chosen"] = "auto"``).
+  (and ``extra["unit_chosen"] = "auto"``). That rule alone never takes
+  inches and reads a 30 cm vase in millimetres as a 3 m one in centimetres;
+  when an index is at hand (``furnish add``, a mesh file as a query or as an
+  item to arrange) :func:`index.importer.pose_for` lets the index choose among
+  the plausible units by the model's shape (:mod:`index.units`).
 
 Failures (listed in :attr:`CatalogResult.failed`, never dropped): unreadable,
 empty or faceless files, point clouds, NaN/inf vertices, flat meshes,

@@ -42,7 +42,7 @@ import numpy as np
 from .asset import canonical_transform
 from .errors import AssetError, FurnishError
 
-__all__ = ["DEFAULT_UPS", "TURNED_MODELS", "POSE_K", "SURE_CONFIDENCE", "wrong_turns", "turned_library", "turned_norms", "AXES", "rotation_from_axes", "candidate_rotations", "Pose", "recover_pose", "voted_unsure", "axes_of_rotation", "pose_is_right"]
+__all__ = ["DEFAULT_UPS", "TURNED_MODELS", "POSE_K", "SURE_CONFIDENCE", "wrong_turns", "turned_library", "turned_norms", "AXES", "rotation_from_axes", "candidate_rotations", "Pose", "recover_pose", "upright_distances", "voted_unsure", "axes_of_rotation", "pose_is_right"]
 
 AXES = {
     "x": np.array([1.0, 0.0, 0.0]), "-x": np.array([-1.0, 0.0, 0.0]),
@@ -181,18 +181,7 @@ def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exc
         shapes.append(v)
     descs = np.stack(descs).astype(np.float64)
     turned, owners = turned_library(index, [c[2] for c in cands], max_models=turned_models)
-    index._ensure_faiss()
-    fetch = min(len(index), shortlist + len(exclude))
-    _, rows = index._faiss.search(index._project(descs), fetch)
-    uniq = np.unique(rows[rows >= 0])
-    recs = index.catalogue.records(uniq)
-    keep = [r for r in recs if r["asset_id"] not in exclude]
-    if not keep:
-        raise AssetError("no known model left to match the pose against")
-    lib = np.stack([index.catalogue.vector(r["asset_id"]) for r in keep]).astype(np.float64)
-    d = np.sqrt(np.maximum((descs**2).sum(1)[:, None] + (lib**2).sum(1)[None, :] - 2.0 * descs @ lib.T, 0.0))
-    order = np.argsort(d, axis=1)
-    dist = np.take_along_axis(d, order[:, :k], axis=1).mean(axis=1)
+    dist, nearest = upright_distances(index, descs, k=k, exclude=exclude, shortlist=shortlist)
     keep_t = np.array([o not in exclude for o in owners], dtype=bool) if len(owners) else np.zeros(0, dtype=bool)
     if keep_t.any():
         t_sq = turned_norms(index, turned)
@@ -212,7 +201,47 @@ def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exc
     second = min(rival) if rival else np.inf
     conf = 1.0 if not np.isfinite(second) else float(np.clip(1.0 - cost[best] / max(second, 1e-12), 0.0, 1.0))
     up, front, rot = cands[best]
-    return Pose(up, front, tuple(rot.ravel().tolist()), conf, float(dist[best]), keep[int(order[best, 0])]["asset_id"])
+    return Pose(up, front, tuple(rot.ravel().tolist()), conf, float(dist[best]), nearest[best])
+
+
+def upright_distances(index, descs, k: int = POSE_K, exclude=(), shortlist: int = 32):
+    """Mean full-descriptor distance of each descriptor to its ``k`` nearest indexed models.
+
+    A shortlist from the index's faiss search (whitened space) is re-ranked
+    by the full descriptor distance, as :func:`recover_pose` does for each
+    candidate pose (and :func:`index.units.vote_unit` for each candidate unit).
+
+    Parameters
+    ----------
+    index : AssetIndex
+    descs : (n, d) float
+        Descriptors of the candidates.
+    k : int
+    exclude : iterable of str
+        Asset ids left out.
+    shortlist : int
+
+    Returns
+    -------
+    dist : (n,) float64
+    nearest : list of str
+        The nearest model's asset id, per candidate.
+    """
+    exclude = set(exclude)
+    descs = np.atleast_2d(np.asarray(descs, dtype=np.float64))
+    index._ensure_faiss()
+    fetch = min(len(index), shortlist + len(exclude))
+    _, rows = index._faiss.search(index._project(descs), fetch)
+    uniq = np.unique(rows[rows >= 0])
+    recs = index.catalogue.records(uniq)
+    keep = [r for r in recs if r["asset_id"] not in exclude]
+    if not keep:
+        raise AssetError("no known model left to match against")
+    lib = np.stack([index.catalogue.vector(r["asset_id"]) for r in keep]).astype(np.float64)
+    d = np.sqrt(np.maximum((descs**2).sum(1)[:, None] + (lib**2).sum(1)[None, :] - 2.0 * descs @ lib.T, 0.0))
+    order = np.argsort(d, axis=1)
+    dist = np.take_along_axis(d, order[:, :k], axis=1).mean(axis=1)
+    return dist, [keep[int(o)]["asset_id"] for o in order[:, 0]]
 
 
 def wrong_turns(rotations) -> dict:
