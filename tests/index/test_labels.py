@@ -14,6 +14,13 @@ from index.labels import OTHER, label_from_name
     # a Japanese folding screen, an intercom, a screen door: no television
     ("Screen", OTHER), ("Folding screen", OTHER), ("Intercom with screen", OTHER), ("Screen door", "door"),
     ("Kitchen upper cabinet", "kitchen cabinet"), ("Child bed", "crib"), ("Upright piano", "piano"),
+    # accessories whose names hold a furniture word are no furniture (session 16)
+    ("Kitchen knife", OTHER), ("Kitchen tools", OTHER), ("Kitchen scale", OTHER), ("Table tennis bat", OTHER),
+    ("Table fan", OTHER), ("Toilet brush", OTHER), ("TV remote control", OTHER), ("Baby bottle", OTHER),
+    ("Child hut", OTHER), ("Kitchen cabinet", "kitchen cabinet"), ("Table tennis", "dining table"),
+    # ... and furniture the first matching word put in another class
+    ("Baby high chair", "chair"), ("Floor uplight", "floor lamp"), ("Wall uplight", "ceiling light"),
+    ("Television cabinet", "tv unit"), ("Chest freezer", "fridge"), ("Chest", "dresser"), ("Baby", "person"),
 ])
 def test_label_from_name(name, label):
     assert label_from_name(name) == label
