@@ -26,7 +26,7 @@ from .errors import AssetError, FurnishError
 from .pose import AXES, DEFAULT_UPS, SURE_CONFIDENCE, axes_of_rotation, recover_pose, rotation_from_axes, voted_unsure
 from .meshfiles import UNITS
 from .store import AddReport, AssetIndex
-from .units import SURE_UNIT_MARGIN, plausible_units, vote_unit
+from .units import POSED_PAIR, SURE_UNIT_MARGIN, plausible_units, vote_from_distances, vote_unit
 
 __all__ = ["import_paths", "posed_asset", "pose_for", "with_unit", "unit_line", "pose_line", "Y_UP_FILE_TYPES"]
 
@@ -74,8 +74,11 @@ def pose_for(index: AssetIndex, asset: Asset, up=None, front=None, exclude=()) -
     in more than one unit has it chosen by its shape in that pose
     (:func:`index.units.vote_unit`; ``extra["unit_chosen"]`` becomes ``"shape vote"``
     and ``extra["unit_vote"]`` holds the costs); when that changes the unit, a
-    recovered pose is recovered again at the new one. ``exclude``: asset ids that
-    vote neither the pose nor the unit (held-out tests).
+    recovered pose is recovered again at the new one. Centimetres against inches
+    (:data:`index.units.POSED_PAIR`), when the vote picks one of them and both are
+    plausible, is decided by the pose recovered at each (``unit_vote["decided_by"]``,
+    the one-pose vote kept as ``unit_vote["shape_vote"]``). ``exclude``: asset ids
+    that vote neither the pose nor the unit (held-out tests).
     """
     _check_axes(up, front)
     if up is not None and front is not None:
@@ -103,23 +106,40 @@ def pose_for(index: AssetIndex, asset: Asset, up=None, front=None, exclude=()) -
     v = np.asarray(raw.vertices, dtype=np.float64) @ np.asarray(asset.mesh.rotation, dtype=np.float64).reshape(3, 3).T
     faces = np.asarray(raw.faces)
 
-    def recovered(unit):
-        if up is not None and front is not None:
-            return rot, given
-        pose = recover_pose(index, v, faces, unit=unit, ups=ups, fronts=fronts, exclude=exclude)
-        info = pose.as_dict()
-        info["method"] = method
-        return np.asarray(pose.rotation).reshape(3, 3), info
+    fixed_pose = up is not None and front is not None
+    poses = {}  # unit name -> (rotation, info, distance)
 
-    pose_rot, info = recovered(asset.mesh.unit)
-    cands = plausible_units(float(np.ptp(v, axis=0).max())) if asset.extra.get("unit_chosen") == "auto" else []
+    def recovered(unit):
+        if unit not in poses:
+            if fixed_pose:
+                poses[unit] = rot, given, None
+            else:
+                pose = recover_pose(index, v, faces, unit=UNITS[unit], ups=ups, fronts=fronts, exclude=exclude)
+                info = dict(pose.as_dict(), method=method)
+                poses[unit] = np.asarray(pose.rotation).reshape(3, 3), info, pose.distance
+        return poses[unit]
+
+    rule = asset.extra.get("unit")
+    if asset.extra.get("unit_chosen") != "auto" or rule not in UNITS:
+        if fixed_pose:
+            return posed_asset(asset, rot, given)
+        pose = recover_pose(index, v, faces, unit=asset.mesh.unit, ups=ups, fronts=fronts, exclude=exclude)
+        return posed_asset(asset, np.asarray(pose.rotation).reshape(3, 3), dict(pose.as_dict(), method=method))
+    pose_rot, info, _ = recovered(rule)
+    cands = plausible_units(float(np.ptp(v, axis=0).max()))
     if len(cands) > 1:
         vote = vote_unit(index, v, faces, rotation=pose_rot, candidates=cands, exclude=exclude)
-        if vote.unit != asset.extra.get("unit"):
+        record = vote.as_dict()
+        if not fixed_pose and set(POSED_PAIR) <= set(cands) and vote.unit in POSED_PAIR:
+            # a factor 2.54: the pose recovered at each unit, and its distance to the known models, decide
+            pair = vote_from_distances({u: recovered(u)[2] for u in POSED_PAIR})
+            record = dict(pair.as_dict(), decided_by="poses recovered at " + " and ".join(POSED_PAIR),
+                          shape_vote=vote.as_dict())
+            vote = pair
+        if vote.unit != rule:
             asset = with_unit(asset, vote.unit)
-            pose_rot, info = recovered(asset.mesh.unit)
-        extra = dict(asset.extra, unit_chosen="shape vote", unit_vote=vote.as_dict())
-        asset = replace(asset, extra=extra)
+        pose_rot, info, _ = recovered(vote.unit)
+        asset = replace(asset, extra=dict(asset.extra, unit_chosen="shape vote", unit_vote=record))
     return posed_asset(asset, pose_rot, info)
 
 

@@ -651,15 +651,17 @@ class AssetIndex:
             return self.descriptor(query), size, None
         raise TypeError(f"query must be an asset id, a mesh file path, an Asset or a trimesh.Trimesh, got {type(query).__name__}")
 
-    def posed_query_asset(self, path, up=None, front=None) -> Asset:
+    def posed_query_asset(self, path, up=None, front=None, unit="auto") -> Asset:
         """A mesh file as an :class:`Asset` in the pose this index recognises
         (:func:`index.importer.pose_for`): the given ``up``/``front`` (one of
         them given: the other recovered), else the recovered pose; the
-        file's own axes (or the given one) when the index is empty."""
+        file's own axes (or the given one) when the index is empty. ``unit``
+        as for :func:`index.meshfiles.asset_from_file`; ``"auto"`` lets the
+        index choose among the plausible units by shape (:mod:`index.units`)."""
         from .importer import pose_for
         from .meshfiles import assets_from_path
 
-        res = assets_from_path(path)
+        res = assets_from_path(path, unit=unit)
         if not res.assets:
             reason = res.failed[0][1] if res.failed else "no mesh found"
             raise AssetError(f"{path}: cannot be used as a query ({reason})")

@@ -29,6 +29,20 @@ mm         79.6 %       94.1 %            94.4 %
 in         0 %          83.1 %            57.8 %
 =========  ===========  ================  =====================
 
+Centimetres against inches is then settled by poses, not by one pose
+(:data:`POSED_PAIR`, in :func:`index.importer.pose_for`): when both are
+plausible and the vote picks one of them, the pose is recovered at each
+unit and the one whose recovered pose is nearer the known models wins
+(:func:`vote_from_distances`, the same handicap). The first pose is
+recovered at the size rule's unit (centimetres for an inch file), and a
+wrong size there often gives a wrong pose, which the vote then compares in.
+On ``benchmarks/unit_recovery.py``'s inch files (unit and pose unknown) the
+unit was right for 46 % with the vote alone and 67-68 % with the poses
+deciding (scratch), the centimetre files staying at 98 %; comparing every
+plausible unit by its own pose (millimetres too) was worse for centimetre
+files (94 %: five taken for millimetres), so only the pair is. It costs one
+more pose recovery (about 0.3 s) for most files in centimetres or inches.
+
 A vote whose runner-up costs at least ``SURE_UNIT_MARGIN`` (20 %) more is
 :attr:`UnitVote.sure` (96 % right in the same measurement, about half the
 files with more than one plausible unit; 63 % right below it); ``furnish
@@ -49,7 +63,7 @@ from .errors import AssetError
 from .meshfiles import AUTO_LARGEST, UNITS
 from .pose import POSE_K, upright_distances
 
-__all__ = ["VOTE_UNITS", "UNIT_PRIOR", "SURE_UNIT_MARGIN", "UnitVote", "plausible_units", "vote_unit"]
+__all__ = ["VOTE_UNITS", "UNIT_PRIOR", "SURE_UNIT_MARGIN", "POSED_PAIR", "UnitVote", "plausible_units", "vote_unit", "vote_from_distances"]
 
 #: Units the shape vote chooses among, in order of preference on a tie.
 VOTE_UNITS = ("m", "cm", "mm", "in")
@@ -57,6 +71,10 @@ VOTE_UNITS = ("m", "cm", "mm", "in")
 UNIT_PRIOR = {"in": 0.1}
 #: Runner-up cost over the best, less one, from which a vote counts as sure.
 SURE_UNIT_MARGIN = 0.2
+#: Units too close (a factor 2.54) to tell apart in one pose: when the vote picks one of
+#: them and both are plausible, each gets its own recovered pose and the poses' distances decide
+#: (:func:`index.importer.pose_for`).
+POSED_PAIR = ("cm", "in")
 
 
 @dataclass(frozen=True)
@@ -140,7 +158,6 @@ def vote_unit(index, vertices, faces, rotation=None, candidates=None, k: int = P
     if not cands:
         raise AssetError(f"no unit among {list(VOTE_UNITS)} makes a largest extent of {largest:.4g} file units "
                          f"plausible furniture ({AUTO_LARGEST[0]} to {AUTO_LARGEST[1]} m); pass the unit explicitly")
-    prior = UNIT_PRIOR if prior is None else prior
     rot = np.eye(3) if rotation is None else np.asarray(rotation, dtype=np.float64).reshape(3, 3)
     if len(cands) == 1:
         return UnitVote(cands[0], UNITS[cands[0]], math.inf, {cands[0]: 0.0})
@@ -149,9 +166,23 @@ def vote_unit(index, vertices, faces, rotation=None, candidates=None, k: int = P
         v, f = canonical_transform(vertices, faces, rotation=rot, unit=UNITS[u])
         descs.append(index.descriptor((v, f), v.max(axis=0) - v.min(axis=0)))
     dist, _ = upright_distances(index, np.stack(descs), k=k, exclude=exclude, shortlist=shortlist)
-    costs = {u: float(d) * (1.0 + float(prior.get(u, 0.0))) for u, d in zip(cands, dist)}
+    return vote_from_distances(dict(zip(cands, (float(d) for d in dist))), prior)
+
+
+def vote_from_distances(distances: dict, prior=None) -> UnitVote:
+    """The :class:`UnitVote` of per-unit distances to the known models (``{unit: distance}``,
+    in order of preference on a tie): each handicapped by ``prior`` (default
+    :data:`UNIT_PRIOR`), the least wins, the margin is the runner-up's over it."""
+    prior = UNIT_PRIOR if prior is None else prior
+    cands = list(distances)
+    if not cands:
+        raise AssetError("no unit to choose among")
+    costs = {u: float(distances[u]) * (1.0 + float(prior.get(u, 0.0))) for u in cands}
     order = sorted(cands, key=lambda u: (costs[u], cands.index(u)))
-    best, second = order[0], order[1]
+    best = order[0]
+    if len(order) == 1:
+        return UnitVote(best, UNITS[best], math.inf, costs)
+    second = order[1]
     if costs[best] > 1e-12:
         margin = costs[second] / costs[best] - 1.0
     else:  # an exact match: sure unless the runner-up matches exactly too

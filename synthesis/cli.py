@@ -223,7 +223,9 @@ def add_cmd(
     paths: List[Path] = typer.Argument(..., help="Mesh files, folders of meshes, or .sh3f libraries."),
     category: Optional[str] = typer.Option(None, help="Category for every added model."),
     name: Optional[str] = typer.Option(None, help="Name (single file only)."),
-    unit: str = typer.Option("auto", help="m, cm, mm, in, a number of metres per unit, or auto."),
+    unit: str = typer.Option("auto", help="m, cm, mm, in, a number of metres per unit, or auto (the size rule, then, with "
+                                          "a non-empty index, the unit among m, cm, mm, in under which the shape looks most "
+                                          "like the indexed models)."),
     up: Optional[str] = typer.Option(None, help="Up axis of the files: x, y, z, -x, -y, -z (default: found by matching, y or z; +y for glTF files, as their format says). Given alone, the front is still found by matching."),
     front: Optional[str] = typer.Option(None, help="Front axis of the files (default: found by matching). Given alone, the up axis is found among y and z."),
     index_path: Optional[Path] = typer.Option(None, "--index", help="Index folder."),
@@ -249,6 +251,7 @@ def similar_cmd(
     index_path: Optional[Path] = typer.Option(None, "--index", help="Index folder."),
     up: Optional[str] = typer.Option(None, help="A mesh file's up axis (x, y, z, -x, -y, -z; default: found by matching, as furnish add)."),
     front: Optional[str] = typer.Option(None, help="A mesh file's front axis (default: found by matching)."),
+    unit: str = typer.Option("auto", help="A mesh file's unit: m, cm, mm, in, metres per unit, or auto (as furnish add)."),
     space: Optional[str] = typer.Option(None, help="blend (shape and the classes the library's names teach; the default "
                                                   "when the index has it) or shape (the geometry alone)."),
 ):
@@ -256,7 +259,7 @@ def similar_cmd(
 
     A mesh file is compared in the pose the index finds for it (or --up/--front), said on stderr."""
     from index.errors import FurnishError
-    from index.importer import pose_line
+    from index.importer import pose_line, unit_line
     from index.pose import voted_unsure
     from index.store import AssetIndex
 
@@ -264,14 +267,16 @@ def similar_cmd(
     asked = query
     if Path(query).exists():  # a file first, as AssetIndex.similar reads its query
         try:
-            asked = idx.posed_query_asset(Path(query), up=up, front=front)
+            asked = idx.posed_query_asset(Path(query), up=up, front=front, unit=unit)
         except FurnishError as exc:
-            raise typer.BadParameter(str(exc), param_hint="QUERY/--up/--front") from None
+            raise typer.BadParameter(str(exc), param_hint="QUERY/--up/--front/--unit") from None
         p = asked.extra.get("pose", {})
         hint = "; UNSURE: check it with --image and pass --up/--front if it is wrong" if voted_unsure(p) else ""
-        err.print(f"query pose: {pose_line(p)}{hint}", highlight=False, markup=False)
-    elif up is not None or front is not None:
-        raise typer.BadParameter("--up/--front apply to a mesh file, not to an indexed asset id", param_hint="--up/--front")
+        units = unit_line(asked.extra)
+        err.print(f"query pose: {pose_line(p)}{hint}" + (f"; {units}" if units else ""), highlight=False, markup=False)
+    elif up is not None or front is not None or unit != "auto":
+        raise typer.BadParameter("--up/--front/--unit apply to a mesh file, not to an indexed asset id",
+                                 param_hint="--up/--front/--unit")
     try:
         matches = idx.similar(asked, k=k, category=category, size_ratio=size_ratio, space=space)
     except KeyError as exc:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -200,10 +201,20 @@ def test_cli_similar_json_and_image(library, tmp_path):
     assert res.exit_code == 0, res.output
     assert "query pose: up y, front z (confidence 1.00, given)" in res.stderr
     assert [m["asset_id"] for m in json.loads(res.stdout)] == [m.asset_id for m in idx.similar(held[2].load_mesh(), k=3)]
+    # the same mesh in centimetres with --unit cm: the same matches; --unit applies to files only
+    cm_file = tmp_path / "q_cm.obj"
+    held[2].load_mesh().apply_scale(100.0).export(cm_file)
+    res = runner.invoke(app, ["similar", str(cm_file), "--up", "y", "--front", "z", "--unit", "cm", "-k", "3", "--json",
+                              "--index", str(idx.path)])
+    assert res.exit_code == 0, res.output
+    assert "by shape" not in res.stderr
+    assert [m["asset_id"] for m in json.loads(res.stdout)] == [m.asset_id for m in idx.similar(held[2].load_mesh(), k=3)]
+    res = runner.invoke(app, ["similar", idx.ids()[3], "--unit", "cm", "--index", str(idx.path)])
+    assert res.exit_code != 0 and "apply to a mesh file" in re.sub(r"[\s│╭╮╰╯─]+", " ", res.output)  # unwrapped from rich's box
     res = runner.invoke(app, ["similar", str(mesh_file), "--up", "q", "--index", str(idx.path)])
     assert res.exit_code != 0 and "up: expected one of" in res.output
     res = runner.invoke(app, ["similar", idx.ids()[3], "--up", "z", "--index", str(idx.path)])
-    assert res.exit_code != 0 and "apply to a mesh file" in res.output
+    assert res.exit_code != 0 and "apply to a mesh file" in re.sub(r"[\s│╭╮╰╯─]+", " ", res.output)
     # the space: blend by default, shape when asked, and said in the JSON and the table
     for space in ("blend", "shape"):
         res = runner.invoke(app, ["similar", idx.ids()[3], "-k", "3", "--json", "--space", space, "--index", str(idx.path)])

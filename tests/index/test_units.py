@@ -96,6 +96,16 @@ def test_the_pose_is_recovered_again_at_the_voted_unit(tmp_path, index):
     posed = pose_for(index, assets_from_path(path).assets[0])
     assert posed.extra["pose"]["up"] in ("z", "-z") and posed.extra["unit"] == "in"
     assert np.allclose(posed.size, [0.46, 0.92, 0.46], rtol=1e-6)
+    # cm against in (a factor 2.54) is decided by the poses recovered at each, the shape vote kept beside
+    vote = posed.extra["unit_vote"]
+    assert vote["decided_by"] == "poses recovered at cm and in" and set(vote["costs"]) == {"cm", "in"}
+    assert vote["shape_vote"]["unit"] in ("cm", "in") and set(vote["shape_vote"]["costs"]) == {"cm", "in"}
+    # the same chair in centimetres stays in centimetres
+    mesh.apply_scale(2.54)
+    mesh.export(path)
+    posed = pose_for(index, assets_from_path(path).assets[0])
+    assert posed.extra["unit"] == "cm" and posed.extra["unit_vote"]["runner_up"] == "in"
+    assert np.allclose(posed.size, [0.46, 0.92, 0.46], rtol=1e-6)
 
 
 def test_no_vote_when_the_unit_is_given_or_nothing_can_vote(tmp_path, index):
