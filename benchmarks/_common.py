@@ -23,6 +23,7 @@ __all__ = [
     "write_npz",
     "format_table",
     "index_and_priors",
+    "held_out_furniture",
 ]
 
 REPO = Path(__file__).resolve().parents[1]
@@ -112,3 +113,17 @@ def index_and_priors(priors):
 
     pdir = Path(priors) if Path(priors).exists() else default_priors_path(priors)
     return AssetIndex.open(), pdir, LayoutPriors.load(pdir)
+
+
+def held_out_furniture(index, models: int, seed: int):
+    """``(asset ids, rng)``: a seeded draw of ``models`` indexed furniture models (labels in
+    :data:`index.labels.FURNITURE_LABELS`, light sources left out), as the pose and unit
+    benchmarks hold them out; ``rng`` goes on drawing (each model's pose) after the draw."""
+    from index.labels import FURNITURE_LABELS
+
+    pool = [a for a in index.ids() if index.get(a).extra.get("label") in FURNITURE_LABELS and not a.endswith("LightSource")]
+    if len(pool) < models:
+        raise SystemExit(f"the default index holds {len(pool)} furniture models, fewer than --models {models}; "
+                         "run 'furnish index build' first")
+    rng = np.random.default_rng(seed)
+    return [pool[i] for i in rng.permutation(len(pool))[:models]], rng

@@ -32,7 +32,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import numpy as np  # noqa: E402
 
-from _common import REPO, format_table, write_json  # noqa: E402
+from _common import REPO, format_table, held_out_furniture, write_json  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -42,17 +42,11 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "pose_recovery.json")
     args = ap.parse_args(argv)
 
-    from index.labels import FURNITURE_LABELS
     from index.pose import candidate_rotations, pose_is_right, recover_pose
     from index.store import AssetIndex
 
     index = AssetIndex.open()
-    pool = [a for a in index.ids() if index.get(a).extra.get("label") in FURNITURE_LABELS and not a.endswith("LightSource")]
-    if len(pool) < args.models:
-        raise SystemExit(f"the default index holds {len(pool)} furniture models, fewer than --models {args.models}; "
-                         "run 'furnish index build' first")
-    rng = np.random.default_rng(args.seed)
-    held = [pool[i] for i in rng.permutation(len(pool))[: args.models]]
+    held, rng = held_out_furniture(index, args.models, args.seed)
     cands = [c for c in candidate_rotations() if c[0] in ("y", "z")]
     rows = []
     for aid in held:

@@ -36,7 +36,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import numpy as np  # noqa: E402
 
-from _common import REPO, format_table, write_json  # noqa: E402
+from _common import REPO, format_table, held_out_furniture, write_json  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -50,7 +50,6 @@ def main(argv=None) -> int:
     import trimesh
 
     from index.importer import pose_for
-    from index.labels import FURNITURE_LABELS
     from index.meshfiles import UNITS, assets_from_path
     from index.pose import candidate_rotations, pose_is_right
     from index.store import AssetIndex
@@ -60,12 +59,7 @@ def main(argv=None) -> int:
     if bad:
         raise SystemExit(f"--units: unknown units {bad}; expected some of {sorted(UNITS)}")
     index = AssetIndex.open()
-    pool = [a for a in index.ids() if index.get(a).extra.get("label") in FURNITURE_LABELS and not a.endswith("LightSource")]
-    if len(pool) < args.models:
-        raise SystemExit(f"the default index holds {len(pool)} furniture models, fewer than --models {args.models}; "
-                         "run 'furnish index build' first")
-    rng = np.random.default_rng(args.seed)
-    held = [pool[i] for i in rng.permutation(len(pool))[: args.models]]
+    held, rng = held_out_furniture(index, args.models, args.seed)
     cands = [c for c in candidate_rotations() if c[0] in ("y", "z")]
     rows = []
     with tempfile.TemporaryDirectory(prefix="furnish-units-") as tmp:

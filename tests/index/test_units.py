@@ -13,16 +13,7 @@ from index.meshfiles import assets_from_path
 from index.store import AssetIndex
 from index.units import SURE_UNIT_MARGIN, plausible_units, vote_unit
 
-
-class SizedBoxDescriber:
-    """Proportions and log extents: a shape and the size it comes in."""
-
-    version = "test-units-1"
-    dim = 6
-
-    def describe(self, vertices, faces, size):
-        ext = np.ptp(vertices, axis=0)
-        return np.concatenate([ext / ext.sum(), np.log(ext)]).astype(np.float32)
+from describers import SizedBoxDescriber  # proportions and log extents: a shape and its size
 
 
 KNOWN = {  # name: (extents in metres, label)

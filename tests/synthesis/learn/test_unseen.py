@@ -12,18 +12,8 @@ from synthesis.errors import PriorsError
 from synthesis.learn.priors import LayoutPriors
 from synthesis.learn.unseen import partner_key, unseen_template
 
+from describers import SizedBoxDescriber as BoxDescriber  # proportions and log size: tells beds from nightstands
 from test_priors import _bedrooms  # same folder (pytest puts it on sys.path)
-
-
-class BoxDescriber:
-    """Proportions and log size of the box: enough to tell beds from nightstands."""
-
-    version = "test-unseen-1"
-    dim = 6
-
-    def describe(self, vertices, faces, size):
-        ext = np.ptp(vertices, axis=0)
-        return np.concatenate([ext / ext.sum(), np.log(ext)]).astype(np.float32)
 
 
 def _asset(tmp_path, aid, extents, label):
