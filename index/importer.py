@@ -107,38 +107,33 @@ def pose_for(index: AssetIndex, asset: Asset, up=None, front=None, exclude=()) -
     faces = np.asarray(raw.faces)
 
     fixed_pose = up is not None and front is not None
-    poses = {}  # unit name -> (rotation, info, distance)
+    poses = {}  # metres per file unit -> (rotation, info, distance)
 
-    def recovered(unit):
-        if unit not in poses:
+    def recovered(metres):
+        if metres not in poses:
             if fixed_pose:
-                poses[unit] = rot, given, None
+                poses[metres] = rot, given, None
             else:
-                pose = recover_pose(index, v, faces, unit=UNITS[unit], ups=ups, fronts=fronts, exclude=exclude)
-                info = dict(pose.as_dict(), method=method)
-                poses[unit] = np.asarray(pose.rotation).reshape(3, 3), info, pose.distance
-        return poses[unit]
+                pose = recover_pose(index, v, faces, unit=metres, ups=ups, fronts=fronts, exclude=exclude)
+                poses[metres] = np.asarray(pose.rotation).reshape(3, 3), dict(pose.as_dict(), method=method), pose.distance
+        return poses[metres]
 
+    pose_rot, info, _ = recovered(float(asset.mesh.unit))
     rule = asset.extra.get("unit")
-    if asset.extra.get("unit_chosen") != "auto" or rule not in UNITS:
-        if fixed_pose:
-            return posed_asset(asset, rot, given)
-        pose = recover_pose(index, v, faces, unit=asset.mesh.unit, ups=ups, fronts=fronts, exclude=exclude)
-        return posed_asset(asset, np.asarray(pose.rotation).reshape(3, 3), dict(pose.as_dict(), method=method))
-    pose_rot, info, _ = recovered(rule)
-    cands = plausible_units(float(np.ptp(v, axis=0).max()))
+    auto = asset.extra.get("unit_chosen") == "auto" and rule in UNITS
+    cands = plausible_units(float(np.ptp(v, axis=0).max())) if auto else []
     if len(cands) > 1:
         vote = vote_unit(index, v, faces, rotation=pose_rot, candidates=cands, exclude=exclude)
         record = vote.as_dict()
         if not fixed_pose and set(POSED_PAIR) <= set(cands) and vote.unit in POSED_PAIR:
             # a factor 2.54: the pose recovered at each unit, and its distance to the known models, decide
-            pair = vote_from_distances({u: recovered(u)[2] for u in POSED_PAIR})
+            pair = vote_from_distances({u: recovered(UNITS[u])[2] for u in POSED_PAIR})
             record = dict(pair.as_dict(), decided_by="poses recovered at " + " and ".join(POSED_PAIR),
                           shape_vote=vote.as_dict())
             vote = pair
         if vote.unit != rule:
             asset = with_unit(asset, vote.unit)
-        pose_rot, info, _ = recovered(vote.unit)
+        pose_rot, info, _ = recovered(UNITS[vote.unit])
         asset = replace(asset, extra=dict(asset.extra, unit_chosen="shape vote", unit_vote=record))
     return posed_asset(asset, pose_rot, info)
 
