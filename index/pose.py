@@ -17,9 +17,10 @@ reported as unsure just because they are symmetric.
 
 How far to trust it (``benchmarks/pose_recovery.py``: 100 held-out catalogue
 furniture models turned at random, y or z up, against the whole 912-model
-catalogue index, judged by :func:`pose_is_right`): 77 of 100 right, the up
-axis 94 of 100; a pose with ``confidence >= SURE_CONFIDENCE`` (0.05) was
-right for 41 of 43 models (95 %), one below it for 36 of 57 (63 %).
+catalogue index, judged by :func:`pose_is_right`; session 16's draw): 77 of
+100 right, the up axis 91 of 100; a pose with ``confidence >= SURE_CONFIDENCE``
+(0.05) was right for 48 of 48 models, one below it for 29 of 52 (56 %)
+(session 15's draw: 78, 94, 47 of 49 sure right, 61 % unsure).
 Averaging the ``POSE_K`` = 3 nearest known models per pose instead of the
 nearest one was right at least as often in each of 19 paired library draws
 of 160 to 912 models (scratch, cached descriptors of all catalogue models in
