@@ -86,14 +86,15 @@ def main(argv=None) -> int:
                              "rule": read.extra["unit"], "voted": posed.extra["unit"],
                              "vote_sure": None if vote is None else bool(vote["sure"]),
                              "pose_right": pose_is_right(raw, f, rot, true), "ms": ms})
+    for r in rows:
+        if "failed" not in r:
+            r["rule_right"] = r["rule"] == r["unit"]
+            r["unit_right"] = r["voted"] == r["unit"]
+            r["both_right"] = r["unit_right"] and r["pose_right"]
     table, per_unit = [], {}
     share = lambda rs, key: float(np.mean([r[key] for r in rs])) if rs else None  # noqa: E731
     for unit in units + ["all"]:
         rs = [r for r in rows if "failed" not in r and (unit == "all" or r["unit"] == unit)]
-        for r in rs:
-            r["rule_right"] = r["rule"] == r["unit"]
-            r["unit_right"] = r["voted"] == r["unit"]
-            r["both_right"] = r["unit_right"] and r["pose_right"]
         voted = [r for r in rs if r["vote_sure"] is not None]
         sure = [r for r in voted if r["vote_sure"]]
         cell = {"files": len(rs), "failed": sum(1 for r in rows if "failed" in r and (unit == "all" or r["unit"] == unit)),

@@ -82,9 +82,13 @@ class UnitVote:
     """The unit chosen for a mesh file by its shape."""
 
     unit: str
-    metres: float
     margin: float  # runner-up cost / best cost - 1; inf with one candidate
     costs: dict = field(default_factory=dict)  # unit -> handicapped cost
+
+    @property
+    def metres(self) -> float:
+        """Metres per file unit of the chosen unit."""
+        return UNITS[self.unit]
 
     @property
     def sure(self) -> bool:
@@ -110,10 +114,15 @@ def plausible_units(largest_raw: float, candidates=VOTE_UNITS) -> list:
     (['m'], ['cm', 'in'], ['cm', 'mm', 'in'])
     """
     lo, hi = AUTO_LARGEST
-    unknown = [u for u in candidates if u not in UNITS]
+    _check_known(candidates)
+    return [u for u in candidates if lo <= float(largest_raw) * UNITS[u] <= hi]
+
+
+def _check_known(units) -> None:
+    """Raise :class:`AssetError` naming the units of ``units`` that are not in :data:`index.meshfiles.UNITS`."""
+    unknown = [u for u in units if u not in UNITS]
     if unknown:
         raise AssetError(f"candidates: unknown units {unknown}; expected some of {sorted(UNITS)}")
-    return [u for u in candidates if lo <= float(largest_raw) * UNITS[u] <= hi]
 
 
 def vote_unit(index, vertices, faces, rotation=None, candidates=None, k: int = POSE_K, exclude=(),
@@ -152,15 +161,13 @@ def vote_unit(index, vertices, faces, rotation=None, candidates=None, k: int = P
     faces = np.asarray(faces, dtype=np.int64)
     largest = float(np.ptp(vertices, axis=0).max()) if len(vertices) else 0.0
     cands = list(candidates) if candidates is not None else plausible_units(largest)
-    unknown = [u for u in cands if u not in UNITS]
-    if unknown:
-        raise AssetError(f"candidates: unknown units {unknown}; expected some of {sorted(UNITS)}")
+    _check_known(cands)
     if not cands:
         raise AssetError(f"no unit among {list(VOTE_UNITS)} makes a largest extent of {largest:.4g} file units "
                          f"plausible furniture ({AUTO_LARGEST[0]} to {AUTO_LARGEST[1]} m); pass the unit explicitly")
     rot = np.eye(3) if rotation is None else np.asarray(rotation, dtype=np.float64).reshape(3, 3)
     if len(cands) == 1:
-        return UnitVote(cands[0], UNITS[cands[0]], math.inf, {cands[0]: 0.0})
+        return UnitVote(cands[0], math.inf, {cands[0]: 0.0})
     descs = []
     for u in cands:
         v, f = canonical_transform(vertices, faces, rotation=rot, unit=UNITS[u])
@@ -181,10 +188,10 @@ def vote_from_distances(distances: dict, prior=None) -> UnitVote:
     order = sorted(cands, key=lambda u: (costs[u], cands.index(u)))
     best = order[0]
     if len(order) == 1:
-        return UnitVote(best, UNITS[best], math.inf, costs)
+        return UnitVote(best, math.inf, costs)
     second = order[1]
     if costs[best] > 1e-12:
         margin = costs[second] / costs[best] - 1.0
     else:  # an exact match: sure unless the runner-up matches exactly too
         margin = math.inf if costs[second] > 1e-12 else 0.0
-    return UnitVote(best, UNITS[best], float(margin), costs)
+    return UnitVote(best, float(margin), costs)
