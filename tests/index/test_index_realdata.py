@@ -79,7 +79,7 @@ def test_pose_recovered_for_turned_models(library):
     session 13 (whose label fix took one model out of the pool, so the draw
     changed; the draw before: 27 of 40, 29 with the nearest model alone
     instead of the 3 nearest, which is the better choice on larger draws: see
-    the README), so this guards the measured level, not the target; the poses
+    docs/shape-index.md), so this guards the measured level, not the target; the poses
     reported as sure (17 of these 40) are right 17 times."""
     idx, held = library
     rng = np.random.default_rng(11)
