@@ -1,8 +1,8 @@
-"""The home furniture lists as models nobody has seen: nameless mesh files in any pose.
+"""The home furniture lists as models nobody has seen: mesh files in any pose, nameless or named.
 
 The furniture lists of ``benchmarks/arrangement.py`` (the Sweet Home 3D
-example-home rooms with 3 or more catalogue pieces) are arranged twice, in
-their own rooms, ``--seeds`` seeds each, with the iTHOR/RoboTHOR priors:
+example-home rooms with 3 or more catalogue pieces) are arranged three times,
+in their own rooms, ``--seeds`` seeds each, with the iTHOR/RoboTHOR priors:
 
 * ``named``: each piece by its asset id in the default index (its label
   from its catalogue name gives its class; what ``benchmarks/arrangement.py``
@@ -14,7 +14,13 @@ their own rooms, ``--seeds`` seeds each, with the iTHOR/RoboTHOR priors:
   removed. So ``furnish`` must recover each file's pose and take its class
   from similar known models (``key_source`` ``donor``, cut-off 0.95), as for
   a user's own model. (The index's whitening and score calibration were
-  fitted with those models in; only their entries are removed.) The copy
+  fitted with those models in; only their entries are removed.)
+* ``files``: the same files, in the same poses, against the same reduced
+  index, but each named as its model is in its library
+  (``kitchenUpperCabinet.obj``, ``convertible-sofa-BZ-opened.obj``: what a
+  user's files from the wild look like), so its label and a mounting height
+  may come from its name (:func:`index.labels.label_from_name`,
+  :func:`index.meshfiles.elevation_from_name`). The copy
   lives in a temporary folder (about 0.45 GB for the default index) and is
   deleted at the end; of the default index only its proxy cache may grow
   (the named pieces' proxies, cached as any arrangement caches them).
@@ -36,6 +42,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import re
 import shutil
 import sys
 import tempfile
@@ -49,8 +56,16 @@ from _common import REPO, format_table, index_and_priors, write_json  # noqa: E4
 from arrangement import _share_afloat, judge, rooms_with_catalogue_furniture  # noqa: E402
 
 
-def write_unseen(index, ids, folder: Path, rng) -> dict:
-    """Each asset of ``ids`` as ``folder/piece_<k>.obj``, turned by a random y- or z-up candidate pose:
+def file_stem(asset_id: str) -> str:
+    """The name a model's file gets in the ``files`` variant: its id within its library
+    (``eTeks#kitchenUpperCabinet`` -> ``kitchenUpperCabinet``), characters a file name should not
+    hold as ``_``."""
+    return re.sub(r"[^A-Za-z0-9_.-]", "_", asset_id.split("#", 1)[-1]) or "model"
+
+
+def write_unseen(index, ids, folder: Path, rng, named: bool = False) -> dict:
+    """Each asset of ``ids`` as ``folder/piece_<k>.obj`` (``named``: ``folder/<k>/<file_stem>.obj``),
+    turned by a random y- or z-up candidate pose (the same poses for the same ``rng`` seed):
     ``{asset id: (path, vertices in the file (n, 3), faces (m, 3), true rotation (3, 3))}``."""
     import trimesh
 
@@ -63,7 +78,8 @@ def write_unseen(index, ids, folder: Path, rng) -> dict:
         v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces)
         true = cands[int(rng.integers(len(cands)))][2]
         raw = v @ true  # the file holds the canonical mesh turned by true^-1 (as benchmarks/pose_recovery.py)
-        path = folder / f"piece_{k:03d}.obj"
+        path = folder / f"{k:03d}" / f"{file_stem(aid)}.obj" if named else folder / f"piece_{k:03d}.obj"
+        path.parent.mkdir(parents=True, exist_ok=True)
         trimesh.Trimesh(raw, f, process=False).export(path)
         out[aid] = (path, raw, f, true)
     return out
@@ -95,26 +111,31 @@ def main(argv=None) -> int:
         reduced.remove(held)
         (tmp / "files").mkdir()
         files = write_unseen(index, held, tmp / "files", np.random.default_rng(args.seed))
+        named_files = write_unseen(index, held, tmp / "named-files", np.random.default_rng(args.seed), named=True)
         named_arr, unseen_arr = Arranger(priors, index), Arranger(priors, reduced)
         named = dict(zip(held, named_arr.resolve(held)))
         t0 = time.perf_counter()
         unseen = dict(zip(held, unseen_arr.resolve([str(files[a][0]) for a in held])))
         resolve_ms = (time.perf_counter() - t0) * 1000.0 / len(held)
+        by_name = dict(zip(held, unseen_arr.resolve([str(named_files[a][0]) for a in held])))
         pieces = []
         for aid in held:
-            it, (_, raw, f, true) = unseen[aid], files[aid]
-            pose = it.extra.get("pose", {})
-            rot = rotation_from_axes(pose.get("up", "y"), pose.get("front", "z"))
-            pieces.append({"asset_id": aid, "label": named[aid].label, "named_key": named[aid].key, "key": it.key,
-                           "key_source": it.key_source, "donor": it.donor, "up": pose.get("up"), "front": pose.get("front"),
-                           "pose_right": pose_is_right(raw, f, rot, true), "class_right": it.key == named[aid].key,
-                           "named_elevation": named[aid].elevation, "elevation": it.elevation,
-                           "borrowed": it.extra.get("borrowed")})
+            (_, raw, f, true), p = files[aid], {}
+            for prefix, it in (("", unseen[aid]), ("file_", by_name[aid])):
+                pose = it.extra.get("pose", {})
+                rot = rotation_from_axes(pose.get("up", "y"), pose.get("front", "z"))
+                p.update({prefix + "key": it.key, prefix + "key_source": it.key_source, prefix + "donor": it.donor,
+                          prefix + "up": pose.get("up"), prefix + "front": pose.get("front"),
+                          prefix + "pose_right": pose_is_right(raw, f, rot, true), prefix + "class_right": it.key == named[aid].key,
+                          prefix + "elevation": it.elevation, prefix + "borrowed": it.extra.get("borrowed")})
+            p.update(file=named_files[aid][0].name, file_label=by_name[aid].label)
+            pieces.append({"asset_id": aid, "label": named[aid].label, "named_key": named[aid].key,
+                           "named_elevation": named[aid].elevation, **p})
         print(f"{len(held)} models written and resolved ({resolve_ms:.0f} ms each: pose, class, proxy) "
               f"{time.time() - t_start:.0f} s", flush=True)
-        rows = {"named": [], "unseen": []}
+        rows = {"named": [], "unseen": [], "files": []}
         for r, (room, ids) in enumerate(rooms):
-            for name, arranger, by_id in (("named", named_arr, named), ("unseen", unseen_arr, unseen)):
+            for name, arranger, by_id in (("named", named_arr, named), ("unseen", unseen_arr, unseen), ("files", unseen_arr, by_name)):
                 items = [by_id[a] for a in ids]
                 meshes = [it.mesh for it in items]
                 for seed in range(args.seeds):
@@ -143,6 +164,7 @@ def main(argv=None) -> int:
     variants = {name: summary(rs) for name, rs in rows.items()}
     variants["unseen"].update(pose_right=share("pose_right"), class_right=share("class_right"),
                               resolve_ms_per_model=resolve_ms)
+    variants["files"].update(pose_right=share("file_pose_right"), class_right=share("file_class_right"))
     result = {"machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version()},
               "priors": str(pdir), "rooms": len(rooms), "models": len(held), "pieces": int(sum(count.values())),
               "reduced_index_models": len(index) - len(held), "seeds": args.seeds, "variants": variants,
@@ -155,12 +177,13 @@ def main(argv=None) -> int:
                                fmt(s["contact"]), fmt(s["outside"]), fmt(s["door"]), fmt(s["afloat"]), fmt(s["tpl_ok"]), fmt(s["tpl_plan_ok"]),
                                f"{s['ms_median']:.0f}"] for name, s in variants.items()]))
     mounted = [p for p in pieces if p["named_elevation"] > 0]
-    print(f"mounted models (catalogue elevation): {len(mounted)}, hung when unseen: "
-          f"{sum(p['elevation'] > 0 for p in mounted)}; floor models hung: "
-          f"{sum(p['elevation'] > 0 for p in pieces if p['named_elevation'] <= 0)}")
-    wrong = [p for p in pieces if not p["class_right"]]
-    print("classes taken wrongly (model: named -> unseen):",
-          ", ".join(f"{p['label']} {p['named_key']} -> {p['key']}" for p in wrong) or "none")
+    for variant, prefix in (("unseen", ""), ("files", "file_")):
+        print(f"{variant}: mounted models (catalogue elevation): {len(mounted)}, hung: "
+              f"{sum(p[prefix + 'elevation'] > 0 for p in mounted)}; floor models hung: "
+              f"{sum(p[prefix + 'elevation'] > 0 for p in pieces if p['named_elevation'] <= 0)}")
+        wrong = [p for p in pieces if not p[prefix + "class_right"]]
+        print(f"{variant}: classes taken wrongly (model: named -> {variant}):",
+              ", ".join(f"{p['label']} {p['named_key']} -> {p[prefix + 'key']}" for p in wrong) or "none")
     print(f"wrote {args.out}")
     return 0
 

@@ -222,6 +222,8 @@ def import_paths(paths, index_path=None, category=None, name=None, unit="auto", 
                     line += (f"; UNSURE (below {SURE_CONFIDENCE}): check it with 'furnish similar \"{asset.id}\" --image "
                              "sheet.png' and add it again with --up/--front if it is wrong")
                 units = unit_line(assets[-1].extra)
+                if assets[-1].elevation > 0:
+                    line += f"; hangs at {assets[-1].elevation:g} m ({assets[-1].extra.get('elevation_from')})"
                 log(line + (f"; {units}" if units else ""))
         got = index.add(assets)
         report.added.extend(got.added)

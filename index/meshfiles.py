@@ -42,7 +42,7 @@ import numpy as np
 
 from .asset import Asset, MeshRef, canonical_transform
 from .errors import ArchiveError, AssetError
-from .labels import FROM_NAME, label_from_name
+from .labels import FROM_NAME, label_from_name, mounting_from_name
 from .meshio import MESH_SUFFIXES, load_mesh_file
 from .sh3d_catalog import IDENTITY, CatalogResult
 
@@ -197,9 +197,20 @@ def asset_from_file(file, asset_id: str, unit="auto", name: str | None = None, c
     }
     if category is None:
         extra["category_from"] = "label"  # follows the label if index.labels' rules change (AssetIndex.relabel)
+    elevation, extra["elevation_from"] = elevation_from_name(name)
     ref = MeshRef(path=os.path.abspath(file), member=None, file_type=file_type, rotation=rot, unit=metres)
     return Asset(id=asset_id, name=name, category=category or label, source=library, licence=licence,
-                 size=size, mesh=ref, extra=extra)
+                 size=size, mesh=ref, extra=extra, elevation=elevation)
+
+
+def elevation_from_name(name: str) -> tuple:
+    """``(mounting height in metres, how)`` of a mesh file by its name: a name that says the model hangs
+    on a wall (:func:`index.labels.mounting_from_name`: "kitchenUpperCabinet", "Wall TV") gives the
+    height the catalogue's models of that kind hang at, ``how`` ``"name: <kind>"``; any other name
+    ``(0.0, "name")`` (it stands on the floor, or borrows a height from similar models when arranged).
+    :meth:`index.store.AssetIndex.relabel` re-reads it with the labels."""
+    mount = mounting_from_name(name)
+    return (mount[1], f"name: {mount[0]}") if mount else (0.0, "name")
 
 
 def _candidates(root: Path) -> list:

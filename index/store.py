@@ -361,7 +361,9 @@ class AssetIndex:
 
         Only assets whose label came from their name
         (:func:`index.labels.label_is_from_name`) change; a label given through
-        the API stays. A category follows the label only where it was the
+        the API stays. A mesh file's mounting height read from its name
+        (``extra["elevation_from"]``, :func:`index.meshfiles.elevation_from_name`)
+        is re-read too. A category follows the label only where it was the
         label (:func:`index.labels.category_follows_label`); a catalogue's or
         a user's category stays. In one transaction under the
         lock: the changed labels, the rules' digest (``label_rules``), and a new
@@ -369,11 +371,14 @@ class AssetIndex:
         labels, is then rebuilt). Returns ``[(asset_id, old label, new
         label)]`` of the labels that changed.
         """
-        from .labels import FROM_NAME, category_follows_label, label_from_name, label_is_from_name, rules_digest
+        from .labels import (FROM_NAME, category_follows_label, elevation_is_from_name, label_from_name, label_is_from_name,
+                             rules_digest)
+        from .meshfiles import elevation_from_name
 
         changes = []
         for rec in self.catalogue.records():
             extra = dict(rec.get("extra") or {})
+            new, category, changed = rec["label"], rec["category"], False
             if label_is_from_name(extra):
                 new = label_from_name(rec["name"])
                 follows = category_follows_label(extra, rec["category"], rec["label"])
@@ -382,7 +387,14 @@ class AssetIndex:
                     extra.update(label=new, label_from=FROM_NAME)
                     if follows:
                         extra["category_from"] = "label"
-                    changes.append((rec, extra, new, category))
+                    changed = True
+            if elevation_is_from_name(extra):  # a mesh file's mounting height, by its name
+                height, how = elevation_from_name(rec["name"])
+                if (height, how) != (float(extra.get("elevation", 0.0)), extra.get("elevation_from")):
+                    extra.update(elevation=height, elevation_from=how)
+                    changed = True
+            if changed:
+                changes.append((rec, extra, new, category))
             if progress is not None:
                 progress(rec["asset_id"])
         with self._lock:

@@ -635,7 +635,8 @@ class Arrangement:
                  "group": int(o.extra["group"]), "dominant": bool(o.extra["dominant"]),
                  "position": [round(float(x), 4) for x in o.position], "yaw": round(float(o.yaw), 4),
                  "size": [round(float(x), 4) for x in o.size], "pose": it.extra.get("pose"),
-                 "elevation": round(float(it.elevation), 4), "borrowed": it.extra.get("borrowed")}
+                 "elevation": round(float(it.elevation), 4), "elevation_from": it.extra.get("elevation_from"),
+                 "borrowed": it.extra.get("borrowed")}
                 for it, o in zip(self.items, self.room.objects)
             ],
             "groups": [[int(i) for i in g] for g in self.groups],

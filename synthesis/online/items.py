@@ -29,8 +29,10 @@ by) is found in this order, and :attr:`Item.key_source` says which step gave it:
    borrows below), which the priors do not relate to anything;
    the item is a group of its own placed against a wall.
 
-A mesh file also borrows from its most similar indexed models a label when
-its name gives none, and a mounting height when they are all mounted (a
+A mesh file hangs at the height its name gives ("kitchenUpperCabinet.obj",
+"wall_tv.glb": :func:`index.meshfiles.elevation_from_name`); it also borrows
+from its most similar indexed models a label when its name gives none, and a
+mounting height, when its name gave none, when they are all mounted (a
 nameless wall cabinet hangs as theirs do; :func:`_like_similar`).
 """
 
@@ -44,7 +46,7 @@ from pathlib import Path
 
 import numpy as np
 
-from index.labels import label_from_name
+from index.labels import label_from_name, mounting_from_name
 
 from ..errors import AssetError, SynthesisError
 from ..learn.unseen import model_keys_of_label
@@ -194,7 +196,8 @@ def _like_similar(item: Item, index, matches, cutoff: float, votes: int = MOUNT_
 
     * its label, when its name gives none (``other``): the most similar model's, when it scores at
       least ``cutoff`` (so a nameless ceiling light hangs from the ceiling);
-    * a mounting height: when the ``votes`` most similar models scoring at least ``cutoff`` are all
+    * a mounting height, when its name gave none (:func:`index.meshfiles.elevation_from_name`):
+      when the ``votes`` most similar models scoring at least ``cutoff`` are all
       mounted (catalogue elevation > 0: a wall cabinet, a radiator, a wall light), the median of
       their elevations. Measured leave-one-out on the 912 catalogue models (windows and doors left
       out): 44 of 110 mounted models found, 1 of 744 floor models hung (a majority of 10 instead:
@@ -208,7 +211,7 @@ def _like_similar(item: Item, index, matches, cutoff: float, votes: int = MOUNT_
         item.label = near[0].label
         borrowed["label"] = near[0].asset_id
     heights = [float(index.get(m.asset_id).elevation or 0.0) for m in near]
-    if near and min(heights) > 0:
+    if near and min(heights) > 0 and item.elevation == 0:  # a height its name gave stays
         item.elevation = float(np.median(heights))
         borrowed["elevation"] = [m.asset_id for m in near]
     if borrowed:
@@ -301,12 +304,17 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
             mesh = asset.load_mesh()
             label = asset.extra.get("label") or label_from_name(asset.name)
             item = Item(spec, spec, asset.name, label, np.asarray(asset.size, dtype=np.float64),
-                        mesh=(np.asarray(mesh.vertices), np.asarray(mesh.faces)))
+                        mesh=(np.asarray(mesh.vertices), np.asarray(mesh.faces)), elevation=float(asset.elevation or 0.0))
             item.extra["pose"] = asset.extra.get("pose", {})
+            if item.elevation > 0:  # its name says it hangs ("kitchenUpperCabinet.obj"): index.meshfiles.elevation_from_name
+                item.extra["elevation_from"] = asset.extra.get("elevation_from")
             from_file = True
         else:
             label, size = parse_box(spec)
             item = Item(spec, f"box:{label}", label, label, np.zeros(3))
+            mount = mounting_from_name(label)  # "wall cabinet:0.6x0.7x0.35" hangs as a file of that name would
+            if mount is not None:
+                item.elevation, item.extra["elevation_from"] = mount[1], f"name: {mount[0]}"
             if size is None:
                 key, _, _ = _class_key(item, priors, None, cutoff, k)
                 typical = priors.typical_size(key) if key in set(priors.classes_) else None

@@ -26,6 +26,37 @@ def test_label_from_name(name, label):
     assert label_from_name(name) == label
 
 
+@pytest.mark.parametrize("stem, words, label", [
+    # file names from the wild: camelCase, PascalCase, snake_case, kebab-case, numbered
+    ("coffeeTable", "coffee table", "coffee table"), ("DiningTable2", "dining table 2", "dining table"),
+    ("TVStand", "tv stand", "tv unit"), ("floorLamp", "floor lamp", "floor lamp"), ("WallTV", "wall tv", "tv"),
+    ("WashingMachine", "washing machine", "washing machine"), ("TableLamp", "table lamp", "desk lamp"),
+    ("SideTable", "side table", "coffee table"), ("OfficeChair", "office chair", "office chair"),
+    ("kitchenUpperCabinet", "kitchen upper cabinet", "kitchen cabinet"), ("SM_Sofa_02", "sm sofa 02", "sofa"),
+    ("bed90x190", "bed 90 x 190", "bed"), ("convertible-sofa-BZ-opened", "convertible sofa bz opened", "sofa"),
+    # catalogue names read as before (none of the 912 default models changes label)
+    ("Bed 140x190", "bed 140 x 190", "bed"), ("TV 16:9", "tv 16:9", "tv"), ("Chest freezer", "chest freezer", "fridge"),
+])
+def test_names_are_read_word_by_word(stem, words, label):
+    from index.labels import name_words
+
+    assert name_words(stem) == words and label_from_name(stem) == label
+
+
+@pytest.mark.parametrize("name, mount", [
+    ("kitchenUpperCabinet", ("wall cabinet", 1.45)), ("Upper cabinet", ("wall cabinet", 1.45)),
+    ("wall_cabinet", ("wall cabinet", 1.45)), ("Wall-hung cupboard", ("wall cabinet", 1.45)),
+    ("Upper shelves cabinet", ("wall cabinet", 1.45)), ("WallTV", ("wall tv", 1.0)), ("TV for the wall", ("wall tv", 1.0)),
+    # names that do not say so stand on the floor: a cabinet, a TV stand, a living room's "wall unit"
+    ("Cabinet", None), ("Kitchen cabinet", None), ("Glass door cabinet", None), ("TV stand", None), ("wall unit", None),
+    ("Wall flat TV", ("wall tv", 1.0)), ("Radiator", None), ("Hood", None),
+])
+def test_names_that_say_a_model_hangs_on_a_wall(name, mount):
+    from index.labels import mounting_from_name
+
+    assert mounting_from_name(name) == mount
+
+
 # ---- re-reading an index's labels when the rules change ------------------------------
 
 import json  # noqa: E402
@@ -151,6 +182,36 @@ def test_cli_upgrade_rereads_stale_labels(tmp_path, monkeypatch):
     assert json.loads(res.output)["label_rules"] == "current"
     res = runner.invoke(cli.app, ["index", "upgrade", "--path", str(path)])
     assert res.exit_code == 0 and "nothing to do" in res.output
+
+
+def test_relabel_rereads_mounting_heights_read_from_names(tmp_path):
+    """A mesh file's height from its name follows the rules as its label does: an upper cabinet
+    added when no rule said it hangs (recorded, or from before it was recorded) hangs after
+    relabel; a height the API gave stays."""
+    from index.labels import elevation_is_from_name
+    from index.meshfiles import elevation_from_name
+
+    box = tmp_path / "kitchenUpperCabinet.obj"
+    trimesh.creation.box(extents=[0.6, 0.7, 0.35]).export(box)
+    fresh = asset_from_file(box, "user#upper")
+    assert fresh.elevation == 1.45 and fresh.extra["elevation_from"] == "name: wall cabinet"
+    assert elevation_from_name("chair") == (0.0, "name")
+    old_rules = Asset(id="user#old", name="Upper cabinet", category="kitchen cabinet", source="", licence="",
+                      size=fresh.size, mesh=fresh.mesh, extra={**fresh.extra, "elevation_from": "name"}, elevation=0.0)
+    legacy_extra = {k: v for k, v in fresh.extra.items() if k != "elevation_from"}
+    legacy = Asset(id="user#legacy", name="wall cabinet", category="kitchen cabinet", source="", licence="",
+                   size=fresh.size, mesh=fresh.mesh, extra=legacy_extra, elevation=0.0)
+    api = Asset(id="api#upper", name="Upper cabinet", category="kitchen cabinet", source="", licence="",
+                size=fresh.size, mesh=fresh.mesh, extra={"label": "kitchen cabinet"}, elevation=1.7)
+    assert elevation_is_from_name(old_rules.extra) and elevation_is_from_name(legacy.extra)
+    assert not elevation_is_from_name(api.extra) and not elevation_is_from_name({"unit_chosen": "auto", "elevation": 1.2})
+    idx = AssetIndex.open(tmp_path / "index", describer=_Box())
+    idx.add([old_rules, legacy, api])
+    assert [idx.get(a).elevation for a in ("user#old", "user#legacy", "api#upper")] == [0.0, 0.0, 1.7]
+    assert idx.relabel() == []  # no label moved: the blended space stays
+    again = AssetIndex.open(idx.path, describer=_Box())
+    assert [again.get(a).elevation for a in ("user#old", "user#legacy", "api#upper")] == [1.45, 1.45, 1.7]
+    assert again.get("user#legacy").extra["elevation_from"] == "name: wall cabinet"
 
 
 def test_adding_to_an_index_with_stale_labels_says_so(tmp_path):

@@ -824,6 +824,38 @@ def test_mesh_proxies_of_indexed_assets_are_cached(tmp_path, monkeypatch, priors
     assert idx.cached(aid, items_mod.proxy_cache_kind(4)) is None
 
 
+def test_mesh_files_whose_names_say_they_hang_are_hung(tmp_path, priors):
+    """A file called "kitchenUpperCabinet.obj" hangs at an upper cabinet's height, whether it is
+    arranged as a file or added first and arranged by its id; a "kitchenCabinet.obj" of the same
+    shape stands on the floor. The arrangement's JSON says where the height came from."""
+    import trimesh
+
+    from index import AssetIndex
+    from index.importer import import_paths
+    from synthesis.online import items as items_mod
+    from synthesis.online.arrange import _wall_hung
+
+    for stem in ("kitchenUpperCabinet", "kitchenCabinet"):
+        trimesh.creation.box(extents=[0.6, 0.7, 0.35]).export(tmp_path / f"{stem}.obj")
+    idx = AssetIndex.open(tmp_path / "idx")  # empty: nothing similar to borrow a height from
+    upper, base = items_mod.resolve_items([str(tmp_path / "kitchenUpperCabinet.obj"), str(tmp_path / "kitchenCabinet.obj")],
+                                          priors, idx)
+    assert upper.elevation == pytest.approx(1.45) and _wall_hung(upper)
+    assert upper.extra["elevation_from"] == "name: wall cabinet" and upper.label == "kitchen cabinet"
+    assert base.elevation == 0.0 and base.label == "kitchen cabinet" and not _wall_hung(base)
+    said = []
+    import_paths([tmp_path / "kitchenUpperCabinet.obj"], index=idx, up="y", front="z", unit="m", log=said.append)
+    assert any("hangs at 1.45 m (name: wall cabinet)" in line for line in said), said
+    aid = idx.ids()[0]
+    added = items_mod.resolve_items([aid], priors, idx)[0]
+    assert added.elevation == pytest.approx(1.45) and idx.get(aid).extra["elevation_from"] == "name: wall cabinet"
+    box = items_mod.resolve_items(["wall cabinet:0.6x0.7x0.35"], priors, idx)[0]  # a box of that name hangs too
+    assert box.elevation == pytest.approx(1.45) and box.extra["elevation_from"] == "name: wall cabinet"
+    arr = Arranger(priors, idx).arrange(_room(), [upper, base], seed=0)
+    assert arr.room.objects[0].position[1] == pytest.approx(1.45) and arr.room.objects[1].position[1] == 0.0
+    assert arr.summary()["objects"][0]["elevation_from"] == "name: wall cabinet"
+
+
 def test_pruned_candidate_scoring_picks_what_full_scoring_picks(priors, monkeypatch):
     """place_group measures the room term best lower bound first and stops early: in a room too
     small for its furniture (no candidate clear by boxes, so the scoring path runs) the
@@ -907,6 +939,11 @@ def test_mesh_files_borrow_a_label_and_a_mounting_height_from_similar_models():
     it = item()
     _like_similar(it, index, [match("wall2", 0.99)], 0.95)
     assert it.elevation == 1.5 and it.extra["borrowed"]["elevation"] == ["wall2"]
+    # a height its name gave (index.meshfiles.elevation_from_name) stays
+    it = item("kitchen cabinet")
+    it.elevation = 1.45
+    _like_similar(it, index, [match("wall2", 0.99)], 0.95)
+    assert it.elevation == 1.45 and "borrowed" not in it.extra
 
 
 def test_flush_to_wall_puts_backs_on_the_nearest_wall_facing_the_room():
