@@ -30,6 +30,8 @@ Tables
 ``turned(row, rot, vec)``
     Descriptors of some indexed models in wrong poses (``rot`` names the
     turn), used by pose recovery (:mod:`index.pose`); computed on demand.
+    Also each model's surface cells (``rot`` = ``index.pose.CELLS_KEY``),
+    stored when it is added (computed on demand for older indexes).
 """
 
 from __future__ import annotations
@@ -276,11 +278,18 @@ class Catalogue:
                     out[(int(row), rot)] = self._decode(vec)
         return out
 
-    def put_turned(self, items) -> None:
-        """Store ``[(row, rot, vector)]`` in one transaction."""
+    def rows_with_turned(self, rot: str) -> set:
+        """Rows that have a ``turned`` entry named ``rot``."""
+        return {int(r) for (r,) in self._db.execute("SELECT row FROM turned WHERE rot=?", (rot,))}
+
+    def put_turned(self, items, transaction: bool = True) -> None:
+        """Store ``[(row, rot, vector)]`` in one transaction (``transaction=False``: in the caller's)."""
+        rows = [(int(r), rot, self.encode(v, f"row {r} turned {rot}")) for r, rot, v in items]
+        if not transaction:
+            self._db.executemany("INSERT OR REPLACE INTO turned(row, rot, vec) VALUES (?,?,?)", rows)
+            return
         with self.transaction():
-            self._db.executemany("INSERT OR REPLACE INTO turned(row, rot, vec) VALUES (?,?,?)",
-                                 [(int(r), rot, self.encode(v, f"row {r} turned {rot}")) for r, rot, v in items])
+            self._db.executemany("INSERT OR REPLACE INTO turned(row, rot, vec) VALUES (?,?,?)", rows)
 
     # -- proxies -------------------------------------------------------------------
     def get_proxy(self, asset_id: str, version: str) -> bytes | None:

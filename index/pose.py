@@ -15,12 +15,27 @@ known). Poses that leave the mesh geometrically unchanged (a round table
 turned a quarter) are not counted as rivals, so symmetric models are not
 reported as unsure just because they are symmetric.
 
+Each distance the vote compares, to an upright known model and to one in a
+wrong pose alike, is the full-descriptor distance plus ``CELL_WEIGHT`` times
+the distance between the two models' surface cells
+(:func:`shapesim.surface.surface_cells`: the share of the surface area in
+each cell of a 5 x 5 x 5 division of the box, square-rooted; the known
+models' cells are stored with them, turned ones derived by
+:func:`shapesim.surface.turn_cells`). Where the surface lies tells a front
+from a back where the descriptor's blocks, several of them nearly blind to
+a turn about the up axis, do not (session 17, scratch, four seeded draws of
+100-200 held-out furniture models: 0.770 / 0.795 / 0.793 / 0.767 right with
+the descriptor alone, 0.83 / 0.835 / 0.853 / 0.80 with the cells at weight
+1; 18 variants measured, grids of 3-5 cells, triangle counts or areas,
+weights 0.25-1, every one above the descriptor alone on average).
+
 How far to trust it (``benchmarks/pose_recovery.py``: 100 held-out catalogue
 furniture models turned at random, y or z up, against the whole 912-model
-catalogue index, judged by :func:`pose_is_right`; session 16's draw): 77 of
-100 right, the up axis 91 of 100; a pose with ``confidence >= SURE_CONFIDENCE``
-(0.05) was right for 48 of 48 models, one below it for 29 of 52 (56 %)
-(session 15's draw: 78, 94, 47 of 49 sure right, 61 % unsure).
+catalogue index, judged by :func:`pose_is_right`; session 16's draw): 83 of
+100 right, the up axis 92 of 100; a pose with ``confidence >= SURE_CONFIDENCE``
+(0.05) was right for 52 of 52 models, one below it for 31 of 48 (65 %)
+(the descriptor alone, before session 17: 77, 91, 48 of 48 sure right, 56 %
+unsure).
 Averaging the ``POSE_K`` = 3 nearest known models per pose instead of the
 nearest one was right at least as often in each of 19 paired library draws
 of 160 to 912 models (scratch, cached descriptors of all catalogue models in
@@ -43,7 +58,7 @@ import numpy as np
 from .asset import canonical_transform
 from .errors import AssetError, FurnishError
 
-__all__ = ["DEFAULT_UPS", "TURNED_MODELS", "POSE_K", "SURE_CONFIDENCE", "wrong_turns", "turned_library", "turned_norms", "AXES", "rotation_from_axes", "candidate_rotations", "Pose", "recover_pose", "upright_distances", "voted_unsure", "axes_of_rotation", "pose_is_right"]
+__all__ = ["DEFAULT_UPS", "TURNED_MODELS", "POSE_K", "SURE_CONFIDENCE", "wrong_turns", "turned_library", "turned_norms", "turned_cells", "model_cells", "CELL_GRID", "CELL_WEIGHT", "AXES", "rotation_from_axes", "candidate_rotations", "Pose", "recover_pose", "upright_distances", "voted_unsure", "axes_of_rotation", "pose_is_right"]
 
 AXES = {
     "x": np.array([1.0, 0.0, 0.0]), "-x": np.array([-1.0, 0.0, 0.0]),
@@ -60,6 +75,12 @@ TURNED_MODELS = 250
 POSE_K = 3
 #: confidence from which a recovered pose counts as sure (see the module docstring)
 SURE_CONFIDENCE = 0.05
+#: cells per axis of the surface-area grid (:func:`shapesim.surface.surface_cells`) the vote also compares
+CELL_GRID = 5
+#: weight of the surface-cell distance beside the full-descriptor distance in the vote (module docstring)
+CELL_WEIGHT = 1.0
+#: name under which an indexed model's surface cells are kept in the catalogue's ``turned`` table
+CELLS_KEY = f"surface-cells-g{CELL_GRID}"
 
 
 def rotation_from_axes(up: str = "y", front: str = "z") -> np.ndarray:
@@ -104,7 +125,7 @@ class Pose:
     front: str
     rotation: tuple  # row-major 3x3
     confidence: float
-    distance: float
+    distance: float  # mean full-descriptor distance to the k nearest upright known models in that pose (no cells)
     neighbour: str  # asset id of the nearest known model in that pose
 
     @property
@@ -124,7 +145,7 @@ def voted_unsure(info: dict) -> bool:
 
 
 def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exclude=(), ups=DEFAULT_UPS, shortlist: int = 32,
-                 turned_models: int = TURNED_MODELS, fronts=None) -> Pose:
+                 turned_models: int = TURNED_MODELS, fronts=None, cell_weight: float = CELL_WEIGHT) -> Pose:
     """Choose the up axis and front of a raw mesh by matching against ``index``.
 
     For each candidate pose the mesh is turned, described, and its ``k``
@@ -165,6 +186,13 @@ def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exc
     turned_models : int
         Indexed models whose wrong-pose descriptors are compared against
         (0: score by the distance to upright models alone).
+    cell_weight : float
+        Weight of the surface-cell distance (:func:`shapesim.surface.surface_cells`,
+        ``CELL_GRID`` cells per axis) added to every full-descriptor distance,
+        upright and wrong-pose alike (``CELL_WEIGHT``; 0: the descriptor alone,
+        the vote before session 17). Only with a shapesim describer (whose
+        blocks are scaled to comparable distances, as the weight was measured
+        with); another describer votes by its descriptor alone.
     """
     if len(index) == 0:
         raise AssetError("cannot recover a pose against an empty index; pass up and front explicitly")
@@ -175,19 +203,30 @@ def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exc
     cands = [c for c in candidate_rotations() if c[0] in ups and (fronts is None or c[1] in fronts)]
     if not cands:
         raise AssetError(f"no pose has its up axis among {list(ups)} and its front among {list(fronts)}")
-    descs, shapes = [], []
+    from shapesim.surface import surface_cells
+
+    if getattr(index.describer, "spec", None) is None:
+        cell_weight = 0.0  # the weight is measured against shapesim's block-scaled distances, not another describer's
+    descs, shapes, cells = [], [], []
     for up, front, rot in cands:
         v, f = canonical_transform(vertices, faces, rotation=rot, unit=unit)
         descs.append(index.descriptor((v, f), v.max(axis=0) - v.min(axis=0)))
         shapes.append(v)
-    descs = np.stack(descs).astype(np.float64)
+        if cell_weight:
+            cells.append(surface_cells(v, f, CELL_GRID))
+    descs, cells = np.stack(descs).astype(np.float64), (np.stack(cells) if cell_weight else None)
     turned, owners = turned_library(index, [c[2] for c in cands], max_models=turned_models)
-    dist, nearest = upright_distances(index, descs, k=k, exclude=exclude, shortlist=shortlist)
+    dist, nearest = upright_distances(index, descs, k=k, exclude=exclude, shortlist=shortlist, cells=cells,
+                                      cell_weight=cell_weight)
     keep_t = np.array([o not in exclude for o in owners], dtype=bool) if len(owners) else np.zeros(0, dtype=bool)
     if keep_t.any():
         t_sq = turned_norms(index, turned)
         t, t_sq = (turned, t_sq) if keep_t.all() else (turned[keep_t], t_sq[keep_t])
         d_wrong = np.sqrt(np.maximum((descs**2).sum(1)[:, None] + t_sq[None, :] - 2.0 * descs @ t.T, 0.0))
+        if cell_weight:
+            t_cells = turned_cells(index, turned)
+            t_cells = t_cells if keep_t.all() else t_cells[keep_t]
+            d_wrong = d_wrong + cell_weight * _distances(cells, t_cells)
         d_wrong = np.sort(d_wrong, axis=1)[:, :k].mean(axis=1)
         # "looks more like an upright model than like a model lying wrong"
         upright = d_wrong / np.maximum(dist + d_wrong, 1e-12)
@@ -202,15 +241,21 @@ def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exc
     second = min(rival) if rival else np.inf
     conf = 1.0 if not np.isfinite(second) else float(np.clip(1.0 - cost[best] / max(second, 1e-12), 0.0, 1.0))
     up, front, rot = cands[best]
-    return Pose(up, front, tuple(rot.ravel().tolist()), conf, float(dist[best]), nearest[best])
+    distance = float(dist[best])
+    if cell_weight:  # the pose's distance is the descriptor's alone, as before the cells (what the unit vote compares)
+        distance = float(upright_distances(index, descs[best : best + 1], k=k, exclude=exclude, shortlist=shortlist)[0][0])
+    return Pose(up, front, tuple(rot.ravel().tolist()), conf, distance, nearest[best])
 
 
-def upright_distances(index, descs, k: int = POSE_K, exclude=(), shortlist: int = 32):
+def upright_distances(index, descs, k: int = POSE_K, exclude=(), shortlist: int = 32, cells=None, cell_weight: float = 0.0):
     """Mean full-descriptor distance of each descriptor to its ``k`` nearest indexed models.
 
     A shortlist from the index's faiss search (whitened space) is re-ranked
     by the full descriptor distance, as :func:`recover_pose` does for each
-    candidate pose (and :func:`index.units.vote_unit` for each candidate unit).
+    candidate pose (and :func:`index.units.vote_unit` for each candidate unit);
+    with ``cells`` (the candidates' :func:`shapesim.surface.surface_cells`),
+    by that distance plus ``cell_weight`` times the surface-cell distance
+    (:func:`model_cells` of the shortlisted models).
 
     Parameters
     ----------
@@ -221,6 +266,8 @@ def upright_distances(index, descs, k: int = POSE_K, exclude=(), shortlist: int 
     exclude : iterable of str
         Asset ids left out.
     shortlist : int
+    cells : (n, CELL_GRID**3) float, optional
+    cell_weight : float
 
     Returns
     -------
@@ -240,6 +287,8 @@ def upright_distances(index, descs, k: int = POSE_K, exclude=(), shortlist: int 
         raise AssetError("no known model left to match against")
     lib = np.stack([index.catalogue.vector(r["asset_id"]) for r in keep]).astype(np.float64)
     d = np.sqrt(np.maximum((descs**2).sum(1)[:, None] + (lib**2).sum(1)[None, :] - 2.0 * descs @ lib.T, 0.0))
+    if cells is not None and cell_weight:
+        d = d + cell_weight * _distances(np.atleast_2d(cells), model_cells(index, [r["row"] for r in keep]))
     order = np.argsort(d, axis=1)
     dist = np.take_along_axis(d, order[:, :k], axis=1).mean(axis=1)
     return dist, [keep[int(o)]["asset_id"] for o in order[:, 0]]
@@ -318,7 +367,7 @@ def turned_library(index, rotations, max_models: int = TURNED_MODELS, seed: int 
     vectors.setflags(write=False)
     owners = np.array([owner[k[0]] for k in keys], dtype=object)
     # the generation read before the records: a later write invalidates it
-    index._turned_memo = key, vectors, owners, (vectors**2).sum(1)
+    index._turned_memo = key, vectors, owners, (vectors**2).sum(1), keys, turns
     return vectors, owners
 
 
@@ -329,6 +378,68 @@ def turned_norms(index, vectors) -> np.ndarray:
     if memo is not None and memo[1] is vectors:
         return memo[3]
     return (np.asarray(vectors, dtype=np.float64) ** 2).sum(1)
+
+
+def _distances(a, b) -> np.ndarray:
+    """Euclidean distances ``(len(a), len(b))`` between the rows of two small arrays."""
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    return np.sqrt(np.maximum((a**2).sum(1)[:, None] + (b**2).sum(1)[None, :] - 2.0 * a @ b.T, 0.0))
+
+
+def model_cells(index, rows) -> np.ndarray:
+    """Surface cells ``(len(rows), CELL_GRID**3)`` of indexed models (catalogue rows), upright.
+
+    Read from the catalogue's ``turned`` table (``CELLS_KEY``), where
+    :meth:`index.store.AssetIndex.add` puts them; a model indexed before
+    session 17 has them computed from its mesh the first time they are asked
+    for, and stored (under the index's lock). Kept on the index object until
+    the catalogue's generation changes. A model whose mesh no longer loads
+    gets zeros (it is then far from every candidate's cells).
+    """
+    from shapesim.surface import surface_cells
+
+    rows = [int(r) for r in rows]
+    gen = index.catalogue.get_meta("generation")
+    memo = getattr(index, "_cells_memo", None)
+    if memo is None or memo[0] != gen:
+        memo = index._cells_memo = (gen, {})
+    known = memo[1]
+    want = [r for r in rows if r not in known]
+    if want:
+        have = index.catalogue.turned(want, {CELLS_KEY})
+        new = []
+        for rec in index.catalogue.records([r for r in want if (r, CELLS_KEY) not in have]):
+            try:
+                mesh = index.catalogue.to_asset(rec).load_mesh()
+                got = surface_cells(np.asarray(mesh.vertices), np.asarray(mesh.faces), CELL_GRID)
+            except FurnishError:
+                got = np.zeros(CELL_GRID**3)
+            have[(rec["row"], CELLS_KEY)] = got
+            new.append((rec["row"], CELLS_KEY, got))
+        if new:
+            with index._lock:
+                index.catalogue.put_turned(new)
+        known.update({r: np.asarray(have.get((r, CELLS_KEY), np.zeros(CELL_GRID**3)), dtype=np.float64) for r in want})
+    return np.stack([known[r] for r in rows]) if rows else np.zeros((0, CELL_GRID**3))
+
+
+def turned_cells(index, vectors) -> np.ndarray:
+    """Surface cells ``(m, CELL_GRID**3)`` of the rows of the wrong-pose library ``vectors`` (what
+    :func:`turned_library` returned last): each owner's upright cells turned by the row's turn
+    (:func:`shapesim.surface.turn_cells`), computed once per library and kept with it."""
+    from shapesim.surface import turn_cells
+
+    memo = getattr(index, "_turned_memo", None)
+    if memo is None or memo[1] is not vectors:
+        raise ValueError("turned_cells: vectors must be the library turned_library returned last")
+    if len(memo) > 6:
+        return memo[6]
+    keys, turns = memo[4], memo[5]
+    rows = sorted({r for r, _ in keys})
+    upright = dict(zip(rows, model_cells(index, rows)))
+    out = np.stack([turn_cells(upright[r], turns[name], CELL_GRID) for r, name in keys]) if keys else np.zeros((0, CELL_GRID**3))
+    index._turned_memo = memo + (out,)
+    return out
 
 
 def pose_is_right(raw_vertices, faces, rotation, true_rotation, tol: float = 0.02, n: int = 800) -> bool:

@@ -52,6 +52,7 @@ import numpy as np
 from .asset import Asset
 from .catalogue import Catalogue
 from .errors import AssetError, FurnishError
+from .pose import CELL_GRID, CELLS_KEY
 
 __all__ = ["AssetIndex", "Match", "AddReport", "default_index_path", "IVF_THRESHOLD", "NPROBE", "SPACES"]
 
@@ -163,6 +164,7 @@ class AssetIndex:
         #: descriptor version the stored vectors were computed with, when it is not the describer's (see :meth:`upgrade`)
         self.stale_version = None
         self._turned_memo = None  # index.pose.turned_library's last answer, keyed by the catalogue generation
+        self._cells_memo = None  # index.pose.model_cells's answers, keyed by the catalogue generation
         if spec is None:
             from .labels import rules_digest
 
@@ -275,7 +277,7 @@ class AssetIndex:
                 if other is not None and not replace:
                     report.unchanged.append(asset.id if other == asset.id else f"{asset.id} (same mesh as {other})")
                     continue
-                staged.append((asset, self._storable_descriptor(asset), sha))
+                staged.append((asset, *self._storable_descriptor(asset), sha))
             except FurnishError as exc:
                 report.failed.append((asset.id, str(exc)))
             finally:
@@ -285,23 +287,29 @@ class AssetIndex:
             with self._lock:
                 with self.catalogue.transaction():
                     row = self.catalogue.next_row()
-                    for asset, vec, sha in staged:
+                    for asset, vec, cells, sha in staged:
                         if replace:
                             self.catalogue.delete(asset.id)
                         self.catalogue.insert(row, asset, vec, self.describer.version, sha, asset.extra.get("pose"))
+                        self.catalogue.put_turned([(row, CELLS_KEY, cells)], transaction=False)
                         report.added.append(asset.id)
                         row += 1
                     self.catalogue.bump_generation()
                 self._rebuild_faiss()
         return report
 
-    def _storable_descriptor(self, asset: Asset) -> np.ndarray:
-        """The asset's descriptor from its mesh, checked finite and storable (else a FurnishError naming it)."""
-        vec = self.descriptor(asset.load_mesh(), asset.size)
+    def _storable_descriptor(self, asset: Asset) -> tuple:
+        """``(descriptor, surface cells)`` of the asset from its mesh, the descriptor checked finite and
+        storable (else a FurnishError naming it); the cells are what pose recovery compares
+        (:func:`index.pose.model_cells`)."""
+        from shapesim.surface import surface_cells
+
+        mesh = asset.load_mesh()
+        vec = self.descriptor(mesh, asset.size)
         if not np.isfinite(vec).all():
             raise AssetError(f"asset {asset.id!r}: descriptor is not finite")
         self.catalogue.encode(vec, asset.id)  # fits the storage type, else this asset fails alone
-        return vec
+        return vec, surface_cells(np.asarray(mesh.vertices), np.asarray(mesh.faces), CELL_GRID)
 
     def upgrade(self, progress=None) -> AddReport:
         """Re-describe every asset from its mesh with this furnish's descriptor.
@@ -325,7 +333,7 @@ class AssetIndex:
         for rec in self.catalogue.records():
             try:
                 asset = self.catalogue.to_asset(rec)
-                vec = self._storable_descriptor(asset)
+                vec, _ = self._storable_descriptor(asset)  # the surface cells stored are unchanged
                 staged.append((rec["row"], asset.id, self.catalogue.encode(vec, asset.id)))
             except FurnishError as exc:
                 report.failed.append((rec["asset_id"], f"removed, cannot be re-described: {exc}"))
@@ -339,13 +347,35 @@ class AssetIndex:
                 db.executemany("UPDATE vectors SET vec=? WHERE row=?", [(blob, row) for row, _, blob in staged])
                 db.executemany("UPDATE assets SET descriptor_version=? WHERE row=?",
                                [(self.describer.version, row) for row, _, _ in staged])
-                db.execute("DELETE FROM turned")
+                db.execute("DELETE FROM turned WHERE rot != ?", (CELLS_KEY,))  # the surface cells do not depend on it
                 self.catalogue.set_meta("descriptor", {"version": self.describer.version, "dim": int(self.describer.dim)})
                 self.catalogue.bump_generation()
             self.stale_version = None
             self._rebuild_faiss()
         report.added.extend(aid for _, aid, _ in staged)
         return report
+
+    def cells_missing(self) -> list:
+        """Catalogue rows whose surface cells (:func:`index.pose.model_cells`) are not stored: the
+        models of an index made before session 17 (pose recovery computes them when it first needs
+        them; :meth:`fill_cells` does it at once)."""
+        have = self.catalogue.rows_with_turned(CELLS_KEY)
+        return [int(r["row"]) for r in self.catalogue.records() if int(r["row"]) not in have]
+
+    def fill_cells(self, progress=None) -> int:
+        """Compute and store the missing surface cells (:meth:`cells_missing`), 50 models per
+        transaction; returns how many. Each stored entry is final, so a crash midway leaves the
+        rest to compute later."""
+        from .pose import model_cells
+
+        missing = self.cells_missing()
+        for i in range(0, len(missing), 50):
+            chunk = missing[i : i + 50]
+            model_cells(self, chunk)
+            if progress is not None:
+                for _ in chunk:
+                    progress(None)
+        return len(missing)
 
     @property
     def labels_stale(self) -> bool:

@@ -12,13 +12,21 @@
   a table top at 75 cm and a bed at 50 cm fall in different bands.
 
 Both are square-rooted by the descriptor (a Hellinger-style distance).
+
+- :func:`surface_cells`: the share of the surface area in each cell of a
+  ``grid``^3 division of the bounding box, square-rooted; not a descriptor
+  block, but the pose vote's second term (:func:`index.pose.recover_pose`):
+  where the surface lies in the box tells a front from a back more often
+  than the descriptor alone. :func:`turn_cells` gives the cells of the same
+  mesh turned by a quarter-turn rotation without recomputing them.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["HORIZONTAL_COS", "icosphere_directions", "face_normals", "normal_histogram", "support_heights"]
+__all__ = ["HORIZONTAL_COS", "icosphere_directions", "face_normals", "normal_histogram", "support_heights",
+           "surface_cells", "turn_cells"]
 
 #: A face counts as horizontal when the y part of its unit normal exceeds this.
 HORIZONTAL_COS = 0.9
@@ -99,3 +107,62 @@ def support_heights(normals, areas, heights, footprint: float, bins: int = 25, t
     h = np.clip(np.asarray(heights, dtype=np.float64)[flat], 0.0, top * (1 - 1e-9))
     hist, _ = np.histogram(h, bins=int(bins), range=(0.0, float(top)), weights=np.asarray(areas)[flat])
     return hist / max(float(footprint), 1e-6)
+
+
+def surface_cells(vertices, faces, grid: int = 5) -> np.ndarray:
+    """Where the surface lies in the bounding box: ``(grid**3,) float64``.
+
+    Each face's area goes to the cell of a ``grid`` x ``grid`` x ``grid``
+    division of the mesh's bounding box (stretched to it along each axis)
+    that holds the face's centroid; the result is the square root of each
+    cell's share of the total area (a Hellinger-style vector: its Euclidean
+    distance compares shares), cells in C order of (x, y, z) cell indices.
+    A mesh with no area gives zeros.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+    faces : (m, 3) int
+    grid : int
+        Cells per axis, at least 1.
+    """
+    grid = int(grid)
+    if grid < 1:
+        raise ValueError(f"grid must be at least 1, got {grid}")
+    v = np.asarray(vertices, dtype=np.float64)
+    _, areas, centroids = face_normals(v, faces)
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    ext = np.where(hi - lo > 0, hi - lo, 1.0)
+    cell = np.clip(np.floor((centroids - lo) / ext * grid).astype(np.int64), 0, grid - 1)
+    flat = (cell[:, 0] * grid + cell[:, 1]) * grid + cell[:, 2]
+    share = np.bincount(flat, weights=areas, minlength=grid**3)
+    total = share.sum()
+    return np.sqrt(share / total) if total > 0 else share
+
+
+def turn_cells(cells, rotation, grid: int = 5) -> np.ndarray:
+    """:func:`surface_cells` of the mesh turned by ``rotation`` (vertices ``v @ rotation.T``), from the
+    unturned mesh's cells: ``rotation`` must be a signed permutation (a quarter-turn pose), which
+    maps the bounding box's cells onto each other.
+
+    Parameters
+    ----------
+    cells : (grid**3,) float
+    rotation : (3, 3) float
+        Entries -1, 0, 1, one non-zero per row and column.
+    grid : int
+
+    Returns
+    -------
+    (grid**3,) float64
+    """
+    rot = np.rint(np.asarray(rotation, dtype=np.float64)).astype(int)
+    if sorted(np.abs(rot).sum(axis=0).tolist()) != [1, 1, 1] or sorted(np.abs(rot).sum(axis=1).tolist()) != [1, 1, 1]:
+        raise ValueError(f"rotation must be a signed permutation matrix, got {np.asarray(rotation).tolist()}")
+    cube = np.asarray(cells, dtype=np.float64).reshape(grid, grid, grid)
+    source = np.abs(rot).argmax(axis=1)  # new axis i is old axis source[i]
+    out = np.transpose(cube, source)
+    for axis in range(3):
+        if rot[axis, source[axis]] < 0:
+            out = np.flip(out, axis=axis)
+    return np.ascontiguousarray(out).ravel()

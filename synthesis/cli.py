@@ -162,6 +162,7 @@ def index_build(
         _upgrade(idx)
     if idx.labels_stale:
         _relabel(idx)
+    _fill_cells(idx)
     bar, tick = _progress(len(cat.assets), "indexing")
     with bar:
         rep = idx.add(cat.assets, progress=tick)
@@ -179,6 +180,16 @@ def _upgrade(idx) -> None:
     err.print(f"re-described {len(rep.added)}, removed {len(rep.failed)}")
 
 
+def _fill_cells(idx) -> None:
+    missing = len(idx.cells_missing())
+    if not missing:
+        return
+    err.print(f"computing the surface cells pose recovery compares for {missing} assets indexed by an older furnish")
+    bar, tick = _progress(missing, "surface cells")
+    with bar:
+        idx.fill_cells(progress=tick)
+
+
 def _relabel(idx) -> None:
     from index.labels import rules_digest
 
@@ -192,17 +203,20 @@ def _relabel(idx) -> None:
 @index_app.command("upgrade")
 def index_upgrade(path: Optional[Path] = typer.Option(None, help="Index folder (default $FURNISH_HOME/index).")):
     """Bring an index made by an older furnish up to date, keeping the catalogue and your own models:
-    re-describe every asset when the descriptor version changed, re-read name-derived labels when the label rules did."""
+    re-describe every asset when the descriptor version changed, re-read name-derived labels when the label rules did,
+    store the surface cells pose recovery compares where an older furnish stored none."""
     from index.store import AssetIndex
 
     idx = AssetIndex.open(path, stale_ok=True)
-    if idx.stale_version is None and not idx.labels_stale:
-        err.print(f"nothing to do: the index at {idx.path} is current (descriptor {idx.describer.version}, label rules)")
+    if idx.stale_version is None and not idx.labels_stale and not idx.cells_missing():
+        err.print(f"nothing to do: the index at {idx.path} is current (descriptor {idx.describer.version}, label rules, "
+                  "surface cells)")
         return
     if idx.stale_version is not None:
         _upgrade(idx)
     if idx.labels_stale:
         _relabel(idx)
+    _fill_cells(idx)
 
 
 @index_app.command("info")

@@ -269,6 +269,7 @@ def test_stale_index_refused_then_upgraded(tmp_path, assets):
     want = BoxDescriberV2().describe(np.asarray(mesh.vertices), np.asarray(mesh.faces), None)
     assert np.allclose(idx.catalogue.vector("test#slab"), want, atol=1e-3)
     assert idx.catalogue.turned([0], {"some-turn"}) == {}
+    assert idx.cells_missing() == []  # the surface cells do not depend on the descriptor: kept
     assert idx.similar("test#cube", k=1)[0].asset_id == "test#cube2"
     # reopened with the new describer, it is current
     assert AssetIndex.open(path, describer=BoxDescriberV2()).stale_version is None
@@ -496,3 +497,30 @@ def test_derived_state_rebuilt_in_memory_when_the_folder_cannot_be_written(tmp_p
         assert got == before and (path / "faiss.json").read_text() == stamp
         monkeypatch.undo()
         ro.close()
+
+
+def test_surface_cells_stored_on_add_and_filled_for_older_indexes(tmp_path, assets):
+    """Pose recovery compares the models' surface cells: added with each asset, computed (and
+    stored) when an index made before them is asked for them, kept through an upgrade."""
+    from shapesim.surface import surface_cells
+
+    from index.pose import CELL_GRID, CELLS_KEY, model_cells
+
+    idx = AssetIndex.open(tmp_path / "idx", describer=BoxDescriber())
+    idx.add(assets)
+    assert idx.cells_missing() == []
+    rows = sorted(idx.catalogue.rows_with_turned(CELLS_KEY))
+    cube = idx.catalogue.row_of("test#cube")
+    mesh = idx.get("test#cube").load_mesh()
+    want = surface_cells(np.asarray(mesh.vertices), np.asarray(mesh.faces), CELL_GRID)
+    assert np.allclose(model_cells(idx, [cube])[0], want, atol=1e-3)  # half-precision storage
+    # an index from before: no cells stored
+    with idx.catalogue.transaction() as db:
+        db.execute("DELETE FROM turned WHERE rot=?", (CELLS_KEY,))
+    again = AssetIndex.open(idx.path, describer=BoxDescriber())
+    assert again.cells_missing() == rows
+    got = model_cells(again, [cube])  # computed from the mesh and stored
+    assert np.allclose(got[0], want, atol=1e-3) and cube not in again.cells_missing()
+    ticks = []
+    assert again.fill_cells(progress=ticks.append) == len(rows) - 1 and len(ticks) == len(rows) - 1
+    assert AssetIndex.open(idx.path, describer=BoxDescriber()).cells_missing() == []
