@@ -285,11 +285,12 @@ class Catalogue:
     def put_turned(self, items, transaction: bool = True) -> None:
         """Store ``[(row, rot, vector)]`` in one transaction (``transaction=False``: in the caller's)."""
         rows = [(int(r), rot, self.encode(v, f"row {r} turned {rot}")) for r, rot, v in items]
+        sql = "INSERT OR REPLACE INTO turned(row, rot, vec) VALUES (?,?,?)"
         if not transaction:
-            self._db.executemany("INSERT OR REPLACE INTO turned(row, rot, vec) VALUES (?,?,?)", rows)
+            self._db.executemany(sql, rows)
             return
         with self.transaction():
-            self._db.executemany("INSERT OR REPLACE INTO turned(row, rot, vec) VALUES (?,?,?)", rows)
+            self._db.executemany(sql, rows)
 
     # -- proxies -------------------------------------------------------------------
     def get_proxy(self, asset_id: str, version: str) -> bytes | None:
