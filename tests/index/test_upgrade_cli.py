@@ -45,3 +45,27 @@ def test_cli_upgrade_redescribes_with_the_current_descriptor(tmp_path):
     assert np.allclose(again.catalogue.vector("user#b"), want)
     res = runner.invoke(app, ["index", "upgrade", "--path", str(path)])
     assert res.exit_code == 0 and "nothing to do" in res.output
+
+
+def test_cli_upgrade_stores_the_surface_cells_an_older_index_lacks(tmp_path):
+    """An index made before pose recovery compared surface cells gets them from `index upgrade`
+    (and then has nothing to do); a pose recovered on it is the same as on a fresh index."""
+    from index.pose import CELLS_KEY, recover_pose
+
+    path = tmp_path / "idx"
+    idx = AssetIndex.open(path)
+    idx.add([_box_asset(tmp_path, "a", [1, 1, 1]), _box_asset(tmp_path, "b", [2, 0.5, 1])])
+    db = sqlite3.connect(path / "catalogue.sqlite")  # pretend an older furnish wrote it
+    db.execute("DELETE FROM turned WHERE rot=?", (CELLS_KEY,))
+    db.commit()
+    db.close()
+    assert len(AssetIndex.open(path).cells_missing()) == 2
+    res = runner.invoke(app, ["index", "upgrade", "--path", str(path)])
+    assert res.exit_code == 0 and "surface cells" in res.output and "for 2 assets" in res.output, res.output
+    again = AssetIndex.open(path)
+    assert again.cells_missing() == []
+    res = runner.invoke(app, ["index", "upgrade", "--path", str(path)])
+    assert res.exit_code == 0 and "nothing to do" in res.output
+    lying = trimesh.creation.box(extents=[2, 0.5, 1])
+    v = np.asarray(lying.vertices)[:, [0, 2, 1]]  # z up
+    assert recover_pose(again, v, lying.faces).up == recover_pose(idx, v, lying.faces).up
