@@ -480,11 +480,12 @@ class AssetIndex:
         return [r["asset_id"] for r in self.catalogue.records()]
 
     def info(self) -> dict:
-        """Size, descriptor, faiss type and a per-source count."""
+        """Size, descriptor, faiss type, a per-source count, and whether the labels and surface cells are current."""
         from collections import Counter
 
         recs = self.catalogue.records()
         self._ensure_faiss()
+        missing = len(self.cells_missing())
         return {
             "path": str(self.path),
             "assets": len(recs),
@@ -497,6 +498,9 @@ class AssetIndex:
             "labels": dict(Counter(r["label"] for r in recs).most_common(15)),
             "label_rules": ("current" if not self.labels_stale else
                             "labels from names may be of other rules than this furnish's; 'furnish index upgrade' re-reads them"),
+            "surface_cells": "complete" if not missing else (
+                f"{missing} assets without them (pose recovery computes them when it needs them; "
+                "'furnish index upgrade' does it at once)"),
         }
 
     # -- faiss -----------------------------------------------------------------------

@@ -60,10 +60,11 @@ def test_cli_upgrade_stores_the_surface_cells_an_older_index_lacks(tmp_path):
     db.commit()
     db.close()
     assert len(AssetIndex.open(path).cells_missing()) == 2
+    assert AssetIndex.open(path).info()["surface_cells"].startswith("2 assets without them")
     res = runner.invoke(app, ["index", "upgrade", "--path", str(path)])
     assert res.exit_code == 0 and "surface cells" in res.output and "for 2 assets" in res.output, res.output
     again = AssetIndex.open(path)
-    assert again.cells_missing() == []
+    assert again.cells_missing() == [] and again.info()["surface_cells"] == "complete"
     res = runner.invoke(app, ["index", "upgrade", "--path", str(path)])
     assert res.exit_code == 0 and "nothing to do" in res.output
     lying = trimesh.creation.box(extents=[2, 0.5, 1])
