@@ -46,7 +46,8 @@ from pathlib import Path
 
 import numpy as np
 
-from index.labels import label_from_name, mounting_from_name
+from index.labels import label_from_name
+from index.meshfiles import elevation_from_name
 
 from ..errors import AssetError, SynthesisError
 from ..learn.unseen import model_keys_of_label
@@ -312,9 +313,9 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
         else:
             label, size = parse_box(spec)
             item = Item(spec, f"box:{label}", label, label, np.zeros(3))
-            mount = mounting_from_name(label)  # "wall cabinet:0.6x0.7x0.35" hangs as a file of that name would
-            if mount is not None:
-                item.elevation, item.extra["elevation_from"] = mount[1], f"name: {mount[0]}"
+            height, how = elevation_from_name(label)  # "wall cabinet:0.6x0.7x0.35" hangs as a file of that name would
+            if height > 0:
+                item.elevation, item.extra["elevation_from"] = height, how
             if size is None:
                 key, _, _ = _class_key(item, priors, None, cutoff, k)
                 typical = priors.typical_size(key) if key in set(priors.classes_) else None
