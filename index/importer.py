@@ -193,6 +193,10 @@ def import_paths(paths, index_path=None, category=None, name=None, unit="auto", 
     if index.labels_stale:
         log(f"note: the labels of {index.path} were read from model names by other rules than this furnish's; "
             "'furnish index upgrade' re-reads them (the models added now get this furnish's)")
+    missing = len(index.cells_missing()) if up is None or front is None else 0
+    if missing:
+        log(f"note: {missing} assets of {index.path} have no surface cells yet (indexed by an older furnish); pose "
+            "recovery computes the ones it needs now, once (loading their meshes); 'furnish index upgrade' computes all")
     report = AddReport()
     for raw_path in paths:
         path = Path(raw_path)

@@ -61,8 +61,20 @@ def test_cli_upgrade_stores_the_surface_cells_an_older_index_lacks(tmp_path):
     db.close()
     assert len(AssetIndex.open(path).cells_missing()) == 2
     assert AssetIndex.open(path).info()["surface_cells"].startswith("2 assets without them")
+    from index.importer import import_paths
+
+    said = []
+    new = tmp_path / "crate.obj"
+    trimesh.creation.box(extents=[0.5, 0.4, 0.3]).export(new)
+    import_paths([new], index=AssetIndex.open(path), unit="m", log=said.append)  # its pose is voted: it says so
+    assert any("2 assets" in s and "no surface cells yet" in s for s in said), said
+    assert len(AssetIndex.open(path).cells_missing()) < 2  # the vote computed (and stored) what it needed
+    db = sqlite3.connect(path / "catalogue.sqlite")  # older again, for the upgrade
+    db.execute("DELETE FROM turned WHERE rot=?", (CELLS_KEY,))
+    db.commit()
+    db.close()
     res = runner.invoke(app, ["index", "upgrade", "--path", str(path)])
-    assert res.exit_code == 0 and "surface cells" in res.output and "for 2 assets" in res.output, res.output
+    assert res.exit_code == 0 and "surface cells" in res.output and "for 3 assets" in res.output, res.output
     again = AssetIndex.open(path)
     assert again.cells_missing() == [] and again.info()["surface_cells"] == "complete"
     res = runner.invoke(app, ["index", "upgrade", "--path", str(path)])
