@@ -216,8 +216,10 @@ def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exc
             cells.append(surface_cells(v, f, CELL_GRID))
     descs, cells = np.stack(descs).astype(np.float64), (np.stack(cells) if cell_weight else None)
     turned, owners = turned_library(index, [c[2] for c in cands], max_models=turned_models)
-    dist, nearest = upright_distances(index, descs, k=k, exclude=exclude, shortlist=shortlist, cells=cells,
-                                      cell_weight=cell_weight)
+    d_up, keep = _shortlisted(index, descs, exclude=exclude, shortlist=shortlist)
+    if cell_weight:
+        d_up = d_up + cell_weight * _distances(cells, model_cells(index, [r["row"] for r in keep]))
+    dist, nearest = _k_nearest(d_up, keep, k)
     keep_t = np.array([o not in exclude for o in owners], dtype=bool) if len(owners) else np.zeros(0, dtype=bool)
     if keep_t.any():
         t_sq = turned_norms(index, turned)
@@ -242,20 +244,21 @@ def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exc
     conf = 1.0 if not np.isfinite(second) else float(np.clip(1.0 - cost[best] / max(second, 1e-12), 0.0, 1.0))
     up, front, rot = cands[best]
     distance = float(dist[best])
-    if cell_weight:  # the pose's distance is the descriptor's alone, as before the cells (what the unit vote compares)
+    if cell_weight:
+        # the pose's distance (what the unit vote compares) is the descriptor's alone, to the nearest of
+        # the chosen pose's own shortlist (a search of its own: from the union of all the candidates'
+        # shortlists, 1 of the unit benchmark's 399 files took another unit)
         distance = float(upright_distances(index, descs[best : best + 1], k=k, exclude=exclude, shortlist=shortlist)[0][0])
     return Pose(up, front, tuple(rot.ravel().tolist()), conf, distance, nearest[best])
 
 
-def upright_distances(index, descs, k: int = POSE_K, exclude=(), shortlist: int = 32, cells=None, cell_weight: float = 0.0):
+def upright_distances(index, descs, k: int = POSE_K, exclude=(), shortlist: int = 32):
     """Mean full-descriptor distance of each descriptor to its ``k`` nearest indexed models.
 
     A shortlist from the index's faiss search (whitened space) is re-ranked
     by the full descriptor distance, as :func:`recover_pose` does for each
-    candidate pose (and :func:`index.units.vote_unit` for each candidate unit);
-    with ``cells`` (the candidates' :func:`shapesim.surface.surface_cells`),
-    by that distance plus ``cell_weight`` times the surface-cell distance
-    (:func:`model_cells` of the shortlisted models).
+    candidate pose (adding the surface-cell distance there) and
+    :func:`index.units.vote_unit` for each candidate unit.
 
     Parameters
     ----------
@@ -266,8 +269,6 @@ def upright_distances(index, descs, k: int = POSE_K, exclude=(), shortlist: int 
     exclude : iterable of str
         Asset ids left out.
     shortlist : int
-    cells : (n, CELL_GRID**3) float, optional
-    cell_weight : float
 
     Returns
     -------
@@ -275,6 +276,13 @@ def upright_distances(index, descs, k: int = POSE_K, exclude=(), shortlist: int 
     nearest : list of str
         The nearest model's asset id, per candidate.
     """
+    d, keep = _shortlisted(index, descs, exclude=exclude, shortlist=shortlist)
+    return _k_nearest(d, keep, k)
+
+
+def _shortlisted(index, descs, exclude=(), shortlist: int = 32) -> tuple:
+    """``(d, records)``: full-descriptor distances ``(n, m)`` of ``descs`` to the ``m`` indexed models
+    in the union of their faiss shortlists (whitened space, ``shortlist`` each), ``exclude`` left out."""
     exclude = set(exclude)
     descs = np.atleast_2d(np.asarray(descs, dtype=np.float64))
     index._ensure_faiss()
@@ -286,12 +294,14 @@ def upright_distances(index, descs, k: int = POSE_K, exclude=(), shortlist: int 
     if not keep:
         raise AssetError("no known model left to match against")
     lib = np.stack([index.catalogue.vector(r["asset_id"]) for r in keep]).astype(np.float64)
-    d = np.sqrt(np.maximum((descs**2).sum(1)[:, None] + (lib**2).sum(1)[None, :] - 2.0 * descs @ lib.T, 0.0))
-    if cells is not None and cell_weight:
-        d = d + cell_weight * _distances(np.atleast_2d(cells), model_cells(index, [r["row"] for r in keep]))
+    return _distances(descs, lib), keep
+
+
+def _k_nearest(d, records, k: int) -> tuple:
+    """``(mean of each row's k smallest distances (n,), asset id of each row's nearest)`` of a
+    distance matrix ``(n, m)`` to ``records``."""
     order = np.argsort(d, axis=1)
-    dist = np.take_along_axis(d, order[:, :k], axis=1).mean(axis=1)
-    return dist, [keep[int(o)]["asset_id"] for o in order[:, 0]]
+    return np.take_along_axis(d, order[:, :k], axis=1).mean(axis=1), [records[int(o)]["asset_id"] for o in order[:, 0]]
 
 
 def wrong_turns(rotations) -> dict:
@@ -336,8 +346,8 @@ def turned_library(index, rotations, max_models: int = TURNED_MODELS, seed: int 
     turns = wrong_turns(rotations)
     key = (index.catalogue.get_meta("generation"), tuple(sorted(turns)), int(max_models), int(seed))
     memo = getattr(index, "_turned_memo", None)
-    if memo is not None and memo[0] == key:
-        return memo[1], memo[2]
+    if memo is not None and memo["key"] == key:
+        return memo["vectors"], memo["owners"]
     recs = index.catalogue.records()
     pick = np.sort(np.random.default_rng(seed).permutation(len(recs))[:max_models])
     chosen = [recs[i] for i in pick]
@@ -367,7 +377,8 @@ def turned_library(index, rotations, max_models: int = TURNED_MODELS, seed: int 
     vectors.setflags(write=False)
     owners = np.array([owner[k[0]] for k in keys], dtype=object)
     # the generation read before the records: a later write invalidates it
-    index._turned_memo = key, vectors, owners, (vectors**2).sum(1), keys, turns
+    index._turned_memo = {"key": key, "vectors": vectors, "owners": owners, "norms": (vectors**2).sum(1),
+                          "rows_turns": keys, "turns": turns, "cells": None}
     return vectors, owners
 
 
@@ -375,8 +386,8 @@ def turned_norms(index, vectors) -> np.ndarray:
     """Squared norms ``(m,)`` of the rows of ``vectors``: the ones kept with the index's
     wrong-pose library when ``vectors`` is that library (:func:`turned_library`), else computed."""
     memo = getattr(index, "_turned_memo", None)
-    if memo is not None and memo[1] is vectors:
-        return memo[3]
+    if memo is not None and memo["vectors"] is vectors:
+        return memo["norms"]
     return (np.asarray(vectors, dtype=np.float64) ** 2).sum(1)
 
 
@@ -430,15 +441,15 @@ def turned_cells(index, vectors) -> np.ndarray:
     from shapesim.surface import turn_cells
 
     memo = getattr(index, "_turned_memo", None)
-    if memo is None or memo[1] is not vectors:
+    if memo is None or memo["vectors"] is not vectors:
         raise ValueError("turned_cells: vectors must be the library turned_library returned last")
-    if len(memo) > 6:
-        return memo[6]
-    keys, turns = memo[4], memo[5]
+    if memo["cells"] is not None:
+        return memo["cells"]
+    keys, turns = memo["rows_turns"], memo["turns"]
     rows = sorted({r for r, _ in keys})
     upright = dict(zip(rows, model_cells(index, rows)))
     out = np.stack([turn_cells(upright[r], turns[name], CELL_GRID) for r, name in keys]) if keys else np.zeros((0, CELL_GRID**3))
-    index._turned_memo = memo + (out,)
+    memo["cells"] = out
     return out
 
 
