@@ -479,6 +479,12 @@ class AssetIndex:
     def ids(self) -> list:
         return [r["asset_id"] for r in self.catalogue.records()]
 
+    def label_sizes(self, label: str) -> np.ndarray:
+        """Real sizes ``(n, 3) float64`` (width, height, depth in metres) of the indexed models
+        whose class label is ``label``, in row order (``(0, 3)`` when there are none)."""
+        sizes = [(r["width"], r["height"], r["depth"]) for r in self.catalogue.records() if r["label"] == label]
+        return np.asarray(sizes, dtype=np.float64).reshape(-1, 3)
+
     def info(self) -> dict:
         """Size, descriptor, faiss type, a per-source count, and whether the labels and surface cells are current."""
         from collections import Counter

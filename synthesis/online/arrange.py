@@ -636,6 +636,7 @@ class Arrangement:
                  "position": [round(float(x), 4) for x in o.position], "yaw": round(float(o.yaw), 4),
                  "size": [round(float(x), 4) for x in o.size], "pose": it.extra.get("pose"),
                  "elevation": round(float(it.elevation), 4), "elevation_from": it.extra.get("elevation_from"),
+                 "size_from": it.extra.get("size_from"),
                  "borrowed": it.extra.get("borrowed")}
                 for it, o in zip(self.items, self.room.objects)
             ],

@@ -6,14 +6,20 @@ reads for a user's own room and writes for its result::
     {"format": "furnish-room", "version": 1, "id": "my-bedroom",
      "floor": [[x, z], ...],                  # metres, either orientation
      "height": 2.5, "room_type": "bedroom",
-     "doors":   [{"position": [x, y, z], "yaw": 0.0, "size": [w, h, d]}],
+     "doors":   [{"position": [x, y, z], "yaw": 0.0, "size": [w, h, d]}],   # yaw optional
      "windows": [{"position": [x, y, z], "yaw": 0.0, "size": [w, h, d]}],
      "objects": [{"asset_key": ..., "category": ..., "position": [x, y, z],
                   "yaw": ..., "size": [w, h, d], "name": ..., "extra": {...}}]}
 
 Positions follow the room model (:mod:`synthesis.room`): footprint centre,
-y at the bottom (a window's y is its sill height). ``objects`` is optional on
-input and ignored by the arranger.
+y at the bottom (a window's y is its sill height); yaws are radians about +y.
+An opening stands in a wall: its width (local x) runs along the wall its
+centre is nearest (a door at ``[x, 0, 0]`` of a room whose wall is ``z = 0``
+has yaw 0 or pi; one in the wall ``x = 5``, +-pi/2). Without ``yaw`` it takes
+its wall's (:func:`wall_yaw`); a yaw that turns it more than 10 degrees off a
+wall within 0.5 m is refused, with the radians of the degrees it probably is
+(:func:`wall_misalignment`). ``objects`` is optional on input and ignored by
+the arranger.
 
 :func:`write_glb` writes the arranged meshes (boxes for items without a
 mesh) on a floor slab, y up, in metres, for any glTF viewer.
@@ -33,7 +39,7 @@ from ..errors import SynthesisError
 from ..footprint import place_vertices
 from ..room import Opening, PlacedObject, Room, RoomError
 
-__all__ = ["room_from_json", "room_to_dict", "write_room_json", "write_glb", "floor_mesh", "object_world_mesh", "FORMAT"]
+__all__ = ["room_from_json", "room_to_dict", "write_room_json", "write_glb", "floor_mesh", "object_world_mesh", "FORMAT", "wall_yaw", "wall_misalignment"]
 
 FORMAT = "furnish-room"
 VERSION = 1
@@ -79,18 +85,34 @@ def room_from_json(path) -> Room:
     except (TypeError, ValueError):
         raise SynthesisError(f"{path}: 'floor' must be a list of [x, z] pairs, found {str(data['floor'])[:80]}") from None
 
-    def opening(kind, d, k):
-        where = f"{path}: {kind}s[{k}]"
-        if not isinstance(d, dict):
-            raise SynthesisError(f"{where}: expected an object with position, yaw, size; found {d!r}")
-        return Opening(kind, _vec(d, "position", 3, where), float(d.get("yaw", 0.0)), _vec(d, "size", 3, where),
-                       name=str(d.get("name", "")))
-
     try:
         room = Room(str(data.get("id", path.stem)), floor, height=float(data.get("height", 2.5)),
                     room_type=str(data.get("room_type", "")), source=str(path))
     except RoomError as exc:
         raise SynthesisError(f"{path}: {exc}") from None
+
+    def opening(kind, d, k):
+        where = f"{path}: {kind}s[{k}]"
+        if not isinstance(d, dict):
+            raise SynthesisError(f"{where}: expected an object with position, yaw, size; found {d!r}")
+        position, size = _vec(d, "position", 3, where), _vec(d, "size", 3, where)
+        if "yaw" not in d:  # along its wall, facing into the room
+            return Opening(kind, position, wall_yaw(room, position), size, name=str(d.get("name", "")))
+        try:
+            yaw = float(d["yaw"])
+        except (TypeError, ValueError):
+            raise SynthesisError(f"{where}: 'yaw' must be a number (radians), found {d['yaw']!r}") from None
+        if not np.isfinite(yaw):
+            raise SynthesisError(f"{where}: 'yaw' must be a finite number (radians), found {d['yaw']!r}")
+        off = wall_misalignment(room, position, yaw)
+        if off is not None:
+            hint = ""
+            if wall_misalignment(room, position, np.radians(yaw)) is None:
+                hint = f"; yaw is in radians: {yaw:g} degrees is {np.radians(yaw):.4f}"
+            raise SynthesisError(f"{where}: yaw {yaw:g} (radians) turns it {off:.0f} degrees off the wall it stands "
+                                 f"in; expected its width along the wall (leave 'yaw' out to take the wall's){hint}")
+        return Opening(kind, position, yaw, size, name=str(d.get("name", "")))
+
     room.doors = [opening("door", d, k) for k, d in enumerate(data.get("doors", []))]
     room.windows = [opening("window", d, k) for k, d in enumerate(data.get("windows", []))]
     for k, d in enumerate(data.get("objects", [])):
@@ -99,6 +121,47 @@ def room_from_json(path) -> Room:
                                          float(d.get("yaw", 0.0)), _vec(d, "size", 3, where), name=str(d.get("name", "")),
                                          extra=dict(d.get("extra", {}))))
     return room
+
+
+#: an opening whose centre is this close to a wall (metres) stands in it; its width must run along it
+OPENING_WALL_DISTANCE = 0.5
+#: how far (degrees) an opening's width may turn away from its wall
+OPENING_WALL_ANGLE = 10.0
+
+
+def _walls_near(room: Room, position) -> tuple:
+    """``(directions (k, 2), distances (k,))`` of the room's walls within 5 cm of the nearest
+    to an opening at ``position`` (corners have two), nearest first."""
+    seg = room.wall_segments()
+    a, d = seg[:, 0], seg[:, 1] - seg[:, 0]
+    length = np.linalg.norm(d, axis=1)
+    c = np.asarray(position, dtype=np.float64)[[0, 2]]
+    t = np.clip(((c - a) * d).sum(axis=1) / np.maximum(length**2, 1e-12), 0.0, 1.0)
+    dist = np.linalg.norm(a + t[:, None] * d - c, axis=1)
+    order = np.argsort(dist, kind="stable")
+    order = order[dist[order] <= dist[order[0]] + 0.05]
+    return d[order] / np.maximum(length[order, None], 1e-12), dist[order]
+
+
+def wall_yaw(room: Room, position) -> float:
+    """Yaw (radians) of an opening at ``position`` that runs along its nearest wall, its front
+    (local +z) into the room: the floor polygon is counter-clockwise in (x, z), so the
+    interior is left of each wall, and local x along the wall ``(dx, dz)`` is ``atan2(-dz, dx)``."""
+    dirs, _ = _walls_near(room, position)
+    return float(np.arctan2(-dirs[0, 1], dirs[0, 0]))
+
+
+def wall_misalignment(room: Room, position, yaw: float):
+    """Degrees by which an opening's width (local x, ``(cos yaw, -sin yaw)``) turns away from
+    the wall it stands in, or None when it runs along one (within :data:`OPENING_WALL_ANGLE`)
+    or stands farther than :data:`OPENING_WALL_DISTANCE` from every wall (corpus rooms have
+    such windows: nothing to check it against)."""
+    dirs, dist = _walls_near(room, position)
+    if dist[0] > OPENING_WALL_DISTANCE:
+        return None
+    u = np.array([np.cos(yaw), -np.sin(yaw)])
+    off = np.degrees(np.arccos(np.clip(np.abs(dirs @ u), 0.0, 1.0))).min()
+    return None if off <= OPENING_WALL_ANGLE else float(off)
 
 
 def _jsonable(v):

@@ -8,8 +8,9 @@ An item is given as one of
   its pose (:meth:`index.store.AssetIndex.posed_query_asset`) and finds its
   similar known models;
 - a box ``"LABEL"`` or ``"LABEL:WxHxD"`` (``"nightstand:0.45x0.55x0.4"``,
-  metres): a class with no mesh, sized by the priors' typical size of that
-  class when no size is given.
+  metres): a class with no mesh; without a size, sized by the priors' typical
+  size of its class, else by the median real size of the index's models with
+  its label (:func:`_typical_size`; ``Item.extra["size_from"]`` says which).
 
 Its **class key** in the priors (what templates and wall priors are looked up
 by) is found in this order, and :attr:`Item.key_source` says which step gave it:
@@ -192,6 +193,29 @@ def _class_key(item: Item, priors, index, cutoff: float, k: int, matches=None):
     return f"cat:{item.label}", "none", ""
 
 
+def _typical_size(item: Item, priors, index, cutoff: float, k: int):
+    """``(size (3,) or None, where it came from)`` of a box given without a size.
+
+    The priors' typical size (median in the corpus) of the class the item
+    resolves to, the index's labels included (a ``chair`` under priors learned
+    per model is ``model:eTeks#chair``, sized as that model stands in the homes):
+    ``"priors:<key>"``; else the per-axis median real size of the indexed models
+    with the item's label (a ``plant`` the priors never saw):
+    ``"index:<n> models labelled <label>"`` (the label as given, else as the
+    index's name rules read it: ``potted plant`` is a ``plant``); else ``(None, "")``.
+    """
+    key, _, _ = _class_key(item, priors, index, cutoff, k)
+    typical = priors.typical_size(key) if key in set(priors.classes_) else None
+    if typical is not None:
+        return np.asarray(typical, dtype=np.float64), f"priors:{key}"
+    if index is not None and item.label and item.label != "other":
+        for label in dict.fromkeys((item.label, label_from_name(item.label))):  # "potted plant" reads as "plant"
+            sizes = index.label_sizes(label) if label != "other" else np.zeros((0, 3))
+            if len(sizes):
+                return np.median(sizes, axis=0), f"index:{len(sizes)} models labelled {label}"
+    return None, ""
+
+
 def _like_similar(item: Item, index, matches, cutoff: float, votes: int = MOUNT_VOTES) -> None:
     """What a mesh file borrows from its most similar indexed models besides a class (in place):
 
@@ -317,13 +341,12 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
             if height > 0:
                 item.elevation, item.extra["elevation_from"] = height, how
             if size is None:
-                key, _, _ = _class_key(item, priors, None, cutoff, k)
-                typical = priors.typical_size(key) if key in set(priors.classes_) else None
-                if typical is None:
-                    hint = " (is it an asset id? pass --index)" if index is None else ""
+                size, item.extra["size_from"] = _typical_size(item, priors, index, cutoff, k)
+                if size is None:
+                    hint = (" (is it an asset id? pass --index)" if index is None
+                            else f" (the index has no model labelled {label!r} either)")
                     raise SynthesisError(f"item {spec!r}: not an indexed asset, not a file, and the priors know no "
                                          f"typical size of {label!r}; give one as {label}:WxHxD in metres{hint}")
-                size = np.asarray(typical, dtype=np.float64)
             item.size = size
         # a file's similar models, found once: they lend a class and maybe a label and a mounting height
         matches = (index.similar(_trimesh(item.mesh), k=k, space=DONOR_SPACE) if len(index) else []) if from_file else None

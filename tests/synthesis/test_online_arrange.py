@@ -1130,3 +1130,68 @@ def test_the_passage_is_kept_only_where_the_floor_can_spare_it(priors, monkeypat
     asked.clear()
     arr.arrange(_room(((0, 0), (3, 0), (3, 2.5), (0, 2.5))), ["bed", "desk", "sofa:2.0x0.9x0.9"], seed=0)  # half the floor
     assert asked and set(asked) == {0.0}
+
+
+def test_a_box_without_a_size_takes_the_priors_class_size_else_the_index_models(tmp_path):
+    import trimesh
+
+    from index import AssetIndex
+    from index.importer import import_paths
+    from synthesis.online.items import resolve_items
+
+    lib = tmp_path / "lib"
+    lib.mkdir()
+    trimesh.creation.box(extents=[0.5, 0.9, 0.5]).export(lib / "chair.obj")
+    for k, (w, h, d) in enumerate([(0.6, 0.6, 0.1), (1.0, 0.5, 0.12), (0.8, 0.7, 0.08)]):  # a class no priors know
+        trimesh.creation.box(extents=[w, h, d]).export(lib / f"radiator{k}.obj")
+    idx = AssetIndex.open(tmp_path / "idx")
+    import_paths([lib], index=idx, up="y", front="z", unit="m", log=lambda *a: None)
+    rooms = _rooms(12)
+    for room in rooms:  # the homes use the indexed chair, by id
+        for o in room.objects:
+            o.asset_key = "lib#chair" if o.category == "chair" else o.asset_key
+    by_model = LayoutPriors(by="model", seed=0).fit(rooms, corpus="synthetic")
+    assert "model:lib#chair" in by_model.classes_ and "cat:chair" not in by_model.classes_
+    # priors learned per model know "chair" only through the index's label of their model
+    chair = resolve_items(["chair"], by_model, idx, proxy="box")[0]
+    assert chair.key == "model:lib#chair" and chair.extra["size_from"] == "priors:model:lib#chair"
+    np.testing.assert_allclose(chair.size, by_model.typical_size("model:lib#chair"))
+    with pytest.raises(SynthesisError, match="pass --index"):  # without the index there is no way to tell
+        resolve_items(["chair"], by_model, None, proxy="box")
+    # a class the priors never saw: the median size of the index's models of that label (the name rules read it too)
+    for spec in ("radiator", "Radiators"):
+        rad = resolve_items([spec], by_model, idx, proxy="box")[0]
+        assert rad.extra["size_from"] == "index:3 models labelled radiator"
+        np.testing.assert_allclose(rad.size, [0.8, 0.6, 0.1], atol=1e-6)
+    with pytest.raises(SynthesisError, match="the index has no model labelled 'unicorn' either"):
+        resolve_items(["unicorn"], by_model, idx, proxy="box")
+    # a given size is the caller's
+    assert "size_from" not in resolve_items(["radiator:0.5x0.5x0.1"], by_model, idx, proxy="box")[0].extra
+
+
+def test_room_json_openings_run_along_their_walls(tmp_path):
+    path = tmp_path / "r.json"
+    room = {"format": "furnish-room", "floor": [[0, 0], [5, 0], [5, 4], [0, 4]],
+            "doors": [{"position": [1.0, 0, 0], "size": [0.9, 2.1, 0.1]}],
+            "windows": [{"position": [5, 0.9, 2.0], "size": [1.4, 1.2, 0.1]}]}
+    path.write_text(json.dumps(room))
+    got = room_from_json(path)
+    # no yaw: the wall's, facing into the room
+    for o, inward in ((got.doors[0], [0, 1]), (got.windows[0], [-1, 0])):
+        np.testing.assert_allclose([np.sin(o.yaw), np.cos(o.yaw)], inward, atol=1e-9)
+    # a yaw along the wall is taken as given, either way round
+    room["windows"][0]["yaw"] = np.pi / 2
+    assert room_from_json(path.write_text(json.dumps(room)) and path).windows[0].yaw == pytest.approx(np.pi / 2)
+    # degrees are refused, with the radians meant
+    room["windows"][0]["yaw"] = 90
+    path.write_text(json.dumps(room))
+    with pytest.raises(SynthesisError, match=r"windows\[0\]: yaw 90 \(radians\) turns it 27 degrees off.*is 1.5708"):
+        room_from_json(path)
+    room["windows"][0]["yaw"] = "east"
+    path.write_text(json.dumps(room))
+    with pytest.raises(SynthesisError, match=r"windows\[0\]: 'yaw' must be a number"):
+        room_from_json(path)
+    # an opening far from every wall (a roof window) is left as it is
+    room["windows"][0].update(position=[2.5, 2.0, 2.0], yaw=0.7)
+    path.write_text(json.dumps(room))
+    assert room_from_json(path).windows[0].yaw == pytest.approx(0.7)
