@@ -477,7 +477,9 @@ def arrange_cmd(
     room: str = typer.Argument(..., help="A furnish-room JSON file, or a corpus room id (its furniture is ignored; see 'furnish corpus rooms')."),
     items: List[str] = typer.Argument(..., help="Furniture: indexed asset ids, mesh files, or LABEL[:WxHxD] boxes (metres)."),
     corpus: str = typer.Option("sh3d-homes", help="Corpus of a room id: sh3d-homes or ithor."),
-    priors: str = typer.Option("sh3d", help="Priors set name or folder."),
+    priors: str = typer.Option("ithor", help="Priors set name or folder: ithor (195 iTHOR/RoboTHOR rooms, by "
+                                "category: what the arrangement benchmarks measure), sh3d (the 9 Sweet Home 3D "
+                                "example homes, by model), sh3d-category, or a folder."),
     seed: int = typer.Option(0, help="Seed of every random choice (one seed, one arrangement)."),
     count: int = typer.Option(1, help="Arrangements to make, with seeds SEED, SEED+1, ...; the items are resolved "
                                       "once and each output file gets a -seed<k> suffix when COUNT > 1."),
