@@ -486,6 +486,10 @@ def arrange_cmd(
     proxy: str = typer.Option("mesh", help="Collision proxies: mesh (height bands of convex footprints) or box."),
     free_angles: bool = typer.Option(False, "--free-angles", help="Leave tables, sofas, beds... at the angles their "
                                      "templates give instead of square to their nearest wall."),
+    walled_draws: bool = typer.Option(True, "--walled-draws/--first-clean-draw", help="Draw again (at most 4 "
+                                      "draws) while a clean draw leaves a bed, desk, wardrobe... with its back off every "
+                                      "wall, keeping the clean draw with the fewest; or keep the first clean draw "
+                                      "(faster: 161 against 244 ms median on the arrangement benchmark)."),
     drop_unfit: bool = typer.Option(False, "--drop-unfit", help="When the list does not fit, leave items out (each "
                                     "named in a warning and in the JSON's 'dropped') until the rest stand clear of "
                                     "each other and inside the room, instead of placing every item and listing what "
@@ -515,7 +519,7 @@ def arrange_cmd(
 
     folder = index_path or default_index_path()
     idx = AssetIndex.open(folder) if folder.exists() else None  # boxes need no index
-    arranger = Arranger(_load_priors(priors), idx, proxy=proxy, square=not free_angles)
+    arranger = Arranger(_load_priors(priors), idx, proxy=proxy, square=not free_angles, walled_draws=walled_draws)
     resolved = arranger.resolve(items) if count > 1 else items  # once: meshes, classes and proxies serve every seed
     rows = []
     for k in range(seed, seed + count):

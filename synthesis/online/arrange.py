@@ -854,6 +854,14 @@ class Arranger:
         overlapping or one out of the room (a crowded room, an unlucky
         placement), the stage is drawn again with the seeds ``[seed, k]``
         and the cleanest draw is kept (the first clean one ends the search).
+    walled_draws : bool
+        Also draw again while the draws so far are clean but leave a
+        wall-standing object (:meth:`_adrift`: a bed, a desk, a wardrobe)
+        with its back more than :data:`STRANDED_GAP` from every wall; of the
+        clean draws the one with the fewest such objects is kept (within
+        ``restarts``). Session 18: :meth:`_to_walls` cannot move a group's
+        dominant, so a bed placed in the middle of a crowded bedroom stayed
+        there.
     repair : bool
         When even the cleanest draw leaves an overlap, move the objects
         concerned to free spots and settle again (:meth:`_repair`; the
@@ -887,7 +895,7 @@ class Arranger:
     def __init__(self, priors, index=None, proxy: str = "mesh", candidates: int = 48, iterations: int = 40,
                  settle: int = 15, cutoff: float = 0.95, restarts: int = 4, repair: bool = True, settle_extra: int = 40,
                  square: bool = True, tops: bool = True, carry: bool = True, to_walls: bool = True,
-                 surfaces: bool = True):
+                 surfaces: bool = True, walled_draws: bool = True):
         self.priors = priors
         self.index = index
         self.proxy = proxy
@@ -903,6 +911,7 @@ class Arranger:
         self.carry = carry
         self.to_walls = to_walls
         self.surfaces = surfaces
+        self.walled_draws = walled_draws
 
     def resolve(self, specs) -> list:
         """Items from specs (asset ids, mesh files, ``LABEL[:WxHxD]``); :class:`Item` objects pass through."""
@@ -1091,6 +1100,18 @@ class Arranger:
             pos, yaw, rep = _settled(room, setup, got, pos, yaw, walls_hold=True)  # not back through a wall
         return best[1:]  # the least bad state on the way (the draw itself when every move made it worse)
 
+    def _adrift(self, room: Room, setup: dict, got: dict) -> int:
+        """How many floor objects of wall-standing classes (wall prior's ``against_wall`` share at least
+        :data:`AGAINST_WALL`) a draw leaves with the middle of their back more than :data:`STRANDED_GAP`
+        from every wall."""
+        on = dict(got["supports"])
+        idx = [i for i, k in enumerate(setup["keys"]) if i not in on and setup["mount"][i] <= 0.0 and not setup["hung"][i]
+               and float((self.priors.wall_prior(k) or {}).get("against_wall", 0.0)) >= AGAINST_WALL]
+        if not idx:
+            return 0
+        gaps = back_gaps(got["pos"][idx][:, [0, 2]], got["yaw"][idx], setup["sizes"][idx, 2], room.floor)
+        return int((gaps > STRANDED_GAP).sum())
+
     def _to_walls(self, room: Room, setup: dict, got: dict, pos, yaw, rep) -> tuple:
         """Move wall-standing objects that solving left in the room back to a wall, where there is room.
 
@@ -1216,9 +1237,10 @@ class Arranger:
             got["attempt"] = k
             bad = got["rep"].max_overlap + got["rep"].max_outside
             got["bad"] = bad if (got["rep"].overlaps or got["rep"].max_outside > CLEAN_TOL) else 0.0
-            if best is None or got["bad"] < best["bad"]:
+            got["adrift"] = self._adrift(room, setup, got) if self.walled_draws else 0
+            if best is None or (got["bad"], got["adrift"]) < (best["bad"], best["adrift"]):
                 best = got
-            if best["bad"] == 0.0:
+            if best["bad"] == 0.0 and best["adrift"] == 0:
                 break
         pos, yaw, rep, layouts, on, group_of = (best[k] for k in ("pos", "yaw", "rep", "layouts", "on", "group_of"))
         moved = []

@@ -1195,3 +1195,49 @@ def test_room_json_openings_run_along_their_walls(tmp_path):
     room["windows"][0].update(position=[2.5, 2.0, 2.0], yaw=0.7)
     path.write_text(json.dumps(room))
     assert room_from_json(path).windows[0].yaw == pytest.approx(0.7)
+
+
+def test_draws_that_leave_a_wall_standing_object_adrift_count_against_them(priors):
+    from synthesis.online.arrange import STRANDED_GAP
+
+    arr = Arranger(priors)
+    room = _room()
+    items = arr.resolve(["bed", "plant"])
+    setup = arr._setup(room, items)
+    assert float(priors.wall_prior(items[0].key)["against_wall"]) >= 0.5  # beds stand against a wall in these rooms
+    against = {"pos": np.array([[2.5, 0.0, 1.0 + 0.01], [1.0, 0.0, 3.0]]), "yaw": np.zeros(2), "supports": []}
+    assert arr._adrift(room, setup, against) == 0  # its back (z = 0.01) on the wall z = 0; the plant is no wall-stander
+    middle = {"pos": np.array([[2.5, 0.0, 1.0 + STRANDED_GAP + 0.2], [1.0, 0.0, 3.0]]), "yaw": np.zeros(2), "supports": []}
+    assert arr._adrift(room, setup, middle) == 1
+    turned = {"pos": against["pos"], "yaw": np.array([np.pi, 0.0]), "supports": []}  # its back to the room's middle
+    assert arr._adrift(room, setup, turned) == 1
+
+
+def test_walled_draws_bring_beds_back_to_the_walls():
+    from synthesis.online.arrange import STRANDED_GAP
+    from synthesis.online.placement import back_gaps
+
+    rooms = _rooms()
+    for k, r in enumerate(rooms):
+        if r.id.startswith("synthetic/bed") and k % 3 == 0:  # a third of the beds stand 1.2 m out, their nightstands too
+            for o in r.objects:
+                if o.category in ("bed", "nightstand"):
+                    o.position = o.position + np.array([0.0, 0.0, 1.2])
+    pr = LayoutPriors(seed=0).fit(rooms, corpus="synthetic")
+    assert 0.5 <= pr.wall_prior("cat:bed")["against_wall"] < 1.0  # still a class that stands against a wall
+
+    def stranded(arr):
+        return float(back_gaps(arr.positions[:1, [0, 2]], arr.yaws[:1], arr.items[0].size[2], arr.room.floor)[0]) > STRANDED_GAP
+
+    got = {}
+    for walled in (False, True):
+        arr = Arranger(pr, walled_draws=walled)
+        items = arr.resolve(["bed", "nightstand", "nightstand", "plant"])
+        res = [arr.arrange(_room(), items, seed=s) for s in range(12)]
+        assert all(not r.report.overlaps for r in res)
+        got[walled] = [stranded(r) for r in res]
+        if not walled:
+            assert all(r.attempts == 1 for r in res)  # the first clean draw is kept
+    # measured: 11 of 12 beds off the wall with the first clean draw, 5 of 12 with the walled draws
+    assert sum(got[True]) < sum(got[False]) - 3
+    assert all(a or not b for a, b in zip(got[False], got[True]))  # no bed that stood at a wall is taken from it
