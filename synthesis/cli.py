@@ -489,7 +489,7 @@ def arrange_cmd(
     walled_draws: bool = typer.Option(True, "--walled-draws/--first-clean-draw", help="Draw again (at most 4 "
                                       "draws) while a clean draw leaves a bed, desk, wardrobe... with its back off every "
                                       "wall, keeping the clean draw with the fewest; or keep the first clean draw "
-                                      "(faster: 161 against 244 ms median on the arrangement benchmark)."),
+                                      "(faster on long lists; see the README's Arrangement table)."),
     drop_unfit: bool = typer.Option(False, "--drop-unfit", help="When the list does not fit, leave items out (each "
                                     "named in a warning and in the JSON's 'dropped') until the rest stand clear of "
                                     "each other and inside the room, instead of placing every item and listing what "

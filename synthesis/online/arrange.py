@@ -1103,7 +1103,8 @@ class Arranger:
     def _adrift(self, room: Room, setup: dict, got: dict) -> int:
         """How many floor objects of wall-standing classes (wall prior's ``against_wall`` share at least
         :data:`AGAINST_WALL`) a draw leaves with the middle of their back more than :data:`STRANDED_GAP`
-        from every wall."""
+        from every wall. A class without a wall prior is not counted (placement puts it at a wall, but
+        nothing says it belongs there; the arrangement benchmark's "adrift" counts the same objects)."""
         on = dict(got["supports"])
         idx = [i for i, k in enumerate(setup["keys"]) if i not in on and setup["mount"][i] <= 0.0 and not setup["hung"][i]
                and float((self.priors.wall_prior(k) or {}).get("against_wall", 0.0)) >= AGAINST_WALL]

@@ -1181,7 +1181,8 @@ def test_room_json_openings_run_along_their_walls(tmp_path):
         np.testing.assert_allclose([np.sin(o.yaw), np.cos(o.yaw)], inward, atol=1e-9)
     # a yaw along the wall is taken as given, either way round
     room["windows"][0]["yaw"] = np.pi / 2
-    assert room_from_json(path.write_text(json.dumps(room)) and path).windows[0].yaw == pytest.approx(np.pi / 2)
+    path.write_text(json.dumps(room))
+    assert room_from_json(path).windows[0].yaw == pytest.approx(np.pi / 2)
     # degrees are refused, with the radians meant
     room["windows"][0]["yaw"] = 90
     path.write_text(json.dumps(room))
