@@ -1214,17 +1214,27 @@ def test_draws_that_leave_a_wall_standing_object_adrift_count_against_them(prior
     assert arr._adrift(room, setup, turned) == 1
 
 
-def test_walled_draws_bring_beds_back_to_the_walls():
-    from synthesis.online.arrange import STRANDED_GAP
-    from synthesis.online.placement import back_gaps
-
+def _priors_with_beds_out():
+    """The synthetic priors, with a third of the beds (and their nightstands) 1.2 m out from the wall."""
     rooms = _rooms()
     for k, r in enumerate(rooms):
-        if r.id.startswith("synthetic/bed") and k % 3 == 0:  # a third of the beds stand 1.2 m out, their nightstands too
+        if r.id.startswith("synthetic/bed") and k % 3 == 0:
             for o in r.objects:
                 if o.category in ("bed", "nightstand"):
                     o.position = o.position + np.array([0.0, 0.0, 1.2])
-    pr = LayoutPriors(seed=0).fit(rooms, corpus="synthetic")
+    return LayoutPriors(seed=0).fit(rooms, corpus="synthetic")
+
+
+@pytest.fixture(scope="module")
+def beds_out():
+    return _priors_with_beds_out()
+
+
+def test_walled_draws_bring_beds_back_to_the_walls(beds_out):
+    from synthesis.online.arrange import STRANDED_GAP
+    from synthesis.online.placement import back_gaps
+
+    pr = beds_out
     assert 0.5 <= pr.wall_prior("cat:bed")["against_wall"] < 1.0  # still a class that stands against a wall
 
     def stranded(arr):
@@ -1242,3 +1252,21 @@ def test_walled_draws_bring_beds_back_to_the_walls():
     # measured: 11 of 12 beds off the wall with the first clean draw, 5 of 12 with the walled draws
     assert sum(got[True]) < sum(got[False]) - 3
     assert all(a or not b for a, b in zip(got[False], got[True]))  # no bed that stood at a wall is taken from it
+
+
+def test_cli_arrange_walled_or_first_clean_draw(beds_out, tmp_path):
+    pdir = beds_out.save(tmp_path / "priors")
+    room = tmp_path / "room.json"
+    room.write_text(json.dumps({"format": "furnish-room", "id": "mine", "floor": [[0, 0], [5, 0], [5, 4.5], [0, 4.5]],
+                                "doors": [{"position": [2.5, 0, 0], "size": [0.9, 2.0, 0.1]}]}))
+    items = ["bed", "nightstand", "nightstand", "plant"]
+    base = ["arrange", str(room), *items, "--priors", str(pdir), "--index", str(tmp_path / "noindex"), "--seed", "1"]
+    got = {}
+    for flag in ("--walled-draws", "--first-clean-draw"):
+        res = CliRunner().invoke(app, base + [flag, "--out", str(tmp_path / f"{flag}.json")])
+        assert res.exit_code == 0, res.output
+        got[flag] = json.loads((tmp_path / f"{flag}.json").read_text())["arrangement"]
+        api = Arranger(beds_out, walled_draws=flag == "--walled-draws").arrange(room_from_json(room), items, seed=1)
+        np.testing.assert_allclose([o["position"] for o in got[flag]["objects"]], api.positions, atol=1e-3)
+        assert got[flag]["attempts"] == api.attempts
+    assert got["--first-clean-draw"]["attempts"] == 1 and got["--walled-draws"]["attempts"] > 1  # seed 1 draws again
