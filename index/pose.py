@@ -224,7 +224,7 @@ def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exc
     if keep_t.any():
         t_sq = turned_norms(index, turned)
         t, t_sq = (turned, t_sq) if keep_t.all() else (turned[keep_t], t_sq[keep_t])
-        d_wrong = np.sqrt(np.maximum((descs**2).sum(1)[:, None] + t_sq[None, :] - 2.0 * descs @ t.T, 0.0))
+        d_wrong = _distances(descs, t, b_sq=t_sq)
         if cell_weight:
             t_cells = turned_cells(index, turned)
             t_cells = t_cells if keep_t.all() else t_cells[keep_t]
@@ -391,10 +391,12 @@ def turned_norms(index, vectors) -> np.ndarray:
     return (np.asarray(vectors, dtype=np.float64) ** 2).sum(1)
 
 
-def _distances(a, b) -> np.ndarray:
-    """Euclidean distances ``(len(a), len(b))`` between the rows of two small arrays."""
+def _distances(a, b, b_sq=None) -> np.ndarray:
+    """Euclidean distances ``(len(a), len(b))`` between the rows of two arrays; ``b_sq``: the squared
+    norms of ``b``'s rows when the caller keeps them (the wrong-pose library's, :func:`turned_norms`)."""
     a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
-    return np.sqrt(np.maximum((a**2).sum(1)[:, None] + (b**2).sum(1)[None, :] - 2.0 * a @ b.T, 0.0))
+    b_sq = (b**2).sum(1) if b_sq is None else b_sq
+    return np.sqrt(np.maximum((a**2).sum(1)[:, None] + b_sq[None, :] - 2.0 * a @ b.T, 0.0))
 
 
 def model_cells(index, rows) -> np.ndarray:
