@@ -193,18 +193,19 @@ def _class_key(item: Item, priors, index, cutoff: float, k: int, matches=None):
     return f"cat:{item.label}", "none", ""
 
 
-def _typical_size(item: Item, priors, index, cutoff: float, k: int):
+def _typical_size(item: Item, priors, index):
     """``(size (3,) or None, where it came from)`` of a box given without a size.
 
     The priors' typical size (median in the corpus) of the class the item
-    resolves to, the index's labels included (a ``chair`` under priors learned
-    per model is ``model:eTeks#chair``, sized as that model stands in the homes):
+    resolves to (``item.key``, from :func:`_class_key` with the index's labels:
+    a ``chair`` under priors learned per model is ``model:eTeks#chair``, sized
+    as that model stands in the homes):
     ``"priors:<key>"``; else the per-axis median real size of the indexed models
     with the item's label (a ``plant`` the priors never saw):
     ``"index:<n> models labelled <label>"`` (the label as given, else as the
     index's name rules read it: ``potted plant`` is a ``plant``); else ``(None, "")``.
     """
-    key, _, _ = _class_key(item, priors, index, cutoff, k)
+    key = item.key
     typical = priors.typical_size(key) if key in set(priors.classes_) else None
     if typical is not None:
         return np.asarray(typical, dtype=np.float64), f"priors:{key}"
@@ -313,7 +314,7 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
     out = []
     for spec in specs:
         spec = str(spec)
-        from_file = False
+        from_file, sizeless = False, False
         indexed = index is not None and spec in index  # the catalogue says where it stands
         if indexed:
             asset = index.get(spec)
@@ -340,17 +341,19 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
             height, how = elevation_from_name(label)  # "wall cabinet:0.6x0.7x0.35" hangs as a file of that name would
             if height > 0:
                 item.elevation, item.extra["elevation_from"] = height, how
-            if size is None:
-                size, item.extra["size_from"] = _typical_size(item, priors, index, cutoff, k)
-                if size is None:
-                    hint = (" (is it an asset id? pass --index)" if index is None
-                            else f" (the index has no model labelled {label!r} either)")
-                    raise SynthesisError(f"item {spec!r}: not an indexed asset, not a file, and the priors know no "
-                                         f"typical size of {label!r}; give one as {label}:WxHxD in metres{hint}")
-            item.size = size
+            if size is not None:
+                item.size = size
+            sizeless = size is None
         # a file's similar models, found once: they lend a class and maybe a label and a mounting height
         matches = (index.similar(_trimesh(item.mesh), k=k, space=DONOR_SPACE) if len(index) else []) if from_file else None
         item.key, item.key_source, item.donor = _class_key(item, priors, index, cutoff, k, matches=matches)
+        if sizeless:  # a box given without a size: its class's (the key needs no size: a box has no donor)
+            item.size, item.extra["size_from"] = _typical_size(item, priors, index)
+            if item.size is None:
+                hint = (" (is it an asset id? pass --index)" if index is None
+                        else f" (the index has no model labelled {label!r} either)")
+                raise SynthesisError(f"item {spec!r}: not an indexed asset, not a file, and the priors know no "
+                                     f"typical size of {label!r}; give one as {label}:WxHxD in metres{hint}")
         if from_file:
             _like_similar(item, index, matches, cutoff)
             if item.key_source == "none":  # no class the priors know: name it by the label it borrowed
