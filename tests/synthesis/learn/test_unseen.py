@@ -95,7 +95,9 @@ def test_real_unseen_bedside_table_borrows_the_lamp_template(tmp_path):
     rep = idx.add([cat[i] for i in ids])
     assert not rep.failed
     new = "Blend Swap CC-BY#bedsideTable"
-    got = unseen_template(priors, idx, new, "eTeks#workLamp", k=3, cutoff=0.5)
+    # the other bedside tables score 0.95-1.0 against it, the chair about 0.5 (on 21 pairs of 7 models the
+    # calibrated score moves in steps of 0.05, so a cut-off at 0.5 left the chair in or out by rounding)
+    got = unseen_template(priors, idx, new, "eTeks#workLamp", k=3, cutoff=0.7)
     assert got.source in ("donors", "category") and len(got.merged.samples) == len(own.samples)
     assert "eTeks#bedsideTable" in got.merged.donor_ids[0]
     # rescaled to the new table's size: same offsets in units of each model's size
