@@ -475,7 +475,8 @@ def priors_pairs(
 @app.command("arrange")
 def arrange_cmd(
     room: str = typer.Argument(..., help="A furnish-room JSON file, or a corpus room id (its furniture is ignored; see 'furnish corpus rooms')."),
-    items: List[str] = typer.Argument(..., help="Furniture: indexed asset ids, mesh files, or LABEL[:WxHxD] boxes (metres)."),
+    items: Optional[List[str]] = typer.Argument(None, help="Furniture: indexed asset ids, mesh files, or LABEL[:WxHxD] boxes "
+                                                "(metres)."),
     corpus: str = typer.Option("sh3d-homes", help="Corpus of a room id: sh3d-homes or ithor."),
     priors: str = typer.Option("ithor", help="Priors set name or folder: ithor (195 iTHOR/RoboTHOR rooms, by "
                                 "category: what the arrangement benchmarks measure), sh3d (the 9 Sweet Home 3D "
@@ -494,6 +495,9 @@ def arrange_cmd(
                                     "named in a warning and in the JSON's 'dropped') until the rest stand clear of "
                                     "each other and inside the room, instead of placing every item and listing what "
                                     "overlaps."),
+    keep: bool = typer.Option(False, "--keep", help="Keep the furniture the room already holds (a room file's "
+                              "'objects', an earlier arrangement's output, a corpus room's own) exactly where it stands, "
+                              "and arrange ITEMS around it and in relation to it."),
     output: Path = typer.Option(Path("out/arranged.json"), "--out", "-o", help="JSON of the arranged room."),
     image: Optional[Path] = typer.Option(None, help="Also write a top-down PNG."),
     glb: Optional[Path] = typer.Option(None, help="Also write a binary glTF scene."),
@@ -517,14 +521,26 @@ def arrange_cmd(
         except KeyError as exc:
             raise typer.BadParameter(str(exc.args[0]), param_hint="ROOM") from None
 
+    items = list(items or [])
+    if not items and not (keep and target.objects):
+        raise typer.BadParameter("expected at least one item to arrange" + (
+            f" (--keep: room {room!r} holds no furniture to keep)" if keep else ""), param_hint="ITEMS")
     folder = index_path or default_index_path()
     idx = AssetIndex.open(folder) if folder.exists() else None  # boxes need no index
     arranger = Arranger(_load_priors(priors), idx, proxy=proxy, square=not free_angles, walled_draws=walled_draws)
+    fixed = {}
+    if keep:  # the room's own furniture first, where it stands; the new items after it
+        from .online.keep import kept_items
+
+        kept, poses = kept_items(target, arranger)
+        fixed = dict(enumerate(poses))
+        items = kept + (arranger.resolve(items) if items else [])
+        err.print(f"keeping {len(kept)} objects where they stand (items 0-{len(kept) - 1})")
     resolved = arranger.resolve(items) if count > 1 else items  # once: meshes, classes and proxies serve every seed
     rows = []
     for k in range(seed, seed + count):
         paths = [p if p is None or count == 1 else p.with_name(f"{p.stem}-seed{k}{p.suffix}") for p in (output, image, glb)]
-        result = arranger.arrange(target, resolved, seed=k, drop_unfit=drop_unfit)
+        result = arranger.arrange(target, resolved, seed=k, drop_unfit=drop_unfit, fixed=fixed)
         summary = _write_arrangement(result, target, k, *paths, detail=count == 1)
         rows.append((k, paths[0], result, summary["solver"]))
     if count > 1:
@@ -550,7 +566,7 @@ def _write_arrangement(result, target, seed: int, output: Path, image, glb, deta
     if detail:
         table = Table("item", "class key", "from", "group", "x", "z", "up", "yaw°")  # up: bottom above the floor (m)
         for o in summary["objects"]:
-            table.add_row(o["item"], o["key"], o["key_source"] + (f" ({o['donor']})" if o["donor"] else ""),
+            table.add_row(o["item"] + (" (kept)" if o.get("fixed") else ""), o["key"], o["key_source"] + (f" ({o['donor']})" if o["donor"] else ""),
                           f"{o['group']}{'*' if o['dominant'] else ''}", f"{o['position'][0]:.2f}", f"{o['position'][2]:.2f}",
                           f"{o['position'][1] - float(result.room.floor_y):.2f}", f"{np.degrees(o['yaw']):.0f}")
         out.print(table)

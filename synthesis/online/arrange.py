@@ -25,6 +25,15 @@ window's clearance pushed off the wall is moved along the walls by the repair
 (:func:`off_wall`; what stays off is listed in ``Arrangement.problems``).
 Ceiling lights hang from the ceiling instead (:func:`_mount_height`).
 
+Items may be **fixed** (``Arranger.arrange(..., fixed={index: (position,
+yaw)})``, ``furnish arrange --keep``): a sofa the user has already placed, a
+built-in kitchen counter. A fixed item stands exactly where it is given and
+never moves; the others are arranged around it and in relation to it (a
+group with a fixed member is laid out around that member, and the solver's
+templates pull only the free partner); what the fixed items do among
+themselves (an overlap, a piece out of the room) is theirs, said in
+``Arrangement.warnings``, not a problem of the arrangement.
+
 Every random choice comes from ``numpy.random.default_rng(seed)``: one seed,
 one arrangement.
 """
@@ -105,6 +114,85 @@ CROWDED_SHARE = 0.6
 CEILING_LABELS = ("ceiling light", "ceiling lamp", "ceiling fan")
 #: metres between a wall and the back of an object hung on it
 WALL_GAP = 0.002
+#: metres: a fixed item whose bottom is this close to a fixed item's top, over it, stands on it
+FIXED_ON_TOL = 0.03
+#: metres outside the floor a fixed item's footprint may lie (in a wall: an iTHOR mirror) before it is refused
+FIXED_REACH = 0.5
+
+
+def fixed_poses(fixed, items, room) -> tuple:
+    """Check the ``fixed`` argument of :meth:`Arranger.arrange` and return it as arrays.
+
+    Parameters
+    ----------
+    fixed : dict or None
+        ``{item index: (position (3,), yaw)}``: world position of the
+        footprint centre with y at the bottom (as ``PlacedObject.position``),
+        yaw in radians.
+    items : list of Item
+    room : Room
+
+    Returns
+    -------
+    mask : (n,) bool
+    positions : (n, 3) float
+        The fixed items' positions (zeros elsewhere).
+    yaws : (n,) float
+
+    Raises
+    ------
+    SynthesisError
+        An index that is not an item's, a position that is not 3 finite
+        numbers, a yaw that is not a finite number, or a footprint more than
+        :data:`FIXED_REACH` outside the room's floor (naming the item and
+        what was found; one partly out or in a wall, a mirror whose centre is
+        in its wall, is kept and said in ``Arrangement.warnings``).
+    """
+    n = len(items)
+    mask, pos, yaw = np.zeros(n, dtype=bool), np.zeros((n, 3)), np.zeros(n)
+    if not fixed:
+        return mask, pos, yaw
+    import shapely
+
+    floor = shapely.Polygon(np.asarray(room.floor, dtype=np.float64))
+    for k, pose in dict(fixed).items():
+        if isinstance(k, (bool, np.bool_)) or not isinstance(k, (int, np.integer)) or not 0 <= int(k) < n:
+            raise SynthesisError(f"fixed: expected item indices 0 to {n - 1}, found {k!r}")
+        k = int(k)
+        what = f"fixed[{k}] (item {k}, {items[k].name or items[k].spec})"
+        try:
+            p, y = pose
+            p = np.asarray(p, dtype=np.float64).reshape(-1)
+            y = float(y)
+        except (TypeError, ValueError):
+            raise SynthesisError(f"{what}: expected (position [x, y, z], yaw in radians), found {pose!r}") from None
+        if p.shape != (3,) or not np.isfinite(p).all() or not np.isfinite(y):
+            raise SynthesisError(f"{what}: expected a position of 3 finite numbers and a finite yaw, found {pose!r}")
+        off = floor.distance(shapely.Polygon(box_corners(p, y, items[k].size)))
+        if off > FIXED_REACH:
+            raise SynthesisError(f"{what}: its footprint (centre x {p[0]:g}, z {p[2]:g}) lies {off:.2f} m outside the "
+                                 f"floor of room {room.id!r} (expected at most {FIXED_REACH} m: in the room or its walls)")
+        mask[k], pos[k], yaw[k] = True, p, wrap_angle(y)
+    return mask, pos, yaw
+
+
+def fixed_supports(mask, positions, yaws, sizes) -> list:
+    """``[(i, j)]``: fixed item i standing on fixed item j as given (i's bottom within :data:`FIXED_ON_TOL`
+    of j's top, or below it, and above j's bottom; i's centre over j's footprint): a TV kept on its stand."""
+    out = []
+    idx = np.flatnonzero(mask)
+    for i in idx:
+        for j in idx:
+            if i == j:
+                continue
+            top = positions[j, 1] + sizes[j, 1]
+            if not (positions[j, 1] + 0.5 * sizes[j, 1] < positions[i, 1] <= top + FIXED_ON_TOL):
+                continue
+            local = relative_transform(positions[j], yaws[j], positions[i], yaws[i])
+            if abs(local[0]) <= sizes[j, 0] / 2.0 and abs(local[2]) <= sizes[j, 2] / 2.0:
+                out.append((int(i), int(j)))
+                break
+    return out
 
 
 def _mount_height(item, room) -> float:
@@ -191,7 +279,7 @@ def _settled(room, setup: dict, got: dict, pos, yaw, walls_hold: bool = False) -
     settling; ``solve``)."""
     return solve(pos, yaw, setup["proxies"], room.floor, setup["obstacles"], got["templates"], (), iterations=0, settle=0,
                  heights=got["heights"], floor_y=room.floor_y, supports=got["supports"], sizes=setup["sizes"],
-                 bases=setup["bases"], walls_hold=walls_hold)
+                 bases=setup["bases"], walls_hold=walls_hold, fixed=setup["fixed"])
 
 
 def off_wall(positions, yaws, sizes, hung, floor) -> np.ndarray:
@@ -636,7 +724,7 @@ class Arrangement:
                  "position": [round(float(x), 4) for x in o.position], "yaw": round(float(o.yaw), 4),
                  "size": [round(float(x), 4) for x in o.size], "pose": it.extra.get("pose"),
                  "elevation": round(float(it.elevation), 4), "elevation_from": it.extra.get("elevation_from"),
-                 "size_from": it.extra.get("size_from"),
+                 "size_from": it.extra.get("size_from"), "fixed": bool(o.extra.get("fixed", False)),
                  "borrowed": it.extra.get("borrowed")}
                 for it, o in zip(self.items, self.room.objects)
             ],
@@ -686,10 +774,11 @@ def _least_needed(arr) -> int:
     ``arr.trouble``, the one in the most problems (each overlapping pair it is in, and standing out of
     the room), then one that is not the dominant of a group with other members, then the smallest
     footprint, then the later in the list."""
-    involved = {int(k): int(arr.outside[k] > CLEAN_TOL) for k in arr.trouble}
+    involved = {int(k): int(arr.outside[k] > CLEAN_TOL) for k in arr.trouble}  # a fixed item is never in trouble
     for i, j, _ in arr.report.overlaps:
-        involved[int(i)] = involved.get(int(i), 0) + 1
-        involved[int(j)] = involved.get(int(j), 0) + 1
+        for k in (int(i), int(j)):
+            if k in involved:
+                involved[k] += 1
     group_size = {int(m): len(g) for g in arr.groups for m in g}
     objs = arr.room.objects
 
@@ -919,12 +1008,16 @@ class Arranger:
         got = iter(resolve_items(todo, self.priors, self.index, cutoff=self.cutoff, proxy=self.proxy) if todo else [])
         return [s if isinstance(s, Item) else next(got) for s in specs]
 
-    def _setup(self, room: Room, items: list) -> dict:
+    def _setup(self, room: Room, items: list, fixed=None) -> dict:
         """What every draw shares: class keys, sizes, proxies, the template lookup (cached),
-        ``M_adj``, the openings' clearances and the mounting heights."""
+        ``M_adj``, the openings' clearances, the mounting heights and the fixed items
+        (``fixed``: :func:`fixed_poses` of :meth:`arrange`'s argument)."""
         keys = [it.key for it in items]
         sizes = np.stack([it.size for it in items])
         mount = np.array([_mount_height(it, room) for it in items])
+        pinned, pin_pos, pin_yaw = fixed_poses(fixed, items, room)
+        # a fixed item keeps the height it is given (a TV kept on its stand; attach_supported puts none on a top)
+        mount[pinned] = np.maximum(pin_pos[pinned, 1] - float(room.floor_y), 0.0)
         by_size = {i: sizes[i] for i in range(len(items))}
         adj = adjacency(keys, self.priors)
         extra, rest = {}, None
@@ -942,31 +1035,42 @@ class Arranger:
         return {"keys": keys, "sizes": sizes, "proxies": [it.proxy for it in items],
                 "look": TemplateLookup(keys, self.priors, by_size, extra), "templates": extra, "carried": set(carried),
                 "adj": adj, "rest": rest, "obstacles": obstacles_for_room(room), "mount": mount,
-                "hung": np.array([_wall_hung(it) for it in items], dtype=bool),
+                "hung": np.array([_wall_hung(it) for it in items], dtype=bool) & ~pinned,  # fixed: where given
                 "bases": np.stack([base_box(None if it.mesh is None else it.mesh[0], it.size) for it in items]),
                 "square": np.array([self.square and self.priors.stands_square(k) for k in keys], dtype=bool),
-                "passage": PASSAGE if floor_share <= ROOMY_SHARE else 0.0}
+                "passage": PASSAGE if floor_share <= ROOMY_SHARE else 0.0,
+                "fixed": pinned, "fixed_pos": pin_pos, "fixed_yaw": pin_yaw,
+                "fixed_on": fixed_supports(pinned, pin_pos, pin_yaw, sizes)}
 
     def _attempt(self, room: Room, items: list, setup: dict, rng) -> dict:
         """One draw of the whole stage (groups, placement, solver) with ``rng``."""
         t1 = time.perf_counter()
         keys, sizes, proxies, look, obstacles = (setup[k] for k in ("keys", "sizes", "proxies", "look", "obstacles"))
-        adj, on, top = attach_supported(setup["adj"], sizes, look, rng, mounted=setup["mount"] > 0, rest=setup["rest"])
+        pinned = setup["fixed"]
+        adj, on, top = attach_supported(setup["adj"], sizes, look, rng, mounted=(setup["mount"] > 0) | pinned,
+                                        rest=setup["rest"])
         # every bottom's height above the floor is known: floor 0, mounted (catalogue elevation), on a top
         heights = setup["mount"].copy()
         heights[top] = heights[on[top]] + sizes[on[top], 1]  # a lamp on its nightstand: on its top
         layouts = []
         for g in connected_groups(adj):
             floor_members = g[on[g] < 0] if (on[g] < 0).any() else g
+            given = None
+            if pinned[g].any():  # laid out around a fixed member, the others fixed where they are: the group is there
+                floor_members = g[pinned[g] & (on[g] < 0)] if (pinned[g] & (on[g] < 0)).any() else g[pinned[g]]
+                d = choose_anchor(floor_members, adj, sizes, rng)
+                given = {int(m): relative_transform(setup["fixed_pos"][d], setup["fixed_yaw"][d], setup["fixed_pos"][m],
+                                                    setup["fixed_yaw"][m]) for m in g[pinned[g]] if m != d}
+                floor_members = np.array([d])
             lay = layout_group(g, adj, keys, self.priors, rng, sizes={int(i): sizes[i] for i in g}, templates=setup["templates"],
-                               dominant=choose_anchor(floor_members, adj, sizes, rng))
+                               dominant=choose_anchor(floor_members, adj, sizes, rng), given=given)
             order = [lay.dominant] + [m.index for m in lay.members]
             rel = np.stack([np.zeros(4)] + [np.asarray(m.relative, dtype=np.float64) for m in lay.members])
             rel[:, 1] = heights[order] - heights[order[0]]  # members keep their own height, whatever py a sample says
             layouts.append((lay, np.asarray(order), rel))
         t2 = time.perf_counter()
-        # largest groups first (total footprint area)
-        layouts.sort(key=lambda x: -float(np.sum(sizes[x[1], 0] * sizes[x[1], 2])))
+        # groups with a fixed member first (they are in the room already), then the largest first (total footprint area)
+        layouts.sort(key=lambda x: (not pinned[x[1]].any(), -float(np.sum(sizes[x[1], 0] * sizes[x[1], 2]))))
         n = len(items)
         pos = np.zeros((n, 3))
         yaw = np.zeros(n)
@@ -975,8 +1079,15 @@ class Arranger:
         walls = []
         for gi, (lay, order, rel) in enumerate(layouts):
             prior = self.priors.wall_prior(keys[lay.dominant])
-            p, y, _ = place_group(order, rel, prior, proxies, sizes, room, obstacles + sights, placed, rng,
-                                  candidates=self.candidates, elevation=float(heights[lay.dominant]), passage=setup["passage"])
+            if pinned[lay.dominant]:  # around its fixed dominant; its other fixed members where they are given
+                d = lay.dominant
+                dom = np.array([[setup["fixed_pos"][d, 0], room.floor_y + heights[d], setup["fixed_pos"][d, 2]]])
+                p, y = (a[0] for a in group_poses(dom, setup["fixed_yaw"][d:d + 1], rel))
+                p[pinned[order]], y[pinned[order]] = setup["fixed_pos"][order[pinned[order]]], setup["fixed_yaw"][order[pinned[order]]]
+            else:
+                p, y, _ = place_group(order, rel, prior, proxies, sizes, room, obstacles + sights, placed, rng,
+                                      candidates=self.candidates, elevation=float(heights[lay.dominant]),
+                                      passage=setup["passage"])
             pos[order], yaw[order] = p, y
             # the view between a sofa and the support of the TV it faces stays clear of the groups placed after
             views = (sight_line(pos[q], yaw[q], sizes[q], pos[j], sizes[j]) for q in order for j in order
@@ -991,7 +1102,8 @@ class Arranger:
                           for i, w in zip(hung, on_wall)]
             group_of[order] = gi
             placed.extend((int(i), pos[i].copy(), float(yaw[i])) for i in order)
-            if (prior is None or float(prior.get("against_wall", 1.0)) >= AGAINST_WALL) and not setup["hung"][lay.dominant]:
+            if (prior is None or float(prior.get("against_wall", 1.0)) >= AGAINST_WALL) and not setup["hung"][lay.dominant] \
+                    and not pinned[lay.dominant]:
                 d = lay.dominant
                 (w,), (dist,), (heading,) = nearest_wall(pos[d:d + 1, [0, 2]], room.floor)
                 walls.append(WallConstraint(d, int(w), float(dist), float(wrap_angle(yaw[d] - heading))))
@@ -1010,7 +1122,7 @@ class Arranger:
                               iterations=self.iterations, settle=self.settle, max_extra=self.settle_extra,
                               heights=heights, floor_y=room.floor_y,
                               supports=[(int(i), int(on[i])) for i in np.flatnonzero(top)], sizes=sizes,
-                              square=setup["square"], bases=setup["bases"])
+                              square=setup["square"], bases=setup["bases"], fixed=pinned)
         t4 = time.perf_counter()
         return {"pos": pos, "yaw": yaw, "rep": rep, "layouts": layouts, "on": on, "group_of": group_of,
                 "templates": templates, "walls": walls, "supports": [(int(i), int(on[i])) for i in np.flatnonzero(top)],
@@ -1063,7 +1175,7 @@ class Arranger:
             if best is None or score < best[0]:
                 best = (score, pos.copy(), yaw.copy(), rep, list(moved))
             bad = sorted(under.get(i, i) for i in _in_trouble(rep, np.maximum(outside, hanging)))
-            todo = [i for i in bad if i not in tried]
+            todo = [i for i in bad if i not in tried and not setup["fixed"][i]]  # a fixed item stays
             if not todo or step == 2 * len(items):
                 break
             k = min(todo, key=lambda i: area[i])
@@ -1079,7 +1191,8 @@ class Arranger:
                 cxz, cyaw, _ = flush_to_wall(cxz, np.full(len(cxz), sizes[k, 2]), room.floor)
             members, others, boxes, all_pos, all_yaw = _carried_moves(pos, yaw, sizes, k, got["supports"], cxz, cyaw)
             # smaller floor objects may be displaced (each is repaired in its turn, again if it was already)
-            movable = np.array([under.get(o, o) == o and area[o] < DISPLACE_SHARE * area[k] for o in others], dtype=bool)
+            movable = np.array([under.get(o, o) == o and area[o] < DISPLACE_SHARE * area[k] and not setup["fixed"][o]
+                                for o in others], dtype=bool)
             clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, boxes, obstacles)
             if not clean.any() and displace and movable.any():  # no free spot: one clear of the room and the larger furniture
                 fixed = ~movable
@@ -1107,7 +1220,7 @@ class Arranger:
         nothing says it belongs there; the arrangement benchmark's "adrift" counts the same objects)."""
         on = dict(got["supports"])
         idx = [i for i, k in enumerate(setup["keys"]) if i not in on and setup["mount"][i] <= 0.0 and not setup["hung"][i]
-               and float((self.priors.wall_prior(k) or {}).get("against_wall", 0.0)) >= AGAINST_WALL]
+               and not setup["fixed"][i] and float((self.priors.wall_prior(k) or {}).get("against_wall", 0.0)) >= AGAINST_WALL]
         if not idx:
             return 0
         gaps = back_gaps(got["pos"][idx][:, [0, 2]], got["yaw"][idx], setup["sizes"][idx, 2], room.floor)
@@ -1137,11 +1250,12 @@ class Arranger:
         sizes, keys = setup["sizes"], setup["keys"]
         on = dict(got["supports"])
         floor_objs = [i for i in range(len(sizes)) if i not in on and setup["mount"][i] <= 0.0 and not setup["hung"][i]]
+        movable = [i for i in floor_objs if not setup["fixed"][i]]
         group_of = got["group_of"]
         group_size = np.bincount(group_of[floor_objs], minlength=int(group_of.max(initial=0)) + 1)  # floor objects per group
         dominants = {int(lay.dominant) for lay, _, _ in got["layouts"]}
         moved = []
-        for k in floor_objs:
+        for k in movable:
             prior = self.priors.wall_prior(keys[k])
             if prior is None or float(prior.get("against_wall", 1.0)) < AGAINST_WALL:
                 continue
@@ -1173,7 +1287,32 @@ class Arranger:
             pos, yaw, rep = _settled(room, setup, got, pos, yaw)
         return pos, yaw, rep, moved
 
-    def arrange(self, room: Room, items, seed: int = 0, drop_unfit: bool = False) -> Arrangement:
+    @staticmethod
+    def _own(setup: dict, rep, outside) -> tuple:
+        """``(report, outside (n,))`` of a state as the arrangement's own: the report without the pairs of
+        two fixed items, and ``outside`` (each object's depth out of the room or into an opening's
+        clearance) with the fixed items' set to 0 (what the fixed items do is as given:
+        :meth:`_fixed_warnings`)."""
+        pinned = setup["fixed"]
+        if not pinned.any():
+            return rep, outside
+        own = copy.copy(rep)
+        own.overlaps = [(i, j, d) for i, j, d in rep.overlaps if not (pinned[i] and pinned[j])]
+        return own, np.where(pinned, 0.0, outside)
+
+    @staticmethod
+    def _fixed_warnings(setup: dict, rep, outside, names) -> list:
+        """What the fixed items do as given: pairs of them overlapping (one standing on the other left
+        out: :func:`fixed_supports`), and those out of the room or in an opening's clearance."""
+        pinned, resting = setup["fixed"], {frozenset(p) for p in setup["fixed_on"]}
+        tag = lambda i: f"item {i} ({names[i]})"  # noqa: E731
+        out = [f"{tag(i)} and {tag(j)}, both fixed, overlap by {d * 100:.1f} cm as given"
+               for i, j, d in rep.overlaps if pinned[i] and pinned[j] and frozenset((i, j)) not in resting]
+        out += [f"{tag(i)}, fixed, stands {outside[i] * 100:.1f} cm out of the room or inside a door's or window's "
+                f"clearance as given" for i in np.flatnonzero(pinned & (np.asarray(outside) > CLEAN_TOL))]
+        return out
+
+    def arrange(self, room: Room, items, seed: int = 0, drop_unfit: bool = False, fixed=None) -> Arrangement:
         """Arrange ``items`` in ``room`` (its own objects are ignored).
 
         Parameters
@@ -1192,23 +1331,35 @@ class Arranger:
             footprint. Each is listed in ``Arrangement.dropped`` and in
             ``warnings`` (after the warnings about the list as given, which
             stay), never left out silently. For lists that must come out
-            collision-free (synthetic scene datasets).
+            collision-free (synthetic scene datasets). A fixed item is never
+            left out.
+        fixed : dict, optional
+            ``{item index: (position (3,), yaw)}``: items that stand exactly
+            there (footprint centre, y at the bottom, world coordinates as
+            ``PlacedObject.position``; yaw in radians) and never move: the
+            user's own furniture already in the room (module docstring).
+            Their objects carry ``extra["fixed"]``; a fixed item standing on
+            another fixed one as given (:func:`fixed_supports`) carries
+            ``extra["on"]``.
 
         Raises
         ------
         SynthesisError
-            An empty furniture list or a bad item (:func:`resolve_items`).
+            An empty furniture list, a bad item (:func:`resolve_items`) or a
+            bad ``fixed`` entry (:func:`fixed_poses`).
         """
         t0 = time.perf_counter()
         items = self.resolve(list(items))
         if not items:
             raise SynthesisError("items: the furniture list is empty")
-        arr = self._arrange(room, items, seed, t0)
+        fixed = dict(fixed or {})
+        pinned = fixed_poses(fixed, items, room)[0]  # checked before any work
+        arr = self._arrange(room, items, seed, t0, fixed)
         if not drop_unfit:
             return arr
         before = list(arr.warnings)  # about the list as given (crowding, unsure poses), kept whatever is dropped
         kept, dropped, spent = list(range(len(items))), [], dict(arr.timings_ms)
-        while arr.trouble and len(kept) > 1:
+        while arr.trouble and int((~pinned[kept]).sum()) > 1:
             k = _least_needed(arr)
             name = lambda j: f"item {kept[j]} ({items[kept[j]].name or items[kept[j]].spec})"  # noqa: E731
             why = [f"overlapped {name(b if a == k else a)} by {d * 100:.1f} cm" for a, b, d in arr.report.overlaps if k in (a, b)]
@@ -1216,7 +1367,8 @@ class Arranger:
                 why.insert(0, f"stood {arr.outside[k] * 100:.1f} cm out of the room or in a door's or window's clearance")
             i = kept.pop(k)
             dropped.append({"index": i, "item": items[i].spec, "name": items[i].name or items[i].spec, "reason": "; ".join(why)})
-            arr = self._arrange(room, [items[j] for j in kept], seed, time.perf_counter())
+            arr = self._arrange(room, [items[j] for j in kept], seed, time.perf_counter(),
+                                {r: fixed[j] for r, j in enumerate(kept) if j in fixed})
             for key, v in arr.timings_ms.items():  # every draw's stages summed; resolving was done once
                 if key not in ("resolve", "total"):
                     spent[key] = spent.get(key, 0.0) + v
@@ -1226,18 +1378,25 @@ class Arranger:
                                  for d in dropped]
         return arr
 
-    def _arrange(self, room: Room, items: list, seed: int, t0: float) -> Arrangement:
+    def _arrange(self, room: Room, items: list, seed: int, t0: float, fixed=None) -> Arrangement:
         """One arrangement of resolved ``items`` (:meth:`arrange`'s work; ``t0``: when resolving began)."""
         t1 = time.perf_counter()
-        setup = self._setup(room, items)
+        setup = self._setup(room, items, fixed)
         best, spent = None, {"setup": (time.perf_counter() - t1) * 1000.0, "groups": 0.0, "placement": 0.0, "solve": 0.0}
         for k in range(max(1, self.restarts)):
             got = self._attempt(room, items, setup, np.random.default_rng(seed if k == 0 else [seed, k]))
             for key, v in got["ms"].items():
                 spent[key] += v
             got["attempt"] = k
-            bad = got["rep"].max_overlap + got["rep"].max_outside
-            got["bad"] = bad if (got["rep"].overlaps or got["rep"].max_outside > CLEAN_TOL) else 0.0
+            if setup["fixed"].any():  # what the fixed items do among themselves is not the draw's
+                out = room_penetrations(setup["proxies"], got["pos"], got["yaw"], room.floor, setup["obstacles"],
+                                        pushes=False)[0]
+                own, out = self._own(setup, got["rep"], out)
+                deepest, poking = max((d for _, _, d in own.overlaps), default=0.0), float(out.max(initial=0.0))
+                got["bad"] = deepest + poking if (own.overlaps or poking > CLEAN_TOL) else 0.0
+            else:
+                bad = got["rep"].max_overlap + got["rep"].max_outside
+                got["bad"] = bad if (got["rep"].overlaps or got["rep"].max_outside > CLEAN_TOL) else 0.0
             got["adrift"] = self._adrift(room, setup, got) if self.walled_draws else 0
             if best is None or (got["bad"], got["adrift"]) < (best["bad"], best["adrift"]):
                 best = got
@@ -1264,10 +1423,10 @@ class Arranger:
         out = copy.copy(room)
         out.objects = []
         dominants = {int(lay.dominant) for lay, _, _ in layouts}
-        stands_on = dict(best["supports"])
+        stands_on = {**dict(setup["fixed_on"]), **dict(best["supports"])}
         for i, it in enumerate(items):
-            extra = {"key": it.key, "key_source": it.key_source, "group": int(group_of[i]), "dominant": i in dominants,
-                     "proxy": it.proxy.kind}
+            extra = {"item": it.spec, "key": it.key, "key_source": it.key_source, "group": int(group_of[i]),
+                     "dominant": i in dominants, "proxy": it.proxy.kind}
             if i in stands_on:
                 extra["on"] = int(stands_on[i])
                 if lowered.get(i):
@@ -1278,14 +1437,17 @@ class Arranger:
                 extra["donor"] = it.donor
             if i in moved:
                 extra["repaired"] = True
+            if setup["fixed"][i]:
+                extra["fixed"] = True
             out.objects.append(PlacedObject(it.asset_key, it.label, pos[i],
                                             float(yaw[i]), it.size, name=it.name, extra=extra))
         ms = lambda a, b: (b - a) * 1000.0
         timings = {"resolve": ms(t0, t1), **spent, "total": ms(t0, t4)}
-        warnings = pose_warnings(items) + crowded
         outside = room_penetrations(setup["proxies"], pos, yaw, room.floor, setup["obstacles"], pushes=False)[0]
-        problems = residual_problems(rep, outside, names, off_wall(pos, yaw, setup["sizes"], setup["hung"], room.floor),
+        own, own_out = self._own(setup, rep, outside)
+        warnings = pose_warnings(items) + crowded + self._fixed_warnings(setup, rep, outside, names)
+        problems = residual_problems(own, own_out, names, off_wall(pos, yaw, setup["sizes"], setup["hung"], room.floor),
                                      unheld=unheld)
         return Arrangement(out, items, [order for _, order, _ in layouts], rep, seed, timings, attempts=best["attempt"] + 1,
                            warnings=warnings, problems=problems, outside=[float(x) for x in outside],
-                           trouble=sorted(int(k) for k in _in_trouble(rep, outside)))
+                           trouble=sorted(int(k) for k in _in_trouble(own, own_out) if not setup["fixed"][k]))

@@ -18,8 +18,11 @@ centre is nearest (a door at ``[x, 0, 0]`` of a room whose wall is ``z = 0``
 has yaw 0 or pi; one in the wall ``x = 5``, +-pi/2). Without ``yaw`` it takes
 its wall's (:func:`wall_yaw`); a yaw that turns it more than 10 degrees off a
 wall within 0.5 m is refused, with the radians of the degrees it probably is
-(:func:`wall_misalignment`). ``objects`` is optional on input and ignored by
-the arranger.
+(:func:`wall_misalignment`). ``objects`` is optional on input; the arranger
+ignores them unless told to keep them where they stand (``furnish arrange
+--keep``, :mod:`synthesis.online.keep`: what each object is comes from
+``extra["item"]``, the item spec an arrangement writes for each object, else
+its ``asset_key`` in the index, else a box of its ``category`` and ``size``).
 
 :func:`write_glb` writes the arranged meshes (boxes for items without a
 mesh) on a floor slab, y up, in metres, for any glTF viewer.

@@ -125,7 +125,7 @@ weight (the second nightstand the other side of the bed); 0 turns the rule off."
 SIDE_MARGIN = 0.1
 """Metres off r's centre line (its z axis) from which a sample stands on r's left or right (rule c')."""
 
-SOURCES = ("template", "inverted", "chain", "none")
+SOURCES = ("template", "inverted", "chain", "none", "given")
 
 
 # -- relative transforms ---------------------------------------------------------------
@@ -266,7 +266,8 @@ class Member:
     cluster : int
         That sample's cluster label (-1 when none or noise).
     source : str
-        One of ``SOURCES``: ``"template"``, ``"inverted"``, ``"chain"``, ``"none"``.
+        One of ``SOURCES``: ``"template"``, ``"inverted"``, ``"chain"``, ``"none"``, ``"given"`` (a fixed item's
+        own place, :func:`layout_group`'s ``given``).
     """
 
     index: int
@@ -459,7 +460,7 @@ def _draw(tpl: _Tpl, ref_rel: np.ndarray, used: dict, placed: dict, consistency:
     return row, cand[k]
 
 
-def layout_group(group, adj, keys, priors, rng=None, sizes=None, templates=None, dominant=None) -> GroupLayout:
+def layout_group(group, adj, keys, priors, rng=None, sizes=None, templates=None, dominant=None, given=None) -> GroupLayout:
     """Relative layout of one group (see the module docstring for the rules).
 
     Parameters
@@ -479,6 +480,13 @@ def layout_group(group, adj, keys, priors, rng=None, sizes=None, templates=None,
         Templates consulted before the priors' (inverted when only (key_b, key_a) is given), used as given.
     dominant : int, optional
         The dominant object, chosen by the caller; default :func:`choose_dominant`.
+    given : dict {index: (4,) float}, optional
+        Members whose relative transform in the dominant's frame is already
+        known (fixed items standing where the user put them,
+        :meth:`synthesis.online.arrange.Arranger.arrange`): taken as they are
+        (source ``"given"``), before any other member is drawn, so that the
+        draws spread away from them and, by rule (c'), take the other side
+        of a template the given member already holds (its nearest sample).
 
     Returns
     -------
@@ -500,7 +508,22 @@ def layout_group(group, adj, keys, priors, rng=None, sizes=None, templates=None,
     used = {}  # (reference object, member class) -> rows and clusters drawn
     beside = {}  # parent -> +x extent already taken by the parent and its "none" fallbacks
     members = []
+    given = {} if given is None else {int(k): np.asarray(v, dtype=np.float64).reshape(4) for k, v in given.items()}
     for m in order[1:]:
+        if m not in given:
+            continue
+        rel[m] = given[m]
+        tpl, row, label = look(dom, m), -1, -1
+        if tpl is not None and len(tpl.samples):  # the sample it stands nearest counts as drawn
+            row = int(np.argmin(np.linalg.norm(tpl.samples[:, [0, 2]] - given[m][[0, 2]], axis=1)))
+            label = int(tpl.labels[row])
+            slot = used.setdefault((dom, keys[m]), {})
+            slot.setdefault("rows", set()).add(row)
+            slot.setdefault("clusters", set()).add(label)
+        members.append(Member(m, given[m], dom, row, label, "given"))
+    for m in order[1:]:
+        if m in given:
+            continue
         placed = {q: r for q, r in rel.items() if q != dom}
         tpl = look(dom, m)
         if tpl is not None:

@@ -55,7 +55,7 @@ from ..learn.unseen import model_keys_of_label
 from .proxy import BUILD_VERSION as PROXY_BUILD, FORMAT_VERSION as PROXY_FORMAT
 from .proxy import CollisionProxy, box_proxy, proxy_from_mesh
 
-__all__ = ["Item", "CLASS_ALIASES", "resolve_items", "parse_box"]
+__all__ = ["Item", "CLASS_ALIASES", "resolve_items", "parse_box", "resize_item"]
 
 #: a donor's real size may differ from the item's by at most this factor along each axis: shape
 #: descriptors are scale-free, so a staircase's nearest models were chairs (leave-one-out on the 300
@@ -368,4 +368,26 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
         else:
             item.proxy = box_proxy(item.size)
         out.append(item)
+    return out
+
+
+def resize_item(item: Item, size, proxy: str = "mesh", max_bands: int = 4) -> Item:
+    """A copy of ``item`` stretched per axis to ``size (3,)`` (w, h, d) metres: its mesh scaled about its
+    canonical origin (footprint centre, bottom at y 0) and its proxy built again from it (not cached: the
+    index's proxy is the model's at its real size); a box item just takes the size. For a model that
+    stands in a room at another size than the index's (a Sweet Home 3D home stretches its models)."""
+    import copy
+
+    size = np.asarray(size, dtype=np.float64).reshape(3)
+    if not (np.isfinite(size).all() and (size > 0).all()):
+        raise SynthesisError(f"item {item.spec!r}: a size must be 3 positive numbers (w, h, d metres), found {size.tolist()}")
+    out = copy.copy(item)
+    out.extra = dict(item.extra)
+    ratio = size / np.maximum(np.asarray(item.size, dtype=np.float64), 1e-9)
+    out.size = size
+    if item.mesh is not None:
+        out.mesh = (np.asarray(item.mesh[0], dtype=np.float64) * ratio, item.mesh[1])
+    out.proxy = proxy_from_mesh(out.mesh[0], out.mesh[1], max_bands=max_bands) if proxy == "mesh" and out.mesh is not None \
+        else box_proxy(size)
+    out.extra["resized_from"] = [round(float(x), 4) for x in item.size]
     return out
