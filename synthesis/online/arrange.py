@@ -1057,13 +1057,14 @@ class Arranger:
             floor_members = g[on[g] < 0] if (on[g] < 0).any() else g
             given = None
             if pinned[g].any():  # laid out around a fixed member, the others fixed where they are: the group is there
-                floor_members = g[pinned[g] & (on[g] < 0)] if (pinned[g] & (on[g] < 0)).any() else g[pinned[g]]
-                d = choose_anchor(floor_members, adj, sizes, rng)
+                held = g[pinned[g] & (on[g] < 0)] if (pinned[g] & (on[g] < 0)).any() else g[pinned[g]]
+                d = choose_anchor(held, adj, sizes, rng)
                 given = {int(m): relative_transform(setup["fixed_pos"][d], setup["fixed_yaw"][d], setup["fixed_pos"][m],
                                                     setup["fixed_yaw"][m]) for m in g[pinned[g]] if m != d}
-                floor_members = np.array([d])
+            else:
+                d = choose_anchor(floor_members, adj, sizes, rng)
             lay = layout_group(g, adj, keys, self.priors, rng, sizes={int(i): sizes[i] for i in g}, templates=setup["templates"],
-                               dominant=choose_anchor(floor_members, adj, sizes, rng), given=given)
+                               dominant=d, given=given)
             order = [lay.dominant] + [m.index for m in lay.members]
             rel = np.stack([np.zeros(4)] + [np.asarray(m.relative, dtype=np.float64) for m in lay.members])
             rel[:, 1] = heights[order] - heights[order[0]]  # members keep their own height, whatever py a sample says
