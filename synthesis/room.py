@@ -23,6 +23,7 @@ __all__ = [
     "normalise_polygon",
     "front_vector",
     "box_corners",
+    "quads_overlap",
     "PlacedObject",
     "Opening",
     "Wall",
@@ -109,6 +110,23 @@ def box_corners(position, yaw, size) -> np.ndarray:
     x = local[..., 0] * c + local[..., 1] * s
     z = -local[..., 0] * s + local[..., 1] * c
     return np.stack([x, z], -1) + np.asarray(position, dtype=np.float64)[..., None, [0, 2]]
+
+
+def quads_overlap(a, b, eps: float = 1e-6):
+    """Separating-axis test of convex quads ``a (..., 4, 2)`` and ``b (..., 4, 2)`` (broadcast): True where they overlap."""
+    out = np.ones(np.broadcast_shapes(a.shape[:-2], b.shape[:-2]), dtype=bool)
+
+    def span(q, ax, az):  # lowest and highest projection of each quad's 4 corners, written out: numpy
+        p = [q[..., c, 0] * ax + q[..., c, 1] * az for c in range(4)]  # reduces a 4-long last axis slowly
+        return np.minimum(np.minimum(p[0], p[1]), np.minimum(p[2], p[3])), np.maximum(np.maximum(p[0], p[1]), np.maximum(p[2], p[3]))
+
+    for poly in (a, b):
+        for k in range(2):
+            e = poly[..., k + 1, :] - poly[..., k, :]
+            ax, az = -e[..., 1], e[..., 0]
+            (alo, ahi), (blo, bhi) = span(a, ax, az), span(b, ax, az)
+            out &= (ahi > blo + eps) & (bhi > alo + eps)
+    return out
 
 
 def front_vector(yaw):

@@ -951,6 +951,12 @@ class Arranger:
         ``restarts``). Session 18: :meth:`_to_walls` cannot move a group's
         dominant, so a bed placed in the middle of a crowded bedroom stayed
         there.
+    views : bool
+        Keep the view from a sofa to the support of the TV it faces clear
+        inside its own group too (:mod:`synthesis.online.groups` rule
+        (c'')), not only of the groups placed after it (session 19: a plant
+        or the dining table of the same group stood between them in a third
+        of the living rooms arranged from plain boxes).
     repair : bool
         When even the cleanest draw leaves an overlap, move the objects
         concerned to free spots and settle again (:meth:`_repair`; the
@@ -984,7 +990,7 @@ class Arranger:
     def __init__(self, priors, index=None, proxy: str = "mesh", candidates: int = 48, iterations: int = 40,
                  settle: int = 15, cutoff: float = 0.95, restarts: int = 4, repair: bool = True, settle_extra: int = 40,
                  square: bool = True, tops: bool = True, carry: bool = True, to_walls: bool = True,
-                 surfaces: bool = True, walled_draws: bool = True):
+                 surfaces: bool = True, walled_draws: bool = True, views: bool = True):
         self.priors = priors
         self.index = index
         self.proxy = proxy
@@ -1001,6 +1007,7 @@ class Arranger:
         self.to_walls = to_walls
         self.surfaces = surfaces
         self.walled_draws = walled_draws
+        self.views = views
 
     def resolve(self, specs) -> list:
         """Items from specs (asset ids, mesh files, ``LABEL[:WxHxD]``); :class:`Item` objects pass through."""
@@ -1063,8 +1070,12 @@ class Arranger:
                                                     setup["fixed_yaw"][m]) for m in g[pinned[g]] if m != d}
             else:
                 d = choose_anchor(floor_members, adj, sizes, rng)
+            # views inside the group kept clear (a plant or the dining table between the sofa and the TV's support)
+            views = [(int(q), int(j), frozenset(int(i) for i in g if top[i] and on[i] in (q, j)))
+                     for q in g for j in g if adj[q, j] and (keys[q], keys[j]) in setup["carried"]] if self.views else []
+            tall = {int(i) for i in g if heights[i] < SIGHT_HEIGHTS[1] and heights[i] + sizes[i, 1] > SIGHT_HEIGHTS[0]}
             lay = layout_group(g, adj, keys, self.priors, rng, sizes={int(i): sizes[i] for i in g}, templates=setup["templates"],
-                               dominant=d, given=given)
+                               dominant=d, given=given, views=views, tall=tall)
             order = [lay.dominant] + [m.index for m in lay.members]
             rel = np.stack([np.zeros(4)] + [np.asarray(m.relative, dtype=np.float64) for m in lay.members])
             rel[:, 1] = heights[order] - heights[order[0]]  # members keep their own height, whatever py a sample says

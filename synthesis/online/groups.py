@@ -75,6 +75,18 @@ c'. side balance: while more of the samples already drawn from that template
    28 %). The Sweet Home 3D example homes put their 6 pairs of nightstands
    on both sides of the bed; iTHOR 8 of its 11 pairs of side tables within
    2 m of a bed;
+c''. views kept clear (session 19; ``views``, ``tall`` of :func:`layout_group`):
+   where a member q (a sofa) watches a member j (the support of the TV it
+   faces) and both are placed, a candidate of another member weighs
+   :data:`VIEW_PENALTY` times as much when it stands in the view from q to j
+   (:func:`view_boxes`); only members reaching into the view's height band
+   block it (a coffee table does not), and what stands on q or j does not.
+   Measured on 5 plain-box living-room lists in 3 rooms, 8 seeds each (120
+   arrangements, iTHOR priors): views clear and faced 67 -> 76, blocked 34
+   -> 26, the sofa not facing the TV's support 19 -> 18. Weighing down the
+   view's ends too (the sofa or the stand drawn where a placed member, or
+   one where the template most likely puts the other end, would block it)
+   got 76 clear but 28 not facing: the TV went to the sofa's side;
 d. one candidate is drawn with probability proportional to its weight
    (uniformly when every weight is zero).
 
@@ -101,11 +113,11 @@ import numpy as np
 from index.templates import rescale_samples
 
 from ..learn.graph import invert_samples, relative_transform
-from ..room import wrap_angle
+from ..room import box_corners, quads_overlap, wrap_angle
 
 __all__ = ["Member", "GroupLayout", "adjacency", "groups", "choose_dominant", "layout_group",
            "compose", "apply_relative", "invert", "TemplateLookup", "DEFAULT_SIZE", "CONSISTENCY_SCALE", "SPREAD_SCALE", "DENSITY_RADIUS",
-           "SIDE_BOOST", "SIDE_MARGIN", "SOURCES"]
+           "SIDE_BOOST", "SIDE_MARGIN", "SOURCES", "VIEW_PENALTY", "view_boxes"]
 
 DEFAULT_SIZE = np.array([0.5, 0.5, 0.5])
 """(w, h, d) metres assumed for an object whose size is known neither from ``sizes`` nor from the priors."""
@@ -126,6 +138,10 @@ SIDE_MARGIN = 0.1
 """Metres off r's centre line (its z axis) from which a sample stands on r's left or right (rule c')."""
 
 SOURCES = ("template", "inverted", "chain", "none", "given")
+
+VIEW_PENALTY = 1e-3
+"""Rule (c''): weight factor of a candidate that stands in a view inside its group (a plant between the sofa and
+the TV's support: :func:`view_boxes`)."""
 
 
 # -- relative transforms ---------------------------------------------------------------
@@ -417,8 +433,43 @@ def _density(tpl: _Tpl) -> np.ndarray:
     return (d <= DENSITY_RADIUS).sum(axis=1).astype(np.float64)
 
 
-def _draw(tpl: _Tpl, ref_rel: np.ndarray, used: dict, placed: dict, consistency: list, rng) -> tuple:
-    """One sample of ``tpl`` by the module's rule (a)-(d): ``(row, relative in the dominant's frame)``."""
+def view_boxes(q_rel, size_q, j_rel, size_j) -> tuple:
+    """Plan rectangles of the view from ``q`` (a sofa) to ``j`` (the support of the TV it faces), both
+    given as poses ``(..., 4)`` in one frame: from q's front edge to j's near edge, as wide as the
+    narrower of the two (the geometry of :func:`synthesis.online.arrange.sight_line`, many at once).
+
+    Returns ``corners (..., 4, 2)`` (x, z) and ``valid (...)`` bool (j in front of q at all)."""
+    q_rel, j_rel = np.asarray(q_rel, dtype=np.float64), np.asarray(j_rel, dtype=np.float64)
+    rel = relative_transform(q_rel[..., :3], q_rel[..., 3], j_rel[..., :3], 0.0)
+    near = float(size_q[2]) / 2.0
+    far = rel[..., 2] - max(float(size_j[0]), float(size_j[2])) / 2.0
+    half = min(float(size_q[0]), float(size_j[0])) / 2.0
+    mid = (near + far) / 2.0  # the rectangle as a box in q's frame: centre on q's axis, depth far - near
+    centre = np.stack([np.zeros_like(mid), np.zeros_like(mid), mid], axis=-1)
+    world = apply_relative(q_rel[..., :3], q_rel[..., 3], np.concatenate([centre, np.zeros_like(mid)[..., None]], axis=-1))[0]
+    size = np.stack(np.broadcast_arrays(2.0 * half, np.zeros_like(mid), np.maximum(far - near, 0.0)), axis=-1)
+    return box_corners(world, q_rel[..., 3], size), far > near
+
+
+def _in_views(m, cand, rel, views, tall, look) -> np.ndarray:
+    """Rule (c''): ``(k,)`` bool, candidates ``cand (k, 4)`` of member ``m`` that stand in a view of
+    ``views`` (``(q, j, ignore)``: q watches j; ``ignore``: what stands on either) whose ends are placed."""
+    out = np.zeros(len(cand), dtype=bool)
+    if m not in tall:
+        return out
+    for q, j, ignore in views:
+        if m in (q, j) or m in ignore or q not in rel or j not in rel:
+            continue
+        box, valid = view_boxes(rel[q], look.size(q), rel[j], look.size(j))
+        if valid:
+            foot = box_corners(cand[:, :3], cand[:, 3], np.broadcast_to(look.size(m), (len(cand), 3)))
+            out |= quads_overlap(foot, np.broadcast_to(box, foot.shape))
+    return out
+
+
+def _draw(tpl: _Tpl, ref_rel: np.ndarray, used: dict, placed: dict, consistency: list, rng, blocked=None) -> tuple:
+    """One sample of ``tpl`` by the module's rules (a)-(d): ``(row, relative in the dominant's frame)``;
+    ``blocked``: a function of the candidates ``(k, 4)`` giving rule (c'')'s ``(k,)`` bool."""
     n = len(tpl.samples)
     rows = np.arange(n)
     good = tpl.labels >= 0
@@ -448,6 +499,8 @@ def _draw(tpl: _Tpl, ref_rel: np.ndarray, used: dict, placed: dict, consistency:
         seen = compose(invert(q_rel), cand)  # m in q's frame
         e = np.linalg.norm(seen[:, None, [0, 2]] - q_tpl.samples[None, :, [0, 2]], axis=-1).min(axis=1)
         logw -= e ** 2 / (2 * CONSISTENCY_SCALE ** 2)
+    if blocked is not None:
+        logw += np.log(VIEW_PENALTY) * blocked(cand)
     if np.isfinite(logw).any():
         w = np.exp(logw - logw[np.isfinite(logw)].max())
         w[~np.isfinite(logw)] = 0.0
@@ -460,7 +513,8 @@ def _draw(tpl: _Tpl, ref_rel: np.ndarray, used: dict, placed: dict, consistency:
     return row, cand[k]
 
 
-def layout_group(group, adj, keys, priors, rng=None, sizes=None, templates=None, dominant=None, given=None) -> GroupLayout:
+def layout_group(group, adj, keys, priors, rng=None, sizes=None, templates=None, dominant=None, given=None,
+                 views=None, tall=None) -> GroupLayout:
     """Relative layout of one group (see the module docstring for the rules).
 
     Parameters
@@ -487,6 +541,13 @@ def layout_group(group, adj, keys, priors, rng=None, sizes=None, templates=None,
         (source ``"given"``), before any other member is drawn, so that the
         draws spread away from them and, by rule (c'), take the other side
         of a template the given member already holds (its nearest sample).
+    views : list of (q, j, ignore), optional
+        Rule (c''): q (a sofa) watches j (the support of the TV it faces);
+        ``ignore`` (a set) what stands on either. A draw that puts a member
+        of ``tall`` into the view (:func:`view_boxes`, once both ends are
+        placed) weighs :data:`VIEW_PENALTY` times as much.
+    tall : set, optional
+        Members high enough to block a view (default: none, so no rule (c'')).
 
     Returns
     -------
@@ -544,7 +605,8 @@ def layout_group(group, adj, keys, priors, rng=None, sizes=None, templates=None,
             rel[m] = here
             continue
         cons = [(rel[q], look(q, m)) for q in rel if q != ref and a[q, m] and look(q, m) is not None]
-        row, here = _draw(tpl, rel[ref], used.setdefault((ref, keys[m]), {}), placed, cons, rng)
+        blocked = (lambda c, m=m: _in_views(m, c, rel, views, tall, look)) if views and tall else None
+        row, here = _draw(tpl, rel[ref], used.setdefault((ref, keys[m]), {}), placed, cons, rng, blocked)
         members.append(Member(m, here, ref, row, int(tpl.labels[row]), source))
         rel[m] = here
     return GroupLayout(dom, members)

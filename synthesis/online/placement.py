@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..learn.walls import inward_normals, point_segment_distance
-from ..room import box_corners, wrap_angle
+from ..room import box_corners, quads_overlap as _boxes_overlap, wrap_angle
 from .collide import cross_penetration, near_boundary, rings_cross, room_penetrations
 from .groups import apply_relative
 
@@ -290,23 +290,6 @@ def side_gaps(positions, yaws, width: float, floor, placed_corners) -> np.ndarra
         gap = np.minimum(gap, d)
     n = len(pos)
     return np.minimum(gap[:n], gap[n:])
-
-
-def _boxes_overlap(a, b, eps: float = 1e-6):
-    """Separating-axis test of convex quads ``a (..., 4, 2)`` and ``b (..., 4, 2)`` (broadcast): True where they overlap."""
-    out = np.ones(np.broadcast_shapes(a.shape[:-2], b.shape[:-2]), dtype=bool)
-
-    def span(q, ax, az):  # lowest and highest projection of each quad's 4 corners, written out: numpy
-        p = [q[..., c, 0] * ax + q[..., c, 1] * az for c in range(4)]  # reduces a 4-long last axis slowly
-        return np.minimum(np.minimum(p[0], p[1]), np.minimum(p[2], p[3])), np.maximum(np.maximum(p[0], p[1]), np.maximum(p[2], p[3]))
-
-    for poly in (a, b):
-        for k in range(2):
-            e = poly[..., k + 1, :] - poly[..., k, :]
-            ax, az = -e[..., 1], e[..., 0]
-            (alo, ahi), (blo, bhi) = span(a, ax, az), span(b, ax, az)
-            out &= (ahi > blo + eps) & (bhi > alo + eps)
-    return out
 
 
 def clearances(positions, yaws, sizes, placed_corners) -> np.ndarray:

@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import shapely
 
 from index.templates import rescale_samples
 from synthesis.learn.graph import invert_samples, relative_transform
 from synthesis.learn.priors import LayoutPriors
 from synthesis.online.groups import (DEFAULT_SIZE, GroupLayout, adjacency, apply_relative, choose_dominant, compose, groups,
                                      invert, layout_group)
-from synthesis.room import PlacedObject, Room, wrap_angle
+from synthesis.room import PlacedObject, Room, box_corners, wrap_angle
 
 BED, NS, DESK, CHAIR, PLANT = "cat:bed", "cat:nightstand", "cat:desk", "cat:chair", "cat:plant"
 
@@ -377,3 +378,59 @@ def test_singletons_and_bad_input():
         layout_group([1], np.zeros((2, 2), dtype=bool), [BED, NS], priors, sizes={1: [0.4, -1, 0.4]})
     with pytest.raises(ValueError, match="rel"):
         compose(np.zeros(3), np.zeros(4))
+
+
+# -- views kept clear (rule c'') ------------------------------------------------------
+
+def test_view_boxes_are_the_arranger_s_sight_lines():
+    from synthesis.online.arrange import sight_line
+    from synthesis.online.groups import view_boxes
+
+    rng = np.random.default_rng(4)
+    size_q, size_j = np.array([2.0, 0.9, 0.9]), np.array([1.2, 0.6, 0.5])
+    for _ in range(20):
+        pq, yq = np.r_[rng.uniform(-3, 3), 0.0, rng.uniform(-3, 3)], rng.uniform(-np.pi, np.pi)
+        ahead = rng.uniform(-1.0, 3.0)  # j ahead of q (or behind: no view)
+        pj = pq + ahead * np.array([np.sin(yq), 0.0, np.cos(yq)]) + rng.normal(0, 0.2, 3) * [1, 0, 1]
+        box, valid = view_boxes(np.r_[pq, yq], size_q, np.r_[pj, 0.3], size_j)
+        line = sight_line(pq, yq, size_q, pj, size_j)
+        assert bool(valid) == (line is not None)
+        if line is not None:  # the same rectangle, corners in another order
+            a = shapely.Polygon(box)
+            assert a.symmetric_difference(shapely.Polygon(line[2])).area < 1e-9 and a.area > 0
+
+
+def _living_priors(plant_spots):
+    """Handmade priors: a TV stand 3 m in front of the sofa facing it, a plant related to the sofa at
+    ``plant_spots`` (its template samples, in the sofa's frame)."""
+    sofa, stand, plant = "cat:sofa", "cat:tv stand", "cat:plant"
+    tv_ahead = np.array([[0.0, 0.0, 3.0, np.pi]] * 8)
+    plants = np.asarray(plant_spots, dtype=float)
+    templates = {(sofa, stand): (tv_ahead, np.zeros(8, dtype=int)), (sofa, plant): (plants, np.zeros(len(plants), dtype=int))}
+    sizes = {sofa: (2.0, 0.9, 0.9), stand: (1.2, 0.6, 0.5), plant: (0.4, 1.0, 0.4)}
+    return _handmade(list(templates), templates, sizes)
+
+
+def test_a_plant_keeps_out_of_the_view_from_the_sofa_to_the_tv_stand():
+    from synthesis.online.groups import view_boxes
+
+    # half the plant's samples stand between the sofa and the stand, half beside the sofa
+    spots = [[0.0, 0.0, 1.5, 0.0]] * 6 + [[1.4, 0.0, 0.0, 0.0]] * 6
+    priors = _living_priors(spots)
+    keys = ["cat:sofa", "cat:tv stand", "cat:plant"]
+    adj = adjacency(keys, priors)
+    views = [(0, 1, frozenset())]
+    blocked = {True: 0, False: 0}
+    for tall in ({2}, set()):
+        for seed in range(40):
+            lay = layout_group([0, 1, 2], adj, keys, priors, rng=seed, dominant=0, views=views, tall=tall)
+            rel = {m.index: m.relative for m in lay.members}
+            assert list(rel) == [1, 2]  # the stand first (the BFS order): the view exists when the plant is drawn
+            box, valid = view_boxes(np.zeros(4), priors.typical_size("cat:sofa"), rel[1], priors.typical_size("cat:tv stand"))
+            plant = shapely.Polygon(box_corners(rel[2][:3], rel[2][3], priors.typical_size("cat:plant")))
+            blocked[bool(tall)] += bool(valid) and plant.intersects(shapely.Polygon(box))
+    assert blocked[False] > 10  # without the rule, about half the draws put it in the view
+    assert blocked[True] <= 1, blocked  # weighed down 1000 times, not forbidden: one draw in 1000 (seed 25 of these)
+    # a plant that cannot leave the view (every sample in it) still gets one
+    lay = layout_group([0, 1, 2], adj, keys, _living_priors([[0.0, 0.0, 1.5, 0.0]] * 4), rng=0, dominant=0, views=views, tall={2})
+    assert np.allclose(lay.members[1].relative[[0, 2]], [0.0, 1.5])
