@@ -656,7 +656,9 @@ class Arrangement:
     groups : list of (k,) int arrays
         Object indices per group, the dominant first.
     report : SolveReport
-        What the solver reached (residual overlaps are listed, never hidden).
+        What the solver reached (residual overlaps are listed, never hidden);
+        after the repair or the move back to the walls, of the state they
+        left, its ``iterations`` the draw's and the settling's together.
     seed : int
     timings_ms : dict
         ``resolve``, ``setup``, ``groups``, ``placement``, ``solve`` (summed
@@ -1430,6 +1432,9 @@ class Arranger:
         if self.to_walls:
             pos, yaw, rep, back = self._to_walls(room, setup, best, pos, yaw, rep)
             moved = moved + [k for k in back if k not in moved]
+        if rep is not best["rep"]:  # settled again after the repair or the move back to the walls: count the draw's too
+            rep = copy.copy(rep)
+            rep.iterations = best["rep"].iterations + rep.iterations
         lowered, unheld = _rest_on_surfaces(pos, yaw, items, best["supports"]) if self.surfaces else ({}, [])
         t4 = time.perf_counter()
         out = copy.copy(room)

@@ -1270,3 +1270,17 @@ def test_cli_arrange_walled_or_first_clean_draw(beds_out, tmp_path):
         np.testing.assert_allclose([o["position"] for o in got[flag]["objects"]], api.positions, atol=1e-3)
         assert got[flag]["attempts"] == api.attempts
     assert got["--first-clean-draw"]["attempts"] == 1 and got["--walled-draws"]["attempts"] > 1  # seed 1 draws again
+
+
+def test_the_report_counts_the_draw_s_iterations_when_a_later_pass_settled_again(priors, monkeypatch):
+    from synthesis.online import arrange as A
+
+    def settle_again(self, room, setup, got, pos, yaw, rep):  # as the move back to the walls does when it moved one
+        return (*A._settled(room, setup, got, pos, yaw), [])
+
+    monkeypatch.setattr(A.Arranger, "_to_walls", settle_again)
+    arranger = Arranger(priors)
+    arr = arranger.arrange(_room(), ITEMS, seed=3)
+    # the settling pass alone runs no template iterations; the draw before it ran at least Arranger.iterations
+    assert arr.report.iterations >= arranger.iterations
+    assert arr.summary()["solver"]["iterations"] == arr.report.iterations
