@@ -474,7 +474,8 @@ def priors_pairs(
 
 @app.command("arrange")
 def arrange_cmd(
-    room: str = typer.Argument(..., help="A furnish-room JSON file, or a corpus room id (its furniture is ignored; see 'furnish corpus rooms')."),
+    room: str = typer.Argument(..., help="A furnish-room JSON file, or a corpus room id (its furniture is ignored unless "
+                               "--keep; see 'furnish corpus rooms')."),
     items: Optional[List[str]] = typer.Argument(None, help="Furniture: indexed asset ids, mesh files, or LABEL[:WxHxD] boxes "
                                                 "(metres)."),
     corpus: str = typer.Option("sh3d-homes", help="Corpus of a room id: sh3d-homes or ithor."),
@@ -535,7 +536,10 @@ def arrange_cmd(
         kept, poses = kept_items(target, arranger)
         fixed = dict(enumerate(poses))
         items = kept + (arranger.resolve(items) if items else [])
-        err.print(f"keeping {len(kept)} objects where they stand (items 0-{len(kept) - 1})")
+        if kept:
+            err.print(f"keeping {len(kept)} objects where they stand (items 0-{len(kept) - 1})")
+        else:
+            err.print(f"--keep: room {room!r} holds no furniture; arranging the items alone")
     resolved = arranger.resolve(items) if count > 1 else items  # once: meshes, classes and proxies serve every seed
     rows = []
     for k in range(seed, seed + count):
