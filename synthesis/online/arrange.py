@@ -23,7 +23,11 @@ it, facing the room (:func:`flush_to_wall`), kept there by a wall constraint
 of stiffness 1 while its templates move it along the wall, and one that a
 window's clearance pushed off the wall is moved along the walls by the repair
 (:func:`off_wall`; what stays off is listed in ``Arrangement.problems``).
-Ceiling lights hang from the ceiling instead (:func:`_mount_height`).
+Ceiling lights hang from the ceiling instead (:func:`_mount_height`), and a
+group led by one is placed out in the room, its centre :data:`CEILING_DISTANCE`
+from a wall (``Arranger(ceiling=True)``, session 19: before, a pendant lamp
+with no class of its own, or a floor lamp's borrowed, hung against a wall
+at 1.7 m, in the place of a wall cabinet).
 
 Items may be **fixed** (``Arranger.arrange(..., fixed={index: (position,
 yaw)})``, ``furnish arrange --keep``): a sofa the user has already placed, a
@@ -112,6 +116,11 @@ CROWDED_SHARE = 0.6
 
 #: labels hung from the ceiling when the model gives no mounting height
 CEILING_LABELS = ("ceiling light", "ceiling lamp", "ceiling fan")
+#: the wall prior a group led by a ceiling light is placed by (``Arranger(ceiling=True)``): out in the room,
+#: its centre :data:`CEILING_DISTANCE` from a wall, not against one as a class with no prior (or a floor
+#: lamp's, which pendant lamps borrow) would put it
+CEILING_DISTANCE = 1.0
+CEILING_PRIOR = {"against_wall": 0.0, "distance": {"values": [CEILING_DISTANCE], "weights": [1.0]}}
 #: metres between a wall and the back of an object hung on it
 WALL_GAP = 0.002
 #: metres: a fixed item whose bottom is this close to a fixed item's top, over it, stands on it
@@ -959,6 +968,13 @@ class Arranger:
         (c'')), not only of the groups placed after it (session 19: a plant
         or the dining table of the same group stood between them in a third
         of the living rooms arranged from plain boxes).
+    ceiling : bool
+        Place a group led by a ceiling light (:data:`CEILING_LABELS`, hung
+        from the ceiling) by :data:`CEILING_PRIOR`, out in the room, instead
+        of its class's wall prior (none, or the floor lamp's a pendant lamp
+        borrows: against a wall). Of the 63 ceiling lights of the
+        arrangement benchmark's lists, seed 0: 61 -> 15 within 0.5 m of a
+        wall.
     repair : bool
         When even the cleanest draw leaves an overlap, move the objects
         concerned to free spots and settle again (:meth:`_repair`; the
@@ -992,7 +1008,7 @@ class Arranger:
     def __init__(self, priors, index=None, proxy: str = "mesh", candidates: int = 48, iterations: int = 40,
                  settle: int = 15, cutoff: float = 0.95, restarts: int = 4, repair: bool = True, settle_extra: int = 40,
                  square: bool = True, tops: bool = True, carry: bool = True, to_walls: bool = True,
-                 surfaces: bool = True, walled_draws: bool = True, views: bool = True):
+                 surfaces: bool = True, walled_draws: bool = True, views: bool = True, ceiling: bool = True):
         self.priors = priors
         self.index = index
         self.proxy = proxy
@@ -1010,6 +1026,7 @@ class Arranger:
         self.surfaces = surfaces
         self.walled_draws = walled_draws
         self.views = views
+        self.ceiling = ceiling
 
     def resolve(self, specs) -> list:
         """Items from specs (asset ids, mesh files, ``LABEL[:WxHxD]``); :class:`Item` objects pass through."""
@@ -1049,6 +1066,8 @@ class Arranger:
                 "square": np.array([self.square and self.priors.stands_square(k) for k in keys], dtype=bool),
                 "passage": PASSAGE if floor_share <= ROOMY_SHARE else 0.0,
                 "fixed": pinned, "fixed_pos": pin_pos, "fixed_yaw": pin_yaw,
+                "ceiling": np.array([self.ceiling and it.label in CEILING_LABELS and m > 0 and not _wall_hung(it)
+                                     for it, m in zip(items, mount)], dtype=bool),
                 "fixed_on": fixed_supports(pinned, pin_pos, pin_yaw, sizes)}
 
     def _attempt(self, room: Room, items: list, setup: dict, rng) -> dict:
@@ -1093,6 +1112,8 @@ class Arranger:
         walls = []
         for gi, (lay, order, rel) in enumerate(layouts):
             prior = self.priors.wall_prior(keys[lay.dominant])
+            if setup["ceiling"][lay.dominant]:  # hangs from the ceiling: out in the room, not against a wall
+                prior = CEILING_PRIOR
             if pinned[lay.dominant]:  # around its fixed dominant; its other fixed members where they are given
                 d = lay.dominant
                 dom = np.array([[setup["fixed_pos"][d, 0], room.floor_y + heights[d], setup["fixed_pos"][d, 2]]])

@@ -1284,3 +1284,23 @@ def test_the_report_counts_the_draw_s_iterations_when_a_later_pass_settled_again
     # the settling pass alone runs no template iterations; the draw before it ran at least Arranger.iterations
     assert arr.report.iterations >= arranger.iterations
     assert arr.summary()["solver"]["iterations"] == arr.report.iterations
+
+
+def test_a_ceiling_light_hangs_out_in_the_room_not_against_a_wall(priors):
+    from synthesis.online.arrange import CEILING_DISTANCE
+
+    room = _room()
+    items = ["bed", "nightstand", "ceiling light:0.5x0.3x0.5"]
+    ring = shapely.Polygon(room.floor).exterior
+    gaps = {}
+    for ceiling in (True, False):
+        arranger = Arranger(priors, ceiling=ceiling)
+        gaps[ceiling] = []
+        for seed in range(4):
+            arr = arranger.arrange(room, items, seed=seed)
+            light = arr.room.objects[2]
+            assert light.position[1] == pytest.approx(room.height - 0.3)  # from the ceiling, as before
+            gaps[ceiling].append(ring.distance(shapely.Point(light.position[[0, 2]])))
+    # its centre a metre from the wall it was placed by (nearer a corner, less from the next wall)
+    assert min(gaps[True]) > CEILING_DISTANCE / 2 and max(gaps[True]) > CEILING_DISTANCE - 0.05, gaps
+    assert max(gaps[False]) < 0.3, gaps  # the old way: against a wall, as a class with no wall prior
