@@ -970,9 +970,11 @@ class Arranger:
         of the living rooms arranged from plain boxes).
     ceiling : bool
         Place a group led by a ceiling light (:data:`CEILING_LABELS`, hung
-        from the ceiling) by :data:`CEILING_PRIOR`, out in the room, instead
-        of its class's wall prior (none, or the floor lamp's a pendant lamp
-        borrows: against a wall). Of the 63 ceiling lights of the
+        from the ceiling) by :data:`CEILING_PRIOR`, out in the room, where
+        its class's wall prior would put it against a wall (none, or the
+        floor lamp's a pendant lamp borrows from the iTHOR priors); a
+        learned prior that keeps it off the walls (the sh3d priors' pendant
+        lamp) is kept. Of the 63 ceiling lights of the
         arrangement benchmark's lists, seed 0: 61 -> 15 within 0.5 m of a
         wall.
     repair : bool
@@ -1112,8 +1114,8 @@ class Arranger:
         walls = []
         for gi, (lay, order, rel) in enumerate(layouts):
             prior = self.priors.wall_prior(keys[lay.dominant])
-            if setup["ceiling"][lay.dominant]:  # hangs from the ceiling: out in the room, not against a wall
-                prior = CEILING_PRIOR
+            if setup["ceiling"][lay.dominant] and (prior is None or float(prior.get("against_wall", 1.0)) >= AGAINST_WALL):
+                prior = CEILING_PRIOR  # hangs from the ceiling: out in the room, not against a wall as its prior says
             if pinned[lay.dominant]:  # around its fixed dominant; its other fixed members where they are given
                 d = lay.dominant
                 dom = np.array([[setup["fixed_pos"][d, 0], room.floor_y + heights[d], setup["fixed_pos"][d, 2]]])
