@@ -44,7 +44,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import REPO, format_table, index_and_priors, write_json  # noqa: E402
-from arrangement import _primitive, judge  # noqa: E402
+from arrangement import _primitive, judge, rooms_with_catalogue_furniture  # noqa: E402
 
 
 def split_room(room, index):
@@ -67,7 +67,6 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "keep.json")
     args = ap.parse_args(argv)
 
-    from synthesis.corpus import load_rooms
     from synthesis.online.arrange import Arranger
     from synthesis.online.keep import kept_items
     from synthesis.online.meshcheck import mesh_collisions, mesh_outside_room
@@ -76,9 +75,7 @@ def main(argv=None) -> int:
     index, _, priors = index_and_priors(args.priors)
     arranger = Arranger(priors, index)
     rows, t0 = [], time.time()
-    rooms = [r for r in load_rooms("sh3d-homes").rooms
-             if sum(o.asset_key in index and o.size[1] > 0.03 and not _primitive(o.asset_key) for o in r.objects)
-             >= args.min_objects]
+    rooms = [r for r, _ in rooms_with_catalogue_furniture(index, args.min_objects)[0]]
     rooms = rooms[: args.rooms] if args.rooms else rooms
     for ri, room in enumerate(rooms):
         kept, rest = split_room(room, index)

@@ -62,7 +62,7 @@ from .groups import TemplateLookup, adjacency, apply_relative, groups as connect
 from .items import Item, resolve_items
 from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
 from .placement import (AGAINST_WALL, PASSAGE, WallPose, back_gaps, box_clean, group_poses, place_group, sample_wall_poses,
-                        wall_scan_poses)
+                        stands_against_wall, wall_scan_poses)
 from .resting import base_box, resting_height
 
 __all__ = ["Arranger", "Arrangement", "attach_supported", "top_fallbacks", "carried_templates", "sight_line", "choose_anchor",
@@ -1114,7 +1114,7 @@ class Arranger:
         walls = []
         for gi, (lay, order, rel) in enumerate(layouts):
             prior = self.priors.wall_prior(keys[lay.dominant])
-            if setup["ceiling"][lay.dominant] and (prior is None or float(prior.get("against_wall", 1.0)) >= AGAINST_WALL):
+            if setup["ceiling"][lay.dominant] and stands_against_wall(prior):
                 prior = CEILING_PRIOR  # hangs from the ceiling: out in the room, not against a wall as its prior says
             if pinned[lay.dominant]:  # around its fixed dominant; its other fixed members where they are given
                 d = lay.dominant
@@ -1139,8 +1139,7 @@ class Arranger:
                           for i, w in zip(hung, on_wall)]
             group_of[order] = gi
             placed.extend((int(i), pos[i].copy(), float(yaw[i])) for i in order)
-            if (prior is None or float(prior.get("against_wall", 1.0)) >= AGAINST_WALL) and not setup["hung"][lay.dominant] \
-                    and not pinned[lay.dominant]:
+            if stands_against_wall(prior) and not setup["hung"][lay.dominant] and not pinned[lay.dominant]:
                 d = lay.dominant
                 (w,), (dist,), (heading,) = nearest_wall(pos[d:d + 1, [0, 2]], room.floor)
                 walls.append(WallConstraint(d, int(w), float(dist), float(wrap_angle(yaw[d] - heading))))
@@ -1294,7 +1293,7 @@ class Arranger:
         moved = []
         for k in movable:
             prior = self.priors.wall_prior(keys[k])
-            if prior is None or float(prior.get("against_wall", 1.0)) < AGAINST_WALL:
+            if not stands_against_wall(prior):
                 continue
             grouped = group_size[group_of[k]] > 1
             if grouped and k in dominants:

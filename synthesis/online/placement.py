@@ -40,10 +40,18 @@ from .collide import cross_penetration, near_boundary, rings_cross, room_penetra
 from .groups import apply_relative
 
 __all__ = ["WallPose", "chord_walls", "sample_wall_poses", "wall_scan_poses", "place_group", "back_gaps", "draw_discrete", "AGAINST_WALL", "BACK_WEIGHT", "SIDE_WEIGHT", "side_gaps",
-           "box_clean", "group_poses"]
+           "box_clean", "group_poses", "stands_against_wall"]
 
 #: share of a class's corpus objects within ``wall_gap`` of a wall above which it is placed against one
 AGAINST_WALL = 0.5
+
+
+def stands_against_wall(prior: dict | None) -> bool:
+    """Whether a wall prior places its class against a wall: its ``against_wall`` share at least
+    :data:`AGAINST_WALL`; a class without a prior (None) is placed against one, facing the room."""
+    return prior is None or float(prior.get("against_wall", 1.0)) >= AGAINST_WALL
+
+
 #: metres: floor edges shorter than this, in runs, may be a curved wall (:func:`chord_walls`)
 SHORT_EDGE = 0.6
 #: metres a curved wall's chord may stray from the dropped vertices (:func:`chord_walls`)
@@ -164,7 +172,7 @@ def sample_wall_poses(prior: dict | None, floor, size, n: int, rng) -> WallPose:
     c, s = np.abs(np.cos(orient)), np.abs(np.sin(orient))
     half_normal = 0.5 * (c * size[2] + s * size[0])  # footprint half extent along the wall normal
     half_along = 0.5 * (c * size[0] + s * size[2])
-    against = prior is None or float(prior.get("against_wall", 1.0)) >= AGAINST_WALL
+    against = stands_against_wall(prior)
     if against:
         off = half_normal + np.maximum(draw_discrete((prior or {}).get("gap"), n, rng, 0.0), 0.0)
     else:
@@ -415,7 +423,7 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
     members = np.asarray(members, dtype=int)
     relatives = np.asarray(relatives, dtype=np.float64).reshape(-1, 4)
     dom = int(members[0])
-    against = dominant_prior is None or float(dominant_prior.get("against_wall", 1.0)) >= AGAINST_WALL
+    against = stands_against_wall(dominant_prior)
     best, best_cost, best_pen = None, np.inf, np.inf
     if placed:
         idx = np.array([o for o, _, _ in placed])
