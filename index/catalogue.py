@@ -54,6 +54,8 @@ FORMAT_VERSION = 1
 #: storage type of descriptors in new indexes
 VECTOR_DTYPE = "float16"
 _DTYPES = {"float16": np.float16, "float32": np.float32}
+#: seconds a process waits for another one's lock on the catalogue before giving up
+LOCK_TIMEOUT = 60.0
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -92,18 +94,10 @@ class Catalogue:
 
     def __init__(self, path):
         self.path = Path(path)
-        self._db = sqlite3.connect(self.path, timeout=60.0, isolation_level=None)
-        self._db.execute("PRAGMA journal_mode=WAL")
-        self._db.execute("PRAGMA synchronous=NORMAL")
-        self._db.executescript(_SCHEMA)
+        self._db = sqlite3.connect(self.path, timeout=LOCK_TIMEOUT, isolation_level=None)
+        self._set_up()
         fmt = self.get_meta("format")
-        if fmt is None:
-            with self.transaction():
-                self.set_meta("format", FORMAT_NAME)
-                self.set_meta("version", FORMAT_VERSION)
-                self.set_meta("generation", 0)
-                self.set_meta("vector_dtype", VECTOR_DTYPE)
-        elif fmt != FORMAT_NAME or self.get_meta("version") != FORMAT_VERSION:
+        if fmt != FORMAT_NAME or self.get_meta("version") != FORMAT_VERSION:
             raise IndexFormatError(
                 f"{self.path}: expected an index of format {FORMAT_NAME!r} version {FORMAT_VERSION}, "
                 f"found {fmt!r} version {self.get_meta('version')!r}; rebuild it with 'furnish index build'"
@@ -113,6 +107,42 @@ class Catalogue:
             raise IndexFormatError(f"{self.path}: vector_dtype must be one of {sorted(_DTYPES)}, found {name!r}; "
                                    "rebuild it with 'furnish index build --force'")
         self.vector_dtype = np.dtype(_DTYPES[name])
+
+    def _set_up(self):
+        """WAL mode, the tables and a new catalogue's metadata, retried while another process holds the file.
+
+        Two processes creating the same catalogue at once can find it locked
+        although both wait on the busy handler: SQLite answers "database is
+        locked" at once where waiting could deadlock (the switch to WAL, a
+        read lock to be raised to a write lock). Each step is idempotent, so
+        the whole set-up is tried again until :data:`LOCK_TIMEOUT` has passed.
+        """
+        deadline = time.monotonic() + LOCK_TIMEOUT
+        pause = 0.01
+        while True:
+            try:
+                self._db.execute("PRAGMA journal_mode=WAL")
+                self._db.execute("PRAGMA synchronous=NORMAL")
+                self._db.executescript(_SCHEMA)
+                if self.get_meta("format") is None:
+                    with self.transaction():
+                        if self.get_meta("format") is None:  # not written meanwhile by another process
+                            self.set_meta("format", FORMAT_NAME)
+                            self.set_meta("version", FORMAT_VERSION)
+                            self.set_meta("generation", 0)
+                            self.set_meta("vector_dtype", VECTOR_DTYPE)
+                return
+            except sqlite3.OperationalError as err:
+                if "locked" not in str(err) and "busy" not in str(err):
+                    raise
+                if self._db.in_transaction:
+                    self._db.execute("ROLLBACK")
+                if time.monotonic() > deadline:
+                    raise FurnishError(
+                        f"{self.path}: catalogue still locked by another process after {LOCK_TIMEOUT:g} s ({err})"
+                    ) from err
+                time.sleep(pause)
+                pause = min(2 * pause, 0.5)
 
     def encode(self, vec, what: str) -> bytes:
         """Descriptor bytes in the index's storage type (refuses values it cannot hold)."""

@@ -166,6 +166,33 @@ def test_two_processes_adding_at_once(tmp_path):
     assert len(idx.similar("p#0", k=15)) == 15
 
 
+def _open_at(args):
+    path, start = args
+    import time
+
+    from index.catalogue import Catalogue
+
+    while time.time() < start:  # all processes open the new catalogue at the same moment
+        pass
+    cat = Catalogue(path)
+    return cat.get_meta("format"), cat.get_meta("generation")
+
+
+def test_processes_creating_one_catalogue_at_once(tmp_path):
+    # SQLite answers "database is locked" without waiting when two processes
+    # switch a new file to WAL at once (CI found it in the test above): a
+    # quarter of such rounds failed before the catalogue retried its set-up.
+    import time
+
+    ctx = mp.get_context("spawn")
+    with ctx.Pool(4) as pool:
+        pool.map(abs, range(4))  # workers started before the rounds
+        for round_ in range(25):
+            path = str(tmp_path / f"c{round_}.sqlite")
+            got = pool.map(_open_at, [(path, time.time() + 0.05)] * 4)
+            assert got == [("furnish-asset-index", 0)] * 4, (round_, got)
+
+
 class HugeDescriber(BoxDescriber):
     """Gives values beyond float16's range for the 'pole' shapes only."""
 
