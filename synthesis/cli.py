@@ -578,6 +578,10 @@ def _write_arrangement(result, target, seed: int, output: Path, image, glb, deta
         out.print(f"solver: {sv['iterations']} iterations, template cost {sv['template_cost']:.2f}, deepest overlap "
                   f"{sv['max_overlap_m'] * 100:.1f} cm, deepest outside/opening {sv['max_outside_m'] * 100:.1f} cm; "
                   f"{summary['timings_ms']['total']:.0f} ms (arranging {summary['timings_ms']['total'] - summary['timings_ms']['resolve']:.0f} ms)")
+        name = lambda k: f"{summary['objects'][k]['item']} (item {k})"  # noqa: E731
+        for v in summary["views"]:
+            what = {None: "clear", "not facing": "not faced"}.get(v["fault"], "blocked by " + ", ".join(name(k) for k in v["by"]))
+            out.print(f"view from {name(v['from'])} to {name(v['to'])}: {what}", highlight=False, markup=False)
     prefix = "" if detail else f"seed {seed}: "
     for w in result.warnings + result.problems:
         err.print(f"furnish: warning: {prefix}{w}", highlight=False, markup=False)

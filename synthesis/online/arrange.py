@@ -56,9 +56,9 @@ from ..errors import SynthesisError
 from ..learn.graph import relative_transform
 from ..learn.priors import SUPPORT_HEIGHT, puts_on_top, uniform_in_polygon
 from ..learn.walls import inward_normals, nearest_wall
-from ..room import PlacedObject, Room, box_corners, shoelace_area, wrap_angle
+from ..room import PlacedObject, Room, box_corners, quads_overlap, shoelace_area, wrap_angle
 from .collide import obstacles_for_room, room_penetrations
-from .groups import TemplateLookup, adjacency, apply_relative, groups as connected_groups, layout_group
+from .groups import VIEW_FACING, TemplateLookup, adjacency, apply_relative, groups as connected_groups, layout_group
 from .items import Item, resolve_items
 from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
 from .placement import (AGAINST_WALL, PASSAGE, WallPose, back_gaps, box_clean, group_poses, place_group, sample_wall_poses,
@@ -100,6 +100,8 @@ CARRY_REACH = 1.0
 #: metres: the height band of the view between a sofa and its TV's support that later groups keep clear
 #: (a coffee table, 0.45 m, stands below it; a dining table, 0.74 m, does not)
 SIGHT_HEIGHTS = (0.55, 1.8)
+#: metres the footprint of an object may reach into a view on each side and leave it clear (:func:`view_faults`)
+VIEW_MARGIN = 0.05
 #: radians: a carried relation's samples turn the object one way (60 % of them within this of their mean)
 CARRY_TURN = np.radians(30.0)
 #: metres a proxy may stand out of the room and still count as clean
@@ -504,6 +506,45 @@ def sight_line(pos_q, yaw_q, size_q, pos_j, size_j, heights=SIGHT_HEIGHTS):
     return float(heights[0]), float(heights[1]), world if shoelace_area(world) > 0 else world[::-1].copy()
 
 
+def faces(samples) -> bool:
+    """Whether a carried template's ``samples (m, 4)`` put the support in front of ``q``: at least half of
+    them within :data:`~synthesis.online.groups.VIEW_FACING` of q's front (a TV's stand before the sofa;
+    the views kept clear and faced are of such pairs only)."""
+    s = np.asarray(samples, dtype=np.float64)
+    return bool(len(s)) and float(np.mean(np.abs(np.arctan2(s[:, 0], s[:, 2])) < VIEW_FACING)) >= 0.5
+
+
+def view_faults(pos, yaw, sizes, heights, watch, on) -> list:
+    """What is wrong with each view from a sofa to the support of the TV it faces, after solving.
+
+    ``pos (n, 3)``, ``yaw (n,)``, ``sizes (n, 3)``, ``heights (n,)`` (each
+    bottom above the floor), ``watch``: pairs ``(q, j)``, q watches j;
+    ``on (n,)``: the support of each object (-1: none). For each pair, in
+    order: None when ``j``'s centre lies within the angle of ``q``'s
+    front (:data:`~synthesis.online.groups.VIEW_FACING`) and nothing but what stands on either reaches into the view
+    (:func:`sight_line`, by footprints shrunk by :data:`VIEW_MARGIN` on each
+    side, in the height band :data:`SIGHT_HEIGHTS`); else ``("not facing",
+    [])`` or ``("blocked", [indices of what stands in it])``.
+    """
+    out = []
+    for q, j in watch:
+        rel = pos[j, [0, 2]] - pos[q, [0, 2]]
+        ahead = rel @ np.array([np.sin(yaw[q]), np.cos(yaw[q])])
+        view = sight_line(pos[q], yaw[q], sizes[q], pos[j], sizes[j])
+        if view is None or ahead <= np.cos(VIEW_FACING) * np.linalg.norm(rel):
+            out.append(("not facing", []))
+            continue
+        y0, y1, poly = view
+        who = [k for k in range(len(pos)) if k not in (q, j) and on[k] not in (q, j)
+               and heights[k] < y1 and heights[k] + sizes[k, 1] > y0]
+        if who:
+            shrunk = np.maximum(sizes[who] - 2.0 * VIEW_MARGIN, 0.0)
+            hit = quads_overlap(box_corners(pos[who], yaw[who], shrunk), poly[None])
+            who = [k for k, h in zip(who, hit) if h]
+        out.append(("blocked", who) if who else None)
+    return out
+
+
 def _on_top_of(t, size) -> bool:
     """Whether template ``t`` (or None) puts its member on the top of an object of ``size`` (w, h, d)."""
     return t is not None and puts_on_top(t.samples, size)
@@ -697,6 +738,13 @@ class Arrangement:
         that the rest fit, in the order they were dropped: ``index`` (in the
         list given), ``item`` (its spec), ``name``, ``reason``. Empty
         otherwise; ``warnings`` names each one too.
+    views : list of dict
+        Each view from a sofa to the support of the TV it faces
+        (:func:`view_faults`, on the final poses): ``from``, ``to`` (object
+        indices), ``fault`` (None when clear and faced, ``"blocked"`` or
+        ``"not facing"``) and ``by`` (the objects standing in it). A blocked
+        view is no problem of ``problems`` (nothing collides); the draws
+        avoid it (``Arranger(view_draws=True)``).
     """
 
     room: Room
@@ -711,6 +759,7 @@ class Arrangement:
     outside: list = field(default_factory=list)
     trouble: list = field(default_factory=list)
     dropped: list = field(default_factory=list)
+    views: list = field(default_factory=list)
 
     @property
     def positions(self) -> np.ndarray:
@@ -748,6 +797,8 @@ class Arrangement:
             "attempts": self.attempts,
             "trouble": [int(k) for k in self.trouble],
             "dropped": [dict(d) for d in self.dropped],
+            "views": [{"from": int(v["from"]), "to": int(v["to"]), "fault": v["fault"], "by": [int(k) for k in v["by"]]}
+                      for v in self.views],
             "warnings": list(self.warnings),
             "problems": list(self.problems),
             "timings_ms": {k: round(v, 2) for k, v in self.timings_ms.items()},
@@ -968,6 +1019,14 @@ class Arranger:
         (c'')), not only of the groups placed after it (session 19: a plant
         or the dining table of the same group stood between them in a third
         of the living rooms arranged from plain boxes).
+    view_draws : bool
+        Also draw again while the draws so far are clean and leave no
+        wall-standing object adrift but leave a view from a sofa to its TV's
+        support blocked or not faced (:func:`view_faults`); of those the
+        draw with the fewest faulty views is kept (within ``restarts``).
+        Session 20, on the 120 box living-room arrangements of ``views``:
+        with the view's ends weighed in the group layout too, 106 clear, 14
+        blocked, 0 not facing (without these draws 86 / 34 / 0).
     ceiling : bool
         Place a group led by a ceiling light (:data:`CEILING_LABELS`, hung
         from the ceiling) by :data:`CEILING_PRIOR`, out in the room, where
@@ -1010,7 +1069,8 @@ class Arranger:
     def __init__(self, priors, index=None, proxy: str = "mesh", candidates: int = 48, iterations: int = 40,
                  settle: int = 15, cutoff: float = 0.95, restarts: int = 4, repair: bool = True, settle_extra: int = 40,
                  square: bool = True, tops: bool = True, carry: bool = True, to_walls: bool = True,
-                 surfaces: bool = True, walled_draws: bool = True, views: bool = True, ceiling: bool = True):
+                 surfaces: bool = True, walled_draws: bool = True, views: bool = True, ceiling: bool = True,
+                 view_draws: bool = True):
         self.priors = priors
         self.index = index
         self.proxy = proxy
@@ -1027,6 +1087,7 @@ class Arranger:
         self.to_walls = to_walls
         self.surfaces = surfaces
         self.walled_draws = walled_draws
+        self.view_draws = view_draws
         self.views = views
         self.ceiling = ceiling
 
@@ -1061,7 +1122,8 @@ class Arranger:
                                         mounted=mount > 0)
             extra = {**carried, **extra}
         return {"keys": keys, "sizes": sizes, "proxies": [it.proxy for it in items],
-                "look": TemplateLookup(keys, self.priors, by_size, extra), "templates": extra, "carried": set(carried),
+                "look": TemplateLookup(keys, self.priors, by_size, extra), "templates": extra,
+                "watched": {pair for pair, samples in carried.items() if faces(samples)},  # q faces j: views kept clear
                 "adj": adj, "rest": rest, "obstacles": obstacles_for_room(room), "mount": mount,
                 "hung": np.array([_wall_hung(it) for it in items], dtype=bool) & ~pinned,  # fixed: where given
                 "bases": np.stack([base_box(None if it.mesh is None else it.mesh[0], it.size) for it in items]),
@@ -1095,7 +1157,7 @@ class Arranger:
                 d = choose_anchor(floor_members, adj, sizes, rng)
             # views inside the group kept clear (a plant or the dining table between the sofa and the TV's support)
             views = [(int(q), int(j), frozenset(int(i) for i in g if top[i] and on[i] in (q, j)))
-                     for q in g for j in g if adj[q, j] and (keys[q], keys[j]) in setup["carried"]] if self.views else []
+                     for q in g for j in g if adj[q, j] and (keys[q], keys[j]) in setup["watched"]] if self.views else []
             tall = {int(i) for i in g if heights[i] < SIGHT_HEIGHTS[1] and heights[i] + sizes[i, 1] > SIGHT_HEIGHTS[0]}
             lay = layout_group(g, adj, keys, self.priors, rng, sizes={int(i): sizes[i] for i in g}, templates=setup["templates"],
                                dominant=d, given=given, views=views, tall=tall)
@@ -1128,7 +1190,7 @@ class Arranger:
             pos[order], yaw[order] = p, y
             # the view between a sofa and the support of the TV it faces stays clear of the groups placed after
             views = (sight_line(pos[q], yaw[q], sizes[q], pos[j], sizes[j]) for q in order for j in order
-                     if adj[q, j] and (keys[q], keys[j]) in setup["carried"])
+                     if adj[q, j] and (keys[q], keys[j]) in setup["watched"])
             sights += [v for v in views if v is not None]
             hung = order[setup["hung"][order]]
             if len(hung):  # hung on the wall nearest the place its template (or wall prior) gave it, and kept
@@ -1160,7 +1222,8 @@ class Arranger:
                               supports=[(int(i), int(on[i])) for i in np.flatnonzero(top)], sizes=sizes,
                               square=setup["square"], bases=setup["bases"], fixed=pinned)
         t4 = time.perf_counter()
-        return {"pos": pos, "yaw": yaw, "rep": rep, "layouts": layouts, "on": on, "group_of": group_of,
+        watch = [(int(q), int(j)) for q, j in zip(*np.nonzero(adj)) if (keys[q], keys[j]) in setup["watched"]]
+        return {"pos": pos, "yaw": yaw, "rep": rep, "layouts": layouts, "on": on, "group_of": group_of, "watch": watch,
                 "templates": templates, "walls": walls, "supports": [(int(i), int(on[i])) for i in np.flatnonzero(top)],
                 "heights": heights,
                 "ms": {"groups": (t2 - t1) * 1000.0, "placement": (t3 - t2) * 1000.0, "solve": (t4 - t3) * 1000.0}}
@@ -1434,9 +1497,11 @@ class Arranger:
                 bad = got["rep"].max_overlap + got["rep"].max_outside
                 got["bad"] = bad if (got["rep"].overlaps or got["rep"].max_outside > CLEAN_TOL) else 0.0
             got["adrift"] = self._adrift(room, setup, got) if self.walled_draws else 0
-            if best is None or (got["bad"], got["adrift"]) < (best["bad"], best["adrift"]):
+            got["views"] = sum(f is not None for f in view_faults(got["pos"], got["yaw"], setup["sizes"], got["heights"],
+                                                                   got["watch"], got["on"])) if self.view_draws else 0
+            if best is None or (got["bad"], got["adrift"], got["views"]) < (best["bad"], best["adrift"], best["views"]):
                 best = got
-            if best["bad"] == 0.0 and best["adrift"] == 0:
+            if best["bad"] == 0.0 and best["adrift"] == 0 and best["views"] == 0:
                 break
         pos, yaw, rep, layouts, on, group_of = (best[k] for k in ("pos", "yaw", "rep", "layouts", "on", "group_of"))
         moved = []
@@ -1487,6 +1552,8 @@ class Arranger:
         warnings = pose_warnings(items) + crowded + self._fixed_warnings(setup, rep, outside, names)
         problems = residual_problems(own, own_out, names, off_wall(pos, yaw, setup["sizes"], setup["hung"], room.floor),
                                      unheld=unheld)
+        views = [{"from": q, "to": j, "fault": None if f is None else f[0], "by": [] if f is None else f[1]}
+                 for (q, j), f in zip(best["watch"], view_faults(pos, yaw, setup["sizes"], best["heights"], best["watch"], on))]
         return Arrangement(out, items, [order for _, order, _ in layouts], rep, seed, timings, attempts=best["attempt"] + 1,
-                           warnings=warnings, problems=problems, outside=[float(x) for x in outside],
+                           warnings=warnings, problems=problems, outside=[float(x) for x in outside], views=views,
                            trouble=sorted(int(k) for k in _in_trouble(own, own_out) if not setup["fixed"][k]))

@@ -81,12 +81,18 @@ c''. views kept clear (session 19; ``views``, ``tall`` of :func:`layout_group`):
    :data:`VIEW_PENALTY` times as much when it stands in the view from q to j
    (:func:`view_boxes`); only members reaching into the view's height band
    block it (a coffee table does not), and what stands on q or j does not.
-   Measured on 5 plain-box living-room lists in 3 rooms, 8 seeds each (120
-   arrangements, iTHOR priors): views clear and faced 67 -> 76, blocked 34
-   -> 26, the sofa not facing the TV's support 19 -> 18. Weighing down the
-   view's ends too (the sofa or the stand drawn where a placed member, or
-   one where the template most likely puts the other end, would block it)
-   got 76 clear but 28 not facing: the TV went to the sofa's side;
+   Session 20: the end of a view drawn second weighs as little where q
+   would not face j (j's centre more than :data:`VIEW_FACING` off q's
+   front) or where a placed member of ``tall`` (the dominant included)
+   would stand in the view it makes. Measured on 5 plain-box living-room
+   lists in 3 rooms, 8 seeds each (120 arrangements, iTHOR priors): views
+   clear and faced 67 -> 76 (session 19, the other members only), blocked
+   34 -> 26, the sofa not facing the TV's support 19 -> 18; the ends too,
+   with the arranger's draws that rank views
+   (:func:`synthesis.online.arrange.view_faults`): 106 clear, 14 blocked, 0
+   not facing (the draws alone: 96 / 16 / 8; the ends weighed down for
+   blocking only, as tried in session 19: 74 / 17 / 29, the TV went to the
+   sofa's side; for facing only: 104 / 16 / 0);
 d. one candidate is drawn with probability proportional to its weight
    (uniformly when every weight is zero).
 
@@ -117,7 +123,7 @@ from ..room import box_corners, quads_overlap, wrap_angle
 
 __all__ = ["Member", "GroupLayout", "adjacency", "groups", "choose_dominant", "layout_group",
            "compose", "apply_relative", "invert", "TemplateLookup", "DEFAULT_SIZE", "CONSISTENCY_SCALE", "SPREAD_SCALE", "DENSITY_RADIUS",
-           "SIDE_BOOST", "SIDE_MARGIN", "SOURCES", "VIEW_PENALTY", "view_boxes"]
+           "SIDE_BOOST", "SIDE_MARGIN", "SOURCES", "VIEW_FACING", "VIEW_PENALTY", "view_boxes"]
 
 DEFAULT_SIZE = np.array([0.5, 0.5, 0.5])
 """(w, h, d) metres assumed for an object whose size is known neither from ``sizes`` nor from the priors."""
@@ -141,7 +147,10 @@ SOURCES = ("template", "inverted", "chain", "none", "given")
 
 VIEW_PENALTY = 1e-3
 """Rule (c''): weight factor of a candidate that stands in a view inside its group (a plant between the sofa and
-the TV's support: :func:`view_boxes`)."""
+the TV's support: :func:`view_boxes`), or of an end of a view that would not face the other or be blocked."""
+
+VIEW_FACING = np.radians(30.0)
+"""Rule (c''): radians; q faces j when j's centre lies within this of q's front (the sofa and its TV's support)."""
 
 
 # -- relative transforms ---------------------------------------------------------------
@@ -453,12 +462,23 @@ def view_boxes(q_rel, size_q, j_rel, size_j) -> tuple:
 
 def _in_views(m, cand, rel, views, tall, look) -> np.ndarray:
     """Rule (c''): ``(k,)`` bool, candidates ``cand (k, 4)`` of member ``m`` that stand in a view of
-    ``views`` (``(q, j, ignore)``: q watches j; ``ignore``: what stands on either) whose ends are placed."""
+    ``views`` (``(q, j, ignore)``: q watches j; ``ignore``: what stands on either) whose ends are placed,
+    or, for an end of a view whose other end is placed, that would not face it (within
+    :data:`VIEW_FACING`) or would make a view a placed member of ``tall`` stands in."""
     out = np.zeros(len(cand), dtype=bool)
-    if m not in tall:
-        return out
     for q, j, ignore in views:
-        if m in (q, j) or m in ignore or q not in rel or j not in rel:
+        if m in (q, j) and (j if m == q else q) in rel:  # an end drawn: the view it would make
+            ends = np.broadcast_arrays(cand if m == q else rel[q], cand if m == j else rel[j])  # (k, 4) each
+            d = ends[1][:, [0, 2]] - ends[0][:, [0, 2]]
+            ahead = d[:, 0] * np.sin(ends[0][:, 3]) + d[:, 1] * np.cos(ends[0][:, 3])
+            out |= ahead <= np.cos(VIEW_FACING) * np.linalg.norm(d, axis=1)  # q would not face j
+            walls = [p for p in rel if p in tall and p not in (q, j) and p not in ignore]
+            if walls:  # or a placed member would stand in it
+                box, valid = view_boxes(ends[0], look.size(q), ends[1], look.size(j))
+                feet = np.stack([box_corners(rel[p][:3], rel[p][3], look.size(p)) for p in walls])  # (P, 4, 2)
+                out |= valid & quads_overlap(box[:, None], feet[None]).any(axis=1)
+            continue
+        if m not in tall or m in (q, j) or m in ignore or q not in rel or j not in rel:
             continue
         box, valid = view_boxes(rel[q], look.size(q), rel[j], look.size(j))
         if valid:

@@ -434,3 +434,38 @@ def test_a_plant_keeps_out_of_the_view_from_the_sofa_to_the_tv_stand():
     # a plant that cannot leave the view (every sample in it) still gets one
     lay = layout_group([0, 1, 2], adj, keys, _living_priors([[0.0, 0.0, 1.5, 0.0]] * 4), rng=0, dominant=0, views=views, tall={2})
     assert np.allclose(lay.members[1].relative[[0, 2]], [0.0, 1.5])
+
+
+def test_the_end_of_a_view_drawn_second_faces_the_other_past_the_dominant():
+    from synthesis.online.groups import VIEW_FACING, view_boxes
+
+    # the dining table leads; its TV stand template puts the stand 1.5 m to its +x, facing -x; its
+    # sofa template three ways, 4 samples each: behind the table from the stand (the table in the
+    # view), beside the table facing the stand past it, and facing away from the stand
+    table, stand, sofa = "cat:dining table", "cat:tv stand", "cat:sofa"
+    on_axis, aside, away = [-3.0, 0.0, 0.0, np.pi / 2], [-3.0, 0.0, -1.5, np.pi / 2], [1.5, 0.0, 3.0, 0.0]
+    templates = {(table, stand): (np.array([[1.5, 0.0, 0.0, -np.pi / 2]] * 4), np.zeros(4, dtype=int)),
+                 (table, sofa): (np.array([on_axis] * 4 + [aside] * 4 + [away] * 4), np.zeros(12, dtype=int))}
+    sizes = {table: (1.2, 0.75, 0.8), stand: (1.2, 0.6, 0.5), sofa: (2.0, 0.9, 0.9)}
+    priors = _handmade(list(templates), templates, sizes)
+    keys = [table, stand, sofa]
+    adj = adjacency(keys, priors)
+    views = [(2, 1, frozenset())]
+    got = {True: [], False: []}
+    for rule in (True, False):
+        for seed in range(30):
+            lay = layout_group([0, 1, 2], adj, keys, priors, rng=seed, dominant=0, views=views if rule else None,
+                               tall={0, 1, 2})
+            rel = {m.index: m.relative for m in lay.members}
+            assert list(rel) == [1, 2]  # the stand first: the sofa is the end drawn second
+            got[rule].append(min(range(3), key=lambda k: np.abs(rel[2] - [on_axis, aside, away][k]).max()))
+    assert got[False].count(1) < 20  # without the rule, a third of the draws each way
+    assert got[True].count(1) >= 29, got[True]  # the others weigh 1/1000
+    # what the rule reads: the aside pose faces the stand, clear of the table; the others do not
+    for pose, faced, clear in ((aside, True, True), (on_axis, True, False), (away, False, None)):
+        d = np.array([1.5, 0.0]) - np.array(pose)[[0, 2]]
+        assert (d @ [np.sin(pose[3]), np.cos(pose[3])] > np.cos(VIEW_FACING) * np.linalg.norm(d)) == faced
+        if clear is not None:
+            box, valid = view_boxes(np.asarray(pose), sizes[sofa], np.array([1.5, 0.0, 0.0, -np.pi / 2]), sizes[stand])
+            table_foot = shapely.Polygon(box_corners(np.zeros(3), 0.0, sizes[table]))
+            assert valid and table_foot.intersects(shapely.Polygon(box)) != clear

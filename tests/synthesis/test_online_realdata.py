@@ -101,3 +101,46 @@ def test_real_objects_on_tops_rest_on_the_support_mesh_with_their_foot_on_it(set
             assert abs((t[hit] - 0.05).min()) < 0.005, f"seed {seed}: {o.name} is {(t[hit] - 0.05).min() * 100:.1f} cm above its support"
             checked += 1
     assert checked >= 8  # the two lamps, on their nightstands, in the arrangements that put them there
+
+
+def test_a_sofa_faces_its_tv_with_the_view_clear_in_a_living_room_of_boxes(setup):
+    # armchairs, a side table, a floor lamp and a plant drawn around the sofa stood between it and the
+    # stand carrying its TV, or the sofa faced elsewhere: the group layout weighs such draws down and
+    # the arranger draws again while a view is faulty (session 20)
+    import shapely
+
+    from synthesis.online.arrange import SIGHT_HEIGHTS, Arranger, sight_line
+    from synthesis.room import Opening, Room
+
+    _, _, priors = setup
+    room = Room("living", np.array([[0, 0], [4.0, 0], [4.0, 3.6], [0, 3.6]], float))
+    room.doors.append(Opening("door", [0, 0, 1.0], np.pi / 2, [0.9, 2.0, 0.1]))
+    arranger = Arranger(priors, None)
+    items = arranger.resolve(["sofa", "tv", "tv stand", "coffee table", "armchair", "armchair", "plant", "floor lamp",
+                              "side table"])
+    verdicts = []
+    for seed in range(16):
+        arr = arranger.arrange(room, items, seed=seed)
+        objs = arr.room.objects
+        assert len(arr.views) == 1, arr.views  # the sofa watches the stand carrying the TV
+        (view,) = arr.views
+        q, j = view["from"], view["to"]
+        assert objs[q].extra["key"] == "cat:sofa" and objs[1].extra.get("on") == j
+        # judged again here, with shapely: j ahead within 30 degrees, nothing else in the band
+        rel = objs[j].position[[0, 2]] - objs[q].position[[0, 2]]
+        ahead = rel @ [np.sin(objs[q].yaw), np.cos(objs[q].yaw)] > np.cos(np.radians(30)) * np.linalg.norm(rel)
+        line = sight_line(objs[q].position, objs[q].yaw, objs[q].size, objs[j].position, objs[j].size)
+        if line is None or not ahead:
+            verdicts.append("not facing")
+        else:
+            band = shapely.Polygon(line[2]).buffer(-0.05)
+            who = [k for k, o in enumerate(objs) if k not in (q, j) and o.extra.get("on") not in (q, j)
+                   and o.position[1] < SIGHT_HEIGHTS[1]
+                   and o.position[1] + o.size[1] > SIGHT_HEIGHTS[0] and shapely.Polygon(o.footprint()).intersects(band)]
+            verdicts.append("blocked" if who else None)
+            if who:
+                assert sorted(view["by"]) == who
+        assert view["fault"] == verdicts[-1], (seed, view, verdicts[-1])
+        assert arr.summary()["views"] == [{"from": q, "to": j, "fault": view["fault"], "by": view["by"]}]
+    # measured 12 of 16 clear and faced, 4 blocked (without the arranger's draws again: 7 and 9)
+    assert verdicts.count(None) >= 10 and verdicts.count("not facing") <= 1, verdicts

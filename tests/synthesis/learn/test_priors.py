@@ -311,3 +311,25 @@ def test_the_view_from_a_sofa_to_its_tv_is_a_band_between_them():
     _, _, turned = sight_line(np.array([1.0, 0.0, 1.0]), np.pi / 2, sofa, np.array([4.0, 0.0, 1.0]), dresser)
     assert np.allclose(shapely.Polygon(turned).bounds, [1.45, 0.5, 3.5, 1.5])
     assert sight_line(np.array([1.0, 0.0, 1.0]), 0.0, sofa, np.array([1.0, 0.0, -2.0]), dresser) is None
+
+
+def test_view_faults_say_whether_a_sofa_faces_its_tv_stand_and_what_stands_between():
+    from synthesis.online.arrange import faces, view_faults
+
+    # sofa 0 at the origin facing +z, stand 1 3 m ahead, the TV 2 on the stand, a coffee table 3 and a
+    # plant 4 between them, an armchair 5 to the side
+    pos = np.array([[0, 0, 0], [0, 0, 3.0], [0, 0.6, 3.0], [0, 0, 1.5], [0.3, 0, 1.8], [2.0, 0, 1.5]], float)
+    sizes = np.array([[2.0, 0.9, 0.9], [1.2, 0.6, 0.5], [1.0, 0.6, 0.1], [1.0, 0.45, 0.6], [0.4, 1.0, 0.4], [0.8, 0.9, 0.8]])
+    yaw = np.array([0.0, np.pi, np.pi, 0.0, 0.0, -np.pi / 2])
+    heights = np.array([0, 0, 0.6, 0, 0, 0], float)
+    on = np.array([-1, -1, 1, -1, -1, -1])
+    assert view_faults(pos, yaw, sizes, heights, [(0, 1)], on) == [("blocked", [4])]  # not the TV, not the low table
+    pos[4] = [0.77, 0, 1.8]  # the plant reaching 3 cm into the view (its edge at x 0.6): still clear
+    assert view_faults(pos, yaw, sizes, heights, [(0, 1)], on) == [None]
+    turned = yaw.copy()
+    turned[0] = np.radians(40)  # the stand 40 degrees off the sofa's front
+    assert view_faults(pos, turned, sizes, heights, [(0, 1)], on) == [("not facing", [])]
+    assert view_faults(pos, yaw, sizes, heights, [], on) == []
+    # a carried template faces when at least half its samples lie within 30 degrees of q's front
+    ahead = np.array([[0.0, 0.0, 3.0, np.pi]] * 3 + [[3.0, 0.0, 0.5, 0.0]] * 3)
+    assert faces(ahead) and not faces(ahead[2:]) and not faces(np.zeros((0, 4)))
