@@ -59,6 +59,14 @@ Every result is judged by code that shares nothing with the optimiser
   it, or whose bottom is less than half over the support (rays cast
   straight down from points spread over the object's bottom faces onto the
   support's triangles);
+* ``view clear`` (session 20): of the arrangements holding a sofa and a TV,
+  the share where the largest sofa faces the support of the TV nearest it
+  (the TV itself when it stands on nothing) within 30 degrees and no other
+  mesh (what stands on either left out) reaches into the rectangle from the
+  sofa's front to the support's near side, as wide as the narrower of the
+  two, between 0.55 and 1.8 m above the floor (shrunk by 5 cm on each side);
+  the human layouts are judged the same way, reading what stands on what
+  from the heights;
 * ``tucked``: chairs whose mesh hull overlaps a table's or desk's in plan
   (a chair pushed under the top: possible with mesh proxies only);
 * ``ms``: arranging time (groups, placement, solver; median and p90) and the
@@ -146,6 +154,46 @@ def _mesh_reaches(world, area) -> bool:
     return bool(shapely.contains(shapely.polygons(tri), shapely.Point(area.representative_point())).any())
 
 
+#: the view from a sofa to its TV: faced within this many degrees, clear of meshes in this height band
+#: above the floor (metres), its rectangle shrunk by VIEW_TOL on each side
+VIEW_DEGREES, VIEW_BAND, VIEW_TOL = 30.0, (0.55, 1.8), 0.05
+
+
+def _view(labels, pos, yaw, sizes, hulls, spans, on) -> tuple:
+    """``(views, clear)``: 1 when the layout holds a sofa and a TV (0 otherwise), and whether the largest
+    sofa faces the support of the TV nearest it (the TV itself when it stands on nothing) within
+    VIEW_DEGREES, with no other mesh (what stands on either left out) reaching into the rectangle from the
+    sofa's front to the support's near side, as wide as the narrower of the two, in VIEW_BAND.
+    ``spans``: each mesh's (bottom, top) above the floor; ``on``: {object: what it stands on}."""
+    import shapely
+
+    sofas = [i for i, a in enumerate(labels) if a == "sofa"]
+    tvs = [i for i, a in enumerate(labels) if a == "tv"]
+    if not sofas or not tvs:
+        return 0, False
+    q = max(sofas, key=lambda i: sizes[i][0] * sizes[i][2])
+    t = min(tvs, key=lambda i: float(np.hypot(*(pos[i, [0, 2]] - pos[q, [0, 2]]))))
+    j = on.get(t) if on.get(t) is not None else t
+    c, s_ = np.cos(yaw[q]), np.sin(yaw[q])
+    d = pos[j, [0, 2]] - pos[q, [0, 2]]
+    ahead, side = d[0] * s_ + d[1] * c, d[0] * c - d[1] * s_  # j in q's frame (front +z)
+    if ahead <= np.cos(np.radians(VIEW_DEGREES)) * np.hypot(ahead, side):
+        return 1, False
+    near, far = sizes[q][2] / 2.0, ahead - max(sizes[j][0], sizes[j][2]) / 2.0
+    if far <= near:
+        return 1, False
+    half = min(sizes[q][0], sizes[j][0]) / 2.0 - VIEW_TOL
+    local = [(-half, near + VIEW_TOL), (half, near + VIEW_TOL), (half, far - VIEW_TOL), (-half, far - VIEW_TOL)]
+    band = shapely.Polygon([(pos[q, 0] + c * x + s_ * z, pos[q, 2] - s_ * x + c * z) for x, z in local])
+    ends = {q, j, t}
+    for k in range(len(labels)):
+        if k in ends or on.get(k) in ends or not (spans[k][0] < VIEW_BAND[1] and spans[k][1] > VIEW_BAND[0]):
+            continue
+        if band.is_valid and band.area > 0 and hulls[k].intersects(band):
+            return 1, False
+    return 1, True
+
+
 def judge(arr, meshes, tol: float = 0.01, priors=None) -> dict:
     """Independent checks of one arrangement (module docstring); with ``priors``, also ``askew``,
     ``stranded`` and ``adrift`` (and the counts they are shares of, ``square``, ``on_tops`` and ``walled``)."""
@@ -178,8 +226,10 @@ def judge(arr, meshes, tol: float = 0.01, priors=None) -> dict:
                  if b in ("dining table", "desk", "coffee table") and hulls[i].buffer(-0.01).intersects(hulls[j]))
     err = np.asarray(arr.report.template_error)
     plan = np.asarray(arr.report.template_plan_error)
+    spans = [(float(w[:, 1].min()) - arr.room.floor_y, float(w[:, 1].max()) - arr.room.floor_y) for w in world]
+    views, clear = _view(labels, pos, yaw, [o.size for o in arr.room.objects], hulls, spans, on)
     out = {"pairs": len(pairs), "contact": len(contact), "outside": len(outside), "door": door, "tucked": tucked,
-           "hung": len(hung), "afloat": afloat,
+           "hung": len(hung), "afloat": afloat, "view": views, "view_ok": int(clear),
            "tpl_n": int(len(err)), "tpl_ok": int((err < 0.25).sum()), "tpl_plan_ok": int((plan < 0.25).sum())}
     if priors is not None:
         # classes that stand square to their walls in the corpus, left more than 5 degrees off the nearest wall's axes
@@ -256,8 +306,13 @@ def judge_human(room, index, meshes_of, tol: float = 0.01) -> dict:
         return (abs(pos[i, 1] - top[j]) < 0.02 or abs(pos[j, 1] - top[i]) < 0.02) and hulls[i].intersects(hulls[j])
 
     contact = [p for p in mesh_collisions(meshes, pos, yaw, tol=0.0) if not stacked(p[0], p[1])]
+    on = {i: next((j for j in range(len(objs)) if j != i and abs(pos[i, 1] - top[j]) < 0.02 and hulls[i].intersects(hulls[j])), None)
+          for i in range(len(objs))}  # what each stands on, as read from the heights
+    world = [object_world_mesh(m[0], m[1], p, y)[0] for m, p, y in zip(meshes, pos, yaw)]
+    spans = [(float(w[:, 1].min()) - room.floor_y, float(w[:, 1].max()) - room.floor_y) for w in world]
+    views, clear = _view([o.category for o in objs], pos, yaw, [o.size for o in objs], hulls, spans, on)
     return {"pairs": len(mesh_collisions(meshes, pos, yaw, tol=tol)), "contact": len(contact),
-            "outside": len(mesh_outside_room(meshes, pos, yaw, room.floor, tol=0.02))}
+            "outside": len(mesh_outside_room(meshes, pos, yaw, room.floor, tol=0.02)), "view": views, "view_ok": int(clear)}
 
 
 def _share_afloat(rs):
@@ -341,6 +396,7 @@ def main(argv=None) -> int:
                 "tucked": int(sum(x["tucked"] for x in rs)), "afloat": _share_afloat(rs),
                 "askew": _share(rs, "askew", "square"), "stranded": _share(rs, "stranded", "on_tops"),
                 "adrift": _share(rs, "adrift", "walled"), "floating": _share(rs, "floating", "perched"),
+                "views": _share(rs, "view_ok", "view"), "with_view": int(sum(x["view"] for x in rs)),
                 "ms_median": float(np.median(ms)), "ms_p90": float(np.percentile(ms, 90)),
                 "resolve_ms_median": float(np.median([x["resolve_ms"] for x in rs if x["seed"] == 0])),
                 "warned": float(np.mean([x["warned"] for x in rs])),
@@ -364,21 +420,23 @@ def main(argv=None) -> int:
         "human": {"rooms": len(human), "collide": float(np.mean([h["pairs"] > 0 for h in human])),
                   "pairs_per": float(np.mean([h["pairs"] for h in human])),
                   "contact": float(np.mean([h["contact"] > 0 for h in human])),
-                  "outside": float(np.mean([h["outside"] > 0 for h in human]))},
+                  "outside": float(np.mean([h["outside"] > 0 for h in human])),
+                  "views": _share(human, "view_ok", "view"), "with_view": int(sum(h["view"] for h in human))},
         "per_arrangement": rows,
         "runtime_s": time.time() - t_start,
     }
     write_json(args.out, result)
     head = ["variant", "arrangements", "collide", "pairs/arr", "contact", "outside", "door", "hung afloat", "askew", "stranded",
-            "adrift", "floating", "tpl ok", "tpl ok plan", "tucked", "ms median", "ms p90"]
+            "adrift", "floating", "view clear", "tpl ok", "tpl ok plan", "tucked", "ms median", "ms p90"]
     table = []
     dash = lambda x: "-" if x is None else x  # noqa: E731
     for name, s in result["variants"].items():
         table.append([name, s["arrangements"], s["collide"], s["pairs_per"], s["contact"], s["outside"], s["door"],
-                      dash(s["afloat"]), dash(s["askew"]), dash(s["stranded"]), dash(s["adrift"]), dash(s["floating"]), dash(s["tpl_ok"]), dash(s["tpl_plan_ok"]),
+                      dash(s["afloat"]), dash(s["askew"]), dash(s["stranded"]), dash(s["adrift"]), dash(s["floating"]), dash(s["views"]), dash(s["tpl_ok"]), dash(s["tpl_plan_ok"]),
                       s["tucked"], s["ms_median"], s["ms_p90"]])
     h = result["human"]
-    table.append(["human", h["rooms"], h["collide"], h["pairs_per"], h["contact"], h["outside"]] + ["-"] * 11)
+    table.append(["human", h["rooms"], h["collide"], h["pairs_per"], h["contact"], h["outside"]] + ["-"] * 6 + [dash(h["views"])]
+                 + ["-"] * 5)
     print(format_table(head, table, floatfmt="{:.2f}"))
     for name, s in result["variants"].items():
         fw, fn = s["failed_if_warned"], s["failed_if_not_warned"]

@@ -23,7 +23,10 @@ moved 1 cm in any of 10 directions), ``contact`` (any contact at all, an
 object and what it stands on left out), ``outside`` (a mesh more than 2 cm
 out of the floor), ``door`` (in a door's 0.8 m clearance), ``hung afloat`` (share of
 the objects hung on a wall ending more than 2 cm from every wall), ``floating`` (share of the objects
-on another's top more than 1 cm above its mesh or half off it). ``warned``: the
+on another's top more than 1 cm above its mesh or half off it), ``view clear``
+(of the arrangements holding a sofa and a TV, the share where the sofa faces
+its TV's support with nothing tall between, as ``arrangement.py`` judges
+it). ``warned``: the
 share :func:`synthesis.online.arrange.crowding_warnings` warned about (a
 list too large for the room); ``failed unwarned``: share of the *unwarned*
 arrangements with a collision, a contact or a mesh out, the failures a user
@@ -142,7 +145,7 @@ def main(argv=None) -> int:
                 "contact": float(np.mean([x["contact"] > 0 for x in rs])),
                 "outside": float(np.mean([x["outside"] > 0 for x in rs])),
                 "door": float(np.mean([x["door"] > 0 for x in rs])), "afloat": _share_afloat(rs),
-                "floating": _share(rs, "floating", "perched"),
+                "floating": _share(rs, "floating", "perched"), "views": _share(rs, "view_ok", "view"),
                 "failed_unwarned": float(np.mean([failed(x) for x in quiet])) if quiet else None,
                 "unreported": float(np.mean([(x["pairs"] > 0 or x["outside"] > 0) and not x["warned"] and not x["problems"]
                                              for x in rs])),
@@ -162,11 +165,11 @@ def main(argv=None) -> int:
               "cells": cells, "per_arrangement": rows,
               "runtime_s": time.time() - t_start}
     write_json(args.out, result)
-    head = ["rooms", "arrangements", "warned", "collide", "contact", "outside", "door", "hung afloat", "floating", "failed unwarned",
-            "unreported", "items dropped", "arr. with drops", "ms median", "ms p90"]
+    head = ["rooms", "arrangements", "warned", "collide", "contact", "outside", "door", "hung afloat", "floating", "view clear",
+            "failed unwarned", "unreported", "items dropped", "arr. with drops", "ms median", "ms p90"]
     table = [[name, s["arrangements"], s["warned"], s["collide"], s["contact"], s["outside"], s["door"],
               s["afloat"] if s["afloat"] is not None else "-", s["floating"] if s["floating"] is not None else "-",
-              s["failed_unwarned"] if s["failed_unwarned"] is not None else "-", s["unreported"],
+              s["views"] if s["views"] is not None else "-", s["failed_unwarned"] if s["failed_unwarned"] is not None else "-", s["unreported"],
               s["dropped_items"], s["with_drops"], s["ms_median"], s["ms_p90"]]
              for name, s in cells.items()]
     print(format_table(head, table, floatfmt="{:.3f}"))

@@ -37,3 +37,24 @@ def test_door_test_looks_at_the_triangles_not_the_plan_hull():
     assert B._mesh_reaches(_box(0.3, 1.0, 0.3, x=0.9, z=0.5), clearance)  # 15 cm into it
     assert not B._mesh_reaches(_box(0.3, 1.0, 0.3, x=1.04, z=0.5), clearance)  # 1 cm into it: within the tolerance
     assert B._mesh_reaches(_box(3.0, 0.01, 3.0, x=0.45, z=0.4), clearance)  # one flat triangle holds it all
+
+
+def test_view_is_clear_when_the_sofa_faces_the_tv_s_stand_with_nothing_tall_between():
+    import shapely
+
+    labels = ["sofa", "tv unit", "tv", "coffee table", "plant"]
+    sizes = [np.array(s) for s in ([2.0, 0.9, 0.9], [1.2, 0.6, 0.5], [1.0, 0.6, 0.1], [1.0, 0.45, 0.6], [0.4, 1.0, 0.4])]
+    pos = np.array([[0, 0, 0], [0, 0, 3.0], [0, 0.6, 3.0], [0, 0, 1.5], [2.0, 0, 1.5]], float)
+    yaw = np.array([0.0, np.pi, np.pi, 0.0, 0.0])
+    hulls = [shapely.box(p[0] - s[0] / 2, p[2] - s[2] / 2, p[0] + s[0] / 2, p[2] + s[2] / 2) for p, s in zip(pos, sizes)]
+    spans = [(p[1], p[1] + s[1]) for p, s in zip(pos, sizes)]
+    on = {2: 1}
+    assert B._view(labels, pos, yaw, sizes, hulls, spans, on) == (1, True)  # the low table does not block
+    hulls[4] = shapely.box(-0.2, 1.3, 0.2, 1.7)  # the plant moved between them
+    assert B._view(labels, pos, yaw, sizes, hulls, spans, on) == (1, False)
+    hulls[4] = shapely.box(2.0, 1.3, 2.4, 1.7)
+    turned = yaw.copy()
+    turned[0] = np.radians(45)  # the sofa turned away from the stand
+    assert B._view(labels, pos, turned, sizes, hulls, spans, on) == (1, False)
+    assert B._view(labels, pos, yaw, sizes, hulls, spans, {}) == (1, True)  # the TV alone, on nothing, 3 m ahead
+    assert B._view(["sofa", "tv unit", "lamp", "coffee table", "plant"], pos, yaw, sizes, hulls, spans, on) == (0, False)
