@@ -144,3 +144,23 @@ def test_a_sofa_faces_its_tv_with_the_view_clear_in_a_living_room_of_boxes(setup
         assert arr.summary()["views"] == [{"from": q, "to": j, "fault": view["fault"], "by": view["by"]}]
     # measured 12 of 16 clear and faced, 4 blocked (without the arranger's draws again: 7 and 9)
     assert verdicts.count(None) >= 10 and verdicts.count("not facing") <= 1, verdicts
+
+
+def test_cli_arrange_says_whether_the_view_from_the_sofa_is_clear(setup, tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from synthesis.cli import app
+
+    _, _, priors = setup
+    pdir = priors.save(tmp_path / "priors")
+    room = tmp_path / "room.json"
+    room.write_text(json.dumps({"format": "furnish-room", "id": "mine", "floor": [[0, 0], [5, 0], [5, 4], [0, 4]]}))
+    res = CliRunner().invoke(app, ["arrange", str(room), "sofa", "tv", "tv stand", "armchair", "--priors", str(pdir),
+                                   "--index", str(tmp_path / "noindex"), "--out", str(tmp_path / "a.json")])
+    assert res.exit_code == 0, res.output
+    (view,) = json.loads((tmp_path / "a.json").read_text())["arrangement"]["views"]
+    assert (view["from"], view["to"]) == (0, 2)
+    said = {None: "clear", "not facing": "not faced"}.get(view["fault"], "blocked by")
+    assert f"view from sofa (item 0) to tv stand (item 2): {said}" in res.output, res.output
