@@ -29,6 +29,15 @@ from a wall (``Arranger(ceiling=True)``, session 19: before, a pendant lamp
 with no class of its own, or a floor lamp's borrowed, hung against a wall
 at 1.7 m, in the place of a wall cabinet).
 
+A sofa and the support of the TV it faces (a carried pair,
+:func:`carried_templates`, whose samples put the support in front:
+:func:`faces`) make a **view**: kept clear of the groups placed after
+theirs (:func:`sight_line`), of the members of their own group
+(:mod:`synthesis.online.groups` rule (c''), where the end drawn second
+also faces the other), and judged after solving (:func:`view_faults`):
+while a view is blocked or not faced the stage is drawn again
+(``Arranger(view_draws=True)``); ``Arrangement.views`` says how each ended.
+
 Items may be **fixed** (``Arranger.arrange(..., fixed={index: (position,
 yaw)})``, ``furnish arrange --keep``): a sofa the user has already placed, a
 built-in kitchen counter. A fixed item stands exactly where it is given and
