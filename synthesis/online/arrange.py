@@ -67,7 +67,7 @@ from ..learn.priors import SUPPORT_HEIGHT, puts_on_top, uniform_in_polygon
 from ..learn.walls import inward_normals, nearest_wall
 from ..room import PlacedObject, Room, box_corners, quads_overlap, shoelace_area, wrap_angle
 from .collide import obstacles_for_room, room_penetrations
-from .groups import VIEW_FACING, TemplateLookup, adjacency, apply_relative, groups as connected_groups, layout_group
+from .groups import VIEW_FACING, TemplateLookup, adjacency, apply_relative, groups as connected_groups, layout_group, view_boxes
 from .items import Item, resolve_items
 from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
 from .placement import (AGAINST_WALL, PASSAGE, WallPose, back_gaps, box_clean, group_poses, place_group, sample_wall_poses,
@@ -503,15 +503,10 @@ def sight_line(pos_q, yaw_q, size_q, pos_j, size_j, heights=SIGHT_HEIGHTS):
     ``heights[0]`` (a coffee table below it stays) to ``heights[1]``; None when
     ``j`` is not in front of ``q``. ``pos_* (3,)``, ``size_* (3,)`` (w, h, d).
     """
-    rel = relative_transform(pos_q, yaw_q, pos_j, 0.0)
-    near = float(size_q[2]) / 2.0
-    far = float(rel[2]) - max(float(size_j[0]), float(size_j[2])) / 2.0
-    if far <= near:
+    world, valid = view_boxes(np.r_[np.asarray(pos_q, dtype=np.float64)[:3], yaw_q], size_q,
+                              np.r_[np.asarray(pos_j, dtype=np.float64)[:3], 0.0], size_j)
+    if not valid:
         return None
-    half = min(float(size_q[0]), float(size_j[0])) / 2.0
-    local = np.array([[-half, near], [half, near], [half, far], [-half, far]])
-    c, s = np.cos(yaw_q), np.sin(yaw_q)
-    world = np.stack([pos_q[0] + c * local[:, 0] + s * local[:, 1], pos_q[2] - s * local[:, 0] + c * local[:, 1]], axis=1)
     return float(heights[0]), float(heights[1]), world if shoelace_area(world) > 0 else world[::-1].copy()
 
 
