@@ -40,6 +40,7 @@ from index.sources import atomic_write_text
 
 from ..errors import SynthesisError
 from ..footprint import place_vertices
+from ..learn.walls import point_segment_distance
 from ..room import Opening, PlacedObject, Room, RoomError
 
 __all__ = ["room_from_json", "room_to_dict", "write_room_json", "write_glb", "floor_mesh", "object_world_mesh", "FORMAT", "wall_yaw", "wall_misalignment"]
@@ -136,11 +137,9 @@ def _walls_near(room: Room, position) -> tuple:
     """``(directions (k, 2), distances (k,))`` of the room's walls within 5 cm of the nearest
     to an opening at ``position`` (corners have two), nearest first."""
     seg = room.wall_segments()
-    a, d = seg[:, 0], seg[:, 1] - seg[:, 0]
+    d = seg[:, 1] - seg[:, 0]
     length = np.linalg.norm(d, axis=1)
-    c = np.asarray(position, dtype=np.float64)[[0, 2]]
-    t = np.clip(((c - a) * d).sum(axis=1) / np.maximum(length**2, 1e-12), 0.0, 1.0)
-    dist = np.linalg.norm(a + t[:, None] * d - c, axis=1)
+    dist = point_segment_distance(np.asarray(position, dtype=np.float64)[None, [0, 2]], seg[:, 0], seg[:, 1])[0][0]
     order = np.argsort(dist, kind="stable")
     order = order[dist[order] <= dist[order[0]] + 0.05]
     return d[order] / np.maximum(length[order, None], 1e-12), dist[order]
