@@ -490,8 +490,9 @@ def arrange_cmd(
                                      "templates give instead of square to their nearest wall."),
     walled_draws: bool = typer.Option(True, "--walled-draws/--first-clean-draw", help="Draw again (at most 4 "
                                       "draws) while a clean draw leaves a bed, desk, wardrobe... with its back off every "
-                                      "wall, keeping the clean draw with the fewest; or keep the first clean draw "
-                                      "(faster on long lists; see the README's Arrangement table)."),
+                                      "wall, or the view from a sofa to its TV blocked or not faced, keeping the clean "
+                                      "draw with the fewest; or keep the first clean draw (faster on long lists; see "
+                                      "the README's Arrangement table)."),
     drop_unfit: bool = typer.Option(False, "--drop-unfit", help="When the list does not fit, leave items out (each "
                                     "named in a warning and in the JSON's 'dropped') until the rest stand clear of "
                                     "each other and inside the room, instead of placing every item and listing what "
@@ -528,7 +529,8 @@ def arrange_cmd(
             f" (--keep: room {room!r} holds no furniture to keep)" if keep else ""), param_hint="ITEMS")
     folder = index_path or default_index_path()
     idx = AssetIndex.open(folder) if folder.exists() else None  # boxes need no index
-    arranger = Arranger(_load_priors(priors), idx, proxy=proxy, square=not free_angles, walled_draws=walled_draws)
+    arranger = Arranger(_load_priors(priors), idx, proxy=proxy, square=not free_angles, walled_draws=walled_draws,
+                        view_draws=walled_draws)
     fixed = {}
     if keep:  # the room's own furniture first, where it stands; the new items after it
         from .online.keep import kept_items

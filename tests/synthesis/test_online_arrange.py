@@ -1266,7 +1266,8 @@ def test_cli_arrange_walled_or_first_clean_draw(beds_out, tmp_path):
         res = CliRunner().invoke(app, base + [flag, "--out", str(tmp_path / f"{flag}.json")])
         assert res.exit_code == 0, res.output
         got[flag] = json.loads((tmp_path / f"{flag}.json").read_text())["arrangement"]
-        api = Arranger(beds_out, walled_draws=flag == "--walled-draws").arrange(room_from_json(room), items, seed=1)
+        again = flag == "--walled-draws"
+        api = Arranger(beds_out, walled_draws=again, view_draws=again).arrange(room_from_json(room), items, seed=1)
         np.testing.assert_allclose([o["position"] for o in got[flag]["objects"]], api.positions, atol=1e-3)
         assert got[flag]["attempts"] == api.attempts
     assert got["--first-clean-draw"]["attempts"] == 1 and got["--walled-draws"]["attempts"] > 1  # seed 1 draws again
