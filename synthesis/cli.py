@@ -550,10 +550,12 @@ def arrange_cmd(
         summary = _write_arrangement(result, target, k, *paths, detail=count == 1)
         rows.append((k, paths[0], result, summary["solver"]))
     if count > 1:
-        table = Table("seed", "JSON", "deepest overlap cm", "deepest outside cm", "warnings", "problems", "dropped", "ms")
+        table = Table("seed", "JSON", "deepest overlap cm", "deepest outside cm", "warnings", "problems", "dropped",
+                      "views clear", "ms")
         for k, path, result, sv in rows:
+            clear = f"{sum(v['fault'] is None for v in result.views)} of {len(result.views)}" if result.views else "-"
             table.add_row(str(k), str(path), f"{sv['max_overlap_m'] * 100:.1f}", f"{sv['max_outside_m'] * 100:.1f}",
-                          str(len(result.warnings)), str(len(result.problems)), str(len(result.dropped)),
+                          str(len(result.warnings)), str(len(result.problems)), str(len(result.dropped)), clear,
                           f"{result.timings_ms['total'] - result.timings_ms['resolve']:.0f}")
         out.print(table)
 

@@ -148,6 +148,7 @@ def test_a_sofa_faces_its_tv_with_the_view_clear_in_a_living_room_of_boxes(setup
 
 def test_cli_arrange_says_whether_the_view_from_the_sofa_is_clear(setup, tmp_path):
     import json
+    import re
 
     from typer.testing import CliRunner
 
@@ -164,3 +165,12 @@ def test_cli_arrange_says_whether_the_view_from_the_sofa_is_clear(setup, tmp_pat
     assert (view["from"], view["to"]) == (0, 2)
     said = {None: "clear", "not facing": "not faced"}.get(view["fault"], "blocked by")
     assert f"view from sofa (item 0) to tv stand (item 2): {said}" in res.output, res.output
+    # several seeds: the summary table counts each arrangement's clear views
+    res = CliRunner().invoke(app, ["arrange", str(room), "sofa", "tv", "tv stand", "armchair", "--priors", str(pdir),
+                                   "--index", str(tmp_path / "noindex"), "--out", str(tmp_path / "m.json"), "--count", "2"])
+    assert res.exit_code == 0 and "views clear" in res.output, res.output
+    for k in (0, 1):
+        (view,) = json.loads((tmp_path / f"m-seed{k}.json").read_text())["arrangement"]["views"]
+        cells = [re.split(r"[│|]", line) for line in res.output.split("\n")]  # rich's box, or its ASCII fallback
+        row = next("|".join(c) for c in cells if len(c) > 2 and c[1].strip() == str(k))
+        assert f"{int(view['fault'] is None)} of 1" in row, res.output
