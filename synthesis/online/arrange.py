@@ -67,7 +67,7 @@ from ..learn.priors import SUPPORT_HEIGHT, puts_on_top, uniform_in_polygon
 from ..learn.walls import inward_normals, nearest_wall
 from ..room import PlacedObject, Room, box_corners, quads_overlap, shoelace_area, wrap_angle
 from .collide import obstacles_for_room, room_penetrations
-from .groups import VIEW_FACING, TemplateLookup, adjacency, apply_relative, groups as connected_groups, layout_group, view_boxes
+from .groups import TemplateLookup, adjacency, apply_relative, groups as connected_groups, layout_group, faces_toward, view_boxes
 from .items import Item, resolve_items
 from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
 from .placement import (AGAINST_WALL, PASSAGE, WallPose, back_gaps, box_clean, group_poses, place_group, sample_wall_poses,
@@ -515,7 +515,7 @@ def faces(samples) -> bool:
     them within :data:`~synthesis.online.groups.VIEW_FACING` of q's front (a TV's stand before the sofa;
     the views kept clear and faced are of such pairs only)."""
     s = np.asarray(samples, dtype=np.float64)
-    return bool(len(s)) and float(np.mean(np.abs(np.arctan2(s[:, 0], s[:, 2])) < VIEW_FACING)) >= 0.5
+    return bool(len(s)) and float(np.mean(faces_toward(np.zeros(4), s[:, [0, 2]]))) >= 0.5
 
 
 def view_faults(pos, yaw, sizes, heights, watch, on) -> list:
@@ -532,10 +532,8 @@ def view_faults(pos, yaw, sizes, heights, watch, on) -> list:
     """
     out = []
     for q, j in watch:
-        rel = pos[j, [0, 2]] - pos[q, [0, 2]]
-        ahead = rel @ np.array([np.sin(yaw[q]), np.cos(yaw[q])])
         view = sight_line(pos[q], yaw[q], sizes[q], pos[j], sizes[j])
-        if view is None or ahead <= np.cos(VIEW_FACING) * np.linalg.norm(rel):
+        if view is None or not faces_toward(np.r_[pos[q], yaw[q]], pos[j, [0, 2]]):
             out.append(("not facing", []))
             continue
         y0, y1, poly = view
@@ -1145,6 +1143,8 @@ class Arranger:
         pinned = setup["fixed"]
         adj, on, top = attach_supported(setup["adj"], sizes, look, rng, mounted=(setup["mount"] > 0) | pinned,
                                         rest=setup["rest"])
+        # the views: q (a sofa) watches j (the support of the TV it faces), row-major
+        watch = [(int(q), int(j)) for q, j in zip(*np.nonzero(adj)) if (keys[q], keys[j]) in setup["watched"]]
         # every bottom's height above the floor is known: floor 0, mounted (catalogue elevation), on a top
         heights = setup["mount"].copy()
         heights[top] = heights[on[top]] + sizes[on[top], 1]  # a lamp on its nightstand: on its top
@@ -1160,8 +1160,8 @@ class Arranger:
             else:
                 d = choose_anchor(floor_members, adj, sizes, rng)
             # views inside the group kept clear (a plant or the dining table between the sofa and the TV's support)
-            views = [(int(q), int(j), frozenset(int(i) for i in g if top[i] and on[i] in (q, j)))
-                     for q in g for j in g if adj[q, j] and (keys[q], keys[j]) in setup["watched"]] if self.views else []
+            views = [(q, j, frozenset(int(i) for i in g if top[i] and on[i] in (q, j)))
+                     for q, j in watch if q in g] if self.views else []
             tall = {int(i) for i in g if heights[i] < SIGHT_HEIGHTS[1] and heights[i] + sizes[i, 1] > SIGHT_HEIGHTS[0]}
             lay = layout_group(g, adj, keys, self.priors, rng, sizes={int(i): sizes[i] for i in g}, templates=setup["templates"],
                                dominant=d, given=given, views=views, tall=tall)
@@ -1176,6 +1176,7 @@ class Arranger:
         pos = np.zeros((n, 3))
         yaw = np.zeros(n)
         placed, sights = [], []
+        watched = set(watch)
         group_of = np.zeros(n, dtype=int)
         walls = []
         for gi, (lay, order, rel) in enumerate(layouts):
@@ -1194,7 +1195,7 @@ class Arranger:
             pos[order], yaw[order] = p, y
             # the view between a sofa and the support of the TV it faces stays clear of the groups placed after
             views = (sight_line(pos[q], yaw[q], sizes[q], pos[j], sizes[j]) for q in order for j in order
-                     if adj[q, j] and (keys[q], keys[j]) in setup["watched"])
+                     if (q, j) in watched)
             sights += [v for v in views if v is not None]
             hung = order[setup["hung"][order]]
             if len(hung):  # hung on the wall nearest the place its template (or wall prior) gave it, and kept
@@ -1226,7 +1227,6 @@ class Arranger:
                               supports=[(int(i), int(on[i])) for i in np.flatnonzero(top)], sizes=sizes,
                               square=setup["square"], bases=setup["bases"], fixed=pinned)
         t4 = time.perf_counter()
-        watch = [(int(q), int(j)) for q, j in zip(*np.nonzero(adj)) if (keys[q], keys[j]) in setup["watched"]]
         return {"pos": pos, "yaw": yaw, "rep": rep, "layouts": layouts, "on": on, "group_of": group_of, "watch": watch,
                 "templates": templates, "walls": walls, "supports": [(int(i), int(on[i])) for i in np.flatnonzero(top)],
                 "heights": heights,

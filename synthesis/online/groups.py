@@ -123,7 +123,7 @@ from ..room import box_corners, quads_overlap, wrap_angle
 
 __all__ = ["Member", "GroupLayout", "adjacency", "groups", "choose_dominant", "layout_group",
            "compose", "apply_relative", "invert", "TemplateLookup", "DEFAULT_SIZE", "CONSISTENCY_SCALE", "SPREAD_SCALE", "DENSITY_RADIUS",
-           "SIDE_BOOST", "SIDE_MARGIN", "SOURCES", "VIEW_FACING", "VIEW_PENALTY", "view_boxes"]
+           "SIDE_BOOST", "SIDE_MARGIN", "SOURCES", "VIEW_FACING", "VIEW_PENALTY", "faces_toward", "view_boxes"]
 
 DEFAULT_SIZE = np.array([0.5, 0.5, 0.5])
 """(w, h, d) metres assumed for an object whose size is known neither from ``sizes`` nor from the priors."""
@@ -442,6 +442,16 @@ def _density(tpl: _Tpl) -> np.ndarray:
     return (d <= DENSITY_RADIUS).sum(axis=1).astype(np.float64)
 
 
+def faces_toward(q_rel, j_xz) -> np.ndarray:
+    """Whether ``q`` (poses ``(..., 4)``) faces the points ``j_xz (..., 2)``: each within :data:`VIEW_FACING`
+    of q's front (rule (c''); the arranger's :func:`~synthesis.online.arrange.view_faults` and
+    :func:`~synthesis.online.arrange.faces` ask the same). A point at q's centre is not faced."""
+    q_rel = np.asarray(q_rel, dtype=np.float64)
+    d = np.asarray(j_xz, dtype=np.float64) - q_rel[..., [0, 2]]
+    ahead = d[..., 0] * np.sin(q_rel[..., 3]) + d[..., 1] * np.cos(q_rel[..., 3])
+    return ahead > np.cos(VIEW_FACING) * np.linalg.norm(d, axis=-1)
+
+
 def view_boxes(q_rel, size_q, j_rel, size_j) -> tuple:
     """Plan rectangles of the view from ``q`` (a sofa) to ``j`` (the support of the TV it faces), both
     given as poses ``(..., 4)`` in one frame: from q's front edge to j's near edge, as wide as the
@@ -469,9 +479,7 @@ def _in_views(m, cand, rel, views, tall, look) -> np.ndarray:
     for q, j, ignore in views:
         if m in (q, j) and (j if m == q else q) in rel:  # an end drawn: the view it would make
             ends = np.broadcast_arrays(cand if m == q else rel[q], cand if m == j else rel[j])  # (k, 4) each
-            d = ends[1][:, [0, 2]] - ends[0][:, [0, 2]]
-            ahead = d[:, 0] * np.sin(ends[0][:, 3]) + d[:, 1] * np.cos(ends[0][:, 3])
-            out |= ahead <= np.cos(VIEW_FACING) * np.linalg.norm(d, axis=1)  # q would not face j
+            out |= ~faces_toward(ends[0], ends[1][:, [0, 2]])  # q would not face j
             walls = [p for p in rel if p in tall and p not in (q, j) and p not in ignore]
             if walls:  # or a placed member would stand in it
                 box, valid = view_boxes(ends[0], look.size(q), ends[1], look.size(j))

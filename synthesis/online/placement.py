@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..learn.walls import inward_normals, point_segment_distance
-from ..room import box_corners, quads_overlap as _boxes_overlap, wrap_angle
+from ..room import box_corners, quads_overlap, wrap_angle
 from .collide import cross_penetration, near_boundary, rings_cross, room_penetrations
 from .groups import apply_relative
 
@@ -360,12 +360,12 @@ def box_clean(positions, yaws, sizes, floor, placed_boxes, obstacles, min_overla
     # a thin piece of wall across a box, with no corner on either side showing it
     ok &= ~rings_cross(quads, ring, eps=1e-9).any(axis=1)
     for oy0, oy1, poly in obstacles:
-        hit = _boxes_overlap(quads, np.broadcast_to(np.asarray(poly, dtype=np.float64), quads.shape)) & (
+        hit = quads_overlap(quads, np.broadcast_to(np.asarray(poly, dtype=np.float64), quads.shape)) & (
             (np.minimum(y1, oy1) - np.maximum(y0, oy0)) > min_overlap)
         ok &= ~hit.any(axis=1)
     pc, py0, py1 = placed_boxes
     if len(pc):
-        hit = _boxes_overlap(quads[:, :, None], pc[None, None]) & (
+        hit = quads_overlap(quads[:, :, None], pc[None, None]) & (
             (np.minimum(y1[..., None], py1) - np.maximum(y0[..., None], py0)) > min_overlap)
         ok &= ~hit.any(axis=(1, 2))
     return ok
