@@ -81,7 +81,8 @@ __all__ = ["Arranger", "Arrangement", "attach_supported", "top_fallbacks", "carr
 #: a wall after solving, when a free place along one exists (:meth:`Arranger._to_walls`)
 STRANDED_GAP = 0.3
 #: metres at most that a wall-standing member of a group is moved straight back to the wall behind it
-BACK_SHIFT = 1.0
+#: (session 21: 1.0 before; a TV stand the sofa's template put 3.4 m away in a 6 m room stayed mid-room)
+BACK_SHIFT = 2.0
 #: footprint share of the floor (floor-standing items) up to which free-standing groups keep a passage
 #: (:data:`synthesis.online.placement.PASSAGE`) from the furniture placed before them
 ROOMY_SHARE = 0.4
@@ -1343,7 +1344,9 @@ class Arranger:
         * a member of a group, not its dominant (a dresser carrying the TV
           where the sofa's template put it): straight back, facing as it did,
           to the wall behind it, when that is at most :data:`BACK_SHIFT` away
-          (a dominant stays: its group is laid out around it);
+          and the move leaves no more views from a sofa to its TV's support
+          faulty (:func:`view_faults`) than before (a dominant stays: its
+          group is laid out around it);
 
         in both cases only to a place clear of the room, the openings'
         clearances and every other object by bounding boxes. Nothing else
@@ -1357,6 +1360,8 @@ class Arranger:
         group_of = got["group_of"]
         group_size = np.bincount(group_of[floor_objs], minlength=int(group_of.max(initial=0)) + 1)  # floor objects per group
         dominants = {int(lay.dominant) for lay, _, _ in got["layouts"]}
+        watch = got.get("watch") or []
+        faulty = lambda p, y: sum(f is not None for f in view_faults(p, y, sizes, got["heights"], watch, got["on"]))  # noqa: E731
         moved = []
         for k in movable:
             prior = self.priors.wall_prior(keys[k])
@@ -1383,8 +1388,11 @@ class Arranger:
                 continue
             ok = np.flatnonzero(clean)
             c = int(ok[np.argmin(np.linalg.norm(scan.positions[ok] - pos[k, [0, 2]], axis=1))])
-            pos, yaw = pos.copy(), yaw.copy()
-            pos[members], yaw[members] = all_pos[c], all_yaw[c]
+            new_pos, new_yaw = pos.copy(), yaw.copy()
+            new_pos[members], new_yaw[members] = all_pos[c], all_yaw[c]
+            if grouped and watch and faulty(new_pos, new_yaw) > faulty(pos, yaw):
+                continue  # the wall behind it is not worth the view from the sofa (what now stands in it)
+            pos, yaw = new_pos, new_yaw
             moved.append(int(k))
         if moved:
             pos, yaw, rep = _settled(room, setup, got, pos, yaw)

@@ -32,7 +32,10 @@ Position-based dynamics projects each constraint in turn, a few iterations
    nearest multiple of 90 degrees from its nearest wall after the template
    constraints, which may otherwise leave it at any angle (a template
    sample's relative yaw, a member pulled round); its partners' templates
-   then turn them with it.
+   then turn them with it. One that stands on another such object (a TV on
+   its stand) is turned square to its support instead (session 21,
+   :func:`square_on_supports`: in a room whose walls meet at other angles
+   the two could take different walls).
 
 Inverse mass is ``1 / footprint area`` (a bed moves less than its lamp).
 The last ``settle`` iterations project collision and room constraints only,
@@ -55,7 +58,7 @@ from .groups import apply_relative
 from .proxy import to_world
 
 __all__ = ["keep_on_top", "TemplateConstraint", "WallConstraint", "SolveReport", "solve", "template_cost", "template_plan_error",
-           "orientation_gap", "square_to_walls", "CLEARANCE"]
+           "orientation_gap", "square_to_walls", "square_on_supports", "CLEARANCE"]
 
 #: metres: the solver pushes neighbours apart until (the separating axis test of) their proxies
 #: are at least half this far apart, so that no two meshes are left touching or a few millimetres
@@ -92,6 +95,20 @@ def square_to_walls(xz, yaws, floor) -> np.ndarray:
     heading = nearest_wall(xz, floor)[2]
     rel = wrap_angle(np.asarray(yaws, dtype=np.float64) - heading)
     return wrap_angle(heading + np.round(rel / (np.pi / 2.0)) * (np.pi / 2.0))
+
+
+def square_on_supports(yaws, supports, square) -> None:
+    """Turn each object ``i`` of ``supports`` (pairs ``(i, j)``: i stands on j) that stands square
+    (``square (n,) bool``) on a support that does too to the nearest multiple of 90 degrees from its
+    support's yaw, in place (``yaws (n,)``). Where the walls meet at other angles, the nearest wall of
+    the two can differ (a TV and its stand near a corner of a trapezoid room: one square to each wall,
+    14 degrees apart); where every wall is square to the others this changes nothing."""
+    for i, j in supports:
+        if not (square[i] and square[j]):
+            continue
+        turned = wrap_angle(yaws[j] + np.round(wrap_angle(yaws[i] - yaws[j]) / (np.pi / 2.0)) * (np.pi / 2.0))
+        if abs(wrap_angle(turned - yaws[i])) > 1e-6:
+            yaws[i] = turned
 
 
 @dataclass(frozen=True)
@@ -315,6 +332,7 @@ def solve(positions, yaws, proxies, floor, obstacles=(), templates=(), walls=(),
                 yaw[c.i] = wrap_angle(yaw[c.i] + k * wrap_angle(heading + c.orientation - yaw[c.i]))
             if len(squared):
                 yaw[squared] = square_to_walls(pos[squared][:, [0, 2]], yaw[squared], floor)
+                square_on_supports(yaw, supports, is_square)
         settling = it >= iterations - settle
         _project_collisions(pos, yaw, proxies, w, push_tol, walled if settling else None, margin=clearance)
         walled, _ = _project_room(pos, yaw, proxies, floor, obstacles, w, clean, walls_hold)

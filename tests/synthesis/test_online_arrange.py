@@ -351,6 +351,43 @@ def test_solver_turns_square_objects_to_their_walls_and_their_partners_follow():
     assert np.allclose(np.degrees(got), [90.0, -135.0])
 
 
+def test_an_object_square_on_a_square_support_turns_with_its_support_not_its_own_wall():
+    from synthesis.online.pbd import square_on_supports
+
+    # a TV (0) on its stand (1) near a corner where a wall at 14 degrees meets a straight one: each squared
+    # to a different wall, 14 degrees apart; the TV takes the multiple of 90 degrees nearest it from the stand
+    yaws = np.radians([104.0, 90.0, 10.0])
+    square_on_supports(yaws, [(0, 1)], np.array([True, True, True]))
+    assert np.allclose(np.degrees(yaws), [90.0, 90.0, 10.0])
+    yaws = np.radians([-170.0, 90.0])  # the nearest multiple of 90 degrees from the stand's yaw: -180
+    square_on_supports(yaws, [(0, 1)], np.array([True, True]))
+    assert np.isclose(abs(np.degrees(yaws[0])), 180.0)
+    # nothing turns where either is not held square, nor where it is square to its support already
+    for square in ([True, False], [False, True]):
+        yaws = np.radians([104.0, 90.0])
+        square_on_supports(yaws, [(0, 1)], np.array(square))
+        assert np.allclose(np.degrees(yaws), [104.0, 90.0])
+    yaws = np.array([np.pi / 2 + 1e-12, 0.0])
+    square_on_supports(yaws, [(0, 1)], np.array([True, True]))
+    assert yaws[0] == np.pi / 2 + 1e-12  # left exactly as it was: a room of square walls arranges as before
+
+
+def test_the_solver_keeps_a_square_object_square_on_its_square_support():
+    from synthesis.online.pbd import square_to_walls
+
+    # a trapezoid room whose left wall leans 14 degrees; a stand 1.0 m from the back wall z = 4 and 1.02 m
+    # from the leaning wall (their nearest walls differ by a hair), a TV on it 3 cm to the left
+    floor = np.array([[0, 0], [6, 0], [5, 4], [1, 4]], dtype=float)
+    pos = np.array([[1.78, 0.75, 3.0], [1.81, 0.0, 3.0]])
+    yaw = np.radians([100.0, 92.0])
+    walls = np.degrees(square_to_walls(pos[:, [0, 2]], yaw, floor))
+    assert abs(walls[0] - walls[1]) > 10.0  # squared to their own walls they part
+    prox = [box_proxy([1.0, 0.5, 0.1]), box_proxy([1.2, 0.6, 0.45])]
+    p, y, _ = solve(pos, yaw, prox, floor, supports=[(0, 1)], iterations=5, settle=0, square=[True, True],
+                    sizes=np.array([[1.0, 0.5, 0.1], [1.2, 0.6, 0.45]]))
+    assert abs(wrap_angle(y[0] - y[1])) < 1e-9
+
+
 def test_template_plan_error_leaves_heights_out():
     from synthesis.online.pbd import template_cost, template_plan_error
 
@@ -1013,6 +1050,8 @@ def test_a_nameless_file_is_keyed_by_the_label_it_borrows(tmp_path, priors):
 def test_a_wall_standing_object_left_in_the_room_goes_back_to_a_free_wall(priors):
     from types import SimpleNamespace
 
+    from synthesis.online import arrange as A
+
     from synthesis.learn.walls import nearest_wall
 
     # a desk (its class stands at a wall in the corpus) alone in its group, left in the middle of a 5 x 4.5 m room
@@ -1035,8 +1074,10 @@ def test_a_wall_standing_object_left_in_the_room_goes_back_to_a_free_wall(priors
     start[0] = [2.5, 0.0, 1.1]  # its back 0.8 m from the wall z = 0, facing +z
     p, y, _, moved = arr._to_walls(room, setup, got, start, np.array([0.0, 0.0]), got["rep"])
     assert moved == [0] and y[0] == 0.0 and p[0, 0] == 2.5 and abs(p[0, 2] - 0.3) < 0.01
-    # not when the wall behind it is more than a metre away, nor when it is its group's dominant
-    assert arr._to_walls(room, setup, got, got["pos"], got["yaw"], got["rep"])[3] == []
+    # not when the wall behind it is more than BACK_SHIFT away, nor when it is its group's dominant
+    far = start.copy()
+    far[0] = [2.5, 0.0, 0.3 + A.BACK_SHIFT + 0.1]  # its back BACK_SHIFT + 0.1 m from the wall z = 0
+    assert arr._to_walls(room, setup, got, far, np.array([0.0, 0.0]), got["rep"])[3] == []
     got["layouts"] = [(SimpleNamespace(dominant=0), None, None)]
     assert arr._to_walls(room, setup, got, start, np.array([0.0, 0.0]), got["rep"])[3] == []
     # with no free place along any wall, it stays
@@ -1046,6 +1087,42 @@ def test_a_wall_standing_object_left_in_the_room_goes_back_to_a_free_wall(priors
     assert arr2._to_walls(room2, setup2, got2, got2["pos"], got2["yaw"], got2["rep"])[3] == []
     # and the arranger can be told not to
     assert Arranger(priors, to_walls=False).to_walls is False
+
+
+def test_a_member_goes_back_to_its_wall_unless_that_puts_it_behind_something_in_a_view(priors):
+    from types import SimpleNamespace
+
+    from synthesis.online import arrange as A
+    from synthesis.online.arrange import view_faults
+
+    # a 6 x 4 m room: a wide chair (the watcher, its group's dominant) against the wall x = 6 facing -x, and a
+    # desk (a wall-standing class here) of its group 1.8 m from the wall x = 0 behind it, facing the chair
+    arr = Arranger(priors)
+    room = _room(((0, 0), (6, 0), (6, 4), (0, 4)), door=False)
+    items = arr.resolve(["chair:2.0x0.85x0.9", "desk:1.2x0.75x0.5", "plant:0.4x1.0x0.4"])
+    setup = arr._setup(room, items)
+
+    def draw(plant):
+        pos, yaw = np.array([[5.5, 0.0, 2.0], [2.05, 0.0, 2.0], plant], dtype=float), np.array([-np.pi / 2, np.pi / 2, 0.0])
+        _, _, rep = solve(pos, yaw, setup["proxies"], room.floor, setup["obstacles"], iterations=0, settle=0, max_extra=0)
+        return {"pos": pos, "yaw": yaw, "rep": rep, "supports": [], "templates": [], "heights": np.zeros(3),
+                "on": np.full(3, -1), "watch": [(0, 1)], "group_of": np.array([0, 0, 1]),
+                "layouts": [(SimpleNamespace(dominant=0), None, None)]}
+
+    faults = lambda g, p, y: view_faults(p, y, setup["sizes"], g["heights"], g["watch"], g["on"])  # noqa: E731
+    assert 1.0 < 1.8 <= A.BACK_SHIFT  # farther than the metre of before session 21
+    got = draw([0.4, 0.0, 3.6])  # the plant in a corner, out of the way
+    assert faults(got, got["pos"], got["yaw"]) == [None]
+    p, y, _, moved = arr._to_walls(room, setup, got, got["pos"], got["yaw"], got["rep"])
+    assert moved == [1] and y[1] == got["yaw"][1] and p[1, 2] == 2.0 and p[1, 0] < 0.3
+    assert faults(got, p, y) == [None]
+    # a plant between the desk and its wall: the view is clear where the desk stands, blocked at the wall
+    got = draw([1.1, 0.0, 2.0])
+    assert faults(got, got["pos"], got["yaw"]) == [None]
+    at_wall = got["pos"].copy()
+    at_wall[1] = p[1]
+    assert faults(got, at_wall, got["yaw"]) == [("blocked", [2])]
+    assert arr._to_walls(room, setup, got, got["pos"], got["yaw"], got["rep"])[3] == []
 
 
 def test_a_curved_wall_is_taken_as_chords_for_poses_along_it(monkeypatch):
