@@ -81,8 +81,12 @@ __all__ = ["Arranger", "Arrangement", "attach_supported", "top_fallbacks", "carr
 #: a wall after solving, when a free place along one exists (:meth:`Arranger._to_walls`)
 STRANDED_GAP = 0.3
 #: metres at most that a wall-standing member of a group is moved straight back to the wall behind it
-#: (session 21: 1.0 before; a TV stand the sofa's template put 3.4 m away in a 6 m room stayed mid-room)
-BACK_SHIFT = 2.0
+BACK_SHIFT = 1.0
+#: the same for the far end of a view from a sofa (the TV's stand; session 21: a stand the sofa's template
+#: put 3.4 m away in a 6 m room stayed 1.6 m from the wall behind it), whose distance from the sofa matters
+#: less than a member's from its partners (moving every member up to 2 m cost the sh3d priors' stress run
+#: 81 of its 1840 template pairs met)
+VIEW_BACK_SHIFT = 2.0
 #: footprint share of the floor (floor-standing items) up to which free-standing groups keep a passage
 #: (:data:`synthesis.online.placement.PASSAGE`) from the furniture placed before them
 ROOMY_SHARE = 0.4
@@ -1344,6 +1348,7 @@ class Arranger:
         * a member of a group, not its dominant (a dresser carrying the TV
           where the sofa's template put it): straight back, facing as it did,
           to the wall behind it, when that is at most :data:`BACK_SHIFT` away
+          (:data:`VIEW_BACK_SHIFT` for the support of a TV a sofa watches)
           and the move leaves no more views from a sofa to its TV's support
           faulty (:func:`view_faults`) than before (a dominant stays: its
           group is laid out around it);
@@ -1361,6 +1366,7 @@ class Arranger:
         group_size = np.bincount(group_of[floor_objs], minlength=int(group_of.max(initial=0)) + 1)  # floor objects per group
         dominants = {int(lay.dominant) for lay, _, _ in got["layouts"]}
         watch = got.get("watch") or []
+        watched = {j for _, j in watch}  # the far ends of the views
         faulty = lambda p, y: sum(f is not None for f in view_faults(p, y, sizes, got["heights"], watch, got["on"]))  # noqa: E731
         moved = []
         for k in movable:
@@ -1375,7 +1381,7 @@ class Arranger:
             if grouped:  # its templates place it: only straight back, facing as it does, to the wall behind it
                 facing = np.array([np.sin(yaw[k]), np.cos(yaw[k])])
                 behind = _ray_to_walls(pos[k, [0, 2]] - sizes[k, 2] / 2.0 * facing, -facing, room.floor)
-                if not (STRANDED_GAP < behind <= BACK_SHIFT):
+                if not (STRANDED_GAP < behind <= (VIEW_BACK_SHIFT if k in watched else BACK_SHIFT)):
                     continue
                 scan = WallPose((pos[k, [0, 2]] - (behind - WALL_GAP) * facing)[None], np.array([yaw[k]]), np.zeros(1, dtype=int))
             else:

@@ -1110,12 +1110,15 @@ def test_a_member_goes_back_to_its_wall_unless_that_puts_it_behind_something_in_
                 "layouts": [(SimpleNamespace(dominant=0), None, None)]}
 
     faults = lambda g, p, y: view_faults(p, y, setup["sizes"], g["heights"], g["watch"], g["on"])  # noqa: E731
-    assert 1.0 < 1.8 <= A.BACK_SHIFT  # farther than the metre of before session 21
+    assert A.BACK_SHIFT < 1.8 <= A.VIEW_BACK_SHIFT  # farther than any other member goes back
     got = draw([0.4, 0.0, 3.6])  # the plant in a corner, out of the way
     assert faults(got, got["pos"], got["yaw"]) == [None]
     p, y, _, moved = arr._to_walls(room, setup, got, got["pos"], got["yaw"], got["rep"])
     assert moved == [1] and y[1] == got["yaw"][1] and p[1, 2] == 2.0 and p[1, 0] < 0.3
     assert faults(got, p, y) == [None]
+    # a member no sofa watches stays, 1.8 m from its wall
+    unwatched = dict(got, watch=[])
+    assert arr._to_walls(room, setup, unwatched, got["pos"], got["yaw"], got["rep"])[3] == []
     # a plant between the desk and its wall: the view is clear where the desk stands, blocked at the wall
     got = draw([1.1, 0.0, 2.0])
     assert faults(got, got["pos"], got["yaw"]) == [None]
