@@ -1366,8 +1366,9 @@ class Arranger:
         group_size = np.bincount(group_of[floor_objs], minlength=int(group_of.max(initial=0)) + 1)  # floor objects per group
         dominants = {int(lay.dominant) for lay, _, _ in got["layouts"]}
         watch = got.get("watch") or []
-        watched = {j for _, j in watch}  # the far ends of the views
+        view_ends = {j for _, j in watch}  # the far ends of the views (the TVs' supports)
         faulty = lambda p, y: sum(f is not None for f in view_faults(p, y, sizes, got["heights"], watch, got["on"]))  # noqa: E731
+        faults = faulty(pos, yaw) if watch else 0  # faulty views of the poses so far
         moved = []
         for k in movable:
             prior = self.priors.wall_prior(keys[k])
@@ -1381,7 +1382,7 @@ class Arranger:
             if grouped:  # its templates place it: only straight back, facing as it does, to the wall behind it
                 facing = np.array([np.sin(yaw[k]), np.cos(yaw[k])])
                 behind = _ray_to_walls(pos[k, [0, 2]] - sizes[k, 2] / 2.0 * facing, -facing, room.floor)
-                if not (STRANDED_GAP < behind <= (VIEW_BACK_SHIFT if k in watched else BACK_SHIFT)):
+                if not (STRANDED_GAP < behind <= (VIEW_BACK_SHIFT if k in view_ends else BACK_SHIFT)):
                     continue
                 scan = WallPose((pos[k, [0, 2]] - (behind - WALL_GAP) * facing)[None], np.array([yaw[k]]), np.zeros(1, dtype=int))
             else:
@@ -1396,8 +1397,11 @@ class Arranger:
             c = int(ok[np.argmin(np.linalg.norm(scan.positions[ok] - pos[k, [0, 2]], axis=1))])
             new_pos, new_yaw = pos.copy(), yaw.copy()
             new_pos[members], new_yaw[members] = all_pos[c], all_yaw[c]
-            if grouped and watch and faulty(new_pos, new_yaw) > faulty(pos, yaw):
-                continue  # the wall behind it is not worth the view from the sofa (what now stands in it)
+            if watch:
+                after = faulty(new_pos, new_yaw)
+                if grouped and after > faults:
+                    continue  # the wall behind it is not worth the view from the sofa (what now stands in it)
+                faults = after
             pos, yaw = new_pos, new_yaw
             moved.append(int(k))
         if moved:

@@ -92,7 +92,11 @@ def orientation_gap(a, b):
 def square_to_walls(xz, yaws, floor) -> np.ndarray:
     """``(n,)`` yaws turned to the nearest multiple of 90 degrees from the inward normal of the
     floor edge nearest each ``xz (n, 2)`` point (``floor (m, 2)``)."""
-    heading = nearest_wall(xz, floor)[2]
+    return _square_to(nearest_wall(xz, floor)[2], yaws)
+
+
+def _square_to(heading, yaws):
+    """``yaws`` turned to the nearest multiple of 90 degrees from ``heading`` (broadcast)."""
     rel = wrap_angle(np.asarray(yaws, dtype=np.float64) - heading)
     return wrap_angle(heading + np.round(rel / (np.pi / 2.0)) * (np.pi / 2.0))
 
@@ -106,7 +110,7 @@ def square_on_supports(yaws, supports, square) -> None:
     for i, j in supports:
         if not (square[i] and square[j]):
             continue
-        turned = wrap_angle(yaws[j] + np.round(wrap_angle(yaws[i] - yaws[j]) / (np.pi / 2.0)) * (np.pi / 2.0))
+        turned = _square_to(yaws[j], yaws[i])
         if abs(wrap_angle(turned - yaws[i])) > 1e-6:
             yaws[i] = turned
 
