@@ -21,6 +21,10 @@ are not these). Variants:
   (``Arranger(to_walls=False)``, session 10);
 * ``mesh, on bounding-box tops``: the default with objects on tops left at
   their support's bounding-box top (``Arranger(surfaces=False)``, session 11);
+* ``mesh, loose relations kept``: the default with every related pair
+  tying its objects' groups together, as METHOD.md's groups do
+  (``Arranger(loose_relations=True)``; the default before session 22 cut the
+  relations whose templates pin no layout down);
 * ``no-pbd``: mesh proxies, group placement only (no template matching, no
   restarts, no repair, no move back to the walls).
 
@@ -352,6 +356,7 @@ def main(argv=None) -> int:
                 "mesh, without session 9's rules": dict(proxy="mesh", square=False, tops=False, carry=False),
                 "mesh, not back to walls": dict(proxy="mesh", to_walls=False),
                 "mesh, on bounding-box tops": dict(proxy="mesh", surfaces=False),
+                "mesh, loose relations kept": dict(proxy="mesh", loose_relations=True),
                 "no-pbd": dict(proxy="mesh", iterations=0, settle=0, settle_extra=0, restarts=1, repair=False, to_walls=False)}
     arrangers = {name: Arranger(priors, index, **kw) for name, kw in variants.items()}
     items_cache = {}

@@ -362,13 +362,13 @@ class AssetIndex:
         have = self.catalogue.rows_with_turned(CELLS_KEY)
         return [int(r["row"]) for r in self.catalogue.records() if int(r["row"]) not in have]
 
-    def fill_cells(self, progress=None) -> int:
-        """Compute and store the missing surface cells (:meth:`cells_missing`), 50 models per
-        transaction; returns how many. Each stored entry is final, so a crash midway leaves the
-        rest to compute later."""
+    def fill_cells(self, progress=None, missing=None) -> int:
+        """Compute and store the missing surface cells (:meth:`cells_missing`, or the caller's list of
+        it, ``missing``), 50 models per transaction; returns how many. Each stored entry is final, so a
+        crash midway leaves the rest to compute later."""
         from .pose import model_cells
 
-        missing = self.cells_missing()
+        missing = self.cells_missing() if missing is None else list(missing)
         for i in range(0, len(missing), 50):
             chunk = missing[i : i + 50]
             model_cells(self, chunk)

@@ -180,14 +180,14 @@ def _upgrade(idx) -> None:
     err.print(f"re-described {len(rep.added)}, removed {len(rep.failed)}")
 
 
-def _fill_cells(idx) -> None:
-    missing = len(idx.cells_missing())
+def _fill_cells(idx, missing=None) -> None:
+    missing = idx.cells_missing() if missing is None else missing
     if not missing:
         return
-    err.print(f"computing the surface cells pose recovery compares for {missing} assets indexed by an older furnish")
-    bar, tick = _progress(missing, "surface cells")
+    err.print(f"computing the surface cells pose recovery compares for {len(missing)} assets indexed by an older furnish")
+    bar, tick = _progress(len(missing), "surface cells")
     with bar:
-        idx.fill_cells(progress=tick)
+        idx.fill_cells(progress=tick, missing=missing)
 
 
 def _relabel(idx) -> None:
@@ -208,15 +208,17 @@ def index_upgrade(path: Optional[Path] = typer.Option(None, help="Index folder (
     from index.store import AssetIndex
 
     idx = AssetIndex.open(path, stale_ok=True)
-    if idx.stale_version is None and not idx.labels_stale and not idx.cells_missing():
+    missing = idx.cells_missing()
+    if idx.stale_version is None and not idx.labels_stale and not missing:
         err.print(f"nothing to do: the index at {idx.path} is current (descriptor {idx.describer.version}, label rules, "
                   "surface cells)")
         return
     if idx.stale_version is not None:
         _upgrade(idx)
+        missing = None  # re-describing may have removed assets: read again
     if idx.labels_stale:
         _relabel(idx)
-    _fill_cells(idx)
+    _fill_cells(idx, missing)
 
 
 @index_app.command("info")
@@ -493,6 +495,10 @@ def arrange_cmd(
                                       "wall, or the view from a sofa to its TV blocked or not faced, keeping the clean "
                                       "draw with the fewest; or keep the first clean draw (faster on long lists; see "
                                       "the README's Arrangement table)."),
+    loose_relations: bool = typer.Option(False, "--loose-relations", help="Let every related pair tie its objects' "
+                                         "groups together, as the paper's groups do; by default a relation whose "
+                                         "templates spread the partner over more than 2 m of distance (iTHOR's dining "
+                                         "table and TV stand) ties none."),
     drop_unfit: bool = typer.Option(False, "--drop-unfit", help="When the list does not fit, leave items out (each "
                                     "named in a warning and in the JSON's 'dropped') until the rest stand clear of "
                                     "each other and inside the room, instead of placing every item and listing what "
@@ -530,7 +536,7 @@ def arrange_cmd(
     folder = index_path or default_index_path()
     idx = AssetIndex.open(folder) if folder.exists() else None  # boxes need no index
     arranger = Arranger(_load_priors(priors), idx, proxy=proxy, square=not free_angles, walled_draws=walled_draws,
-                        view_draws=walled_draws)
+                        view_draws=walled_draws, loose_relations=loose_relations)
     fixed = {}
     if keep:  # the room's own furniture first, where it stands; the new items after it
         from .online.keep import kept_items

@@ -120,6 +120,12 @@ VIEW_MARGIN = 0.05
 CARRY_TURN = np.radians(30.0)
 #: metres a proxy may stand out of the room and still count as clean
 CLEAN_TOL = 0.01
+#: a related pair whose templates spread their samples' plan distances (10th to 90th percentile) over more
+#: than this, metres, pins no layout down (:func:`loose_pairs`): 50 of the iTHOR priors' 80 related class
+#: pairs (a TV stand anywhere from beside the dining table to 8 m from it; not the chairs at a table, the TV
+#: before a sofa, the nightstands by a bed, the chair at a desk, the coffee table before a sofa), 28 of the
+#: sh3d priors' 56
+LOOSE_SPREAD = 2.0
 #: the repair may displace floor objects whose footprint is below this share of the one it moves
 DISPLACE_SHARE = 1.0
 #: poses tried per object moved by the repair step (from its wall prior, and as many anywhere in the room)
@@ -438,6 +444,30 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None):
         if j not in hangs_by and not out[q, j] and look(q, j) is not None:
             out[q, j] = out[j, q] = True
     return out, on, top
+
+
+def loose_pairs(adj, look, sizes=None, rest=None, spread: float = LOOSE_SPREAD) -> np.ndarray:
+    """``(n, n)`` bool: the related pairs of ``adj`` whose templates (``look(i, j)``, either way) all spread
+    their samples' plan distances over more than ``spread`` metres (10th to 90th percentile): a TV stand
+    anywhere from beside the dining table to 8 m from it. With ``sizes (n, 3)``, a pair where one may
+    stand on the other (it fits on the other's top, and ``rest[i, j]`` or its template puts it there, as
+    :func:`attach_supported` decides) is never loose: a plant on the table or on the floor beside it."""
+    adj = np.asarray(adj, dtype=bool)
+    n = len(adj)
+    rest = np.zeros((n, n), dtype=bool) if rest is None else np.asarray(rest, dtype=bool)
+    out = np.zeros_like(adj)
+    for u, v in zip(*np.nonzero(np.triu(adj, 1))):
+        if sizes is not None and any(_fits_on(sizes[i], sizes[j]) and (rest[i, j] or _on_top_of(look(int(j), int(i)), sizes[j]))
+                                     for i, j in ((u, v), (v, u))):
+            continue
+        spans = []
+        for t in (look(int(u), int(v)), look(int(v), int(u))):
+            if t is not None and len(t.samples):
+                r = np.hypot(t.samples[:, 0], t.samples[:, 2])
+                spans.append(float(np.percentile(r, 90) - np.percentile(r, 10)))
+        if spans and min(spans) > spread:
+            out[u, v] = out[v, u] = True
+    return out
 
 
 def carried_templates(keys, sizes, adj, look, rest=None, mounted=None) -> dict:
@@ -1034,6 +1064,19 @@ class Arranger:
         Session 20, on the 120 box living-room arrangements of ``views``:
         with the view's ends weighed in the group layout too, 106 clear, 14
         blocked, 0 not facing (without these draws 86 / 34 / 0).
+    loose_relations : bool
+        Let every related pair join its objects' groups, as METHOD.md's
+        groups do (connected components of the related pairs). Default
+        False: a related pair whose templates pin no layout down
+        (:func:`loose_pairs`: the partner anywhere over more than
+        :data:`LOOSE_SPREAD` metres of distance, never an object and what
+        it may stand on) joins no group and has no template constraint.
+        Session 22: iTHOR relates the dining table to the TV stand (its
+        partner from beside the table to 8 m away) and to the TV, so a
+        living room's sofa, TV, coffee table and dining set were one group
+        laid out around the dining table (the TV stand against the dining
+        chairs, mid-room); cut, the sofa's group takes the TV stand (through
+        the TV it carries) and the dining set is a group of its own.
     ceiling : bool
         Place a group led by a ceiling light (:data:`CEILING_LABELS`, hung
         from the ceiling) by :data:`CEILING_PRIOR`, out in the room, where
@@ -1077,7 +1120,7 @@ class Arranger:
                  settle: int = 15, cutoff: float = 0.95, restarts: int = 4, repair: bool = True, settle_extra: int = 40,
                  square: bool = True, tops: bool = True, carry: bool = True, to_walls: bool = True,
                  surfaces: bool = True, walled_draws: bool = True, views: bool = True, ceiling: bool = True,
-                 view_draws: bool = True):
+                 view_draws: bool = True, loose_relations: bool = False):
         self.priors = priors
         self.index = index
         self.proxy = proxy
@@ -1097,6 +1140,7 @@ class Arranger:
         self.view_draws = view_draws
         self.views = views
         self.ceiling = ceiling
+        self.loose_relations = loose_relations
 
     def resolve(self, specs) -> list:
         """Items from specs (asset ids, mesh files, ``LABEL[:WxHxD]``); :class:`Item` objects pass through."""
@@ -1123,6 +1167,8 @@ class Arranger:
         # a passage around free-standing groups only where the floor can spare it: spread early, the
         # groups of a crowded room leave no place for the later ones
         floor_share = float(np.sum((sizes[:, 0] * sizes[:, 2])[mount <= 0.0])) / max(room.area, 1e-9)
+        if not self.loose_relations:  # loose relations tie no groups together (a dining set to the sofa's TV stand)
+            adj = adj & ~loose_pairs(adj, TemplateLookup(keys, self.priors, by_size, extra), sizes, rest)
         carried = {}
         if self.carry:
             carried = carried_templates(keys, sizes, adj, TemplateLookup(keys, self.priors, by_size, extra), rest,

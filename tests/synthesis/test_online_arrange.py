@@ -1385,3 +1385,79 @@ def test_a_ceiling_light_hangs_out_in_the_room_not_against_a_wall(priors):
     # its centre a metre from the wall it was placed by (nearer a corner, less from the next wall)
     assert min(gaps[True]) > CEILING_DISTANCE / 2 and max(gaps[True]) > CEILING_DISTANCE - 0.05, gaps
     assert max(gaps[False]) < 0.3, gaps  # the old way: against a wall, as a class with no wall prior
+
+
+def test_loose_pairs_are_the_relations_whose_templates_pin_nothing_down():
+    from types import SimpleNamespace
+
+    from synthesis.online.arrange import LOOSE_SPREAD, loose_pairs
+
+    rng = np.random.default_rng(0)
+    ring = lambda r0, r1, n=40: np.c_[(r := rng.uniform(r0, r1, n)) * np.cos(a := rng.uniform(0, 2 * np.pi, n)),  # noqa: E731
+                                      np.zeros(n), r * np.sin(a), np.zeros(n)]
+    tight, loose = ring(0.5, 0.9), ring(0.5, 0.5 + LOOSE_SPREAD * 2.0)
+    t = {(0, 1): tight, (1, 0): tight, (1, 2): loose, (2, 1): loose, (0, 2): loose, (2, 0): tight}
+    look = lambda i, j: SimpleNamespace(samples=t[(i, j)]) if (i, j) in t else None  # noqa: E731
+    adj = np.ones((3, 3), dtype=bool) & ~np.eye(3, dtype=bool)
+    cut = loose_pairs(adj, look)
+    assert cut[1, 2] and cut[2, 1]  # loose both ways
+    assert not cut[0, 1] and not cut[1, 0]  # tight both ways
+    assert not cut[0, 2]  # tight one way: the pair pins something down
+    assert not loose_pairs(np.zeros((3, 3), dtype=bool), look).any()  # only related pairs are cut
+    sizes = np.array([[1.0, 0.7, 1.0], [0.3, 0.5, 0.3], [1.2, 0.7, 1.2]])
+    rest = np.zeros((3, 3), dtype=bool)
+    rest[1, 2] = True  # 1 may stand on 2 (a plant on the table, or on the floor anywhere near it)
+    assert not loose_pairs(adj, look, sizes, rest)[1, 2]
+    assert loose_pairs(adj, look, sizes)[1, 2]
+    assert loose_pairs(adj, look, sizes[[0, 2, 1]], rest)[1, 2]  # 2 would not fit on 1: loose again
+
+
+def _loose_priors():
+    """Handmade priors: a bed with its nightstand, a desk with its chair (tight templates), and the bed
+    related to the desk anywhere 1.5-5.5 m from it (a loose template)."""
+    from test_online_groups import _handmade
+
+    from synthesis.online.arrange import LOOSE_SPREAD
+
+    rng = np.random.default_rng(1)
+    ns_side = np.array([[-1.1, 0.0, -0.75, 0.0], [1.1, 0.0, -0.75, 0.0]] * 6)
+    chair = np.array([[0.0, 0.0, 0.6, np.pi]] * 10) + np.c_[rng.normal(0, 0.02, (10, 3)), np.zeros(10)]
+    r, a = rng.uniform(1.5, 1.5 + 2.0 * LOOSE_SPREAD, 30), rng.uniform(0, 2 * np.pi, 30)
+    desk_anywhere = np.c_[r * np.cos(a), np.zeros(30), r * np.sin(a), rng.uniform(-np.pi, np.pi, 30)]
+    templates = {("cat:bed", "cat:nightstand"): (ns_side, np.zeros(12, dtype=int)),
+                 ("cat:desk", "cat:chair"): (chair, np.zeros(10, dtype=int)),
+                 ("cat:bed", "cat:desk"): (desk_anywhere, np.zeros(30, dtype=int))}
+    sizes = {"cat:bed": (1.6, 0.5, 2.0), "cat:nightstand": (0.4, 0.5, 0.4), "cat:desk": (1.2, 0.75, 0.6),
+             "cat:chair": (0.5, 0.9, 0.5)}
+    pr = _handmade(list(templates), templates, sizes)
+    pr.corpus_ = "handmade"
+    return pr
+
+
+def test_a_loose_relation_ties_no_groups_together_unless_asked():
+    pr = _loose_priors()
+    groups = {}
+    for loose in (False, True):
+        arr = Arranger(pr, loose_relations=loose)
+        res = arr.arrange(_room(), arr.resolve(["bed", "nightstand", "desk", "chair"]), seed=0)
+        g = [o.extra["group"] for o in res.room.objects]
+        assert g[0] == g[1] and g[2] == g[3]  # the nightstand with its bed, the chair with its desk
+        groups[loose] = g
+        assert not res.report.overlaps
+    assert groups[False][0] != groups[False][2]  # the bed's loose relation to the desk cut: two groups
+    assert groups[True][0] == groups[True][2]  # kept (METHOD.md's groups): one
+
+
+def test_cli_arrange_loose_relations(tmp_path):
+    pdir = _loose_priors().save(tmp_path / "priors")
+    room = tmp_path / "room.json"
+    room.write_text(json.dumps({"format": "furnish-room", "id": "mine", "floor": [[0, 0], [5, 0], [5, 4.5], [0, 4.5]]}))
+    base = ["arrange", str(room), "bed", "nightstand", "desk", "chair", "--priors", str(pdir), "--index",
+            str(tmp_path / "noindex")]
+    groups = {}
+    for flag in ([], ["--loose-relations"]):
+        out = tmp_path / f"{len(flag)}.json"
+        res = CliRunner().invoke(app, base + flag + ["--out", str(out)])
+        assert res.exit_code == 0, res.output
+        groups[bool(flag)] = {o["group"] for o in json.loads(out.read_text())["arrangement"]["objects"]}
+    assert len(groups[False]) == 2 and len(groups[True]) == 1
