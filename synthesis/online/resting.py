@@ -28,7 +28,7 @@ import shapely
 
 from .proxy import to_world
 
-__all__ = ["GRID", "BASE_HEIGHT", "base_box", "footprint_samples", "surface_heights", "resting_height"]
+__all__ = ["GRID", "BASE_HEIGHT", "base_box", "footprint_samples", "surface_heights", "resting_height", "held_share"]
 
 #: metres between the grid points sampled inside a footprint
 GRID = 0.01
@@ -118,3 +118,22 @@ def resting_height(support, obj, relative, scene=None, obj_scene=None):
     moved = to_world(pts, (x, z), yaw)  # the object's plan points in the support's frame
     gap = surface_heights(support[0], support[1], moved, scene=scene) - under
     return float(np.nanmax(gap)) if np.isfinite(gap).any() else None
+
+
+def held_share(support, obj, relative, height: float, scene=None, obj_scene=None, tol: float = 0.01) -> float:
+    """Share of an object's foot that stands on the support's surface, at ``relative`` ``(x, z, yaw)`` in
+    the support's frame and its bottom ``height`` above the support's bottom.
+
+    The foot: the plan points of the object's footprint (:func:`footprint_samples`) whose underside is
+    within :data:`BASE_HEIGHT` of its bottom; a point is held where the support's highest surface under
+    it is within ``tol`` below the bottom (or above it). A vase whose middle is past a round table's rim
+    stands on less than half its foot. Meshes as for :func:`resting_height`; 0 when the object has no
+    foot point over the support at all."""
+    x, z, yaw = (float(a) for a in relative)
+    pts = footprint_samples(obj[0])
+    under = surface_heights(obj[0], obj[1], pts, scene=obj_scene, from_below=True) - float(np.min(obj[0][:, 1]))
+    foot = pts[np.isfinite(under) & (under <= BASE_HEIGHT)]
+    if not len(foot):
+        return 0.0
+    top = surface_heights(support[0], support[1], to_world(foot, (x, z), yaw), scene=scene)
+    return float(np.mean(np.isfinite(top) & (top >= float(height) - tol)))
