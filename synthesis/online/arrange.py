@@ -72,7 +72,7 @@ from .items import Item, resolve_items
 from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
 from .placement import (AGAINST_WALL, PASSAGE, WallPose, back_gaps, box_clean, group_poses, place_group, sample_wall_poses,
                         stands_against_wall, wall_scan_poses)
-from .resting import base_box, held_share, resting_height
+from .resting import base_box, over_share, resting_height
 
 __all__ = ["Arranger", "Arrangement", "attach_supported", "top_fallbacks", "carried_templates", "sight_line", "choose_anchor",
            "crowding_warnings", "pose_warnings", "residual_problems", "SUPPORTED_HEIGHT", "CROWDED_SHARE"]
@@ -106,9 +106,10 @@ RESTING_TOL = 0.002
 SLIDE_STEPS = 8
 #: metres below its resting height on the support's centre at which a slid object is not on the top yet
 SLIDE_TOL = 0.01
-#: least share of its foot an object on a top must stand on (:func:`synthesis.online.resting.held_share`);
-#: below it, it slides towards its support's centre as one with nothing under it does (a vase the solver left
-#: in a corner of a round table's bounding-box top, its middle past the rim)
+#: least share of its foot an object on a top must have over the support's top
+#: (:func:`synthesis.online.resting.over_share`); below it, it slides towards its support's centre as one
+#: with nothing under it does (a vase the solver left in a corner of a round table's bounding-box top, its
+#: middle past the rim)
 HELD_SHARE = 0.6
 
 
@@ -953,11 +954,12 @@ def _rest_on_surfaces(pos, yaw, items, supports) -> tuple:
     A drop that would end with i's mesh inside j's (:func:`_sinks_into`: the solver keeps i on j's
     bounding-box top, whose corners a round top does not reach, and a vase past the rim falls onto
     the table's foot, into the top) is not made, and an object with nothing of j under it at all
-    (beside a round top, in the air), or with less than :data:`HELD_SHARE` of its foot on j's surface
-    (:func:`~synthesis.online.resting.held_share`: its middle past the rim), is not left there: i first
+    (beside a round top, in the air), or with less than :data:`HELD_SHARE` of its foot over j's top
+    (:func:`~synthesis.online.resting.over_share`: its middle past a round top's rim), is not left
+    there: i first
     slides straight towards j's centre, in
     :data:`SLIDE_STEPS` steps, to the first place where it rests as high as on j's centre (within
-    :data:`SLIDE_TOL`), drops clear of j, stands on at least :data:`HELD_SHARE` of its foot there and
+    :data:`SLIDE_TOL`), drops clear of j, has that share of its foot over j's top there and
     its proxy overlaps no other object more than where it was; when there is none it stays where the
     solver put it,
     not lowered, among the second list (``Arrangement.problems`` names it)."""
@@ -978,8 +980,8 @@ def _rest_on_surfaces(pos, yaw, items, supports) -> tuple:
         def rest_at(r):  # i's resting height on j at relative pose r (x, y, z, yaw in j's frame)
             return resting_height(items[j].mesh, items[i].mesh, r[[0, 2, 3]], scene=scenes[j], obj_scene=scenes[i])
 
-        def held(r, h):  # the share of i's foot on j's surface at relative pose r, its bottom h above j's
-            return held_share(items[j].mesh, items[i].mesh, r[[0, 2, 3]], h, scene=scenes[j], obj_scene=scenes[i])
+        def held(r, h):  # the share of i's foot over j's top at relative pose r, its bottom h above j's
+            return over_share(items[j].mesh, items[i].mesh, r[[0, 2, 3]], h, scene=scenes[j], obj_scene=scenes[i])
 
         h = rest_at(rel)
         # nothing of j under i (the solver's box top reaches past a round top), a drop into j, or i mostly off j

@@ -28,7 +28,7 @@ import shapely
 
 from .proxy import to_world
 
-__all__ = ["GRID", "BASE_HEIGHT", "base_box", "footprint_samples", "surface_heights", "resting_height", "held_share"]
+__all__ = ["GRID", "BASE_HEIGHT", "base_box", "footprint_samples", "surface_heights", "resting_height", "over_share", "UNDER_DEPTH"]
 
 #: metres between the grid points sampled inside a footprint
 GRID = 0.01
@@ -120,20 +120,28 @@ def resting_height(support, obj, relative, scene=None, obj_scene=None):
     return float(np.nanmax(gap)) if np.isfinite(gap).any() else None
 
 
-def held_share(support, obj, relative, height: float, scene=None, obj_scene=None, tol: float = 0.01) -> float:
-    """Share of an object's foot that stands on the support's surface, at ``relative`` ``(x, z, yaw)`` in
-    the support's frame and its bottom ``height`` above the support's bottom.
+
+
+#: metres below an object's bottom within which the support's surface counts as under its foot
+#: (:func:`over_share`): a sloping or recessed top does, a round table's foot past its rim does not
+UNDER_DEPTH = 0.25
+
+
+def over_share(support, obj, relative, height: float, scene=None, obj_scene=None, depth: float = UNDER_DEPTH) -> float:
+    """Share of an object's foot that is over the support's top, at ``relative`` ``(x, z, yaw)`` in the
+    support's frame with its bottom ``height`` above the support's bottom.
 
     The foot: the plan points of the object's footprint (:func:`footprint_samples`) whose underside is
-    within :data:`BASE_HEIGHT` of its bottom; a point is held where the support's highest surface under
-    it is within ``tol`` below the bottom (or above it). A vase whose middle is past a round table's rim
-    stands on less than half its foot. Meshes as for :func:`resting_height`; 0 when the object has no
-    foot point over the support at all."""
+    within :data:`BASE_HEIGHT` of its bottom (all of them when fewer than 3 are); a point is over the top
+    where the support's highest surface under it is at most ``depth`` below the bottom. A vase whose
+    middle is past a round table's rim has less than half of its foot over it (the table's foot, far
+    below, does not count); a TV on a unit whose top slopes down to the front, resting on its back edge,
+    has all of it. Meshes as for :func:`resting_height`."""
     x, z, yaw = (float(a) for a in relative)
     pts = footprint_samples(obj[0])
     under = surface_heights(obj[0], obj[1], pts, scene=obj_scene, from_below=True) - float(np.min(obj[0][:, 1]))
     foot = pts[np.isfinite(under) & (under <= BASE_HEIGHT)]
-    if not len(foot):
-        return 0.0
+    if len(foot) < 3:
+        foot = pts
     top = surface_heights(support[0], support[1], to_world(foot, (x, z), yaw), scene=scene)
-    return float(np.mean(np.isfinite(top) & (top >= float(height) - tol)))
+    return float(np.mean(np.isfinite(top) & (top >= float(height) - depth)))

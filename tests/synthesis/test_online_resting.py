@@ -150,7 +150,7 @@ def _on_round_table(monkeypatch, low=0.5):
     it stand, partly under the rim. ``resting_height`` is made to miss the top there (as a drop onto a
     table's foot past a rim does; the real one sees the top under part of this vase) and answer ``low``,
     and the real height once the vase is within 0.3 m of the centre; wherever it rests, all its foot is
-    held (:func:`synthesis.online.resting.held_share` answers 1)."""
+    over the top (:func:`synthesis.online.resting.over_share` answers 1)."""
     from types import SimpleNamespace
 
     import synthesis.online.arrange as arrange_mod
@@ -162,7 +162,7 @@ def _on_round_table(monkeypatch, low=0.5):
         return low if np.hypot(relative[0], relative[1]) > 0.3 else real(support, obj, relative, scene, obj_scene)
 
     monkeypatch.setattr(arrange_mod, "resting_height", missing_the_top)
-    monkeypatch.setattr(arrange_mod, "held_share", lambda *a, **k: 1.0)  # wherever it rests, it stands on its foot
+    monkeypatch.setattr(arrange_mod, "over_share", lambda *a, **k: 1.0)  # wherever it rests, all its foot is over the top
     table, vase = _round_table(), _canonical(_box(0.3, 0.3, 0.3))
     return [SimpleNamespace(mesh=m, proxy=proxy_from_mesh(*m)) for m in (table, vase, vase)]
 
@@ -220,19 +220,30 @@ def test_an_object_mostly_past_a_round_top_s_rim_slides_onto_it():
 
     from synthesis.online.arrange import HELD_SHARE, _rest_on_surfaces
     from synthesis.online.proxy import proxy_from_mesh
-    from synthesis.online.resting import held_share
+    from synthesis.online.resting import over_share
 
     table, vase = _round_table(), _canonical(_box(0.3, 0.3, 0.3))
     # at the bounding box's corner: the top under a corner of it, its middle (radius 0.57) past the rim
     assert resting_height(table, vase, (0.4, 0.4, 0.0)) == pytest.approx(0.74, abs=2e-3)
-    share = held_share(table, vase, (0.4, 0.4, 0.0), 0.74)
-    assert 0.0 < share < 0.5
-    assert held_share(table, vase, (0.0, 0.0, 0.0), 0.74) == 1.0
-    assert held_share(table, vase, (0.0, 0.0, 0.0), 0.80) == 0.0  # 6 cm above the top: nothing holds it
+    share = over_share(table, vase, (0.4, 0.4, 0.0), 0.74)
+    assert 0.0 < share < 0.5  # the table's foot, 0.69 m below the rest of it, does not count
+    assert over_share(table, vase, (0.0, 0.0, 0.0), 0.74) == 1.0
+    assert over_share(table, vase, (0.0, 0.0, 0.0), 1.2) == 0.0  # 0.46 m above the top: over nothing
     items = [SimpleNamespace(mesh=m, proxy=proxy_from_mesh(*m)) for m in (table, vase)]
     pos = np.array([[2.0, 0.0, 3.0], [2.4, 0.74, 3.4]])
     lowered, unheld = _rest_on_surfaces(pos, np.zeros(2), items, [(1, 0)])
     off = pos[1, [0, 2]] - pos[0, [0, 2]]
     assert unheld == [] and lowered == {} and pos[1, 1] == pytest.approx(0.74)
     assert np.hypot(*off) < np.hypot(0.4, 0.4) - 0.05 and np.allclose(off / np.hypot(*off), [np.sqrt(0.5)] * 2)  # towards the centre
-    assert held_share(table, vase, (off[0], off[1], 0.0), 0.74) >= HELD_SHARE
+    assert over_share(table, vase, (off[0], off[1], 0.0), 0.74) >= HELD_SHARE
+
+
+def test_a_top_that_slopes_under_the_foot_still_holds_it():
+    from synthesis.online.resting import over_share
+
+    # a unit whose top rises in 5 cm steps from 0.73 m at the front to 0.93 m at the back
+    steps = [_box(1.0, 0.73 + 0.05 * k, 0.1, z=-0.2 + 0.1 * k) for k in range(5)]
+    unit, tv = _canonical(*steps), _canonical(_box(0.4, 0.02, 0.3), _box(1.2, 0.7, 0.05, y=0.02))
+    h = resting_height(unit, tv, (0.0, 0.0, 0.0))
+    assert h == pytest.approx(0.88, abs=2e-3)  # on the highest step under it, the rest of its foot over lower ones
+    assert over_share(unit, tv, (0.0, 0.0, 0.0), h) == 1.0
