@@ -956,13 +956,11 @@ def _rest_on_surfaces(pos, yaw, items, supports) -> tuple:
     the table's foot, into the top) is not made, and an object with nothing of j under it at all
     (beside a round top, in the air), or with less than :data:`HELD_SHARE` of its foot over j's top
     (:func:`~synthesis.online.resting.over_share`: its middle past a round top's rim), is not left
-    there: i first
-    slides straight towards j's centre, in
-    :data:`SLIDE_STEPS` steps, to the first place where it rests as high as on j's centre (within
-    :data:`SLIDE_TOL`), drops clear of j, has that share of its foot over j's top there and
-    its proxy overlaps no other object more than where it was; when there is none it stays where the
-    solver put it,
-    not lowered, among the second list (``Arrangement.problems`` names it)."""
+    there: i first slides straight towards j's centre, in :data:`SLIDE_STEPS` steps, to the first
+    place where it rests as high as on j's centre (within :data:`SLIDE_TOL`), drops clear of j, has
+    that share of its foot over j's top and its proxy overlaps no other object more than where it
+    was; when there is none it stays where the solver put it, not lowered, among the second list
+    (``Arrangement.problems`` names it)."""
     from shapesim.views import RayScene
 
     from .collide import penetration_matrix

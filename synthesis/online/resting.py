@@ -14,7 +14,9 @@ inside it (a back rail under its foot holds it up; a side panel under a
 TV's screen, not reaching the screen, does not).
 
 :func:`base_box` is the part of an object that must be on the top (its
-foot), for :func:`synthesis.online.pbd.keep_on_top`.
+foot), for :func:`synthesis.online.pbd.keep_on_top`; :func:`over_share` is
+how much of that foot a resting place has over the support's top (a vase in
+a corner of a round table's bounding box has its middle past the rim).
 
 Frames: meshes are canonical (:mod:`synthesis.footprint`): bottom at y = 0,
 footprint centred on the origin, front +z. Relative placements are
@@ -118,8 +120,6 @@ def resting_height(support, obj, relative, scene=None, obj_scene=None):
     moved = to_world(pts, (x, z), yaw)  # the object's plan points in the support's frame
     gap = surface_heights(support[0], support[1], moved, scene=scene) - under
     return float(np.nanmax(gap)) if np.isfinite(gap).any() else None
-
-
 
 
 #: metres below an object's bottom within which the support's surface counts as under its foot
