@@ -1021,6 +1021,36 @@ def _rest_on_surfaces(pos, yaw, items, supports) -> tuple:
     return out, unheld
 
 
+def _turn_on_support(pos, yaw, i, j, setup: dict, floor):
+    """``(position (3,), yaw)`` of object ``i`` on its support ``j``'s top turned to the quarter turn of
+    ``j`` nearest its yaw (other than its own) at which its proxy stands clear of the room's walls, the
+    openings' clearances and every other object (kept on the top, :func:`~synthesis.online.pbd.keep_on_top`);
+    None when no quarter turn does. A TV turned to face the sofa on a kept chest at a wall reaches
+    through the wall; square to the chest it stands inside."""
+    from .collide import penetration_matrix
+    from .pbd import keep_on_top
+
+    proxies, sizes = setup["proxies"], setup["sizes"]
+    turns = wrap_angle(yaw[j] + np.arange(4) * (np.pi / 2.0))
+    gap = np.abs(wrap_angle(turns - yaw[i]))
+    others = np.array([k for k in range(len(pos)) if k not in (i, j)], dtype=int)
+    for t in np.argsort(gap, kind="stable"):
+        if gap[t] < 1e-9:
+            continue  # where it is now: in trouble
+        p, y = pos.copy(), yaw.copy()
+        y[i] = turns[t]
+        keep_on_top(p, y, [(i, j)], sizes, setup["bases"])
+        if room_penetrations([proxies[i]], p[i:i + 1], y[i:i + 1], floor, setup["obstacles"], pushes=False)[0][0] > CLEAN_TOL:
+            continue
+        if len(others):
+            sel = np.r_[i, others]
+            d, _ = penetration_matrix([proxies[k] for k in sel], p[sel], y[sel])
+            if float(d[0].max()) > CLEAN_TOL:
+                continue
+        return p[i].copy(), float(y[i])
+    return None
+
+
 def _sinks_into(items, pos, yaw, i, j, y) -> bool:
     """Whether object ``i``'s mesh, at ``pos[i]``'s plan position and height ``y``, collides with ``j``'s
     (exact, on the triangles; touching within 5 mm is not colliding: :func:`synthesis.online.meshcheck.mesh_collisions`)."""
@@ -1315,7 +1345,11 @@ class Arranger:
         a door's or window's clearance, where there is one (a shower in a
         tiny bathroom: in the door's swing rather than through the wall; said
         in ``problems`` as before), and the settling after each move pushes
-        nothing out of a clearance through a wall (``walls_hold``). Of the
+        nothing out of a clearance through a wall (``walls_hold``). An
+        object in trouble on the top of a fixed item, which cannot move, is
+        first turned to the quarter turn of its support nearest its yaw that
+        stands clear (:func:`_turn_on_support`: a TV turned to face the sofa
+        on a kept chest at a wall reached through the wall). Of the
         states the moves pass through, the
         least bad (:func:`_badness`: fewer objects overlapping or out, then
         fewer through a wall, then fewer hung off their wall, then less
@@ -1328,7 +1362,7 @@ class Arranger:
         pos, yaw = got["pos"].copy(), got["yaw"].copy()
         proxies, sizes, obstacles = setup["proxies"], setup["sizes"], setup["obstacles"]
         area = sizes[:, 0] * sizes[:, 2]
-        tried, moved = set(), []
+        tried, moved, turned = set(), [], set()
         rep = got["rep"]
         # only what stands *on* an object moves with it; an attached object on the floor beside it moves alone
         under = dict(got["supports"])
@@ -1340,7 +1374,19 @@ class Arranger:
             score = _badness(rep, outside, hanging, walls)
             if best is None or score < best[0]:
                 best = (score, pos.copy(), yaw.copy(), rep, list(moved))
-            bad = sorted(under.get(i, i) for i in _in_trouble(rep, np.maximum(outside, hanging)))
+            trouble = _in_trouble(rep, np.maximum(outside, hanging))
+            # an object on a fixed top cannot leave it: first turned square to it where that stands clear
+            spun = [i for i in sorted(trouble) if i in under and setup["fixed"][under[i]] and not setup["fixed"][i]
+                    and i not in turned]
+            if spun and step < 2 * len(items):
+                turned.add(spun[0])
+                got_turn = _turn_on_support(pos, yaw, spun[0], under[spun[0]], setup, room.floor)
+                if got_turn is not None:
+                    pos[spun[0]], yaw[spun[0]] = got_turn
+                    moved.append(int(spun[0]))
+                    pos, yaw, rep = _settled(room, setup, got, pos, yaw, walls_hold=True)
+                continue
+            bad = sorted(under.get(i, i) for i in trouble)
             todo = [i for i in bad if i not in tried and not setup["fixed"][i]]  # a fixed item stays
             if not todo or step == 2 * len(items):
                 break

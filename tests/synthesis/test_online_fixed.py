@@ -211,3 +211,30 @@ def test_cli_keep_arranges_new_items_around_an_earlier_arrangement(priors, tmp_p
     assert res.exit_code != 0 and "holds no furniture to keep" in res.output, res.output
     res = CliRunner().invoke(app, ["arrange", str(bare), *common, "--out", str(tmp_path / "c.json")])
     assert res.exit_code != 0 and "at least one item" in res.output, res.output
+
+
+def test_an_object_on_a_fixed_top_poking_through_a_wall_turns_square_to_its_top():
+    from synthesis.online.arrange import CLEAN_TOL, _turn_on_support
+    from synthesis.online.collide import room_penetrations
+    from synthesis.online.proxy import box_proxy
+
+    floor = np.array([[0, 0], [4, 0], [4, 3], [0, 3]], dtype=float)
+    sizes = np.array([[1.5, 0.8, 0.6], [1.2, 0.8, 0.3], [0.5, 0.9, 0.5]])  # a kept chest, a TV, a chair
+    proxies = [box_proxy(s) for s in sizes]
+    # the chest against the wall z = 3, facing the room; the TV on it turned a quarter (to face a sofa):
+    # its 1.2 m width across the chest's 0.6 m depth, through the wall
+    pos = np.array([[2.0, 0.0, 2.69], [2.0, 0.8, 2.69], [3.5, 0.0, 0.5]])
+    yaw = np.array([np.pi, np.pi / 2, 0.0])
+    setup = {"proxies": proxies, "sizes": sizes, "bases": None, "obstacles": []}
+    assert room_penetrations(proxies[1:2], pos[1:2], yaw[1:2], floor, pushes=False)[0][0] > 0.2
+    got = _turn_on_support(pos, yaw, 1, 0, setup, floor)
+    assert got is not None
+    p, y = got
+    assert abs(np.cos(y - yaw[0])) == pytest.approx(1.0)  # square to the chest: its way or the other
+    assert room_penetrations(proxies[1:2], p[None], np.array([y]), floor, pushes=False)[0][0] <= CLEAN_TOL
+    assert np.allclose(p, pos[1])  # on the top where it stood
+    # no quarter turn stands clear (a chair where the TV would reach): nothing to offer
+    pos[2] = [2.0, 0.8, 2.69]
+    sizes[2] = [1.6, 0.5, 0.6]
+    proxies[2] = box_proxy(sizes[2])
+    assert _turn_on_support(pos, yaw, 1, 0, setup, floor) is None
