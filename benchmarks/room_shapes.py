@@ -73,14 +73,6 @@ def rooms() -> list:
             room("U", [[0, 0], [6, 0], [6, 5], [4, 5], [4, 2], [2, 2], [2, 5], [0, 5]], [3, 0, 0])]
 
 
-def box_mesh(size):
-    """``(vertices (8, 3), faces (12, 3))`` of a canonical box (bottom at y = 0, centred in plan)."""
-    import trimesh
-
-    m = trimesh.creation.box(extents=np.asarray(size, dtype=np.float64))
-    return np.asarray(m.vertices, dtype=np.float64) + [0.0, float(size[1]) / 2.0, 0.0], np.asarray(m.faces)
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--priors", default="ithor", help="priors set name or folder (default ithor)")
@@ -89,6 +81,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     from synthesis.online.arrange import Arranger
+    from synthesis.online.export import box_mesh
 
     index, pdir, priors = index_and_priors(args.priors)
     variants = {"default": {}, "loose relations kept": {"loose_relations": True}}

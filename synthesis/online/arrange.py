@@ -66,10 +66,10 @@ from ..learn.graph import relative_transform
 from ..learn.priors import SUPPORT_HEIGHT, puts_on_top, uniform_in_polygon
 from ..learn.walls import inward_normals, nearest_wall
 from ..room import PlacedObject, Room, box_corners, quads_overlap, shoelace_area, wrap_angle
-from .collide import obstacles_for_room, room_penetrations
+from .collide import obstacles_for_room, penetration_matrix, room_penetrations
 from .groups import TemplateLookup, adjacency, apply_relative, groups as connected_groups, layout_group, faces_toward, view_boxes
 from .items import Item, resolve_items
-from .pbd import SolveReport, TemplateConstraint, WallConstraint, solve
+from .pbd import SolveReport, TemplateConstraint, WallConstraint, keep_on_top, solve
 from .placement import (AGAINST_WALL, PASSAGE, WallPose, back_gaps, box_clean, group_poses, place_group, sample_wall_poses,
                         stands_against_wall, wall_scan_poses)
 from .resting import base_box, over_share, resting_height
@@ -451,6 +451,12 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None):
     return out, on, top
 
 
+def _may_stand_on(i, j, sizes, rest, look) -> bool:
+    """Whether object ``i`` may stand on ``j``'s top: its footprint fits there (:func:`_fits_on`) and
+    ``rest[i, j]`` (:func:`top_fallbacks`) or j's template of i puts it on the top."""
+    return _fits_on(sizes[i], sizes[j]) and bool(rest[i, j] or _on_top_of(look(int(j), int(i)), sizes[j]))
+
+
 def loose_pairs(adj, look, sizes=None, rest=None, spread: float = LOOSE_SPREAD) -> np.ndarray:
     """``(n, n)`` bool: the related pairs of ``adj`` whose templates (``look(i, j)``, either way) all spread
     their samples' plan distances over more than ``spread`` metres (10th to 90th percentile): a TV stand
@@ -462,8 +468,7 @@ def loose_pairs(adj, look, sizes=None, rest=None, spread: float = LOOSE_SPREAD) 
     rest = np.zeros((n, n), dtype=bool) if rest is None else np.asarray(rest, dtype=bool)
     out = np.zeros_like(adj)
     for u, v in zip(*np.nonzero(np.triu(adj, 1))):
-        if sizes is not None and any(_fits_on(sizes[i], sizes[j]) and (rest[i, j] or _on_top_of(look(int(j), int(i)), sizes[j]))
-                                     for i, j in ((u, v), (v, u))):
+        if sizes is not None and (_may_stand_on(u, v, sizes, rest, look) or _may_stand_on(v, u, sizes, rest, look)):
             continue
         spans = []
         for t in (look(int(u), int(v)), look(int(v), int(u))):
@@ -520,8 +525,7 @@ def carried_templates(keys, sizes, adj, look, rest=None, mounted=None) -> dict:
             turn = np.angle(np.mean(np.exp(1j * t.samples[:, 3])))  # the samples' mean relative yaw
             one_way = np.mean(np.abs(wrap_angle(t.samples[:, 3] - turn)) < CARRY_TURN) >= 0.6
             return one_way and reach >= float(np.hypot(sizes[q][0], sizes[q][2])) / 2.0 + CARRY_REACH
-        supports = [j for j in np.flatnonzero(adj[i])
-                    if _fits_on(sizes[i], sizes[j]) and (rest[i, j] or _on_top_of(look(int(j), int(i)), sizes[j]))]
+        supports = [j for j in np.flatnonzero(adj[i]) if _may_stand_on(i, j, sizes, rest, look)]
         partners = [q for q in np.flatnonzero(adj[i]) if not mounted[q] and q not in supports and across(q)]
         if not supports or not partners:
             continue
@@ -963,8 +967,6 @@ def _rest_on_surfaces(pos, yaw, items, supports) -> tuple:
     (``Arrangement.problems`` names it)."""
     from shapesim.views import RayScene
 
-    from .collide import penetration_matrix
-
     scenes, out, unheld = {}, {}, []
     proxies = [it.proxy for it in items]
     for i, j in supports:
@@ -1027,9 +1029,6 @@ def _turn_on_support(pos, yaw, i, j, setup: dict, floor):
     openings' clearances and every other object (kept on the top, :func:`~synthesis.online.pbd.keep_on_top`);
     None when no quarter turn does. A TV turned to face the sofa on a kept chest at a wall reaches
     through the wall; square to the chest it stands inside."""
-    from .collide import penetration_matrix
-    from .pbd import keep_on_top
-
     proxies, sizes = setup["proxies"], setup["sizes"]
     turns = wrap_angle(yaw[j] + np.arange(4) * (np.pi / 2.0))
     gap = np.abs(wrap_angle(turns - yaw[i]))
@@ -1209,12 +1208,12 @@ class Arranger:
         # a passage around free-standing groups only where the floor can spare it: spread early, the
         # groups of a crowded room leave no place for the later ones
         floor_share = float(np.sum((sizes[:, 0] * sizes[:, 2])[mount <= 0.0])) / max(room.area, 1e-9)
+        look = TemplateLookup(keys, self.priors, by_size, extra)  # before the carried templates join it
         if not self.loose_relations:  # loose relations tie no groups together (a dining set to the sofa's TV stand)
-            adj = adj & ~loose_pairs(adj, TemplateLookup(keys, self.priors, by_size, extra), sizes, rest)
+            adj = adj & ~loose_pairs(adj, look, sizes, rest)
         carried = {}
         if self.carry:
-            carried = carried_templates(keys, sizes, adj, TemplateLookup(keys, self.priors, by_size, extra), rest,
-                                        mounted=mount > 0)
+            carried = carried_templates(keys, sizes, adj, look, rest, mounted=mount > 0)
             extra = {**carried, **extra}
         return {"keys": keys, "sizes": sizes, "proxies": [it.proxy for it in items],
                 "look": TemplateLookup(keys, self.priors, by_size, extra), "templates": extra,

@@ -43,7 +43,7 @@ from ..footprint import place_vertices
 from ..learn.walls import point_segment_distance
 from ..room import Opening, PlacedObject, Room, RoomError
 
-__all__ = ["room_from_json", "room_to_dict", "write_room_json", "write_glb", "floor_mesh", "object_world_mesh", "FORMAT", "wall_yaw", "wall_misalignment"]
+__all__ = ["room_from_json", "room_to_dict", "write_room_json", "write_glb", "floor_mesh", "object_world_mesh", "box_mesh", "FORMAT", "wall_yaw", "wall_misalignment"]
 
 FORMAT = "furnish-room"
 VERSION = 1
@@ -209,6 +209,16 @@ def object_world_mesh(vertices, faces, position, yaw) -> tuple:
     return place_vertices(vertices, position, yaw), np.asarray(faces)
 
 
+def box_mesh(size) -> tuple:
+    """``(vertices (8, 3), faces (12, 3))`` of a canonical box of ``size`` (w, h, d): bottom at y = 0,
+    centred in plan (what an item without a mesh is drawn and judged as)."""
+    import trimesh
+
+    size = np.asarray(size, dtype=np.float64)
+    box = trimesh.creation.box(extents=size)
+    return np.asarray(box.vertices, dtype=np.float64) + [0.0, float(size[1]) / 2.0, 0.0], np.asarray(box.faces)
+
+
 def floor_mesh(floor, floor_y: float = 0.0):
     """The floor polygon as a ``trimesh.Trimesh`` at height ``floor_y``, facing up (shapely's constrained Delaunay)."""
     import shapely
@@ -237,9 +247,7 @@ def write_glb(arrangement, path) -> Path:
         if it.mesh is not None:
             v, f = object_world_mesh(it.mesh[0], it.mesh[1], obj.position, obj.yaw)
         else:
-            box = trimesh.creation.box(extents=obj.size)
-            bv = np.asarray(box.vertices) + np.array([0.0, obj.size[1] / 2.0, 0.0])
-            v, f = object_world_mesh(bv, box.faces, obj.position, obj.yaw)
+            v, f = object_world_mesh(*box_mesh(obj.size), obj.position, obj.yaw)
         scene.add_geometry(trimesh.Trimesh(v, f, process=False), node_name=f"{k}:{it.name or it.label}",
                            geom_name=f"{k}:{it.asset_key}")
     path = Path(path)

@@ -91,6 +91,13 @@ def surface_heights(vertices, faces, points, scene=None, from_below: bool = Fals
     return np.where(np.isfinite(t), start + t if from_below else start - t, np.nan)
 
 
+def _underside(obj, obj_scene=None) -> tuple:
+    """``(points (m, 2), heights (m,))``: a canonical mesh's footprint points (:func:`footprint_samples`)
+    and the height of its underside above its bottom over each (NaN where a vertical line misses it)."""
+    pts = footprint_samples(obj[0])
+    return pts, surface_heights(obj[0], obj[1], pts, scene=obj_scene, from_below=True) - float(np.min(obj[0][:, 1]))
+
+
 def resting_height(support, obj, relative, scene=None, obj_scene=None):
     """Height above the support's bottom at which ``obj`` rests on ``support``'s surface.
 
@@ -115,8 +122,7 @@ def resting_height(support, obj, relative, scene=None, obj_scene=None):
         both (it stands beside the support, not on it).
     """
     x, z, yaw = (float(a) for a in relative)
-    pts = footprint_samples(obj[0])
-    under = surface_heights(obj[0], obj[1], pts, scene=obj_scene, from_below=True) - float(np.min(obj[0][:, 1]))
+    pts, under = _underside(obj, obj_scene)
     moved = to_world(pts, (x, z), yaw)  # the object's plan points in the support's frame
     gap = surface_heights(support[0], support[1], moved, scene=scene) - under
     return float(np.nanmax(gap)) if np.isfinite(gap).any() else None
@@ -138,8 +144,7 @@ def over_share(support, obj, relative, height: float, scene=None, obj_scene=None
     below, does not count); a TV on a unit whose top slopes down to the front, resting on its back edge,
     has all of it. Meshes as for :func:`resting_height`."""
     x, z, yaw = (float(a) for a in relative)
-    pts = footprint_samples(obj[0])
-    under = surface_heights(obj[0], obj[1], pts, scene=obj_scene, from_below=True) - float(np.min(obj[0][:, 1]))
+    pts, under = _underside(obj, obj_scene)
     foot = pts[np.isfinite(under) & (under <= BASE_HEIGHT)]
     if len(foot) < 3:
         foot = pts

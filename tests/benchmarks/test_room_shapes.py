@@ -1,4 +1,4 @@
-"""benchmarks/room_shapes.py: the five floor plans and the box meshes its lists are judged on."""
+"""benchmarks/room_shapes.py: the five floor plans; the box meshes its lists are judged on (export.box_mesh)."""
 
 from __future__ import annotations
 
@@ -28,7 +28,9 @@ def test_the_five_rooms_are_valid_and_their_doors_stand_in_their_walls():
 
 
 def test_box_meshes_stand_on_the_floor_at_their_size():
-    v, f = R.box_mesh([1.2, 0.75, 0.6])
+    from synthesis.online.export import box_mesh
+
+    v, f = box_mesh([1.2, 0.75, 0.6])
     assert f.shape == (12, 3)
     assert np.allclose(v.min(axis=0), [-0.6, 0.0, -0.3]) and np.allclose(v.max(axis=0), [0.6, 0.75, 0.3])
 
