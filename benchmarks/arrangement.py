@@ -25,6 +25,9 @@ are not these). Variants:
   tying its objects' groups together, as METHOD.md's groups do
   (``Arranger(loose_relations=True)``; the default before session 22 cut the
   relations whose templates pin no layout down);
+* ``mesh, no access zones``: the default without keeping the floor before
+  wardrobes, cookers, toilets... free of other groups
+  (``Arranger(access=False)``: the default before session 23);
 * ``no-pbd``: mesh proxies, group placement only (no template matching, no
   restarts, no repair, no move back to the walls).
 
@@ -71,6 +74,14 @@ Every result is judged by code that shares nothing with the optimiser
   two, between 0.55 and 1.8 m above the floor (shrunk by 5 cm on each side);
   the human layouts are judged the same way, reading what stands on what
   from the heights;
+* ``front blocked`` (session 23): share of the floor-standing pieces used
+  from the front (:data:`FRONT_LABELS`: wardrobes, dressers, cabinets,
+  cookers, toilets, desks, sofas...) where more than :data:`FRONT_SHARE` of
+  the rectangle before the piece's front (its width wide, :data:`FRONT_DEPTH`
+  deep) is taken by the plan hulls of other groups' meshes reaching
+  between 0.05 and 1 m above the floor, or lies out of the room (members of
+  the piece's own group, laid out by their templates, and what stands on it
+  do not count);
 * ``tucked``: chairs whose mesh hull overlaps a table's or desk's in plan
   (a chair pushed under the top: possible with mesh proxies only);
 * ``ms``: arranging time (groups, placement, solver; median and p90) and the
@@ -128,6 +139,44 @@ def _hull(v):
     import shapely
 
     return shapely.MultiPoint(np.asarray(v)[:, [0, 2]]).convex_hull
+
+
+#: labels of the pieces used from the front (``front blocked``), metres of floor before them, the share
+#: of it others may take, and the heights between which they take it
+FRONT_LABELS = ("wardrobe", "dresser", "cabinet", "kitchen cabinet", "tv unit", "bookcase", "fridge", "cooker",
+                "dishwasher", "washing machine", "toilet", "washbasin", "bathtub", "shower", "piano", "fireplace",
+                "desk", "sofa", "armchair")
+FRONT_DEPTH = 0.5
+FRONT_SHARE = 0.2
+FRONT_SPAN = (0.05, 1.0)
+
+
+def _fronts_blocked(arr, hulls, spans, on, on_floor) -> tuple:
+    """``(pieces used from the front, those whose front is blocked)`` (module docstring, ``front blocked``)."""
+    import shapely
+
+    floor = shapely.Polygon(arr.room.floor)
+    group = [o.extra.get("group") for o in arr.room.objects]
+    low = [s[0] < FRONT_SPAN[1] and s[1] > FRONT_SPAN[0] for s in spans]
+    n = blocked = 0
+    for i, (it, o) in enumerate(zip(arr.items, arr.room.objects)):
+        if it.label not in FRONT_LABELS or not on_floor[i] or on.get(i) is not None or it.elevation > 0:
+            continue
+        n += 1
+        w, d = float(o.size[0]), float(o.size[2])
+        fx, fz = np.sin(o.yaw), np.cos(o.yaw)  # front, and the side axis (local +x)
+        sx, sz = np.cos(o.yaw), -np.sin(o.yaw)
+        c = np.array([o.position[0], o.position[2]]) + (d / 2 + FRONT_DEPTH / 2) * np.array([fx, fz])
+        corners = [c + a * w / 2 * np.array([sx, sz]) + b * FRONT_DEPTH / 2 * np.array([fx, fz])
+                   for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+        zone = shapely.Polygon(corners)
+        others = [hulls[j] for j in range(len(hulls)) if j != i and low[j] and group[j] != group[i]
+                  and on.get(j) != i and on.get(i) != j]
+        taken = zone.difference(floor).area
+        if others:
+            taken += zone.intersection(shapely.union_all(others)).difference(zone.difference(floor)).area
+        blocked += int(taken > FRONT_SHARE * zone.area)
+    return n, blocked
 
 
 #: metres from every wall beyond which a wall-standing object counts as ``adrift``
@@ -232,7 +281,9 @@ def judge(arr, meshes, tol: float = 0.01, priors=None) -> dict:
     plan = np.asarray(arr.report.template_plan_error)
     spans = [(float(w[:, 1].min()) - arr.room.floor_y, float(w[:, 1].max()) - arr.room.floor_y) for w in world]
     views, clear = _view(labels, pos, yaw, [o.size for o in arr.room.objects], hulls, spans, on)
+    fronts, blocked = _fronts_blocked(arr, hulls, spans, on, on_floor)
     out = {"pairs": len(pairs), "contact": len(contact), "outside": len(outside), "door": door, "tucked": tucked,
+           "fronts": fronts, "front_blocked": blocked,
            "hung": len(hung), "afloat": afloat, "view": views, "view_ok": int(clear),
            "tpl_n": int(len(err)), "tpl_ok": int((err < 0.25).sum()), "tpl_plan_ok": int((plan < 0.25).sum())}
     if priors is not None:
@@ -357,6 +408,7 @@ def main(argv=None) -> int:
                 "mesh, not back to walls": dict(proxy="mesh", to_walls=False),
                 "mesh, on bounding-box tops": dict(proxy="mesh", surfaces=False),
                 "mesh, loose relations kept": dict(proxy="mesh", loose_relations=True),
+                "mesh, no access zones": dict(proxy="mesh", access=False),
                 "no-pbd": dict(proxy="mesh", iterations=0, settle=0, settle_extra=0, restarts=1, repair=False, to_walls=False)}
     arrangers = {name: Arranger(priors, index, **kw) for name, kw in variants.items()}
     items_cache = {}
@@ -402,6 +454,7 @@ def main(argv=None) -> int:
                 "askew": _share(rs, "askew", "square"), "stranded": _share(rs, "stranded", "on_tops"),
                 "adrift": _share(rs, "adrift", "walled"), "floating": _share(rs, "floating", "perched"),
                 "views": _share(rs, "view_ok", "view"), "with_view": int(sum(x["view"] for x in rs)),
+                "front_blocked": _share(rs, "front_blocked", "fronts"),
                 "ms_median": float(np.median(ms)), "ms_p90": float(np.percentile(ms, 90)),
                 "resolve_ms_median": float(np.median([x["resolve_ms"] for x in rs if x["seed"] == 0])),
                 "warned": float(np.mean([x["warned"] for x in rs])),
@@ -432,16 +485,16 @@ def main(argv=None) -> int:
     }
     write_json(args.out, result)
     head = ["variant", "arrangements", "collide", "pairs/arr", "contact", "outside", "door", "hung afloat", "askew", "stranded",
-            "adrift", "floating", "view clear", "tpl ok", "tpl ok plan", "tucked", "ms median", "ms p90"]
+            "adrift", "floating", "view clear", "front blocked", "tpl ok", "tpl ok plan", "tucked", "ms median", "ms p90"]
     table = []
     dash = lambda x: "-" if x is None else x  # noqa: E731
     for name, s in result["variants"].items():
         table.append([name, s["arrangements"], s["collide"], s["pairs_per"], s["contact"], s["outside"], s["door"],
-                      dash(s["afloat"]), dash(s["askew"]), dash(s["stranded"]), dash(s["adrift"]), dash(s["floating"]), dash(s["views"]), dash(s["tpl_ok"]), dash(s["tpl_plan_ok"]),
+                      dash(s["afloat"]), dash(s["askew"]), dash(s["stranded"]), dash(s["adrift"]), dash(s["floating"]), dash(s["views"]), dash(s["front_blocked"]), dash(s["tpl_ok"]), dash(s["tpl_plan_ok"]),
                       s["tucked"], s["ms_median"], s["ms_p90"]])
     h = result["human"]
     table.append(["human", h["rooms"], h["collide"], h["pairs_per"], h["contact"], h["outside"]] + ["-"] * 6 + [dash(h["views"])]
-                 + ["-"] * 5)
+                 + ["-"] * 6)
     print(format_table(head, table, floatfmt="{:.2f}"))
     for name, s in result["variants"].items():
         fw, fn = s["failed_if_warned"], s["failed_if_not_warned"]

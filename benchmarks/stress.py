@@ -26,7 +26,9 @@ the objects hung on a wall ending more than 2 cm from every wall), ``floating`` 
 on another's top more than 1 cm above its mesh or half off it), ``view clear``
 (of the arrangements holding a sofa and a TV, the share where the sofa faces
 its TV's support with nothing tall between, as ``arrangement.py`` judges
-it). ``warned``: the
+it), ``front blocked`` (share of the pieces used from the front, wardrobes,
+cookers, toilets..., with the floor before them taken by other groups or
+walls, as ``arrangement.py`` judges it). ``warned``: the
 share :func:`synthesis.online.arrange.crowding_warnings` warned about (a
 list too large for the room); ``failed unwarned``: share of the *unwarned*
 arrangements with a collision, a contact or a mesh out, the failures a user
@@ -94,6 +96,8 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=0, help="seed of the rooms drawn and of the arrangements")
     ap.add_argument("--drop-unfit", action="store_true",
                     help="arrange with drop_unfit=True (items left out until the rest fit; counted in 'dropped')")
+    ap.add_argument("--no-access", action="store_true",
+                    help="arrange without the access zones (Arranger(access=False), the default before session 23)")
     ap.add_argument("--out", type=Path, default=None,
                     help="JSON to write (default benchmarks/results/stress.json, stress_drop.json with --drop-unfit)")
     args = ap.parse_args(argv)
@@ -103,7 +107,7 @@ def main(argv=None) -> int:
     from synthesis.online.arrange import Arranger
 
     index, pdir, priors = index_and_priors(args.priors)
-    arranger = Arranger(priors, index)
+    arranger = Arranger(priors, index, access=not args.no_access)
     homes, _ = rooms_with_catalogue_furniture(index, 3)
     lists = homes[: args.lists] if args.lists else homes
     areas = np.array([r.area for r, _ in homes])
@@ -146,6 +150,7 @@ def main(argv=None) -> int:
                 "outside": float(np.mean([x["outside"] > 0 for x in rs])),
                 "door": float(np.mean([x["door"] > 0 for x in rs])), "afloat": _share_afloat(rs),
                 "floating": _share(rs, "floating", "perched"), "views": _share(rs, "view_ok", "view"),
+                "front_blocked": _share(rs, "front_blocked", "fronts"),
                 "failed_unwarned": float(np.mean([failed(x) for x in quiet])) if quiet else None,
                 "unreported": float(np.mean([(x["pairs"] > 0 or x["outside"] > 0) and not x["warned"] and not x["problems"]
                                              for x in rs])),
@@ -166,10 +171,11 @@ def main(argv=None) -> int:
               "runtime_s": time.time() - t_start}
     write_json(args.out, result)
     head = ["rooms", "arrangements", "warned", "collide", "contact", "outside", "door", "hung afloat", "floating", "view clear",
-            "failed unwarned", "unreported", "items dropped", "arr. with drops", "ms median", "ms p90"]
+            "front blocked", "failed unwarned", "unreported", "items dropped", "arr. with drops", "ms median", "ms p90"]
     table = [[name, s["arrangements"], s["warned"], s["collide"], s["contact"], s["outside"], s["door"],
               s["afloat"] if s["afloat"] is not None else "-", s["floating"] if s["floating"] is not None else "-",
-              s["views"] if s["views"] is not None else "-", s["failed_unwarned"] if s["failed_unwarned"] is not None else "-", s["unreported"],
+              s["views"] if s["views"] is not None else "-", s["front_blocked"] if s["front_blocked"] is not None else "-",
+              s["failed_unwarned"] if s["failed_unwarned"] is not None else "-", s["unreported"],
               s["dropped_items"], s["with_drops"], s["ms_median"], s["ms_p90"]]
              for name, s in cells.items()]
     print(format_table(head, table, floatfmt="{:.3f}"))

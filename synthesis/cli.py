@@ -499,6 +499,9 @@ def arrange_cmd(
                                          "groups together, as the paper's groups do; by default a relation whose "
                                          "templates spread the partner over more than 2 m of distance (iTHOR's dining "
                                          "table and TV stand) ties none."),
+    access: bool = typer.Option(True, "--access/--no-access", help="Keep the floor before wardrobes, dressers, "
+                                "cookers, toilets, desks, sofas... free of other furniture and of walls where the "
+                                "placement can, or not (the default before session 23)."),
     drop_unfit: bool = typer.Option(False, "--drop-unfit", help="When the list does not fit, leave items out (each "
                                     "named in a warning and in the JSON's 'dropped') until the rest stand clear of "
                                     "each other and inside the room, instead of placing every item and listing what "
@@ -536,7 +539,7 @@ def arrange_cmd(
     folder = index_path or default_index_path()
     idx = AssetIndex.open(folder) if folder.exists() else None  # boxes need no index
     arranger = Arranger(_load_priors(priors), idx, proxy=proxy, square=not free_angles, walled_draws=walled_draws,
-                        view_draws=walled_draws, loose_relations=loose_relations)
+                        view_draws=walled_draws, loose_relations=loose_relations, access=access)
     fixed = {}
     if keep:  # the room's own furniture first, where it stands; the new items after it
         from .online.keep import kept_items

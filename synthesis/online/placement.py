@@ -36,6 +36,7 @@ import numpy as np
 
 from ..learn.walls import inward_normals, point_segment_distance
 from ..room import box_corners, quads_overlap, wrap_angle
+from .access import ACCESS_BATCHES, ACCESS_TOL, ACCESS_WEIGHT, front_zones, zone_intrusion
 from .collide import cross_penetration, near_boundary, rings_cross, room_penetrations
 from .groups import apply_relative
 
@@ -371,9 +372,21 @@ def box_clean(positions, yaws, sizes, floor, placed_boxes, obstacles, min_overla
     return ok
 
 
+def _zones_taken(positions, yaws, sizes, depth, zones, boxes, floor_y: float, floor) -> np.ndarray:
+    """``(c,)`` metres of access zone depth that candidate group poses ``positions (c, k, 3)``, ``yaws (c, k)``
+    take (:func:`synthesis.online.access.zone_intrusion`); ``sizes (k, 3)``, ``depth (k,)`` the members'
+    zone depths, ``zones`` and ``boxes`` the placed objects' (:func:`place_group`), ``floor (m, 2)``."""
+    size = np.broadcast_to(np.asarray(sizes, dtype=np.float64), positions.shape)
+    quads = box_corners(positions, yaws, size)
+    y0 = positions[..., 1]
+    own = front_zones(positions, yaws, size, np.broadcast_to(depth, yaws.shape)) if (depth > 0).any() else None
+    widths = np.where(depth > 0, np.asarray(sizes, dtype=np.float64)[:, 0], 0.0)
+    return zone_intrusion(quads, y0, y0 + size[..., 1], own, widths, zones, boxes, floor_y=floor_y, floor=floor)
+
+
 def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstacles, placed, rng, candidates: int = 48,
                 back_weight: float = BACK_WEIGHT, elevation: float = 0.0, batches: int = 4,
-                side_weight: float = SIDE_WEIGHT, passage: float | None = None):
+                side_weight: float = SIDE_WEIGHT, passage: float | None = None, access=None, zones=()):
     """Choose the pose of one group in the room.
 
     Parameters
@@ -412,6 +425,18 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
         which a free-standing floor group (its dominant not against a wall,
         not hung) prefers its clear candidates (default :data:`PASSAGE`; 0:
         the first clear one, as before session 10).
+    access : (k,) float, optional
+        Metres of access zone before each member's front
+        (:mod:`synthesis.online.access`; 0: none).
+    zones : list of (y0, y1, polygon (4, 2), width)
+        The access zones of the objects already placed. Among the poses
+        clear by their bounding boxes, each metre of zone depth that a pose
+        takes (its members in placed zones, placed objects in its members'
+        zones, or the walls its members' zones: :func:`~synthesis.online.access.zone_intrusion`)
+        costs :data:`~synthesis.online.access.ACCESS_WEIGHT`, beside the back
+        term and the penetration depth; while the best pose so far takes some,
+        a further batch is drawn (up to :data:`~synthesis.online.access.ACCESS_BATCHES`
+        batches in all).
 
     Returns
     -------
@@ -433,24 +458,37 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
                  ppos[:, 1] + np.asarray(sizes)[idx, 1])
     else:
         boxes = (np.zeros((0, 4, 2)), np.zeros(0), np.zeros(0))
-    for _ in range(max(1, batches)):
+    zone_depth = np.zeros(len(members)) if access is None else np.asarray(access, dtype=np.float64).reshape(-1)
+    use_access = bool(len(zones)) or bool((zone_depth > 0).any())
+    best_taken = 0.0
+    for b in range(max(1, batches)):
         cand = sample_wall_poses(dominant_prior, room.floor, sizes[dom], candidates, rng)
         back = back_weight * back_gaps(cand.positions, cand.yaws, sizes[dom][2], room.floor) if against else np.zeros(candidates)
         if against and side_weight > 0:
             back = back + side_weight * side_gaps(cand.positions, cand.yaws, sizes[dom][0], room.floor, boxes[0])
         dom_pos = np.stack([cand.positions[:, 0], np.full(candidates, room.floor_y + elevation), cand.positions[:, 1]], axis=1)
         all_pos, all_yaw = group_poses(dom_pos, cand.yaws, relatives)  # (c, k, 3), (c, k)
+        taken = np.zeros(candidates)
+        if use_access:  # the access zones each pose would take (module synthesis.online.access)
+            taken = _zones_taken(all_pos, all_yaw, np.asarray(sizes)[members], zone_depth, zones, boxes, room.floor_y,
+                                 room.floor)
+        cost = back + ACCESS_WEIGHT * taken
+        # another batch while the best pose so far takes an access zone (at most ACCESS_BATCHES in all)
+        settled = (not use_access) or b + 1 >= ACCESS_BATCHES
         clean = box_clean(all_pos, all_yaw, np.asarray(sizes)[members], room.floor, boxes, obstacles)
-        if clean.any():  # clear by bounding boxes: no penetration; the back term decides among these
+        if clean.any():  # clear by bounding boxes: no penetration; the back term (and the zones) decide among these
             ok = np.flatnonzero(clean)
             want = PASSAGE if passage is None else passage
             if want > 0 and not against and elevation <= 0 and len(boxes[0]):  # a free-standing floor group keeps a passage
+                ok = ok[taken[ok] <= taken[ok].min() + ACCESS_TOL]  # the zones first
                 room_gap = np.minimum(clearances(all_pos[ok], all_yaw[ok], np.asarray(sizes)[members], boxes[0]), want)
                 ok = ok[room_gap >= room_gap.max() - 1e-9]
-            c = int(ok[np.argmin(back[ok])])
-            if back[c] < best_cost:
-                best, best_cost, best_pen = (all_pos[c], all_yaw[c]), float(back[c]), 0.0
-            break
+            c = int(ok[np.argmin(cost[ok])])
+            if cost[c] < best_cost:
+                best, best_cost, best_pen, best_taken = (all_pos[c], all_yaw[c]), float(cost[c]), 0.0, float(taken[c])
+            if settled or best_taken <= ACCESS_TOL:
+                break
+            continue
         # depth into the placed furniture, every candidate at once
         cpos, cyaw = all_pos.reshape(-1, 3), all_yaw.reshape(-1)
         flat = [proxies[m] for _ in range(candidates) for m in members]  # candidate after candidate
@@ -464,11 +502,11 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
         k = len(members)
         near = near_boundary(cpos, flat, room.floor, obstacles).reshape(candidates, k)
         pen = pair_pen.copy()
-        bound = pair_pen + back
+        bound = pair_pen + cost
         order = np.argsort(bound, kind="stable")
         done = np.zeros(candidates, dtype=bool)
         for lo in range(0, candidates, PRUNE_CHUNK):
-            if lo and bound[order[lo]] > (pen + back)[done].min():
+            if lo and bound[order[lo]] > (pen + cost)[done].min():
                 break
             chunk = order[lo: lo + PRUNE_CHUNK]
             done[chunk] = True
@@ -478,9 +516,9 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
                                              pushes=False)
                 pen += np.bincount(rows // k, weights=depth, minlength=candidates)
         pen[~done] = np.inf  # could not beat the best measured
-        c = int(np.argmin(pen + back))
-        if pen[c] + back[c] < best_cost:
-            best, best_cost, best_pen = (all_pos[c], all_yaw[c]), float(pen[c] + back[c]), float(pen[c])
-        if best_pen <= 0.0:
+        c = int(np.argmin(pen + cost))
+        if pen[c] + cost[c] < best_cost:
+            best, best_cost, best_pen, best_taken = (all_pos[c], all_yaw[c]), float(pen[c] + cost[c]), float(pen[c]), float(taken[c])
+        if best_pen <= 0.0 and (settled or best_taken <= ACCESS_TOL):
             break  # a collision-free pose among this batch: no further batches
     return best[0], best[1], float(best_cost)

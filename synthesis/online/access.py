@@ -1,0 +1,153 @@
+"""Room to use a piece of furniture from the front: its access zone.
+
+A wardrobe's doors swing out, a dresser's drawers pull out, a cooker, a
+fridge, a toilet or a washbasin are used standing in front of them: a plan
+rectangle before each such object, as wide as the object and
+:data:`ACCESS_DEPTH` metres deep (by its label), from
+:data:`ZONE_BOTTOM` to :data:`ZONE_TOP` above the floor, should stay free of
+the furniture of *other* groups (a desk's own chair stands in it by its
+template; a wall cabinet above a counter does not reach down into it).
+
+The paper's energy knows only templates and collisions, so nothing kept a
+wardrobe from being placed with its doors against the bed's side, 10 cm
+away (the demo's bedroom, session 23), or a bookcase flush against a wall
+facing it (the wall prior draws a class's orientation and its distance from
+the wall apart, and iTHOR's shelving units face their nearest wall in a
+third of its rooms).
+:func:`synthesis.online.placement.place_group` adds to each candidate pose's
+cost :data:`ACCESS_WEIGHT` per metre of zone depth it takes
+(:func:`zone_intrusion`: its members standing in placed objects' zones,
+placed objects or the walls in its members' own zones), beside the
+penetration depth and the back term, and draws one more batch of candidates
+while its best pose takes some (:data:`ACCESS_BATCHES`). The solver does
+not see the zones; nothing is dropped or warned for a zone that stays taken
+(a crowded room).
+
+The depths are a designer's minimum for reaching in, below the 0.75-0.9 m
+that planning guides give for walking past an open door, since a zone is
+a preference weighed against the rest of the layout.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..room import box_corners, front_vector, quads_overlap
+
+__all__ = ["ACCESS_DEPTH", "ZONE_BOTTOM", "ZONE_TOP", "ACCESS_WEIGHT", "ACCESS_TOL", "ACCESS_BATCHES", "access_depths", "front_zones",
+           "zone_intrusion"]
+
+#: metres of floor kept free before the front of a piece with this label (index.labels' vocabulary)
+ACCESS_DEPTH = {
+    "wardrobe": 0.6, "dresser": 0.5, "cabinet": 0.5, "kitchen cabinet": 0.6, "tv unit": 0.4, "bookcase": 0.4,
+    "fridge": 0.6, "cooker": 0.6, "dishwasher": 0.6, "washing machine": 0.6, "toilet": 0.5, "washbasin": 0.5,
+    "bathtub": 0.5, "shower": 0.5, "piano": 0.5, "fireplace": 0.5, "desk": 0.5, "sofa": 0.4, "armchair": 0.4,
+}
+#: metres above the floor between which a zone is kept free (a rug passes under, a wall cabinet above)
+ZONE_BOTTOM = 0.05
+ZONE_TOP = 1.0
+#: placement cost per metre of zone depth taken, beside a wall-standing dominant's back-gap cost per metre
+ACCESS_WEIGHT = 1.0
+#: metres of zone depth taken below which a pose counts as leaving the zones free
+ACCESS_TOL = 0.02
+#: candidate batches :func:`~synthesis.online.placement.place_group` draws at most while its best pose takes a zone
+ACCESS_BATCHES = 2
+
+
+def access_depths(labels, floor) -> np.ndarray:
+    """``(n,)`` metres of access zone of each object: :data:`ACCESS_DEPTH` by its label where ``floor (n,)``
+    bool (standing on the floor itself: not hung, not on a top), else 0."""
+    return np.array([ACCESS_DEPTH.get(str(lab), 0.0) if f else 0.0 for lab, f in zip(labels, floor)], dtype=np.float64)
+
+
+def front_zones(positions, yaws, sizes, depths) -> np.ndarray:
+    """``(..., 4, 2)`` (x, z) corners of the access zones of objects at ``positions (..., 3)``,
+    ``yaws (...)``, ``sizes (..., 3)`` (w, h, d), ``depths (...)`` metres: the rectangle before each
+    object's front edge, its width wide and ``depths`` deep (counter-clockwise, as
+    :func:`synthesis.room.box_corners`)."""
+    pos = np.asarray(positions, dtype=np.float64)
+    size = np.asarray(sizes, dtype=np.float64)
+    depth = np.asarray(depths, dtype=np.float64)
+    ahead = front_vector(yaws) * (size[..., 2] / 2.0 + depth / 2.0)[..., None]  # (..., 2)
+    centre = pos.copy()
+    centre[..., 0] += ahead[..., 0]
+    centre[..., 2] += ahead[..., 1]
+    zsize = np.stack([size[..., 0], np.zeros_like(depth), depth], axis=-1)
+    return box_corners(centre, yaws, zsize)
+
+
+def _taken(quads, zones, widths) -> np.ndarray:
+    """Metres of zone depth each overlapping pair takes: intersection area over the zone's width.
+    ``quads (p, 4, 2)``, ``zones (p, 4, 2)``, ``widths (p,)``; pairs that do not overlap give 0."""
+    import shapely
+
+    out = np.zeros(len(quads))
+    hit = np.flatnonzero(quads_overlap(quads, zones))
+    if len(hit):
+        area = shapely.area(shapely.intersection(shapely.polygons(quads[hit]), shapely.polygons(zones[hit])))
+        out[hit] = area / np.maximum(widths[hit], 1e-9)
+    return out
+
+
+def zone_intrusion(quads, y0, y1, zones, zone_widths, placed_zones=(), placed_boxes=None, floor_y: float = 0.0,
+                   floor=None) -> np.ndarray:
+    """``(c,)`` metres of access-zone depth that each candidate pose of a group takes or has taken.
+
+    Parameters
+    ----------
+    quads : (c, k, 4, 2) float
+        The group members' footprint boxes in each candidate pose.
+    y0, y1 : (c, k) float
+        Their bottoms and tops (world heights).
+    zones : (c, k, 4, 2) float or None
+        The members' own access zones in each candidate pose (:func:`front_zones`).
+    zone_widths : (k,) float
+        Each member's zone width; 0 where a member has no zone.
+    placed_zones : list of (y0, y1, polygon (4, 2), width)
+        The zones of the objects already placed.
+    placed_boxes : tuple, optional
+        ``(corners (p, 4, 2), y0 (p,), y1 (p,))`` of the objects already placed.
+    floor_y : float
+        The floor's height: the members' own zones span :data:`ZONE_BOTTOM` to :data:`ZONE_TOP` above it.
+    floor : (m, 2) float, optional
+        The room's floor polygon: the part of a member's own zone out of it is taken too (a bookcase
+        facing the wall it stands against).
+
+    Returns
+    -------
+    (c,) float
+        Summed over members: the depth they take of placed zones (where their height spans meet),
+        and the depth that placed objects (and the walls, with ``floor``) take of their own zones.
+    """
+    import shapely
+
+    quads = np.asarray(quads, dtype=np.float64)
+    c, k = quads.shape[:2]
+    out = np.zeros(c)
+    for zy0, zy1, poly, width in placed_zones:
+        meets = (np.minimum(y1, zy1) - np.maximum(y0, zy0)) > 0.0  # (c, k)
+        if meets.any():
+            rows = np.flatnonzero(meets.reshape(-1))
+            q = quads.reshape(-1, 4, 2)[rows]
+            got = _taken(q, np.broadcast_to(np.asarray(poly, dtype=np.float64), q.shape), np.full(len(rows), float(width)))
+            out += np.bincount(rows // k, weights=got, minlength=c)
+    widths = np.asarray(zone_widths, dtype=np.float64)
+    if zones is not None and placed_boxes is not None and len(placed_boxes[0]) and (widths > 0).any():
+        pc, py0, py1 = (np.asarray(a, dtype=np.float64) for a in placed_boxes)
+        members = np.flatnonzero(widths > 0)
+        meets = (np.minimum(py1, floor_y + ZONE_TOP) - np.maximum(py0, floor_y + ZONE_BOTTOM)) > 0.0  # low enough to block
+        if meets.any():
+            pc = pc[meets]
+            z = np.asarray(zones, dtype=np.float64)[:, members]  # (c, m, 4, 2)
+            zz = np.broadcast_to(z[:, :, None], (c, len(members), len(pc), 4, 2)).reshape(-1, 4, 2)
+            pp = np.broadcast_to(pc[None, None], (c, len(members), len(pc), 4, 2)).reshape(-1, 4, 2)
+            ww = np.broadcast_to(widths[members][None, :, None], (c, len(members), len(pc))).reshape(-1)
+            got = _taken(pp, zz, ww).reshape(c, -1).sum(axis=1)
+            out += got
+    if zones is not None and floor is not None and (widths > 0).any():
+        members = np.flatnonzero(widths > 0)
+        z = np.asarray(zones, dtype=np.float64)[:, members].reshape(-1, 4, 2)
+        polys = shapely.polygons(z)
+        outside = shapely.area(polys) - shapely.area(shapely.intersection(polys, shapely.Polygon(np.asarray(floor))))
+        out += (np.maximum(outside, 0.0).reshape(c, -1) / widths[members][None, :]).sum(axis=1)
+    return out

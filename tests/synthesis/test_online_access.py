@@ -1,0 +1,121 @@
+"""Access zones: the floor before a wardrobe, a cooker, a toilet kept free of other groups' furniture."""
+
+import numpy as np
+import pytest
+import shapely
+
+from synthesis.online.access import ACCESS_DEPTH, access_depths, front_zones, zone_intrusion
+from synthesis.online.arrange import Arranger
+from synthesis.room import Room, box_corners
+
+from test_online_groups import _handmade
+
+
+def test_front_zones_lie_before_the_front_edge():
+    z = front_zones(np.zeros(3), 0.0, np.array([1.0, 2.0, 0.6]), 0.5)
+    assert z.shape == (4, 2)
+    np.testing.assert_allclose(z.min(axis=0), [-0.5, 0.3], atol=1e-12)  # yaw 0 faces +z
+    np.testing.assert_allclose(z.max(axis=0), [0.5, 0.8], atol=1e-12)
+    z = front_zones(np.array([[1.0, 0.0, 2.0]]), np.array([np.pi / 2]), np.array([[1.0, 2.0, 0.6]]), np.array([0.5]))
+    np.testing.assert_allclose(z[0].min(axis=0), [1.3, 1.5], atol=1e-12)  # a quarter turn faces +x
+    np.testing.assert_allclose(z[0].max(axis=0), [1.8, 2.5], atol=1e-12)
+    assert shapely.Polygon(z[0]).exterior.is_ccw == shapely.Polygon(box_corners(np.zeros(3), 0.0, np.ones(3))).exterior.is_ccw
+
+
+def test_access_depths_by_label_for_floor_pieces_only():
+    got = access_depths(["wardrobe", "plant", "toilet", "wardrobe"], [True, True, True, False])
+    np.testing.assert_allclose(got, [ACCESS_DEPTH["wardrobe"], 0.0, ACCESS_DEPTH["toilet"], 0.0])
+
+
+def _one(pos, yaw, size):
+    """One candidate, one member: quads (1, 1, 4, 2), bottoms and tops (1, 1)."""
+    pos = np.asarray(pos, dtype=float)
+    return box_corners(pos, yaw, size)[None, None], np.array([[pos[1]]]), np.array([[pos[1] + size[1]]])
+
+
+def test_zone_intrusion_counts_depth_taken_both_ways_and_walls():
+    size = np.array([1.0, 2.0, 0.6])
+    zone = front_zones(np.zeros(3), 0.0, size, 0.5)  # x -0.5..0.5, z 0.3..0.8
+    placed_zone = [(0.05, 1.0, zone, 1.0)]
+    # a 1 m wide box reaching 0.2 m into the zone: 0.2 m of its depth taken
+    quads, y0, y1 = _one([0.0, 0.0, 0.8 + 0.5 - 0.2], 0.0, np.array([1.0, 0.7, 1.0]))
+    np.testing.assert_allclose(zone_intrusion(quads, y0, y1, None, np.zeros(1), placed_zone), [0.2], atol=1e-9)
+    # hung above the zone: nothing taken
+    quads_hi, y0_hi, y1_hi = _one([0.0, 1.5, 1.1], 0.0, np.array([1.0, 0.7, 1.0]))
+    assert zone_intrusion(quads_hi, y0_hi, y1_hi, None, np.zeros(1), placed_zone)[0] == 0.0
+    # the other way: the member's own zone holds a placed box
+    own_q, oy0, oy1 = _one([0.0, 0.0, 0.0], 0.0, size)
+    boxes = (box_corners(np.array([[0.0, 0.0, 1.1]]), np.zeros(1), np.array([[1.0, 0.7, 1.0]])), np.zeros(1), np.array([0.7]))
+    got = zone_intrusion(own_q, oy0, oy1, zone[None, None], np.array([1.0]), (), boxes)
+    np.testing.assert_allclose(got, [0.2], atol=1e-9)
+    # and the walls: a floor ending 0.1 m before the zone's far side
+    floor = np.array([[-3.0, -3.0], [3.0, -3.0], [3.0, 0.7], [-3.0, 0.7]])
+    got = zone_intrusion(own_q, oy0, oy1, zone[None, None], np.array([1.0]), floor=floor)
+    np.testing.assert_allclose(got, [0.1], atol=1e-9)
+
+
+def _bedroom_priors():
+    sizes = {"cat:bed": (1.6, 0.5, 2.0), "cat:wardrobe": (1.2, 2.0, 0.6)}
+    pr = _handmade([], {}, sizes)
+    pr.corpus_ = "handmade"
+    return pr
+
+
+def _small_bedroom():
+    return Room("test/bedroom", np.array([[0.0, 0.0], [2.6, 0.0], [2.6, 3.0], [0.0, 3.0]]))
+
+
+def _blocked(arr) -> float:
+    """Share of the wardrobe's 0.6 m access zone taken by the bed or lying out of the room."""
+    objs = {o.category: o for o in arr.room.objects}
+    w = objs["wardrobe"]
+    zone = shapely.Polygon(front_zones(np.asarray(w.position), w.yaw, np.asarray(w.size), 0.6))
+    bed = shapely.Polygon(objs["bed"].footprint())
+    floor = shapely.Polygon(arr.room.floor)
+    return (zone.intersection(bed).area + zone.difference(floor).area) / zone.area
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_a_wardrobe_is_placed_where_its_doors_can_open(seed):
+    # a small bedroom, 2.6 x 3.0 m: the bed, placed first (the larger group), leaves wall for the wardrobe
+    # both where its front faces the bed (or a wall) and where it faces the open floor
+    a = Arranger(_bedroom_priors())
+    arr = a.arrange(_small_bedroom(), a.resolve(["bed:1.6x0.5x2.0", "wardrobe:1.2x2.0x0.6"]), seed=seed)
+    assert not arr.report.overlaps
+    assert _blocked(arr) <= 0.1
+
+
+def test_without_access_zones_some_wardrobe_faces_the_bed():
+    # the test above can fail: without the zones the same draws leave some wardrobe facing the bed
+    a = Arranger(_bedroom_priors(), access=False)
+    items = a.resolve(["bed:1.6x0.5x2.0", "wardrobe:1.2x2.0x0.6"])
+    assert max(_blocked(a.arrange(_small_bedroom(), items, seed=s)) for s in range(6)) > 0.3
+
+
+def test_cli_arrange_no_access(tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from synthesis.cli import app
+
+    pdir = _bedroom_priors().save(tmp_path / "priors")
+    room = tmp_path / "room.json"
+    room.write_text(json.dumps({"format": "furnish-room", "id": "mine", "floor": _small_bedroom().floor.tolist()}))
+    base = ["arrange", str(room), "bed:1.6x0.5x2.0", "wardrobe:1.2x2.0x0.6", "--priors", str(pdir), "--index",
+            str(tmp_path / "noindex")]
+    worst = {}
+    for flag in ([], ["--no-access"]):
+        shares = []
+        for seed in range(6):
+            out = tmp_path / f"{len(flag)}_{seed}.json"
+            res = CliRunner().invoke(app, base + flag + ["--seed", str(seed), "--out", str(out)])
+            assert res.exit_code == 0, res.output
+            objs = {o["label"]: o for o in json.loads(out.read_text())["arrangement"]["objects"]}
+            w, b = objs["wardrobe"], objs["bed"]
+            zone = shapely.Polygon(front_zones(np.asarray(w["position"]), w["yaw"], np.asarray(w["size"]), 0.6))
+            bed = shapely.Polygon(box_corners(np.asarray(b["position"]), b["yaw"], np.asarray(b["size"])))
+            floor = shapely.Polygon(_small_bedroom().floor)
+            shares.append((zone.intersection(bed).area + zone.difference(floor).area) / zone.area)
+        worst[bool(flag)] = max(shares)
+    assert worst[False] <= 0.1 and worst[True] > 0.3, worst
