@@ -76,16 +76,20 @@ def front_zones(positions, yaws, sizes, depths) -> np.ndarray:
     return box_corners(centre, yaws, zsize)
 
 
-def _taken(quads, zones, widths) -> np.ndarray:
-    """Metres of zone depth each overlapping pair takes: intersection area over the zone's width.
-    ``quads (p, 4, 2)``, ``zones (p, 4, 2)``, ``widths (p,)``; pairs that do not overlap give 0."""
+def _taken(quads, zones, widths, meets=None) -> np.ndarray:
+    """``(p, z)`` metres of zone depth each pair of ``quads (p, 4, 2)`` and ``zones (z, 4, 2)`` (zone
+    widths ``(z,)``) takes: their intersection area over the zone's width; 0 where they do not overlap or
+    ``meets (p, z)`` is False (their height spans miss)."""
     import shapely
 
-    out = np.zeros(len(quads))
-    hit = np.flatnonzero(quads_overlap(quads, zones))
-    if len(hit):
-        area = shapely.area(shapely.intersection(shapely.polygons(quads[hit]), shapely.polygons(zones[hit])))
-        out[hit] = area / np.maximum(widths[hit], 1e-9)
+    hit = quads_overlap(quads[:, None], zones[None])
+    if meets is not None:
+        hit &= meets
+    out = np.zeros(hit.shape)
+    r, z = np.nonzero(hit)
+    if len(r):
+        area = shapely.area(shapely.intersection(shapely.polygons(quads[r]), shapely.polygons(zones[z])))
+        out[r, z] = area / np.maximum(widths[z], 1e-9)
     return out
 
 
@@ -124,30 +128,32 @@ def zone_intrusion(quads, y0, y1, zones, zone_widths, placed_zones=(), placed_bo
     quads = np.asarray(quads, dtype=np.float64)
     c, k = quads.shape[:2]
     out = np.zeros(c)
-    for zy0, zy1, poly, width in placed_zones:
-        meets = (np.minimum(y1, zy1) - np.maximum(y0, zy0)) > 0.0  # (c, k)
-        if meets.any():
-            rows = np.flatnonzero(meets.reshape(-1))
-            q = quads.reshape(-1, 4, 2)[rows]
-            got = _taken(q, np.broadcast_to(np.asarray(poly, dtype=np.float64), q.shape), np.full(len(rows), float(width)))
-            out += np.bincount(rows // k, weights=got, minlength=c)
+    if len(placed_zones):  # the members in the placed objects' zones, every pair at once
+        zq = np.stack([np.asarray(p, dtype=np.float64) for _, _, p, _ in placed_zones])
+        zy0, zy1, zw = (np.array([z[i] for z in placed_zones], dtype=np.float64) for i in (0, 1, 3))
+        b, t = np.asarray(y0, dtype=np.float64).reshape(-1, 1), np.asarray(y1, dtype=np.float64).reshape(-1, 1)
+        meets = (np.minimum(t, zy1) - np.maximum(b, zy0)) > 0.0  # (c k, z)
+        out += _taken(quads.reshape(-1, 4, 2), zq, zw, meets).sum(axis=1).reshape(c, k).sum(axis=1)
     widths = np.asarray(zone_widths, dtype=np.float64)
     if zones is not None and placed_boxes is not None and len(placed_boxes[0]) and (widths > 0).any():
         pc, py0, py1 = (np.asarray(a, dtype=np.float64) for a in placed_boxes)
         members = np.flatnonzero(widths > 0)
-        meets = (np.minimum(py1, floor_y + ZONE_TOP) - np.maximum(py0, floor_y + ZONE_BOTTOM)) > 0.0  # low enough to block
-        if meets.any():
-            pc = pc[meets]
-            z = np.asarray(zones, dtype=np.float64)[:, members]  # (c, m, 4, 2)
-            zz = np.broadcast_to(z[:, :, None], (c, len(members), len(pc), 4, 2)).reshape(-1, 4, 2)
-            pp = np.broadcast_to(pc[None, None], (c, len(members), len(pc), 4, 2)).reshape(-1, 4, 2)
-            ww = np.broadcast_to(widths[members][None, :, None], (c, len(members), len(pc))).reshape(-1)
-            got = _taken(pp, zz, ww).reshape(c, -1).sum(axis=1)
-            out += got
+        low = (np.minimum(py1, floor_y + ZONE_TOP) - np.maximum(py0, floor_y + ZONE_BOTTOM)) > 0.0  # low enough to block
+        if low.any():
+            z = np.asarray(zones, dtype=np.float64)[:, members].reshape(-1, 4, 2)  # (c m, 4, 2)
+            # the placed boxes in each zone: rows are boxes, columns zones (widths per zone)
+            got = _taken(pc[low], z, np.tile(widths[members], c))  # (p, c m)
+            out += got.sum(axis=0).reshape(c, -1).sum(axis=1)
     if zones is not None and floor is not None and (widths > 0).any():
         members = np.flatnonzero(widths > 0)
         z = np.asarray(zones, dtype=np.float64)[:, members].reshape(-1, 4, 2)
-        polys = shapely.polygons(z)
-        outside = shapely.area(polys) - shapely.area(shapely.intersection(polys, shapely.Polygon(np.asarray(floor))))
-        out += (np.maximum(outside, 0.0).reshape(c, -1) / widths[members][None, :]).sum(axis=1)
+        room = shapely.Polygon(np.asarray(floor, dtype=np.float64))
+        shapely.prepare(room)
+        # only a zone with a corner out of the room is measured (one inside but for a reflex corner counts as in)
+        out_any = ~shapely.contains_xy(room, z[..., 0].ravel(), z[..., 1].ravel()).reshape(-1, 4).all(axis=1)
+        outside = np.zeros(len(z))
+        if out_any.any():
+            polys = shapely.polygons(z[out_any])
+            outside[out_any] = np.maximum(shapely.area(polys) - shapely.area(shapely.intersection(polys, room)), 0.0)
+        out += (outside.reshape(c, -1) / widths[members][None, :]).sum(axis=1)
     return out

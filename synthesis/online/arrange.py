@@ -91,6 +91,9 @@ VIEW_BACK_SHIFT = 2.0
 #: footprint share of the floor (floor-standing items) up to which free-standing groups keep a passage
 #: (:data:`synthesis.online.placement.PASSAGE`) from the furniture placed before them
 ROOMY_SHARE = 0.4
+#: footprint share of the floor (floor-standing items) up to which the access zones are kept
+#: (``Arranger(access=True)``, :mod:`synthesis.online.access`): a crowded room cannot spare them
+ACCESS_SHARE = 0.5
 #: metres: an object whose templates put it this high above a partner stands on furniture (a lamp on a
 #: nightstand); the priors' rule for which classes carry others
 SUPPORTED_HEIGHT = SUPPORT_HEIGHT
@@ -1234,7 +1237,7 @@ class Arranger:
                 "bases": np.stack([base_box(None if it.mesh is None else it.mesh[0], it.size) for it in items]),
                 "square": np.array([self.square and self.priors.stands_square(k) for k in keys], dtype=bool),
                 "passage": PASSAGE if floor_share <= ROOMY_SHARE else 0.0,
-                "access": access_depths([it.label for it in items], mount <= 0.0) * float(self.access),
+                "access": access_depths([it.label for it in items], mount <= 0.0) * float(self.access and floor_share <= ACCESS_SHARE),
                 "fixed": pinned, "fixed_pos": pin_pos, "fixed_yaw": pin_yaw,
                 "ceiling": np.array([self.ceiling and it.label in CEILING_LABELS and m > 0 and not _wall_hung(it)
                                      for it, m in zip(items, mount)], dtype=bool),

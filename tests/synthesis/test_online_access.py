@@ -61,8 +61,8 @@ def _bedroom_priors():
     return pr
 
 
-def _small_bedroom():
-    return Room("test/bedroom", np.array([[0.0, 0.0], [2.6, 0.0], [2.6, 3.0], [0.0, 3.0]]))
+def _small_bedroom(width=2.7):
+    return Room("test/bedroom", np.array([[0.0, 0.0], [width, 0.0], [width, 3.0], [0.0, 3.0]]))
 
 
 def _blocked(arr) -> float:
@@ -77,7 +77,7 @@ def _blocked(arr) -> float:
 
 @pytest.mark.parametrize("seed", range(6))
 def test_a_wardrobe_is_placed_where_its_doors_can_open(seed):
-    # a small bedroom, 2.6 x 3.0 m: the bed, placed first (the larger group), leaves wall for the wardrobe
+    # a small bedroom, 2.7 x 3.0 m (48 % of its floor under the two footprints): the bed, placed first (the larger group), leaves wall for the wardrobe
     # both where its front faces the bed (or a wall) and where it faces the open floor
     a = Arranger(_bedroom_priors())
     arr = a.arrange(_small_bedroom(), a.resolve(["bed:1.6x0.5x2.0", "wardrobe:1.2x2.0x0.6"]), seed=seed)
@@ -90,6 +90,21 @@ def test_without_access_zones_some_wardrobe_faces_the_bed():
     a = Arranger(_bedroom_priors(), access=False)
     items = a.resolve(["bed:1.6x0.5x2.0", "wardrobe:1.2x2.0x0.6"])
     assert max(_blocked(a.arrange(_small_bedroom(), items, seed=s)) for s in range(6)) > 0.3
+
+
+def test_a_crowded_room_keeps_no_zones():
+    # 2.6 x 3.0 m: the footprints cover more than ACCESS_SHARE of the floor; arranged as without zones
+    from synthesis.online.arrange import ACCESS_SHARE
+
+    room = _small_bedroom(2.6)
+    assert (1.6 * 2.0 + 1.2 * 0.6) / room.area > ACCESS_SHARE
+    got = []
+    for access in (True, False):
+        a = Arranger(_bedroom_priors(), access=access)
+        arr = a.arrange(room, a.resolve(["bed:1.6x0.5x2.0", "wardrobe:1.2x2.0x0.6"]), seed=0)
+        got.append((arr.positions, arr.yaws))
+    np.testing.assert_array_equal(got[0][0], got[1][0])
+    np.testing.assert_array_equal(got[0][1], got[1][1])
 
 
 def test_cli_arrange_no_access(tmp_path):
