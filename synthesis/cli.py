@@ -595,6 +595,11 @@ def _write_arrangement(result, target, seed: int, output: Path, image, glb, deta
         for v in summary["views"]:
             what = {None: "clear", "not facing": "not faced"}.get(v["fault"], "blocked by " + ", ".join(name(k) for k in v["by"]))
             out.print(f"view from {name(v['from'])} to {name(v['to'])}: {what}", highlight=False, markup=False)
+        for f in summary["fronts"]:
+            if f["blocked"]:
+                by = [name(k) for k in f["by"]] + (["a wall"] if f["wall"] else [])
+                out.print(f"front of {name(f['object'])}: {f['taken']:.0%} of the {f['depth']:.1f} m before it taken by "
+                          + ", ".join(by), highlight=False, markup=False)
     prefix = "" if detail else f"seed {seed}: "
     for w in result.warnings + result.problems:
         err.print(f"furnish: warning: {prefix}{w}", highlight=False, markup=False)

@@ -35,7 +35,7 @@ import numpy as np
 from ..room import box_corners, front_vector, quads_overlap
 
 __all__ = ["ACCESS_DEPTH", "ZONE_BOTTOM", "ZONE_TOP", "ACCESS_WEIGHT", "ACCESS_TOL", "ACCESS_BATCHES", "access_depths", "front_zones",
-           "zone_intrusion"]
+           "zone_intrusion", "front_report", "BLOCKED_SHARE"]
 
 #: metres of floor kept free before the front of a piece with this label (index.labels' vocabulary)
 ACCESS_DEPTH = {
@@ -156,4 +156,56 @@ def zone_intrusion(quads, y0, y1, zones, zone_widths, placed_zones=(), placed_bo
             polys = shapely.polygons(z[out_any])
             outside[out_any] = np.maximum(shapely.area(polys) - shapely.area(shapely.intersection(polys, room)), 0.0)
         out += (outside.reshape(c, -1) / widths[members][None, :]).sum(axis=1)
+    return out
+
+
+#: share of a zone taken above which :func:`front_report` calls a front blocked
+BLOCKED_SHARE = 0.2
+
+
+def front_report(positions, yaws, sizes, depths, groups, on, floor, floor_y: float = 0.0) -> list:
+    """How much of each access zone the final arrangement leaves taken.
+
+    Parameters
+    ----------
+    positions : (n, 3) float
+    yaws : (n,) float
+    sizes : (n, 3) float
+        Footprint boxes and heights (w, h, d).
+    depths : (n,) float
+        Each object's zone depth (:func:`access_depths`; 0: none).
+    groups : (n,) int
+        Each object's group: a member of the object's own group does not count.
+    on : (n,) int
+        What each object stands on (-1: the floor): neither what stands on the object nor its support counts.
+    floor : (m, 2) float
+    floor_y : float
+
+    Returns
+    -------
+    list of dict
+        One per object with a zone: ``object`` (index), ``depth`` (metres), ``taken`` (share of the
+        zone under other groups' footprints reaching between :data:`ZONE_BOTTOM` and :data:`ZONE_TOP`
+        above the floor, or out of the room), ``by`` (those objects' indices), ``wall`` (whether part of
+        it lies out of the room), ``blocked`` (``taken`` over :data:`BLOCKED_SHARE`).
+    """
+    import shapely
+
+    pos = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
+    size = np.asarray(sizes, dtype=np.float64).reshape(-1, 3)
+    on = np.asarray(on, dtype=int).reshape(-1)
+    groups = np.asarray(groups).reshape(-1)
+    room = shapely.Polygon(np.asarray(floor, dtype=np.float64))
+    boxes = shapely.polygons(box_corners(pos, np.asarray(yaws, dtype=np.float64), size))
+    low = (np.minimum(pos[:, 1] + size[:, 1], floor_y + ZONE_TOP) - np.maximum(pos[:, 1], floor_y + ZONE_BOTTOM)) > 0.0
+    out = []
+    for i in np.flatnonzero(np.asarray(depths, dtype=np.float64) > 0):
+        zone = shapely.Polygon(front_zones(pos[i], float(np.asarray(yaws)[i]), size[i], float(depths[i])))
+        others = [j for j in range(len(pos)) if j != i and low[j] and groups[j] != groups[i] and on[j] != i and on[i] != j
+                  and shapely.intersection(zone, boxes[j]).area > 1e-9]
+        out_part = zone.difference(room)
+        taken = shapely.union_all([shapely.intersection(zone, boxes[j]) for j in others] + [out_part])
+        share = float(taken.area / max(zone.area, 1e-12))
+        out.append({"object": int(i), "depth": float(depths[i]), "taken": round(share, 4), "by": [int(j) for j in others],
+                    "wall": bool(out_part.area > 1e-9), "blocked": share > BLOCKED_SHARE})
     return out

@@ -66,7 +66,7 @@ from ..learn.graph import relative_transform
 from ..learn.priors import SUPPORT_HEIGHT, puts_on_top, uniform_in_polygon
 from ..learn.walls import inward_normals, nearest_wall
 from ..room import PlacedObject, Room, box_corners, quads_overlap, shoelace_area, wrap_angle
-from .access import ZONE_BOTTOM, ZONE_TOP, access_depths, front_zones
+from .access import ZONE_BOTTOM, ZONE_TOP, access_depths, front_report, front_zones
 from .collide import obstacles_for_room, penetration_matrix, room_penetrations
 from .groups import TemplateLookup, adjacency, apply_relative, groups as connected_groups, layout_group, faces_toward, view_boxes
 from .items import Item, resolve_items
@@ -795,6 +795,15 @@ class Arrangement:
         ``"not facing"``) and ``by`` (the objects standing in it). A blocked
         view is no problem of ``problems`` (nothing collides); the draws
         avoid it (``Arranger(view_draws=True)``).
+    fronts : list of dict
+        Each floor piece used from the front (a wardrobe, a cooker, a
+        toilet, a desk, a sofa: :data:`~synthesis.online.access.ACCESS_DEPTH`)
+        and how much of the floor before it the final arrangement leaves
+        taken by other groups' footprints or walls
+        (:func:`~synthesis.online.access.front_report`): ``object``,
+        ``depth``, ``taken`` (share), ``by`` (object indices), ``wall``,
+        ``blocked`` (``taken`` over a fifth). Like a blocked view, no
+        problem of ``problems``.
     """
 
     room: Room
@@ -810,6 +819,7 @@ class Arrangement:
     trouble: list = field(default_factory=list)
     dropped: list = field(default_factory=list)
     views: list = field(default_factory=list)
+    fronts: list = field(default_factory=list)
 
     @property
     def positions(self) -> np.ndarray:
@@ -849,6 +859,7 @@ class Arrangement:
             "dropped": [dict(d) for d in self.dropped],
             "views": [{"from": int(v["from"]), "to": int(v["to"]), "fault": v["fault"], "by": [int(k) for k in v["by"]]}
                       for v in self.views],
+            "fronts": [dict(f) for f in self.fronts],
             "warnings": list(self.warnings),
             "problems": list(self.problems),
             "timings_ms": {k: round(v, 2) for k, v in self.timings_ms.items()},
@@ -1699,6 +1710,11 @@ class Arranger:
                                      unheld=unheld)
         views = [{"from": q, "to": j, "fault": None if f is None else f[0], "by": [] if f is None else f[1]}
                  for (q, j), f in zip(best["watch"], view_faults(pos, yaw, setup["sizes"], best["heights"], best["watch"], on))]
+        # every floor piece used from the front, whether or not its zone was kept (Arranger(access=False), a crowded room)
+        support = np.array([stands_on.get(i, -1) for i in range(len(items))], dtype=int)
+        depths = access_depths([it.label for it in items], (setup["mount"] <= 0.0) & (support < 0) & ~setup["ceiling"])
+        fronts = front_report(pos, yaw, setup["sizes"], depths, group_of, support, room.floor, room.floor_y)
         return Arrangement(out, items, [order for _, order, _ in layouts], rep, seed, timings, attempts=best["attempt"] + 1,
                            warnings=warnings, problems=problems, outside=[float(x) for x in outside], views=views,
+                           fronts=fronts,
                            trouble=sorted(int(k) for k in _in_trouble(own, own_out) if not setup["fixed"][k]))

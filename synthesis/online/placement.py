@@ -24,8 +24,10 @@ changing the orientation distribution drawn; and ``side_weight`` times the
 gap between its nearer side edge and a wall or a piece already placed, so
 that wall furniture packs side by side and into corners as people put it
 (free wall left in one run, not in scraps: a small bedroom's two wardrobes,
-bookcase and bed only fit that way). Ties go to the candidate drawn first,
-so a seed fixes the result.
+bookcase and bed only fit that way); and, with the access zones
+(:mod:`synthesis.online.access`, session 23), the depth of the floor
+before the pieces used from the front that the pose takes or leaves taken.
+Ties go to the candidate drawn first, so a seed fixes the result.
 """
 
 from __future__ import annotations
@@ -429,13 +431,13 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
         Metres of access zone before each member's front
         (:mod:`synthesis.online.access`; 0: none).
     zones : list of (y0, y1, polygon (4, 2), width)
-        The access zones of the objects already placed. Among the poses
-        clear by their bounding boxes, each metre of zone depth that a pose
-        takes (its members in placed zones, placed objects in its members'
-        zones, or the walls its members' zones: :func:`~synthesis.online.access.zone_intrusion`)
-        costs :data:`~synthesis.online.access.ACCESS_WEIGHT`, beside the back
-        term and the penetration depth; while the best pose so far takes some,
-        a further batch is drawn (up to :data:`~synthesis.online.access.ACCESS_BATCHES`
+        The access zones of the objects already placed. Each metre of zone
+        depth that a candidate pose takes (its members in placed zones,
+        placed objects or the walls in its members' own zones:
+        :func:`~synthesis.online.access.zone_intrusion`) costs
+        :data:`~synthesis.online.access.ACCESS_WEIGHT`, beside the back term
+        and the penetration depth; while the best pose so far takes some, a
+        further batch is drawn (up to :data:`~synthesis.online.access.ACCESS_BATCHES`
         batches in all).
 
     Returns
@@ -443,7 +445,8 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
     positions : (k, 3) float
     yaws : (k,) float
     cost : float
-        Summed penetration depth of the chosen pose (0: collision-free).
+        The chosen pose's cost: its summed penetration depth (0 when clear
+        by bounding boxes), plus the back term and the access zones' term.
     """
     members = np.asarray(members, dtype=int)
     relatives = np.asarray(relatives, dtype=np.float64).reshape(-1, 4)

@@ -119,13 +119,14 @@ def test_cli_arrange_no_access(tmp_path):
     room.write_text(json.dumps({"format": "furnish-room", "id": "mine", "floor": _small_bedroom().floor.tolist()}))
     base = ["arrange", str(room), "bed:1.6x0.5x2.0", "wardrobe:1.2x2.0x0.6", "--priors", str(pdir), "--index",
             str(tmp_path / "noindex")]
-    worst = {}
+    worst, said = {}, {}
     for flag in ([], ["--no-access"]):
-        shares = []
+        shares, said[bool(flag)] = [], []
         for seed in range(6):
             out = tmp_path / f"{len(flag)}_{seed}.json"
             res = CliRunner().invoke(app, base + flag + ["--seed", str(seed), "--out", str(out)])
             assert res.exit_code == 0, res.output
+            said[bool(flag)].append("front of wardrobe:1.2x2.0x0.6 (item 1)" in res.output and "taken by" in res.output)
             objs = {o["label"]: o for o in json.loads(out.read_text())["arrangement"]["objects"]}
             w, b = objs["wardrobe"], objs["bed"]
             zone = shapely.Polygon(front_zones(np.asarray(w["position"]), w["yaw"], np.asarray(w["size"]), 0.6))
@@ -134,3 +135,32 @@ def test_cli_arrange_no_access(tmp_path):
             shares.append((zone.intersection(bed).area + zone.difference(floor).area) / zone.area)
         worst[bool(flag)] = max(shares)
     assert worst[False] <= 0.1 and worst[True] > 0.3, worst
+    assert any(said[True]) and not any(said[False])  # the summary names a blocked front, only where there is one
+
+
+def test_front_report_says_what_takes_a_zone():
+    from synthesis.online.access import front_report
+
+    pos = np.array([[0.0, 0.0, 0.3], [0.0, 0.0, 1.4], [0.0, 0.0, 3.0], [2.0, 0.0, 0.25]])
+    sizes = np.array([[1.0, 2.0, 0.6], [1.0, 0.5, 1.0], [1.0, 0.5, 1.0], [0.5, 0.9, 0.5]])
+    floor = np.array([[-3.0, 0.0], [3.0, 0.0], [3.0, 4.0], [-3.0, 4.0]])
+    # a wardrobe facing +z with a bed reaching 0.3 m into its 0.6 m zone; a dresser (object 3) facing the wall
+    got = front_report(pos, np.array([0.0, 0.0, 0.0, np.pi]), sizes, np.array([0.6, 0.0, 0.0, 0.5]),
+                       np.array([0, 1, 2, 3]), np.full(4, -1), floor)
+    assert [f["object"] for f in got] == [0, 3]
+    assert got[0]["by"] == [1] and not got[0]["wall"] and got[0]["blocked"]
+    np.testing.assert_allclose(got[0]["taken"], 0.5, atol=1e-3)
+    assert got[1]["by"] == [] and got[1]["wall"] and got[1]["taken"] == pytest.approx(1.0, abs=1e-3)
+    # the same bed in the wardrobe's own group (laid out by a template) does not count
+    same = front_report(pos, np.zeros(4), sizes, np.array([0.6, 0.0, 0.0, 0.0]), np.array([0, 0, 2, 3]), np.full(4, -1), floor)
+    assert same[0]["by"] == [] and same[0]["taken"] == 0.0 and not same[0]["blocked"]
+
+
+def test_arrangement_reports_each_front():
+    a = Arranger(_bedroom_priors(), access=False)
+    items = a.resolve(["bed:1.6x0.5x2.0", "wardrobe:1.2x2.0x0.6"])
+    worst = max((a.arrange(_small_bedroom(), items, seed=s) for s in range(6)), key=_blocked)
+    (f,) = worst.fronts  # the wardrobe: the bed has no zone
+    assert f["object"] == 1 and f["blocked"]
+    np.testing.assert_allclose(f["taken"], _blocked(worst), atol=1e-4)  # rounded to 4 places
+    assert worst.summary()["fronts"][0]["object"] == 1
