@@ -28,6 +28,9 @@ are not these). Variants:
 * ``mesh, no access zones``: the default without keeping the floor before
   wardrobes, cookers, toilets... free of other groups
   (``Arranger(access=False)``: the default before session 23);
+* ``mesh, no second look at fronts``: the default with the groups placed in
+  one pass only, none placed again where it left another's front blocked
+  (``Arranger(revisit=False)``: session 23's default);
 * ``no-pbd``: mesh proxies, group placement only (no template matching, no
   restarts, no repair, no move back to the walls).
 
@@ -409,6 +412,7 @@ def main(argv=None) -> int:
                 "mesh, on bounding-box tops": dict(proxy="mesh", surfaces=False),
                 "mesh, loose relations kept": dict(proxy="mesh", loose_relations=True),
                 "mesh, no access zones": dict(proxy="mesh", access=False),
+                "mesh, no second look at fronts": dict(proxy="mesh", revisit=False),
                 "no-pbd": dict(proxy="mesh", iterations=0, settle=0, settle_extra=0, restarts=1, repair=False, to_walls=False)}
     arrangers = {name: Arranger(priors, index, **kw) for name, kw in variants.items()}
     items_cache = {}

@@ -1142,6 +1142,14 @@ class Arranger:
         from the front, those left with the floor before them taken by other
         groups or a wall 34 -> 14 % on the stress benchmark's 314
         arrangements. False: as before.
+    revisit : bool
+        With the access zones, take a second look at each front the
+        placement left blocked (:meth:`_revisit`): the groups standing in it,
+        then its own group, placed once more with every other group in the
+        room, each keeping its pose unless a drawn one costs less. Found by
+        the demo's bedroom: the bed, placed first, stood in the wardrobe's
+        zone, which the wardrobe, placed last, could only take. False: one
+        pass, in order.
     ceiling : bool
         Place a group led by a ceiling light (:data:`CEILING_LABELS`, hung
         from the ceiling) by :data:`CEILING_PRIOR`, out in the room, where
@@ -1185,7 +1193,7 @@ class Arranger:
                  settle: int = 15, cutoff: float = 0.95, restarts: int = 4, repair: bool = True, settle_extra: int = 40,
                  square: bool = True, tops: bool = True, carry: bool = True, to_walls: bool = True,
                  surfaces: bool = True, walled_draws: bool = True, views: bool = True, ceiling: bool = True,
-                 view_draws: bool = True, loose_relations: bool = False, access: bool = True):
+                 view_draws: bool = True, loose_relations: bool = False, access: bool = True, revisit: bool = True):
         self.priors = priors
         self.index = index
         self.proxy = proxy
@@ -1207,6 +1215,7 @@ class Arranger:
         self.ceiling = ceiling
         self.loose_relations = loose_relations
         self.access = access
+        self.revisit = revisit
 
     def resolve(self, specs) -> list:
         """Items from specs (asset ids, mesh files, ``LABEL[:WxHxD]``); :class:`Item` objects pass through."""
@@ -1293,46 +1302,62 @@ class Arranger:
         n = len(items)
         pos = np.zeros((n, 3))
         yaw = np.zeros(n)
-        placed, sights, zones = [], [], []
         access = setup["access"].copy()
         access[top | setup["ceiling"] | setup["hung"]] = 0.0  # on a top or hung: no floor of its own to keep free
         watched = set(watch)
         group_of = np.zeros(n, dtype=int)
-        walls = []
-        for gi, (lay, order, rel) in enumerate(layouts):
+        # what each placed group leaves the groups placed after it: its objects, access zones, views, wall constraints
+        g_placed, g_zones, g_sights, g_walls = {}, {}, {}, {}
+
+        def others(store, gi):
+            return [v for gj, vs in store.items() if gj != gi for v in vs]
+
+        def place(gi, keep=None):
+            lay, order, rel = layouts[gi]
             prior = self.priors.wall_prior(keys[lay.dominant])
             if setup["ceiling"][lay.dominant] and stands_against_wall(prior):
                 prior = CEILING_PRIOR  # hangs from the ceiling: out in the room, not against a wall as its prior says
+            cost = 0.0
             if pinned[lay.dominant]:  # around its fixed dominant; its other fixed members where they are given
                 d = lay.dominant
                 dom = np.array([[setup["fixed_pos"][d, 0], room.floor_y + heights[d], setup["fixed_pos"][d, 2]]])
                 p, y = (a[0] for a in group_poses(dom, setup["fixed_yaw"][d:d + 1], rel))
                 p[pinned[order]], y[pinned[order]] = setup["fixed_pos"][order[pinned[order]]], setup["fixed_yaw"][order[pinned[order]]]
             else:
-                p, y, _ = place_group(order, rel, prior, proxies, sizes, room, obstacles + sights, placed, rng,
-                                      candidates=self.candidates, elevation=float(heights[lay.dominant]),
-                                      passage=setup["passage"], access=access[order], zones=zones)
+                p, y, cost = place_group(order, rel, prior, proxies, sizes, room, obstacles + others(g_sights, gi),
+                                         others(g_placed, gi), rng, candidates=self.candidates,
+                                         elevation=float(heights[lay.dominant]), passage=setup["passage"],
+                                         access=access[order], zones=others(g_zones, gi), keep=keep)
             pos[order], yaw[order] = p, y
             # the groups placed after keep out of its members' access zones (and keep theirs free of it)
-            zones += [(room.floor_y + ZONE_BOTTOM, room.floor_y + ZONE_TOP, front_zones(pos[i], yaw[i], sizes[i], access[i]),
-                       float(sizes[i, 0])) for i in order if access[i] > 0]
+            g_zones[gi] = [(room.floor_y + ZONE_BOTTOM, room.floor_y + ZONE_TOP,
+                            front_zones(pos[i], yaw[i], sizes[i], access[i]), float(sizes[i, 0]))
+                           for i in order if access[i] > 0]
             # the view between a sofa and the support of the TV it faces stays clear of the groups placed after
             views = (sight_line(pos[q], yaw[q], sizes[q], pos[j], sizes[j]) for q in order for j in order
                      if (q, j) in watched)
-            sights += [v for v in views if v is not None]
+            g_sights[gi] = [v for v in views if v is not None]
+            g_walls[gi] = []
             hung = order[setup["hung"][order]]
             if len(hung):  # hung on the wall nearest the place its template (or wall prior) gave it, and kept
                 xz, yaw[hung], on_wall = flush_to_wall(pos[hung][:, [0, 2]], sizes[hung, 2], room.floor)
                 pos[hung, 0], pos[hung, 2] = xz[:, 0], xz[:, 1]
                 # there: the back on that wall (stiffness 1), along it where the templates pull
-                walls += [WallConstraint(int(i), int(w), float(sizes[i, 2] / 2.0 + WALL_GAP), 0.0, stiffness=1.0)
-                          for i, w in zip(hung, on_wall)]
+                g_walls[gi] += [WallConstraint(int(i), int(w), float(sizes[i, 2] / 2.0 + WALL_GAP), 0.0, stiffness=1.0)
+                                for i, w in zip(hung, on_wall)]
             group_of[order] = gi
-            placed.extend((int(i), pos[i].copy(), float(yaw[i])) for i in order)
+            g_placed[gi] = [(int(i), pos[i].copy(), float(yaw[i])) for i in order]
             if stands_against_wall(prior) and not setup["hung"][lay.dominant] and not pinned[lay.dominant]:
                 d = lay.dominant
                 (w,), (dist,), (heading,) = nearest_wall(pos[d:d + 1, [0, 2]], room.floor)
-                walls.append(WallConstraint(d, int(w), float(dist), float(wrap_angle(yaw[d] - heading))))
+                g_walls[gi].append(WallConstraint(d, int(w), float(dist), float(wrap_angle(yaw[d] - heading))))
+            return cost
+
+        for gi in range(len(layouts)):
+            place(gi)
+        if self.revisit and (access > 0).any():
+            self._revisit(layouts, place, pos, yaw, sizes, access, group_of, on, pinned | setup["hung"], room)
+        walls = [w for gi in range(len(layouts)) for w in g_walls[gi]]
         t3 = time.perf_counter()
         templates = []
         for lay, order, _ in layouts:
@@ -1354,6 +1379,47 @@ class Arranger:
                 "templates": templates, "walls": walls, "supports": [(int(i), int(on[i])) for i in np.flatnonzero(top)],
                 "heights": heights,
                 "ms": {"groups": (t2 - t1) * 1000.0, "placement": (t3 - t2) * 1000.0, "solve": (t4 - t3) * 1000.0}}
+
+    @staticmethod
+    def _revisit(layouts, place, pos, yaw, sizes, access, group_of, on, stuck, room) -> list:
+        """Place again the groups a blocked access zone involves; returns the groups placed again.
+
+        The placement puts groups in order (the largest first), each seeing
+        only those before it, so a group placed early may stand where a later
+        one's zone falls, which the later group cannot undo. For each front
+        that the placement left blocked (:func:`~synthesis.online.access.front_report`,
+        in object order), the groups of the objects standing in it, and then
+        its own group if it is still blocked, are placed once more by
+        ``place(gi, keep=...)`` with every other group in the room, their
+        zones and views, the group's current pose among the candidates: a
+        pose is given up only for one of lower cost (penetration, back term,
+        zones), so each move lowers the sum of the groups' placement costs.
+        A group is placed again at most once; groups with a fixed or hung
+        member (``stuck (n,)`` bool) stay.
+        """
+        moved = []
+
+        def blocked():
+            return [f for f in front_report(pos, yaw, sizes, access, group_of, on, room.floor, room.floor_y) if f["blocked"]]
+
+        seen = set()
+        fronts = blocked()
+        while fronts:
+            f = next((f for f in fronts if f["object"] not in seen), None)
+            if f is None:
+                break
+            seen.add(f["object"])
+            own = int(group_of[f["object"]])
+            for gi in dict.fromkeys([int(group_of[j]) for j in f["by"]] + [own]):
+                if gi in moved or stuck[layouts[gi][1]].any():
+                    continue
+                if gi == own and not any(g["object"] == f["object"] for g in blocked()):
+                    break  # freed by the others' moves
+                d = layouts[gi][0].dominant
+                place(gi, keep=(pos[d, [0, 2]].copy(), float(yaw[d])))
+                moved.append(gi)
+            fronts = blocked()
+        return moved
 
     def _repair(self, room: Room, items: list, setup: dict, got: dict, rng, displace: bool = True) -> tuple:
         """Move the objects a draw left overlapping to free spots, then settle.

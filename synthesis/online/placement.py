@@ -388,7 +388,7 @@ def _zones_taken(positions, yaws, sizes, depth, zones, boxes, floor_y: float, fl
 
 def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstacles, placed, rng, candidates: int = 48,
                 back_weight: float = BACK_WEIGHT, elevation: float = 0.0, batches: int = 4,
-                side_weight: float = SIDE_WEIGHT, passage: float | None = None, access=None, zones=()):
+                side_weight: float = SIDE_WEIGHT, passage: float | None = None, access=None, zones=(), keep=None):
     """Choose the pose of one group in the room.
 
     Parameters
@@ -439,6 +439,11 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
         and the penetration depth; while the best pose so far takes some, a
         further batch is drawn (up to :data:`~synthesis.online.access.ACCESS_BATCHES`
         batches in all).
+    keep : tuple of ((2,) float, float), optional
+        The dominant's current plan position (x, z) and yaw, put in the
+        first batch in place of one drawn candidate: a group placed again
+        (the arranger's second look at blocked fronts) keeps its pose unless
+        one drawn costs less.
 
     Returns
     -------
@@ -466,6 +471,8 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
     best_taken = 0.0
     for b in range(max(1, batches)):
         cand = sample_wall_poses(dominant_prior, room.floor, sizes[dom], candidates, rng)
+        if keep is not None and b == 0:
+            cand.positions[0], cand.yaws[0] = np.asarray(keep[0], dtype=np.float64), float(keep[1])
         back = back_weight * back_gaps(cand.positions, cand.yaws, sizes[dom][2], room.floor) if against else np.zeros(candidates)
         if against and side_weight > 0:
             back = back + side_weight * side_gaps(cand.positions, cand.yaws, sizes[dom][0], room.floor, boxes[0])

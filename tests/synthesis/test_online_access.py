@@ -164,3 +164,25 @@ def test_arrangement_reports_each_front():
     assert f["object"] == 1 and f["blocked"]
     np.testing.assert_allclose(f["taken"], _blocked(worst), atol=1e-4)  # rounded to 4 places
     assert worst.summary()["fronts"][0]["object"] == 1
+
+
+def test_a_second_look_frees_fronts_the_order_left_blocked():
+    # two wardrobes, a dresser, a desk and a table in a 2.8 x 2.66 m room (half its floor under them): placed one
+    # group after the other, the earlier ones sometimes stand where a later one's zone falls; placed again with
+    # every other group in the room (Arranger(revisit=True), the default), they make way
+    from test_online_groups import _handmade
+
+    sizes = {"cat:wardrobe": (1.2, 2.0, 0.6), "cat:table": (1.1, 0.75, 0.9), "cat:dresser": (1.0, 0.8, 0.5),
+             "cat:desk": (1.2, 0.75, 0.6)}
+    pr = _handmade([], {}, sizes)
+    pr.corpus_ = "handmade"
+    room = Room("test/box room", np.array([[0.0, 0.0], [2.8, 0.0], [2.8, 2.66], [0.0, 2.66]]))
+    specs = ["wardrobe:1.2x2.0x0.6", "wardrobe:1.2x2.0x0.6", "dresser:1.0x0.8x0.5", "desk:1.2x0.75x0.6", "table:1.1x0.75x0.9"]
+    blocked = {}
+    for revisit in (False, True):
+        a = Arranger(pr, revisit=revisit)
+        items = a.resolve(specs)
+        arrs = [a.arrange(room, items, seed=s) for s in range(6)]
+        assert not any(x.report.overlaps for x in arrs)
+        blocked[revisit] = sum(f["blocked"] for x in arrs for f in x.fronts)
+    assert blocked[False] >= 2 and blocked[True] < blocked[False], blocked
