@@ -580,8 +580,12 @@ def room_penetration(proxy, position, yaw: float, floor, obstacles=(), min_overl
       concave room poking into the object, which no hull vertex shows): the
       distance from it to the hull's boundary, push moving the hull off it;
     * a thin piece of wall right across a band hull, with no vertex of either
-      inside the other (hull edges cross floor edges): the separating-axis
-      depth of the hull and each piece of it outside the floor;
+      inside the other (hull edges cross floor edges), or with only the
+      corners of its end inside the hull, which the previous measure finds
+      barely in (session 24: a 7.5 cm wall stub's end 0.6 mm into a cooker,
+      a metre of it through): the separating-axis depth of the hull and each
+      piece of it outside the floor (where a floor vertex is inside, only
+      one deeper than it by :data:`THIN_MARGIN`);
     * every obstacle ``(y0, y1, polygon)`` (convex, world) whose height range
       overlaps a band by more than ``min_overlap``: :func:`convex_penetration`
       (obstacle as ``a``, the band as ``b``).
@@ -686,6 +690,10 @@ def room_penetrations(proxies, positions, yaws, floor, obstacles=(), min_overlap
     return depth, push
 
 
+#: metres by which a piece of wall through a band hull must outreach the floor vertices inside it to be measured instead
+THIN_MARGIN = 1e-4
+
+
 def _wall_measures(fl, hulls, counts, owner, verts, vband, vowner, blo, bhi, walled, depth, push, pushes=True) -> None:
     """The first three measures of :func:`room_penetration` (the walls) for the ``walled`` objects, into
     ``depth (n,)`` and ``push (n, 2)`` (in place)."""
@@ -726,7 +734,9 @@ def _wall_measures(fl, hulls, counts, owner, verts, vband, vowner, blo, bhi, wal
         far_dist[rr[head]] = dist[head]
         far_push[rr[head]] = fl.ring[mm[head]] - close[head]
     spans = ((fl.lo[None] < bhi[bands, None]).all(axis=2) & (fl.hi[None] > blo[bands, None]).all(axis=2)).any(axis=1)
-    thin = ~held_any & ~out[bands] & spans
+    # a thin piece of wall across the hull: no vertex showing it, or the corners of its end only, barely inside
+    # (their distance to the hull's boundary is not how far the wall reaches through it)
+    thin = ~out[bands] & spans
     if thin.any():  # the hulls' padding edges have zero length: they cross nothing
         thin[thin] = rings_cross(h[thin], fl.ring)
     for r in np.flatnonzero(held_any | thin):  # the few bands with something to measure, in order
@@ -735,12 +745,16 @@ def _wall_measures(fl, hulls, counts, owner, verts, vband, vowner, blo, bhi, wal
         if held_any[r]:
             if far_dist[r] > depth[i]:
                 depth[i], push[i] = float(far_dist[r]), far_push[r]
-        else:
-            # a thin piece of wall crosses the hull with no vertex on either side showing it
+        if thin[r]:
+            # a thin piece of wall crosses the hull (with no vertex on either side showing it, or with only the
+            # corners of its end inside): the separating-axis depth of each piece of the hull out of the room;
+            # where a floor vertex was measured, only a piece deeper by THIN_MARGIN counts (a reflex corner's
+            # own wedge gives its vertex's depth again)
             hull = hulls[b, : counts[b]]
+            floor_depth = depth[i] + (THIN_MARGIN if held_any[r] else 0.0)
             for piece in _outside_pieces(hull, fl.ring):
                 dd, _ = convex_penetration(piece, hull)
-                if dd > depth[i]:
+                if dd > max(depth[i], floor_depth):
                     depth[i] = dd
                     push[i] = _exit_move(piece, hull, verts[vowner == i], fl)[1] if pushes else 0.0
 

@@ -653,6 +653,23 @@ def test_room_penetration_sees_a_thin_wall_across_a_box():
     assert room_penetration(p, [3.6, 0, 2.5], 0.0, SLIT_ROOM)[0] == 0.0
 
 
+def test_room_penetration_sees_a_thin_wall_whose_end_barely_enters_a_box():
+    # the same box with the thin wall's end 0.5 mm inside its east side: the wall's two end corners lie in the
+    # box, each 0.5 mm from its boundary, but a metre of wall runs through it (session 24: an unseen cooker
+    # straddled a 7.5 cm wall stub of a Sweet Home 3D room, 3.7 cm of its mesh beyond it, the solver seeing 0.03 mm)
+    p = box_proxy((1.0, 1.0, 1.0))
+    pos = np.array([2.5005, 0.0, 2.5])
+    d, push = room_penetration(p, pos, 0.0, SLIT_ROOM)
+    assert d == pytest.approx(0.55)  # off the wall piece up or down: 0.45 + 0.10 (along it: 0.9995)
+    moved = pos + np.array([push[0], 0.0, push[1]])
+    assert room_penetration(p, moved, 0.0, SLIT_ROOM)[0] < 1e-9
+    assert shapely.Polygon(SLIT_ROOM).buffer(1e-9).contains(shapely.Polygon(to_world(p.bands[0].hull, moved, 0.0)))
+    assert room_penetrations([p], pos[None], np.zeros(1), SLIT_ROOM)[0][0] == pytest.approx(0.55)
+    # the box's lower corner in the wall 5 cm deep, the wall's corner (3, 2.55) 5 cm above its lower side: 5 cm
+    d, _ = room_penetration(p, [2.6, 0.0, 3.0], 0.0, SLIT_ROOM)
+    assert d == pytest.approx(0.05)
+
+
 def test_room_penetrations_match_one_at_a_time():
     rng = np.random.default_rng(8)
     kinds = [proxy_from_mesh(*m) for m in (table_mesh(), chair_mesh(), desk_mesh())] + [box_proxy((0.6, 1.8, 0.4))]
