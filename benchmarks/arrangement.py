@@ -84,7 +84,9 @@ Every result is judged by code that shares nothing with the optimiser
   deep) is taken by the plan hulls of other groups' meshes reaching
   between 0.05 and 1 m above the floor, or lies out of the room (members of
   the piece's own group, laid out by their templates, and what stands on it
-  do not count);
+  do not count); for the human layouts (session 24) a group is what the
+  arranger would make of the list (connected components of its related
+  pairs, :func:`_list_groups`), what stands on what read from the heights;
 * ``tucked``: chairs whose mesh hull overlaps a table's or desk's in plan
   (a chair pushed under the top: possible with mesh proxies only);
 * ``ms``: arranging time (groups, placement, solver; median and p90) and the
@@ -156,20 +158,29 @@ FRONT_SPAN = (0.05, 1.0)
 
 def _fronts_blocked(arr, hulls, spans, on, on_floor) -> tuple:
     """``(pieces used from the front, those whose front is blocked)`` (module docstring, ``front blocked``)."""
+    objs = arr.room.objects
+    return _fronts_blocked_at([it.label for it in arr.items], [it.elevation > 0 for it in arr.items],
+                              [o.position for o in objs], [o.yaw for o in objs], [o.size for o in objs], arr.room.floor,
+                              [o.extra.get("group") for o in objs], hulls, spans, on, on_floor)
+
+
+def _fronts_blocked_at(labels, hung, positions, yaws, sizes, floor, group, hulls, spans, on, on_floor) -> tuple:
+    """:func:`_fronts_blocked` of pieces given one by one: ``labels``, ``hung`` (a mounting height of their
+    own), poses, sizes (w, h, d), the room's ``floor``, each piece's ``group`` (pieces of one group do not
+    count against each other), plan ``hulls``, height ``spans`` above the floor, ``on`` (what each stands on)."""
     import shapely
 
-    floor = shapely.Polygon(arr.room.floor)
-    group = [o.extra.get("group") for o in arr.room.objects]
+    floor = shapely.Polygon(floor)
     low = [s[0] < FRONT_SPAN[1] and s[1] > FRONT_SPAN[0] for s in spans]
     n = blocked = 0
-    for i, (it, o) in enumerate(zip(arr.items, arr.room.objects)):
-        if it.label not in FRONT_LABELS or not on_floor[i] or on.get(i) is not None or it.elevation > 0:
+    for i, label in enumerate(labels):
+        if label not in FRONT_LABELS or not on_floor[i] or on.get(i) is not None or hung[i]:
             continue
         n += 1
-        w, d = float(o.size[0]), float(o.size[2])
-        fx, fz = np.sin(o.yaw), np.cos(o.yaw)  # front, and the side axis (local +x)
-        sx, sz = np.cos(o.yaw), -np.sin(o.yaw)
-        c = np.array([o.position[0], o.position[2]]) + (d / 2 + FRONT_DEPTH / 2) * np.array([fx, fz])
+        w, d = float(sizes[i][0]), float(sizes[i][2])
+        fx, fz = np.sin(yaws[i]), np.cos(yaws[i])  # front, and the side axis (local +x)
+        sx, sz = np.cos(yaws[i]), -np.sin(yaws[i])
+        c = np.array([positions[i][0], positions[i][2]]) + (d / 2 + FRONT_DEPTH / 2) * np.array([fx, fz])
         corners = [c + a * w / 2 * np.array([sx, sz]) + b * FRONT_DEPTH / 2 * np.array([fx, fz])
                    for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
         zone = shapely.Polygon(corners)
@@ -344,10 +355,12 @@ def _floating(obj, support, gap: float = FLOAT_GAP, samples: int = 400) -> bool:
     return bool(hit.mean() < 0.5 or (t[hit] - 0.05).min() > gap)
 
 
-def judge_human(room, index, meshes_of, tol: float = 0.01) -> dict:
+def judge_human(room, index, meshes_of, tol: float = 0.01, items=None, groups=None) -> dict:
     """The same checks on a room's own (human) layout. The homes do not say what stands on what,
     so for ``contact`` a pair counts as stacked (left out, as the arranger's "on" pairs are) when
-    one's bottom is within 2 cm of the other's top and their plan hulls overlap."""
+    one's bottom is within 2 cm of the other's top and their plan hulls overlap. With ``items`` (the
+    list's resolved items, in the room's order) and ``groups`` (each piece's group, as the arranger
+    would group the list), also ``fronts`` and ``front_blocked``."""
     import shapely
 
     from synthesis.online.export import object_world_mesh
@@ -369,8 +382,27 @@ def judge_human(room, index, meshes_of, tol: float = 0.01) -> dict:
     world = [object_world_mesh(m[0], m[1], p, y)[0] for m, p, y in zip(meshes, pos, yaw)]
     spans = [(float(w[:, 1].min()) - room.floor_y, float(w[:, 1].max()) - room.floor_y) for w in world]
     views, clear = _view([o.category for o in objs], pos, yaw, [o.size for o in objs], hulls, spans, on)
-    return {"pairs": len(mesh_collisions(meshes, pos, yaw, tol=tol)), "contact": len(contact),
-            "outside": len(mesh_outside_room(meshes, pos, yaw, room.floor, tol=0.02)), "view": views, "view_ok": int(clear)}
+    out = {"pairs": len(mesh_collisions(meshes, pos, yaw, tol=tol)), "contact": len(contact),
+           "outside": len(mesh_outside_room(meshes, pos, yaw, room.floor, tol=0.02)), "view": views, "view_ok": int(clear)}
+    if items is not None:
+        on_floor = [abs(p[1] - room.floor_y) < 0.05 for p in pos]
+        out["fronts"], out["front_blocked"] = _fronts_blocked_at(
+            [it.label for it in items], [it.elevation > 0 for it in items], pos, yaw, [o.size for o in objs], room.floor,
+            groups, hulls, spans, on, on_floor)
+    return out
+
+
+def _list_groups(arranger, room, items) -> list:
+    """Each item's group as ``arranger`` groups the list (connected components of its related pairs, before
+    a draw puts anything on a top): what the human layouts' ``front blocked`` leaves out within a group."""
+    from synthesis.online.groups import groups as connected_groups
+
+    setup = arranger._setup(room, items)
+    group = [0] * len(items)
+    for gi, g in enumerate(connected_groups(setup["adj"])):
+        for m in g:
+            group[int(m)] = gi
+    return group
 
 
 def _share_afloat(rs):
@@ -443,7 +475,7 @@ def main(argv=None) -> int:
             ext = np.ptp(v, axis=0)
             return v * (np.asarray(size) / np.maximum(ext, 1e-9)), f  # the piece's own (stretched) size
 
-        human.append(judge_human(room, index, meshes_of))
+        human.append(judge_human(room, index, meshes_of, items=mesh_items, groups=_list_groups(arrangers["mesh"], room, mesh_items)))
         print(f"  {r + 1}/{len(rooms)} {room.id} ({len(ids)} pieces) {time.time() - t_start:.0f} s", flush=True)
 
     def summary(rs):
@@ -483,7 +515,8 @@ def main(argv=None) -> int:
                   "pairs_per": float(np.mean([h["pairs"] for h in human])),
                   "contact": float(np.mean([h["contact"] > 0 for h in human])),
                   "outside": float(np.mean([h["outside"] > 0 for h in human])),
-                  "views": _share(human, "view_ok", "view"), "with_view": int(sum(h["view"] for h in human))},
+                  "views": _share(human, "view_ok", "view"), "with_view": int(sum(h["view"] for h in human)),
+                  "front_blocked": _share(human, "front_blocked", "fronts")},
         "per_arrangement": rows,
         "runtime_s": time.time() - t_start,
     }
@@ -498,7 +531,7 @@ def main(argv=None) -> int:
                       s["tucked"], s["ms_median"], s["ms_p90"]])
     h = result["human"]
     table.append(["human", h["rooms"], h["collide"], h["pairs_per"], h["contact"], h["outside"]] + ["-"] * 6 + [dash(h["views"])]
-                 + ["-"] * 6)
+                 + [dash(h["front_blocked"])] + ["-"] * 5)
     print(format_table(head, table, floatfmt="{:.2f}"))
     for name, s in result["variants"].items():
         fw, fn = s["failed_if_warned"], s["failed_if_not_warned"]

@@ -58,3 +58,24 @@ def test_view_is_clear_when_the_sofa_faces_the_tv_s_stand_with_nothing_tall_betw
     assert B._view(labels, pos, turned, sizes, hulls, spans, on) == (1, False)
     assert B._view(labels, pos, yaw, sizes, hulls, spans, {}) == (1, True)  # the TV alone, on nothing, 3 m ahead
     assert B._view(["sofa", "tv unit", "lamp", "coffee table", "plant"], pos, yaw, sizes, hulls, spans, on) == (0, False)
+
+
+def test_front_is_blocked_by_another_group_or_a_wall_not_by_its_own_group():
+    import shapely
+
+    floor = np.array([[-2.0, -1.0], [2.0, -1.0], [2.0, 3.0], [-2.0, 3.0]])
+    labels = ["wardrobe", "bed", "plant"]
+    sizes = [np.array(s) for s in ([1.2, 2.0, 0.6], [1.6, 0.5, 2.0], [0.4, 1.0, 0.4])]
+    # the wardrobe at the south wall facing +z; the bed's foot 0.2 m into its 0.5 m deep zone; a plant far away
+    pos = np.array([[0.0, 0.0, -0.7], [0.0, 0.0, 0.9], [1.8, 0.0, 2.8]])  # the bed from z = -0.1, the zone -0.4..0.1
+    yaw = np.zeros(3)
+    hulls = [shapely.box(p[0] - s[0] / 2, p[2] - s[2] / 2, p[0] + s[0] / 2, p[2] + s[2] / 2) for p, s in zip(pos, sizes)]
+    spans = [(p[1], p[1] + s[1]) for p, s in zip(pos, sizes)]
+    args = (labels, [False] * 3, pos, yaw, sizes, floor)
+    rest = (hulls, spans, {}, [True] * 3)
+    assert B._fronts_blocked_at(*args, [0, 1, 2], *rest) == (1, 1)  # 0.2 of 0.5 m taken by another group's bed
+    assert B._fronts_blocked_at(*args, [0, 0, 2], *rest) == (1, 0)  # the bed in the wardrobe's own group
+    turned = yaw.copy()
+    turned[0] = np.pi  # facing the wall: the whole zone out of the room
+    assert B._fronts_blocked_at(labels, [False] * 3, pos, turned, sizes, floor, [0, 0, 2], *rest) == (1, 1)
+    assert B._fronts_blocked_at(*args, [0, 1, 2], hulls, spans, {}, [False, True, True]) == (0, 0)  # not on the floor
