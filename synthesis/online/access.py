@@ -201,10 +201,12 @@ def front_report(positions, yaws, sizes, depths, groups, on, floor, floor_y: flo
     out = []
     for i in np.flatnonzero(np.asarray(depths, dtype=np.float64) > 0):
         zone = shapely.Polygon(front_zones(pos[i], float(np.asarray(yaws)[i]), size[i], float(depths[i])))
-        others = [j for j in range(len(pos)) if j != i and low[j] and groups[j] != groups[i] and on[j] != i and on[i] != j
-                  and shapely.intersection(zone, boxes[j]).area > 1e-9]
+        near = [j for j in range(len(pos)) if j != i and low[j] and groups[j] != groups[i] and on[j] != i and on[i] != j]
+        parts = shapely.intersection(zone, boxes[near]) if near else np.zeros(0, dtype=object)
+        hit = shapely.area(parts) > 1e-9
+        others = [j for j, h in zip(near, hit) if h]
         out_part = zone.difference(room)
-        taken = shapely.union_all([shapely.intersection(zone, boxes[j]) for j in others] + [out_part])
+        taken = shapely.union_all(list(parts[hit]) + [out_part])
         share = float(taken.area / max(zone.area, 1e-12))
         out.append({"object": int(i), "depth": float(depths[i]), "taken": round(share, 4), "by": [int(j) for j in others],
                     "wall": bool(out_part.area > 1e-9), "blocked": share > BLOCKED_SHARE})

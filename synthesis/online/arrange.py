@@ -1140,8 +1140,8 @@ class Arranger:
         groups and of the walls where the placement can
         (:mod:`synthesis.online.access`). Session 23: of the pieces used
         from the front, those left with the floor before them taken by other
-        groups or a wall 34 -> 14 % on the stress benchmark's 314
-        arrangements. False: as before.
+        groups or a wall 34 -> 18 % on the stress benchmark's 314
+        arrangements (15 % with ``revisit``). False: as before.
     revisit : bool
         With the access zones, take a second look at each front the
         placement left blocked (:meth:`_revisit`): the groups standing in it,
@@ -1317,14 +1317,13 @@ class Arranger:
             prior = self.priors.wall_prior(keys[lay.dominant])
             if setup["ceiling"][lay.dominant] and stands_against_wall(prior):
                 prior = CEILING_PRIOR  # hangs from the ceiling: out in the room, not against a wall as its prior says
-            cost = 0.0
             if pinned[lay.dominant]:  # around its fixed dominant; its other fixed members where they are given
                 d = lay.dominant
                 dom = np.array([[setup["fixed_pos"][d, 0], room.floor_y + heights[d], setup["fixed_pos"][d, 2]]])
                 p, y = (a[0] for a in group_poses(dom, setup["fixed_yaw"][d:d + 1], rel))
                 p[pinned[order]], y[pinned[order]] = setup["fixed_pos"][order[pinned[order]]], setup["fixed_yaw"][order[pinned[order]]]
             else:
-                p, y, cost = place_group(order, rel, prior, proxies, sizes, room, obstacles + others(g_sights, gi),
+                p, y, _ = place_group(order, rel, prior, proxies, sizes, room, obstacles + others(g_sights, gi),
                                          others(g_placed, gi), rng, candidates=self.candidates,
                                          elevation=float(heights[lay.dominant]), passage=setup["passage"],
                                          access=access[order], zones=others(g_zones, gi), keep=keep)
@@ -1351,7 +1350,6 @@ class Arranger:
                 d = lay.dominant
                 (w,), (dist,), (heading,) = nearest_wall(pos[d:d + 1, [0, 2]], room.floor)
                 g_walls[gi].append(WallConstraint(d, int(w), float(dist), float(wrap_angle(yaw[d] - heading))))
-            return cost
 
         for gi in range(len(layouts)):
             place(gi)
@@ -1404,21 +1402,24 @@ class Arranger:
 
         seen = set()
         fronts = blocked()
-        while fronts:
+        while True:
             f = next((f for f in fronts if f["object"] not in seen), None)
             if f is None:
                 break
             seen.add(f["object"])
             own = int(group_of[f["object"]])
+            here = False  # whether a group moved for this front (the report is measured again only then)
             for gi in dict.fromkeys([int(group_of[j]) for j in f["by"]] + [own]):
                 if gi in moved or stuck[layouts[gi][1]].any():
                     continue
-                if gi == own and not any(g["object"] == f["object"] for g in blocked()):
+                if gi == own and here and not any(g["object"] == f["object"] for g in blocked()):
                     break  # freed by the others' moves
                 d = layouts[gi][0].dominant
                 place(gi, keep=(pos[d, [0, 2]].copy(), float(yaw[d])))
                 moved.append(gi)
-            fronts = blocked()
+                here = True
+            if here:
+                fronts = blocked()
         return moved
 
     def _repair(self, room: Room, items: list, setup: dict, got: dict, rng, displace: bool = True) -> tuple:
