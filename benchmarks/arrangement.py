@@ -31,6 +31,9 @@ are not these). Variants:
 * ``mesh, no second look at fronts``: the default with the groups placed in
   one pass only, none placed again where it left another's front blocked
   (``Arranger(revisit=False)``: session 23's default);
+* ``mesh, no wall labels``: the default with each piece placed by its
+  borrowed class's wall prior alone, not against a wall by its own label
+  (``Arranger(wall_labels=False)``: session 24's default);
 * ``no-pbd``: mesh proxies, group placement only (no template matching, no
   restarts, no repair, no move back to the walls).
 
@@ -63,7 +66,10 @@ Every result is judged by code that shares nothing with the optimiser
 * ``adrift`` (session 10): share of the floor objects of classes that stand
   against a wall in the corpus (their wall prior's ``against_wall`` share at
   least :data:`synthesis.online.placement.AGAINST_WALL`: cabinets, dressers,
-  beds, desks) whose mesh ends more than 0.3 m from every wall;
+  beds, desks), and since session 25 of the pieces whose own label stands
+  against a wall (:data:`synthesis.online.placement.WALL_LABELS`: a
+  dishwasher borrowing iTHOR's fridge, a washbasin its sink), whose mesh
+  ends more than 0.3 m from every wall;
 * ``floating`` (session 11): share of the objects standing on another's top
   whose mesh bottom ends more than 1 cm above the support's mesh beneath
   it, or whose bottom is less than half over the support (rays cast
@@ -316,10 +322,11 @@ def judge(arr, meshes, tol: float = 0.01, priors=None) -> dict:
         out.update(square=len(square), askew=int(sum(off[i] > 5.0 for i in square)), on_tops=len(tops),
                    stranded=int(sum(on.get(i) is None for i in tops)))
         # classes that stand against a wall in the corpus, on the floor, their mesh more than 0.3 m from every wall
-        from synthesis.online.placement import AGAINST_WALL
+        from synthesis.online.placement import AGAINST_WALL, WALL_LABELS
 
         walled = [i for i, it in enumerate(arr.items) if on_floor[i] and on.get(i) is None and it.elevation <= 0
-                  and float((priors.wall_prior(it.key) or {}).get("against_wall", 0.0)) >= AGAINST_WALL]
+                  and (float((priors.wall_prior(it.key) or {}).get("against_wall", 0.0)) >= AGAINST_WALL
+                       or it.label in WALL_LABELS)]
         out.update(walled=len(walled), adrift=int(sum(hulls[i].distance(ring) > ADRIFT for i in walled)))
     tops = [(i, j) for i, j in on.items() if j is not None]
     out.update(perched=len(tops), floating=sum(_floating((world[i], meshes[i][1]), (world[j], meshes[j][1])) for i, j in tops))
@@ -445,6 +452,7 @@ def main(argv=None) -> int:
                 "mesh, loose relations kept": dict(proxy="mesh", loose_relations=True),
                 "mesh, no access zones": dict(proxy="mesh", access=False),
                 "mesh, no second look at fronts": dict(proxy="mesh", revisit=False),
+                "mesh, no wall labels": dict(proxy="mesh", wall_labels=False),
                 "no-pbd": dict(proxy="mesh", iterations=0, settle=0, settle_extra=0, restarts=1, repair=False, to_walls=False)}
     arrangers = {name: Arranger(priors, index, **kw) for name, kw in variants.items()}
     items_cache = {}

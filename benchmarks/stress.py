@@ -28,7 +28,9 @@ on another's top more than 1 cm above its mesh or half off it), ``view clear``
 its TV's support with nothing tall between, as ``arrangement.py`` judges
 it), ``front blocked`` (share of the pieces used from the front, wardrobes,
 cookers, toilets..., with the floor before them taken by other groups or
-walls, as ``arrangement.py`` judges it). ``warned``: the
+walls, as ``arrangement.py`` judges it), ``adrift`` (session 25: share of the floor pieces that stand
+against a wall, by their class's wall prior or their own label, ending more than 0.3 m from every wall, as
+``arrangement.py`` judges it). ``warned``: the
 share :func:`synthesis.online.arrange.crowding_warnings` warned about (a
 list too large for the room); ``failed unwarned``: share of the *unwarned*
 arrangements with a collision, a contact or a mesh out, the failures a user
@@ -128,7 +130,7 @@ def main(argv=None) -> int:
                     room = random_room(kind, src.area * rng.uniform(lo, hi), rng, f"{kind}/{li}/{density}")
                 seed = int(rng.integers(2**31))
                 arr = arranger.arrange(room, items, seed=seed, drop_unfit=args.drop_unfit)
-                got = judge(arr, [it.mesh for it in arr.items])  # what was placed (all of it, unless dropped)
+                got = judge(arr, [it.mesh for it in arr.items], priors=priors)  # what was placed (all of it, unless dropped)
                 got.update(list=src.id, room=room.id, kind=kind, density="-" if kind == "other room" else density,
                            seed=seed, n=len(items), ms=arr.timings_ms["total"] - arr.timings_ms["resolve"],
                            warned=len(arr.warnings) > len(arr.dropped),  # a drop adds its own warning
@@ -150,7 +152,7 @@ def main(argv=None) -> int:
                 "outside": float(np.mean([x["outside"] > 0 for x in rs])),
                 "door": float(np.mean([x["door"] > 0 for x in rs])), "afloat": _share_afloat(rs),
                 "floating": _share(rs, "floating", "perched"), "views": _share(rs, "view_ok", "view"),
-                "front_blocked": _share(rs, "front_blocked", "fronts"),
+                "front_blocked": _share(rs, "front_blocked", "fronts"), "adrift": _share(rs, "adrift", "walled"),
                 "failed_unwarned": float(np.mean([failed(x) for x in quiet])) if quiet else None,
                 "unreported": float(np.mean([(x["pairs"] > 0 or x["outside"] > 0) and not x["warned"] and not x["problems"]
                                              for x in rs])),
@@ -171,11 +173,11 @@ def main(argv=None) -> int:
               "runtime_s": time.time() - t_start}
     write_json(args.out, result)
     head = ["rooms", "arrangements", "warned", "collide", "contact", "outside", "door", "hung afloat", "floating", "view clear",
-            "front blocked", "failed unwarned", "unreported", "items dropped", "arr. with drops", "ms median", "ms p90"]
+            "front blocked", "adrift", "failed unwarned", "unreported", "items dropped", "arr. with drops", "ms median", "ms p90"]
     table = [[name, s["arrangements"], s["warned"], s["collide"], s["contact"], s["outside"], s["door"],
               s["afloat"] if s["afloat"] is not None else "-", s["floating"] if s["floating"] is not None else "-",
               s["views"] if s["views"] is not None else "-", s["front_blocked"] if s["front_blocked"] is not None else "-",
-              s["failed_unwarned"] if s["failed_unwarned"] is not None else "-", s["unreported"],
+              s["adrift"] if s["adrift"] is not None else "-", s["failed_unwarned"] if s["failed_unwarned"] is not None else "-", s["unreported"],
               s["dropped_items"], s["with_drops"], s["ms_median"], s["ms_p90"]]
              for name, s in cells.items()]
     print(format_table(head, table, floatfmt="{:.3f}"))

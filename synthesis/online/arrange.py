@@ -72,7 +72,7 @@ from .groups import TemplateLookup, adjacency, apply_relative, groups as connect
 from .items import Item, resolve_items
 from .pbd import SolveReport, TemplateConstraint, WallConstraint, keep_on_top, solve
 from .placement import (AGAINST_WALL, PASSAGE, WallPose, back_gaps, box_clean, group_poses, place_group, sample_wall_poses,
-                        stands_against_wall, wall_scan_poses)
+                        labelled_wall_prior, stands_against_wall, wall_scan_poses)
 from .resting import base_box, over_share, resting_height
 
 __all__ = ["Arranger", "Arrangement", "attach_supported", "top_fallbacks", "carried_templates", "sight_line", "choose_anchor",
@@ -1193,7 +1193,8 @@ class Arranger:
                  settle: int = 15, cutoff: float = 0.95, restarts: int = 4, repair: bool = True, settle_extra: int = 40,
                  square: bool = True, tops: bool = True, carry: bool = True, to_walls: bool = True,
                  surfaces: bool = True, walled_draws: bool = True, views: bool = True, ceiling: bool = True,
-                 view_draws: bool = True, loose_relations: bool = False, access: bool = True, revisit: bool = True):
+                 view_draws: bool = True, loose_relations: bool = False, access: bool = True, revisit: bool = True,
+                 wall_labels: bool = True):
         self.priors = priors
         self.index = index
         self.proxy = proxy
@@ -1216,6 +1217,7 @@ class Arranger:
         self.loose_relations = loose_relations
         self.access = access
         self.revisit = revisit
+        self.wall_labels = wall_labels
 
     def resolve(self, specs) -> list:
         """Items from specs (asset ids, mesh files, ``LABEL[:WxHxD]``); :class:`Item` objects pass through."""
@@ -1250,6 +1252,8 @@ class Arranger:
             carried = carried_templates(keys, sizes, adj, look, rest, mounted=mount > 0)
             extra = {**carried, **extra}
         return {"keys": keys, "sizes": sizes, "proxies": [it.proxy for it in items],
+                "walls": [labelled_wall_prior(self.priors.wall_prior(k), it.label if self.wall_labels else None)
+                          for k, it in zip(keys, items)],
                 "look": TemplateLookup(keys, self.priors, by_size, extra), "templates": extra,
                 "watched": {pair for pair, samples in carried.items() if faces(samples)},  # q faces j: views kept clear
                 "adj": adj, "rest": rest, "obstacles": obstacles_for_room(room), "mount": mount,
@@ -1314,7 +1318,7 @@ class Arranger:
 
         def place(gi, keep=None):
             lay, order, rel = layouts[gi]
-            prior = self.priors.wall_prior(keys[lay.dominant])
+            prior = setup["walls"][lay.dominant]
             if setup["ceiling"][lay.dominant] and stands_against_wall(prior):
                 prior = CEILING_PRIOR  # hangs from the ceiling: out in the room, not against a wall as its prior says
             if pinned[lay.dominant]:  # around its fixed dominant; its other fixed members where they are given
@@ -1489,7 +1493,7 @@ class Arranger:
                 break
             k = min(todo, key=lambda i: area[i])
             tried.add(k)
-            prior = self.priors.wall_prior(setup["keys"][k])
+            prior = setup["walls"][k]
             wall = sample_wall_poses(prior, room.floor, sizes[k], REPAIR_CANDIDATES, rng)
             free = uniform_in_polygon(room.floor, REPAIR_CANDIDATES, rng)
             free_yaw = nearest_wall(free, room.floor)[2]  # turned to the nearest wall
@@ -1528,8 +1532,8 @@ class Arranger:
         from every wall. A class without a wall prior is not counted (placement puts it at a wall, but
         nothing says it belongs there; the arrangement benchmark's "adrift" counts the same objects)."""
         on = dict(got["supports"])
-        idx = [i for i, k in enumerate(setup["keys"]) if i not in on and setup["mount"][i] <= 0.0 and not setup["hung"][i]
-               and not setup["fixed"][i] and float((self.priors.wall_prior(k) or {}).get("against_wall", 0.0)) >= AGAINST_WALL]
+        idx = [i for i, w in enumerate(setup["walls"]) if i not in on and setup["mount"][i] <= 0.0 and not setup["hung"][i]
+               and not setup["fixed"][i] and float((w or {}).get("against_wall", 0.0)) >= AGAINST_WALL]
         if not idx:
             return 0
         gaps = back_gaps(got["pos"][idx][:, [0, 2]], got["yaw"][idx], setup["sizes"][idx, 2], room.floor)
@@ -1572,7 +1576,7 @@ class Arranger:
         faults = faulty(pos, yaw) if watch else 0  # faulty views of the poses so far
         moved = []
         for k in movable:
-            prior = self.priors.wall_prior(keys[k])
+            prior = setup["walls"][k]
             if not stands_against_wall(prior):
                 continue
             grouped = group_size[group_of[k]] > 1

@@ -43,7 +43,7 @@ from .collide import cross_penetration, near_boundary, rings_cross, room_penetra
 from .groups import apply_relative
 
 __all__ = ["WallPose", "chord_walls", "sample_wall_poses", "wall_scan_poses", "place_group", "back_gaps", "draw_discrete", "AGAINST_WALL", "BACK_WEIGHT", "SIDE_WEIGHT", "side_gaps",
-           "box_clean", "group_poses", "stands_against_wall"]
+           "box_clean", "group_poses", "stands_against_wall", "WALL_LABELS", "labelled_wall_prior"]
 
 #: share of a class's corpus objects within ``wall_gap`` of a wall above which it is placed against one
 AGAINST_WALL = 0.5
@@ -53,6 +53,29 @@ def stands_against_wall(prior: dict | None) -> bool:
     """Whether a wall prior places its class against a wall: its ``against_wall`` share at least
     :data:`AGAINST_WALL`; a class without a prior (None) is placed against one, facing the room."""
     return prior is None or float(prior.get("against_wall", 1.0)) >= AGAINST_WALL
+
+
+#: labels (index.labels' vocabulary) of furniture that stands against a wall whatever class it borrows its
+#: wall prior from: a dishwasher or an upper cabinet borrowing iTHOR's fridge (within 10 cm of a wall in 47 %
+#: of its rooms: the counters beside it are structure there) stood out in a crowded kitchen. In the Sweet Home 3D
+#: homes every floor-standing one of these labels but the kitchen cabinets (78 %, islands) and cookers (89 %)
+#: ends within 0.3 m of a wall.
+WALL_LABELS = frozenset({"wardrobe", "dresser", "cabinet", "kitchen cabinet", "tv unit", "bookcase", "fridge", "cooker",
+                         "dishwasher", "washing machine", "toilet", "washbasin", "bathtub", "shower", "piano", "fireplace",
+                         "radiator"})
+
+
+def labelled_wall_prior(prior: dict | None, label: str | None) -> dict | None:
+    """``prior`` for a piece labelled ``label``: as it is, unless the label is one of :data:`WALL_LABELS`
+    and the prior does not stand its class against a wall; then against a wall, facing the room, flush
+    (the prior's distance, gap and orientation draws are those of the free-standing corpus objects), its
+    hanging and top shares kept, marked ``"by_label": True``, the prior itself under ``"free"``: where no
+    pose along the walls is clear (a crowded kitchen), :func:`place_group` draws from it too."""
+    if label not in WALL_LABELS or stands_against_wall(prior):
+        return prior
+    out = {k: v for k, v in prior.items() if k not in ("distance", "gap", "orientation")}
+    out.update(against_wall=1.0, by_label=True, free=prior)
+    return out
 
 
 #: metres: floor edges shorter than this, in runs, may be a curved wall (:func:`chord_walls`)
@@ -469,12 +492,16 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
     zone_depth = np.zeros(len(members)) if access is None else np.asarray(access, dtype=np.float64).reshape(-1)
     use_access = bool(len(zones)) or bool((zone_depth > 0).any())
     best_taken = 0.0
+    # a floor piece at a wall by its label (labelled_wall_prior): out in the room too where no wall pose is clear
+    free = (dominant_prior or {}).get("free") if elevation <= 0 else None
     for b in range(max(1, batches)):
-        cand = sample_wall_poses(dominant_prior, room.floor, sizes[dom], candidates, rng)
+        draw = free if free is not None and b % 2 == 1 and best_pen > 0.0 else dominant_prior
+        cand = sample_wall_poses(draw, room.floor, sizes[dom], candidates, rng)
         if keep is not None and b == 0:
             cand.positions[0], cand.yaws[0] = np.asarray(keep[0], dtype=np.float64), float(keep[1])
-        back = back_weight * back_gaps(cand.positions, cand.yaws, sizes[dom][2], room.floor) if against else np.zeros(candidates)
-        if against and side_weight > 0:
+        walled = against and draw is dominant_prior  # the free draws of a piece at a wall by its label: no back term
+        back = back_weight * back_gaps(cand.positions, cand.yaws, sizes[dom][2], room.floor) if walled else np.zeros(candidates)
+        if walled and side_weight > 0:
             back = back + side_weight * side_gaps(cand.positions, cand.yaws, sizes[dom][0], room.floor, boxes[0])
         dom_pos = np.stack([cand.positions[:, 0], np.full(candidates, room.floor_y + elevation), cand.positions[:, 1]], axis=1)
         all_pos, all_yaw = group_poses(dom_pos, cand.yaws, relatives)  # (c, k, 3), (c, k)

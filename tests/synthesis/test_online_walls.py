@@ -1,0 +1,60 @@
+"""Furniture that stands against a wall by its own label, whatever class its wall prior is borrowed from."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from synthesis.online.arrange import Arranger
+from synthesis.online.placement import WALL_LABELS, back_gaps, labelled_wall_prior, stands_against_wall
+from synthesis.room import Room
+
+from test_online_groups import _handmade
+
+#: a class the corpus stands 1.5 m out in the room (iTHOR's fridge, 47 % against a wall, is the real case)
+FREE = {"n": 20, "against_wall": 0.2, "hung": 0.0, "on_top": 0.0,
+        "distance": {"values": [1.5], "weights": [1.0]}, "gap": {"values": [1.2], "weights": [1.0]},
+        "orientation": {"values": [1.0], "weights": [1.0]}}
+
+
+def test_labelled_wall_prior_stands_wall_labels_against_a_wall():
+    got = labelled_wall_prior(FREE, "dishwasher")
+    assert stands_against_wall(got) and got["by_label"] is True
+    assert not {"distance", "gap", "orientation"} & set(got)  # the free-standing draws are not the wall ones
+    assert got["hung"] == 0.0 and got["n"] == 20 and got["free"] is FREE  # drawn from too where no wall pose is clear
+    assert FREE["against_wall"] == 0.2  # the priors' own dict is not changed
+    assert labelled_wall_prior(FREE, "chair") is FREE  # not a wall label: as it is
+    walled = dict(FREE, against_wall=0.9)
+    assert labelled_wall_prior(walled, "dishwasher") is walled  # already against a wall: its own draws
+    assert labelled_wall_prior(None, "dishwasher") is None  # no prior: against a wall already
+    assert {"wardrobe", "fridge", "dishwasher", "toilet", "bookcase"} <= WALL_LABELS and "chair" not in WALL_LABELS
+
+
+def _priors():
+    pr = _handmade([], {}, {"cat:fridge": (0.6, 0.85, 0.6)})
+    pr.corpus_ = "handmade"
+    pr.walls_ = {"cat:fridge": dict(FREE)}
+    return pr
+
+
+def _gaps(wall_labels: bool, label: str) -> np.ndarray:
+    """The back gaps of a 0.6 m piece labelled ``label`` borrowing the free-standing class, over 6 seeds."""
+    a = Arranger(_priors(), wall_labels=wall_labels)
+    item = dataclasses.replace(a.resolve(["fridge:0.6x0.85x0.6"])[0], label=label)
+    assert item.key == "cat:fridge"
+    room = Room("test/room", np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0]]))
+    out = []
+    for seed in range(6):
+        o = a.arrange(room, [item], seed=seed).room.objects[0]
+        out.append(back_gaps(np.array([[o.position[0], o.position[2]]]), np.array([o.yaw]), o.size[2], room.floor)[0])
+    return np.array(out)
+
+
+def test_a_dishwasher_borrowing_a_free_standing_class_stands_at_a_wall():
+    assert _gaps(True, "dishwasher").max() < 0.05
+
+
+@pytest.mark.parametrize("case", [(False, "dishwasher"), (True, "other")])
+def test_without_the_label_rule_it_stands_out_in_the_room(case):
+    # the test above can fail: the borrowed prior alone (or a label not in WALL_LABELS) puts it 1.2 m out
+    assert _gaps(*case).min() > 0.5
