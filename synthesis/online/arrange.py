@@ -1150,6 +1150,22 @@ class Arranger:
         the demo's bedroom: the bed, placed first, stood in the wardrobe's
         zone, which the wardrobe, placed last, could only take. False: one
         pass, in order.
+    wall_labels : bool
+        Place a floor piece whose own label stands against a wall
+        (:data:`~synthesis.online.placement.WALL_LABELS`: wardrobes,
+        dressers, kitchen cabinets, fridges, cookers, dishwashers,
+        washbasins, toilets, bathtubs, bookcases, radiators...) against one
+        even where the class it borrows its wall prior from does not stand
+        there (:func:`~synthesis.online.placement.labelled_wall_prior`):
+        with the iTHOR priors a dishwasher or a kitchen cabinet borrows the
+        fridge (within 10 cm of a wall in 47 % of iTHOR's kitchens, whose
+        counters are structure), a washbasin the sink (24 %), a bookcase
+        the shelving unit (37 %), and they stood out in the room. Where no
+        pose along the walls is clear the borrowed prior's draws are tried
+        too (:func:`~synthesis.online.placement.place_group`). Session 25:
+        on the stress benchmark's 314 arrangements, such pieces more than
+        0.3 m from every wall 11.4 -> 2.6 %. False: the borrowed prior
+        alone, as before.
     ceiling : bool
         Place a group led by a ceiling light (:data:`CEILING_LABELS`, hung
         from the ceiling) by :data:`CEILING_PRIOR`, out in the room, where

@@ -27,6 +27,12 @@ that wall furniture packs side by side and into corners as people put it
 bookcase and bed only fit that way); and, with the access zones
 (:mod:`synthesis.online.access`, session 23), the depth of the floor
 before the pieces used from the front that the pose takes or leaves taken.
+A piece whose own label stands against a wall (:data:`WALL_LABELS`) is
+placed against one whatever prior it borrows (:func:`labelled_wall_prior`,
+session 25); where no pose along the walls is clear of the furniture placed
+before it, every second batch is drawn from the borrowed prior, without the
+back term, so a crowded kitchen's last unit stands where it fits rather
+than in another's place.
 Ties go to the candidate drawn first, so a seed fixes the result.
 """
 
@@ -444,7 +450,10 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
         and the nearest wall or placed footprint (module docstring).
     batches : int
         Further batches of ``candidates`` drawn while no candidate so far is
-        free of penetration (a crowded room), at most this many in all.
+        free of penetration (a crowded room), at most this many in all. For
+        a floor dominant whose prior came from :func:`labelled_wall_prior`,
+        every second one is drawn from the borrowed prior (its ``"free"``),
+        without the back term.
     passage : float, optional
         Metres of plan distance from the furniture placed before it up to
         which a free-standing floor group (its dominant not against a wall,
