@@ -1546,10 +1546,15 @@ class Arranger:
         """How many floor objects of wall-standing classes (wall prior's ``against_wall`` share at least
         :data:`AGAINST_WALL`) a draw leaves with the middle of their back more than :data:`STRANDED_GAP`
         from every wall. A class without a wall prior is not counted (placement puts it at a wall, but
-        nothing says it belongs there; the arrangement benchmark's "adrift" counts the same objects)."""
+        nothing says it belongs there), nor a piece at a wall by its own label only
+        (:func:`~synthesis.online.placement.labelled_wall_prior`): placement puts it out in the room only
+        where no wall pose was clear, and drawing again for it seldom finds one (session 25: counting
+        them, the arrangement benchmark's median arrangement took 184 -> 299 ms for 2 fewer pieces
+        off the walls of 490; the benchmark's "adrift" counts them)."""
         on = dict(got["supports"])
         idx = [i for i, w in enumerate(setup["walls"]) if i not in on and setup["mount"][i] <= 0.0 and not setup["hung"][i]
-               and not setup["fixed"][i] and float((w or {}).get("against_wall", 0.0)) >= AGAINST_WALL]
+               and not setup["fixed"][i] and float((w or {}).get("against_wall", 0.0)) >= AGAINST_WALL
+               and not (w or {}).get("by_label")]
         if not idx:
             return 0
         gaps = back_gaps(got["pos"][idx][:, [0, 2]], got["yaw"][idx], setup["sizes"][idx, 2], room.floor)
