@@ -1164,8 +1164,9 @@ class Arranger:
         pose along the walls is clear the borrowed prior's draws are tried
         too (:func:`~synthesis.online.placement.place_group`). Session 25:
         on the stress benchmark's 314 arrangements, such pieces more than
-        0.3 m from every wall 11.4 -> 2.6 %. False: the borrowed prior
-        alone, as before.
+        0.3 m from every wall 11.4 -> 2.8 %, fronts blocked 15.3 -> 15.0 %,
+        failed unwarned 1.0 -> 1.7 % (tight rooms whose lists do not fit).
+        False: the borrowed prior alone, as before.
     ceiling : bool
         Place a group led by a ceiling light (:data:`CEILING_LABELS`, hung
         from the ceiling) by :data:`CEILING_PRIOR`, out in the room, where
