@@ -504,11 +504,11 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
     # a floor piece at a wall by its label (labelled_wall_prior): out in the room too where no wall pose is clear
     free = (dominant_prior or {}).get("free") if elevation <= 0 else None
     for b in range(max(1, batches)):
-        draw = free if free is not None and b % 2 == 1 and best_pen > 0.0 else dominant_prior
-        cand = sample_wall_poses(draw, room.floor, sizes[dom], candidates, rng)
+        from_free = free is not None and b % 2 == 1 and best_pen > 0.0
+        cand = sample_wall_poses(free if from_free else dominant_prior, room.floor, sizes[dom], candidates, rng)
         if keep is not None and b == 0:
             cand.positions[0], cand.yaws[0] = np.asarray(keep[0], dtype=np.float64), float(keep[1])
-        walled = against and draw is dominant_prior  # the free draws of a piece at a wall by its label: no back term
+        walled = against and not from_free  # the free draws of a piece at a wall by its label: no back term
         back = back_weight * back_gaps(cand.positions, cand.yaws, sizes[dom][2], room.floor) if walled else np.zeros(candidates)
         if walled and side_weight > 0:
             back = back + side_weight * side_gaps(cand.positions, cand.yaws, sizes[dom][0], room.floor, boxes[0])
