@@ -12,12 +12,13 @@ test: setup
 	@.venv/bin/python -m pytest -q
 
 # one script per figure; about an hour on 2 cores (priors_speed.py is most of it)
-BENCHMARKS = benchmarks/retrieval.py benchmarks/pose_recovery.py benchmarks/unit_recovery.py benchmarks/index_speed.py benchmarks/priors.py benchmarks/priors_speed.py benchmarks/arrangement.py benchmarks/stress.py benchmarks/dining.py benchmarks/unseen.py benchmarks/keep.py benchmarks/room_shapes.py
+BENCHMARKS = benchmarks/retrieval.py benchmarks/pose_recovery.py benchmarks/unit_recovery.py benchmarks/index_speed.py benchmarks/priors.py benchmarks/priors_speed.py benchmarks/arrangement.py benchmarks/stress.py benchmarks/dining.py benchmarks/unseen.py benchmarks/keep.py benchmarks/room_shapes.py benchmarks/wall_labels.py benchmarks/plausibility.py
 
 bench: setup
 	@for b in $(BENCHMARKS); do .venv/bin/python $$b || exit 1; done
 	@.venv/bin/python benchmarks/stress.py --priors sh3d --out benchmarks/results/stress_sh3d.json
 	@.venv/bin/python benchmarks/stress.py --drop-unfit
+	@.venv/bin/python benchmarks/plausibility.py --priors both --pictures out/plausibility --out benchmarks/results/plausibility_both.json
 
 clean-venv:
 	rm -rf .venv

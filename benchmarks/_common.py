@@ -24,6 +24,7 @@ __all__ = [
     "format_table",
     "index_and_priors",
     "held_out_furniture",
+    "priors_without",
 ]
 
 REPO = Path(__file__).resolve().parents[1]
@@ -127,3 +128,22 @@ def held_out_furniture(index, models: int, seed: int):
                          "run 'furnish index build' first")
     rng = np.random.default_rng(seed)
     return [pool[i] for i in rng.permutation(len(pool))[:models]], rng
+
+
+def priors_without(name: str, home: str):
+    """The default priors set ``name`` learned without the example home ``home``
+    (:func:`synthesis.learn.defaults.learn_default`), so that a figure on that home's rooms never uses
+    priors learned from them. Fitted once and kept under ``$FURNISH_HOME/priors/without/<name>/<home>``
+    with a stamp of the priors code and the taxonomy; fitted again when either changed."""
+    from index.sources import atomic_write_text, furnish_home
+    from synthesis.learn.defaults import learn_default
+    from synthesis.learn.priors import CODE_VERSION, LayoutPriors
+    from synthesis.learn.taxonomy import THOR_TO_LABEL
+
+    folder = furnish_home() / "priors" / "without" / name / home
+    stamp = json.dumps({"code": CODE_VERSION, "taxonomy": THOR_TO_LABEL}, sort_keys=True)
+    if (folder / "stamp.json").exists() and (folder / "stamp.json").read_text() == stamp:
+        return LayoutPriors.load(folder)
+    priors = learn_default([name], without=(home,), out=folder)[name][0]
+    atomic_write_text(folder / "stamp.json", stamp)
+    return priors

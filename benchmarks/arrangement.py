@@ -435,6 +435,8 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, default=2, help="seeds per room (the README table uses the default)")
     ap.add_argument("--min-objects", type=int, default=3)
     ap.add_argument("--rooms", type=int, default=0, help="at most this many rooms (0: all)")
+    ap.add_argument("--variants", nargs="+", default=None, metavar="NAME",
+                    help="only these variants (names as in the table; default all)")
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "arrangement.json")
     args = ap.parse_args(argv)
 
@@ -454,6 +456,11 @@ def main(argv=None) -> int:
                 "mesh, no second look at fronts": dict(proxy="mesh", revisit=False),
                 "mesh, no wall labels": dict(proxy="mesh", wall_labels=False),
                 "no-pbd": dict(proxy="mesh", iterations=0, settle=0, settle_extra=0, restarts=1, repair=False, to_walls=False)}
+    if args.variants:
+        unknown = [v for v in args.variants if v not in variants]
+        if unknown or "mesh" not in args.variants:
+            raise SystemExit(f"--variants: expected 'mesh' and any of {list(variants)}, got {args.variants}")
+        variants = {k: v for k, v in variants.items() if k in args.variants}
     arrangers = {name: Arranger(priors, index, **kw) for name, kw in variants.items()}
     items_cache = {}
     rows = {name: [] for name in variants}

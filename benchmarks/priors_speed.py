@@ -211,7 +211,7 @@ def _stream(rooms_iter, by: str, params: dict, map_only: bool = False) -> tuple[
 def run_one(cfg: dict) -> dict:
     """Run one configuration in this process: ``{"corpus", "n_rooms", "path"}`` -> figures."""
     from synthesis.corpus import load_rooms
-    from synthesis.learn.defaults import DEFAULT_SETS
+    from synthesis.learn.defaults import DEFAULT_SETS, set_rooms
     from synthesis.learn.priors import LayoutPriors
 
     corpus, path = cfg["corpus"], cfg["path"]
@@ -221,11 +221,11 @@ def run_one(cfg: dict) -> dict:
         source, by = "ithor", "category"
         n = int(cfg["n_rooms"])
     elif corpus in DEFAULT_SETS:
-        source, by = DEFAULT_SETS[corpus]
+        source, by = None, DEFAULT_SETS[corpus][1]
         n = None
     else:
         raise ValueError(f"corpus: expected 'synthetic' or one of {list(DEFAULT_SETS)}, got {corpus!r}")
-    base = load_rooms(source).rooms
+    base = load_rooms(source).rooms if source else set_rooms(corpus)
     out = {"corpus": corpus, "path": path, "by": by, "load_before": os.getloadavg()[0]}
     with PeakRSS() as mem:
         t0 = time.perf_counter()

@@ -18,6 +18,8 @@ from rich.table import Table
 
 from shapesim.errors import FurnishError
 
+from . import DEFAULT_SET
+
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False, help="Geometry-aware indoor scene synthesis.")
 data_app = typer.Typer(no_args_is_help=True, help="Fetch and inspect the real data (Sweet Home 3D, iTHOR/RoboTHOR).")
 corpus_app = typer.Typer(no_args_is_help=True, help="Rooms and assets read from the fetched corpora.")
@@ -320,7 +322,12 @@ def similar_cmd(
 
 @app.command("learn")
 def learn_cmd(
-    sets: Optional[List[str]] = typer.Argument(None, help="Priors sets to fit: sh3d, sh3d-category, ithor (default all)."),
+    sets: Optional[List[str]] = typer.Argument(None, help="Priors sets to fit: both, sh3d, sh3d-category, ithor (default all)."),
+    without: Optional[List[str]] = typer.Option(None, "--without", help="A home of the Sweet Home 3D examples to leave out "
+                                                "of the rooms (as 'furnish corpus rooms' names it: the part after "
+                                                "'sh3d-homes/'); repeatable."),
+    out_dir: Optional[Path] = typer.Option(None, "--out", help="Folder to save the one set named into (default "
+                                           "$FURNISH_HOME/priors/<set>)."),
     scheduler: Optional[str] = typer.Option(None, help="Dask scheduler: threads, processes, or a cluster address tcp://host:8786 (default in-process)."),
     seed: int = typer.Option(0, help="Seed of every random choice."),
     front3d: Optional[Path] = typer.Option(None, help="A folder of 3D-FRONT house JSON files: fit the '3d-front' set (by model) from it instead."),
@@ -344,6 +351,16 @@ def learn_cmd(
         names = ["3d-front"]
     else:
         names = sets or list(DEFAULT_SETS)
+    if out_dir is not None and len(names) != 1:
+        raise typer.BadParameter(f"--out takes one priors set, got {len(names)} ({', '.join(names)}); name one", param_hint="--out")
+    if without:
+        from .corpus import load_rooms
+        from .learn.taxonomy import home_of
+
+        homes = sorted({home_of(r.id) for r in load_rooms("sh3d-homes").rooms})
+        unknown = [h for h in without if h not in homes]
+        if unknown:
+            raise typer.BadParameter(f"unknown home(s) {unknown}; expected some of {homes}", param_hint="--without")
     for name in names:
         if name not in DEFAULT_SETS and name != "3d-front":
             raise typer.BadParameter(f"unknown priors set {name!r}; expected some of {list(DEFAULT_SETS)}", param_hint="SETS")
@@ -353,16 +370,17 @@ def learn_cmd(
             if name == "3d-front":
                 start = _time.perf_counter()
                 fitted = LayoutPriors(by="model", scheduler=scheduler, seed=seed).fit(res.rooms, corpus=str(front3d), progress=tick)
-                fitted.save(default_priors_path(name))
+                fitted.save(out_dir or default_priors_path(name))
                 got = {name: (fitted, _time.perf_counter() - start, len(res.rooms))}
             else:
-                got = learn_default([name], scheduler=scheduler, seed=seed, progress=tick)
+                got = learn_default([name], scheduler=scheduler, seed=seed, progress=tick, without=tuple(without or ()),
+                                    out=out_dir)
         priors, seconds, n_rooms = got[name]
         recs = list(priors.pairs())
         tested = [r for r in recs if not r["too_few"]]
         related = [r for r in tested if r["related"]]
         table = Table(title=f"priors {name}: {n_rooms} rooms, {len(recs)} class pairs, {len(tested)} tested, "
-                            f"{len(related)} related, {len(priors.templates_)} templates, {seconds:.1f} s -> {default_priors_path(name)}")
+                            f"{len(related)} related, {len(priors.templates_)} templates, {seconds:.1f} s -> {out_dir or default_priors_path(name)}")
         for col in ("dominant", "member", "samples", "rooms", "strength", "z", "angle d", "clusters"):
             table.add_column(col)
         for r in sorted(related, key=lambda r: -r["z"])[:12]:
@@ -371,11 +389,17 @@ def learn_cmd(
         out.print(table)
 
 
-def _load_priors(name: str):
+def _load_priors(name: str, say: bool = False):
+    """The priors set ``name`` (a default set's name or a folder); ``say``: tell stderr which it is."""
     from .learn.priors import LayoutPriors, default_priors_path
 
     path = Path(name) if ("/" in name or Path(name).exists()) else default_priors_path(name)
-    return LayoutPriors.load(path)
+    pr = LayoutPriors.load(path)
+    if say:
+        err.print(f"priors {name} ({path}): {pr.corpus_.get('rooms', '?') if isinstance(pr.corpus_, dict) else '?'} rooms "
+                  f"of {pr.corpus_.get('name', '?') if isinstance(pr.corpus_, dict) else pr.corpus_}", highlight=False,
+                  markup=False)
+    return pr
 
 
 def _class_key(priors, name: str) -> str:
@@ -392,13 +416,13 @@ def _class_key(priors, name: str) -> str:
 def priors_show(
     a: str = typer.Argument(..., help="Dominant class (e.g. bed, or cat:bed, or model:eTeks#bed140x190)."),
     b: str = typer.Argument(..., help="Member class."),
-    priors: str = typer.Option("sh3d", help="Priors set name or folder."),
+    priors: str = typer.Option(DEFAULT_SET, help="Priors set name or folder."),
     output: Path = typer.Option(Path("out/template.png"), "--out", "-o"),
 ):
     """Write the template of a pair as a PNG (like the paper's Fig. 9)."""
     from .learn.plots import plot_template
 
-    pr = _load_priors(priors)
+    pr = _load_priors(priors, say=True)
     ka, kb = _class_key(pr, a), _class_key(pr, b)
     try:
         plot_template(pr, ka, kb, output)
@@ -448,24 +472,24 @@ def priors_unseen(
 
 @priors_app.command("graph")
 def priors_graph(
-    priors: str = typer.Option("sh3d", help="Priors set name or folder."),
+    priors: str = typer.Option(DEFAULT_SET, help="Priors set name or folder."),
     output: Path = typer.Option(Path("out/priors-graph.png"), "--out", "-o"),
 ):
     """Draw the spatial-strength graph of the related pairs."""
     from .learn.plots import plot_graph
 
-    plot_graph(_load_priors(priors), output)
+    plot_graph(_load_priors(priors, say=True), output)
     err.print(f"wrote {output}")
 
 
 @priors_app.command("pairs")
 def priors_pairs(
-    priors: str = typer.Option("sh3d", help="Priors set name or folder."),
+    priors: str = typer.Option(DEFAULT_SET, help="Priors set name or folder."),
     related_only: bool = typer.Option(True, help="Only related pairs."),
     json_out: bool = typer.Option(False, "--json"),
 ):
     """List the pair records (every measure by name with --json)."""
-    pr = _load_priors(priors)
+    pr = _load_priors(priors, say=True)
     recs = [r for r in pr.pairs() if r["related"] or not related_only]
     if json_out:
         print(json.dumps(recs, indent=1))
@@ -481,9 +505,9 @@ def arrange_cmd(
     items: Optional[List[str]] = typer.Argument(None, help="Furniture: indexed asset ids, mesh files, or LABEL[:WxHxD] boxes "
                                                 "(metres)."),
     corpus: str = typer.Option("sh3d-homes", help="Corpus of a room id: sh3d-homes or ithor."),
-    priors: str = typer.Option("ithor", help="Priors set name or folder: ithor (195 iTHOR/RoboTHOR rooms, by "
-                                "category: what the arrangement benchmarks measure), sh3d (the 9 Sweet Home 3D "
-                                "example homes, by model), sh3d-category, or a folder."),
+    priors: str = typer.Option(DEFAULT_SET, help="Priors set name or folder: ithor (195 iTHOR/RoboTHOR rooms, by "
+                                "category: what the arrangement benchmarks measure), both (iTHOR and the 9 Sweet Home "
+                                "3D example homes in one taxonomy), sh3d (the homes, by model), sh3d-category, or a folder."),
     seed: int = typer.Option(0, help="Seed of every random choice (one seed, one arrangement)."),
     count: int = typer.Option(1, help="Arrangements to make, with seeds SEED, SEED+1, ...; the items are resolved "
                                       "once and each output file gets a -seed<k> suffix when COUNT > 1."),

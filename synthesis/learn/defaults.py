@@ -1,51 +1,80 @@
 """The default priors sets that ``furnish learn`` fits on the fetched corpora.
 
-=================  ============  ==========  ==============================================
-name               corpus        class key   use
-=================  ============  ==========  ==============================================
-``sh3d``           sh3d-homes    model       default for synthesis with catalogue models
-                                             (a model id where it is frequent, else category)
-``sh3d-category``  sh3d-homes    category    the same rooms pooled by class
-``ithor``          ithor         category    the most rooms; the evidence benchmark
-=================  ============  ==========  ==============================================
+=================  ======================  ==========  ==============================================
+name               corpus                  class key   use
+=================  ======================  ==========  ==============================================
+``both``           ithor + sh3d-homes      category    every class either corpus knows, in furnish's
+                                                       labels (:mod:`synthesis.learn.taxonomy`)
+``sh3d``           sh3d-homes              model       a model id where it is frequent, else category
+``sh3d-category``  sh3d-homes              category    the homes pooled by class
+``ithor``          ithor                   category    iTHOR's names; the default of synthesis
+                                                       (:data:`~synthesis.learn.priors.DEFAULT_SET`)
+=================  ======================  ==========  ==============================================
 
-Stored under ``$FURNISH_HOME/priors/<name>``.
+Stored under ``$FURNISH_HOME/priors/<name>``. ``without`` leaves named homes
+(:func:`synthesis.learn.taxonomy.home_of`) out of the rooms, so that a figure
+on a home's rooms never uses priors learned from them.
 """
 
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
-from .priors import LayoutPriors, default_priors_path
+from .priors import DEFAULT_SET, LayoutPriors, default_priors_path
 
-__all__ = ["DEFAULT_SETS", "learn_default"]
+__all__ = ["DEFAULT_SETS", "DEFAULT_SET", "learn_default", "set_rooms"]
 
+#: name -> (corpora, class key)
 DEFAULT_SETS = {
-    "sh3d": ("sh3d-homes", "model"),
-    "sh3d-category": ("sh3d-homes", "category"),
-    "ithor": ("ithor", "category"),
+    "both": (("ithor", "sh3d-homes"), "category"),
+    "sh3d": (("sh3d-homes",), "model"),
+    "sh3d-category": (("sh3d-homes",), "category"),
+    "ithor": (("ithor",), "category"),
 }
 
 
-def learn_default(names=None, scheduler=None, save: bool = True, progress=None, **params) -> dict:
-    """Fit (and save) the named default sets; ``{name: (priors, seconds, rooms)}``."""
+def set_rooms(name: str, without=(), rooms_of=None) -> list:
+    """The rooms a default set is fitted on: its corpora's rooms (iTHOR's relabelled into furnish's labels
+    when pooled with the homes), less those of the homes named in ``without``. ``rooms_of``: a cache
+    ``{corpus: rooms}`` filled as corpora are read."""
     from ..corpus import load_rooms
+    from .taxonomy import home_of, relabelled
 
+    corpora, _ = DEFAULT_SETS[name]
+    rooms_of = {} if rooms_of is None else rooms_of
+    out = []
+    for corpus in corpora:
+        if corpus not in rooms_of:
+            rooms_of[corpus] = load_rooms(corpus).rooms
+        rooms = rooms_of[corpus]
+        if corpus == "ithor" and len(corpora) > 1:
+            rooms = relabelled(rooms)
+        out.extend(r for r in rooms if corpus != "sh3d-homes" or home_of(r.id) not in set(without))
+    return out
+
+
+def learn_default(names=None, scheduler=None, save: bool = True, progress=None, without=(), out: Path | None = None,
+                  **params) -> dict:
+    """Fit (and save) the named default sets; ``{name: (priors, seconds, rooms)}``.
+
+    ``without``: homes left out of every set's rooms (:func:`set_rooms`). ``out``: the folder to save the
+    one set named into (default ``$FURNISH_HOME/priors/<name>``)."""
     names = list(names or DEFAULT_SETS)
     unknown = [n for n in names if n not in DEFAULT_SETS]
     if unknown:
         raise ValueError(f"unknown priors set(s) {unknown}; expected some of {list(DEFAULT_SETS)}")
+    if out is not None and len(names) != 1:
+        raise ValueError(f"an output folder takes one priors set, got {names}")
     rooms_of = {}
-    out = {}
+    result = {}
     for name in names:
-        corpus, by = DEFAULT_SETS[name]
-        if corpus not in rooms_of:
-            rooms_of[corpus] = load_rooms(corpus).rooms
-        rooms = rooms_of[corpus]
+        corpora, by = DEFAULT_SETS[name]
+        rooms = set_rooms(name, without, rooms_of)
         start = time.perf_counter()
-        priors = LayoutPriors(by=by, scheduler=scheduler, **params).fit(rooms, corpus=corpus, progress=progress)
+        priors = LayoutPriors(by=by, scheduler=scheduler, **params).fit(rooms, corpus="+".join(corpora), progress=progress)
         seconds = time.perf_counter() - start
         if save:
-            priors.save(default_priors_path(name))
-        out[name] = (priors, seconds, len(rooms))
-    return out
+            priors.save(out if out is not None else default_priors_path(name))
+        result[name] = (priors, seconds, len(rooms))
+    return result

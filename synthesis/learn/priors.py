@@ -47,6 +47,7 @@ import numpy as np
 from .csr import MEASURES, all_measures
 from .density_peaks import DensityPeaks, density_peaks_1d
 from .graph import class_keys, cooccurrence, invert_samples, relative_transform, room_edges, room_keys
+from .. import DEFAULT_SET
 from ..room import wrap_angle
 from .walls import WALL_FIELDS, wall_attributes
 
@@ -58,7 +59,7 @@ FORMAT_VERSION = 1
 CODE_VERSION = "priors-3"  # 2: wall priors say which classes hang and how high; 3: which stand on tops
 
 
-def default_priors_path(name: str = "sh3d") -> Path:
+def default_priors_path(name: str = DEFAULT_SET) -> Path:
     """``$FURNISH_HOME/priors/<name>``."""
     from index.sources import furnish_home
 
@@ -594,7 +595,8 @@ class LayoutPriors:
 
     @classmethod
     def load(cls, path=None) -> "LayoutPriors":
-        """Read priors saved by :meth:`save` (default ``$FURNISH_HOME/priors/sh3d``)."""
+        """Read priors saved by :meth:`save` (default ``$FURNISH_HOME/priors/<DEFAULT_SET>``, the set
+        ``furnish arrange`` reads when none is named)."""
         from ..errors import PriorsError
 
         folder = Path(path) if path is not None else default_priors_path()

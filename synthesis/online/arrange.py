@@ -83,6 +83,9 @@ __all__ = ["Arranger", "Arrangement", "attach_supported", "top_fallbacks", "carr
 STRANDED_GAP = 0.3
 #: metres at most that a wall-standing member of a group is moved straight back to the wall behind it
 BACK_SHIFT = 1.0
+#: a wall-standing piece whose back is more than FLUSH_MIN and at most FLUSH_REACH metres from the wall
+#: behind it, facing within FLUSH_ANGLE radians of its normal, is pushed onto it (:meth:`Arranger._flush`)
+FLUSH_MIN, FLUSH_REACH, FLUSH_ANGLE = 0.005, 0.3, np.radians(10.0)
 #: the same for the far end of a view from a sofa (the TV's stand; session 21: a stand the sofa's template
 #: put 3.4 m away in a 6 m room stayed 1.6 m from the wall behind it), whose distance from the sofa matters
 #: less than a member's from its partners (moving every member up to 2 m cost the sh3d priors' stress run
@@ -285,6 +288,12 @@ def flush_to_wall(xz, depth, floor):
 
 def _ray_to_walls(point, direction, floor) -> float:
     """Metres from ``point`` (2,) along unit ``direction`` (2,) to the first floor edge it meets (inf: none)."""
+    return _ray_hit(point, direction, floor)[0]
+
+
+def _ray_hit(point, direction, floor) -> tuple:
+    """``(metres, edge)``: how far from ``point`` (2,) along unit ``direction`` (2,) the first floor edge is,
+    and which (``(inf, -1)``: none)."""
     a = np.asarray(floor, dtype=np.float64)
     e = np.roll(a, -1, axis=0) - a
     q = a - np.asarray(point, dtype=np.float64)
@@ -293,7 +302,10 @@ def _ray_to_walls(point, direction, floor) -> float:
     t = np.where(ok, (q[:, 0] * e[:, 1] - q[:, 1] * e[:, 0]) / np.where(ok, den, 1.0), np.inf)
     u = np.where(ok, (q[:, 0] * direction[1] - q[:, 1] * direction[0]) / np.where(ok, den, 1.0), -1.0)
     hit = ok & (t >= 0) & (u >= 0) & (u <= 1)
-    return float(t[hit].min()) if hit.any() else float("inf")
+    if not hit.any():
+        return float("inf"), -1
+    k = int(np.flatnonzero(hit)[np.argmin(t[hit])])
+    return float(t[k]), k
 
 
 def _carried_moves(pos, yaw, sizes, k, supports, cxz, cyaw) -> tuple:
@@ -1167,6 +1179,10 @@ class Arranger:
         0.3 m from every wall 11.4 -> 2.8 %, fronts blocked 15.3 -> 15.0 %,
         failed unwarned 1.0 -> 1.7 % (tight rooms whose lists do not fit).
         False: the borrowed prior alone, as before.
+    flush : bool
+        After solving, push each wall-standing floor piece whose back is
+        within :data:`FLUSH_REACH` of the wall behind it back onto that
+        wall, square to it, where the move stands clear (:meth:`_flush`).
     ceiling : bool
         Place a group led by a ceiling light (:data:`CEILING_LABELS`, hung
         from the ceiling) by :data:`CEILING_PRIOR`, out in the room, where
@@ -1211,7 +1227,7 @@ class Arranger:
                  square: bool = True, tops: bool = True, carry: bool = True, to_walls: bool = True,
                  surfaces: bool = True, walled_draws: bool = True, views: bool = True, ceiling: bool = True,
                  view_draws: bool = True, loose_relations: bool = False, access: bool = True, revisit: bool = True,
-                 wall_labels: bool = True):
+                 wall_labels: bool = True, flush: bool = True):
         self.priors = priors
         self.index = index
         self.proxy = proxy
@@ -1235,6 +1251,7 @@ class Arranger:
         self.access = access
         self.revisit = revisit
         self.wall_labels = wall_labels
+        self.flush = flush
 
     def resolve(self, specs) -> list:
         """Items from specs (asset ids, mesh files, ``LABEL[:WxHxD]``); :class:`Item` objects pass through."""
@@ -1635,6 +1652,52 @@ class Arranger:
             pos, yaw, rep = _settled(room, setup, got, pos, yaw)
         return pos, yaw, rep, moved
 
+    def _flush(self, room: Room, setup: dict, got: dict, pos, yaw, rep) -> tuple:
+        """Push wall-standing pieces back onto the wall behind them, square to it, as people push furniture.
+
+        A floor piece (not fixed, hung or on a top) whose class stands against a wall (its wall prior,
+        :func:`~synthesis.online.placement.labelled_wall_prior` included) and whose back edge's middle
+        is more than :data:`FLUSH_MIN` and at most :data:`FLUSH_REACH` from the wall straight behind it,
+        facing within :data:`FLUSH_ANGLE` of that wall's normal, is turned square to the wall and moved
+        straight back until its back is :data:`WALL_GAP` from it (or, where the turn does not stand
+        clear, only moved back), with what stands on it; only to a place clear of the room, the
+        openings' clearances and every other object by bounding boxes, so nothing collides that did
+        not. In the example homes a wall-standing piece's back is 1 cm from its wall (median); the
+        solver leaves them where the drawn gaps and the pushes put them. Returns ``(positions, yaws,
+        report, moved)``."""
+        sizes = setup["sizes"]
+        on = dict(got["supports"])
+        normals = inward_normals(room.floor)
+        moved = []
+        for k in range(len(sizes)):
+            if k in on or setup["mount"][k] > 0.0 or setup["hung"][k] or setup["fixed"][k]:
+                continue
+            if not stands_against_wall(setup["walls"][k]):
+                continue
+            facing = np.array([np.sin(yaw[k]), np.cos(yaw[k])])
+            back = pos[k, [0, 2]] - sizes[k, 2] / 2.0 * facing
+            gap, e = _ray_hit(back, -facing, room.floor)
+            if not (FLUSH_MIN < gap <= FLUSH_REACH):
+                continue
+            square = float(np.arctan2(normals[e, 0], normals[e, 1]))
+            if abs(float(wrap_angle(yaw[k] - square))) > FLUSH_ANGLE:
+                continue
+            along = float((pos[k, [0, 2]] - room.floor[e]) @ normals[e])
+            flush = pos[k, [0, 2]] + (sizes[k, 2] / 2.0 + WALL_GAP - along) * normals[e]
+            cxz = np.stack([flush, pos[k, [0, 2]] - (gap - WALL_GAP) * facing])
+            members, _, boxes, all_pos, all_yaw = _carried_moves(pos, yaw, sizes, k, got["supports"], cxz,
+                                                                 np.array([square, yaw[k]]))
+            clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, boxes, setup["obstacles"])
+            if not clean.any():
+                continue
+            c = int(np.flatnonzero(clean)[0])
+            pos, yaw = pos.copy(), yaw.copy()
+            pos[members], yaw[members] = all_pos[c], all_yaw[c]
+            moved.append(int(k))
+        if moved:
+            pos, yaw, rep = _settled(room, setup, got, pos, yaw)
+        return pos, yaw, rep, moved
+
     @staticmethod
     def _own(setup: dict, rep, outside) -> tuple:
         """``(report, outside (n,))`` of a state as the arrangement's own: the report without the pairs of
@@ -1768,6 +1831,8 @@ class Arranger:
         if self.to_walls:
             pos, yaw, rep, back = self._to_walls(room, setup, best, pos, yaw, rep)
             moved = moved + [k for k in back if k not in moved]
+        if self.flush:
+            pos, yaw, rep, _ = self._flush(room, setup, best, pos, yaw, rep)
         if rep is not best["rep"]:  # settled again after the repair or the move back to the walls: count the draw's too
             rep = copy.copy(rep)
             rep.iterations = best["rep"].iterations + rep.iterations

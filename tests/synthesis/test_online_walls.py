@@ -58,3 +58,35 @@ def test_a_dishwasher_borrowing_a_free_standing_class_stands_at_a_wall():
 def test_without_the_label_rule_it_stands_out_in_the_room(case):
     # the test above can fail: the borrowed prior alone (or a label not in WALL_LABELS) puts it 1.2 m out
     assert _gaps(*case).min() > 0.5
+
+
+#: a class the corpus stands against a wall 15 cm off it (a drawn gap the solver leaves as it is)
+OFF = {"n": 20, "against_wall": 0.9, "hung": 0.0, "on_top": 0.0,
+       "distance": {"values": [0.45], "weights": [1.0]}, "gap": {"values": [0.15], "weights": [1.0]},
+       "orientation": {"values": [0.0], "weights": [1.0]}}
+
+
+def _flush_gaps(flush: bool) -> tuple:
+    """Back gaps and yaws off square of a 0.8 x 0.6 m dresser of a class drawn 15 cm off its wall, 6 seeds."""
+    pr = _handmade([], {}, {"cat:dresser": (0.8, 0.9, 0.6)})
+    pr.corpus_ = "handmade"
+    pr.walls_ = {"cat:dresser": dict(OFF)}
+    a = Arranger(pr, flush=flush)
+    item = a.resolve(["dresser:0.8x0.9x0.6"])[0]
+    room = Room("test/room", np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]]))
+    gaps, off = [], []
+    for seed in range(6):
+        o = a.arrange(room, [item], seed=seed).room.objects[0]
+        gaps.append(back_gaps(np.array([[o.position[0], o.position[2]]]), np.array([o.yaw]), o.size[2], room.floor)[0])
+        off.append(abs((o.yaw + np.pi / 4) % (np.pi / 2) - np.pi / 4))
+    return np.array(gaps), np.array(off)
+
+
+def test_a_piece_left_off_its_wall_is_pushed_flush_and_square():
+    gaps, off = _flush_gaps(True)
+    assert gaps.max() < 0.01 and off.max() < 1e-6
+
+
+def test_without_the_push_it_stays_where_the_draw_put_it():
+    gaps, _ = _flush_gaps(False)
+    assert gaps.min() > 0.1  # the test above can fail

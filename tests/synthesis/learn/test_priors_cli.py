@@ -69,3 +69,51 @@ def test_learn_on_the_real_corpus(tmp_path, monkeypatch):
     related = [r for r in recs if r["related"]]
     assert related and all(not r["too_few"] and r["cooccurrence"] >= 3 for r in related)
     assert all(pr.template(r["a"], r["b"]) is not None for r in related)
+
+
+@pytest.mark.realdata
+def test_learn_without_a_home_into_a_folder(tmp_path):
+    from synthesis.corpus import load_rooms
+    from synthesis.learn.taxonomy import home_of
+
+    studio = sum(home_of(r.id) == "Studio" for r in load_rooms("sh3d-homes").rooms)
+    assert studio > 0
+    res = runner.invoke(app, ["learn", "sh3d-category", "--without", "Studio", "--out", str(tmp_path / "p")])
+    assert res.exit_code == 0, res.output
+    assert LayoutPriors.load(tmp_path / "p").corpus_["rooms"] == 90 - studio
+    res = runner.invoke(app, ["learn", "sh3d-category", "--without", "Nowhere", "--out", str(tmp_path / "q")])
+    assert res.exit_code != 0 and "unknown home" in res.output and "Studio" in res.output
+    res = runner.invoke(app, ["learn", "sh3d", "ithor", "--out", str(tmp_path / "r")])
+    assert res.exit_code != 0 and "--out takes one priors set" in res.output
+    assert not (tmp_path / "q").exists() and not (tmp_path / "r").exists()
+
+
+@pytest.mark.realdata
+def test_the_both_corpora_set_names_ithor_classes_by_furnish_labels():
+    from synthesis.learn.defaults import set_rooms
+    from synthesis.learn.taxonomy import THOR_TO_LABEL, home_of
+
+    rooms = set_rooms("both", without=("Studio",))
+    assert not any(home_of(r.id) == "Studio" for r in rooms)
+    sources = {r.source for r in rooms}
+    assert {"sh3d-homes", "ithor"} <= sources
+    cats = {o.category for r in rooms for o in r.objects}
+    assert not cats & set(THOR_TO_LABEL) and {"nightstand", "tv", "plant", "wardrobe", "piano"} <= cats
+    # the iTHOR-only set keeps iTHOR's own names
+    assert "side table" in {o.category for r in set_rooms("ithor") for o in r.objects}
+
+
+def test_the_api_and_every_command_read_the_same_default_priors(monkeypatch, tmp_path):
+    import typer.main
+
+    from synthesis import DEFAULT_SET
+    from synthesis.learn.priors import default_priors_path
+
+    monkeypatch.setenv("FURNISH_HOME", str(tmp_path))
+    assert default_priors_path() == tmp_path / "priors" / DEFAULT_SET
+    cli = typer.main.get_command(app)
+    defaults = {}
+    for group, name in ((None, "arrange"), ("priors", "show"), ("priors", "graph"), ("priors", "pairs")):
+        cmd = cli.commands[group].commands[name] if group else cli.commands[name]
+        defaults[name] = next(p.default for p in cmd.params if p.name == "priors")
+    assert set(defaults.values()) == {DEFAULT_SET}, defaults
