@@ -11,6 +11,9 @@ An item is given as one of
   metres): a class with no mesh; without a size, sized by the priors' typical
   size of its class, else by the median real size of the index's models with
   its label (:func:`_typical_size`; ``Item.extra["size_from"]`` says which).
+  A box given without a size has no path separator and no mesh suffix: an
+  item such as ``"models/chair.obj"`` that is no existing file is an error
+  naming it, never a chair-sized box.
 
 Its **class key** in the priors (what templates and wall priors are looked up
 by) is found in this order, and :attr:`Item.key_source` says which step gave it:
@@ -162,6 +165,20 @@ def parse_box(spec: str) -> tuple:
     if not (np.isfinite(size).all() and (size > 0).all()):
         raise SynthesisError(f"item {spec!r}: sizes must be positive metres, got {size.tolist()}")
     return label, size
+
+
+#: suffixes of files a user may name as an item: the mesh formats furnish reads and the common ones it does not
+_FILE_SUFFIXES = (".obj", ".glb", ".gltf", ".ply", ".stl", ".off", ".fbx", ".dae", ".3ds", ".blend", ".usd", ".usdz")
+
+
+def _looks_like_path(spec: str) -> bool:
+    """Whether an item that is neither indexed nor an existing file was meant as a file: a path separator or a
+    mesh suffix, and no box size (``"nope/chair.obj"``, ``"sofa.GLB"``; not ``"nightstand"`` nor
+    ``"tv/stand:1.2x0.5x0.4"``)."""
+    m = _BOX.match(spec)
+    if m is not None and m.group("w") is not None:
+        return False
+    return "/" in spec or "\\" in spec or spec.lower().endswith(_FILE_SUFFIXES)
 
 
 def _class_key(item: Item, priors, index, cutoff: float, k: int, matches=None):
@@ -336,6 +353,9 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
                 item.extra["elevation_from"] = asset.extra.get("elevation_from")
             from_file = True
         else:
+            if _looks_like_path(spec):
+                raise SynthesisError(f"item {spec!r}: no such file (expected an indexed asset id, an existing mesh file, "
+                                     "or a box LABEL[:WxHxD]; a box without a size has no path separator or mesh suffix)")
             label, size = parse_box(spec)
             item = Item(spec, f"box:{label}", label, label, np.zeros(3))
             height, how = elevation_from_name(label)  # "wall cabinet:0.6x0.7x0.35" hangs as a file of that name would

@@ -90,3 +90,22 @@ def test_a_piece_left_off_its_wall_is_pushed_flush_and_square():
 def test_without_the_push_it_stays_where_the_draw_put_it():
     gaps, _ = _flush_gaps(False)
     assert gaps.min() > 0.1  # the test above can fail
+
+
+@pytest.mark.parametrize("spec", ["nope/chair.obj", "models/my sofa.glb", "sofa.GLB", "C:\\models\\bed.fbx"])
+def test_a_mesh_path_that_does_not_exist_is_an_error_naming_it_not_a_box(spec):
+    from synthesis.errors import SynthesisError
+
+    a = Arranger(_priors())
+    with pytest.raises(SynthesisError) as exc:
+        a.resolve([spec])
+    assert repr(spec) in str(exc.value) and "no such file" in str(exc.value)
+
+
+def test_labels_and_sized_boxes_are_still_boxes():
+    a = Arranger(_priors())
+    got = a.resolve(["fridge:0.6x0.85x0.6", "tv/stand:1.2x0.5x0.4"])
+    assert [it.asset_key for it in got] == ["box:fridge", "box:tv/stand"]
+    with pytest.raises(Exception) as exc:  # a label without a size is read as a box (its size is what fails here)
+        a.resolve(["wardrobe"])
+    assert "no such file" not in str(exc.value) and "typical size" in str(exc.value)
