@@ -72,6 +72,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import REPO, format_table, index_and_priors, priors_without, write_json  # noqa: E402
 
+from synthesis.learn.taxonomy import home_of  # noqa: E402
+
 #: noise given to both sides before any feature: metres on each plan axis, degrees of yaw
 NOISE_M, NOISE_DEG = 0.03, 2.0
 #: metres at which free-floor rays stop
@@ -191,6 +193,7 @@ def object_features(layout: Layout, classes: dict) -> np.ndarray:
     """``(n, len(OBJECT_FEATURES))`` per-piece features (module docstring); ``classes`` maps a label to its code."""
     import shapely
 
+    from synthesis.learn.walls import nearest_wall
     from synthesis.room import wrap_angle
 
     boxes, floor_standing = _boxes(layout)
@@ -207,6 +210,7 @@ def object_features(layout: Layout, classes: dict) -> np.ndarray:
     fl = np.asarray(layout.floor, dtype=np.float64)
     edges = np.roll(fl, -1, axis=0) - fl
     centre = np.asarray(floor.centroid.coords[0])
+    walls, _, headings = nearest_wall(layout.positions[:, [0, 2]], fl)  # the floor edge nearest each centre
     out = np.zeros((n, len(OBJECT_FEATURES)))
     for i in range(n):
         yaw, (w, _, d) = layout.yaws[i], layout.sizes[i]
@@ -218,13 +222,12 @@ def object_features(layout: Layout, classes: dict) -> np.ndarray:
         back = _free_along(c - front * d / 2, -front, None, ring) if inside else 0.0
         ahead = _free_along(c + front * d / 2, front, obst, ring)
         sides = sorted(_free_along(c + s * side * w / 2, s * side, obst, ring) for s in (-1.0, 1.0))
-        # nearest wall: the floor edge nearest the centre; its direction and inward side
-        t = np.clip(np.einsum("kd,kd->k", c - fl, edges) / np.maximum(np.einsum("kd,kd->k", edges, edges), 1e-12), 0, 1)
-        k = int(np.argmin(np.linalg.norm(fl + t[:, None] * edges - c, axis=1)))
-        wall = np.arctan2(edges[k, 0], edges[k, 1])
-        rel = float(wrap_angle(yaw - wall))
+        # off square to the nearest wall, and whether it faces away from the wall's nearest point
+        k = int(walls[i])
+        rel = float(wrap_angle(yaw - headings[i]))
         off = abs(float(wrap_angle(rel - np.round(rel / (np.pi / 2)) * (np.pi / 2))))
-        foot = fl[k] + t[k] * edges[k]
+        t = np.clip((c - fl[k]) @ edges[k] / max(edges[k] @ edges[k], 1e-12), 0.0, 1.0)
+        foot = fl[k] + t * edges[k]
         inward = (c - foot) / max(np.linalg.norm(c - foot), 1e-9)
         out[i] = [float(boxes[i].distance(ring)), min(back, CAP), ahead, sides[0], sides[1], np.degrees(off),
                   float(front @ inward), min(near[i, 0], CAP), min(near[i, 1], CAP) if n > 2 else CAP,
@@ -434,26 +437,20 @@ def _template_share_of(layout: Layout, priors, i: int) -> tuple:
     return pairs, hits
 
 
-def _home(room_id: str) -> str:
-    """The home a room id (``sh3d-homes/<home>/<room>``) belongs to."""
-    parts = room_id.split("/")
-    return parts[-2] if len(parts) >= 2 else room_id
-
-
 def human_layout(room, index, items) -> Layout:
     """The room's own layout of the list (the pieces :func:`arrangement.rooms_with_catalogue_furniture` keeps)."""
     from arrangement import _primitive
 
     objs = [o for o in room.objects if o.asset_key in index and o.size[1] > 0.03 and not _primitive(o.asset_key)]
     pos = np.stack([o.position for o in objs]) - [0.0, room.floor_y, 0.0]
-    return Layout(room.id, _home(room.id), "human", np.asarray(room.floor), tuple(it.label for it in items),
+    return Layout(room.id, home_of(room.id), "human", np.asarray(room.floor), tuple(it.label for it in items),
                   tuple(it.key for it in items), pos, np.array([o.yaw for o in objs]), np.stack([o.size for o in objs]))
 
 
 def arranged_layout(arr, items) -> Layout:
     """An :class:`~synthesis.online.arrange.Arrangement` as a :class:`Layout`."""
     room = arr.room
-    return Layout(room.id, _home(room.id), "arranged", np.asarray(room.floor), tuple(it.label for it in items),
+    return Layout(room.id, home_of(room.id), "arranged", np.asarray(room.floor), tuple(it.label for it in items),
                   tuple(it.key for it in items), arr.positions - [0.0, room.floor_y, 0.0], arr.yaws,
                   np.stack([o.size for o in room.objects]))
 
@@ -546,12 +543,12 @@ def main(argv=None) -> int:
     rooms, _ = rooms_with_catalogue_furniture(index, args.min_objects)
     if args.rooms:
         rooms = rooms[: args.rooms]
-    print(f"{len(rooms)} rooms of {len({_home(r.id) for r, _ in rooms})} homes, "
+    print(f"{len(rooms)} rooms of {len({home_of(r.id) for r, _ in rooms})} homes, "
           f"{sum(len(i) for _, i in rooms)} pieces, {args.seeds} seeds", flush=True)
     human, arranged, ms, arrangements = {}, {}, [], {}
     t_start = time.time()
     for r, (room, ids) in enumerate(rooms):
-        arranger = arranger_for(_home(room.id))
+        arranger = arranger_for(home_of(room.id))
         items = arranger.resolve(ids)
         human[room.id] = human_layout(room, index, items)
         for s in range(args.seeds):

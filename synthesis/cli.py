@@ -337,6 +337,7 @@ def learn_cmd(
 
     from rich.progress import BarColumn, Progress, TextColumn
 
+    from .errors import PriorsError
     from .learn.defaults import DEFAULT_SETS, learn_default
     from .learn.priors import LayoutPriors, default_priors_path
 
@@ -353,14 +354,6 @@ def learn_cmd(
         names = sets or list(DEFAULT_SETS)
     if out_dir is not None and len(names) != 1:
         raise typer.BadParameter(f"--out takes one priors set, got {len(names)} ({', '.join(names)}); name one", param_hint="--out")
-    if without:
-        from .corpus import load_rooms
-        from .learn.taxonomy import home_of
-
-        homes = sorted({home_of(r.id) for r in load_rooms("sh3d-homes").rooms})
-        unknown = [h for h in without if h not in homes]
-        if unknown:
-            raise typer.BadParameter(f"unknown home(s) {unknown}; expected some of {homes}", param_hint="--without")
     for name in names:
         if name not in DEFAULT_SETS and name != "3d-front":
             raise typer.BadParameter(f"unknown priors set {name!r}; expected some of {list(DEFAULT_SETS)}", param_hint="SETS")
@@ -373,8 +366,11 @@ def learn_cmd(
                 fitted.save(out_dir or default_priors_path(name))
                 got = {name: (fitted, _time.perf_counter() - start, len(res.rooms))}
             else:
-                got = learn_default([name], scheduler=scheduler, seed=seed, progress=tick, without=tuple(without or ()),
-                                    out=out_dir)
+                try:
+                    got = learn_default([name], scheduler=scheduler, seed=seed, progress=tick,
+                                        without=tuple(without or ()), out=out_dir)
+                except PriorsError as exc:  # a home the examples do not have (set_rooms)
+                    raise typer.BadParameter(str(exc), param_hint="--without") from None
         priors, seconds, n_rooms = got[name]
         recs = list(priors.pairs())
         tested = [r for r in recs if not r["too_few"]]
@@ -396,9 +392,9 @@ def _load_priors(name: str, say: bool = False):
     path = Path(name) if ("/" in name or Path(name).exists()) else default_priors_path(name)
     pr = LayoutPriors.load(path)
     if say:
-        err.print(f"priors {name} ({path}): {pr.corpus_.get('rooms', '?') if isinstance(pr.corpus_, dict) else '?'} rooms "
-                  f"of {pr.corpus_.get('name', '?') if isinstance(pr.corpus_, dict) else pr.corpus_}", highlight=False,
-                  markup=False)
+        corpus = pr.corpus_ if isinstance(pr.corpus_, dict) else {"name": pr.corpus_}
+        err.print(f"priors {name} ({path}): {corpus.get('rooms', '?')} rooms of {corpus.get('name', '?')}",
+                  highlight=False, markup=False)
     return pr
 
 

@@ -8,7 +8,7 @@ name               corpus                  class key   use
 ``sh3d``           sh3d-homes              model       a model id where it is frequent, else category
 ``sh3d-category``  sh3d-homes              category    the homes pooled by class
 ``ithor``          ithor                   category    iTHOR's names; the default of synthesis
-                                                       (:data:`~synthesis.learn.priors.DEFAULT_SET`)
+                                                       (:data:`synthesis.DEFAULT_SET`)
 =================  ======================  ==========  ==============================================
 
 Stored under ``$FURNISH_HOME/priors/<name>``. ``without`` leaves named homes
@@ -37,20 +37,31 @@ DEFAULT_SETS = {
 def set_rooms(name: str, without=(), rooms_of=None) -> list:
     """The rooms a default set is fitted on: its corpora's rooms (iTHOR's relabelled into furnish's labels
     when pooled with the homes), less those of the homes named in ``without``. ``rooms_of``: a cache
-    ``{corpus: rooms}`` filled as corpora are read."""
+    ``{corpus: rooms}`` filled as corpora are read. Raises PriorsError for a home the examples do not have."""
     from ..corpus import load_rooms
+    from ..errors import PriorsError
     from .taxonomy import home_of, relabelled
 
     corpora, _ = DEFAULT_SETS[name]
     rooms_of = {} if rooms_of is None else rooms_of
-    out = []
-    for corpus in corpora:
+
+    def rooms_in(corpus):
         if corpus not in rooms_of:
             rooms_of[corpus] = load_rooms(corpus).rooms
-        rooms = rooms_of[corpus]
+        return rooms_of[corpus]
+
+    without = set(without)
+    if without:
+        homes = sorted({home_of(r.id) for r in rooms_in("sh3d-homes")})
+        unknown = sorted(without - set(homes))
+        if unknown:
+            raise PriorsError(f"unknown home(s) {unknown}; expected some of {homes}")
+    out = []
+    for corpus in corpora:
+        rooms = rooms_in(corpus)
         if corpus == "ithor" and len(corpora) > 1:
             rooms = relabelled(rooms)
-        out.extend(r for r in rooms if corpus != "sh3d-homes" or home_of(r.id) not in set(without))
+        out.extend(r for r in rooms if corpus != "sh3d-homes" or home_of(r.id) not in without)
     return out
 
 

@@ -52,6 +52,7 @@ import numpy as np
 
 from index.labels import label_from_name
 from index.meshfiles import elevation_from_name
+from index.meshio import MESH_SUFFIXES
 
 from ..errors import AssetError, SynthesisError
 from ..learn.unseen import model_keys_of_label
@@ -168,7 +169,7 @@ def parse_box(spec: str) -> tuple:
 
 
 #: suffixes of files a user may name as an item: the mesh formats furnish reads and the common ones it does not
-_FILE_SUFFIXES = (".obj", ".glb", ".gltf", ".ply", ".stl", ".off", ".fbx", ".dae", ".3ds", ".blend", ".usd", ".usdz")
+_FILE_SUFFIXES = tuple(MESH_SUFFIXES) + (".fbx", ".dae", ".3ds", ".blend", ".usd", ".usdz")
 
 
 def _looks_like_path(spec: str) -> bool:
