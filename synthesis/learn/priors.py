@@ -56,7 +56,7 @@ __all__ = ["LayoutPriors", "Template", "room_part", "merge_parts", "test_pair", 
 
 FORMAT_NAME = "furnish-layout-priors"
 FORMAT_VERSION = 1
-CODE_VERSION = "priors-3"  # 2: wall priors say which classes hang and how high; 3: which stand on tops
+CODE_VERSION = "priors-4"  # 2: wall priors say which classes hang and how high; 3: which stand on tops; 4: floor poses from floor instances
 
 
 def default_priors_path(name: str = DEFAULT_SET) -> Path:
@@ -253,6 +253,9 @@ def template_labels(samples: np.ndarray, params: dict, seed: int) -> np.ndarray:
 
 #: metres: an instance whose bottom is higher than this above the floor, on no other object, hangs
 HUNG_ELEVATION = 0.05
+#: instances on the floor from which a class's floor pose (distance, gap, orientation, against_wall) is
+#: learned from those alone (:func:`_wall_prior`)
+MIN_FLOOR = 10
 #: share of a class's wall-orientation weight within SQUARE_TOL of a multiple of 90 degrees from
 #: which it stands square to the walls (:meth:`LayoutPriors.stands_square`)
 SQUARE_SHARE = 0.9
@@ -276,18 +279,25 @@ def _wall_prior(key, table: np.ndarray, params: dict) -> dict:
     """Discrete wall distributions of one class (distance, gap, orientation), the share of its
     instances against a wall, the share that hangs (above the floor on no other object: a
     painting, a light switch) with their median height (``elevation``), and the share that
-    stands on another object's top (``on_top``: a desk lamp, a TV)."""
+    stands on another object's top (``on_top``: a desk lamp, a TV). The floor pose (distance, gap,
+    orientation, ``against_wall``) comes from the instances standing on the floor when at least
+    :data:`MIN_FLOOR` do."""
     out = {"n": int(len(table))}
     if len(table) < 3:
         return out
     rng = _seed(params["seed"], "wall", key)
+    lift, held = table[:, WALL_FIELDS.index("elevation")], table[:, WALL_FIELDS.index("supported")] > 0
+    floor = lift <= HUNG_ELEVATION
+    # the floor pose is learned from the instances that stand on the floor (a plant on a table says nothing
+    # about where a plant on the floor goes), from all of them where fewer than MIN_FLOOR stand there
+    base = table[floor] if floor.sum() >= MIN_FLOOR else table
+    out["n_floor"] = int(floor.sum())
     for name, col, period in (("distance", 0, None), ("gap", 1, None), ("orientation", 2, 2 * np.pi)):
-        dist = density_peaks_1d(table[:, col], eta=max(params["eta"], 2.0 / len(table)), period=period, seed=rng)
+        dist = density_peaks_1d(base[:, col], eta=max(params["eta"], 2.0 / len(base)), period=period, seed=rng)
         out[name] = {"values": dist.values.tolist(), "weights": dist.weights.tolist(), "centers": np.asarray(dist.centers).tolist(),
                      "n_noise": int(dist.n_noise)}
-    out["against_wall"] = float(np.mean(np.abs(table[:, 1]) < params.get("wall_gap", 0.1)))
+    out["against_wall"] = float(np.mean(np.abs(base[:, 1]) < params.get("wall_gap", 0.1)))
     # how the class hangs: share of its instances above the floor and standing on nothing, and their height
-    lift, held = table[:, WALL_FIELDS.index("elevation")], table[:, WALL_FIELDS.index("supported")] > 0
     hung = (lift > HUNG_ELEVATION) & ~held
     out["hung"] = float(np.mean(hung))
     out["on_top"] = float(np.mean((lift > HUNG_ELEVATION) & held))  # a lamp on a nightstand

@@ -65,10 +65,11 @@ def stands_against_wall(prior: dict | None) -> bool:
 #: wall prior from: a dishwasher or an upper cabinet borrowing iTHOR's fridge (within 10 cm of a wall in 47 %
 #: of its rooms: the counters beside it are structure there) stood out in a crowded kitchen. In the Sweet Home 3D
 #: homes every floor-standing one of these labels but the kitchen cabinets (78 %, islands) and cookers (89 %)
-#: ends within 0.3 m of a wall.
+#: ends within 0.3 m of a wall; their nightstands stand 1 cm from the wall (median), where a nightstand that
+#: borrows iTHOR's side tables (45 % against a wall: many stand beside sofas) stood 0.1 m off it.
 WALL_LABELS = frozenset({"wardrobe", "dresser", "cabinet", "kitchen cabinet", "tv unit", "bookcase", "fridge", "cooker",
                          "dishwasher", "washing machine", "toilet", "washbasin", "bathtub", "shower", "piano", "fireplace",
-                         "radiator"})
+                         "radiator", "nightstand"})
 
 
 def labelled_wall_prior(prior: dict | None, label: str | None) -> dict | None:

@@ -27,7 +27,7 @@ def test_labelled_wall_prior_stands_wall_labels_against_a_wall():
     walled = dict(FREE, against_wall=0.9)
     assert labelled_wall_prior(walled, "dishwasher") is walled  # already against a wall: its own draws
     assert labelled_wall_prior(None, "dishwasher") is None  # no prior: against a wall already
-    assert {"wardrobe", "fridge", "dishwasher", "toilet", "bookcase"} <= WALL_LABELS and "chair" not in WALL_LABELS
+    assert {"wardrobe", "fridge", "dishwasher", "toilet", "bookcase", "nightstand"} <= WALL_LABELS and "chair" not in WALL_LABELS
 
 
 def _priors():

@@ -333,3 +333,30 @@ def test_view_faults_say_whether_a_sofa_faces_its_tv_stand_and_what_stands_betwe
     # a carried template faces when at least half its samples lie within 30 degrees of q's front
     ahead = np.array([[0.0, 0.0, 3.0, np.pi]] * 3 + [[3.0, 0.0, 0.5, 0.0]] * 3)
     assert faces(ahead) and not faces(ahead[2:]) and not faces(np.zeros((0, 4)))
+
+
+def _plant_rooms(n_rooms=30, on_floor=12, seed=5):
+    """Rooms with a table in the middle and a plant: on the table in most, on the floor against a
+    wall in ``on_floor`` of them."""
+    rng = np.random.default_rng(seed)
+    rooms = []
+    for r in range(n_rooms):
+        w, d = rng.uniform(3.5, 5.0), rng.uniform(3.5, 5.0)
+        table = PlacedObject("table#1", "dining table", [w / 2, 0, d / 2], 0.0, [1.2, 0.75, 0.8])
+        if r < on_floor:
+            plant = PlacedObject("plant#1", "plant", [rng.uniform(0.5, w - 0.5), 0, 0.16], 0.0, [0.3, 1.0, 0.3])
+        else:
+            plant = PlacedObject("plant#1", "plant", [w / 2, 0.75, d / 2], 0.0, [0.3, 0.4, 0.3])
+        rooms.append(Room(f"synthetic/plant{r}", [[0, 0], [w, 0], [w, d], [0, d]], objects=[table, plant]))
+    return rooms
+
+
+def test_a_class_floor_pose_comes_from_its_instances_on_the_floor():
+    # 12 of 30 plants stand on the floor against a wall, the others on a table mid-room: a plant
+    # placed on the floor goes against a wall (the tabletop ones say nothing about the floor)
+    wp = LayoutPriors(seed=0).fit(_plant_rooms(), corpus="synthetic").wall_prior("cat:plant")
+    assert wp["n"] == 30 and wp["n_floor"] == 12
+    assert wp["against_wall"] == 1.0 and wp["on_top"] == pytest.approx(18 / 30)
+    # with fewer floor instances than MIN_FLOOR the floor pose is learned from all of them
+    few = LayoutPriors(seed=0).fit(_plant_rooms(on_floor=4), corpus="synthetic").wall_prior("cat:plant")
+    assert few["n_floor"] == 4 and few["against_wall"] == pytest.approx(4 / 30)
