@@ -10,30 +10,30 @@ priors learned from iTHOR/RoboTHOR (``--priors``; out of sample: those rooms
 are not these). Variants:
 
 * ``mesh``: the default (height bands of convex footprints from each mesh);
-* ``box``: bounding-box proxies, the baseline METHOD.md keeps;
-* ``mesh, without session 9's rules``: the default without holding square
+* ``box``: bounding-box proxies, the paper's baseline (docs/design.md);
+* ``mesh, not square, no top fallbacks, nothing carried``: the default without holding square
   classes square to their walls, without putting objects that stand on
   furniture on a top their templates do not name and without relating a
   support to its load's partners (``Arranger(square=False, tops=False,
-  carry=False)``: what it did before these three rules);
+  carry=False)``);
 * ``mesh, not back to walls``: the default without moving wall-standing
   objects that solving left in the room back to a free place along a wall
-  (``Arranger(to_walls=False)``, session 10);
+  (``Arranger(to_walls=False)``);
 * ``mesh, on bounding-box tops``: the default with objects on tops left at
-  their support's bounding-box top (``Arranger(surfaces=False)``, session 11);
+  their support's bounding-box top (``Arranger(surfaces=False)``);
 * ``mesh, loose relations kept``: the default with every related pair
-  tying its objects' groups together, as METHOD.md's groups do
-  (``Arranger(loose_relations=True)``; the default before session 22 cut the
-  relations whose templates pin no layout down);
+  tying its objects' groups together, as the paper's groups do
+  (``Arranger(loose_relations=True)``; by default the relations whose
+  templates pin no layout down tie none);
 * ``mesh, no access zones``: the default without keeping the floor before
   wardrobes, cookers, toilets... free of other groups
-  (``Arranger(access=False)``: the default before session 23);
+  (``Arranger(access=False)``);
 * ``mesh, no second look at fronts``: the default with the groups placed in
   one pass only, none placed again where it left another's front blocked
-  (``Arranger(revisit=False)``: session 23's default);
+  (``Arranger(revisit=False)``);
 * ``mesh, no wall labels``: the default with each piece placed by its
   borrowed class's wall prior alone, not against a wall by its own label
-  (``Arranger(wall_labels=False)``: session 24's default);
+  (``Arranger(wall_labels=False)``);
 * ``no-pbd``: mesh proxies, group placement only (no template matching, no
   restarts, no repair, no move back to the walls).
 
@@ -63,19 +63,19 @@ Every result is judged by code that shares nothing with the optimiser
 * ``stranded``: share of the objects of classes that stand on other
   furniture in the corpus (:meth:`~synthesis.learn.priors.LayoutPriors.stands_on_tops`:
   desk lamps) left standing on the floor;
-* ``adrift`` (session 10): share of the floor objects of classes that stand
+* ``adrift``: share of the floor objects of classes that stand
   against a wall in the corpus (their wall prior's ``against_wall`` share at
   least :data:`synthesis.online.placement.AGAINST_WALL`: cabinets, dressers,
-  beds, desks), and since session 25 of the pieces whose own label stands
+  beds, desks), and of the pieces whose own label stands
   against a wall (:data:`synthesis.online.placement.WALL_LABELS`: a
   dishwasher borrowing iTHOR's fridge, a washbasin its sink), whose mesh
   ends more than 0.3 m from every wall;
-* ``floating`` (session 11): share of the objects standing on another's top
+* ``floating``: share of the objects standing on another's top
   whose mesh bottom ends more than 1 cm above the support's mesh beneath
   it, or whose bottom is less than half over the support (rays cast
   straight down from points spread over the object's bottom faces onto the
   support's triangles);
-* ``view clear`` (session 20): of the arrangements holding a sofa and a TV,
+* ``view clear``: of the arrangements holding a sofa and a TV,
   the share where the largest sofa faces the support of the TV nearest it
   (the TV itself when it stands on nothing) within 30 degrees and no other
   mesh (what stands on either left out) reaches into the rectangle from the
@@ -83,14 +83,14 @@ Every result is judged by code that shares nothing with the optimiser
   two, between 0.55 and 1.8 m above the floor (shrunk by 5 cm on each side);
   the human layouts are judged the same way, reading what stands on what
   from the heights;
-* ``front blocked`` (session 23): share of the floor-standing pieces used
+* ``front blocked``: share of the floor-standing pieces used
   from the front (:data:`FRONT_LABELS`: wardrobes, dressers, cabinets,
   cookers, toilets, desks, sofas...) where more than :data:`FRONT_SHARE` of
   the rectangle before the piece's front (its width wide, :data:`FRONT_DEPTH`
   deep) is taken by the plan hulls of other groups' meshes reaching
   between 0.05 and 1 m above the floor, or lies out of the room (members of
   the piece's own group, laid out by their templates, and what stands on it
-  do not count); for the human layouts (session 24) a group is what the
+  do not count); for the human layouts a group is what the
   arranger would make of the list (connected components of its related
   pairs, :func:`_list_groups`), what stands on what read from the heights;
 * ``tucked``: chairs whose mesh hull overlaps a table's or desk's in plan
@@ -208,7 +208,7 @@ DOOR_TOL = 0.02
 def _mesh_reaches(world, area) -> bool:
     """Whether a world mesh ``(vertices (n, 3), faces (m, 3))`` reaches the plan polygon ``area``: some
     triangle's plan projection (its edges, or the triangle itself) meets it. The mesh's own triangles, not
-    its plan hull, which a plant's leaves spread past the pot (session 15; the hull counted such plants)."""
+    its plan hull, which a plant's leaves spread past the pot (the hull would count such plants)."""
     import shapely
 
     if area.is_empty:
@@ -432,7 +432,7 @@ def _share_failed(rs):
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--priors", default="ithor", help="priors set name or folder (default ithor)")
-    ap.add_argument("--seeds", type=int, default=2, help="seeds per room (the README table uses the default)")
+    ap.add_argument("--seeds", type=int, default=2, help="seeds per room (docs/benchmarks.md's table uses the default)")
     ap.add_argument("--min-objects", type=int, default=3)
     ap.add_argument("--rooms", type=int, default=0, help="at most this many rooms (0: all)")
     ap.add_argument("--variants", nargs="+", default=None, metavar="NAME",
@@ -448,7 +448,7 @@ def main(argv=None) -> int:
         rooms = rooms[: args.rooms]
     print(f"{len(rooms)} rooms, {sum(len(i) for _, i in rooms)} pieces ({skipped} pieces not in the index left out)", flush=True)
     variants = {"mesh": dict(proxy="mesh"), "box": dict(proxy="box"),
-                "mesh, without session 9's rules": dict(proxy="mesh", square=False, tops=False, carry=False),
+                "mesh, not square, no top fallbacks, nothing carried": dict(proxy="mesh", square=False, tops=False, carry=False),
                 "mesh, not back to walls": dict(proxy="mesh", to_walls=False),
                 "mesh, on bounding-box tops": dict(proxy="mesh", surfaces=False),
                 "mesh, loose relations kept": dict(proxy="mesh", loose_relations=True),

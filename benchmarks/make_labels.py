@@ -50,7 +50,7 @@ MIN_MEMBERS = 4
 #: Names (regex, searched in the lower-cased name) that are never in the set.
 EXCLUDE = [
     r"light source",  # a 10 cm placeholder sphere, no shape
-    r"wheelchair", r"seat leon", r"high chair",  # a wheelchair, a car seat, a baby's high chair (a person by the name rules until session 16)
+    r"wheelchair", r"seat leon", r"high chair",  # a wheelchair, a car seat, a baby's high chair (not furniture to retrieve)
     r"tatami", r"kitchen (knife|scale|tools)", r"table (fan|tennis)", r"football table", r"pool table",
     r"changing table", r"dressing table", r"towel rack", r"clothes rack", r"basketball",
     r"toilet brush", r"urinal", r"chest freezer", r"tv remote", r"intercom", r"japanese.*screen",

@@ -514,7 +514,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--priors", default=DEFAULT_SET, help=f"priors set name or folder (default {DEFAULT_SET}, as furnish "
                     "arrange); a set learned from the example homes is learned again without each home for its rooms")
-    ap.add_argument("--seeds", type=int, default=2, help="arrangements per room (the README table uses the default)")
+    ap.add_argument("--seeds", type=int, default=2, help="arrangements per room (docs/benchmarks.md's table uses the default)")
     ap.add_argument("--min-objects", type=int, default=3)
     ap.add_argument("--rooms", type=int, default=0, help="at most this many rooms (0: all)")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",

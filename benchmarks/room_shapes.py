@@ -8,9 +8,9 @@ bedroom, a dining room, a living room, a living room with a dining set) are
 arranged in five rooms (a 6 x 4 m rectangle, a trapezoid, a hexagon, a
 square turned 37 degrees, a U), ``--seeds`` seeds each, with the iTHOR
 priors, by the default arranger and by it with every related pair tying its
-groups together (``loose_relations=True``, METHOD.md's groups). Found in
-session 22: laid out as one group around the dining table, a living room's
-TV stand stood against the dining chairs.
+groups together (``loose_relations=True``, the paper's groups): laid out as
+one group around the dining table, a living room's TV stand stands against
+the dining chairs (docs/design.md, "Groups").
 
 Judged as in ``benchmarks/arrangement.py`` (:func:`arrangement.judge`, on box
 meshes of the items' sizes): ``collide``, ``contact``, ``outside``,

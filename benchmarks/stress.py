@@ -28,7 +28,7 @@ on another's top more than 1 cm above its mesh or half off it), ``view clear``
 its TV's support with nothing tall between, as ``arrangement.py`` judges
 it), ``front blocked`` (share of the pieces used from the front, wardrobes,
 cookers, toilets..., with the floor before them taken by other groups or
-walls, as ``arrangement.py`` judges it), ``adrift`` (session 25: share of the floor pieces that stand
+walls, as ``arrangement.py`` judges it), ``adrift`` (share of the floor pieces that stand
 against a wall, by their class's wall prior or their own label, ending more than 0.3 m from every wall, as
 ``arrangement.py`` judges it). ``warned``: the
 share :func:`synthesis.online.arrange.crowding_warnings` warned about (a
@@ -99,7 +99,7 @@ def main(argv=None) -> int:
     ap.add_argument("--drop-unfit", action="store_true",
                     help="arrange with drop_unfit=True (items left out until the rest fit; counted in 'dropped')")
     ap.add_argument("--no-access", action="store_true",
-                    help="arrange without the access zones (Arranger(access=False), the default before session 23)")
+                    help="arrange without the access zones (Arranger(access=False))")
     ap.add_argument("--out", type=Path, default=None,
                     help="JSON to write (default benchmarks/results/stress.json, stress_drop.json with --drop-unfit)")
     args = ap.parse_args(argv)

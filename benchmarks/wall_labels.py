@@ -3,7 +3,7 @@
 Run: ``.venv/bin/python benchmarks/wall_labels.py`` (seconds; needs the default index, ``make demo``
 builds it).
 
-The evidence behind :data:`synthesis.online.placement.WALL_LABELS` (session 25): for every
+The evidence behind :data:`synthesis.online.placement.WALL_LABELS`: for every
 floor-standing piece of the homes that the index holds (the arrangement benchmark's pieces:
 catalogue models, primitives and flat pieces left out), its label (the index's, from the model's
 name) and whether its footprint box ends within :data:`NEAR` metres of the room's walls. Labels
