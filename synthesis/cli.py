@@ -514,14 +514,14 @@ def arrange_cmd(
                                       "draws) while a clean draw leaves a bed, desk, wardrobe... with its back off every "
                                       "wall, or the view from a sofa to its TV blocked or not faced, keeping the clean "
                                       "draw with the fewest; or keep the first clean draw (faster on long lists; see "
-                                      "the README's Arrangement table)."),
+                                      "docs/benchmarks.md, \"Arrangement\")."),
     loose_relations: bool = typer.Option(False, "--loose-relations", help="Let every related pair tie its objects' "
                                          "groups together, as the paper's groups do; by default a relation whose "
                                          "templates spread the partner over more than 2 m of distance (iTHOR's dining "
                                          "table and TV stand) ties none."),
     access: bool = typer.Option(True, "--access/--no-access", help="Keep the floor before wardrobes, dressers, "
                                 "cookers, toilets, desks, sofas... free of other furniture and of walls where the "
-                                "placement can, or not (the default before session 23)."),
+                                "placement can, or not."),
     drop_unfit: bool = typer.Option(False, "--drop-unfit", help="When the list does not fit, leave items out (each "
                                     "named in a warning and in the JSON's 'dropped') until the rest stand clear of "
                                     "each other and inside the room, instead of placing every item and listing what "

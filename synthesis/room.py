@@ -1,6 +1,6 @@
 """The in-memory room model every reader produces and every stage consumes.
 
-Coordinates (``../shared/METHOD.md``, the one convention everywhere): metres,
+Coordinates (docs/design.md, "Coordinates"; the one convention everywhere): metres,
 right-handed, **y up**, the floor is the x-z plane. ``yaw`` is a rotation about
 +y in radians wrapped to [-pi, pi); an object's local front is +z, so yaw turns
 its front to world ``(sin yaw, 0, cos yaw)``. Floor polygons are ``(n, 2)``

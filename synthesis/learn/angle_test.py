@@ -11,8 +11,8 @@ spatial strength is the Kolmogorov-Smirnov statistic
 and a pair is related when ``d >= 1.628`` (the asymptotic 1 % critical value
 of the Kolmogorov distribution, ``scipy.stats.kstwobign.isf(0.01)``).
 
-Sample size (METHOD.md)
------------------------
+Sample size (docs/design.md)
+----------------------------
 The paper samples 10 % of the events. Small corpora would leave too few
 angles, so ``m = max(ceil(0.1 K), min(K, m_min))`` events are sampled without
 replacement (seeded), and a set with fewer than ``m_min`` distinct events

@@ -1,7 +1,7 @@
 """Spatial strength of a class pair: CSR tests of its offsets, on one calibrated scale.
 
 The events are ``points : (K, 2) float``, the (x, z) offsets of object j in
-object i's frame pooled over all rooms (METHOD.md, offline stage 2). Four
+object i's frame pooled over all rooms (docs/design.md, "Spatial strength"). Four
 measures are available (:data:`MEASURES`; details in
 :mod:`synthesis.learn.distance_tests` and :mod:`synthesis.learn.angle_test`):
 
@@ -60,8 +60,8 @@ of z 0.95-1.00; with the reference null it finds 60-100 % of the relations
 with no false positive), then ``clark_evans`` and ``diggle_g`` (0.72-1.00),
 while the paper's angle test is close to chance (0.49-0.72): inside a clump
 events are locally random, so the angle between the two nearest neighbours
-stays uniform. This matches the measurement on iTHOR rooms in METHOD.md
-(Ripley's L 0.79 > Clark-Evans 0.73 > angle 0.64). Hence the default
+stays uniform. This matches the layout-priors benchmark on iTHOR rooms
+(docs/benchmarks.md: ROC AUC Ripley's L 0.82 > Clark-Evans 0.81 > angle 0.64). Hence the default
 ``measure="ripley_l"``.
 
 Window

@@ -1,10 +1,10 @@
 """Density peak clustering (Rodriguez & Laio 2014) for templates and wall priors.
 
-For samples ``X : (K, d) float`` (METHOD.md, offline stage 3):
+For samples ``X : (K, d) float`` (docs/design.md, "Templates"):
 
 ``d_c``
     The **eta-quantile of the K (K - 1) / 2 pairwise distances**
-    (``numpy.quantile(pdist(X), eta)``, eta = 0.015): METHOD.md's reading of
+    (``numpy.quantile(pdist(X), eta)``, eta = 0.015): furnish's reading of
     the paper's "(eta K^2)-th" distance, and the original method's rule. When
     there are more than ``max_exact_pairs`` pairs (K > ~2,000 with the
     default) it is **estimated** from ``n_pair_samples`` pairs drawn with the

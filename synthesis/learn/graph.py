@@ -1,7 +1,7 @@
 """The input multigraph G_in: class keys, relative transforms, co-occurrence.
 
 For every ordered pair of objects (i, j) in the same room, one edge holding
-j's relative transform in i's frame (METHOD.md): rotate the world offset
+j's relative transform in i's frame (docs/design.md, "Coordinates"): rotate the world offset
 ``t_j - t_i`` by ``-theta_i`` about y; ``py`` is the raw height difference;
 ``ptheta = wrap(theta_j - theta_i)``. Offsets stay in world metres.
 
@@ -56,7 +56,7 @@ def invert_samples(samples) -> np.ndarray:
     """Turn samples of j in i's frame into samples of i in j's frame.
 
     ``(n, 4)`` -> ``(n, 4)``: negate the offset, rotate it by ``-ptheta``,
-    negate the height difference and the angle (METHOD.md online stage 2).
+    negate the height difference and the angle (docs/design.md, "Coordinates").
     """
     s = np.asarray(samples, dtype=np.float64).reshape(-1, 4)
     zero = np.zeros(len(s))

@@ -326,7 +326,7 @@ class LayoutPriors:
     ----------
     measure : str
         Default strength measure (one of ``MEASURES``); its strength is the
-        ``d_value`` of every pair record. See the README for the evidence.
+        ``d_value`` of every pair record. The evidence: docs/design.md, "Spatial strength".
     measures : tuple of str
         Every measure computed (reported by name).
     by : str

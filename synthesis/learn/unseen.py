@@ -2,7 +2,7 @@
 
 :func:`index.templates.merge_templates` takes the union of the templates of a
 new model's similar known models; this module wires it to a fitted
-:class:`~synthesis.learn.priors.LayoutPriors` (METHOD.md "Unseen models"):
+:class:`~synthesis.learn.priors.LayoutPriors` (docs/design.md, "Unseen models"):
 
 1. a query that is itself a class of the priors (an indexed model the corpus
    used often enough to get a ``model:`` key) keeps its own template;

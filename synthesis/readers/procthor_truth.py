@@ -42,7 +42,7 @@ the sofa (rotation 140) faces the television.
 group: ``relation`` is ``"parent"`` (a is b's parent in the tree),
 ``"ancestor"`` (further up the same branch) or ``"sibling"`` (other members of
 the same group, e.g. the television and the sofa, both children of the TV
-stand); ``offset`` is b's position relative to a in a's frame (METHOD.md:
+stand); ``offset`` is b's position relative to a in a's frame (docs/design.md, "Coordinates":
 the world offset rotated by ``-yaw_a``; metres) and ``dyaw`` their relative
 yaw, both from the authored layout (the ``___cache`` positions and
 ``rotation``).

@@ -14,7 +14,7 @@ Two steps, kept apart:
    :class:`PieceRecord` (furniture, lights, doors and windows, with
    ``<furnitureGroup>`` flattened to its leaf pieces).
 2. :func:`read_home_xml` converts those records to our convention
-   (``../shared/METHOD.md``) and assigns pieces to rooms.
+   (docs/design.md, "Coordinates") and assigns pieces to rooms.
 
 Conversion (the only place it happens)
 --------------------------------------

@@ -1,6 +1,6 @@
 """The Sweet Home 3D placement chain: a piece's model, transformed as the program shows it.
 
-For one piece (``../shared/DATA.md``, "Placing a Sweet Home 3D piece"):
+For one piece (as Sweet Home 3D places it; docs/design.md, "Coordinates"):
 
 1. load its OBJ (the ``model`` attribute: a member of the jar, or of the
    ``.sh3d`` file it came from) and keep only the vertices faces use;

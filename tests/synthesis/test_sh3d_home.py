@@ -515,7 +515,7 @@ def test_group_children_carry_absolute_coordinates():
 
 @pytest.mark.realdata
 def test_placement_chain_reproduces_every_in_plan_size():
-    """DATA.md: the chain's box must match widthInPlan/depthInPlan/heightInPlan (else w/d/h) within 0.05 cm."""
+    """The chain's box must match widthInPlan/depthInPlan/heightInPlan (else w/d/h) within 0.05 cm."""
     pieces = [p for d in parse_example_homes() for p in d.pieces]
     assert len(pieces) == sum(v for k, v in _raw_counts().items() if k in ("pieceOfFurniture", "light", "doorOrWindow"))
     errors = np.array([np.abs(piece_plan_size(p) - p.plan_size).max() for p in pieces])
