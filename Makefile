@@ -11,7 +11,8 @@ demo: setup
 test: setup
 	@.venv/bin/python -m pytest -q
 
-# one script per figure; about an hour on 2 cores (priors_speed.py is most of it)
+# every benchmark script in benchmarks/ (docs/benchmarks.md); make_labels.py is the labelling tool of the
+# retrieval set, not a benchmark. About an hour on 2 cores (priors_speed.py is most of it)
 BENCHMARKS = benchmarks/retrieval.py benchmarks/pose_recovery.py benchmarks/unit_recovery.py benchmarks/index_speed.py benchmarks/priors.py benchmarks/priors_speed.py benchmarks/arrangement.py benchmarks/stress.py benchmarks/dining.py benchmarks/unseen.py benchmarks/keep.py benchmarks/room_shapes.py benchmarks/wall_labels.py benchmarks/plausibility.py
 
 bench: setup
