@@ -16,8 +16,9 @@ Typical use::
 Modules: :mod:`~shapesim.mesh` (validation, repair, simplification),
 :mod:`~shapesim.sampling`, :mod:`~shapesim.frame` (normalisation, quarter
 turns), :mod:`~shapesim.views`, :mod:`~shapesim.voxels`,
-:mod:`~shapesim.surface`, :mod:`~shapesim.shape_distributions` (blocks),
-:mod:`~shapesim.descriptor` (spec, version, extractor),
+:mod:`~shapesim.surface`, :mod:`~shapesim.shape_distributions` (block parts),
+:mod:`~shapesim.blocks` (the blocks), :mod:`~shapesim.spec` (spec, version),
+:mod:`~shapesim.descriptor` (extractor),
 :mod:`~shapesim.presets`, :mod:`~shapesim.whitening`,
 :mod:`~shapesim.projection` (optional, supervised by library labels),
 :mod:`~shapesim.blend` (whitened and discriminant axes side by side),
@@ -26,7 +27,8 @@ turns), :mod:`~shapesim.views`, :mod:`~shapesim.voxels`,
 
 from .blend import BlendedProjection
 from .calibration import Calibration, calibrated_similarity, pairwise_distances
-from .descriptor import BLOCKS, CODE_VERSION, BlockSpec, Descriptor, DescriptorSpec, MeshContext, describe, describe_many
+from .blocks import BLOCKS, CODE_VERSION, MeshContext
+from .descriptor import Descriptor, describe, describe_many
 from .errors import DescriptorError, FurnishError, MeshError, NotFittedError
 from .frame import axis_rotations, normalise
 from .mesh import DEFAULT_MAX_FACES, MeshReport, check_mesh, prepare_mesh, simplify
@@ -34,6 +36,7 @@ from .pose import PoseScorer, best_pose, pose_descriptors, score_poses
 from .projection import DiscriminantProjection
 from .presets import BEST, D2, DEPTH_VIEWS, ISSUE_CONCAT, ISSUE_CONCAT_SIZE, PRESETS, PROPORTIONS, VOXELS
 from .sampling import sample_surface
+from .spec import BlockSpec, DescriptorSpec
 from .whitening import PCAWhitener, pca_whiten
 
 __all__ = [

@@ -42,6 +42,7 @@ from .calibration import Calibration, pairwise_distances
 from .descriptor import Descriptor
 from .errors import DescriptorError, NotFittedError
 from .frame import axis_rotations
+from .presets import BEST
 
 __all__ = ["pose_descriptors", "PoseScorer", "score_poses", "best_pose"]
 
@@ -67,8 +68,6 @@ def pose_descriptors(vertices, faces=None, size=None, spec=None, rotations=None,
         Row ``i``: the descriptor of ``vertices @ rotations[i].T``.
     rotations : (p, 3, 3) float64
     """
-    from .presets import BEST
-
     rots = axis_rotations() if rotations is None else np.asarray(rotations, dtype=np.float64).reshape(-1, 3, 3)
     desc = Descriptor(spec or BEST)
     ctx = desc.context(vertices, faces, size=size, name=name)

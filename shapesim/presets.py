@@ -1,6 +1,6 @@
 """The descriptor specifications furnish ships, from the baselines to the default.
 
-Every preset is a :class:`~shapesim.descriptor.DescriptorSpec`; ``BEST`` is the
+Every preset is a :class:`~shapesim.spec.DescriptorSpec`; ``BEST`` is the
 default of :func:`shapesim.describe`. Measured on the labelled Sweet Home 3D
 set (``benchmarks/labels/sh3d_labels.csv``: 358 models when this table was made, 357 since session 13; 35 classes, 5
 libraries; ``benchmarks/retrieval.py``: faiss exact L2, leave-one-out;
@@ -86,7 +86,7 @@ equal weights are kept.
 
 from __future__ import annotations
 
-from .descriptor import BlockSpec, DescriptorSpec
+from .spec import BlockSpec, DescriptorSpec
 
 __all__ = ["SCALES", "PROPORTIONS", "D2", "DEPTH_VIEWS", "VOXELS", "ISSUE_CONCAT", "ISSUE_CONCAT_SIZE", "BEST", "PRESETS"]
 
