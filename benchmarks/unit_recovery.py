@@ -12,7 +12,7 @@ canonical mesh turned by one random candidate pose (y or z up, any of the
 four fronts; the same pose for all units of a model) and divided by the
 unit's metres. Each file is read as ``furnish add`` reads it
 (:func:`index.meshfiles.assets_from_path`, ``unit="auto"``: the size rule)
-and posed by :func:`index.importer.pose_for` with the model itself left out
+and posed by :func:`index.posing.pose_for` with the model itself left out
 (``exclude``): the pose recovered at the rule's unit, the unit voted by
 shape in that pose (:func:`index.units.vote_unit`), the pose recovered
 again when the unit changed. Reported per file unit: the rule's unit right,
@@ -49,7 +49,7 @@ def main(argv=None) -> int:
 
     import trimesh
 
-    from index.importer import pose_for
+    from index.posing import pose_for
     from index.meshfiles import UNITS, assets_from_path
     from index.pose import candidate_rotations, pose_is_right
     from index.store import AssetIndex

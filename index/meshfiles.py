@@ -22,7 +22,7 @@ Mesh files carry no unit. ``unit`` is ``"m"``, ``"cm"``, ``"mm"``, ``"in"``,
   (and ``extra["unit_chosen"] = "auto"``). That rule alone never takes
   inches and reads a 30 cm vase in millimetres as a 3 m one in centimetres;
   when an index is at hand (``furnish add``, a mesh file as a query or as an
-  item to arrange) :func:`index.importer.pose_for` lets the index choose among
+  item to arrange) :func:`index.posing.pose_for` lets the index choose among
   the plausible units by the model's shape (:mod:`index.units`).
 
 Failures (listed in :attr:`CatalogResult.failed`, never dropped): unreadable,

@@ -52,7 +52,9 @@ import numpy as np
 from .asset import Asset
 from .catalogue import Catalogue
 from .errors import AssetError, FurnishError
+from .meshfiles import assets_from_path
 from .pose import CELL_GRID, CELLS_KEY
+from .posing import pose_for
 
 __all__ = ["AssetIndex", "Match", "AddReport", "default_index_path", "IVF_THRESHOLD", "NPROBE", "SPACES"]
 
@@ -705,14 +707,11 @@ class AssetIndex:
 
     def posed_query_asset(self, path, up=None, front=None, unit="auto") -> Asset:
         """A mesh file as an :class:`Asset` in the pose this index recognises
-        (:func:`index.importer.pose_for`): the given ``up``/``front`` (one of
+        (:func:`index.posing.pose_for`): the given ``up``/``front`` (one of
         them given: the other recovered), else the recovered pose; the
         file's own axes (or the given one) when the index is empty. ``unit``
         as for :func:`index.meshfiles.asset_from_file`; ``"auto"`` lets the
         index choose among the plausible units by shape (:mod:`index.units`)."""
-        from .importer import pose_for
-        from .meshfiles import assets_from_path
-
         res = assets_from_path(path, unit=unit)
         if not res.assets:
             reason = res.failed[0][1] if res.failed else "no mesh found"

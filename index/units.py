@@ -30,7 +30,7 @@ in         0 %          83.1 %            57.8 %
 =========  ===========  ================  =====================
 
 Centimetres against inches is then settled by poses, not by one pose
-(:data:`POSED_PAIR`, in :func:`index.importer.pose_for`): when both are
+(:data:`POSED_PAIR`, in :func:`index.posing.pose_for`): when both are
 plausible and the vote picks one of them, the pose is recovered at each
 unit and the one whose recovered pose is nearer the known models wins
 (:func:`vote_from_distances`, the same handicap). The first pose is
@@ -73,7 +73,7 @@ UNIT_PRIOR = {"in": 0.1}
 SURE_UNIT_MARGIN = 0.2
 #: Units too close (a factor 2.54) to tell apart in one pose: when the vote picks one of
 #: them and both are plausible, each gets its own recovered pose and the poses' distances decide
-#: (:func:`index.importer.pose_for`).
+#: (:func:`index.posing.pose_for`).
 POSED_PAIR = ("cm", "in")
 
 

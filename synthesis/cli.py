@@ -277,7 +277,7 @@ def similar_cmd(
 
     A mesh file is compared in the pose the index finds for it (or --up/--front), said on stderr."""
     from index.errors import FurnishError
-    from index.importer import pose_line, unit_line
+    from index.posing import pose_line, unit_line
     from index.pose import voted_unsure
     from index.store import AssetIndex
 

@@ -348,7 +348,7 @@ def test_query_by_an_indexed_file_leaves_it_out(tmp_path, assets):
 def test_pose_with_one_axis_given_or_fixed_by_the_format(tmp_path, assets):
     """``pose_for``: one given axis leaves the other to the vote; glTF files are y up by their format."""
     from index.errors import AssetError
-    from index.importer import pose_for
+    from index.posing import pose_for
     from index.meshfiles import assets_from_path
 
     idx = AssetIndex.open(tmp_path / "idx", describer=BoxDescriber())

@@ -8,7 +8,8 @@ import trimesh
 
 from index.asset import Asset, MeshRef
 from index.errors import AssetError
-from index.importer import import_paths, pose_for, unit_line, with_unit
+from index.importer import import_paths
+from index.posing import pose_for, unit_line, with_unit
 from index.meshfiles import assets_from_path
 from index.store import AssetIndex
 from index.units import SURE_UNIT_MARGIN, plausible_units, vote_unit
