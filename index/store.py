@@ -16,6 +16,10 @@ which :class:`AssetIndex` notices on open and rebuilds from the catalogue, so
 the folder always reads as its last committed state (and so does a folder
 whose derived files are of an older format: ``DERIVED_FORMAT``).
 
+An index whose stored data another furnish made (another descriptor
+version, other label rules, no surface cells) is brought up to date by the
+functions of :mod:`index.migrations`.
+
 Derived state, rebuilt from the catalogue after every write: the describer's
 projection (PCA whitening fitted on the library, from
 ``MIN_FOR_PROJECTION`` entries on), the similarity calibration fitted on the
@@ -67,7 +71,7 @@ PROJECTION_SAMPLE = 20_000
 CALIBRATION_SAMPLE = 5_000
 #: fewest labelled assets (of classes with 2 or more members, not "other") for which the blend is fitted
 MIN_FOR_BLEND = 64
-#: fewest such classes for which the blend is fitted. Measured (session 13, the labelled set's 35
+#: fewest such classes for which the blend is fitted. Measured (the labelled set's 35
 #: classes searched, the discriminant part fitted on the index less the query fold with only its k
 #: most common labels kept, the rest "other"; whitened space 0.549 mAP / 0.709 NN): k = 2: 0.48 /
 #: 0.68, 5: 0.53 / 0.70, 10: 0.57 / 0.70, 15: 0.59 / 0.70, 20: 0.61 / 0.72, 30: 0.62 / 0.71, all
@@ -163,7 +167,7 @@ class AssetIndex:
 
         self._lock = FileLock(str(self.path / ".lock"))
         spec = self.catalogue.get_meta("descriptor")
-        #: descriptor version the stored vectors were computed with, when it is not the describer's (see :meth:`upgrade`)
+        #: descriptor version the stored vectors were computed with, when it is not the describer's (see :func:`index.migrations.upgrade`)
         self.stale_version = None
         self._turned_memo = None  # index.pose.turned_library's last answer, keyed by the catalogue generation
         self._cells_memo = None  # index.pose.model_cells's answers, keyed by the catalogue generation
@@ -213,8 +217,8 @@ class AssetIndex:
         stale_ok : bool
             Open an index whose vectors were computed by another descriptor
             version (``stale_version`` says which) instead of raising; only
-            :meth:`upgrade`, :meth:`info` and :meth:`ids` make sense on it
-            until :meth:`upgrade` has run.
+            :func:`index.migrations.upgrade`, :meth:`info` and :meth:`ids`
+            make sense on it until that upgrade has run.
         """
         if describer is None:
             from .describer import default_describer
@@ -313,133 +317,22 @@ class AssetIndex:
         self.catalogue.encode(vec, asset.id)  # fits the storage type, else this asset fails alone
         return vec, surface_cells(np.asarray(mesh.vertices), np.asarray(mesh.faces), CELL_GRID)
 
-    def upgrade(self, progress=None) -> AddReport:
-        """Re-describe every asset from its mesh with this furnish's descriptor.
-
-        For an index opened with ``stale_ok=True`` whose vectors come from
-        another descriptor version: each asset's mesh is loaded again (from
-        the reference the catalogue keeps) and described; then, in one
-        transaction, the vectors and versions are replaced, the cached
-        wrong-pose descriptors dropped and the descriptor recorded, so a
-        crash midway leaves the old index as it was. Assets whose mesh no
-        longer loads cannot stay (their vector would be of the old kind):
-        they are removed and listed in ``failed`` with the reason. Returns
-        the report (``added``: the ids re-described); nothing to do when the
-        index is current.
-        """
-        report = AddReport()
-        if self.stale_version is None:
-            report.unchanged.extend(self.ids())
-            return report
-        staged = []
-        for rec in self.catalogue.records():
-            try:
-                asset = self.catalogue.to_asset(rec)
-                vec, _ = self._storable_descriptor(asset)  # the surface cells stored are unchanged
-                staged.append((rec["row"], asset.id, self.catalogue.encode(vec, asset.id)))
-            except FurnishError as exc:
-                report.failed.append((rec["asset_id"], f"removed, cannot be re-described: {exc}"))
-            finally:
-                if progress is not None:
-                    progress(rec["asset_id"])
-        with self._lock:
-            with self.catalogue.transaction() as db:
-                for aid, _ in report.failed:
-                    self.catalogue.delete(aid)
-                db.executemany("UPDATE vectors SET vec=? WHERE row=?", [(blob, row) for row, _, blob in staged])
-                db.executemany("UPDATE assets SET descriptor_version=? WHERE row=?",
-                               [(self.describer.version, row) for row, _, _ in staged])
-                db.execute("DELETE FROM turned WHERE rot != ?", (CELLS_KEY,))  # the surface cells do not depend on it
-                self.catalogue.set_meta("descriptor", {"version": self.describer.version, "dim": int(self.describer.dim)})
-                self.catalogue.bump_generation()
-            self.stale_version = None
-            self._rebuild_faiss()
-        report.added.extend(aid for _, aid, _ in staged)
-        return report
-
+    # -- what index.migrations brings up to date ---------------------------------------
     def cells_missing(self) -> list:
         """Catalogue rows whose surface cells (:func:`index.pose.model_cells`) are not stored: the
-        models of an index made before session 17 (pose recovery computes them when it first needs
-        them; :meth:`fill_cells` does it at once)."""
+        models of an index made by a furnish that did not store them (pose recovery computes them when
+        it first needs them; :func:`index.migrations.fill_cells` does it at once)."""
         have = self.catalogue.rows_with_turned(CELLS_KEY)
         return [int(r["row"]) for r in self.catalogue.records() if int(r["row"]) not in have]
-
-    def fill_cells(self, progress=None, missing=None) -> int:
-        """Compute and store the missing surface cells (:meth:`cells_missing`, or the caller's list of
-        it, ``missing``), 50 models per transaction; returns how many. Each stored entry is final, so a
-        crash midway leaves the rest to compute later."""
-        from .pose import model_cells
-
-        missing = self.cells_missing() if missing is None else list(missing)
-        for i in range(0, len(missing), 50):
-            chunk = missing[i : i + 50]
-            model_cells(self, chunk)
-            if progress is not None:
-                for _ in chunk:
-                    progress(None)
-        return len(missing)
 
     @property
     def labels_stale(self) -> bool:
         """True when assets' labels read from their names may come from other rules than this
         furnish's (``index.labels.rules_digest``): an index made before a rule changed, or one
-        that does not say which rules made it. :meth:`relabel` re-reads them."""
+        that does not say which rules made it. :func:`index.migrations.relabel` re-reads them."""
         from .labels import rules_digest
 
         return len(self) > 0 and self.catalogue.get_meta("label_rules") != rules_digest()
-
-    def relabel(self, progress=None) -> list:
-        """Re-read from their names, with this furnish's rules, the labels that were read from names.
-
-        Only assets whose label came from their name
-        (:func:`index.labels.label_is_from_name`) change; a label given through
-        the API stays. A mesh file's mounting height read from its name
-        (``extra["elevation_from"]``, :func:`index.meshfiles.elevation_from_name`)
-        is re-read too. A category follows the label only where it was the
-        label (:func:`index.labels.category_follows_label`); a catalogue's or
-        a user's category stays. In one transaction under the
-        lock: the changed labels, the rules' digest (``label_rules``), and a new
-        generation when anything changed (the blended space, fitted on the
-        labels, is then rebuilt). Returns ``[(asset_id, old label, new
-        label)]`` of the labels that changed.
-        """
-        from .labels import (FROM_NAME, category_follows_label, elevation_is_from_name, label_from_name, label_is_from_name,
-                             rules_digest)
-        from .meshfiles import elevation_from_name
-
-        changes = []
-        for rec in self.catalogue.records():
-            extra = dict(rec.get("extra") or {})
-            new, category, changed = rec["label"], rec["category"], False
-            if label_is_from_name(extra):
-                new = label_from_name(rec["name"])
-                follows = category_follows_label(extra, rec["category"], rec["label"])
-                category = new if follows else rec["category"]
-                if (new, category) != (rec["label"], rec["category"]) or extra.get("label") != new or "label_from" not in extra:
-                    extra.update(label=new, label_from=FROM_NAME)
-                    if follows:
-                        extra["category_from"] = "label"
-                    changed = True
-            if elevation_is_from_name(extra):  # a mesh file's mounting height, by its name
-                height, how = elevation_from_name(rec["name"])
-                if (height, how) != (float(extra.get("elevation", 0.0)), extra.get("elevation_from")):
-                    extra.update(elevation=height, elevation_from=how)
-                    changed = True
-            if changed:
-                changes.append((rec, extra, new, category))
-            if progress is not None:
-                progress(rec["asset_id"])
-        with self._lock:
-            with self.catalogue.transaction():
-                for rec, extra, new, category in changes:
-                    self.catalogue.set_label(rec["row"], new, category, extra)
-                self.catalogue.set_meta("label_rules", rules_digest())
-                moved = [(rec["asset_id"], rec["label"], new) for rec, _, new, _ in changes if rec["label"] != new]
-                if moved:
-                    self.catalogue.bump_generation()
-            if moved and self.stale_version is None:  # a stale index rebuilds after upgrade()
-                self._rebuild_faiss()
-        return moved
 
     # -- cached derived data (collision proxies) -------------------------------------
     def cached(self, asset_id: str, kind: str) -> bytes | None:
@@ -642,7 +535,7 @@ class AssetIndex:
         if self.stale_version is not None:
             raise FurnishError(
                 f"{self.path}: the stored descriptors are of version {self.stale_version!r}, not "
-                f"{self.describer.version!r}; call upgrade() first ('furnish index upgrade')"
+                f"{self.describer.version!r}; call index.migrations.upgrade() first ('furnish index upgrade')"
             )
 
     def _ensure_faiss(self) -> None:

@@ -173,30 +173,35 @@ def index_build(
 
 
 def _upgrade(idx) -> None:
+    from index.migrations import upgrade
+
     err.print(f"the index holds descriptors of version {idx.stale_version}; re-describing its {len(idx)} assets "
               f"with {idx.describer.version}")
     bar, tick = _progress(len(idx), "re-describing")
     with bar:
-        rep = idx.upgrade(progress=tick)
+        rep = upgrade(idx, progress=tick)
     _print_failures(rep.failed)
     err.print(f"re-described {len(rep.added)}, removed {len(rep.failed)}")
 
 
 def _fill_cells(idx, missing=None) -> None:
+    from index.migrations import fill_cells
+
     missing = idx.cells_missing() if missing is None else missing
     if not missing:
         return
     err.print(f"computing the surface cells pose recovery compares for {len(missing)} assets indexed by an older furnish")
     bar, tick = _progress(len(missing), "surface cells")
     with bar:
-        idx.fill_cells(progress=tick, missing=missing)
+        fill_cells(idx, progress=tick, missing=missing)
 
 
 def _relabel(idx) -> None:
     from index.labels import rules_digest
+    from index.migrations import relabel
 
     err.print(f"re-reading the labels read from model names, with this furnish's label rules ({rules_digest()})")
-    moved = idx.relabel()
+    moved = relabel(idx)
     for aid, old, new in moved:
         err.print(f"relabelled {aid}: {old} -> {new}", highlight=False, markup=False)
     err.print(f"relabelled {len(moved)} of {len(idx)} assets")

@@ -69,6 +69,7 @@ from typer.testing import CliRunner  # noqa: E402
 from index.asset import Asset, MeshRef  # noqa: E402
 from index.labels import FROM_NAME, category_follows_label, label_is_from_name, rules_digest  # noqa: E402
 from index.meshfiles import asset_from_file  # noqa: E402
+from index.migrations import relabel  # noqa: E402
 from index.store import AssetIndex  # noqa: E402
 
 
@@ -131,7 +132,7 @@ def test_relabel_rereads_only_labels_read_from_names(tmp_path):
     idx = AssetIndex.open(_three_screens(tmp_path), describer=_Box())
     assert idx.labels_stale and "furnish index upgrade" in idx.info()["label_rules"]
     gen = idx.catalogue.get_meta("generation")
-    moved = idx.relabel()
+    moved = relabel(idx)
     assert sorted(moved) == [("user#folding", "tv", OTHER), ("user#screen", "tv", OTHER)]
     assert not idx.labels_stale and idx.catalogue.get_meta("label_rules") == rules_digest()
     assert idx.catalogue.get_meta("generation") == gen + 1  # the blended space is fitted on labels
@@ -141,7 +142,7 @@ def test_relabel_rereads_only_labels_read_from_names(tmp_path):
     assert idx.get("user#screen").category == OTHER and idx.get("user#folding").category == OTHER
     assert sorted(m.asset_id for m in idx.similar("api#screen", k=3, category=OTHER)) == ["user#folding", "user#screen"]
     assert [m.asset_id for m in idx.similar("user#screen", k=3, category="tv")] == ["api#screen"]
-    assert idx.relabel() == [] and idx.catalogue.get_meta("generation") == gen + 1
+    assert relabel(idx) == [] and idx.catalogue.get_meta("generation") == gen + 1
 
 
 def test_relabel_crash_leaves_the_labels_as_they_were(tmp_path, monkeypatch):
@@ -160,7 +161,7 @@ def test_relabel_crash_leaves_the_labels_as_they_were(tmp_path, monkeypatch):
 
     monkeypatch.setattr(Catalogue, "set_label", boom)
     with pytest.raises(RuntimeError):
-        idx.relabel()
+        relabel(idx)
     monkeypatch.undo()
     again = AssetIndex.open(idx.path, describer=_Box())
     assert again.get("user#screen").extra["label"] == "tv" and again.catalogue.record("user#screen")["label"] == "tv"
@@ -208,7 +209,7 @@ def test_relabel_rereads_mounting_heights_read_from_names(tmp_path):
     idx = AssetIndex.open(tmp_path / "index", describer=_Box())
     idx.add([old_rules, legacy, api])
     assert [idx.get(a).elevation for a in ("user#old", "user#legacy", "api#upper")] == [0.0, 0.0, 1.7]
-    assert idx.relabel() == []  # no label moved: the blended space stays
+    assert relabel(idx) == []  # no label moved: the blended space stays
     again = AssetIndex.open(idx.path, describer=_Box())
     assert [again.get(a).elevation for a in ("user#old", "user#legacy", "api#upper")] == [1.45, 1.45, 1.7]
     assert again.get("user#legacy").extra["elevation_from"] == "name: wall cabinet"

@@ -9,6 +9,7 @@ import pytest
 import trimesh
 
 from index.asset import Asset, MeshRef
+from index.migrations import fill_cells, upgrade
 from index.store import AssetIndex
 
 
@@ -288,7 +289,7 @@ def test_stale_index_refused_then_upgraded(tmp_path, assets):
         idx.similar("test#slab", k=1)
     with pytest.raises(FurnishError, match="upgrade"):
         idx.add(assets[:1])
-    rep = idx.upgrade()
+    rep = upgrade(idx)
     assert sorted(rep.added) == sorted(a.id for a in assets[:5])
     assert [aid for aid, _ in rep.failed] == ["test#pole2"] and "removed" in rep.failed[0][1]
     assert idx.stale_version is None and len(idx) == 5 and "test#pole2" not in idx
@@ -300,7 +301,7 @@ def test_stale_index_refused_then_upgraded(tmp_path, assets):
     assert idx.similar("test#cube", k=1)[0].asset_id == "test#cube2"
     # reopened with the new describer, it is current
     assert AssetIndex.open(path, describer=BoxDescriberV2()).stale_version is None
-    assert idx.upgrade().added == []
+    assert upgrade(idx).added == []
 
 
 def test_upgrade_crash_leaves_the_old_index(tmp_path, assets):
@@ -309,7 +310,7 @@ def test_upgrade_crash_leaves_the_old_index(tmp_path, assets):
     before = AssetIndex.open(path, describer=BoxDescriber()).catalogue.vectors()[1]
     idx = AssetIndex.open(path, describer=BrokenDescriber(), stale_ok=True)
     with pytest.raises(RuntimeError, match="midway"):
-        idx.upgrade()
+        upgrade(idx)
     again = AssetIndex.open(path, describer=BoxDescriber())
     assert np.array_equal(again.catalogue.vectors()[1], before) and len(again) == 6
     assert again.similar("test#slab", k=1)[0].asset_id == "test#slab2"
@@ -549,5 +550,5 @@ def test_surface_cells_stored_on_add_and_filled_for_older_indexes(tmp_path, asse
     got = model_cells(again, [cube])  # computed from the mesh and stored
     assert np.allclose(got[0], want, atol=1e-3) and cube not in again.cells_missing()
     ticks = []
-    assert again.fill_cells(progress=ticks.append) == len(rows) - 1 and len(ticks) == len(rows) - 1
+    assert fill_cells(again, progress=ticks.append) == len(rows) - 1 and len(ticks) == len(rows) - 1
     assert AssetIndex.open(idx.path, describer=BoxDescriber()).cells_missing() == []
