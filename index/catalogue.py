@@ -17,9 +17,9 @@ Tables
     ``content_sha`` (sha256 of the mesh bytes: re-adding a file is a no-op),
     ``pose`` (JSON: the up/front chosen at import and its confidence), ``extra``.
 ``vectors(row, vec)``
-    The full descriptor of each asset (bytes), stored as float16 in indexes
-    made since this was introduced (meta ``vector_dtype``; older indexes,
-    without the key, keep float32 and are read as before). Half precision
+    The full descriptor of each asset (bytes), stored as float16 where the
+    catalogue's meta ``vector_dtype`` says so (every catalogue this furnish
+    creates; one without the key holds float32 and is read as such). Half precision
     changes no retrieval figure (measured on the labelled set: mAP and NN
     equal to the third decimal, median relative change of a distance 4e-5)
     and halves the catalogue: 12 KB per asset instead of 24 KB for the

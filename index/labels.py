@@ -102,8 +102,8 @@ def label_is_from_name(extra: dict) -> bool:
     """Whether an asset's label was read from its name by these rules (and so follows a change of them).
 
     ``extra["label_from"] == FROM_NAME`` says so (the importers set it). An
-    asset without the key is from before it was recorded: its label is from
-    the name when a furnish importer made it (a Sweet Home 3D catalogue entry,
+    asset without the key (stored by a furnish that did not record it) has
+    its label from the name when a furnish importer made it (a Sweet Home 3D catalogue entry,
     ``extra["catalogue"]``, or a mesh file, ``extra["unit_chosen"]``); a label
     set through the Python API (``Asset(extra={"label": ...})``) is the
     caller's and is never re-read.

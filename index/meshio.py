@@ -36,7 +36,7 @@ def open_zip(path: str) -> SafeZip:
     Archives are opened once per process and per version of the file: the
     cache key holds the process id (a handle inherited across ``fork`` shares
     its file position with the parent) and the file's mtime and size (a file
-    rewritten in the same session is opened afresh).
+    rewritten while the process runs is opened afresh).
     """
     path = str(path)
     try:

@@ -23,7 +23,7 @@ each cell of a 5 x 5 x 5 division of the box, square-rooted; the known
 models' cells are stored with them, turned ones derived by
 :func:`shapesim.surface.turn_cells`). Where the surface lies tells a front
 from a back where the descriptor's blocks, several of them nearly blind to
-a turn about the up axis, do not (session 17, scratch, four seeded draws of
+a turn about the up axis, do not (measured once, outside ``benchmarks/``, on four seeded draws of
 100-200 held-out furniture models: 0.770 / 0.795 / 0.793 / 0.767 right with
 the descriptor alone, 0.83 / 0.835 / 0.853 / 0.80 with the cells at weight
 1; 18 variants measured, grids of 3-5 cells, triangle counts or areas,
@@ -31,14 +31,14 @@ weights 0.25-1, every one above the descriptor alone on average).
 
 How far to trust it (``benchmarks/pose_recovery.py``: 100 held-out catalogue
 furniture models turned at random, y or z up, against the whole 912-model
-catalogue index, judged by :func:`pose_is_right`; session 16's draw): 83 of
+catalogue index, judged by :func:`pose_is_right`; one draw): 83 of
 100 right, the up axis 92 of 100; a pose with ``confidence >= SURE_CONFIDENCE``
 (0.05) was right for 52 of 52 models, one below it for 31 of 48 (65 %)
-(the descriptor alone, before session 17: 77, 91, 48 of 48 sure right, 56 %
+(the descriptor alone, ``cell_weight=0``: 77, 91, 48 of 48 sure right, 56 %
 unsure).
 Averaging the ``POSE_K`` = 3 nearest known models per pose instead of the
 nearest one was right at least as often in each of 19 paired library draws
-of 160 to 912 models (scratch, cached descriptors of all catalogue models in
+of 160 to 912 models (measured once, outside ``benchmarks/``, cached descriptors of all catalogue models in
 every pose: 0.66 -> 0.69 at 160 models, 0.74 -> 0.78 at 912), and took the
 unseen-model benchmark's pieces from 76 to 88 % right.
 :attr:`Pose.sure`
@@ -189,8 +189,8 @@ def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exc
     cell_weight : float
         Weight of the surface-cell distance (:func:`shapesim.surface.surface_cells`,
         ``CELL_GRID`` cells per axis) added to every full-descriptor distance,
-        upright and wrong-pose alike (``CELL_WEIGHT``; 0: the descriptor alone,
-        the vote before session 17). Only with a shapesim describer (whose
+        upright and wrong-pose alike (``CELL_WEIGHT``; 0: the descriptor
+        alone). Only with a shapesim describer (whose
         blocks are scaled to comparable distances, as the weight was measured
         with); another describer votes by its descriptor alone.
     """
@@ -403,8 +403,8 @@ def model_cells(index, rows) -> np.ndarray:
     """Surface cells ``(len(rows), CELL_GRID**3)`` of indexed models (catalogue rows), upright.
 
     Read from the catalogue's ``turned`` table (``CELLS_KEY``), where
-    :meth:`index.store.AssetIndex.add` puts them; a model indexed before
-    session 17 has them computed from its mesh the first time they are asked
+    :meth:`index.store.AssetIndex.add` puts them; a model of an index that
+    did not store them has them computed from its mesh the first time they are asked
     for, and stored (under the index's lock). Kept on the index object until
     the catalogue's generation changes. A model whose mesh no longer loads
     gets zeros (it is then far from every candidate's cells).

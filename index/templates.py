@@ -7,7 +7,7 @@ is the union of the donors' template samples with a partner class, each
 sample carrying its provenance (donor id and score). Offsets are metres in
 the dominant object's frame, so a donor's samples are rescaled per axis by
 the size ratio between the new model and the donor (x by width, y by height,
-z by depth; the angle is kept). METHOD.md "Unseen models".
+z by depth; the angle is kept). The method: ``docs/design.md``, unseen models.
 
 The index knows nothing of layouts: the caller passes
 ``templates_for(donor_id, partner) -> (n, 4) array or None`` (synthesis

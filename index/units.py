@@ -16,7 +16,7 @@ which size this shape comes in: chairs are near 0.9 m tall, vases near
 
 Inches against centimetres (a factor 2.54) is the hard case: many classes
 span that much. Each unit's cost is multiplied by ``1 + UNIT_PRIOR[unit]``,
-and inches start ``0.1`` behind. Measured in scratch (session 16) on the 888
+and inches start ``0.1`` behind. Measured once (outside ``benchmarks/``) on the 888
 catalogue models of the default index with a plausible size, each left out
 and written in each unit in its true pose, mean of the 3 nearest:
 
@@ -38,7 +38,7 @@ recovered at the size rule's unit (centimetres for an inch file), and a
 wrong size there often gives a wrong pose, which the vote then compares in.
 On ``benchmarks/unit_recovery.py``'s inch files (unit and pose unknown) the
 unit was right for 46 % with the vote alone and 67-68 % with the poses
-deciding (scratch), the centimetre files staying at 98 %; comparing every
+deciding (a variant of it, measured once), the centimetre files staying at 98 %; comparing every
 plausible unit by its own pose (millimetres too) was worse for centimetre
 files (94 %: five taken for millimetres), so only the pair is. It costs one
 more pose recovery (about 0.3 s) for most files in centimetres or inches.

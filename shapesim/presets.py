@@ -2,9 +2,10 @@
 
 Every preset is a :class:`~shapesim.spec.DescriptorSpec`; ``BEST`` is the
 default of :func:`shapesim.describe`. Measured on the labelled Sweet Home 3D
-set (``benchmarks/labels/sh3d_labels.csv``: 358 models when this table was made, 357 since session 13; 35 classes, 5
-libraries; ``benchmarks/retrieval.py``: faiss exact L2, leave-one-out;
-"other lib." leaves the query's own library out; extraction after loading
+set (``benchmarks/labels/sh3d_labels.csv``, 35 classes, 5 libraries; the
+table was measured on 358 models, the file lists 357;
+``benchmarks/retrieval.py``: faiss exact L2, leave-one-out; "other lib."
+leaves the query's own library out; extraction after loading
 (validation, simplification, every block), median on the 2-core machine at a
 load average of 2.5; at 4.2 ``BEST`` took 15.5 ms):
 
@@ -17,19 +18,19 @@ descriptor            mAP    NN     mAP other   NN other     ms/mesh
 ``VOXELS``            0.30   0.44   0.30        0.42         3
 ``ISSUE_CONCAT``      0.42   0.58   0.42        0.56         7
 ``ISSUE_CONCAT_SIZE`` 0.45   0.63   0.45        0.61         7
-old ``BEST``          0.52   0.70   0.52        0.68         10
-old + whitening       0.54   0.70   0.53        0.67         10
+``BEST`` no lbp       0.52   0.70   0.52        0.68         10
+no lbp + whitening    0.54   0.70   0.53        0.67         10
 ``BEST``              0.54   0.71   0.54        0.68         10
 ``BEST`` + whitening  0.56   0.72   0.56        0.69         10
 ====================  =====  =====  ==========  ===========  =========
 
-("old": without the ``depth_lbp`` block; the ``BEST`` rows were rerun by
-``benchmarks/retrieval.py`` and agree to the third decimal with the
-prototype: mAP / NN / mAP other / NN other 0.536 / 0.709 / 0.537 / 0.677 raw
-and 0.559 / 0.718 / 0.559 / 0.686 whitened, against 0.520 / 0.698 / 0.516 /
-0.677 and 0.538 / 0.704 / 0.533 / 0.666 without it. The block adds about
-0.3 ms per mesh: median 15.0 against 14.7 ms at a load average of 2.8; the
-benchmark's own run took 21.6 ms at a load average of 3.9.)
+("no lbp": ``BEST`` without the ``depth_lbp`` block. To three decimals,
+``benchmarks/retrieval.py`` gives ``BEST`` mAP / NN / mAP other / NN other
+0.536 / 0.709 / 0.537 / 0.677 raw and 0.559 / 0.718 / 0.559 / 0.686
+whitened, against 0.520 / 0.698 / 0.516 / 0.677 and 0.538 / 0.704 / 0.533 /
+0.666 without the block. The block adds about 0.3 ms per mesh: median 15.0
+against 14.7 ms at a load average of 2.8; the benchmark's own run took
+21.6 ms at a load average of 3.9.)
 
 (whitening: :class:`~shapesim.whitening.PCAWhitener` with 32 axes fitted on
 the library; the supervised :class:`~shapesim.projection.DiscriminantProjection`
@@ -44,12 +45,12 @@ then histograms of 4-neighbour local depth patterns of the same 32-pixel
 views (``depth_lbp``, +0.02 mAP whitened in both evaluations, at weight 1,
 the a priori weight of a main block; on each half of the classes, in three
 random class splits, weight 1 beat 0.5 and 1.5 in five halves of six and
-was 0.004 below 0.5 and the old default in the sixth). What did not: more
+was 0.004 below 0.5 and below ``BEST`` without it in the sixth). What did not: more
 views (26 against 13), finer images (64 against 32 pixels), more DCT
 coefficients, a bag of local view words (k-means codebook, +0.01),
 ray crossing counts, metric-frame voxels, query expansion (+0.01), tuned
-weights (see below); and, tried while looking for ``depth_lbp`` (each
-within 0.011 mAP of the old default, whitened): soft-binned, signed or
+weights (see below); and, added to ``BEST`` without ``depth_lbp`` (each
+within 0.011 mAP of it, whitened): soft-binned, signed or
 mirror-averaged gradient histograms, histograms at a second stretch or a
 coarser / finer cell grid, silhouette gradient histograms, view silhouette
 moments, depth DCT or 8 x 8 depth pixels beside the histograms, distance

@@ -55,9 +55,8 @@ def test_similar_on_an_indexed_id(library):
 def test_blended_space_finds_more_of_a_new_models_class(library):
     """The 40 held-out models (never seen by the index, so the blend's class axes were fitted
     without them) find more models of their own class in the blended space than in the shape
-    space: 27 / 125 of 40 / 200 first / top-5 matches against 25 / 118 when this test was written,
-    24 / 108 against 25 / 100 on session 16's draw (its label rules took accessories out of the
-    furniture pool). The first match is the noisy figure (40 queries; on the retrieval benchmark's
+    space: 24 / 108 of 40 / 200 first / top-5 matches against 25 / 100 on the draw measured (the
+    label rules leave accessories out of the furniture pool). The first match is the noisy figure (40 queries; on the retrieval benchmark's
     357 the two spaces' nearest-neighbour accuracy differs by 3 queries, 0.731 / 0.723), so it
     may trail by one or two; the top-5 count (200 matches) must be higher."""
     idx, held = library
@@ -75,9 +74,8 @@ def test_pose_recovered_for_turned_models(library):
     """Held-out models turned by random quarter turns (and y/z swaps) come back
     to their canonical pose (symmetric turns count as right).
 
-    The issue's target is 90 %; measured here: 31 of 40 overall since
-    session 13 (whose label fix took one model out of the pool, so the draw
-    changed; the draw before: 27 of 40, 29 with the nearest model alone
+    The issue's target is 90 %; measured here: 31 of 40 overall (on a draw
+    from a pool one model larger: 27 of 40, 29 with the nearest model alone
     instead of the 3 nearest, which is the better choice on larger draws: see
     docs/shape-index.md), so this guards the measured level, not the target; the poses
     reported as sure (17 of these 40) are right 17 times."""

@@ -14,7 +14,7 @@ from index.labels import OTHER, label_from_name
     # a Japanese folding screen, an intercom, a screen door: no television
     ("Screen", OTHER), ("Folding screen", OTHER), ("Intercom with screen", OTHER), ("Screen door", "door"),
     ("Kitchen upper cabinet", "kitchen cabinet"), ("Child bed", "crib"), ("Upright piano", "piano"),
-    # accessories whose names hold a furniture word are no furniture (session 16)
+    # accessories whose names hold a furniture word are no furniture
     ("Kitchen knife", OTHER), ("Kitchen tools", OTHER), ("Kitchen scale", OTHER), ("Table tennis bat", OTHER),
     ("Table fan", OTHER), ("Toilet brush", OTHER), ("TV remote control", OTHER), ("Baby bottle", OTHER),
     ("Child hut", OTHER), ("Kitchen cabinet", "kitchen cabinet"), ("Table tennis", "dining table"),

@@ -181,8 +181,8 @@ def _open_at(args):
 
 def test_processes_creating_one_catalogue_at_once(tmp_path):
     # SQLite answers "database is locked" without waiting when two processes
-    # switch a new file to WAL at once (CI found it in the test above): a
-    # quarter of such rounds failed before the catalogue retried its set-up.
+    # switch a new file to WAL at once; the catalogue retries its set-up
+    # (without the retry, about a quarter of these rounds fail).
     import time
 
     ctx = mp.get_context("spawn")
@@ -367,7 +367,7 @@ def test_pose_with_one_axis_given_or_fixed_by_the_format(tmp_path, assets):
     assert kept.extra["pose"]["up"] == "y" and "glTF" in kept.extra["pose"]["method"]
     assert np.isclose(kept.size[1], 0.1)
     assert pose_for(idx, glb, up="z").extra["pose"]["up"] == "z"  # the user's word beats the format's
-    # --up alone: the front is voted among the 4 about it (a z up with the old default front z failed)
+    # --up alone: the front is voted among the 4 about it (front z, the default beside y up, is no front for z up)
     got = pose_for(idx, obj, up="z").extra["pose"]
     assert got["up"] == "z" and got["front"] in ("x", "-x", "y", "-y") and got["method"] == "index-vote, up given"
     # --front alone: the up axis among y and z that are perpendicular to it

@@ -52,13 +52,13 @@ def sofa():
     return boxes([((2.0, 0.4, 0.9), (0, 0.2, 0)), ((2.0, 0.45, 0.2), (0, 0.6, -0.35)), ((0.2, 0.25, 0.9), (-0.9, 0.5, 0)), ((0.2, 0.25, 0.9), (0.9, 0.5, 0))])
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def shapes():
     """Name -> (vertices, faces) of a few upright, front-facing synthetic models."""
     return {"chair": chair(), "table": table(), "lamp": lamp(), "desk": desk(), "shelf": shelf(), "sofa": sofa()}
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def make_chair():
     """The chair builder, for variants: ``make_chair(seat=0.5, back=0.4, leg=0.42)``."""
     return chair
