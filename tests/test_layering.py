@@ -26,16 +26,16 @@ ROOT = Path(__file__).resolve().parents[1]
 LAYERS = ("shapesim", "index", "synthesis")
 
 
-def _module_name(path: Path) -> str:
-    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+def _module_name(path: Path, root: Path) -> str:
+    parts = list(path.relative_to(root).with_suffix("").parts)
     if parts[-1] == "__init__":
         parts.pop()
     return ".".join(parts)
 
 
-def _modules() -> dict:
-    """Module name -> file, for every ``.py`` file of the packages."""
-    return {_module_name(p): p for pkg in LAYERS for p in sorted((ROOT / pkg).rglob("*.py"))}
+def _modules(root: Path) -> dict:
+    """Module name -> file, for every ``.py`` file of the packages under ``root``."""
+    return {_module_name(p, root): p for pkg in LAYERS for p in sorted((root / pkg).rglob("*.py"))}
 
 
 def _imports(name: str, path: Path, known) -> list:
@@ -70,9 +70,9 @@ def _imports(name: str, path: Path, known) -> list:
     return found
 
 
-def _graphs():
+def _graphs(root: Path = ROOT):
     """``(module-level graph, graph with the deferred imports too)`` over the project modules."""
-    modules = _modules()
+    modules = _modules(root)
     top, every = nx.DiGraph(), nx.DiGraph()
     top.add_nodes_from(modules)
     every.add_nodes_from(modules)
@@ -86,6 +86,12 @@ def _graphs():
 
 def _cycles(graph) -> list:
     return sorted(" -> ".join(c + [c[0]]) for c in nx.simple_cycles(graph))
+
+
+def _upward(graph) -> list:
+    """Imports of a higher layer's module, ``["a -> b"]``."""
+    layer = lambda module: LAYERS.index(module.split(".")[0])  # noqa: E731
+    return sorted(f"{a} -> {b}" for a, b in graph.edges if layer(b) > layer(a))
 
 
 @pytest.fixture(scope="module")
@@ -115,6 +121,23 @@ def test_no_deferred_import_dodges_a_cycle(graphs):
 
 def test_packages_point_one_way(graphs):
     _, every = graphs
-    layer = lambda module: LAYERS.index(module.split(".")[0])  # noqa: E731
-    upward = sorted(f"{a} -> {b}" for a, b in every.edges if layer(b) > layer(a))
-    assert upward == []
+    assert _upward(every) == []
+
+
+def test_the_checks_catch_a_dodged_cycle_and_an_upward_import(tmp_path):
+    files = {
+        "shapesim/__init__.py": "from .a import f\n",
+        "shapesim/a.py": "from . import b\n\ndef f():\n    from .b import g  # a cycle dodged\n",
+        "shapesim/b.py": "import numpy\n\ndef g():\n    from shapesim.a import f\n    import index.c\n",
+        "index/__init__.py": "",
+        "index/c.py": "from ..shapesim import a\nfrom shapesim import b as _b\n",
+        "synthesis/__init__.py": "",
+    }
+    for name, text in files.items():
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / name).write_text(text)
+    top, every = _graphs(tmp_path)
+    assert _cycles(top) == []
+    assert "shapesim.a -> shapesim.b -> shapesim.a" in _cycles(every)  # and two through index.c
+    assert _upward(every) == ["shapesim.b -> index.c"] and _upward(top) == []
+    assert top.has_edge("index.c", "shapesim.a") and top.has_edge("index.c", "shapesim.b")
