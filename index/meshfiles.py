@@ -196,7 +196,7 @@ def asset_from_file(file, asset_id: str, unit="auto", name: str | None = None, c
         "raw_extent": " ".join(f"{x:.6g}" for x in raw_extent),
     }
     if category is None:
-        extra["category_from"] = "label"  # follows the label if index.labels' rules change (AssetIndex.relabel)
+        extra["category_from"] = "label"  # follows the label if index.labels' rules change (index.migrations.relabel)
     elevation, extra["elevation_from"] = elevation_from_name(name)
     ref = MeshRef(path=os.path.abspath(file), member=None, file_type=file_type, rotation=rot, unit=metres)
     return Asset(id=asset_id, name=name, category=category or label, source=library, licence=licence,
@@ -208,7 +208,7 @@ def elevation_from_name(name: str) -> tuple:
     on a wall (:func:`index.labels.mounting_from_name`: "kitchenUpperCabinet", "Wall TV") gives the
     height the catalogue's models of that kind hang at, ``how`` ``"name: <kind>"``; any other name
     ``(0.0, "name")`` (it stands on the floor, or borrows a height from similar models when arranged).
-    :meth:`index.store.AssetIndex.relabel` re-reads it with the labels."""
+    :func:`index.migrations.relabel` re-reads it with the labels."""
     mount = mounting_from_name(name)
     return (mount[1], f"name: {mount[0]}") if mount else (0.0, "name")
 
