@@ -78,9 +78,9 @@ def upgrade(index, progress=None) -> AddReport:
 
 
 def fill_cells(index, progress=None, missing=None) -> int:
-    """Compute and store the missing surface cells (:meth:`AssetIndex.cells_missing
-    <index.store.AssetIndex.cells_missing>`, or the caller's list of it, ``missing``), 50 models per transaction; returns how many. Each stored entry is final, so a
-    crash midway leaves the rest to compute later."""
+    """Compute and store the missing surface cells (``index.cells_missing()``, or the caller's
+    list of it, ``missing``), 50 models per transaction; returns how many. Each stored entry is
+    final, so a crash midway leaves the rest to compute later."""
     missing = index.cells_missing() if missing is None else list(missing)
     for i in range(0, len(missing), 50):
         chunk = missing[i : i + 50]
