@@ -85,7 +85,13 @@ def _graphs(root: Path = ROOT):
 
 
 def _cycles(graph) -> list:
-    return sorted(" -> ".join(c + [c[0]]) for c in nx.simple_cycles(graph))
+    """Every cycle as ``"a -> b -> a"``, begun at its first module by name (networkx's start varies)."""
+    out = []
+    for cycle in nx.simple_cycles(graph):
+        first = cycle.index(min(cycle))
+        cycle = cycle[first:] + cycle[:first]
+        out.append(" -> ".join(cycle + [cycle[0]]))
+    return sorted(out)
 
 
 def _upward(graph) -> list:
