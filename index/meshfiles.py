@@ -22,7 +22,7 @@ Mesh files carry no unit. ``unit`` is ``"m"``, ``"cm"``, ``"mm"``, ``"in"``,
   (and ``extra["unit_chosen"] = "auto"``). That rule alone never takes
   inches and reads a 30 cm vase in millimetres as a 3 m one in centimetres;
   when an index is at hand (``furnish add``, a mesh file as a query or as an
-  item to arrange) :func:`index.importer.pose_for` lets the index choose among
+  item to arrange) :func:`index.posing.pose_for` lets the index choose among
   the plausible units by the model's shape (:mod:`index.units`).
 
 Failures (listed in :attr:`CatalogResult.failed`, never dropped): unreadable,
@@ -196,7 +196,7 @@ def asset_from_file(file, asset_id: str, unit="auto", name: str | None = None, c
         "raw_extent": " ".join(f"{x:.6g}" for x in raw_extent),
     }
     if category is None:
-        extra["category_from"] = "label"  # follows the label if index.labels' rules change (AssetIndex.relabel)
+        extra["category_from"] = "label"  # follows the label if index.labels' rules change (index.migrations.relabel)
     elevation, extra["elevation_from"] = elevation_from_name(name)
     ref = MeshRef(path=os.path.abspath(file), member=None, file_type=file_type, rotation=rot, unit=metres)
     return Asset(id=asset_id, name=name, category=category or label, source=library, licence=licence,
@@ -208,7 +208,7 @@ def elevation_from_name(name: str) -> tuple:
     on a wall (:func:`index.labels.mounting_from_name`: "kitchenUpperCabinet", "Wall TV") gives the
     height the catalogue's models of that kind hang at, ``how`` ``"name: <kind>"``; any other name
     ``(0.0, "name")`` (it stands on the floor, or borrows a height from similar models when arranged).
-    :meth:`index.store.AssetIndex.relabel` re-reads it with the labels."""
+    :func:`index.migrations.relabel` re-reads it with the labels."""
     mount = mounting_from_name(name)
     return (mount[1], f"name: {mount[0]}") if mount else (0.0, "name")
 
