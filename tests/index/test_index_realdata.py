@@ -77,7 +77,7 @@ def test_pose_recovered_for_turned_models(library):
     The issue's target is 90 %; measured here: 31 of 40 overall (on a draw
     from a pool one model larger: 27 of 40, 29 with the nearest model alone
     instead of the 3 nearest, which is the better choice on larger draws: see
-    docs/shape-index.md), so this guards the measured level, not the target; the poses
+    docs/benchmarks.md), so this guards the measured level, not the target; the poses
     reported as sure (17 of these 40) are right 17 times."""
     idx, held = library
     rng = np.random.default_rng(11)
