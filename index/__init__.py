@@ -5,27 +5,17 @@ Public names: :class:`Asset` and :class:`MeshRef` (the asset record),
 Sweet Home 3D catalogues and of plain mesh files, and the error classes.
 """
 
-from .asset import Asset, MeshRef, canonical_transform
-from .errors import ArchiveError, AssetError, CatalogueError, DataSourceError, FurnishError, MeshError
-from .meshfiles import assets_from_path
-from .sh3d_catalog import CatalogResult, load_default_catalogs, read_catalog
-from .store import AddReport, AssetIndex, Match
+import lazy_loader
 
-__all__ = [
-    "Asset",
-    "MeshRef",
-    "canonical_transform",
-    "AssetIndex",
-    "Match",
-    "AddReport",
-    "CatalogResult",
-    "load_default_catalogs",
-    "read_catalog",
-    "assets_from_path",
-    "ArchiveError",
-    "AssetError",
-    "CatalogueError",
-    "DataSourceError",
-    "FurnishError",
-    "MeshError",
-]
+# names are imported on first use, so that a command imports only what it uses
+__getattr__, __dir__, __all__ = lazy_loader.attach(
+    __name__,
+    submodules=['asset', 'catalogue', 'contact_sheet', 'describer', 'errors', 'importer', 'javaprops', 'labels', 'meshfiles', 'meshio', 'migrations', 'pose', 'posing', 'safezip', 'sh3d_catalog', 'sources', 'store', 'templates', 'units'],
+    submod_attrs={
+        'asset': ['Asset', 'MeshRef', 'canonical_transform'],
+        'errors': ['ArchiveError', 'AssetError', 'CatalogueError', 'DataSourceError', 'FurnishError', 'MeshError'],
+        'meshfiles': ['assets_from_path'],
+        'sh3d_catalog': ['CatalogResult', 'load_default_catalogs', 'read_catalog'],
+        'store': ['AddReport', 'AssetIndex', 'Match'],
+    },
+)

@@ -42,7 +42,11 @@ class ShapeDescriber:
         self.spec = self._descriptor.spec
         self.whiten_components = whiten_components
         self.version = f"{self._descriptor.version}+whiten{whiten_components}"
-        self.dim = int(self._descriptor.dim)
+
+    @property
+    def dim(self) -> int:
+        """Length of a descriptor (computed on first use: it describes a unit box)."""
+        return int(self._descriptor.dim)
 
     def describe(self, vertices, faces, size):
         return np.asarray(self._descriptor.describe(vertices, faces, size=size), dtype=np.float32)

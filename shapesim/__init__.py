@@ -25,58 +25,25 @@ turns), :mod:`~shapesim.views`, :mod:`~shapesim.voxels`,
 :mod:`~shapesim.calibration`, :mod:`~shapesim.pose`.
 """
 
-from .blend import BlendedProjection
-from .calibration import Calibration, calibrated_similarity, pairwise_distances
-from .blocks import BLOCKS, CODE_VERSION, MeshContext
-from .descriptor import Descriptor, describe, describe_many
-from .errors import DescriptorError, FurnishError, MeshError, NotFittedError
-from .frame import axis_rotations, normalise
-from .mesh import DEFAULT_MAX_FACES, MeshReport, check_mesh, prepare_mesh, simplify
-from .pose import PoseScorer, best_pose, pose_descriptors, score_poses
-from .projection import DiscriminantProjection
-from .presets import BEST, D2, DEPTH_VIEWS, ISSUE_CONCAT, ISSUE_CONCAT_SIZE, PRESETS, PROPORTIONS, VOXELS
-from .sampling import sample_surface
-from .spec import BlockSpec, DescriptorSpec
-from .whitening import PCAWhitener, pca_whiten
+import lazy_loader
 
-__all__ = [
-    "FurnishError",
-    "MeshError",
-    "NotFittedError",
-    "DescriptorError",
-    "DEFAULT_MAX_FACES",
-    "MeshReport",
-    "check_mesh",
-    "prepare_mesh",
-    "simplify",
-    "sample_surface",
-    "normalise",
-    "axis_rotations",
-    "BLOCKS",
-    "CODE_VERSION",
-    "BlockSpec",
-    "DescriptorSpec",
-    "Descriptor",
-    "MeshContext",
-    "describe",
-    "describe_many",
-    "PRESETS",
-    "PROPORTIONS",
-    "D2",
-    "DEPTH_VIEWS",
-    "VOXELS",
-    "ISSUE_CONCAT",
-    "ISSUE_CONCAT_SIZE",
-    "BEST",
-    "PCAWhitener",
-    "pca_whiten",
-    "DiscriminantProjection",
-    "BlendedProjection",
-    "Calibration",
-    "calibrated_similarity",
-    "pairwise_distances",
-    "pose_descriptors",
-    "PoseScorer",
-    "score_poses",
-    "best_pose",
-]
+# names are imported on first use, so that a command imports only what it uses
+__getattr__, __dir__, __all__ = lazy_loader.attach(
+    __name__,
+    submodules=['blend', 'blocks', 'calibration', 'descriptor', 'errors', 'frame', 'mesh', 'pose', 'presets', 'projection', 'sampling', 'shape_distributions', 'spec', 'surface', 'views', 'voxels', 'whitening'],
+    submod_attrs={
+        'blend': ['BlendedProjection'],
+        'calibration': ['Calibration', 'calibrated_similarity', 'pairwise_distances'],
+        'blocks': ['BLOCKS', 'CODE_VERSION', 'MeshContext'],
+        'descriptor': ['Descriptor', 'describe', 'describe_many'],
+        'errors': ['DescriptorError', 'FurnishError', 'MeshError', 'NotFittedError'],
+        'frame': ['axis_rotations', 'normalise'],
+        'mesh': ['DEFAULT_MAX_FACES', 'MeshReport', 'check_mesh', 'prepare_mesh', 'simplify'],
+        'pose': ['PoseScorer', 'best_pose', 'pose_descriptors', 'score_poses'],
+        'projection': ['DiscriminantProjection'],
+        'presets': ['BEST', 'D2', 'DEPTH_VIEWS', 'ISSUE_CONCAT', 'ISSUE_CONCAT_SIZE', 'PRESETS', 'PROPORTIONS', 'VOXELS'],
+        'sampling': ['sample_surface'],
+        'spec': ['BlockSpec', 'DescriptorSpec'],
+        'whitening': ['PCAWhitener', 'pca_whiten'],
+    },
+)

@@ -1,22 +1,19 @@
 """synthesis: corpus readers, layout learning, online synthesis, CLI."""
 
-from .errors import CorpusError, RoomError
-from .room import Opening, PlacedObject, Room, Wall, normalise_polygon, shoelace_area, wrap_angle
+import lazy_loader
 
 #: the priors set synthesis reads when none is named: ``furnish arrange``, ``furnish priors show`` / ``graph`` /
 #: ``pairs`` and :meth:`synthesis.learn.priors.LayoutPriors.load` alike (:mod:`synthesis.learn.defaults`
 #: lists the sets)
 DEFAULT_SET = "ithor"
 
-__all__ = [
-    "DEFAULT_SET",
-    "CorpusError",
-    "RoomError",
-    "Opening",
-    "PlacedObject",
-    "Room",
-    "Wall",
-    "normalise_polygon",
-    "shoelace_area",
-    "wrap_angle",
-]
+# names are imported on first use, so that a command imports only what it uses
+__getattr__, __dir__, _names = lazy_loader.attach(
+    __name__,
+    submodules=["cli", "corpus", "errors", "figures", "footprint", "learn", "meshes", "online", "readers", "render", "room"],
+    submod_attrs={
+        "errors": ["CorpusError", "RoomError"],
+        "room": ["Opening", "PlacedObject", "Room", "Wall", "normalise_polygon", "shoelace_area", "wrap_angle"],
+    },
+)
+__all__ = ["DEFAULT_SET", *_names]

@@ -550,10 +550,10 @@ def arrange_cmd(
     if Path(room).suffix.lower() == ".json" or Path(room).is_file():
         target = room_from_json(room)
     else:
-        from .corpus import find_room, load_rooms
+        from .corpus import room_by_key
 
         try:
-            target = find_room(load_rooms(corpus), room)
+            target = room_by_key(corpus, room)
         except KeyError as exc:
             raise typer.BadParameter(str(exc.args[0]), param_hint="ROOM") from None
 

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from .readers.report import ReaderResult
 
-__all__ = ["ROOM_CORPORA", "ASSET_CORPORA", "load_rooms", "room_stats", "asset_stats", "corpus_stats", "find_room"]
+__all__ = ["ROOM_CORPORA", "ASSET_CORPORA", "load_rooms", "room_stats", "asset_stats", "corpus_stats", "find_room", "room_by_key"]
 
 ROOM_CORPORA = ("sh3d-homes", "ithor")
 ASSET_CORPORA = ("sh3d-furniture",)
@@ -136,3 +136,27 @@ def find_room(result: ReaderResult, key: str):
     sample = ", ".join(r.id for r in (hits or result.rooms)[:8])
     what = f"{len(hits)} rooms match" if hits else "no room matches"
     raise KeyError(f"{what} {key!r}; for example: {sample}")
+
+
+def room_by_key(name: str, key: str):
+    """:func:`find_room` in the default corpus ``name``, reading only the example home the key names.
+
+    A Sweet Home 3D key such as ``"2BedroomApartment/0-bedroom"`` names its home: only that home is
+    read (a tenth of the time of all nine); any other key is looked up in the whole corpus.
+
+    Raises
+    ------
+    KeyError
+        As :func:`find_room`.
+    """
+    if name == "sh3d-homes":
+        from .readers.sh3d_home import example_home_names, load_example_homes
+
+        parts = set(key.split("/"))
+        named = [h for h in example_home_names() if h in parts]
+        if len(named) == 1:
+            try:
+                return find_room(load_example_homes(home=named[0]), key)
+            except KeyError:
+                pass  # the whole corpus gives the error its candidates
+    return find_room(load_rooms(name), key)

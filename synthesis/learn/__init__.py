@@ -7,43 +7,20 @@ attributes) are re-exported through their own ``__all__``. Statistics: :mod:`.cs
 :mod:`.priors` (the :class:`LayoutPriors` estimator and its store).
 """
 
-from . import graph as _graph
-from . import walls as _walls
-from .angle_test import D_CRITICAL, AngleResult, angle_d_value, merge_duplicates
-from .calibration import DEFAULT_CACHE, NullCache
-from .csr import ALPHA, MEASURES, StrengthResult, all_measures, spatial_strength
-from .density_peaks import DensityPeaks, DiscreteDistribution, density_peaks, density_peaks_1d, embed_angles
-from .distance_tests import clark_evans, diggle_g, diggle_g_statistic, estimate_window, ripley_k, ripley_k_naive, ripley_l
-from .graph import *  # noqa: F401,F403  (names listed in graph.__all__)
-from .walls import *  # noqa: F401,F403  (names listed in walls.__all__)
-from .priors import LayoutPriors, Template, default_priors_path
+import lazy_loader
 
-__all__ = [
-    "ALPHA",
-    "MEASURES",
-    "D_CRITICAL",
-    "StrengthResult",
-    "spatial_strength",
-    "all_measures",
-    "AngleResult",
-    "angle_d_value",
-    "merge_duplicates",
-    "NullCache",
-    "DEFAULT_CACHE",
-    "estimate_window",
-    "clark_evans",
-    "ripley_k",
-    "ripley_l",
-    "ripley_k_naive",
-    "diggle_g",
-    "diggle_g_statistic",
-    "DensityPeaks",
-    "density_peaks",
-    "density_peaks_1d",
-    "DiscreteDistribution",
-    "embed_angles",
-    "LayoutPriors",
-    "Template",
-    "default_priors_path",
-]
-__all__ += list(_graph.__all__) + list(_walls.__all__)
+# names are imported on first use, so that a command imports only what it uses
+__getattr__, __dir__, __all__ = lazy_loader.attach(
+    __name__,
+    submodules=['angle_test', 'calibration', 'csr', 'defaults', 'density_peaks', 'distance_tests', 'graph', 'plots', 'priors', 'taxonomy', 'unseen', 'walls'],
+    submod_attrs={
+        'angle_test': ['D_CRITICAL', 'AngleResult', 'angle_d_value', 'merge_duplicates'],
+        'calibration': ['DEFAULT_CACHE', 'NullCache'],
+        'csr': ['ALPHA', 'MEASURES', 'StrengthResult', 'all_measures', 'spatial_strength'],
+        'density_peaks': ['DensityPeaks', 'DiscreteDistribution', 'density_peaks', 'density_peaks_1d', 'embed_angles'],
+        'distance_tests': ['clark_evans', 'diggle_g', 'diggle_g_statistic', 'estimate_window', 'ripley_k', 'ripley_k_naive', 'ripley_l'],
+        'graph': ['relative_transform', 'class_keys', 'room_keys', 'room_edges', 'merge_edges', 'cooccurrence', 'invert_samples'],
+        'walls': ['point_segment_distance', 'inward_normals', 'nearest_wall', 'wall_attributes', 'WALL_FIELDS'],
+        'priors': ['LayoutPriors', 'Template', 'default_priors_path'],
+    },
+)

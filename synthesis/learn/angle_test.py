@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.spatial import cKDTree
-from scipy.stats import kstwobign
+from scipy.special import kolmogorov  # the Kolmogorov survival function, scipy.stats.kstwobign.sf without importing scipy.stats
 
 from .distance_tests import as_points
 
@@ -184,4 +184,4 @@ def angle_d_value(points, m_min: int = M_MIN, rng=0, fraction: float = 0.1, dup_
     if n < m_min:
         return AngleResult(float("nan"), 0, n, len(p), np.zeros(0), float("nan"), False, True)
     d, m, angles = angle_statistic(distinct, np.random.default_rng(rng), m_min, fraction)
-    return AngleResult(d, m, n, len(p), angles, float(kstwobign.sf(d)), bool(d >= D_CRITICAL), False)
+    return AngleResult(d, m, n, len(p), angles, float(kolmogorov(d)), bool(d >= D_CRITICAL), False)
