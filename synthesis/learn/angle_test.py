@@ -35,7 +35,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.spatial import cKDTree
-from scipy.special import kolmogorov  # the Kolmogorov survival function, scipy.stats.kstwobign.sf without importing scipy.stats
 
 from .distance_tests import as_points
 
@@ -55,6 +54,15 @@ __all__ = [
 D_CRITICAL = 1.628
 M_MIN = 20
 DUP_TOL = 1e-6
+
+
+
+def kolmogorov_sf(d: float) -> float:
+    """The Kolmogorov distribution's survival function (``scipy.stats.kstwobign.sf``), scipy.special imported
+    on first use: reading priors needs neither it nor its half second of import."""
+    from scipy.special import kolmogorov
+
+    return float(kolmogorov(d))
 
 
 @dataclass(frozen=True)
@@ -184,4 +192,4 @@ def angle_d_value(points, m_min: int = M_MIN, rng=0, fraction: float = 0.1, dup_
     if n < m_min:
         return AngleResult(float("nan"), 0, n, len(p), np.zeros(0), float("nan"), False, True)
     d, m, angles = angle_statistic(distinct, np.random.default_rng(rng), m_min, fraction)
-    return AngleResult(d, m, n, len(p), angles, float(kolmogorov(d)), bool(d >= D_CRITICAL), False)
+    return AngleResult(d, m, n, len(p), angles, float(kolmogorov_sf(d)), bool(d >= D_CRITICAL), False)

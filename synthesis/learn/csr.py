@@ -90,9 +90,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.special import kolmogorov  # the Kolmogorov survival function, scipy.stats.kstwobign.sf without importing scipy.stats
 
-from .angle_test import DUP_TOL, M_MIN, merge_duplicates
+from .angle_test import DUP_TOL, M_MIN, kolmogorov_sf, merge_duplicates
 from .calibration import DEFAULT_CACHE, DIRECTIONAL, MEASURES, NullCache, calibration_statistic, check_measure, mc_p_value, sequential_p_value, simulate_null, tail_of
 from .distance_tests import as_points, as_window, estimate_window, uniform_in_window, window_contains
 
@@ -266,7 +265,7 @@ def spatial_strength(
     k = len(events)
     sims = int(n_sim) if n_sim is not None else (cache.n_sim if isinstance(cache, NullCache) else DEFAULT_CACHE.n_sim)
     if null == "asymptotic":
-        p, z = float(kolmogorov(stat)), math.nan
+        p, z = float(kolmogorov_sf(stat)), math.nan
     elif null == "reference":
         if merge or measure == "angle":
             ref_set, _ = merge_duplicates(ref, dup_tol)  # once, not per simulation
