@@ -380,6 +380,20 @@ def view_rows(pairs, view: str, classes: dict) -> tuple:
     return np.concatenate(xs), np.concatenate(ys), np.concatenate(gs), cat
 
 
+def tells(pairs, classes: dict) -> dict:
+    """``{feature: accuracy}``: how well gradient boosting tells the two sides of ``pairs`` apart from one
+    per-piece feature of :data:`OBJECT_FEATURES` and the piece's class, cross-validated by home as
+    :func:`two_sample_accuracy` (0.5: the feature gives nothing away; the class alone is the ``class`` row)."""
+    x, y, g, cat = view_rows(pairs, "object", classes)
+    c = OBJECT_FEATURES.index("class")
+    make = classifiers()["boosting"]
+    out = {"class": two_sample_accuracy(x[:, [c]], y, g, make, (0,))["accuracy"]}
+    for k, name in enumerate(OBJECT_FEATURES):
+        if k != c:
+            out[name] = two_sample_accuracy(x[:, [k, c]], y, g, make, (1,))["accuracy"]
+    return out
+
+
 def per_class(human: list, arranged: list, priors_of, min_count: int = 6) -> list:
     """Rows of the per-class table (module docstring) over the raw layouts: classes with at least
     ``min_count`` human pieces, the most frequent first. ``priors_of(layout)``: the priors whose
@@ -519,6 +533,8 @@ def main(argv=None) -> int:
     ap.add_argument("--rooms", type=int, default=0, help="at most this many rooms (0: all)")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="an Arranger parameter for the arrangements (repeatable), e.g. --set wall_labels=False")
+    ap.add_argument("--tells", action="store_true",
+                    help="also the accuracy of each per-piece feature alone with the class (gradient boosting): what gives the arrangements away")
     ap.add_argument("--pictures", type=Path, default=None, help="write a PNG per room (human beside arranged) into this folder")
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "plausibility.json")
     args = ap.parse_args(argv)
@@ -580,6 +596,7 @@ def main(argv=None) -> int:
         "pieces": int(sum(len(lay.labels) for lay in human.values())),
         "noise": {"metres": NOISE_M, "degrees": NOISE_DEG},
         "accuracy": scores, "per_class": table,
+        **({"tells": tells(tests["arranged vs human"], classes)} if args.tells else {}),
         "arrange_ms": {"median": float(np.median(ms)), "p90": float(np.percentile(ms, 90))},
         "runtime_s": time.time() - t_start,
     }
@@ -591,6 +608,9 @@ def main(argv=None) -> int:
     dash = lambda v: "-" if v is None else v  # noqa: E731
     keys = [k for k in table[0] if k not in ("class",)] if table else []
     print(format_table(["class", *keys], [[row["class"], *[dash(row[k]) for k in keys]] for row in table], floatfmt="{:.2f}"))
+    if args.tells:
+        print(format_table(["feature (with the class)", "accuracy"], sorted(result["tells"].items(), key=lambda kv: -kv[1]),
+                           floatfmt="{:.2f}"))
     print(f"arranging: median {result['arrange_ms']['median']:.0f} ms, p90 {result['arrange_ms']['p90']:.0f} ms; wrote {args.out}")
     return 0
 
