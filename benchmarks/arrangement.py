@@ -404,9 +404,8 @@ def _list_groups(arranger, room, items) -> list:
     a draw puts anything on a top): what the human layouts' ``front blocked`` leaves out within a group."""
     from synthesis.online.groups import groups as connected_groups
 
-    setup = arranger._setup(room, items)
     group = [0] * len(items)
-    for gi, g in enumerate(connected_groups(setup["adj"])):
+    for gi, g in enumerate(connected_groups(arranger.prepare(room, items).adj)):
         for m in g:
             group[int(m)] = gi
     return group

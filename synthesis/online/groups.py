@@ -120,6 +120,7 @@ from index.templates import rescale_samples
 
 from ..learn.graph import invert_samples, relative_transform
 from ..room import box_corners, quads_overlap, wrap_angle
+from .seeds import make_rng
 
 __all__ = ["Member", "GroupLayout", "adjacency", "groups", "choose_dominant", "layout_group",
            "compose", "apply_relative", "invert", "TemplateLookup", "DEFAULT_SIZE", "CONSISTENCY_SCALE", "SPREAD_SCALE", "DENSITY_RADIUS",
@@ -270,7 +271,7 @@ def choose_dominant(group, adj, rng=None) -> int:
     g = _group(group, len(a))
     deg = a[np.ix_(g, g)].sum(axis=1)
     best = g[deg == deg.max()]
-    return int(np.random.default_rng(rng).choice(best))
+    return int(make_rng(rng).choice(best))
 
 
 # -- layout ----------------------------------------------------------------------------
@@ -586,7 +587,7 @@ def layout_group(group, adj, keys, priors, rng=None, sizes=None, templates=None,
     if len(keys) != len(a):
         raise ValueError(f"keys: expected {len(a)} class keys (one per row of adj), got {len(keys)}")
     g = _group(group, len(a))
-    rng = np.random.default_rng(rng)
+    rng = make_rng(rng)
     sizes = _check_sizes(sizes, len(a))
     look = TemplateLookup(keys, priors, sizes, templates)
     if dominant is not None and int(dominant) not in set(g.tolist()):

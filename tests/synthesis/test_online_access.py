@@ -94,7 +94,7 @@ def test_without_access_zones_some_wardrobe_faces_the_bed():
 
 def test_a_crowded_room_keeps_no_zones():
     # 2.6 x 3.0 m: the footprints cover more than ACCESS_SHARE of the floor; arranged as without zones
-    from synthesis.online.arrange import ACCESS_SHARE
+    from synthesis.online.draw import ACCESS_SHARE
 
     room = _small_bedroom(2.6)
     assert (1.6 * 2.0 + 1.2 * 0.6) / room.area > ACCESS_SHARE

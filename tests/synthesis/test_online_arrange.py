@@ -8,6 +8,7 @@ independently of the collision code under test.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -19,12 +20,16 @@ from synthesis.cli import app
 from synthesis.errors import SynthesisError
 from synthesis.learn.graph import relative_transform
 from synthesis.learn.priors import LayoutPriors
-from synthesis.online.arrange import CLEAN_TOL, Arranger
+from synthesis.online.arrange import Arranger
+from synthesis.online.diagnostics import CLEAN_TOL
 from synthesis.online.export import room_from_json, write_glb, write_room_json
 from synthesis.online.items import parse_box
-from synthesis.online.pbd import TemplateConstraint, WallConstraint, solve
+from synthesis.online.pbd import SolveReport, TemplateConstraint, WallConstraint, solve
 from synthesis.online.placement import sample_wall_poses
 from synthesis.online.proxy import box_proxy
+from synthesis.online.repair import repair
+from synthesis.online.state import Draw
+from synthesis.online.wallmoves import to_walls
 from synthesis.room import Opening, Room, box_corners, wrap_angle
 from test_online_groups import _rooms
 
@@ -131,7 +136,7 @@ def test_crowded_rooms_and_oversized_items_are_warned_about(priors):
     got = arr.arrange(small, ["bed:5.0x0.5x0.6", "bed:3.9x0.5x0.5"], seed=0)
     assert len(got.warnings) == 1 and "larger than the floor" in got.warnings[0] and "5.00 x 0.60" in got.warnings[0]
     # mounted or supported items take no floor: a diagonal fit in a rotated square counts as fitting
-    from synthesis.online.arrange import crowding_warnings
+    from synthesis.online.diagnostics import crowding_warnings
 
     diamond = np.array([[0, -2], [2, 0], [0, 2], [-2, 0]], dtype=float)  # a square of side 2.83 m, turned 45 degrees
     assert crowding_warnings(diamond, [[2.7, 1, 0.4]], [True]) == []
@@ -182,14 +187,14 @@ def test_unsure_poses_of_new_meshes_are_warned_about(priors):
 
 def _two_in_a_room(priors, width, depth, specs, positions, yaws):
     """A ``width`` x ``depth`` m room with the two items ``specs`` at ``positions``/``yaws``, settled as a
-    draw would leave them: ``(arranger, room, items, setup, draw)`` for ``Arranger._repair``."""
+    draw would leave them: ``(arranger, room, items, setup, draw)`` for :func:`synthesis.online.repair.repair`."""
     arr = Arranger(priors)
     room = _room(((0, 0), (width, 0), (width, depth), (0, depth)), door=False)
     items = arr.resolve(specs)
-    setup = arr._setup(room, items)
+    setup = arr.prepare(room, items)
     pos, yaw = np.array(positions, dtype=float), np.array(yaws, dtype=float)
-    _, _, rep = solve(pos, yaw, setup["proxies"], room.floor, setup["obstacles"], iterations=0, settle=0, max_extra=0)
-    return arr, room, items, setup, {"pos": pos, "yaw": yaw, "rep": rep, "supports": [], "templates": [], "heights": np.zeros(2)}
+    _, _, rep = solve(pos, yaw, setup.proxies, room.floor, setup.obstacles, iterations=0, settle=0, max_extra=0)
+    return arr, room, items, setup, Draw(pos, yaw, rep, np.zeros(2))
 
 
 def _sofa_and_cube(priors, width, depth, positions):
@@ -201,33 +206,33 @@ def test_repair_displaces_a_smaller_object_when_no_spot_is_free(priors):
     # a 3 x 1 m room: a 2 m sofa turned across it (out of the room) and a 0.5 m cube in the middle;
     # every pose along the wall overlaps the cube, so the sofa takes one and the cube moves on
     arr, room, items, setup, got = _sofa_and_cube(priors, 3.0, 1.0, [[0.5, 0.0, 0.5], [1.5, 0.0, 0.5]])
-    p, y, rep2, moved = arr._repair(room, items, setup, got, np.random.default_rng(0))
+    p, y, rep2, moved = repair(room, items, setup, got, np.random.default_rng(0))
     assert moved[:1] == [0] and 1 in moved
     boxes = [shapely.Polygon(box_corners(p[i], y[i], items[i].size)) for i in range(2)]
     floor = shapely.Polygon(room.floor).buffer(1e-3)
     assert all(floor.contains(b) for b in boxes) and boxes[0].intersection(boxes[1]).area < 1e-6
     # the list covers 62 % of this floor: the arranger would flag it as crowded and not displace
     assert arr.arrange(room, items, seed=0).warnings
-    _, _, _, moved = arr._repair(room, items, setup, got, np.random.default_rng(0), displace=False)
+    _, _, _, moved = repair(room, items, setup, got, np.random.default_rng(0), displace=False)
     assert 0 not in moved
 
 
 def test_repair_displaces_an_object_nearly_as_large(priors, monkeypatch):
     # a 2.1 x 0.9 m room: a 0.8 m cabinet 0.2 m out of it and a 0.6 m cube in the middle leave no free 0.8 m;
     # the cube (0.56 of the cabinet's footprint) is displaced and makes way, as a washbasin for a toilet in a small bathroom
-    import synthesis.online.arrange as arrange_module
+    import synthesis.online.repair as repair_module
 
     def run():
         arr, room, items, setup, got = _two_in_a_room(priors, 2.1, 0.9, ["cabinet:0.8x0.9x0.8", "cube:0.6x0.5x0.6"],
                                                       [[1.9, 0.0, 0.45], [1.05, 0.0, 0.45]], [0.0, 0.0])
-        p, y, _, moved = arr._repair(room, items, setup, got, np.random.default_rng(0))
+        p, y, _, moved = repair(room, items, setup, got, np.random.default_rng(0))
         boxes = [shapely.Polygon(box_corners(p[i], y[i], items[i].size)) for i in range(2)]
         floor = shapely.Polygon(room.floor).buffer(1e-3)
         return moved, all(floor.contains(b) for b in boxes) and boxes[0].intersection(boxes[1]).area < 1e-6
 
     moved, clean = run()
     assert moved[:1] == [0] and clean
-    monkeypatch.setattr(arrange_module, "DISPLACE_SHARE", 0.5)  # only objects under half its size make way
+    monkeypatch.setattr(repair_module, "DISPLACE_SHARE", 0.5)  # only objects under half its size make way
     moved, clean = run()
     assert not clean
 
@@ -241,13 +246,13 @@ def test_repair_takes_a_door_clearance_rather_than_a_wall(priors):
     room = _room(((0, 0), (1.3, 0), (1.3, 1.0), (0, 1.0)), door=False)
     room.doors.append(Opening("door", [0.65, 0.0, 0.0], 0.0, [0.9, 2.0, 0.1]))
     items = arr.resolve(["shower:0.8x2.0x0.8"])
-    setup = arr._setup(room, items)
+    setup = arr.prepare(room, items)
     pos, yaw = np.array([[0.65, 0.0, 1.1]]), np.zeros(1)
-    _, _, rep = solve(pos, yaw, setup["proxies"], room.floor, setup["obstacles"], iterations=0, settle=0, max_extra=0)
-    got = {"pos": pos, "yaw": yaw, "rep": rep, "supports": [], "templates": [], "heights": np.zeros(1)}
-    p, y, _, moved = arr._repair(room, items, setup, got, np.random.default_rng(0))
-    walls = room_penetrations(setup["proxies"], p, y, room.floor, (), pushes=False)[0]
-    both = room_penetrations(setup["proxies"], p, y, room.floor, setup["obstacles"], pushes=False)[0]
+    _, _, rep = solve(pos, yaw, setup.proxies, room.floor, setup.obstacles, iterations=0, settle=0, max_extra=0)
+    got = Draw(pos, yaw, rep, np.zeros(1))
+    p, y, _, moved = repair(room, items, setup, got, np.random.default_rng(0))
+    walls = room_penetrations(setup.proxies, p, y, room.floor, (), pushes=False)[0]
+    both = room_penetrations(setup.proxies, p, y, room.floor, setup.obstacles, pushes=False)[0]
     assert moved == [0] and walls[0] <= CLEAN_TOL  # inside the walls now
     assert both[0] > 0.1  # in the door's clearance (there is no other place), which problems still names
 
@@ -282,12 +287,12 @@ def test_repair_moves_an_object_again_when_a_larger_one_needs_its_spot(priors, m
     # a 2.4 x 1.5 m room: a 2 m sofa turned across it (out of the room) and a 0.5 m cube beside it, in
     # the middle; the cube is repaired first (the smaller) to the spot nearest its own, which every pose
     # of the sofa overlaps: the sofa takes one all the same and the cube makes way
-    import synthesis.online.arrange as arrange_module
-    from synthesis.online.arrange import _badness
+    import synthesis.online.moves as moves_module
     from synthesis.online.collide import room_penetrations
+    from synthesis.online.diagnostics import badness
 
     arr, room, items, setup, got = _sofa_and_cube(priors, 2.4, 1.5, [[1.8, 0.0, 0.75], [1.2, 0.0, 0.75]])
-    pos, yaw, rep = got["pos"], got["yaw"], got["rep"]
+    pos, yaw, rep = got.pos, got.yaw, got.rep
     states = []  # every state the repair's moves pass through
 
     def recording_solve(*args, **kw):
@@ -295,8 +300,8 @@ def test_repair_moves_an_object_again_when_a_larger_one_needs_its_spot(priors, m
         states.append(out)
         return out
 
-    monkeypatch.setattr(arrange_module, "solve", recording_solve)
-    p, y, rep2, moved = arr._repair(room, items, setup, got, np.random.default_rng(0))
+    monkeypatch.setattr(moves_module, "solve", recording_solve)
+    p, y, rep2, moved = repair(room, items, setup, got, np.random.default_rng(0))
     assert moved[0] == 1 and 0 in moved
     boxes = [shapely.Polygon(box_corners(p[i], y[i], items[i].size)) for i in range(2)]
     floor = shapely.Polygon(room.floor).buffer(1e-3)
@@ -304,7 +309,7 @@ def test_repair_moves_an_object_again_when_a_larger_one_needs_its_spot(priors, m
     # what it returns is the least bad of the draw and the states on the way
 
     def bad(q, w, r):
-        return _badness(r, room_penetrations(setup["proxies"], q, w, room.floor, setup["obstacles"], pushes=False)[0])
+        return badness(r, room_penetrations(setup.proxies, q, w, room.floor, setup.obstacles, pushes=False)[0])
 
     assert len(states) == len(moved)
     assert bad(p, y, rep2) == min(bad(*s) for s in [(pos, yaw, rep)] + states)
@@ -666,7 +671,8 @@ def _lamp_priors():
 
 
 def test_lamps_become_leaves_on_nightstands_and_the_bed_anchors():
-    from synthesis.online.arrange import attach_supported, choose_anchor
+    from synthesis.online.draw import choose_anchor
+    from synthesis.online.supports import attach_supported
     from synthesis.online.groups import TemplateLookup, adjacency
 
     pr = _lamp_priors()
@@ -690,13 +696,13 @@ def test_lamps_become_leaves_on_nightstands_and_the_bed_anchors():
 
 
 def test_two_pots_do_not_share_a_small_bedside_table():
-    from synthesis.online.arrange import _fit_in_a_row, attach_supported
+    from synthesis.online.supports import attach_supported, fit_in_a_row
     from synthesis.online.groups import TemplateLookup, adjacency
 
     table, pot = np.array([0.38, 0.5, 0.38]), np.array([0.24, 0.49, 0.22])
-    assert _fit_in_a_row([pot], table) and not _fit_in_a_row([pot, pot], table)  # 0.44 m of pots on 0.38 m
-    assert _fit_in_a_row([pot, pot], np.array([0.5, 0.5, 0.38]))  # a 50 cm top takes both, turned
-    assert not _fit_in_a_row([np.array([0.5, 0.1, 0.5])], table)
+    assert fit_in_a_row([pot], table) and not fit_in_a_row([pot, pot], table)  # 0.44 m of pots on 0.38 m
+    assert fit_in_a_row([pot, pot], np.array([0.5, 0.5, 0.38]))  # a 50 cm top takes both, turned
+    assert not fit_in_a_row([np.array([0.5, 0.1, 0.5])], table)
     pr = _lamp_priors()
     keys = ["cat:bed", "cat:nightstand", "cat:lamp", "cat:lamp"]
     sizes = np.array([pr.typical_size(k) for k in keys])
@@ -708,7 +714,7 @@ def test_two_pots_do_not_share_a_small_bedside_table():
 
 
 def test_a_tv_a_little_wider_than_its_stand_stands_on_it_centred():
-    from synthesis.online.arrange import attach_supported
+    from synthesis.online.supports import attach_supported
     from synthesis.online.groups import TemplateLookup, adjacency
     from synthesis.online.pbd import keep_on_top
 
@@ -757,13 +763,13 @@ def test_an_object_attached_but_not_on_top_says_beside_not_on():
 
 
 def test_a_tall_ceiling_light_stands_on_the_floor():
-    from synthesis.online.arrange import _mount_height
+    from synthesis.online.mounting import mount_height
     from synthesis.online.items import Item
 
     room = Room("r", np.array([[0, 0], [4, 0], [4, 4], [0, 4]], float), height=2.5)
     pendant = Item("p", "p", "Pendant", "ceiling light", np.array([0.6, 0.8, 0.6]))
     uplight = Item("u", "u", "Floor uplight", "ceiling light", np.array([0.33, 1.81, 0.33]))
-    assert _mount_height(pendant, room) == pytest.approx(1.7) and _mount_height(uplight, room) == 0.0
+    assert mount_height(pendant, room) == pytest.approx(1.7) and mount_height(uplight, room) == 0.0
 
 
 def test_mounted_and_ceiling_items_keep_their_height(priors):
@@ -870,16 +876,16 @@ def test_mesh_files_whose_names_say_they_hang_are_hung(tmp_path, priors):
     from index import AssetIndex
     from index.importer import import_paths
     from synthesis.online import items as items_mod
-    from synthesis.online.arrange import _wall_hung
+    from synthesis.online.mounting import wall_hung
 
     for stem in ("kitchenUpperCabinet", "kitchenCabinet"):
         trimesh.creation.box(extents=[0.6, 0.7, 0.35]).export(tmp_path / f"{stem}.obj")
     idx = AssetIndex.open(tmp_path / "idx")  # empty: nothing similar to borrow a height from
     upper, base = items_mod.resolve_items([str(tmp_path / "kitchenUpperCabinet.obj"), str(tmp_path / "kitchenCabinet.obj")],
                                           priors, idx)
-    assert upper.elevation == pytest.approx(1.45) and _wall_hung(upper)
+    assert upper.elevation == pytest.approx(1.45) and wall_hung(upper)
     assert upper.extra["elevation_from"] == "name: wall cabinet" and upper.label == "kitchen cabinet"
-    assert base.elevation == 0.0 and base.label == "kitchen cabinet" and not _wall_hung(base)
+    assert base.elevation == 0.0 and base.label == "kitchen cabinet" and not wall_hung(base)
     said = []
     import_paths([tmp_path / "kitchenUpperCabinet.obj"], index=idx, up="y", front="z", unit="m", log=said.append)
     assert any("hangs at 1.45 m (name: wall cabinet)" in line for line in said), said
@@ -984,7 +990,7 @@ def test_mesh_files_borrow_a_label_and_a_mounting_height_from_similar_models():
 
 
 def test_flush_to_wall_puts_backs_on_the_nearest_wall_facing_the_room():
-    from synthesis.online.arrange import WALL_GAP, flush_to_wall, off_wall
+    from synthesis.online.mounting import WALL_GAP, flush_to_wall, off_wall
 
     floor = np.array([[0, 0], [4, 0], [4, 3], [0, 3]], dtype=float)
     xz, yaw, w = flush_to_wall([[1.0, 0.7], [3.5, 2.0], [2.0, 2.9]], [0.4, 0.2, 0.1], floor)
@@ -1002,7 +1008,7 @@ def test_objects_hung_on_a_wall_end_on_a_wall(priors):
     """Objects with a mounting height of their own (a wall planter, a wall shelf of the chair class,
     whose template puts it 0.6 m in front of the desk) end with their back on a wall, facing the
     room, at their height and out of the window's clearance, or the arrangement says so."""
-    from synthesis.online.arrange import off_wall
+    from synthesis.online.mounting import off_wall
 
     arr = Arranger(priors)
     room = _room()
@@ -1050,41 +1056,40 @@ def test_a_nameless_file_is_keyed_by_the_label_it_borrows(tmp_path, priors):
 def test_a_wall_standing_object_left_in_the_room_goes_back_to_a_free_wall(priors):
     from types import SimpleNamespace
 
-    from synthesis.online import arrange as A
-
     from synthesis.learn.walls import nearest_wall
+    from synthesis.online.wallmoves import BACK_SHIFT
 
     # a desk (its class stands at a wall in the corpus) alone in its group, left in the middle of a 5 x 4.5 m room
     arr, room, items, setup, got = _two_in_a_room(priors, 5.0, 4.5, ["desk:1.2x0.75x0.6", "plant:0.3x1.0x0.3"],
                                                   [[2.5, 0.0, 2.25], [1.0, 0.0, 3.5]], [0.3, 0.0])
-    got["group_of"], got["layouts"] = np.array([0, 1]), []
+    got.group_of, got.layouts = np.array([0, 1]), []
 
     def back_gap(p, y):
         back = p[0, [0, 2]] - 0.3 * np.array([np.sin(y[0]), np.cos(y[0])])
         return float(nearest_wall(back[None], room.floor)[1][0])
 
-    p, y, rep, moved = arr._to_walls(room, setup, got, got["pos"], got["yaw"], got["rep"])
+    p, y, rep, moved = to_walls(room, setup, got, got.pos, got.yaw, got.rep)
     assert moved == [0] and back_gap(p, y) < 0.01
-    np.testing.assert_allclose(p[1], got["pos"][1])  # nothing else moves
+    np.testing.assert_allclose(p[1], got.pos[1])  # nothing else moves
     desk = shapely.Polygon(box_corners(p[0], y[0], items[0].size))
     assert shapely.Polygon(room.floor).buffer(1e-3).contains(desk) and not rep.overlaps
     # a member of a group (its templates place it) only moves straight back, facing as it did, to the wall behind it
-    got["group_of"] = np.array([0, 0])
-    start = got["pos"].copy()
+    got.group_of = np.array([0, 0])
+    start = got.pos.copy()
     start[0] = [2.5, 0.0, 1.1]  # its back 0.8 m from the wall z = 0, facing +z
-    p, y, _, moved = arr._to_walls(room, setup, got, start, np.array([0.0, 0.0]), got["rep"])
+    p, y, _, moved = to_walls(room, setup, got, start, np.array([0.0, 0.0]), got.rep)
     assert moved == [0] and y[0] == 0.0 and p[0, 0] == 2.5 and abs(p[0, 2] - 0.3) < 0.01
     # not when the wall behind it is more than BACK_SHIFT away, nor when it is its group's dominant
     far = start.copy()
-    far[0] = [2.5, 0.0, 0.3 + A.BACK_SHIFT + 0.1]  # its back BACK_SHIFT + 0.1 m from the wall z = 0
-    assert arr._to_walls(room, setup, got, far, np.array([0.0, 0.0]), got["rep"])[3] == []
-    got["layouts"] = [(SimpleNamespace(dominant=0), None, None)]
-    assert arr._to_walls(room, setup, got, start, np.array([0.0, 0.0]), got["rep"])[3] == []
+    far[0] = [2.5, 0.0, 0.3 + BACK_SHIFT + 0.1]  # its back BACK_SHIFT + 0.1 m from the wall z = 0
+    assert to_walls(room, setup, got, far, np.array([0.0, 0.0]), got.rep)[3] == []
+    got.layouts = [(SimpleNamespace(dominant=0), None, None)]
+    assert to_walls(room, setup, got, start, np.array([0.0, 0.0]), got.rep)[3] == []
     # with no free place along any wall, it stays
     arr2, room2, items2, setup2, got2 = _two_in_a_room(priors, 1.5, 1.5, ["desk:1.2x0.75x0.6", "plant:1.3x1.0x1.3"],
                                                        [[0.75, 0.0, 0.75], [0.75, 0.0, 0.75]], [0.0, 0.0])
-    got2["group_of"], got2["layouts"] = np.array([0, 1]), []
-    assert arr2._to_walls(room2, setup2, got2, got2["pos"], got2["yaw"], got2["rep"])[3] == []
+    got2.group_of, got2.layouts = np.array([0, 1]), []
+    assert to_walls(room2, setup2, got2, got2.pos, got2.yaw, got2.rep)[3] == []
     # and the arranger can be told not to
     assert Arranger(priors, to_walls=False).to_walls is False
 
@@ -1092,40 +1097,39 @@ def test_a_wall_standing_object_left_in_the_room_goes_back_to_a_free_wall(priors
 def test_a_member_goes_back_to_its_wall_unless_that_puts_it_behind_something_in_a_view(priors):
     from types import SimpleNamespace
 
-    from synthesis.online import arrange as A
-    from synthesis.online.arrange import view_faults
+    from synthesis.online.views import view_faults
+    from synthesis.online.wallmoves import BACK_SHIFT, VIEW_BACK_SHIFT
 
     # a 6 x 4 m room: a wide chair (the watcher, its group's dominant) against the wall x = 6 facing -x, and a
     # desk (a wall-standing class here) of its group 1.8 m from the wall x = 0 behind it, facing the chair
     arr = Arranger(priors)
     room = _room(((0, 0), (6, 0), (6, 4), (0, 4)), door=False)
     items = arr.resolve(["chair:2.0x0.85x0.9", "desk:1.2x0.75x0.5", "plant:0.4x1.0x0.4"])
-    setup = arr._setup(room, items)
+    setup = arr.prepare(room, items)
 
     def draw(plant):
         pos, yaw = np.array([[5.5, 0.0, 2.0], [2.05, 0.0, 2.0], plant], dtype=float), np.array([-np.pi / 2, np.pi / 2, 0.0])
-        _, _, rep = solve(pos, yaw, setup["proxies"], room.floor, setup["obstacles"], iterations=0, settle=0, max_extra=0)
-        return {"pos": pos, "yaw": yaw, "rep": rep, "supports": [], "templates": [], "heights": np.zeros(3),
-                "on": np.full(3, -1), "watch": [(0, 1)], "group_of": np.array([0, 0, 1]),
-                "layouts": [(SimpleNamespace(dominant=0), None, None)]}
+        _, _, rep = solve(pos, yaw, setup.proxies, room.floor, setup.obstacles, iterations=0, settle=0, max_extra=0)
+        return Draw(pos, yaw, rep, np.zeros(3), on=np.full(3, -1), watch=[(0, 1)], group_of=np.array([0, 0, 1]),
+                    layouts=[(SimpleNamespace(dominant=0), None, None)])
 
-    faults = lambda g, p, y: view_faults(p, y, setup["sizes"], g["heights"], g["watch"], g["on"])  # noqa: E731
-    assert A.BACK_SHIFT < 1.8 <= A.VIEW_BACK_SHIFT  # farther than any other member goes back
+    faults = lambda g, p, y: view_faults(p, y, setup.sizes, g.heights, g.watch, g.on)  # noqa: E731
+    assert BACK_SHIFT < 1.8 <= VIEW_BACK_SHIFT  # farther than any other member goes back
     got = draw([0.4, 0.0, 3.6])  # the plant in a corner, out of the way
-    assert faults(got, got["pos"], got["yaw"]) == [None]
-    p, y, _, moved = arr._to_walls(room, setup, got, got["pos"], got["yaw"], got["rep"])
-    assert moved == [1] and y[1] == got["yaw"][1] and p[1, 2] == 2.0 and p[1, 0] < 0.3
+    assert faults(got, got.pos, got.yaw) == [None]
+    p, y, _, moved = to_walls(room, setup, got, got.pos, got.yaw, got.rep)
+    assert moved == [1] and y[1] == got.yaw[1] and p[1, 2] == 2.0 and p[1, 0] < 0.3
     assert faults(got, p, y) == [None]
     # a member no sofa watches stays, 1.8 m from its wall
-    unwatched = dict(got, watch=[])
-    assert arr._to_walls(room, setup, unwatched, got["pos"], got["yaw"], got["rep"])[3] == []
+    unwatched = dataclasses.replace(got, watch=[])
+    assert to_walls(room, setup, unwatched, got.pos, got.yaw, got.rep)[3] == []
     # a plant between the desk and its wall: the view is clear where the desk stands, blocked at the wall
     got = draw([1.1, 0.0, 2.0])
-    assert faults(got, got["pos"], got["yaw"]) == [None]
-    at_wall = got["pos"].copy()
+    assert faults(got, got.pos, got.yaw) == [None]
+    at_wall = got.pos.copy()
     at_wall[1] = p[1]
-    assert faults(got, at_wall, got["yaw"]) == [("blocked", [2])]
-    assert arr._to_walls(room, setup, got, got["pos"], got["yaw"], got["rep"])[3] == []
+    assert faults(got, at_wall, got.yaw) == [("blocked", [2])]
+    assert to_walls(room, setup, got, got.pos, got.yaw, got.rep)[3] == []
 
 
 def test_a_curved_wall_is_taken_as_chords_for_poses_along_it(monkeypatch):
@@ -1193,17 +1197,17 @@ def test_a_free_standing_group_keeps_a_passage_from_placed_furniture(priors, mon
 
 
 def test_the_passage_is_kept_only_where_the_floor_can_spare_it(priors, monkeypatch):
-    import synthesis.online.arrange as arrange_module
+    import synthesis.online.draw as draw_module
     from synthesis.online.placement import PASSAGE
 
     asked = []
-    real = arrange_module.place_group
+    real = draw_module.place_group
 
     def spy(*args, **kwargs):
         asked.append(kwargs.get("passage"))
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(arrange_module, "place_group", spy)
+    monkeypatch.setattr(draw_module, "place_group", spy)
     arr = Arranger(priors)
     arr.arrange(_room(), ["desk", "chair", "plant"], seed=0)  # a few pieces in 22.5 m2
     assert asked and set(asked) == {PASSAGE}
@@ -1279,19 +1283,20 @@ def test_room_json_openings_run_along_their_walls(tmp_path):
 
 
 def test_draws_that_leave_a_wall_standing_object_adrift_count_against_them(priors):
-    from synthesis.online.arrange import STRANDED_GAP
+    from synthesis.online.wallmoves import STRANDED_GAP, adrift
 
     arr = Arranger(priors)
     room = _room()
     items = arr.resolve(["bed", "plant"])
-    setup = arr._setup(room, items)
+    setup = arr.prepare(room, items)
     assert float(priors.wall_prior(items[0].key)["against_wall"]) >= 0.5  # beds stand against a wall in these rooms
-    against = {"pos": np.array([[2.5, 0.0, 1.0 + 0.01], [1.0, 0.0, 3.0]]), "yaw": np.zeros(2), "supports": []}
-    assert arr._adrift(room, setup, against) == 0  # its back (z = 0.01) on the wall z = 0; the plant is no wall-stander
-    middle = {"pos": np.array([[2.5, 0.0, 1.0 + STRANDED_GAP + 0.2], [1.0, 0.0, 3.0]]), "yaw": np.zeros(2), "supports": []}
-    assert arr._adrift(room, setup, middle) == 1
-    turned = {"pos": against["pos"], "yaw": np.array([np.pi, 0.0]), "supports": []}  # its back to the room's middle
-    assert arr._adrift(room, setup, turned) == 1
+    rep, zeros = SolveReport(0, 0.0, np.zeros(0), 0.0, 0.0), np.zeros(2)
+    against = Draw(np.array([[2.5, 0.0, 1.0 + 0.01], [1.0, 0.0, 3.0]]), np.zeros(2), rep, zeros)
+    assert adrift(room, setup, against) == 0  # its back (z = 0.01) on the wall z = 0; the plant is no wall-stander
+    middle = Draw(np.array([[2.5, 0.0, 1.0 + STRANDED_GAP + 0.2], [1.0, 0.0, 3.0]]), np.zeros(2), rep, zeros)
+    assert adrift(room, setup, middle) == 1
+    turned = Draw(against.pos, np.array([np.pi, 0.0]), rep, zeros)  # its back to the room's middle
+    assert adrift(room, setup, turned) == 1
 
 
 def _priors_with_beds_out():
@@ -1311,7 +1316,7 @@ def beds_out():
 
 
 def test_walled_draws_bring_beds_back_to_the_walls(beds_out):
-    from synthesis.online.arrange import STRANDED_GAP
+    from synthesis.online.wallmoves import STRANDED_GAP
     from synthesis.online.placement import back_gaps
 
     pr = beds_out
@@ -1354,12 +1359,13 @@ def test_cli_arrange_walled_or_first_clean_draw(beds_out, tmp_path):
 
 
 def test_the_report_counts_the_draw_s_iterations_when_a_later_pass_settled_again(priors, monkeypatch):
-    from synthesis.online import arrange as A
+    from synthesis.online import arrange as arrange_module
+    from synthesis.online.moves import settled
 
-    def settle_again(self, room, setup, got, pos, yaw, rep):  # as the move back to the walls does when it moved one
-        return (*A._settled(room, setup, got, pos, yaw), [])
+    def settle_again(room, setup, got, pos, yaw, rep):  # as the move back to the walls does when it moved one
+        return (*settled(room, setup, got, pos, yaw), [])
 
-    monkeypatch.setattr(A.Arranger, "_to_walls", settle_again)
+    monkeypatch.setattr(arrange_module, "to_walls", settle_again)
     arranger = Arranger(priors)
     arr = arranger.arrange(_room(), ITEMS, seed=3)
     # the settling pass alone runs no template iterations; the draw before it ran at least Arranger.iterations
@@ -1368,7 +1374,7 @@ def test_the_report_counts_the_draw_s_iterations_when_a_later_pass_settled_again
 
 
 def test_a_ceiling_light_hangs_out_in_the_room_not_against_a_wall(priors):
-    from synthesis.online.arrange import CEILING_DISTANCE
+    from synthesis.online.mounting import CEILING_DISTANCE
 
     room = _room()
     items = ["bed", "nightstand", "ceiling light:0.5x0.3x0.5"]
@@ -1390,7 +1396,7 @@ def test_a_ceiling_light_hangs_out_in_the_room_not_against_a_wall(priors):
 def test_loose_pairs_are_the_relations_whose_templates_pin_nothing_down():
     from types import SimpleNamespace
 
-    from synthesis.online.arrange import LOOSE_SPREAD, loose_pairs
+    from synthesis.online.supports import LOOSE_SPREAD, loose_pairs
 
     rng = np.random.default_rng(0)
     ring = lambda r0, r1, n=40: np.c_[(r := rng.uniform(r0, r1, n)) * np.cos(a := rng.uniform(0, 2 * np.pi, n)),  # noqa: E731
@@ -1417,7 +1423,7 @@ def _loose_priors():
     related to the desk anywhere 1.5-5.5 m from it (a loose template)."""
     from test_online_groups import _handmade
 
-    from synthesis.online.arrange import LOOSE_SPREAD
+    from synthesis.online.supports import LOOSE_SPREAD
 
     rng = np.random.default_rng(1)
     ns_side = np.array([[-1.1, 0.0, -0.75, 0.0], [1.1, 0.0, -0.75, 0.0]] * 6)

@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import json
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -19,7 +20,8 @@ from synthesis.cli import app
 from synthesis.errors import SynthesisError
 from synthesis.learn.graph import relative_transform
 from synthesis.learn.priors import LayoutPriors
-from synthesis.online.arrange import Arranger, fixed_supports
+from synthesis.online.arrange import Arranger
+from synthesis.online.fixed import fixed_supports
 from synthesis.online.items import Item, resize_item
 from synthesis.online.keep import kept_items, object_spec
 from synthesis.online.proxy import box_proxy, proxy_from_mesh
@@ -214,7 +216,8 @@ def test_cli_keep_arranges_new_items_around_an_earlier_arrangement(priors, tmp_p
 
 
 def test_an_object_on_a_fixed_top_poking_through_a_wall_turns_square_to_its_top():
-    from synthesis.online.arrange import CLEAN_TOL, _turn_on_support
+    from synthesis.online.diagnostics import CLEAN_TOL
+    from synthesis.online.repair import turn_on_support
     from synthesis.online.collide import room_penetrations
     from synthesis.online.proxy import box_proxy
 
@@ -225,9 +228,9 @@ def test_an_object_on_a_fixed_top_poking_through_a_wall_turns_square_to_its_top(
     # its 1.2 m width across the chest's 0.6 m depth, through the wall
     pos = np.array([[2.0, 0.0, 2.69], [2.0, 0.8, 2.69], [3.5, 0.0, 0.5]])
     yaw = np.array([np.pi, np.pi / 2, 0.0])
-    setup = {"proxies": proxies, "sizes": sizes, "bases": None, "obstacles": []}
+    setup = SimpleNamespace(proxies=proxies, sizes=sizes, bases=None, obstacles=[])  # the fields of a Setup it reads
     assert room_penetrations(proxies[1:2], pos[1:2], yaw[1:2], floor, pushes=False)[0][0] > 0.2
-    got = _turn_on_support(pos, yaw, 1, 0, setup, floor)
+    got = turn_on_support(pos, yaw, 1, 0, setup, floor)
     assert got is not None
     p, y = got
     assert abs(np.cos(y - yaw[0])) == pytest.approx(1.0)  # square to the chest: its way or the other
@@ -237,4 +240,4 @@ def test_an_object_on_a_fixed_top_poking_through_a_wall_turns_square_to_its_top(
     pos[2] = [2.0, 0.8, 2.69]
     sizes[2] = [1.6, 0.5, 0.6]
     proxies[2] = box_proxy(sizes[2])
-    assert _turn_on_support(pos, yaw, 1, 0, setup, floor) is None
+    assert turn_on_support(pos, yaw, 1, 0, setup, floor) is None

@@ -383,7 +383,7 @@ def test_singletons_and_bad_input():
 # -- views kept clear (rule c'') ------------------------------------------------------
 
 def test_view_boxes_are_the_arranger_s_sight_lines():
-    from synthesis.online.arrange import sight_line
+    from synthesis.online.views import sight_line
     from synthesis.online.groups import view_boxes
 
     rng = np.random.default_rng(4)

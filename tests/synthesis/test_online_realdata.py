@@ -109,7 +109,8 @@ def test_a_sofa_faces_its_tv_with_the_view_clear_in_a_living_room_of_boxes(setup
     # the arranger draws again while a view is faulty (session 20)
     import shapely
 
-    from synthesis.online.arrange import SIGHT_HEIGHTS, Arranger, sight_line
+    from synthesis.online.arrange import Arranger
+    from synthesis.online.views import SIGHT_HEIGHTS, sight_line
     from synthesis.room import Opening, Room
 
     _, _, priors = setup

@@ -153,46 +153,47 @@ def _on_round_table(monkeypatch, low=0.5):
     over the top (:func:`synthesis.online.resting.over_share` answers 1)."""
     from types import SimpleNamespace
 
-    import synthesis.online.arrange as arrange_mod
+    import synthesis.online.surfaces as surfaces_mod
     from synthesis.online.proxy import proxy_from_mesh
 
-    real = arrange_mod.resting_height
+    real = surfaces_mod.resting_height
 
     def missing_the_top(support, obj, relative, scene=None, obj_scene=None):
         return low if np.hypot(relative[0], relative[1]) > 0.3 else real(support, obj, relative, scene, obj_scene)
 
-    monkeypatch.setattr(arrange_mod, "resting_height", missing_the_top)
-    monkeypatch.setattr(arrange_mod, "over_share", lambda *a, **k: 1.0)  # wherever it rests, all its foot is over the top
+    monkeypatch.setattr(surfaces_mod, "resting_height", missing_the_top)
+    monkeypatch.setattr(surfaces_mod, "over_share", lambda *a, **k: 1.0)  # wherever it rests, all its foot is over the top
     table, vase = _round_table(), _canonical(_box(0.3, 0.3, 0.3))
     return [SimpleNamespace(mesh=m, proxy=proxy_from_mesh(*m)) for m in (table, vase, vase)]
 
 
 def test_a_drop_that_would_sink_into_the_support_slides_towards_its_centre_first(monkeypatch):
-    from synthesis.online.arrange import _rest_on_surfaces, _sinks_into
+    from synthesis.online.surfaces import rest_on_surfaces, sinks_into
 
     items = _on_round_table(monkeypatch)[:2]
     pos, yaw = np.array([[2.0, 0.0, 3.0], [2.4, 0.74, 3.4]]), np.zeros(2)
-    assert _sinks_into(items, pos, yaw, 1, 0, 0.5) and not _sinks_into(items, pos, yaw, 1, 0, 0.74)
-    lowered, unheld = _rest_on_surfaces(pos, yaw, items, [(1, 0)])
+    assert sinks_into(items, pos, yaw, 1, 0, 0.5) and not sinks_into(items, pos, yaw, 1, 0, 0.74)
+    lowered, unheld = rest_on_surfaces(pos, yaw, items, [(1, 0)])
     # it slid straight towards the centre until the drop ends on the top, not in it
     assert lowered == {} and unheld == [] and pos[1, 1] == pytest.approx(0.74)
     off = pos[1, [0, 2]] - pos[0, [0, 2]]
     assert 0.0 < np.hypot(*off) <= 0.3 and np.allclose(off / np.hypot(*off), [np.sqrt(0.5)] * 2)
     # a drop that ends clear of the support is made as before
     pos = np.array([[2.0, 0.0, 3.0], [2.4, 0.9, 3.4]])
-    lowered, unheld = _rest_on_surfaces(pos, yaw, _on_round_table(monkeypatch, low=0.8)[:2], [(1, 0)])
+    lowered, unheld = rest_on_surfaces(pos, yaw, _on_round_table(monkeypatch, low=0.8)[:2], [(1, 0)])
     assert lowered == {1: pytest.approx(0.1)} and np.allclose(pos[1], [2.4, 0.8, 3.4])
 
 
 def test_an_object_that_cannot_slide_clear_stays_on_the_box_top_and_is_reported(monkeypatch):
-    import synthesis.online.arrange as arrange_mod
-    from synthesis.online.arrange import _rest_on_surfaces, residual_problems
+    import synthesis.online.surfaces as surfaces_mod
+    from synthesis.online.diagnostics import residual_problems
+    from synthesis.online.surfaces import rest_on_surfaces
     from synthesis.online.pbd import SolveReport
 
     items = _on_round_table(monkeypatch)
-    monkeypatch.setattr(arrange_mod, "SLIDE_STEPS", 1)  # its one step, to the centre, is taken by the other vase
+    monkeypatch.setattr(surfaces_mod, "SLIDE_STEPS", 1)  # its one step, to the centre, is taken by the other vase
     pos = np.array([[2.0, 0.0, 3.0], [2.4, 0.74, 3.4], [2.0, 0.74, 3.0]])
-    lowered, unheld = _rest_on_surfaces(pos, np.zeros(3), items, [(1, 0)])
+    lowered, unheld = rest_on_surfaces(pos, np.zeros(3), items, [(1, 0)])
     assert unheld == [(1, 0)] and lowered == {} and np.allclose(pos[1], [2.4, 0.74, 3.4])
     rep = SolveReport.__new__(SolveReport)
     rep.overlaps = []
@@ -203,14 +204,14 @@ def test_an_object_that_cannot_slide_clear_stays_on_the_box_top_and_is_reported(
 def test_an_object_with_nothing_of_its_support_under_it_slides_onto_it():
     from types import SimpleNamespace
 
-    from synthesis.online.arrange import _rest_on_surfaces
+    from synthesis.online.surfaces import rest_on_surfaces
     from synthesis.online.proxy import proxy_from_mesh
 
     table, vase = _round_table(), _canonical(_box(0.1, 0.3, 0.1))
     assert resting_height(table, vase, (0.56, 0.56, 0.0)) is None  # past the rim and the foot: in the air
     items = [SimpleNamespace(mesh=m, proxy=proxy_from_mesh(*m)) for m in (table, vase)]
     pos = np.array([[2.0, 0.0, 3.0], [2.56, 0.74, 3.56]])
-    lowered, unheld = _rest_on_surfaces(pos, np.zeros(2), items, [(1, 0)])
+    lowered, unheld = rest_on_surfaces(pos, np.zeros(2), items, [(1, 0)])
     assert unheld == [] and pos[1, 1] == pytest.approx(0.74, abs=2e-3) and np.hypot(*(pos[1, [0, 2]] - [2.0, 3.0])) < 0.5
     assert resting_height(table, vase, (pos[1, 0] - 2.0, pos[1, 2] - 3.0, 0.0)) == pytest.approx(0.74, abs=2e-3)
 
@@ -218,7 +219,7 @@ def test_an_object_with_nothing_of_its_support_under_it_slides_onto_it():
 def test_an_object_mostly_past_a_round_top_s_rim_slides_onto_it():
     from types import SimpleNamespace
 
-    from synthesis.online.arrange import HELD_SHARE, _rest_on_surfaces
+    from synthesis.online.surfaces import HELD_SHARE, rest_on_surfaces
     from synthesis.online.proxy import proxy_from_mesh
     from synthesis.online.resting import over_share
 
@@ -231,7 +232,7 @@ def test_an_object_mostly_past_a_round_top_s_rim_slides_onto_it():
     assert over_share(table, vase, (0.0, 0.0, 0.0), 1.2) == 0.0  # 0.46 m above the top: over nothing
     items = [SimpleNamespace(mesh=m, proxy=proxy_from_mesh(*m)) for m in (table, vase)]
     pos = np.array([[2.0, 0.0, 3.0], [2.4, 0.74, 3.4]])
-    lowered, unheld = _rest_on_surfaces(pos, np.zeros(2), items, [(1, 0)])
+    lowered, unheld = rest_on_surfaces(pos, np.zeros(2), items, [(1, 0)])
     off = pos[1, [0, 2]] - pos[0, [0, 2]]
     assert unheld == [] and lowered == {} and pos[1, 1] == pytest.approx(0.74)
     assert np.hypot(*off) < np.hypot(0.4, 0.4) - 0.05 and np.allclose(off / np.hypot(*off), [np.sqrt(0.5)] * 2)  # towards the centre

@@ -175,7 +175,8 @@ def test_priors_say_which_classes_stand_square_to_their_walls(tmp_path):
 
 
 def test_a_painting_box_hangs_on_a_wall_at_its_class_height():
-    from synthesis.online.arrange import Arranger, off_wall
+    from synthesis.online.arrange import Arranger
+    from synthesis.online.mounting import off_wall
 
     p = LayoutPriors(seed=0).fit(_hanging_rooms(), corpus="synthetic")
     arr = Arranger(p)
@@ -221,7 +222,7 @@ def test_a_lamp_with_no_nightstand_stands_on_a_top_the_corpus_puts_other_things_
 
 
 def test_top_fallbacks_relate_an_unrelated_carrier_with_a_template_on_its_top():
-    from synthesis.online.arrange import top_fallbacks
+    from synthesis.online.supports import top_fallbacks
     from synthesis.online.groups import TemplateLookup
 
     class Priors:  # lamps stand on tops, dressers and desks carry things; the priors relate nothing
@@ -251,7 +252,7 @@ def test_top_fallbacks_relate_an_unrelated_carrier_with_a_template_on_its_top():
 
 
 def test_a_sofa_is_related_to_the_dresser_carrying_the_tv_it_faces():
-    from synthesis.online.arrange import attach_supported, carried_templates
+    from synthesis.online.supports import attach_supported, carried_templates
     from synthesis.online.groups import TemplateLookup
 
     class Priors:  # no templates of their own: the test's are the caller's
@@ -299,7 +300,7 @@ def test_a_sofa_is_related_to_the_dresser_carrying_the_tv_it_faces():
 
 
 def test_the_view_from_a_sofa_to_its_tv_is_a_band_between_them():
-    from synthesis.online.arrange import SIGHT_HEIGHTS, sight_line
+    from synthesis.online.views import SIGHT_HEIGHTS, sight_line
 
     sofa, dresser = np.array([2.0, 0.8, 0.9]), np.array([1.0, 0.8, 0.5])
     y0, y1, poly = sight_line(np.array([1.0, 0.0, 1.0]), 0.0, sofa, np.array([1.0, 0.0, 4.0]), dresser)
@@ -314,7 +315,7 @@ def test_the_view_from_a_sofa_to_its_tv_is_a_band_between_them():
 
 
 def test_view_faults_say_whether_a_sofa_faces_its_tv_stand_and_what_stands_between():
-    from synthesis.online.arrange import faces, view_faults
+    from synthesis.online.views import faces, view_faults
 
     # sofa 0 at the origin facing +z, stand 1 3 m ahead, the TV 2 on the stand, a coffee table 3 and a
     # plant 4 between them, an armchair 5 to the side
