@@ -1,4 +1,4 @@
-"""Groups and the relative layout of each group (METHOD.md online stage, items 1-2).
+"""Groups and the relative layout of each group (the online stage's first two steps, ``docs/design.md``).
 
 Objects whose class pair is related in the priors (in either direction) are
 adjacent; groups are the connected components of that adjacency
@@ -9,12 +9,8 @@ in the dominant's frame (:func:`layout_group`).
 
 Relative transforms
 -------------------
-``rel = (px, py, pz, ptheta)`` of j in i's frame, exactly as
-:func:`synthesis.learn.graph.relative_transform` computes it: the world offset
-``t_j - t_i`` rotated by ``-yaw_i`` about +y, the raw height difference, and
-``wrap(yaw_j - yaw_i)``. :func:`apply_relative` is its inverse (local to
-world), :func:`compose` chains two of them and :func:`invert` (the same as
-:func:`synthesis.learn.graph.invert_samples`) turns j-in-i into i-in-j.
+``rel = (px, py, pz, ptheta)`` of j in i's frame (:mod:`synthesis.online.poses`:
+:func:`apply_relative`, :func:`compose`, :func:`invert`, re-exported here).
 
 Where each member goes
 ----------------------
@@ -50,15 +46,14 @@ b. if some cluster label of the candidates has not yet been drawn from that
 c. each candidate c, as a relative transform in the dominant's frame, gets
    the weight ``density(c) * spread(c) * consistency(c)``: ``density`` is
    the number of the template's samples within ``DENSITY_RADIUS`` of it in
-   (x, z) (the de-noised template of iTHOR's bed and side table still holds
-   17 scattered samples at the foot end or metres away beside 43 in two
-   tight spots either side of the headboard; drawn uniformly, a nightstand
-   landed at the foot about one time in four), ``spread`` is its (x, z)
-   distance to the nearest member already placed in the group divided by
-   ``SPREAD_SCALE`` and capped at 1 (1 while none is placed: any spot
-   clear of the others is as likely as the template says; a spread growing
-   without cap sent a second nightstand to the far, rare foot-end samples of
-   a bed), ``consistency`` is ``exp(-sum_q e_q^2 / (2 CONSISTENCY_SCALE^2))``
+   (x, z) (the de-noised template of iTHOR's bed and side table holds
+   scattered samples at the foot end or metres away beside the two tight
+   spots either side of the headboard, which density favours), ``spread``
+   is its (x, z) distance to the nearest member already placed in the group
+   divided by ``SPREAD_SCALE`` and capped at 1 (1 while none is placed: any
+   spot clear of the others is as likely as the template says; the cap keeps
+   a second nightstand off the far, rare foot-end samples of a bed),
+   ``consistency`` is ``exp(-sum_q e_q^2 / (2 CONSISTENCY_SCALE^2))``
    over the placed objects q other than r that are adjacent to m and have a
    template E[q, m], ``e_q`` being the (x, z) distance of m-seen-from-q to
    the nearest sample of E[q, m] (so a nightstand placed relative to the
@@ -69,30 +64,20 @@ c'. side balance: while more of the samples already drawn from that template
    neither), the candidates on the other side weigh ``1 + SIDE_BOOST``
    times more. iTHOR's bed / side table template is one cluster holding
    both sides of the headboard, plus samples a metre further out, so rule
-   (b) cannot send the second nightstand across and rule (c) alone left
-   both on one side of the bed in 32 % of 300 draws; with the balance 6 %
-   (two chairs at a dining table 30 -> 6 %, two armchairs at a sofa 68 ->
-   28 %). The Sweet Home 3D example homes put their 6 pairs of nightstands
-   on both sides of the bed; iTHOR 8 of its 11 pairs of side tables within
-   2 m of a bed;
-c''. views kept clear (session 19; ``views``, ``tall`` of :func:`layout_group`):
+   (b) cannot send the second nightstand across, and rule (c) alone often
+   leaves both on one side of the bed; the balance sends it across (two
+   chairs at a dining table, two armchairs at a sofa likewise);
+c''. views kept clear (``views``, ``tall`` of :func:`layout_group`):
    where a member q (a sofa) watches a member j (the support of the TV it
    faces) and both are placed, a candidate of another member weighs
    :data:`VIEW_PENALTY` times as much when it stands in the view from q to j
    (:func:`view_boxes`); only members reaching into the view's height band
    block it (a coffee table does not), and what stands on q or j does not.
-   Session 20: the end of a view drawn second weighs as little where q
-   would not face j (j's centre more than :data:`VIEW_FACING` off q's
-   front) or where a placed member of ``tall`` (the dominant included)
-   would stand in the view it makes. Measured on 5 plain-box living-room
-   lists in 3 rooms, 8 seeds each (120 arrangements, iTHOR priors): views
-   clear and faced 67 -> 76 (session 19, the other members only), blocked
-   34 -> 26, the sofa not facing the TV's support 19 -> 18; the ends too,
-   with the arranger's draws that rank views
-   (:func:`synthesis.online.arrange.view_faults`): 106 clear, 14 blocked, 0
-   not facing (the draws alone: 96 / 16 / 8; the ends weighed down for
-   blocking only, as tried in session 19: 74 / 17 / 29, the TV went to the
-   sofa's side; for facing only: 104 / 16 / 0);
+   The end of a view drawn second weighs as little where q would not face
+   j (j's centre more than :data:`VIEW_FACING` off q's front) or where a
+   placed member of ``tall`` (the dominant included) would stand in the
+   view it makes; the arranger then judges the views after solving and
+   draws again while one is faulty (:func:`synthesis.online.views.view_faults`);
 d. one candidate is drawn with probability proportional to its weight
    (uniformly when every weight is zero).
 
@@ -120,6 +105,7 @@ from index.templates import rescale_samples
 
 from ..learn.graph import invert_samples, relative_transform
 from ..room import box_corners, quads_overlap, wrap_angle
+from .poses import apply_relative, compose, invert
 from .seeds import make_rng
 
 __all__ = ["Member", "GroupLayout", "adjacency", "groups", "choose_dominant", "layout_group",
@@ -152,57 +138,6 @@ the TV's support: :func:`view_boxes`), or of an end of a view that would not fac
 
 VIEW_FACING = np.radians(30.0)
 """Rule (c''): radians; q faces j when j's centre lies within this of q's front (the sofa and its TV's support)."""
-
-
-# -- relative transforms ---------------------------------------------------------------
-def _rel(rel, name: str) -> np.ndarray:
-    r = np.asarray(rel, dtype=np.float64)
-    if r.shape[-1:] != (4,):
-        raise ValueError(f"{name}: expected (..., 4) (px, py, pz, ptheta), got shape {r.shape}")
-    return r
-
-
-def apply_relative(pos_i, yaw_i, rel):
-    """World pose of j from i's pose and j's relative transform in i's frame.
-
-    Parameters
-    ----------
-    pos_i : (..., 3) float
-    yaw_i : (...,) float
-    rel : (..., 4) float
-        ``(px, py, pz, ptheta)`` as :func:`~synthesis.learn.graph.relative_transform` gives it.
-
-    Returns
-    -------
-    pos_j : (..., 3) float
-    yaw_j : (...,) float, wrapped to [-pi, pi)
-    """
-    pos_i = np.asarray(pos_i, dtype=np.float64)
-    if pos_i.shape[-1:] != (3,):
-        raise ValueError(f"pos_i: expected (..., 3) (x, y, z), got shape {pos_i.shape}")
-    yaw_i = np.asarray(yaw_i, dtype=np.float64)
-    r = _rel(rel, "rel")
-    c, s = np.cos(yaw_i), np.sin(yaw_i)
-    # local -> world: the transpose of relative_transform's rotation (local front +z -> (sin yaw, cos yaw))
-    dx = r[..., 0] * c + r[..., 2] * s
-    dz = -r[..., 0] * s + r[..., 2] * c
-    pos_j = pos_i + np.stack([dx, np.broadcast_to(r[..., 1], dx.shape), dz], axis=-1)
-    return pos_j, wrap_angle(yaw_i + r[..., 3])
-
-
-def compose(rel_ab, rel_bc) -> np.ndarray:
-    """``(..., 4)`` c in a's frame from b in a's frame and c in b's frame (broadcasting)."""
-    ab = _rel(rel_ab, "rel_ab")
-    bc = _rel(rel_bc, "rel_bc")
-    pos_c, yaw_c = apply_relative(ab[..., :3], ab[..., 3], bc)
-    return np.concatenate([pos_c, yaw_c[..., None]], axis=-1)
-
-
-def invert(rel) -> np.ndarray:
-    """``(..., 4)`` i in j's frame from j in i's frame (:func:`~synthesis.learn.graph.invert_samples` for any leading shape)."""
-    r = _rel(rel, "rel")
-    zero = np.zeros(r.shape[:-1])
-    return relative_transform(r[..., :3], r[..., 3], np.zeros(r.shape[:-1] + (3,)), zero)
 
 
 # -- groups ----------------------------------------------------------------------------
@@ -445,8 +380,8 @@ def _density(tpl: _Tpl) -> np.ndarray:
 
 def faces_toward(q_rel, j_xz) -> np.ndarray:
     """Whether ``q`` (poses ``(..., 4)``) faces the points ``j_xz (..., 2)``: each within :data:`VIEW_FACING`
-    of q's front (rule (c''); the arranger's :func:`~synthesis.online.arrange.view_faults` and
-    :func:`~synthesis.online.arrange.faces` ask the same). A point at q's centre is not faced."""
+    of q's front (rule (c''); the arranger's :func:`~synthesis.online.views.view_faults` and
+    :func:`~synthesis.online.views.faces` ask the same). A point at q's centre is not faced."""
     q_rel = np.asarray(q_rel, dtype=np.float64)
     d = np.asarray(j_xz, dtype=np.float64) - q_rel[..., [0, 2]]
     ahead = d[..., 0] * np.sin(q_rel[..., 3]) + d[..., 1] * np.cos(q_rel[..., 3])
@@ -456,7 +391,7 @@ def faces_toward(q_rel, j_xz) -> np.ndarray:
 def view_boxes(q_rel, size_q, j_rel, size_j) -> tuple:
     """Plan rectangles of the view from ``q`` (a sofa) to ``j`` (the support of the TV it faces), both
     given as poses ``(..., 4)`` in one frame: from q's front edge to j's near edge, as wide as the
-    narrower of the two (the geometry of :func:`synthesis.online.arrange.sight_line`, many at once).
+    narrower of the two (the geometry of :func:`synthesis.online.views.sight_line`, many at once).
 
     Returns ``corners (..., 4, 2)`` (x, z) and ``valid (...)`` bool (j in front of q at all)."""
     q_rel, j_rel = np.asarray(q_rel, dtype=np.float64), np.asarray(j_rel, dtype=np.float64)

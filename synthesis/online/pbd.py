@@ -55,7 +55,7 @@ from ..learn.walls import inward_normals, nearest_wall
 from ..room import shoelace_area, wrap_angle
 from .collide import cross_penetration, near_boundary, penetration_matrix, room_penetrations
 from .groups import apply_relative
-from .proxy import to_world
+from .proxytypes import to_world
 
 __all__ = ["keep_on_top", "TemplateConstraint", "WallConstraint", "SolveReport", "solve", "template_cost", "template_plan_error",
            "orientation_gap", "square_to_walls", "square_on_supports", "CLEARANCE"]

@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
-from .proxy import to_world
+from .proxytypes import to_world
 
 __all__ = ["GRID", "BASE_HEIGHT", "base_box", "footprint_samples", "surface_heights", "resting_height", "over_share", "UNDER_DEPTH"]
 

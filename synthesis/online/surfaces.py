@@ -13,7 +13,7 @@ import numpy as np
 
 from ..learn.graph import relative_transform
 from .collide import penetration_matrix
-from .groups import apply_relative
+from .poses import apply_relative
 from .resting import over_share, resting_height
 
 __all__ = ["RESTING_TOL", "SLIDE_STEPS", "SLIDE_TOL", "HELD_SHARE", "rest_on_surfaces", "sinks_into"]

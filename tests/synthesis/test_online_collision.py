@@ -11,8 +11,6 @@ import trimesh
 
 from synthesis.errors import AssetError, RoomError
 from synthesis.online.collide import (
-    _convex_penetration_naive,
-    _penetration_matrix_naive,
     convex_penetration,
     cross_penetration,
     obstacles_for_room,
@@ -23,14 +21,10 @@ from synthesis.online.collide import (
     room_penetrations,
 )
 from synthesis.online.meshcheck import mesh_collisions, mesh_outside_room, rotation_y
-from synthesis.online.proxy import (
-    CollisionProxy,
-    _slab_bands,
-    _slab_bands_naive,
-    box_proxy,
-    proxy_from_mesh,
-    to_world,
-)
+from synthesis.online.pairs import _penetration_matrix_naive
+from synthesis.online.proxy import CollisionProxy, box_proxy, proxy_from_mesh, to_world
+from synthesis.online.sat import _convex_penetration_naive
+from synthesis.online.slabs import slab_bands, slab_bands_naive
 from synthesis.room import Opening, Room, box_corners, shoelace_area
 
 # ----------------------------------------------------------------- fixtures (metres, canonical frame)
@@ -198,7 +192,7 @@ def test_pieces_join_when_near_and_give_way_to_one_hull_when_too_many():
 
 
 def test_concave_parts_are_cut_into_convex_pieces_and_the_pocket_is_free():
-    from synthesis.online.proxy import CUT_SAVING
+    from synthesis.online.pieces import CUT_SAVING
 
     # an L-shaped block (a corner sofa's seat: two boxes welded into one part) and a U
     ell = _mesh([_box((2.3, 0.5, 0.9), (0.0, 0.25, -0.7)), _box((0.9, 0.5, 1.4), (-0.7, 0.25, 0.45))])
@@ -218,16 +212,16 @@ def test_concave_parts_are_cut_into_convex_pieces_and_the_pocket_is_free():
     assert len(proxy_from_mesh(*u).bands) == 3
     # a convex block is not cut (the search is skipped: its top covers its hull); the mesh lies in its
     # pieces (vertices and surface samples)
-    from synthesis.online.proxy import _looks_filled
+    from synthesis.online.pieces import looks_filled
 
     block = _mesh([_box((2.0, 0.5, 1.0), (0, 0.25, 0))])
     assert len(proxy_from_mesh(*block).bands) == 1
     square = np.array([[-1.0, -0.5], [1.0, -0.5], [1.0, 0.5], [-1.0, 0.5]])
-    assert _looks_filled(block[0][block[1]], square, 0.0, 0.5)
+    assert looks_filled(block[0][block[1]], square, 0.0, 0.5)
     ell_hull = shapely.geometry.polygon.orient(shapely.MultiPoint(ell[0][:, [0, 2]]).convex_hull, 1.0)
     ell_hull = np.asarray(ell_hull.exterior.coords)[:-1]  # counter-clockwise, as the proxy's hulls
-    assert not _looks_filled(ell[0][ell[1]], ell_hull, 0.0, 0.5)
-    assert _looks_filled(ell[0][ell[1]], ell_hull * 0.3 + [-0.5, -0.6], 0.0, 0.5)  # a hull inside one arm: filled
+    assert not looks_filled(ell[0][ell[1]], ell_hull, 0.0, 0.5)
+    assert looks_filled(ell[0][ell[1]], ell_hull * 0.3 + [-0.5, -0.6], 0.0, 0.5)  # a hull inside one arm: filled
     for v, f in (ell, u):
         p = proxy_from_mesh(v, f)
         pts = np.concatenate([trimesh.sample.sample_surface(trimesh.Trimesh(v, f), 3000, seed=2)[0], v])
@@ -276,7 +270,7 @@ def test_a_gap_inside_a_model_makes_no_band():
 def test_clipped_triangles_count_not_only_vertices():
     """One long sloped triangle crossing many slabs: every slab sees its cross-section."""
     v = np.array([[0, 0, 0], [0.02, 0, 0], [2.0, 1.0, 1.0]], dtype=np.float64)
-    bands, _ = _slab_bands(v, np.array([[0, 1, 2]]), slices=10, min_thickness=0.01)
+    bands, _ = slab_bands(v, np.array([[0, 1, 2]]), slices=10, min_thickness=0.01)
     assert len(bands) == 10  # no slab between the vertices is empty
     mid = bands[5]  # y in [0.5, 0.6]: x in about [1.0, 1.2]
     assert mid[2][:, 0].min() == pytest.approx(1.0, abs=0.02) and mid[2][:, 0].max() == pytest.approx(1.2, abs=0.02)
@@ -289,8 +283,8 @@ def test_slab_points_match_the_naive_clipper():
     for v, f in meshes:
         v = v - [0, v[:, 1].min(), 0]
         v = v @ rotation_y(rng.uniform(-np.pi, np.pi)).T  # hulls that are not axis-aligned
-        fast, _ = _slab_bands(v, f, 12, 0.02, simplify=False)
-        slow = _slab_bands_naive(v, f, 12, 0.02)
+        fast, _ = slab_bands(v, f, 12, 0.02, simplify=False)
+        slow = slab_bands_naive(v, f, 12, 0.02)
         assert [b[3] for b in fast] == [b[3] for b in slow]
         for a, b in zip(fast, slow):
             assert a[0] == pytest.approx(b[0], abs=1e-9) and a[1] == pytest.approx(b[1], abs=1e-9)
@@ -322,7 +316,7 @@ def test_world_bands_offset_height_and_turn():
 
 
 def test_world_table_matches_world_bands_for_mixed_repeated_proxies():
-    from synthesis.online.collide import _world
+    from synthesis.online.pairs import world_bands
 
     rng = np.random.default_rng(3)
     kinds = [proxy_from_mesh(*m) for m in (table_mesh(), chair_mesh(), shelf_mesh())] + [box_proxy((0.5, 2.0, 1.9))]
@@ -330,7 +324,7 @@ def test_world_table_matches_world_bands_for_mixed_repeated_proxies():
     proxies = [kinds[k] for k in order]
     pos = rng.uniform(-3, 3, (len(order), 3))
     yaw = rng.uniform(-np.pi, np.pi, len(order))
-    y, hulls, counts, owner, (normals, valid) = _world(proxies, pos, yaw)
+    y, hulls, counts, owner, (normals, valid) = world_bands(proxies, pos, yaw)
     assert np.array_equal(owner, np.repeat(np.arange(len(order)), [len(p.bands) for p in proxies]))
     row = 0
     for i, p in enumerate(proxies):
