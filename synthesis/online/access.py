@@ -10,7 +10,7 @@ template; a wall cabinet above a counter does not reach down into it).
 
 The paper's energy knows only templates and collisions, so nothing kept a
 wardrobe from being placed with its doors against the bed's side, 10 cm
-away (the demo's bedroom, session 23), or a bookcase flush against a wall
+away (the demo's bedroom), or a bookcase flush against a wall
 facing it (the wall prior draws a class's orientation and its distance from
 the wall apart, and iTHOR's shelving units face their nearest wall in a
 third of its rooms).

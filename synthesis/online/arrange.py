@@ -22,8 +22,8 @@ one or as keywords (``Arranger(priors, index, flush=False)``). Every random choi
 comes from :func:`synthesis.online.seeds.make_rng` of the seed: one seed, one
 arrangement.
 
-This module re-exports the names it held before the stage was split into those
-modules, so ``from synthesis.online.arrange import attach_supported`` still works.
+This module re-exports the public names of those modules
+(``from synthesis.online.arrange import attach_supported``); their own modules are their homes.
 """
 
 from __future__ import annotations

@@ -21,7 +21,7 @@ __all__ = ["CLEAN_TOL", "CROWDED_SHARE", "crowding_warnings", "pose_warnings", "
 
 #: metres a proxy may stand out of the room and still count as clean
 CLEAN_TOL = 0.01
-#: share of the floor the floor-standing footprints may cover before :meth:`Arranger.arrange` warns; human
+#: share of the floor the floor-standing footprints may cover before :meth:`~synthesis.online.arrange.Arranger.arrange` warns; human
 #: layouts (floor objects over 3 cm tall, rugs and wall panels left out): SH3D homes median 0.35, 95th
 #: percentile 0.54, most 0.63; iTHOR rooms median 0.22, most 0.56
 CROWDED_SHARE = 0.6
@@ -106,7 +106,7 @@ def in_trouble(report, outside) -> set:
 
 
 def least_needed(arr) -> int:
-    """Index of the object :meth:`Arranger.arrange` leaves out first when ``drop_unfit``: of those in
+    """Index of the object :meth:`~synthesis.online.arrange.Arranger.arrange` leaves out first when ``drop_unfit``: of those in
     ``arr.trouble``, the one in the most problems (each overlapping pair it is in, and standing out of
     the room), then one that is not the dominant of a group with other members, then the smallest
     footprint, then the later in the list."""
@@ -127,7 +127,7 @@ def least_needed(arr) -> int:
 
 def badness(report, outside, hanging=None, walls=None) -> tuple:
     """``(objects overlapping or out of the room, objects through a wall, objects hung off their wall,
-    total depth)`` of a state (``outside`` as for :func:`in_trouble`, ``hanging``: :func:`off_wall`
+    total depth)`` of a state (``outside`` as for :func:`in_trouble`, ``hanging``: :func:`~synthesis.online.mounting.off_wall`
     distances, ``walls``: the depths out of the walls alone, the openings' clearances left out): the
     repair keeps the state that is least bad by this, fewer objects in trouble first; a cabinet
     floating off its wall is never traded for a collision, and of two states with as many objects in
@@ -154,10 +154,10 @@ def residual_problems(report, outside, names, hanging=None, unheld=()) -> list:
     names : list of str
         Item names; each message gives the item's index too (two chairs).
     hanging : (n,) float, optional
-        :func:`off_wall` distances; objects hung more than :data:`CLEAN_TOL` off their wall are listed.
+        :func:`~synthesis.online.mounting.off_wall` distances; objects hung more than :data:`CLEAN_TOL` off their wall are listed.
     unheld : list of (i, j)
         Objects left on j's bounding-box top, not on its surface: beside it, or where dropping them
-        onto it would put them inside it (:func:`rest_on_surfaces`).
+        onto it would put them inside it (:func:`~synthesis.online.surfaces.rest_on_surfaces`).
 
     Returns
     -------

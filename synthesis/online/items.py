@@ -27,8 +27,8 @@ by) is found in this order, and :attr:`Item.key_source` says which step gave it:
 4. ``"donor"``: the class of its most similar indexed model that the priors
    know, when that model's calibrated score reaches ``cutoff`` and its real
    size is within :data:`DONOR_SIZE_RATIO` of the item's along every axis
-   (METHOD.md "Unseen models": templates of similar known models, rescaled to
-   the new model's size by :mod:`synthesis.online.groups`);
+   (``docs/design.md``, unseen models: templates of similar known models,
+   rescaled to the new model's size by :mod:`synthesis.online.groups`);
 5. ``"none"``: ``cat:<label>`` (for a nameless mesh file, the label it
    borrows below), which the priors do not relate to anything;
    the item is a group of its own placed against a wall.
@@ -65,11 +65,10 @@ __all__ = ["Item", "CLASS_ALIASES", "resolve_items", "parse_box", "resize_item"]
 #: descriptors are scale-free, so a staircase's nearest models were chairs (leave-one-out on the 300
 #: catalogue models whose label iTHOR knows, 226 take the right class with this cut as without it, 223 with 2)
 DONOR_SIZE_RATIO = 3.0
-#: the index space donors are looked up in: the geometry alone. The blended space (shape beside
-#: class axes, ``AssetIndex.similar``'s default) was measured in session 11 as the only space:
-#: unseen files took the right class more often (68 -> 74 %), but named catalogue models borrowed
-#: worse classes (a cooker and a kitchen cabinet "fridge", not "dresser"; stress benchmark's
-#: unwarned failures 1.7 -> 2.4 %), so synthesis keeps the space its cut-offs were measured in.
+#: the index space donors are looked up in: the geometry alone, the space the cut-offs are measured in.
+#: The blended space (shape beside class axes, ``AssetIndex.similar``'s default) gives unseen files the
+#: right class more often, but named catalogue models worse classes (a cooker and a kitchen cabinet
+#: "fridge", not "dresser") and more unwarned failures on the stress benchmark.
 DONOR_SPACE = "shape"
 #: furnish labels (index.labels) -> other corpora's class names, tried when ``cat:<label>`` is unknown
 CLASS_ALIASES = {

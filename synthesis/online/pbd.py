@@ -1,4 +1,4 @@
-"""Template matching by position-based dynamics (METHOD.md "Online stage", step 4).
+"""Template matching by position-based dynamics (the online stage's step 4, ``docs/design.md``).
 
 The energy is ``sum_(i,j) M_adj[i, j] d_H(X_j in i's frame, E_p[i, j]) + Col(X, room)``
 with ``d_H(x, S) = min_(s in S) ||x_p - s_p|| + exp(ori(x_theta, s_theta))``
@@ -33,8 +33,8 @@ Position-based dynamics projects each constraint in turn, a few iterations
    constraints, which may otherwise leave it at any angle (a template
    sample's relative yaw, a member pulled round); its partners' templates
    then turn them with it. One that stands on another such object (a TV on
-   its stand) is turned square to its support instead (session 21,
-   :func:`square_on_supports`: in a room whose walls meet at other angles
+   its stand) is turned square to its support instead
+   (:func:`square_on_supports`: in a room whose walls meet at other angles
    the two could take different walls).
 
 Inverse mass is ``1 / footprint area`` (a bed moves less than its lamp).

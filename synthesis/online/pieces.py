@@ -168,7 +168,7 @@ def looks_filled(corners, hull, y0: float, y1: float, probes: int = 6) -> bool:
     """True when every probe of a ``probes`` x ``probes`` grid inside ``hull`` lies under some triangle
     of the band (one lying within ``[y0, y1]``), seen from above: the part fills its hull, so no cut
     can free anything (a seat, a mattress). A pocket between an L's arms leaves probes uncovered.
-    Only a shortcut: a part that fails it is searched for cuts as before."""
+    Only a shortcut: a part that fails it is searched for cuts."""
     lo, hi = hull.min(axis=0), hull.max(axis=0)
     g = (np.arange(probes) + 0.5) / probes
     pts = np.stack(np.meshgrid(lo[0] + g * (hi[0] - lo[0]), lo[1] + g * (hi[1] - lo[1])), axis=-1).reshape(-1, 2)

@@ -1,4 +1,4 @@
-"""Placing groups in a room from the wall priors (METHOD.md "Online stage", step 3).
+"""Placing groups in a room from the wall priors (the online stage's step 3, ``docs/design.md``).
 
 A group's dominant object gets its pose from its class's wall prior
 (:meth:`~synthesis.learn.priors.LayoutPriors.wall_prior`): a wall is drawn
@@ -25,11 +25,11 @@ gap between its nearer side edge and a wall or a piece already placed, so
 that wall furniture packs side by side and into corners as people put it
 (free wall left in one run, not in scraps: a small bedroom's two wardrobes,
 bookcase and bed only fit that way); and, with the access zones
-(:mod:`synthesis.online.access`, session 23), the depth of the floor
+(:mod:`synthesis.online.access`), the depth of the floor
 before the pieces used from the front that the pose takes or leaves taken.
 A piece whose own label stands against a wall (:data:`WALL_LABELS`) is
-placed against one whatever prior it borrows (:func:`labelled_wall_prior`,
-session 25); where no pose along the walls is clear of the furniture placed
+placed against one whatever prior it borrows (:func:`labelled_wall_prior`);
+where no pose along the walls is clear of the furniture placed
 before it, every second batch is drawn from the borrowed prior, without the
 back term, so a crowded kitchen's last unit stands where it fits rather
 than in another's place.
@@ -63,7 +63,7 @@ def stands_against_wall(prior: dict | None) -> bool:
 
 #: labels (index.labels' vocabulary) of furniture that stands against a wall whatever class it borrows its
 #: wall prior from: a dishwasher or an upper cabinet borrowing iTHOR's fridge (within 10 cm of a wall in 47 %
-#: of its rooms: the counters beside it are structure there) stood out in a crowded kitchen. In the Sweet Home 3D
+#: of its rooms: the counters beside it are structure there) would stand out in a crowded kitchen. In the Sweet Home 3D
 #: homes every floor-standing one of these labels but the kitchen cabinets (78 %, islands) and cookers (89 %)
 #: ends within 0.3 m of a wall.
 WALL_LABELS = frozenset({"wardrobe", "dresser", "cabinet", "kitchen cabinet", "tv unit", "bookcase", "fridge", "cooker",
@@ -458,7 +458,7 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
         Metres of plan distance from the furniture placed before it up to
         which a free-standing floor group (its dominant not against a wall,
         not hung) prefers its clear candidates (default :data:`PASSAGE`; 0:
-        the first clear one, as before session 10).
+        the first clear one).
     access : (k,) float, optional
         Metres of access zone before each member's front
         (:mod:`synthesis.online.access`; 0: none).

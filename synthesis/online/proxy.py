@@ -117,7 +117,7 @@ def proxy_from_mesh(vertices, faces, max_bands: int = 4, slices: int = 24, merge
     Returns
     -------
     CollisionProxy
-        ``kind == "mesh"``. Hulls keep at most :data:`MAX_HULL_VERTICES`
+        ``kind == "mesh"``. Hulls keep at most :data:`~synthesis.online.hulls.MAX_HULL_VERTICES`
         vertices (rounder ones are simplified outward, by a few millimetres).
 
     Raises
@@ -171,7 +171,7 @@ def proxy_from_mesh(vertices, faces, max_bands: int = 4, slices: int = 24, merge
                     room = max_pieces - len(cut) - (len(parts) - n - 1)
                     # (a part of too many triangles is not searched: its corners are not even gathered)
                     got = cut_piece(v[f[q]], p, y0, y1, t, room) if room >= 2 and len(q) <= CUT_MAX_TRIANGLES else [h]
-                    cut += [h] if len(got) == 1 else got  # uncut: the part's own hull, as before
+                    cut += [h] if len(got) == 1 else got  # uncut: the part's own hull
                 pieces = cut
         if y1 - y0 < t:  # a flat part: give it some height, inside the mesh's range (it keeps the old one)
             y0 = min(max(lo, (y0 + y1 - t) / 2.0), max(lo, hi - t))

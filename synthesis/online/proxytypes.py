@@ -121,7 +121,7 @@ class CollisionProxy:
         Sorted by ``y0``; together they cover the parts of ``[0, height]``
         that hold geometry (a gap makes no band).
     kind : str
-        ``"mesh"`` (from the mesh, :func:`proxy_from_mesh`) or ``"box"``
+        ``"mesh"`` (from the mesh, :func:`~synthesis.online.proxy.proxy_from_mesh`) or ``"box"``
         (the bounding box, :func:`box_proxy`).
     """
 

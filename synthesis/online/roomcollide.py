@@ -146,8 +146,8 @@ def room_penetration(proxy, position, yaw: float, floor, obstacles=(), min_overl
     * a thin piece of wall right across a band hull, with no vertex of either
       inside the other (hull edges cross floor edges), or with only the
       corners of its end inside the hull, which the previous measure finds
-      barely in (session 24: a 7.5 cm wall stub's end 0.6 mm into a cooker,
-      a metre of it through): the separating-axis depth of the hull and each
+      barely in (a 7.5 cm wall stub's end 0.6 mm into a cooker, a metre of
+      it through): the separating-axis depth of the hull and each
       piece of it outside the floor (where a floor vertex is inside, only
       one deeper than it by :data:`THIN_MARGIN`);
     * every obstacle ``(y0, y1, polygon)`` (convex, world) whose height range
@@ -363,8 +363,8 @@ def _exit_move(poly, hull, verts, fl, walls_hold: bool = False) -> tuple:
     before wins; when every one leaves the room, the plain shortest (the
     separating axis test's answer). Without this a clearance box that
     reaches a wall pushes an object through the wall, and the wall pushes it
-    back in: it never settles. With ``walls_hold`` (the repair's settling,
-    session 15), when every one leaves the room each is instead cut short
+    back in: it never settles. With ``walls_hold`` (the repair's settling),
+    when every one leaves the room each is instead cut short
     where the walls stop it (:data:`EXIT_BISECTIONS` bisection steps) and
     the one that leaves the object least deep in the obstacle is taken (no
     move when none gets anywhere): a shower with no place clear of a tiny

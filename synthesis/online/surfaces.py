@@ -111,7 +111,7 @@ def rest_on_surfaces(pos, yaw, items, supports) -> tuple:
 def sinks_into(items, pos, yaw, i, j, y) -> bool:
     """Whether object ``i``'s mesh, at ``pos[i]``'s plan position and height ``y``, collides with ``j``'s
     (exact, on the triangles; touching within 5 mm is not colliding: :func:`synthesis.online.meshcheck.mesh_collisions`)."""
-    from .meshcheck import mesh_collisions
+    from .meshcheck import mesh_collisions  # fcl, loaded only when meshes are compared
 
     at = np.array([pos[j], [pos[i, 0], y, pos[i, 2]]])
     return bool(mesh_collisions([items[j].mesh, items[i].mesh], at, np.array([yaw[j], yaw[i]]), tol=0.005))

@@ -374,7 +374,7 @@ def test_an_object_square_on_a_square_support_turns_with_its_support_not_its_own
         assert np.allclose(np.degrees(yaws), [104.0, 90.0])
     yaws = np.array([np.pi / 2 + 1e-12, 0.0])
     square_on_supports(yaws, [(0, 1)], np.array([True, True]))
-    assert yaws[0] == np.pi / 2 + 1e-12  # left exactly as it was: a room of square walls arranges as before
+    assert yaws[0] == np.pi / 2 + 1e-12  # left exactly as it was: a room of square walls is not turned
 
 
 def test_the_solver_keeps_a_square_object_square_on_its_square_support():
@@ -1386,7 +1386,7 @@ def test_a_ceiling_light_hangs_out_in_the_room_not_against_a_wall(priors):
         for seed in range(4):
             arr = arranger.arrange(room, items, seed=seed)
             light = arr.room.objects[2]
-            assert light.position[1] == pytest.approx(room.height - 0.3)  # from the ceiling, as before
+            assert light.position[1] == pytest.approx(room.height - 0.3)  # from the ceiling, either way
             gaps[ceiling].append(ring.distance(shapely.Point(light.position[[0, 2]])))
     # its centre a metre from the wall it was placed by (nearer a corner, less from the next wall)
     assert min(gaps[True]) > CEILING_DISTANCE / 2 and max(gaps[True]) > CEILING_DISTANCE - 0.05, gaps
@@ -1451,7 +1451,7 @@ def test_a_loose_relation_ties_no_groups_together_unless_asked():
         groups[loose] = g
         assert not res.report.overlaps
     assert groups[False][0] != groups[False][2]  # the bed's loose relation to the desk cut: two groups
-    assert groups[True][0] == groups[True][2]  # kept (METHOD.md's groups): one
+    assert groups[True][0] == groups[True][2]  # kept (plain connected components): one
 
 
 def test_cli_arrange_loose_relations(tmp_path):

@@ -239,7 +239,7 @@ def test_flush_legs_are_split_from_the_top_they_merged_with():
     top = [b for b in p.bands if b.y1 > 0.749]
     assert len(legs) == 4 and all(shoelace_area(b.hull) == pytest.approx(0.0025, abs=1e-6) for b in legs)
     assert len(top) == 1 and shoelace_area(top[0].hull) == pytest.approx(0.96) and top[0].y0 >= 0.35
-    # one hull per band (max_pieces=1): nothing to split into, one band as before
+    # one hull per band (max_pieces=1): nothing to split into, one band
     whole = proxy_from_mesh(*table_mesh(inset=0.0), max_pieces=1)
     assert len(whole.bands) == 1 and shoelace_area(whole.bands[0].hull) == pytest.approx(0.96)
     # and a block with nothing apart below its top stays one band
@@ -649,7 +649,7 @@ def test_room_penetration_sees_a_thin_wall_across_a_box():
 
 def test_room_penetration_sees_a_thin_wall_whose_end_barely_enters_a_box():
     # the same box with the thin wall's end 0.5 mm inside its east side: the wall's two end corners lie in the
-    # box, each 0.5 mm from its boundary, but a metre of wall runs through it (session 24: an unseen cooker
+    # box, each 0.5 mm from its boundary, but a metre of wall runs through it (an unseen cooker
     # straddled a 7.5 cm wall stub of a Sweet Home 3D room, 3.7 cm of its mesh beyond it, the solver seeing 0.03 mm)
     p = box_proxy((1.0, 1.0, 1.0))
     pos = np.array([2.5005, 0.0, 2.5])

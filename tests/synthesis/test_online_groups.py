@@ -98,7 +98,7 @@ def test_apply_relative_undoes_relative_transform():
     for k in range(3):  # the (4,) single-pose form
         p, y = apply_relative(pi[k], yi[k], relative_transform(pi[k], yi[k], pj[k], yj[k]))
         assert p.shape == (3,) and np.allclose(p, pj[k]) and _angle_close(y, yj[k])
-    # the local front +z of i lands at (sin yaw, 0, cos yaw) from i (METHOD.md convention)
+    # the local front +z of i lands at (sin yaw, 0, cos yaw) from i (docs/design.md convention)
     p, _ = apply_relative([1.0, 0, 2.0], 0.5, [0, 0, 1.0, 0])
     assert np.allclose(p, [1 + np.sin(0.5), 0, 2 + np.cos(0.5)])
 

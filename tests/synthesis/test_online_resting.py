@@ -178,7 +178,7 @@ def test_a_drop_that_would_sink_into_the_support_slides_towards_its_centre_first
     assert lowered == {} and unheld == [] and pos[1, 1] == pytest.approx(0.74)
     off = pos[1, [0, 2]] - pos[0, [0, 2]]
     assert 0.0 < np.hypot(*off) <= 0.3 and np.allclose(off / np.hypot(*off), [np.sqrt(0.5)] * 2)
-    # a drop that ends clear of the support is made as before
+    # a drop that ends clear of the support is made
     pos = np.array([[2.0, 0.0, 3.0], [2.4, 0.9, 3.4]])
     lowered, unheld = rest_on_surfaces(pos, yaw, _on_round_table(monkeypatch, low=0.8)[:2], [(1, 0)])
     assert lowered == {1: pytest.approx(0.1)} and np.allclose(pos[1], [2.4, 0.8, 3.4])
