@@ -272,7 +272,7 @@ def judge(arr, meshes, tol: float = 0.01, priors=None) -> dict:
     ``stranded`` and ``adrift`` (and the counts they are shares of, ``square``, ``on_tops`` and ``walled``)."""
     import shapely
 
-    from synthesis.online.arrange import CEILING_LABELS
+    from synthesis.online.mounting import CEILING_LABELS
     from synthesis.online.collide import obstacles_for_room
     from synthesis.online.export import object_world_mesh
     from synthesis.online.meshcheck import mesh_collisions, mesh_outside_room

@@ -21,9 +21,10 @@ __all__ = ["CLEAN_TOL", "CROWDED_SHARE", "crowding_warnings", "pose_warnings", "
 
 #: metres a proxy may stand out of the room and still count as clean
 CLEAN_TOL = 0.01
-#: share of the floor the floor-standing footprints may cover before :meth:`~synthesis.online.arrange.Arranger.arrange` warns; human
-#: layouts (floor objects over 3 cm tall, rugs and wall panels left out): SH3D homes median 0.35, 95th
-#: percentile 0.54, most 0.63; iTHOR rooms median 0.22, most 0.56
+#: share of the floor the floor-standing footprints may cover before
+#: :meth:`~synthesis.online.arrange.Arranger.arrange` warns; human layouts (floor objects over 3 cm tall,
+#: rugs and wall panels left out): SH3D homes median 0.35, 95th percentile 0.54, most 0.63; iTHOR rooms
+#: median 0.22, most 0.56
 CROWDED_SHARE = 0.6
 
 
