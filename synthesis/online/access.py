@@ -8,9 +8,9 @@ rectangle before each such object, as wide as the object and
 the furniture of *other* groups (a desk's own chair stands in it by its
 template; a wall cabinet above a counter does not reach down into it).
 
-The paper's energy knows only templates and collisions, so nothing kept a
+The paper's energy knows only templates and collisions: nothing in it keeps a
 wardrobe from being placed with its doors against the bed's side, 10 cm
-away (the demo's bedroom), or a bookcase flush against a wall
+away, or a bookcase flush against a wall
 facing it (the wall prior draws a class's orientation and its distance from
 the wall apart, and iTHOR's shelving units face their nearest wall in a
 third of its rooms).

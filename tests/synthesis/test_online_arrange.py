@@ -1334,7 +1334,7 @@ def test_walled_draws_bring_beds_back_to_the_walls(beds_out):
         got[walled] = [stranded(r) for r in res]
         if not walled:
             assert all(r.attempts == 1 for r in res)  # the first clean draw is kept
-    # measured: 11 of 12 beds off the wall with the first clean draw, 5 of 12 with the walled draws
+    # with these priors: 11 of 12 beds off the wall with the first clean draw, 5 of 12 with the walled draws
     assert sum(got[True]) < sum(got[False]) - 3
     assert all(a or not b for a, b in zip(got[False], got[True]))  # no bed that stood at a wall is taken from it
 

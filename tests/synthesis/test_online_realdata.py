@@ -104,8 +104,8 @@ def test_real_objects_on_tops_rest_on_the_support_mesh_with_their_foot_on_it(set
 
 
 def test_a_sofa_faces_its_tv_with_the_view_clear_in_a_living_room_of_boxes(setup):
-    # armchairs, a side table, a floor lamp and a plant drawn around the sofa stood between it and the
-    # stand carrying its TV, or the sofa faced elsewhere: the group layout weighs such draws down and
+    # armchairs, a side table, a floor lamp and a plant drawn around the sofa could stand between it and
+    # the stand carrying its TV, or the sofa face elsewhere: the group layout weighs such draws down and
     # the arranger draws again while a view is faulty
     import shapely
 
