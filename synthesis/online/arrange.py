@@ -193,8 +193,7 @@ class Arranger:
                 spent[key] += v
             got.attempt = k
             if setup.fixed.any():  # what the fixed items do among themselves is not the draw's
-                out = room_penetrations(setup.proxies, got.pos, got.yaw, room.floor, setup.obstacles,
-                                        pushes=False)[0]
+                out = room_penetrations(setup.proxies, got.pos, got.yaw, room.floor, setup.obstacles, pushes=False)[0]
                 own, out = own_state(setup, got.rep, out)
                 deepest, poking = max((d for _, _, d in own.overlaps), default=0.0), float(out.max(initial=0.0))
                 got.bad = deepest + poking if (own.overlaps or poking > CLEAN_TOL) else 0.0
@@ -203,7 +202,7 @@ class Arranger:
                 got.bad = bad if (got.rep.overlaps or got.rep.max_outside > CLEAN_TOL) else 0.0
             got.adrift = adrift(room, setup, got) if self.options.walled_draws else 0
             got.views = sum(f is not None for f in view_faults(got.pos, got.yaw, setup.sizes, got.heights,
-                                                                   got.watch, got.on)) if self.options.view_draws else 0
+                                                               got.watch, got.on)) if self.options.view_draws else 0
             if best is None or (got.bad, got.adrift, got.views) < (best.bad, best.adrift, best.views):
                 best = got
             if best.bad == 0.0 and best.adrift == 0 and best.views == 0:
@@ -218,8 +217,7 @@ class Arranger:
         if (best.bad > 0.0 or hanging) and self.options.repair:
             t_r = time.perf_counter()
             # displacing smaller objects helps a room that can hold its list; in an overfull one it cascades
-            pos, yaw, rep, moved = repair(room, items, setup, best, make_rng([seed, 999]),
-                                           displace=not crowded)
+            pos, yaw, rep, moved = repair(room, items, setup, best, make_rng([seed, 999]), displace=not crowded)
             spent["repair"] = (time.perf_counter() - t_r) * 1000.0
         if self.options.to_walls:
             pos, yaw, rep, back = to_walls(room, setup, best, pos, yaw, rep)

@@ -179,9 +179,9 @@ def draw_once(room: Room, items: list, setup: Setup, priors, options: ArrangerOp
             p[pinned[order]], y[pinned[order]] = setup.fixed_pos[order[pinned[order]]], setup.fixed_yaw[order[pinned[order]]]
         else:
             p, y, _ = place_group(order, rel, prior, proxies, sizes, room, obstacles + others(g_sights, gi),
-                                     others(g_placed, gi), rng, candidates=options.candidates,
-                                     elevation=float(heights[lay.dominant]), passage=setup.passage,
-                                     access=access[order], zones=others(g_zones, gi), keep=keep)
+                                  others(g_placed, gi), rng, candidates=options.candidates,
+                                  elevation=float(heights[lay.dominant]), passage=setup.passage,
+                                  access=access[order], zones=others(g_zones, gi), keep=keep)
         pos[order], yaw[order] = p, y
         # the groups placed after keep out of its members' access zones (and keep theirs free of it)
         g_zones[gi] = [(room.floor_y + ZONE_BOTTOM, room.floor_y + ZONE_TOP,

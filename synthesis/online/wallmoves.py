@@ -164,7 +164,7 @@ def flush(room: Room, setup: Setup, got: Draw, pos, yaw, rep) -> tuple:
         flush = pos[k, [0, 2]] + (sizes[k, 2] / 2.0 + WALL_GAP - along) * normals[e]
         cxz = np.stack([flush, pos[k, [0, 2]] - (gap - WALL_GAP) * facing])
         members, _, boxes, all_pos, all_yaw = carried_moves(pos, yaw, sizes, k, got.supports, cxz,
-                                                             np.array([square, yaw[k]]))
+                                                            np.array([square, yaw[k]]))
         clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, boxes, setup.obstacles)
         if not clean.any():
             continue
