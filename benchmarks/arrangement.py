@@ -272,7 +272,7 @@ def judge(arr, meshes, tol: float = 0.01, priors=None) -> dict:
     ``stranded`` and ``adrift`` (and the counts they are shares of, ``square``, ``on_tops`` and ``walled``)."""
     import shapely
 
-    from synthesis.online.arrange import CEILING_LABELS
+    from synthesis.online.mounting import CEILING_LABELS
     from synthesis.online.collide import obstacles_for_room
     from synthesis.online.export import object_world_mesh
     from synthesis.online.meshcheck import mesh_collisions, mesh_outside_room
@@ -404,9 +404,8 @@ def _list_groups(arranger, room, items) -> list:
     a draw puts anything on a top): what the human layouts' ``front blocked`` leaves out within a group."""
     from synthesis.online.groups import groups as connected_groups
 
-    setup = arranger._setup(room, items)
     group = [0] * len(items)
-    for gi, g in enumerate(connected_groups(setup["adj"])):
+    for gi, g in enumerate(connected_groups(arranger.prepare(room, items).adj)):
         for m in g:
             group[int(m)] = gi
     return group
