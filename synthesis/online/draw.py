@@ -106,14 +106,14 @@ def prepare(room: Room, items: list, priors, options: ArrangerOptions, fixed=Non
                  look=TemplateLookup(keys, priors, by_size, extra), templates=extra,
                  watched={pair for pair, samples in carried.items() if faces(samples)},  # q faces j: views kept clear
                  adj=adj, rest=rest, obstacles=obstacles_for_room(room), mount=mount,
-                 hung=np.array([wall_hung(it) for it in items], dtype=bool) & ~pinned,  # fixed: where given
+                 hung=np.array([wall_hung(it, room) for it in items], dtype=bool) & ~pinned,  # fixed: where given
                  bases=np.stack([base_box(None if it.mesh is None else it.mesh[0], it.size) for it in items]),
                  square=np.array([options.square and priors.stands_square(k) for k in keys], dtype=bool),
                  passage=PASSAGE if floor_share <= ROOMY_SHARE else 0.0,
                  access=access_depths([it.label for it in items], mount <= 0.0)
                  * float(options.access and floor_share <= ACCESS_SHARE),
                  fixed=pinned, fixed_pos=pin_pos, fixed_yaw=pin_yaw,
-                 ceiling=np.array([options.ceiling and it.label in CEILING_LABELS and m > 0 and not wall_hung(it)
+                 ceiling=np.array([options.ceiling and it.label in CEILING_LABELS and m > 0 and not wall_hung(it, room)
                                    for it, m in zip(items, mount)], dtype=bool),
                  fixed_on=fixed_supports(pinned, pin_pos, pin_yaw, sizes))
 

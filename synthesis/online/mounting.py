@@ -20,7 +20,7 @@ import numpy as np
 from ..learn.walls import inward_normals, nearest_wall
 from .placement import back_gaps
 
-__all__ = ["CEILING_LABELS", "CEILING_DISTANCE", "CEILING_PRIOR", "WALL_GAP", "mount_height", "wall_hung",
+__all__ = ["CEILING_LABELS", "CEILING_DISTANCE", "CEILING_REACH", "CEILING_PRIOR", "WALL_GAP", "mount_height", "wall_hung",
            "flush_to_wall", "off_wall"]
 
 
@@ -31,6 +31,9 @@ CEILING_LABELS = ("ceiling light", "ceiling lamp", "ceiling fan")
 #: lamp's, which pendant lamps borrow) would put it
 CEILING_DISTANCE = 1.0
 CEILING_PRIOR = {"against_wall": 0.0, "distance": {"values": [CEILING_DISTANCE], "weights": [1.0]}}
+#: metres under the ceiling below which the top of a ceiling-labelled light with a mounting height of its own
+#: hangs it on a wall (:func:`wall_hung`)
+CEILING_REACH = 0.25
 #: metres between a wall and the back of an object hung on it
 WALL_GAP = 0.002
 
@@ -47,10 +50,16 @@ def mount_height(item, room) -> float:
     return 0.0
 
 
-def wall_hung(item) -> bool:
+def wall_hung(item, room) -> bool:
     """An object hung on a wall: a mounting height of its own (catalogue elevation, or borrowed by a
-    mesh file) that is not a ceiling light's."""
-    return item.elevation > 0 and item.label not in CEILING_LABELS
+    mesh file) that is not a ceiling light's. A "ceiling light" whose top stays more than
+    :data:`CEILING_REACH` under the ceiling hangs on a wall (a wall uplight at 1.65 m, a spotlight):
+    the example homes put all of theirs on a wall."""
+    if item.elevation <= 0:
+        return False
+    if item.label not in CEILING_LABELS:
+        return True
+    return float(item.elevation) + float(item.size[1]) < float(room.height) - CEILING_REACH
 
 
 def flush_to_wall(xz, depth, floor):

@@ -883,9 +883,9 @@ def test_mesh_files_whose_names_say_they_hang_are_hung(tmp_path, priors):
     idx = AssetIndex.open(tmp_path / "idx")  # empty: nothing similar to borrow a height from
     upper, base = items_mod.resolve_items([str(tmp_path / "kitchenUpperCabinet.obj"), str(tmp_path / "kitchenCabinet.obj")],
                                           priors, idx)
-    assert upper.elevation == pytest.approx(1.45) and wall_hung(upper)
+    assert upper.elevation == pytest.approx(1.45) and wall_hung(upper, _room())
     assert upper.extra["elevation_from"] == "name: wall cabinet" and upper.label == "kitchen cabinet"
-    assert base.elevation == 0.0 and base.label == "kitchen cabinet" and not wall_hung(base)
+    assert base.elevation == 0.0 and base.label == "kitchen cabinet" and not wall_hung(base, _room())
     said = []
     import_paths([tmp_path / "kitchenUpperCabinet.obj"], index=idx, up="y", front="z", unit="m", log=said.append)
     assert any("hangs at 1.45 m (name: wall cabinet)" in line for line in said), said
@@ -1467,3 +1467,19 @@ def test_cli_arrange_loose_relations(tmp_path):
         assert res.exit_code == 0, res.output
         groups[bool(flag)] = {o["group"] for o in json.loads(out.read_text())["arrangement"]["objects"]}
     assert len(groups[False]) == 2 and len(groups[True]) == 1
+
+
+def test_a_ceiling_light_whose_top_stays_under_the_ceiling_hangs_on_a_wall():
+    """A wall uplight or a spotlight labelled "ceiling light", with a catalogue height of its own whose top
+    stays well under the ceiling, hangs on a wall; a pendant lamp reaching the ceiling hangs from it."""
+    from types import SimpleNamespace
+
+    from synthesis.online.mounting import CEILING_REACH, wall_hung
+
+    room = _room()
+    light = lambda elevation, height: SimpleNamespace(label="ceiling light", elevation=elevation,  # noqa: E731
+                                                      size=np.array([0.3, height, 0.2]))
+    assert wall_hung(light(1.65, 0.26), room)  # top 1.91 m under a 2.5 m ceiling
+    assert not wall_hung(light(room.height - 0.8, 0.8), room)  # a pendant lamp hanging from the ceiling
+    assert not wall_hung(light(room.height - 0.5 - CEILING_REACH / 2, 0.5), room)  # its top within reach of it
+    assert not wall_hung(light(0.0, 0.3), room)  # no height of its own: mount_height hangs it from the ceiling
