@@ -4,6 +4,14 @@ Nothing is extracted to disk: members are read into memory by name. Member
 names are normalised and any name that is absolute or climbs out of the archive
 (``..``) is refused, so a hostile archive cannot name a file outside it even if
 a caller later writes members out.
+
+The sizes an entry declares are not trusted: a member is inflated in bounded
+chunks, and reading stops with :class:`~index.errors.ArchiveError` as soon as
+the bytes actually inflated pass :data:`MAX_MEMBER_BYTES` (one member),
+:data:`MAX_TOTAL_BYTES` (all members read from one archive) or
+:data:`MAX_RATIO` times the compressed bytes it can have (a zip bomb), so a
+small archive whose headers lie costs at most one chunk of memory beyond the
+limits.
 """
 
 from __future__ import annotations
@@ -17,8 +25,17 @@ from .errors import ArchiveError
 
 __all__ = ["SafeZip", "safe_member_name"]
 
-#: Refuse single members larger than this when read into memory (bytes).
+#: Refuse single members larger than this when read into memory (bytes, declared or inflated).
 MAX_MEMBER_BYTES = 512 * 1024 * 1024
+#: Refuse an archive once the distinct members read from it inflate to more than this (bytes).
+MAX_TOTAL_BYTES = 2 * 1024 * 1024 * 1024
+#: Refuse a member that inflates to more than this many times its compressed bytes (the
+#: furniture libraries' largest is 20; deflate's own limit is about 1030) ...
+MAX_RATIO = 200
+#: ... once it has inflated past this many bytes (small, very regular files may pack tighter).
+RATIO_FLOOR_BYTES = 1024 * 1024
+#: Bytes inflated per step.
+CHUNK_BYTES = 1024 * 1024
 
 
 def safe_member_name(name: str) -> str:
@@ -59,6 +76,8 @@ class SafeZip:
         except (zipfile.BadZipFile, OSError, EOFError) as exc:
             raise ArchiveError(f"{self.path}: not a readable zip archive ({exc}); truncated or damaged?") from None
         self._names = {}
+        self._size = self.path.stat().st_size
+        self._inflated: dict[str, int] = {}  # member -> bytes it inflated to (MAX_TOTAL_BYTES)
         #: entries refused because their names escape the archive (never readable)
         self.unsafe: list[str] = []
         for info in self._zip.infolist():
@@ -93,10 +112,32 @@ class SafeZip:
             raise ArchiveError(f"{self.path}: no entry {name!r}")
         if info.file_size > MAX_MEMBER_BYTES:
             raise ArchiveError(f"{self.path}: entry {name!r} is {info.file_size} bytes, over the {MAX_MEMBER_BYTES} limit")
+        # compressed bytes it can hold: its declared size, but never more than the whole file
+        packed = max(1, min(int(info.compress_size), self._size))
+        others = sum(n for k, n in self._inflated.items() if k != key)
+        chunks, got = [], 0
         try:
-            return self._zip.read(info)
-        except (zipfile.BadZipFile, zlib.error, EOFError, OSError) as exc:
+            with self._zip.open(info) as f:
+                while True:
+                    chunk = f.read(CHUNK_BYTES)
+                    if not chunk:
+                        break
+                    got += len(chunk)
+                    chunks.append(chunk)
+                    if got > MAX_MEMBER_BYTES:
+                        raise ArchiveError(f"{self.path}: entry {name!r} inflates past {MAX_MEMBER_BYTES} bytes "
+                                           f"(declares {info.file_size}); refused")
+                    if others + got > MAX_TOTAL_BYTES:
+                        raise ArchiveError(f"{self.path}: members read inflate past {MAX_TOTAL_BYTES} bytes in all; refused")
+                    if got > RATIO_FLOOR_BYTES and got > MAX_RATIO * packed:
+                        raise ArchiveError(f"{self.path}: entry {name!r} inflates to over {MAX_RATIO} times its "
+                                           f"{packed} compressed bytes (a zip bomb?); refused")
+        except (zipfile.BadZipFile, zlib.error, EOFError, OSError, NotImplementedError, RuntimeError) as exc:
             raise ArchiveError(f"{self.path}: entry {name!r} is damaged ({exc})") from None
+        if got != info.file_size:
+            raise ArchiveError(f"{self.path}: entry {name!r} declares {info.file_size} bytes, holds {got}; damaged or forged")
+        self._inflated[key] = got
+        return b"".join(chunks)
 
     def read_text(self, name: str, encoding: str = "utf-8") -> str:
         """Member decoded as text."""

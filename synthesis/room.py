@@ -31,6 +31,11 @@ __all__ = [
 ]
 
 
+#: the largest coordinate (metres, either sign) a polygon may hold: beyond it the
+#: arithmetic on walls and areas loses the centimetres rooms are made of
+MAX_COORDINATE = 1.0e4
+
+
 def wrap_angle(theta):
     """Wrap angles (radians, scalar or array) to [-pi, pi)."""
     return (np.asarray(theta, dtype=np.float64) + np.pi) % (2.0 * np.pi) - np.pi
@@ -52,7 +57,8 @@ def normalise_polygon(polygon, name: str = "polygon", tol: float = 1e-9) -> np.n
     Raises
     ------
     RoomError
-        Fewer than 3 distinct vertices, non-finite values or zero area.
+        Fewer than 3 distinct vertices, non-finite values, coordinates beyond
+        :data:`MAX_COORDINATE`, zero area (or a self-crossing polygon whose signed area is zero).
     """
     p = np.asarray(polygon, dtype=np.float64)
     if p.ndim != 2 or p.shape[1] != 2:
@@ -66,10 +72,22 @@ def normalise_polygon(polygon, name: str = "polygon", tol: float = 1e-9) -> np.n
         p = p[:-1]
     if len(p) < 3:
         raise RoomError(f"{name}: needs at least 3 distinct vertices, found {len(p)}")
+    if np.abs(p).max() > MAX_COORDINATE:
+        raise RoomError(f"{name}: expected coordinates within +-{MAX_COORDINATE:g} m, found {np.abs(p).max():g}")
     area = shoelace_area(p)
     if abs(area) <= tol:
+        if _encloses_area(p):  # a symmetric bow tie: its two loops' signed areas cancel
+            raise RoomError(f"{name}: the polygon crosses itself (its signed area is zero); expected its vertices "
+                            "in order around the room")
         raise RoomError(f"{name}: polygon has zero area")
     return p[::-1].copy() if area < 0 else p
+
+
+def _encloses_area(polygon) -> bool:
+    """Whether an ``(n, 2)`` polygon encloses a region (shapely's repair of it has area)."""
+    import shapely
+
+    return shapely.make_valid(shapely.Polygon(polygon)).area > 0
 
 
 def floor_crossing(polygon, share: float = 0.01) -> str | None:

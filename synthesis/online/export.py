@@ -41,30 +41,22 @@ from index.sources import atomic_write_text
 from ..errors import SynthesisError
 from ..footprint import place_vertices
 from ..learn.walls import point_segment_distance
-from ..room import Opening, PlacedObject, Room, RoomError
+from ..room import Opening, PlacedObject, Room, RoomError, box_corners
 
-__all__ = ["room_from_json", "room_to_dict", "write_room_json", "write_glb", "floor_mesh", "object_world_mesh", "box_mesh", "FORMAT", "wall_yaw", "wall_misalignment"]
+__all__ = ["room_from_json", "room_to_dict", "write_room_json", "write_glb", "floor_mesh", "object_world_mesh", "box_mesh", "FORMAT", "wall_yaw", "wall_misalignment",
+           "opening_wall_fault"]
 
 FORMAT = "furnish-room"
 VERSION = 1
 
 
-def _vec(d: dict, key: str, n: int, where: str, default=None) -> np.ndarray:
-    if key not in d:
-        if default is not None:
-            return np.asarray(default, dtype=np.float64)
-        raise SynthesisError(f"{where}: missing {key!r} (expected {n} numbers)")
-    try:
-        v = np.asarray(d[key], dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError):
-        raise SynthesisError(f"{where}: {key!r} must be {n} numbers, found {d[key]!r}") from None
-    if v.shape != (n,) or not np.isfinite(v).all():
-        raise SynthesisError(f"{where}: {key!r} must be {n} finite numbers, found {d[key]!r}")
-    return v
-
-
 def room_from_json(path) -> Room:
     """Read a ``furnish-room`` JSON file (module docstring).
+
+    The file is checked against ``synthesis/schemas/room.schema.json`` (every field's type
+    and range; ``NaN`` and ``Infinity`` are refused wherever they stand), then its geometry:
+    the floor (:class:`~synthesis.room.Room`), each opening on a wall it fits
+    (:func:`opening_wall_fault`) and along it (:func:`wall_misalignment`).
 
     Raises
     ------
@@ -72,42 +64,34 @@ def room_from_json(path) -> Room:
         Not JSON, another format, or a missing / malformed field (named, with
         what was expected and what was found).
     """
+    from .. import schemas
+
     path = Path(path)
     try:
-        data = json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise SynthesisError(f"{path}: not a readable JSON room file ({exc})") from None
+        data = json.loads(path.read_text(), parse_constant=schemas.NonFinite)
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
+        raise SynthesisError(f"{path}: not a readable JSON room file ({str(exc)[:200]})") from None
     if not isinstance(data, dict) or data.get("format", FORMAT) != FORMAT:
         found = data.get("format") if isinstance(data, dict) else type(data).__name__
         raise SynthesisError(f"{path}: expected a {FORMAT!r} JSON object, found format {found!r}")
-    if int(data.get("version", VERSION)) > VERSION:
+    schemas.check("room", data, str(path))
+    if data.get("version", VERSION) > VERSION:
         raise SynthesisError(f"{path}: room format version {data['version']} is newer than this furnish reads ({VERSION})")
-    if "floor" not in data:
-        raise SynthesisError(f"{path}: missing 'floor' (a list of [x, z] vertices in metres)")
     try:
-        floor = np.asarray(data["floor"], dtype=np.float64)
-    except (TypeError, ValueError):
-        raise SynthesisError(f"{path}: 'floor' must be a list of [x, z] pairs, found {str(data['floor'])[:80]}") from None
-
-    try:
-        room = Room(str(data.get("id", path.stem)), floor, height=float(data.get("height", 2.5)),
-                    room_type=str(data.get("room_type", "")), source=str(path))
+        room = Room(data.get("id", path.stem), np.asarray(data["floor"], dtype=np.float64), height=float(data.get("height", 2.5)),
+                    room_type=data.get("room_type", ""), source=str(path))
     except RoomError as exc:
         raise SynthesisError(f"{path}: {exc}") from None
 
     def opening(kind, d, k):
         where = f"{path}: {kind}s[{k}]"
-        if not isinstance(d, dict):
-            raise SynthesisError(f"{where}: expected an object with position, yaw, size; found {d!r}")
-        position, size = _vec(d, "position", 3, where), _vec(d, "size", 3, where)
+        position, size = np.asarray(d["position"], dtype=np.float64), np.asarray(d["size"], dtype=np.float64)
+        fault = opening_wall_fault(room, kind, position, size, d.get("yaw"))
+        if fault is not None:
+            raise SynthesisError(f"{where} at ({position[0]:g}, {position[2]:g}): {fault}")
         if "yaw" not in d:  # along its wall, facing into the room
-            return Opening(kind, position, wall_yaw(room, position), size, name=str(d.get("name", "")))
-        try:
-            yaw = float(d["yaw"])
-        except (TypeError, ValueError):
-            raise SynthesisError(f"{where}: 'yaw' must be a number (radians), found {d['yaw']!r}") from None
-        if not np.isfinite(yaw):
-            raise SynthesisError(f"{where}: 'yaw' must be a finite number (radians), found {d['yaw']!r}")
+            return Opening(kind, position, wall_yaw(room, position), size, name=d.get("name", ""))
+        yaw = float(d["yaw"])
         off = wall_misalignment(room, position, yaw)
         if off is not None:
             hint = ""
@@ -115,15 +99,13 @@ def room_from_json(path) -> Room:
                 hint = f"; yaw is in radians: {yaw:g} degrees is {np.radians(yaw):.4f}"
             raise SynthesisError(f"{where}: yaw {yaw:g} (radians) turns it {off:.0f} degrees off the wall it stands "
                                  f"in; expected its width along the wall (leave 'yaw' out to take the wall's){hint}")
-        return Opening(kind, position, yaw, size, name=str(d.get("name", "")))
+        return Opening(kind, position, yaw, size, name=d.get("name", ""))
 
     room.doors = [opening("door", d, k) for k, d in enumerate(data.get("doors", []))]
     room.windows = [opening("window", d, k) for k, d in enumerate(data.get("windows", []))]
-    for k, d in enumerate(data.get("objects", [])):
-        where = f"{path}: objects[{k}]"
-        room.objects.append(PlacedObject(str(d.get("asset_key", "")), str(d.get("category", "")), _vec(d, "position", 3, where),
-                                         float(d.get("yaw", 0.0)), _vec(d, "size", 3, where), name=str(d.get("name", "")),
-                                         extra=dict(d.get("extra", {}))))
+    for d in data.get("objects", []):
+        room.objects.append(PlacedObject(d.get("asset_key", ""), d.get("category", ""), d["position"], float(d.get("yaw", 0.0)),
+                                         d["size"], name=d.get("name", ""), extra=dict(d.get("extra", {}))))
     return room
 
 
@@ -131,6 +113,53 @@ def room_from_json(path) -> Room:
 OPENING_WALL_DISTANCE = 0.5
 #: how far (degrees) an opening's width may turn away from its wall
 OPENING_WALL_ANGLE = 10.0
+
+
+#: how far an opening's width may reach past the walls it stands in (beyond its centre's own offset):
+#: this many metres plus :data:`OPENING_FIT_SHARE` of its width (a Sweet Home 3D window drawn
+#: across a corner passes its 3.3 m wall by 0.54 m of its 3.74 m)
+OPENING_FIT_TOL = 0.1
+OPENING_FIT_SHARE = 0.25
+
+
+def opening_wall_fault(room: Room, kind: str, position, size, yaw=None) -> str | None:
+    """Why an opening of a room file does not stand in the room's walls, or None when it does.
+
+    It stands in a wall when its footprint (``size`` turned by ``yaw``, else by its
+    wall's, :func:`wall_yaw`) comes within :data:`OPENING_WALL_DISTANCE` of the floor's
+    outline; a window farther in over the floor is a roof window and is left as it is.
+    One whose centre stands within :data:`OPENING_WALL_DISTANCE` of a wall, along it
+    (:func:`wall_misalignment`), must fit it: its width, offset as its centre is, may pass
+    the outline by at most :data:`OPENING_FIT_TOL` plus :data:`OPENING_FIT_SHARE` of
+    its width (a 10 m door in a 4 m wall does not; one in a round wall of short segments does).
+    """
+    import shapely
+
+    position, size = np.asarray(position, dtype=np.float64), np.asarray(size, dtype=np.float64)
+    yaw = wall_yaw(room, position) if yaw is None else float(yaw)
+    outline = shapely.LinearRing(room.floor)
+    centre = shapely.Point(position[[0, 2]])
+    foot = shapely.Polygon(box_corners(position, yaw, size)) if size[0] > 0 and size[2] > 0 else centre
+    gap = float(foot.distance(outline))
+    seg = room.wall_segments()
+    k = int(np.argmin(point_segment_distance(position[None, [0, 2]], seg[:, 0], seg[:, 1])[0][0]))
+    wall = f"({seg[k, 0, 0]:g}, {seg[k, 0, 1]:g})-({seg[k, 1, 0]:g}, {seg[k, 1, 1]:g})"
+    if gap > OPENING_WALL_DISTANCE:
+        if kind == "window" and shapely.Polygon(room.floor).contains(centre):
+            return None
+        return (f"expected a {kind} standing in a wall (within {OPENING_WALL_DISTANCE:g} m of the floor's outline), "
+                f"found it {gap:.2f} m from its nearest wall {wall}")
+    offset = float(centre.distance(outline))
+    if offset > OPENING_WALL_DISTANCE or wall_misalignment(room, position, yaw) is not None or size[0] <= 0:
+        return None  # beside a wall, or turned off it (wall_misalignment's message says so)
+    u = np.array([np.cos(yaw), -np.sin(yaw)]) * size[0] / 2.0
+    width = shapely.LineString([position[[0, 2]] - u, position[[0, 2]] + u])
+    beyond = float(width.difference(outline.buffer(offset + OPENING_FIT_TOL)).length)
+    if beyond > OPENING_FIT_SHARE * size[0]:
+        length = float(np.linalg.norm(seg[k, 1] - seg[k, 0]))
+        return (f"expected a {kind} that fits its wall {wall} ({length:.2f} m long), found it {size[0]:g} m wide, "
+                f"{beyond:.2f} m of it past the walls")
+    return None
 
 
 def _walls_near(room: Room, position) -> tuple:
