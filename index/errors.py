@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from shapesim.errors import FurnishError, MeshError
 
-__all__ = ["FurnishError", "MeshError", "DataSourceError", "ArchiveError", "AssetError", "CatalogueError"]
+__all__ = ["FurnishError", "MeshError", "DataSourceError", "ArchiveError", "AssetError", "CatalogueError", "OutputError"]
 
 
 class DataSourceError(FurnishError, RuntimeError):
@@ -21,3 +21,7 @@ class AssetError(FurnishError, ValueError):
 
 class CatalogueError(FurnishError, ValueError):
     """A furniture catalogue (properties file) that cannot be read."""
+
+
+class OutputError(FurnishError, ValueError):
+    """A result that cannot be written as it is: a non-finite number where JSON holds finite ones."""

@@ -28,16 +28,19 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
+import re
 import shutil
 import subprocess
 import sys
 import tarfile
 import tempfile
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import DataSourceError
+from .errors import DataSourceError, OutputError
 
 __all__ = [
     "Source",
@@ -53,6 +56,11 @@ __all__ = [
     "sha256_file",
     "atomic_write_bytes",
     "atomic_write_text",
+    "atomic_write_json",
+    "replace_together",
+    "json_text",
+    "nonfinite_path",
+    "json_path",
 ]
 
 MANIFEST = "manifest.json"
@@ -176,12 +184,26 @@ def sha256_file(path: Path, chunk: int = 1 << 20) -> str:
     return h.hexdigest()
 
 
+def umask() -> int:
+    """The process's file mode creation mask (read without changing it where Linux says it)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
 def atomic_write_bytes(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file and a rename."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
     try:
+        os.fchmod(fd, 0o666 & ~umask())  # mkstemp's 0600 would make it unlike every other file written
         with os.fdopen(fd, "wb") as f:
             f.write(data)
             f.flush()
@@ -195,6 +217,120 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
 def atomic_write_text(path: Path, text: str) -> None:
     """Text twin of :func:`atomic_write_bytes` (UTF-8)."""
     atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OSError):
+        return True  # someone else's: leave it
+    return True
+
+
+def _remove_leftovers(path: Path) -> None:
+    """Remove the temporaries :func:`replace_together` left beside ``path`` in a process that
+    was killed (the pid in their name is gone), and the ones their own writers left inside them."""
+    pattern = re.compile(rf"^\.\.?{re.escape(path.stem)}\.(\d+)\.part{re.escape(path.suffix)}(\.part)?$")
+    try:
+        names = os.listdir(path.parent)
+    except OSError:
+        return
+    for name in names:
+        m = pattern.match(name)
+        if m and int(m.group(1)) != os.getpid() and not _pid_alive(int(m.group(1))):
+            (path.parent / name).unlink(missing_ok=True)
+
+
+@contextmanager
+def replace_together(paths):
+    """Write several files as one: yields a temporary path beside each of ``paths`` (None
+    stays None; a temporary keeps its file's suffix, for writers that go by it); when the
+    block ends, every temporary the block wrote is renamed onto its file, the first of
+    ``paths`` last (so a reader that finds it finds the others new too); when it raises
+    (or is interrupted), every temporary is removed and no file is touched. Temporaries
+    of earlier writers that were killed (their pid gone) are removed first.
+
+    Raises
+    ------
+    OutputError
+        The block ended without writing one of the temporaries.
+    """
+    paths = [None if p is None else Path(p) for p in paths]
+    temps = []
+    for p in paths:
+        if p is not None:
+            p.parent.mkdir(parents=True, exist_ok=True)
+            _remove_leftovers(p)
+        temps.append(None if p is None else p.with_name(f".{p.stem}.{os.getpid()}.part{p.suffix}"))
+    try:
+        yield temps
+        for p, t in zip(paths, temps):
+            if t is not None and not t.exists():
+                raise OutputError(f"{p}: nothing was written to it; no file of this set was replaced")
+        for p, t in reversed(list(zip(paths, temps))):
+            if t is not None:
+                os.replace(t, p)
+    finally:
+        for t in temps:
+            if t is not None:
+                t.unlink(missing_ok=True)
+
+
+def nonfinite_path(value, path=()):
+    """The path (a tuple of keys and indices) of the first non-finite number in a JSON-like
+    value (dicts, lists, tuples; a float, or anything whose ``repr`` is ``NaN``,
+    ``Infinity`` or ``-Infinity``), or None when it holds none."""
+    if isinstance(value, float):
+        return None if math.isfinite(value) else path
+    if isinstance(value, dict):
+        items = value.items()
+    elif isinstance(value, (list, tuple)):
+        items = enumerate(value)
+    else:
+        return path if repr(value) in ("NaN", "Infinity", "-Infinity") else None
+    for k, v in items:
+        got = nonfinite_path(v, path + (k,))
+        if got is not None:
+            return got
+    return None
+
+
+def json_path(path) -> str:
+    """``('doors', 0, 'yaw')`` -> ``doors[0].yaw``; the empty path is ``the document``."""
+    out = ""
+    for p in path:
+        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
+    return out or "the document"
+
+
+def json_text(data, what, **kwargs) -> str:
+    """``json.dumps(data, allow_nan=False, **kwargs)``: strict JSON, as every file and every
+    ``--json`` output furnish writes is.
+
+    Raises
+    ------
+    OutputError
+        ``data`` holds a NaN or an infinity (which would be written as the bare ``NaN`` /
+        ``Infinity`` no JSON parser but Python's reads), naming ``what`` and the field.
+    """
+    try:
+        return json.dumps(data, allow_nan=False, **kwargs)
+    except ValueError:
+        bad = nonfinite_path(data)
+        if bad is None:
+            raise
+        value = data
+        for k in bad:
+            value = value[k]
+        raise OutputError(f"{what}: {json_path(bad)} is {value!r}; expected a finite number (JSON holds no "
+                          "NaN or infinity); nothing was written") from None
+
+
+def atomic_write_json(path: Path, data, **kwargs) -> None:
+    """Write ``data`` as strict JSON (:func:`json_text`) to ``path`` atomically."""
+    atomic_write_text(path, json_text(data, path, **kwargs) + "\n")
 
 
 def _source(name: str) -> Source:

@@ -7,7 +7,6 @@ its traceback.
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 from typing import List, Optional
@@ -63,7 +62,7 @@ def data_status(
 
     rows = S.status(verify=verify)
     if json_out:
-        print(json.dumps({"home": str(S.furnish_home()), "sources": rows}, indent=1))
+        _print_json({"home": str(S.furnish_home()), "sources": rows}, "furnish data status --json")
         return
     table = Table(title=f"furnish data in {S.furnish_home()}")
     for col in ("source", "version", "cached", "files", "MB", "licence"):
@@ -86,7 +85,7 @@ def corpus_stats_cmd(
 
     stats = corpus_stats(source, check_meshes=mesh_check)
     if json_out:
-        print(json.dumps(stats, indent=1))
+        _print_json(stats, "furnish corpus stats --json")
         return
     for name, s in stats["sources"].items():
         table = Table(title=name, show_header=False)
@@ -128,6 +127,39 @@ def render_room_cmd(
         raise typer.BadParameter(str(exc.args[0]), param_hint="ROOM_ID") from None
     path = render_room(room, output, mesh_source=None if boxes else corpus_mesh_source(corpus))
     err.print(f"wrote {path}")
+
+
+def _open_index(path, **kwargs):
+    """The asset index at ``path`` (default ``$FURNISH_HOME/index``), which must exist: a command
+    that only reads an index never creates an empty one where none was built."""
+    from index.errors import DataSourceError
+    from index.store import AssetIndex, default_index_path
+
+    folder = Path(path) if path is not None else default_index_path()
+    if not (folder / "catalogue.sqlite").is_file():
+        where = "" if path is None else f" --path {folder}"
+        raise DataSourceError(f"{folder}: no asset index there (no catalogue.sqlite); build it with "
+                              f"'furnish index build{where}' (after 'furnish data fetch'), or add your own models "
+                              f"with 'furnish add MESH...{' --index ' + str(folder) if path is not None else ''}'")
+    return AssetIndex.open(folder, **kwargs)
+
+
+def _print_json(data, what: str) -> None:
+    """Print ``data`` as strict JSON (a non-finite number is an error naming ``what``, never a bare NaN)."""
+    from index.sources import json_text
+
+    print(json_text(data, what, indent=1))
+
+
+def _nan_to_null(value):
+    """``value`` with every NaN (a measure not taken) as None: JSON's null."""
+    if isinstance(value, float) and value != value:
+        return None
+    if isinstance(value, dict):
+        return {k: _nan_to_null(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_nan_to_null(v) for v in value]
+    return value
 
 
 def _progress(total: int, what: str):
@@ -207,9 +239,7 @@ def index_upgrade(path: Optional[Path] = typer.Option(None, help="Index folder (
     """Bring an index made by an older furnish up to date, keeping the catalogue and your own models:
     re-describe every asset when the descriptor version changed, re-read name-derived labels when the label rules did,
     store the surface cells pose recovery compares where an older furnish stored none."""
-    from index.store import AssetIndex
-
-    idx = AssetIndex.open(path, stale_ok=True)
+    idx = _open_index(path, stale_ok=True)
     missing = idx.cells_missing()
     if idx.stale_version is None and not idx.labels_stale and not missing:
         err.print(f"nothing to do: the index at {idx.path} is current (descriptor {idx.describer.version}, label rules, "
@@ -226,11 +256,9 @@ def index_upgrade(path: Optional[Path] = typer.Option(None, help="Index folder (
 @index_app.command("info")
 def index_info(path: Optional[Path] = typer.Option(None, "--index", "--path", help="Index folder."), json_out: bool = typer.Option(False, "--json")):
     """What the index holds."""
-    from index.store import AssetIndex
-
-    info = AssetIndex.open(path).info()
+    info = _open_index(path).info()
     if json_out:
-        print(json.dumps(info, indent=1))
+        _print_json(info, "furnish index info --json")
         return
     for key, value in info.items():
         out.print(f"[bold]{key}[/bold]: {value}", highlight=False)
@@ -279,9 +307,7 @@ def similar_cmd(
     from index.errors import FurnishError
     from index.importer import pose_line, unit_line
     from index.pose import voted_unsure
-    from index.store import AssetIndex
-
-    idx = AssetIndex.open(index_path)
+    idx = _open_index(index_path)
     asked = query
     if Path(query).exists():  # a file first, as AssetIndex.similar reads its query
         try:
@@ -303,9 +329,9 @@ def similar_cmd(
         raise typer.BadParameter(str(exc), param_hint="-k/--size-ratio/--space") from None
     searched = space or idx.default_space()
     if json_out:
-        print(json.dumps([{"asset_id": m.asset_id, "score": round(m.score, 4), "category": m.category, "label": m.label,
-                           "name": m.name, "source": m.source, "size": [round(s, 4) for s in m.size], "space": m.space}
-                          for m in matches], indent=1))
+        _print_json([{"asset_id": m.asset_id, "score": round(m.score, 4), "category": m.category, "label": m.label,
+                      "name": m.name, "source": m.source, "size": [round(s, 4) for s in m.size], "space": m.space}
+                     for m in matches], "furnish similar --json")
     else:
         table = Table(title=f"models similar to {query} ({searched} space)")
         for col in ("#", "asset id", "score", "label", "category", "size w x h x d (m)", "library"):
@@ -440,19 +466,17 @@ def priors_unseen(
     """The template of a model with a partner class, borrowed from its similar known models when it has none."""
     import numpy as np
 
-    from index.store import AssetIndex
-
     from .learn.unseen import unseen_template
 
     pr = _load_priors(priors)
-    idx = AssetIndex.open(index_path)
+    idx = _open_index(index_path)
     if query not in idx and not Path(query).is_file():
         raise typer.BadParameter(f"{query!r} is neither an indexed asset id nor a mesh file", param_hint="QUERY")
     got = unseen_template(pr, idx, query if query in idx else Path(query), partner, k=k, cutoff=cutoff)
     m = got.merged
     if json_out:
-        print(json.dumps({"query": query, "partner": got.partner, "source": got.source, "donors": list(m.donor_ids),
-                          "samples": m.samples.tolist(), "sample_donors": m.donors.tolist()}, indent=1))
+        _print_json({"query": query, "partner": got.partner, "source": got.source, "donors": list(m.donor_ids),
+                     "samples": m.samples.tolist(), "sample_donors": m.donors.tolist()}, "furnish priors unseen --json")
         return
     table = Table(title=f"{query} -> {got.partner}: {len(m.samples)} samples ({got.source})")
     for col in ("donor", "samples", "score"):
@@ -484,11 +508,12 @@ def priors_pairs(
     related_only: bool = typer.Option(True, help="Only related pairs."),
     json_out: bool = typer.Option(False, "--json"),
 ):
-    """List the pair records (every measure by name with --json)."""
+    """List the pair records (every measure by name with --json; a measure a pair with too few samples was not
+    tested on is null there)."""
     pr = _load_priors(priors, say=True)
     recs = [r for r in pr.pairs() if r["related"] or not related_only]
     if json_out:
-        print(json.dumps(recs, indent=1))
+        _print_json(_nan_to_null(recs), "furnish priors pairs --json")
         return
     for r in sorted(recs, key=lambda r: -(r["z"] if r["z"] == r["z"] else -1e9)):
         print(f"{r['a']}\t{r['b']}\tn={r['n_samples']}\trooms={r['cooccurrence']}\tstrength={r['d_value']:.2f}\tz={r['z']:.1f}\trelated={r['related']}")
@@ -597,9 +622,25 @@ def _write_arrangement(result, target, seed: int, output: Path, image, glb, deta
     from .online.export import object_world_mesh, write_glb, write_room_json
     from .render import render_room
 
+    from index.sources import replace_together
+
     summary = result.summary()
-    write_room_json(result.room, output, extra={"arrangement": summary})
-    err.print(f"wrote {output}")
+    # the JSON, PNG and glTF of one arrangement are replaced together or not at all
+    with replace_together([output, image, glb]) as (t_json, t_png, t_glb):
+        write_room_json(result.room, t_json, extra={"arrangement": summary})
+        if image:
+            meshes = {id(o): it.mesh for it, o in zip(result.items, result.room.objects)}
+
+            def source(obj):
+                m = meshes.get(id(obj))
+                return None if m is None else object_world_mesh(m[0], m[1], obj.position, obj.yaw)
+
+            render_room(result.room, t_png, mesh_source=source, title=f"{target.id} arranged (seed {seed})")
+        if glb:
+            write_glb(result, t_glb)
+    for path in (output, image, glb):
+        if path:
+            err.print(f"wrote {path}")
     if detail:
         table = Table("item", "class key", "from", "group", "x", "z", "up", "yaw°")  # up: bottom above the floor (m)
         for o in summary["objects"]:
@@ -623,16 +664,6 @@ def _write_arrangement(result, target, seed: int, output: Path, image, glb, deta
     prefix = "" if detail else f"seed {seed}: "
     for w in result.warnings + result.problems:
         err.print(f"furnish: warning: {prefix}{w}", highlight=False, markup=False)
-    if image:
-        meshes = {id(o): it.mesh for it, o in zip(result.items, result.room.objects)}
-
-        def source(obj):
-            m = meshes.get(id(obj))
-            return None if m is None else object_world_mesh(m[0], m[1], obj.position, obj.yaw)
-
-        err.print(f"wrote {render_room(result.room, image, mesh_source=source, title=f'{target.id} arranged (seed {seed})')}")
-    if glb:
-        err.print(f"wrote {write_glb(result, glb)}")
     return summary
 
 

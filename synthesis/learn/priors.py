@@ -568,8 +568,12 @@ class LayoutPriors:
 
     # -- persistence ---------------------------------------------------------------
     def save(self, path=None) -> Path:
-        """Write ``priors.json`` and ``templates.npz`` into folder ``path`` atomically."""
-        from index.sources import atomic_write_text
+        """Write the set into folder ``path`` as a whole: ``templates-<digest>.npz`` (a new file,
+        named by its sha256), then ``priors.json`` naming it (a rename: the set changes here), then
+        the templates the old ``priors.json`` named are removed. An interruption anywhere leaves
+        the old set or the new one, whole. Non-finite measures (a pair too few samples tested)
+        are ``null`` in the JSON."""
+        from index.sources import atomic_write_json
 
         self._fitted()
         folder = Path(path) if path is not None else default_priors_path()
@@ -580,17 +584,25 @@ class LayoutPriors:
             s, l = self.templates_[pair]
             arrays[f"s{i}"] = np.asarray(s, dtype=np.float64)
             arrays[f"l{i}"] = np.asarray(l, dtype=np.int64)
-        tmp = folder / ".templates.part.npz"
-        np.savez_compressed(tmp, **arrays)
-        digest = hashlib.sha256(tmp.read_bytes()).hexdigest()
-        os.replace(tmp, folder / "templates.npz")
+        tmp = folder / f".templates.{os.getpid()}.part.npz"
+        try:
+            np.savez_compressed(tmp, **arrays)
+            digest = hashlib.sha256(tmp.read_bytes()).hexdigest()
+            name = f"templates-{digest[:16]}.npz"
+            os.replace(tmp, folder / name)
+        finally:
+            tmp.unlink(missing_ok=True)
         doc = {
             "format": FORMAT_NAME, "version": FORMAT_VERSION, "code_version": CODE_VERSION,
             "params": self.get_params(), "corpus": self.corpus_, "classes": self.classes_, "keymap": self.keymap_,
-            "pairs": [self.records_[p] for p in sorted(self.records_)],
-            "templates": [[a, b] for a, b in keys], "templates_sha256": digest, "walls": self.walls_, "sizes": self.sizes_,
+            "pairs": [_nan_to_null(self.records_[p]) for p in sorted(self.records_)],
+            "templates": [[a, b] for a, b in keys], "templates_file": name, "templates_sha256": digest,
+            "walls": self.walls_, "sizes": self.sizes_,
         }
-        atomic_write_text(folder / "priors.json", json.dumps(doc, allow_nan=True))
+        atomic_write_json(folder / "priors.json", doc)
+        for old in folder.glob("templates*.npz"):  # the sets this one replaces
+            if old.name != name:
+                old.unlink(missing_ok=True)
         return folder
 
     @classmethod
@@ -604,26 +616,61 @@ class LayoutPriors:
             doc = json.loads((folder / "priors.json").read_text())
         except FileNotFoundError:
             raise PriorsError(f"{folder}: no priors.json; run 'furnish learn' first") from None
+        except (OSError, UnicodeDecodeError) as exc:
+            raise PriorsError(f"{folder / 'priors.json'}: cannot be read ({exc}); run 'furnish learn' again") from None
         except ValueError as exc:
             raise PriorsError(f"{folder / 'priors.json'}: not valid JSON ({exc})") from None
-        if doc.get("format") != FORMAT_NAME or doc.get("version") != FORMAT_VERSION:
+        if not isinstance(doc, dict) or doc.get("format") != FORMAT_NAME or doc.get("version") != FORMAT_VERSION:
+            found = (doc.get("format"), doc.get("version")) if isinstance(doc, dict) else (type(doc).__name__, None)
             raise PriorsError(f"{folder}: expected {FORMAT_NAME} version {FORMAT_VERSION}, found "
-                              f"{doc.get('format')!r} version {doc.get('version')!r}; run 'furnish learn' again")
-        npz = folder / "templates.npz"
-        if hashlib.sha256(npz.read_bytes()).hexdigest() != doc["templates_sha256"]:
+                              f"{found[0]!r} version {found[1]!r}; run 'furnish learn' again")
+        name = doc.get("templates_file", "templates.npz")  # sets saved before the digest-named file: templates.npz
+        if not isinstance(name, str) or Path(name).name != name or not name.endswith(".npz"):
+            raise PriorsError(f"{folder / 'priors.json'}: 'templates_file' must name an .npz file in its folder, found {name!r}")
+        npz = folder / name
+        try:
+            data = npz.read_bytes()
+        except OSError:
+            raise PriorsError(f"{npz}: missing, though priors.json names it; run 'furnish learn' again") from None
+        if hashlib.sha256(data).hexdigest() != doc.get("templates_sha256"):
             raise PriorsError(f"{npz}: does not match priors.json (interrupted write?); run 'furnish learn' again")
-        params = dict(doc["params"])
-        params["measures"] = tuple(params["measures"])
-        self = cls(**params)
-        self.records_ = {(r["a"], r["b"]): r for r in doc["pairs"]}
-        with np.load(npz, allow_pickle=False) as z:
-            self.templates_ = {(a, b): (z[f"s{i}"], z[f"l{i}"]) for i, (a, b) in enumerate(doc["templates"])}
-        self.walls_ = doc["walls"]
-        self.sizes_ = doc["sizes"]
-        self.classes_ = doc["classes"]
-        self.keymap_ = doc["keymap"]
-        self.corpus_ = doc["corpus"]
+        try:
+            params = dict(doc["params"])
+            params["measures"] = tuple(params["measures"])
+            self = cls(**params)
+            self.records_ = {(r["a"], r["b"]): _null_to_nan(r) for r in doc["pairs"]}
+            with np.load(npz, allow_pickle=False) as z:
+                self.templates_ = {(a, b): (z[f"s{i}"], z[f"l{i}"]) for i, (a, b) in enumerate(doc["templates"])}
+            self.walls_ = doc["walls"]
+            self.sizes_ = doc["sizes"]
+            self.classes_ = doc["classes"]
+            self.keymap_ = doc["keymap"]
+            self.corpus_ = doc["corpus"]
+        except (KeyError, TypeError, ValueError) as exc:
+            raise PriorsError(f"{folder / 'priors.json'}: damaged ({type(exc).__name__}: {exc}); run 'furnish learn' again") from None
         return self
+
+
+def _nan_to_null(value):
+    """A pair record with its non-finite measures (not tested) as None, for strict JSON."""
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _nan_to_null(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_nan_to_null(v) for v in value]
+    return value
+
+
+def _null_to_nan(value):
+    """:func:`_nan_to_null` undone: a pair record's None measures read as NaN (no record holds a None otherwise)."""
+    if value is None:
+        return float("nan")
+    if isinstance(value, dict):
+        return {k: _null_to_nan(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_null_to_nan(v) for v in value]
+    return value
 
 
 def _part_of(item, keymap, by, ref_per_edge, seed):

@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from index.sources import atomic_write_text
+from index.sources import atomic_write_json
 
 from ..errors import SynthesisError
 from ..footprint import place_vertices
@@ -221,14 +221,20 @@ def room_to_dict(room: Room) -> dict:
 
 
 def write_room_json(room: Room, path, extra: dict | None = None) -> Path:
-    """Write ``room`` (and ``extra`` keys, e.g. the solver report) as JSON, atomically."""
+    """Write ``room`` (and ``extra`` keys, e.g. the solver report) as strict JSON, atomically.
+
+    Raises
+    ------
+    OutputError
+        A non-finite number in the room or ``extra`` (named; nothing is written).
+    """
     data = room_to_dict(room)
     if extra:
         data.update(_jsonable(extra))
     path = Path(path)
     if path.parent and not path.parent.exists():
         os.makedirs(path.parent, exist_ok=True)
-    atomic_write_text(path, json.dumps(data, indent=1) + "\n")
+    atomic_write_json(path, data, indent=1)
     return path
 
 

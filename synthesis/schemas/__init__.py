@@ -10,12 +10,13 @@ from __future__ import annotations
 
 import functools
 import json
-import math
 from importlib import resources
+
+from index.sources import json_path as field_name, nonfinite_path
 
 from ..errors import SynthesisError
 
-__all__ = ["NAMES", "load", "validator", "check", "first_error", "NonFinite", "nonfinite_path"]
+__all__ = ["NAMES", "load", "validator", "check", "first_error", "NonFinite"]
 
 #: the schemas shipped, by name
 NAMES = ("room", "arrangement")
@@ -37,8 +38,11 @@ def load(name: str) -> dict:
 def validator(name: str):
     """A ``jsonschema.Draft202012Validator`` of schema ``name``."""
     from jsonschema import Draft202012Validator
+    from referencing import Registry, Resource
 
-    return Draft202012Validator(load(name))
+    # the schemas refer to each other by their "$id" (the arrangement is a furnish-room)
+    registry = Registry().with_resources((s["$id"], Resource.from_contents(s)) for s in map(load, NAMES))
+    return Draft202012Validator(load(name), registry=registry)
 
 
 class NonFinite:
@@ -50,32 +54,6 @@ class NonFinite:
 
     def __repr__(self) -> str:
         return self.text
-
-
-def nonfinite_path(value, path=()):
-    """The path (tuple of keys and indices) of the first non-finite number (a float or a
-    :class:`NonFinite`) in a JSON-like value, or None."""
-    if isinstance(value, NonFinite) or (isinstance(value, float) and not math.isfinite(value)):
-        return path
-    if isinstance(value, dict):
-        items = value.items()
-    elif isinstance(value, (list, tuple)):
-        items = enumerate(value)
-    else:
-        return None
-    for k, v in items:
-        got = nonfinite_path(v, path + (k,))
-        if got is not None:
-            return got
-    return None
-
-
-def field_name(path) -> str:
-    """``('doors', 0, 'yaw')`` -> ``doors[0].yaw``; the empty path is ``the document``."""
-    out = ""
-    for p in path:
-        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
-    return out or "the document"
 
 
 def _short(value, n: int = 80) -> str:

@@ -91,7 +91,7 @@ def test_load_refuses_damaged_or_foreign(tmp_path, fitted):
     with pytest.raises(PriorsError, match="run 'furnish learn'"):
         LayoutPriors.load(tmp_path / "missing")
     folder = fitted.save(tmp_path / "p")
-    (folder / "templates.npz").write_bytes(b"damaged")
+    (folder / json.loads((folder / "priors.json").read_text())["templates_file"]).write_bytes(b"damaged")
     with pytest.raises(PriorsError, match="does not match"):
         LayoutPriors.load(folder)
     (folder / "priors.json").write_text(json.dumps({"format": "other", "version": 9}))
