@@ -65,6 +65,8 @@ def normalise_polygon(polygon, name: str = "polygon", tol: float = 1e-9) -> np.n
         raise RoomError(f"{name}: expected an (n, 2) array of (x, z) vertices, got shape {p.shape}")
     if not np.isfinite(p).all():
         raise RoomError(f"{name}: vertices hold NaN or infinite values")
+    if p.size and np.abs(p).max() > MAX_COORDINATE:
+        raise RoomError(f"{name}: expected coordinates within +-{MAX_COORDINATE:g} m, found {np.abs(p).max():g}")
     keep = np.ones(len(p), dtype=bool)
     keep[1:] = np.linalg.norm(np.diff(p, axis=0), axis=1) > tol
     p = p[keep]
@@ -72,8 +74,6 @@ def normalise_polygon(polygon, name: str = "polygon", tol: float = 1e-9) -> np.n
         p = p[:-1]
     if len(p) < 3:
         raise RoomError(f"{name}: needs at least 3 distinct vertices, found {len(p)}")
-    if np.abs(p).max() > MAX_COORDINATE:
-        raise RoomError(f"{name}: expected coordinates within +-{MAX_COORDINATE:g} m, found {np.abs(p).max():g}")
     area = shoelace_area(p)
     if abs(area) <= tol:
         if _encloses_area(p):  # a symmetric bow tie: its two loops' signed areas cancel
