@@ -58,6 +58,7 @@ __all__ = [
     "atomic_write_text",
     "atomic_write_json",
     "replace_together",
+    "pid_alive",
     "json_text",
     "nonfinite_path",
     "json_path",
@@ -197,11 +198,26 @@ def umask() -> int:
     return mask
 
 
+def _remove_dead_parts(path: Path) -> None:
+    """Remove the temporaries :func:`atomic_write_bytes` left beside ``path`` in processes that were killed."""
+    pattern = re.compile(rf"^\.{re.escape(path.name)}\.(\d+)\.[^.]+\.part$")
+    try:
+        names = os.listdir(path.parent)
+    except OSError:
+        return
+    for name in names:
+        m = pattern.match(name)
+        if m and int(m.group(1)) != os.getpid() and not pid_alive(int(m.group(1))):
+            (path.parent / name).unlink(missing_ok=True)
+
+
 def atomic_write_bytes(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file and a rename."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    _remove_dead_parts(path)
+    # the writer's pid in the name: a later write removes what a killed one left
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.{os.getpid()}.", suffix=".part", dir=path.parent)
     try:
         os.fchmod(fd, 0o666 & ~umask())  # mkstemp's 0600 would make it unlike every other file written
         with os.fdopen(fd, "wb") as f:
@@ -219,7 +235,8 @@ def atomic_write_text(path: Path, text: str) -> None:
     atomic_write_bytes(path, text.encode("utf-8"))
 
 
-def _pid_alive(pid: int) -> bool:
+def pid_alive(pid: int) -> bool:
+    """Whether process ``pid`` runs (one of another user's counts as running)."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
@@ -239,7 +256,7 @@ def _remove_leftovers(path: Path) -> None:
         return
     for name in names:
         m = pattern.match(name)
-        if m and int(m.group(1)) != os.getpid() and not _pid_alive(int(m.group(1))):
+        if m and int(m.group(1)) != os.getpid() and not pid_alive(int(m.group(1))):
             (path.parent / name).unlink(missing_ok=True)
 
 

@@ -573,7 +573,7 @@ class LayoutPriors:
         the templates the old ``priors.json`` named are removed. An interruption anywhere leaves
         the old set or the new one, whole. Non-finite measures (a pair too few samples tested)
         are ``null`` in the JSON."""
-        from index.sources import atomic_write_json
+        from index.sources import atomic_write_json, pid_alive
 
         self._fitted()
         folder = Path(path) if path is not None else default_priors_path()
@@ -603,6 +603,10 @@ class LayoutPriors:
         for old in folder.glob("templates*.npz"):  # the sets this one replaces
             if old.name != name:
                 old.unlink(missing_ok=True)
+        for part in folder.glob(".templates.*.part.npz"):  # left by a save that was killed
+            pid = part.name.split(".")[2]
+            if pid.isdigit() and int(pid) != os.getpid() and not pid_alive(int(pid)):
+                part.unlink(missing_ok=True)
         return folder
 
     @classmethod

@@ -182,3 +182,43 @@ def test_reading_a_missing_index_is_an_error_naming_it(tmp_path, monkeypatch, ar
     res = CliRunner().invoke(app, [*argv[:2], "--index" if argv[0] == "similar" else "--path", str(tmp_path / "elsewhere")])
     assert res.exit_code != 0 and str(tmp_path / "elsewhere") in str(res.exception)
     assert not (tmp_path / "elsewhere").exists()
+
+
+_SAVER = """
+import sys
+sys.path.insert(0, sys.argv[2])
+from conftest import synthetic_rooms
+from synthesis.learn.priors import LayoutPriors
+sets = [LayoutPriors(seed=s).fit(synthetic_rooms(n_rooms=4, seed=s), corpus=f"set-{s}") for s in (1, 2)]
+print("ready", flush=True)
+k = 0
+while True:
+    sets[k % 2].save(sys.argv[1])
+    k += 1
+"""
+
+
+@pytest.mark.parametrize("delay", [0.05, 0.23, 0.41])
+def test_kill_9_while_saving_priors_over_and_over_leaves_one_whole_set(tmp_path, delay):
+    import signal
+    import time
+    from pathlib import Path
+
+    folder = tmp_path / "set"
+    here = str(Path(__file__).parent)
+    proc = subprocess.Popen([sys.executable, "-c", _SAVER, str(folder), here], stdout=subprocess.PIPE,
+                            cwd=str(Path(__file__).parents[2]))
+    try:
+        assert proc.stdout.readline().strip() == b"ready"
+        while not (folder / "priors.json").exists():
+            time.sleep(0.01)
+        time.sleep(delay)
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    back = LayoutPriors.load(folder)  # never a mix, never a damaged pair of files
+    assert back.corpus_["name"] in ("set-1", "set-2") and back.records_
+    # a later save removes whatever the killed one left
+    back.save(folder)
+    names = sorted(p.name for p in folder.iterdir())
+    assert names == sorted(["priors.json", json.loads((folder / "priors.json").read_text())["templates_file"]]), names
