@@ -284,6 +284,10 @@ class Room:
 
     def __post_init__(self):
         self.floor = normalise_polygon(self.floor, name=f"room {self.id!r} floor")
+        height = float(self.height)
+        if not (np.isfinite(height) and height > 0):
+            raise RoomError(f"room {self.id!r}: expected a finite ceiling height > 0 m, found {self.height!r}")
+        self.height = height
         crossing = floor_crossing(self.floor)
         if crossing is not None:
             raise RoomError(f"room {self.id!r} floor: the polygon crosses itself ({crossing}); expected its vertices "

@@ -69,7 +69,10 @@ def test_non_finite_numbers_are_refused_where_they_stand(tmp_path, literal):
         room_from_json(_raw(tmp_path / "r.json", text))
 
 
-def test_a_room_object_with_a_non_finite_height_is_refused_in_code():
+@pytest.mark.parametrize("height", [float("nan"), float("inf"), 0.0, -1.0])
+def test_a_room_built_in_code_needs_a_finite_positive_height(height):
+    with pytest.raises(RoomError, match="expected a finite ceiling height > 0 m"):
+        Room("r", [[0, 0], [1, 0], [1, 1]], height=height)
     with pytest.raises(RoomError, match="floor"):
         Room("r", [[0, 0], [1, 0], [np.nan, 1]])
 

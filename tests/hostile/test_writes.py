@@ -150,15 +150,15 @@ def test_outputs_take_the_umask_alike(tmp_path, priors_dir):
 # -- strict JSON out ---------------------------------------------------------------------------
 def test_a_non_finite_value_is_never_written_as_bare_nan(tmp_path):
     from synthesis.online.export import write_room_json
-    from synthesis.room import Room
+    from synthesis.room import PlacedObject, Room
 
     room = Room("r", [[0, 0], [4, 0], [4, 3]])
     path = tmp_path / "r.json"
     with pytest.raises(OutputError, match=r"r\.json: arrangement\.solver\.template_cost is nan; expected a finite number"):
         write_room_json(room, path, extra={"arrangement": {"solver": {"template_cost": float("nan")}}})
     assert not path.exists() and not list(tmp_path.iterdir())
-    room.height = float("nan")  # a room built in code, not read from a file
-    with pytest.raises(OutputError, match="height is nan"):
+    room.objects.append(PlacedObject("k", "chair", [1, 0, 1], 0.0, [0.5, 0.9, 0.5], extra={"score": float("inf")}))
+    with pytest.raises(OutputError, match=r"objects\[0\]\.extra\.score is inf"):
         write_room_json(room, path)
 
 
