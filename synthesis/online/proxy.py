@@ -470,6 +470,8 @@ def _check_mesh(vertices, faces):
     used[f.ravel()] = True
     if not np.isfinite(v[used]).all():
         raise AssetError("proxy_from_mesh vertices: expected finite coordinates, found NaN or infinite values")
+    if np.abs(v[used]).max() > 1e4:  # metres; beyond, welding at 1e-6 m overflows int64
+        raise AssetError(f"proxy_from_mesh vertices: expected coordinates within +-1e4 m, found {np.abs(v[used]).max():.3g}")
     y = v[used, 1]
     if float(np.ptp(y)) <= 1e-6:
         raise AssetError(f"proxy_from_mesh vertices: expected a mesh with height, found all y within "

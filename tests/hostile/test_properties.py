@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, seed, settings
+from hypothesis import HealthCheck, example, given, seed, settings
 from hypothesis import strategies as st
 
 from conftest import ROOM
@@ -143,9 +143,11 @@ meshes = st.integers(1, 7).flatmap(lambda n: st.tuples(
     st.lists(st.lists(st.integers(-n - 1, n + 1), min_size=3, max_size=4), min_size=0, max_size=6)))
 
 
+@pytest.mark.filterwarnings("error::RuntimeWarning")  # no overflow on the way (1e30 vertices)
 @seed(37)
 @SLOW
 @given(mesh=meshes)
+@example(mesh=([(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1e30)], [[1, 2, 3], [1, 2, 4], [1, 3, 4], [2, 3, 4]]))
 def test_generated_small_meshes_load_and_proxy_or_fail_with_furnish_errors(mesh):
     from index.meshio import load_mesh_bytes
     from synthesis.online.proxy import proxy_from_mesh
