@@ -82,7 +82,7 @@ def write_json(path, data) -> None:
     """Write ``data`` as indented JSON, atomically (numpy values converted)."""
     from index.sources import atomic_write_text
 
-    atomic_write_text(Path(path), json.dumps(_jsonable(data), indent=1, sort_keys=False) + "\n")
+    atomic_write_text(Path(path), json.dumps(_jsonable(data), indent=1, sort_keys=False, allow_nan=False) + "\n")
 
 
 def write_npz(path, **arrays) -> None:

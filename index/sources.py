@@ -560,7 +560,7 @@ def fetch(name: str, home: Path | None = None, local: Path | None = None, log=pr
                 shutil.copyfile(kept, staging / src.filename)
             files = {src.filename: src.sha256}
         manifest = {"version": MANIFEST_VERSION, "source": name, "spec": src.spec, "sha256": src.sha256, "files": files}
-        (staging / MANIFEST).write_text(json.dumps(manifest, indent=1))
+        (staging / MANIFEST).write_text(json_text(manifest, staging / MANIFEST, indent=1))
         if folder.exists():
             old = Path(tmp) / "old"
             os.replace(folder, old)

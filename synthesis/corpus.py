@@ -85,7 +85,7 @@ def _checked_catalogs(home: Path | None, check_meshes: bool):
         checked = verify_meshes(res)
         known = {item for item, _ in res.failed}
         failed = {item: reason for item, reason in checked.failed if item not in known}
-        S.atomic_write_text(cache, json.dumps(sorted(failed.items())))
+        S.atomic_write_json(cache, sorted(failed.items()))
     res.failed.extend((i, r) for i, r in failed.items())
     res.assets = [a for a in res.assets if a.id not in failed]
     return res, n_read
