@@ -11,6 +11,12 @@ reads for a user's own room and writes for its result::
      "objects": [{"asset_key": ..., "category": ..., "position": [x, y, z],
                   "yaw": ..., "size": [w, h, d], "name": ..., "extra": {...}}]}
 
+Its JSON Schema is ``synthesis/schemas/room.schema.json`` (:mod:`synthesis.schemas`):
+every field's type and range (heights finite and above 0, coordinates within
+10 km, no ``NaN`` or ``Infinity``). What a schema cannot say is checked here: the
+floor does not cross itself, and each opening stands in a wall it fits
+(:func:`opening_wall_fault`).
+
 Positions follow the room model (:mod:`synthesis.room`): footprint centre,
 y at the bottom (a window's y is its sill height); yaws are radians about +y.
 An opening stands in a wall: its width (local x) runs along the wall its

@@ -95,8 +95,9 @@ def _path_key(error) -> tuple:
 
 
 def first_error(name: str, data):
-    """The error schema ``name`` finds first in ``data`` (the first field in document order,
-    then jsonschema's most relevant there), or None when it is valid."""
+    """The error schema ``name`` finds first in ``data`` (the same on every run: the first by
+    field path, indices in order and keys by name, then jsonschema's most relevant there), or
+    None when it is valid."""
     from jsonschema.exceptions import best_match
 
     errors = sorted(validator(name).iter_errors(data), key=_path_key)
