@@ -12,7 +12,7 @@ import pytest
 from hypothesis import HealthCheck, example, given, seed, settings
 from hypothesis import strategies as st
 
-from conftest import ROOM
+from hostile_support import ROOM
 from index.sources import json_text, nonfinite_path
 from shapesim.errors import FurnishError
 from synthesis.online.arrange import Arranger

@@ -10,30 +10,12 @@ import jsonschema
 import numpy as np
 import pytest
 
-from conftest import ROOM, write_room
+from hostile_support import ROOM, TYPE_CASES, write_room
 from synthesis import schemas
 from synthesis.errors import RoomError, SynthesisError
 from synthesis.online.export import room_from_json
 from synthesis.room import Room
 
-# (case, changes to ROOM, what the message must say)
-TYPE_CASES = [
-    ("height a word", {"height": "tall"}, r"'height' must be a finite number of metres > 0.*found 'tall'"),
-    ("height null", {"height": None}, r"'height' must be .*found None"),
-    ("version a word", {"version": "one"}, r"'version' must be an integer.*found 'one'"),
-    ("doors a number", {"doors": 5}, r"'doors' must be a list of door objects.*found 5"),
-    ("objects strings", {"objects": ["sofa"]}, r"objects\[0\] must be an object .*found 'sofa'"),
-    ("yaw a word", {"doors": [{"position": [1, 0, 0], "size": [0.9, 2, 0.1], "yaw": "north"}]},
-     r"doors\[0\]: 'yaw' must be a number \(radians.*found 'north'"),
-    ("floor a word", {"floor": "square"}, r"'floor' must be a list of at least 3 \[x, z\] vertices.*found 'square'"),
-    ("floor vertex of 3", {"floor": [[0, 0], [4, 0, 1], [4, 3]]}, r"floor\[1\] must be an \[x, z\] pair"),
-    ("id a number", {"id": 7}, r"'id' must be a string"),
-    ("size missing", {"windows": [{"position": [4, 0.9, 1.5]}]}, r"windows\[0\]: missing 'size'"),
-    ("size negative", {"windows": [{"position": [4, 0.9, 1.5], "size": [1, -1, 0.1]}]},
-     r"windows\[0\]\.size\[1\] must be a finite number of metres from 0"),
-    ("extra a list", {"objects": [{"position": [1, 0, 1], "size": [1, 1, 1], "extra": [1]}]},
-     r"objects\[0\]: 'extra' must be an object"),
-]
 
 
 def _raw(path, text):

@@ -9,12 +9,11 @@ import jsonschema
 import pytest
 from typer.testing import CliRunner
 
-from conftest import ROOM, write_room
+from hostile_support import ROOM, TYPE_CASES, write_room
 from synthesis import schemas
 from synthesis.cli import app
 from synthesis.errors import SynthesisError
 from synthesis.online.export import room_from_json
-from test_room_files import TYPE_CASES
 
 
 def test_the_schemas_are_valid_2020_12_and_shipped_where_documented():

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from conftest import write_room
+from hostile_support import synthetic_rooms, write_room
 from index.errors import OutputError
 from synthesis.cli import app
 from synthesis.errors import PriorsError
@@ -30,7 +30,7 @@ def _strict(text):
 # -- a priors set replaced whole -----------------------------------------------------------
 def _refit(priors, seed):
     return LayoutPriors(**{**priors.get_params(), "seed": seed}).fit(
-        __import__("conftest").synthetic_rooms(n_rooms=6, seed=seed), corpus=f"synthetic-{seed}")
+        synthetic_rooms(n_rooms=6, seed=seed), corpus=f"synthetic-{seed}")
 
 
 def test_a_crash_between_the_templates_and_priors_json_keeps_the_old_set(tmp_path, priors, monkeypatch):
@@ -187,7 +187,7 @@ def test_reading_a_missing_index_is_an_error_naming_it(tmp_path, monkeypatch, ar
 _SAVER = """
 import sys
 sys.path.insert(0, sys.argv[2])
-from conftest import synthetic_rooms
+from hostile_support import synthetic_rooms
 from synthesis.learn.priors import LayoutPriors
 sets = [LayoutPriors(seed=s).fit(synthetic_rooms(n_rooms=4, seed=s), corpus=f"set-{s}") for s in (1, 2)]
 print("ready", flush=True)
