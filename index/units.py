@@ -16,7 +16,7 @@ which size this shape comes in: chairs are near 0.9 m tall, vases near
 
 Inches against centimetres (a factor 2.54) is the hard case: many classes
 span that much. Each unit's cost is multiplied by ``1 + UNIT_PRIOR[unit]``,
-and inches start ``0.1`` behind. Measured in scratch (session 16) on the 888
+and inches start ``0.1`` behind. Measured once (outside ``benchmarks/``) on the 888
 catalogue models of the default index with a plausible size, each left out
 and written in each unit in its true pose, mean of the 3 nearest:
 
@@ -30,7 +30,7 @@ in         0 %          83.1 %            57.8 %
 =========  ===========  ================  =====================
 
 Centimetres against inches is then settled by poses, not by one pose
-(:data:`POSED_PAIR`, in :func:`index.importer.pose_for`): when both are
+(:data:`POSED_PAIR`, in :func:`index.posing.pose_for`): when both are
 plausible and the vote picks one of them, the pose is recovered at each
 unit and the one whose recovered pose is nearer the known models wins
 (:func:`vote_from_distances`, the same handicap). The first pose is
@@ -38,7 +38,7 @@ recovered at the size rule's unit (centimetres for an inch file), and a
 wrong size there often gives a wrong pose, which the vote then compares in.
 On ``benchmarks/unit_recovery.py``'s inch files (unit and pose unknown) the
 unit was right for 46 % with the vote alone and 67-68 % with the poses
-deciding (scratch), the centimetre files staying at 98 %; comparing every
+deciding (a variant of it, measured once), the centimetre files staying at 98 %; comparing every
 plausible unit by its own pose (millimetres too) was worse for centimetre
 files (94 %: five taken for millimetres), so only the pair is. It costs one
 more pose recovery (about 0.3 s) for most files in centimetres or inches.
@@ -73,7 +73,7 @@ UNIT_PRIOR = {"in": 0.1}
 SURE_UNIT_MARGIN = 0.2
 #: Units too close (a factor 2.54) to tell apart in one pose: when the vote picks one of
 #: them and both are plausible, each gets its own recovered pose and the poses' distances decide
-#: (:func:`index.importer.pose_for`).
+#: (:func:`index.posing.pose_for`).
 POSED_PAIR = ("cm", "in")
 
 

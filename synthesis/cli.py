@@ -205,30 +205,35 @@ def index_build(
 
 
 def _upgrade(idx) -> None:
+    from index.migrations import upgrade
+
     err.print(f"the index holds descriptors of version {idx.stale_version}; re-describing its {len(idx)} assets "
               f"with {idx.describer.version}")
     bar, tick = _progress(len(idx), "re-describing")
     with bar:
-        rep = idx.upgrade(progress=tick)
+        rep = upgrade(idx, progress=tick)
     _print_failures(rep.failed)
     err.print(f"re-described {len(rep.added)}, removed {len(rep.failed)}")
 
 
 def _fill_cells(idx, missing=None) -> None:
+    from index.migrations import fill_cells
+
     missing = idx.cells_missing() if missing is None else missing
     if not missing:
         return
     err.print(f"computing the surface cells pose recovery compares for {len(missing)} assets indexed by an older furnish")
     bar, tick = _progress(len(missing), "surface cells")
     with bar:
-        idx.fill_cells(progress=tick, missing=missing)
+        fill_cells(idx, progress=tick, missing=missing)
 
 
 def _relabel(idx) -> None:
     from index.labels import rules_digest
+    from index.migrations import relabel
 
     err.print(f"re-reading the labels read from model names, with this furnish's label rules ({rules_digest()})")
-    moved = idx.relabel()
+    moved = relabel(idx)
     for aid, old, new in moved:
         err.print(f"relabelled {aid}: {old} -> {new}", highlight=False, markup=False)
     err.print(f"relabelled {len(moved)} of {len(idx)} assets")
@@ -305,7 +310,7 @@ def similar_cmd(
 
     A mesh file is compared in the pose the index finds for it (or --up/--front), said on stderr."""
     from index.errors import FurnishError
-    from index.importer import pose_line, unit_line
+    from index.posing import pose_line, unit_line
     from index.pose import voted_unsure
     idx = _open_index(index_path)
     asked = query
@@ -539,14 +544,14 @@ def arrange_cmd(
                                       "draws) while a clean draw leaves a bed, desk, wardrobe... with its back off every "
                                       "wall, or the view from a sofa to its TV blocked or not faced, keeping the clean "
                                       "draw with the fewest; or keep the first clean draw (faster on long lists; see "
-                                      "the README's Arrangement table)."),
+                                      "docs/benchmarks.md, \"Arrangement\")."),
     loose_relations: bool = typer.Option(False, "--loose-relations", help="Let every related pair tie its objects' "
                                          "groups together, as the paper's groups do; by default a relation whose "
                                          "templates spread the partner over more than 2 m of distance (iTHOR's dining "
                                          "table and TV stand) ties none."),
     access: bool = typer.Option(True, "--access/--no-access", help="Keep the floor before wardrobes, dressers, "
                                 "cookers, toilets, desks, sofas... free of other furniture and of walls where the "
-                                "placement can, or not (the default before session 23)."),
+                                "placement can, or not."),
     drop_unfit: bool = typer.Option(False, "--drop-unfit", help="When the list does not fit, leave items out (each "
                                     "named in a warning and in the JSON's 'dropped') until the rest stand clear of "
                                     "each other and inside the room, instead of placing every item and listing what "
@@ -570,10 +575,10 @@ def arrange_cmd(
     if Path(room).suffix.lower() == ".json" or Path(room).is_file():
         target = room_from_json(room)
     else:
-        from .corpus import find_room, load_rooms
+        from .corpus import room_by_key
 
         try:
-            target = find_room(load_rooms(corpus), room)
+            target = room_by_key(corpus, room)
         except KeyError as exc:
             raise typer.BadParameter(str(exc.args[0]), param_hint="ROOM") from None
 

@@ -1,7 +1,7 @@
 """Spatial strength of a class pair: CSR tests of its offsets, on one calibrated scale.
 
 The events are ``points : (K, 2) float``, the (x, z) offsets of object j in
-object i's frame pooled over all rooms (METHOD.md, offline stage 2). Four
+object i's frame pooled over all rooms (docs/design.md, "Spatial strength"). Four
 measures are available (:data:`MEASURES`; details in
 :mod:`synthesis.learn.distance_tests` and :mod:`synthesis.learn.angle_test`):
 
@@ -60,8 +60,8 @@ of z 0.95-1.00; with the reference null it finds 60-100 % of the relations
 with no false positive), then ``clark_evans`` and ``diggle_g`` (0.72-1.00),
 while the paper's angle test is close to chance (0.49-0.72): inside a clump
 events are locally random, so the angle between the two nearest neighbours
-stays uniform. This matches the measurement on iTHOR rooms in METHOD.md
-(Ripley's L 0.79 > Clark-Evans 0.73 > angle 0.64). Hence the default
+stays uniform. This matches the layout-priors benchmark on iTHOR rooms
+(docs/benchmarks.md: ROC AUC Ripley's L 0.82 > Clark-Evans 0.81 > angle 0.64). Hence the default
 ``measure="ripley_l"``.
 
 Window
@@ -90,9 +90,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import kstwobign
 
-from .angle_test import DUP_TOL, M_MIN, merge_duplicates
+from .angle_test import DUP_TOL, M_MIN, kolmogorov_sf, merge_duplicates
 from .calibration import DEFAULT_CACHE, DIRECTIONAL, MEASURES, NullCache, calibration_statistic, check_measure, mc_p_value, sequential_p_value, simulate_null, tail_of
 from .distance_tests import as_points, as_window, estimate_window, uniform_in_window, window_contains
 
@@ -266,7 +265,7 @@ def spatial_strength(
     k = len(events)
     sims = int(n_sim) if n_sim is not None else (cache.n_sim if isinstance(cache, NullCache) else DEFAULT_CACHE.n_sim)
     if null == "asymptotic":
-        p, z = float(kstwobign.sf(stat)), math.nan
+        p, z = float(kolmogorov_sf(stat)), math.nan
     elif null == "reference":
         if merge or measure == "angle":
             ref_set, _ = merge_duplicates(ref, dup_tol)  # once, not per simulation
