@@ -198,17 +198,22 @@ def umask() -> int:
     return mask
 
 
-def _remove_dead_parts(path: Path) -> None:
-    """Remove the temporaries :func:`atomic_write_bytes` left beside ``path`` in processes that were killed."""
-    pattern = re.compile(rf"^\.{re.escape(path.name)}\.(\d+)\.[^.]+\.part$")
+def _remove_dead(folder: Path, pattern: "re.Pattern") -> None:
+    """Remove the files of ``folder`` whose names match ``pattern`` (group 1: the writer's pid) and whose
+    writer is another process that no longer runs: the temporaries a killed writer left."""
     try:
-        names = os.listdir(path.parent)
+        names = os.listdir(folder)
     except OSError:
         return
     for name in names:
         m = pattern.match(name)
         if m and int(m.group(1)) != os.getpid() and not pid_alive(int(m.group(1))):
-            (path.parent / name).unlink(missing_ok=True)
+            (folder / name).unlink(missing_ok=True)
+
+
+def _remove_dead_parts(path: Path) -> None:
+    """Remove the temporaries :func:`atomic_write_bytes` left beside ``path`` in processes that were killed."""
+    _remove_dead(path.parent, re.compile(rf"^\.{re.escape(path.name)}\.(\d+)\.[^.]+\.part$"))
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
@@ -249,15 +254,7 @@ def pid_alive(pid: int) -> bool:
 def _remove_leftovers(path: Path) -> None:
     """Remove the temporaries :func:`replace_together` left beside ``path`` in a process that
     was killed (the pid in their name is gone), and the ones their own writers left inside them."""
-    pattern = re.compile(rf"^\.\.?{re.escape(path.stem)}\.(\d+)\.part{re.escape(path.suffix)}(\.part)?$")
-    try:
-        names = os.listdir(path.parent)
-    except OSError:
-        return
-    for name in names:
-        m = pattern.match(name)
-        if m and int(m.group(1)) != os.getpid() and not pid_alive(int(m.group(1))):
-            (path.parent / name).unlink(missing_ok=True)
+    _remove_dead(path.parent, re.compile(rf"^\.\.?{re.escape(path.stem)}\.(\d+)\.part{re.escape(path.suffix)}(\.part)?$"))
 
 
 @contextmanager
