@@ -73,6 +73,30 @@ events would fill. A wider window leaves an empty band that the uniform
 simulations fill, which by itself reads as clustering. A given
 ``(xmin, xmax, zmin, zmax)`` must contain every event.
 
+The effect size: ``"concentration"``
+------------------------------------
+A p-value (and ``z``) answers "is there any structure?", and with enough
+events every pair that shares rooms has some: significance grows with the
+sample count, so it ranks frequent pairs first, related or not. The fifth
+measure, ``"concentration"`` (:data:`EFFECT`), says *how much* structure
+there is, on a scale that does not grow with K::
+
+    concentration = P(|e_i - e_j| <= effect_r) / P(|u_k - u_l| <= effect_r)
+
+the share of pairs of distinct events within ``effect_r`` (default 1 m) of
+each other over the same share for null events (the ``reference``, or
+uniform events in the window). In words: **B's positions relative to A lie
+within 1 m of each other ``concentration`` times as often as they would if B
+ignored A**; 1 means no relation, 3 means a placement a person could give as
+a rule ("the nightstand goes by the bed head"). It is a ratio of two
+estimated proportions, unbiased in K (only its noise shrinks as K grows).
+The significance test is kept as a gate: ``related`` needs the ``ripley_l``
+test (same null) at ``p < alpha`` *and* ``concentration >= min_ratio``
+(default 1.5); ``p_value`` and ``z`` are the gate's. Too few events gives
+``too_few=True`` and ``strength = NaN`` ("unknown", not "unrelated").
+It is not part of :data:`MEASURES` (which :func:`all_measures` computes by
+default); :data:`STRENGTHS` lists all five.
+
 Small and repeated sets
 -----------------------
 Sets with fewer than ``m_min`` (default 20) distinct events are "too few to
@@ -90,15 +114,26 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial import cKDTree
 from scipy.stats import kstwobign
 
 from .angle_test import DUP_TOL, M_MIN, merge_duplicates
 from .calibration import DEFAULT_CACHE, DIRECTIONAL, MEASURES, NullCache, calibration_statistic, check_measure, mc_p_value, sequential_p_value, simulate_null, tail_of
 from .distance_tests import as_points, as_window, estimate_window, uniform_in_window, window_contains
 
-__all__ = ["MEASURES", "StrengthResult", "spatial_strength", "all_measures", "ALPHA"]
+__all__ = ["MEASURES", "EFFECT", "STRENGTHS", "StrengthResult", "spatial_strength", "all_measures", "pair_share", "ALPHA",
+           "EFFECT_R", "MIN_RATIO"]
 
 ALPHA = 0.01
+#: the effect-size measure (module docstring) and every measure spatial_strength accepts
+EFFECT = "concentration"
+STRENGTHS = MEASURES + (EFFECT,)
+#: metres: the scale of ``concentration`` (about a furniture piece's reach: a chair at its table, a lamp on its stand)
+EFFECT_R = 1.0
+#: ``concentration`` from which a significant pair is related
+MIN_RATIO = 1.5
+#: uniform events drawn to estimate the null share of ``concentration`` under ``null="uniform"``
+N_UNIFORM = 2000
 
 
 @dataclass(frozen=True)
@@ -111,11 +146,12 @@ class StrengthResult:
     statistic : float
         The measure's own statistic: L(r) in metres (``ripley_l``), the
         index R (``clark_evans``, < 1 clustered), sup |G - G_csr|
-        (``diggle_g``), d (``angle``). NaN when too few.
+        (``diggle_g``), d (``angle``), the ratio (``concentration``). NaN when too few.
     p_value : float
         Calibrated p-value (NaN when too few).
     strength : float
         ``-log10(p_value)``; 0 when too few. Related <=> strength > -log10(alpha).
+        For ``concentration``: the ratio itself (NaN when too few: unknown).
     related : bool
         ``p_value < alpha`` and not too few.
     n : int
@@ -185,6 +221,8 @@ def spatial_strength(
     duplicates: str = "merge",
     dup_tol: float = DUP_TOL,
     sequential: bool = False,
+    effect_r: float = EFFECT_R,
+    min_ratio: float = MIN_RATIO,
 ) -> StrengthResult:
     """Test a set of events for complete spatial randomness and report its strength.
 
@@ -193,7 +231,7 @@ def spatial_strength(
     points : (K, 2) float
         Events (x, z), metres.
     measure : str
-        One of :data:`MEASURES`.
+        One of :data:`STRENGTHS` (the four of :data:`MEASURES` or ``"concentration"``).
     window : (4,) float or None
         ``(xmin, xmax, zmin, zmax)``; None estimates it (module docstring).
     rng : int or numpy.random.Generator
@@ -226,11 +264,19 @@ def spatial_strength(
         least as extreme (Besag & Clifford's sequential test,
         :func:`~synthesis.learn.calibration.sequential_p_value`): the same
         decisions at p < alpha, far fewer simulations for unrelated pairs.
+    effect_r : float
+        Scale of ``concentration``, metres.
+    min_ratio : float
+        ``concentration`` from which a significant set is related.
 
     Returns
     -------
     StrengthResult
     """
+    if measure == EFFECT:
+        gate = spatial_strength(points, "ripley_l", window, rng, r=r, m_min=m_min, alpha=alpha, null=null, reference=reference,
+                                n_sim=n_sim, cache=cache, duplicates=duplicates, dup_tol=dup_tol, sequential=sequential)
+        return _concentration(points, gate, reference, rng, effect_r, min_ratio, duplicates, dup_tol)
     measure = check_measure(measure)
     tail = tail_of(measure, alternative)
     if not (cache is None or cache is True or cache is False or isinstance(cache, NullCache)):
@@ -294,19 +340,75 @@ def spatial_strength(
     return StrengthResult(measure, float(stat), float(p), float(strength), bool(p < alpha), n, False, float(z), len(p_all), label, tuple(float(v) for v in w))
 
 
+def pair_share(points, r: float) -> float:
+    """Share of the ordered pairs (i != j) of ``points : (K, 2)`` at most ``r`` apart; NaN for K < 2."""
+    p = as_points(points)
+    if len(p) < 2:
+        return math.nan
+    tree = cKDTree(p)
+    close = int(tree.count_neighbors(tree, float(r))) - len(p)  # drops the K self-pairs
+    return close / (len(p) * (len(p) - 1))
+
+
+def _pair_share_naive(points, r: float) -> float:
+    """Reference of :func:`pair_share`: the full distance matrix."""
+    p = as_points(points)
+    d = np.linalg.norm(p[:, None, :] - p[None, :, :], axis=-1)
+    off = ~np.eye(len(p), dtype=bool)
+    return float((d[off] <= r).mean()) if len(p) >= 2 else math.nan
+
+
+def _concentration(points, gate: StrengthResult, reference, rng, effect_r: float, min_ratio: float, duplicates: str,
+                   dup_tol: float) -> StrengthResult:
+    """The ``concentration`` result of a set whose ``ripley_l`` test (the gate) is ``gate``."""
+    if not (math.isfinite(effect_r) and effect_r > 0):
+        raise ValueError(f"effect_r: expected a positive scale in metres, got {effect_r}")
+    if not (math.isfinite(min_ratio) and min_ratio > 0):
+        raise ValueError(f"min_ratio: expected a positive ratio, got {min_ratio}")
+    if gate.null == "asymptotic":
+        raise ValueError("null: 'asymptotic' exists only for measure='angle', got measure='concentration'")
+    fields = dict(measure=EFFECT, n=gate.n, z=gate.z, n_total=gate.n_total, null=gate.null, window=gate.window, p_value=gate.p_value)
+    if gate.too_few:
+        return StrengthResult(statistic=math.nan, strength=math.nan, related=False, too_few=True, **fields)
+    p_all, distinct = _prepare(points, duplicates, dup_tol)
+    events = distinct if duplicates == "merge" else p_all
+    if gate.null == "reference":
+        null_events = as_points(reference, "reference")
+    else:
+        gen = np.random.default_rng(rng)
+        null_events = uniform_in_window(gen, N_UNIFORM, np.asarray(gate.window))
+    shared = pair_share(null_events, effect_r)
+    ratio = pair_share(events, effect_r) / shared if shared > 0 else math.inf
+    related = bool(gate.related and ratio >= min_ratio)
+    return StrengthResult(statistic=float(ratio), strength=float(ratio), related=related, too_few=False, **fields)
+
+
 def all_measures(points, measures=MEASURES, **kwargs) -> dict[str, StrengthResult]:
     """``{measure: spatial_strength(points, measure, **kwargs)}`` over ``measures``.
 
     ``null="asymptotic"`` applies to ``angle`` only (the other measures then
     use the uniform null), ``alternative`` to ``ripley_l`` and ``clark_evans``
-    only.
+    only. ``concentration`` reuses the ``ripley_l`` result as its gate when
+    both are asked for; ``effect_r`` and ``min_ratio`` go to it only.
     """
     out = {}
-    for m in measures:
+    effect_kw = {k: kwargs.pop(k) for k in ("effect_r", "min_ratio") if k in kwargs}
+    for m in [m for m in measures if m != EFFECT]:
         kw = dict(kwargs)
         if kw.get("null") == "asymptotic" and m != "angle":
             kw["null"] = "uniform"
         if m not in DIRECTIONAL:
             kw.pop("alternative", None)
         out[m] = spatial_strength(points, m, **kw)
-    return out
+    if EFFECT in measures:
+        kw = dict(kwargs)
+        kw.pop("alternative", None)
+        if kw.get("null") == "asymptotic":
+            kw["null"] = "uniform"
+        if "ripley_l" in out:
+            rl = kw.get("rng", 0)
+            out[EFFECT] = _concentration(points, out["ripley_l"], kw.get("reference"), rl, effect_kw.get("effect_r", EFFECT_R),
+                                         effect_kw.get("min_ratio", MIN_RATIO), kw.get("duplicates", "merge"), kw.get("dup_tol", DUP_TOL))
+        else:
+            out[EFFECT] = spatial_strength(points, EFFECT, **kw, **effect_kw)
+    return {m: out[m] for m in measures}

@@ -23,13 +23,28 @@ The null of the strength test
 Offsets of objects placed independently of each other are not uniform in any
 window (differences of two uniform positions pile up near zero), so testing
 pooled offsets against uniform points calls almost every frequent pair
-"related". The default null is therefore ``"reference"``: for every edge
-(i, j), ``ref_per_edge`` points drawn uniformly on the floor of the room of
-(i, j), expressed in i's frame: where j would be if it ignored i. Every
-measure is calibrated against that null by Monte Carlo
-(:mod:`synthesis.learn.csr`) and reported as ``strength = -log10(p)`` on one
-scale, related when ``p < alpha`` (strength > 2). The paper's own angle
-d-value is kept raw (``angle_d``, related in the paper's sense when >= 1.628).
+"related". The null is therefore a reference of where j would be if it
+ignored i, ``ref_per_edge`` points per edge (i, j) expressed in i's frame:
+
+``"reference"`` (default)
+    points uniform on the floor of the room of (i, j).
+``"wall"``
+    points of the room's floor at j's own distance from its nearest wall,
+    uniform along that offset outline: j keeps its habit (a bin in a corner,
+    a wardrobe against a wall) and forgets i, so two classes that both stand
+    against walls do not look related for that alone.
+
+Every test measure is calibrated against that null by Monte Carlo
+(:mod:`synthesis.learn.csr`) and reported on one scale, ``strength =
+-log10(p)``, related when ``p < alpha`` (strength > 2). The effect size
+``"concentration"`` is computed beside them: how many times as often j's
+positions relative to i lie within ``effect_r`` (1 m) of each other as under
+the null, related when the ``ripley_l`` test passes and the ratio is at least
+``min_ratio`` (1.5). It ranks judged related pairs above unrelated ones better
+than any test, best with ``null="wall"`` (benchmarks/strength.py); select it
+with ``LayoutPriors(measure="concentration", null="wall")``. The paper's own
+angle d-value is kept raw (``angle_d``, related in the paper's sense when
+>= 1.628) and as the ``angle`` measure.
 """
 
 from __future__ import annotations
@@ -44,7 +59,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .csr import MEASURES, all_measures
+from .csr import EFFECT, EFFECT_R, MEASURES, MIN_RATIO, STRENGTHS, all_measures
 from .density_peaks import DensityPeaks, density_peaks_1d
 from .graph import class_keys, cooccurrence, invert_samples, relative_transform, room_edges, room_keys
 from .. import DEFAULT_SET
@@ -90,7 +105,24 @@ def uniform_in_polygon(polygon, n: int, rng) -> np.ndarray:
     return np.concatenate(out)[:n]
 
 
-def room_part(index: int, room, keymap: dict | None, by: str, ref_per_edge: int, seed: int) -> dict:
+def along_walls(polygon, distances, n: int, rng) -> np.ndarray:
+    """``(len(distances), n, 2)`` points of a floor polygon, row k uniform along the outline at
+    ``distances[k]`` metres inside the walls (the floor's outline at 0; uniform on the floor where that
+    outline is empty: a distance beyond the room's inradius)."""
+    import shapely
+
+    shape = shapely.Polygon(np.asarray(polygon, dtype=np.float64))
+    out = np.empty((len(distances), n, 2))
+    for k, d in enumerate(np.asarray(distances, dtype=np.float64)):
+        ring = shape.buffer(-float(d)).boundary if d > 1e-3 else shape.exterior
+        if ring.is_empty or ring.length < 1e-6:
+            out[k] = uniform_in_polygon(polygon, n, rng)
+        else:
+            out[k] = shapely.get_coordinates(shapely.line_interpolate_point(ring, rng.uniform(0.0, ring.length, n)))
+    return out
+
+
+def room_part(index: int, room, keymap: dict | None, by: str, ref_per_edge: int, seed: int, null: str = "reference") -> dict:
     """Map step: everything one room contributes to the priors.
 
     Every edge and every wall row carries a sort key drawn from a generator
@@ -102,7 +134,8 @@ def room_part(index: int, room, keymap: dict | None, by: str, ref_per_edge: int,
     -------
     dict with
         ``edges``: ``{(a, b): (keys (n,), samples (n, 4), ref (n, ref_per_edge, 2))}``
-        (relative transforms and their null offsets);
+        (relative transforms and their null offsets: ``null="wall"`` points at b's distance from
+        the walls, otherwise uniform floor points, see the module docstring);
         ``walls``: ``{a: (keys (m,), table (m, len(WALL_FIELDS) + 3))}``: wall
         attributes then the object's size (w, h, d);
         ``co``: Counter of pairs present; ``rooms``: 1.
@@ -125,9 +158,19 @@ def room_part(index: int, room, keymap: dict | None, by: str, ref_per_edge: int,
         return part
     edges = room_edges(room, keys, return_index=True)
     edge_keys = rng.random(n * (n - 1))
-    # null: uniform floor points seen from each object i
     pos = np.stack([o.position for o in room.objects])
     yaw = np.array([o.yaw for o in room.objects])
+    if null == "wall":
+        # null: for edge (i, j), points at j's wall distance, seen from i; edge e = (ii[e], jj[e])
+        ii, jj = np.nonzero(~np.eye(n, dtype=bool))
+        ring = along_walls(room.floor, att["distance"], (n - 1) * ref_per_edge, rng).reshape(n, n - 1, ref_per_edge, 2)
+        u = ring[jj, np.where(ii < jj, ii, ii - 1)]  # (n (n - 1), ref_per_edge, 2): j's partners in turn
+        u3 = np.stack([u[..., 0], np.zeros(u.shape[:2]), u[..., 1]], axis=-1)
+        ref_e = relative_transform(pos[ii][:, None, :], yaw[ii][:, None], u3, np.zeros(u.shape[:2]))[..., [0, 2]]
+        for pair, (rel, es, dominant) in edges.items():
+            part["edges"][pair] = (edge_keys[es], rel, ref_e[es])
+        return part
+    # null: uniform floor points seen from each object i
     u = uniform_in_polygon(room.floor, n * ref_per_edge, rng).reshape(n, ref_per_edge, 2)
     u3 = np.stack([u[..., 0], np.zeros(u.shape[:2]), u[..., 1]], axis=-1)
     ref_i = relative_transform(pos[:, None, :], yaw[:, None], u3, np.zeros(u.shape[:2]))[..., [0, 2]]
@@ -186,17 +229,20 @@ def test_pair(pair, samples: np.ndarray, reference: np.ndarray, params: dict, ro
     samples = np.asarray(samples, dtype=np.float64)
     if rooms is not None and rooms < p.get("min_rooms", 1):
         nan = float("nan")
-        empty = {"statistic": nan, "p_value": nan, "strength": 0.0, "z": nan, "related": False}
-        return {"record": {"a": a, "b": b, "n_samples": int(len(samples)), "d_value": 0.0, "related": False, "too_few": True,
-                           "p_value": nan, "z": nan, "angle_d": nan, "measures": {m: dict(empty) for m in p["measures"]},
+        # too few is unknown: the effect size has no value (the p-value measures keep their 0)
+        empty = {m: {"statistic": nan, "p_value": nan, "strength": nan if m == EFFECT else 0.0, "z": nan, "related": False}
+                 for m in p["measures"]}
+        return {"record": {"a": a, "b": b, "n_samples": int(len(samples)), "d_value": empty[p["measure"]]["strength"], "related": False,
+                           "too_few": True, "p_value": nan, "z": nan, "angle_d": nan, "measures": empty,
                            "n_template": 0, "n_clusters": 0}}
     # samples arrive in random (bottom-k key) order: a prefix is a random subsample
     test = slice(0, p["max_test_events"])
     pts = samples[test][:, [0, 2]]
     reference = np.asarray(reference, dtype=np.float64)[test].reshape(-1, 2)
     res = all_measures(pts, measures=p["measures"], rng=rng, r=p["r"], m_min=p["m_min"], alpha=p["alpha"],
-                       null=p["null"], reference=reference if p["null"] == "reference" else None, n_sim=p["n_sim"],
-                       sequential=p["null"] == "reference")
+                       null="uniform" if p["null"] == "uniform" else "reference",
+                       reference=None if p["null"] == "uniform" else reference, n_sim=p["n_sim"], sequential=p["null"] != "uniform",
+                       effect_r=p.get("effect_r", EFFECT_R), min_ratio=p.get("min_ratio", MIN_RATIO))
     if "angle" in p["measures"]:
         from .angle_test import angle_d_value
 
@@ -335,10 +381,15 @@ class LayoutPriors:
     Parameters
     ----------
     measure : str
-        Default strength measure (one of ``MEASURES``); its strength is the
-        ``d_value`` of every pair record. The evidence: docs/design.md, "Spatial strength".
+        The strength measure that decides ``related`` (one of ``measures``); its strength is the
+        ``d_value`` of every pair record. ``"ripley_l"`` (default) and the other tests give
+        ``-log10 p`` of a Monte Carlo test (``"angle"``: the paper's d-value test); it grows with
+        the sample count. ``"concentration"`` is an effect size instead: a pair with d_value 3 has
+        its member's positions relative to the dominant within ``effect_r`` of each other three
+        times as often as if the member ignored the dominant (1: no relation; NaN: too few to
+        tell). The evidence: benchmarks/strength.py.
     measures : tuple of str
-        Every measure computed (reported by name).
+        Every measure computed (reported by name); ``"concentration"`` needs ``"ripley_l"``, its gate.
     by : str
         ``"category"`` or ``"model"`` (model id where the corpus has enough
         instances, see :func:`synthesis.learn.graph.class_keys`).
@@ -353,7 +404,7 @@ class LayoutPriors:
     r : float
         Radius of Ripley's L, metres.
     null : str
-        ``"reference"`` (default, module docstring) or ``"uniform"``.
+        ``"reference"`` (default), ``"wall"`` (module docstring) or ``"uniform"``.
     ref_per_edge : int
         Null points per edge.
     n_sim : int
@@ -368,11 +419,16 @@ class LayoutPriors:
         Events per pair given to the CSR tests (a random subset of those kept).
     seed : int
     scheduler : None, "threads", "processes" or a Dask address
+    effect_r : float
+        Scale of ``"concentration"``, metres.
+    min_ratio : float
+        ``"concentration"`` from which a pair that passes the significance gate is related.
     """
 
-    def __init__(self, measure="ripley_l", measures=MEASURES, by="category", min_model_instances=8, min_model_rooms=3,
+    def __init__(self, measure="ripley_l", measures=STRENGTHS, by="category", min_model_instances=8, min_model_rooms=3,
                  m_min=20, min_rooms=3, alpha=0.01, r=0.25, null="reference", ref_per_edge=4, n_sim=199, eta=0.015, angle_scale=0.5,
-                 halo=0.3, min_center=0.1, max_samples=20_000, max_test_events=1_000, seed=0, scheduler=None):
+                 halo=0.3, min_center=0.1, max_samples=20_000, max_test_events=1_000, seed=0, scheduler=None,
+                 effect_r=EFFECT_R, min_ratio=MIN_RATIO):
         self.measure = measure
         self.measures = measures
         self.by = by
@@ -393,10 +449,13 @@ class LayoutPriors:
         self.max_test_events = max_test_events
         self.seed = seed
         self.scheduler = scheduler
+        self.effect_r = effect_r
+        self.min_ratio = min_ratio
 
     def get_params(self) -> dict:
         keys = ("measure", "measures", "by", "min_model_instances", "min_model_rooms", "m_min", "min_rooms", "alpha", "r", "null",
-                "ref_per_edge", "n_sim", "eta", "angle_scale", "halo", "min_center", "max_samples", "max_test_events", "seed")
+                "ref_per_edge", "n_sim", "eta", "angle_scale", "halo", "min_center", "max_samples", "max_test_events", "seed",
+                "effect_r", "min_ratio")
         return {k: (list(getattr(self, k)) if isinstance(getattr(self, k), tuple) else getattr(self, k)) for k in keys}
 
     def _check(self):
@@ -404,8 +463,10 @@ class LayoutPriors:
             raise ValueError(f"measure: {self.measure!r} must be one of measures={list(self.measures)}")
         if self.by not in ("category", "model"):
             raise ValueError(f"by: expected 'category' or 'model', got {self.by!r}")
-        if self.null not in ("reference", "uniform"):
-            raise ValueError(f"null: expected 'reference' or 'uniform', got {self.null!r}")
+        if self.null not in ("wall", "reference", "uniform"):
+            raise ValueError(f"null: expected 'wall', 'reference' or 'uniform', got {self.null!r}")
+        if self.measure == EFFECT and "ripley_l" not in self.measures:
+            raise ValueError(f"measure: {EFFECT!r} is gated by the ripley_l test; add 'ripley_l' to measures={list(self.measures)}")
 
     # -- fitting -------------------------------------------------------------------
     def _compute(self, collection):
@@ -424,7 +485,8 @@ class LayoutPriors:
         """Map over rooms and reduce per pair (in-process or on Dask)."""
         import functools
 
-        per_room = functools.partial(_part_of, keymap=keymap, by=self.by, ref_per_edge=self.ref_per_edge, seed=self.seed)
+        per_room = functools.partial(_part_of, keymap=keymap, by=self.by, ref_per_edge=self.ref_per_edge, seed=self.seed,
+                                     null=self.null)
         merge = functools.partial(_merge_list, max_samples=self.max_samples)
         items = list(enumerate(rooms))
         if self.scheduler is None:
@@ -636,9 +698,9 @@ class LayoutPriors:
         return self
 
 
-def _part_of(item, keymap, by, ref_per_edge, seed):
+def _part_of(item, keymap, by, ref_per_edge, seed, null="reference"):
     index, room = item
-    return room_part(index, room, keymap, by, ref_per_edge, seed)
+    return room_part(index, room, keymap, by, ref_per_edge, seed, null)
 
 
 def _merge_list(parts, max_samples):

@@ -52,7 +52,7 @@ def test_related_and_unrelated_pairs(fitted):
     for other in ("cat:plant", "cat:chair"):
         assert not rec[("cat:bed", other)]["related"], other
         assert rec[("cat:bed", other)]["cooccurrence"] == 40  # co-occurrence cannot tell them apart
-    assert set(rec[("cat:bed", "cat:plant")]["measures"]) == {"ripley_l", "clark_evans", "diggle_g", "angle"}
+    assert set(rec[("cat:bed", "cat:plant")]["measures"]) == {"ripley_l", "clark_evans", "diggle_g", "angle", "concentration"}
 
 
 def test_template_samples_are_exact_and_inverted_on_demand(fitted):
