@@ -153,6 +153,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--priors", default="both", choices=sorted(DEFAULT_SETS), help="default priors set to fit (default both)")
     ap.add_argument("--nulls", nargs="+", default=["wall", "reference"], help="nulls to fit the set with (default wall reference)")
+    ap.add_argument("--effect-r", type=float, default=None, help="scale of concentration, metres (default the priors' 1 m)")
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "strength.json")
     args = ap.parse_args(argv)
     judged = read_judged()
@@ -163,11 +164,12 @@ def main(argv=None):
     table = []
     for null in args.nulls:
         start = time.perf_counter()
-        priors, seconds, n_rooms = learn_default([args.priors], save=False, null=null)[args.priors]
+        extra = {} if args.effect_r is None else {"effect_r": args.effect_r}
+        priors, seconds, n_rooms = learn_default([args.priors], save=False, null=null, **extra)[args.priors]
         rows, counts = judge(priors, judged, to_set)
         y = [r["related"] for r in rows]
         evals = evaluate(rows, score_names(priors.measures))
-        result["nulls"][null] = {"fit_seconds": seconds, "rooms": n_rooms, "measure": priors.measure, **counts,
+        result["nulls"][null] = {"fit_seconds": seconds, "rooms": n_rooms, "measure": priors.measure, "effect_r": priors.effect_r, **counts,
                                  "testable_related": int(sum(y)), "testable_unrelated": int(len(y) - sum(y)), "scores": evals}
         print(f"null={null}: fitted {args.priors} ({n_rooms} rooms) in {seconds:.1f} s; judged {counts['judged']}, found "
               f"{counts['found']}, testable {counts['testable']} ({sum(y)} related, {len(y) - sum(y)} not); "

@@ -11,7 +11,7 @@ from . import graph as _graph
 from . import walls as _walls
 from .angle_test import D_CRITICAL, AngleResult, angle_d_value, merge_duplicates
 from .calibration import DEFAULT_CACHE, NullCache
-from .csr import ALPHA, MEASURES, StrengthResult, all_measures, spatial_strength
+from .csr import ALPHA, EFFECT, MEASURES, STRENGTHS, StrengthResult, all_measures, pair_share, spatial_strength
 from .density_peaks import DensityPeaks, DiscreteDistribution, density_peaks, density_peaks_1d, embed_angles
 from .distance_tests import clark_evans, diggle_g, diggle_g_statistic, estimate_window, ripley_k, ripley_k_naive, ripley_l
 from .graph import *  # noqa: F401,F403  (names listed in graph.__all__)
@@ -21,6 +21,9 @@ from .priors import LayoutPriors, Template, default_priors_path
 __all__ = [
     "ALPHA",
     "MEASURES",
+    "EFFECT",
+    "STRENGTHS",
+    "pair_share",
     "D_CRITICAL",
     "StrengthResult",
     "spatial_strength",

@@ -94,6 +94,9 @@ The significance test is kept as a gate: ``related`` needs the ``ripley_l``
 test (same null) at ``p < alpha`` *and* ``concentration >= min_ratio``
 (default 1.5); ``p_value`` and ``z`` are the gate's. Too few events gives
 ``too_few=True`` and ``strength = NaN`` ("unknown", not "unrelated").
+Give it the reference null: uniform events in the estimated window (the
+events' own bounding box) cannot tell a clump from its box once ``effect_r``
+reaches the box's size.
 It is not part of :data:`MEASURES` (which :func:`all_measures` computes by
 default); :data:`STRENGTHS` lists all five.
 

@@ -66,7 +66,7 @@ from .. import DEFAULT_SET
 from ..room import wrap_angle
 from .walls import WALL_FIELDS, wall_attributes
 
-__all__ = ["LayoutPriors", "Template", "room_part", "merge_parts", "test_pair", "uniform_in_polygon", "default_priors_path", "FORMAT_VERSION",
+__all__ = ["LayoutPriors", "Template", "room_part", "merge_parts", "test_pair", "uniform_in_polygon", "along_walls", "default_priors_path", "FORMAT_VERSION",
            "puts_on_top"]
 
 FORMAT_NAME = "furnish-layout-priors"
