@@ -16,7 +16,7 @@ __getattr__, __dir__, __all__ = lazy_loader.attach(
     submod_attrs={
         'angle_test': ['D_CRITICAL', 'AngleResult', 'angle_d_value', 'merge_duplicates'],
         'calibration': ['DEFAULT_CACHE', 'NullCache'],
-        'csr': ['ALPHA', 'MEASURES', 'StrengthResult', 'all_measures', 'spatial_strength'],
+        'csr': ['ALPHA', 'EFFECT', 'MEASURES', 'STRENGTHS', 'StrengthResult', 'all_measures', 'pair_share', 'spatial_strength'],
         'density_peaks': ['DensityPeaks', 'DiscreteDistribution', 'density_peaks', 'density_peaks_1d', 'embed_angles'],
         'distance_tests': ['clark_evans', 'diggle_g', 'diggle_g_statistic', 'estimate_window', 'ripley_k', 'ripley_k_naive', 'ripley_l'],
         'graph': ['relative_transform', 'class_keys', 'room_keys', 'room_edges', 'merge_edges', 'cooccurrence', 'invert_samples'],
