@@ -35,7 +35,7 @@ from .groups import TemplateLookup, adjacency, groups as connected_groups, layou
 from .mounting import CEILING_LABELS, CEILING_PRIOR, WALL_GAP, flush_to_wall, mount_height, wall_hung
 from .options import ArrangerOptions
 from .pbd import TemplateConstraint, WallConstraint, solve
-from .placement import PASSAGE, group_poses, labelled_wall_prior, place_group, stands_against_wall
+from .placement import AGAINST_WALL, PASSAGE, group_poses, labelled_wall_prior, place_group, stands_against_wall
 from .resting import base_box
 from .state import Draw, Setup
 from .supports import attach_supported, carried_templates, loose_pairs, top_fallbacks
@@ -123,8 +123,11 @@ def draw_once(room: Room, items: list, setup: Setup, priors, options: ArrangerOp
     t1 = time.perf_counter()
     keys, sizes, proxies, look, obstacles = setup.keys, setup.sizes, setup.proxies, setup.look, setup.obstacles
     pinned = setup.fixed
+    # floor pieces whose prior (or label) says they stand against a wall; no prior says nothing here
+    walled = np.array([w is not None and float(w.get("against_wall", 0.0)) >= AGAINST_WALL for w in setup.walls],
+                      dtype=bool) & (setup.mount <= 0) & ~pinned
     adj, on, top = attach_supported(setup.adj, sizes, look, rng, mounted=(setup.mount > 0) | pinned,
-                                    rest=setup.rest)
+                                    rest=setup.rest, walled=walled)
     # the views: q (a sofa) watches j (the support of the TV it faces), row-major
     watch = [(int(q), int(j)) for q, j in zip(*np.nonzero(adj)) if (keys[q], keys[j]) in setup.watched]
     # every bottom's height above the floor is known: floor 0, mounted (catalogue elevation), on a top

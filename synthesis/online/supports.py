@@ -41,7 +41,7 @@ CARRY_TURN = np.radians(30.0)
 LOOSE_SPREAD = 2.0
 
 
-def attach_supported(adj, sizes, look, rng, mounted=None, rest=None):
+def attach_supported(adj, sizes, look, rng, mounted=None, rest=None, walled=None):
     """Make objects that stand on furniture leaves of one floor object.
 
     ``M_adj`` relates classes, so two desk lamps are adjacent to the bed,
@@ -76,6 +76,12 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None):
     rest : (n, n) bool, optional
         ``rest[i, j]``: i may stand on j even where its template with j
         puts it beside j's footprint (:func:`top_fallbacks`).
+    walled : (n,) bool, optional
+        Objects whose own class stands against a wall on the floor (a floor
+        plant): one that finds no top to stand on is not attached beside the
+        support but left a group of its own, placed by its wall prior (beside
+        a dining table or a sofa out in the room, a floor plant stood a metre
+        from the walls the homes put theirs against).
 
     Returns
     -------
@@ -91,6 +97,7 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None):
     adj = np.asarray(adj, dtype=bool)
     n = len(adj)
     mounted = np.zeros(n, dtype=bool) if mounted is None else np.asarray(mounted, dtype=bool)
+    walled = np.zeros(n, dtype=bool) if walled is None else np.asarray(walled, dtype=bool)
     supported = np.zeros(n, dtype=bool)
     rests = np.zeros((n, n), dtype=bool) if rest is None else np.array(rest, dtype=bool)  # rests[i, j]: i stands on j
     for i in range(n):
@@ -119,6 +126,8 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None):
                          (fits_on(sizes[i], sizes[j], 1.0) and free_top[j] >= sizes[i][0] * sizes[i][2]
                           and fit_in_a_row(tops[int(j)] + [sizes[i]], sizes[j])) for j in floor_nb])
         room = rests[i, floor_nb] & fits & ~mounted[i]
+        if walled[i] and not mounted[i] and not room.any():
+            continue  # no top for it: on the floor by its own wall prior, not beside the support
         near = rests[i, floor_nb] if mounted[i] else room  # a mounted object still goes with what it hangs over
         pick = floor_nb[near] if near.any() else floor_nb
         least = pick[load[pick] == load[pick].min()]

@@ -736,6 +736,27 @@ def test_a_tv_a_little_wider_than_its_stand_stands_on_it_centred():
     assert not top[2] and on[2] == 1
 
 
+def test_a_wall_standing_object_with_no_top_for_it_is_a_group_of_its_own():
+    # two pots, one 0.38 m table: the second pot finds no room on the top; a pot whose class stands against a
+    # wall (walled) is then not attached beside the table but left to its own wall prior
+    from synthesis.online.supports import attach_supported
+    from synthesis.online.groups import TemplateLookup, adjacency
+
+    pr = _lamp_priors()
+    keys = ["cat:bed", "cat:nightstand", "cat:lamp", "cat:lamp"]
+    sizes = np.array([pr.typical_size(k) for k in keys])
+    sizes[1], sizes[2], sizes[3] = [0.38, 0.5, 0.38], [0.24, 0.49, 0.22], [0.24, 0.49, 0.22]
+    look = TemplateLookup(keys, pr, {i: sizes[i] for i in range(4)}, None)
+    walled = np.array([False, False, True, True])
+    for seed in range(5):
+        adj, on, top = attach_supported(adjacency(keys, pr), sizes, look, np.random.default_rng(seed), walled=walled)
+        assert top[2:].sum() == 1 and (on[2:][top[2:]] == 1).all()  # one pot still on the top
+        alone = 2 + int(np.flatnonzero(~top[2:])[0])
+        assert on[alone] == -1 and not adj[alone].any()  # the other stands by itself, not beside the table
+        _, on_free, top_free = attach_supported(adjacency(keys, pr), sizes, look, np.random.default_rng(seed))
+        assert (on_free[2:] >= 0).all()  # without the rule both are attached (one beside)
+
+
 def test_lamps_stand_on_their_nightstands_in_the_arrangement():
     pr = _lamp_priors()
     arr = Arranger(pr).arrange(_room(), ["bed", "nightstand", "nightstand", "lamp", "lamp"], seed=2)
