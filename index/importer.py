@@ -4,7 +4,12 @@ Sweet Home 3D libraries carry their pose (``modelRotation``) and real size, so
 their models go in as they are. Plain mesh files are posed, and their unit
 chosen when it was left to ``auto``, by :func:`index.posing.pose_for`; each
 file's pose and unit are reported, an unsure pose or unit with how to check
-and override it. The names of :mod:`index.posing` are re-exported here.
+and override it. Each file's class is guessed from every name it carries and
+its most similar indexed models (:func:`index.classify.classify_file`) and
+reported with its runner-up and confidence, an unsure one with how to give
+it; a path given as ``FILE=LABEL`` or ``FILE=LABEL:up=z,front=-x``
+(:func:`index.filespec.parse_file_spec`) takes that label and those axes.
+The names of :mod:`index.posing` are re-exported here.
 """
 
 from __future__ import annotations
@@ -12,14 +17,34 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
+from .classify import classify_file, given_class
 from .errors import FurnishError
+from .filespec import parse_file_spec
+from .labels import FROM_NAME, label_from_name
 from .meshfiles import assets_from_path
 from .pose import SURE_CONFIDENCE, voted_unsure
 from .posing import Y_UP_FILE_TYPES, check_axes, pose_for, pose_line, posed_asset, unit_line, with_unit
 from .sh3d_catalog import read_catalog
 from .store import AddReport, AssetIndex
 
-__all__ = ["import_paths", "posed_asset", "pose_for", "with_unit", "unit_line", "pose_line", "Y_UP_FILE_TYPES"]
+__all__ = ["import_paths", "with_class", "posed_asset", "pose_for", "with_unit", "unit_line", "pose_line", "Y_UP_FILE_TYPES"]
+
+
+def with_class(index, asset, label=None):
+    """``(asset with its class, ClassGuess)``: ``label`` when given (the user's), else the guess of its name
+    cues and its 10 most similar models in the shape space. ``extra["label_from"]`` stays ``"name"`` (the
+    label follows a change of the name rules) only when the guess is the file name's label; else it is
+    ``"given"`` or ``"cues"``. The category follows the label when it followed the name."""
+    if label:
+        guess = given_class(label)
+    else:
+        matches = index.similar(asset, k=10, space="shape") if len(index) else []
+        guess = classify_file(asset.mesh.path, matches)
+    extra = dict(asset.extra, label=guess.label, **{"class": guess.as_dict()})
+    extra["label_from"] = ("given" if guess.source == "given" else
+                           FROM_NAME if guess.label == label_from_name(asset.name) else "cues")
+    category = guess.label if asset.extra.get("category_from") == "label" else asset.category
+    return replace(asset, extra=extra, category=category), guess
 
 
 def import_paths(paths, index_path=None, category=None, name=None, unit="auto", up=None, front=None, log=print, index=None) -> AddReport:
@@ -36,7 +61,8 @@ def import_paths(paths, index_path=None, category=None, name=None, unit="auto", 
     unit : str or float
         ``"m"``, ``"cm"``, ``"mm"``, ``"in"``, metres per unit, or ``"auto"``.
     up, front : str, optional
-        File axes (``"z"``, ``"-x"``...) to use instead of recovering the pose.
+        File axes (``"z"``, ``"-x"``...) to use instead of recovering the pose; a path's own
+        ``FILE=LABEL:up=...,front=...`` axes win over them.
     """
     check_axes(up, front)  # once, before any file: not the same failure for each of a folder's files
     if index is None:  # not "index or ...": an empty index is falsy (len 0) and must still be used
@@ -50,7 +76,13 @@ def import_paths(paths, index_path=None, category=None, name=None, unit="auto", 
             "recovery computes the ones it needs now, once (loading their meshes); 'furnish index upgrade' computes all")
     report = AddReport()
     for raw_path in paths:
-        path = Path(raw_path)
+        try:
+            spec = parse_file_spec(str(raw_path))
+        except FurnishError as exc:
+            report.failed.append((str(raw_path), str(exc)))
+            continue
+        path = Path(spec.path) if spec else Path(raw_path)
+        file_up, file_front = (spec.up or up, spec.front or front) if spec else (up, front)
         if not path.exists():
             report.failed.append((str(path), "no such file or folder"))
             continue
@@ -68,11 +100,14 @@ def import_paths(paths, index_path=None, category=None, name=None, unit="auto", 
             assets = []
             for asset in res.assets:
                 try:
-                    assets.append(pose_for(index, asset, up, front))
+                    posed, guess = with_class(index, pose_for(index, asset, file_up, file_front), spec.label if spec else None)
                 except FurnishError as exc:
                     report.failed.append((asset.id, str(exc)))
                     continue
-                line = f"{asset.id}: {pose_line(assets[-1].extra['pose'])}"
+                assets.append(posed)
+                line = f"{asset.id}: {pose_line(assets[-1].extra['pose'])}; class {guess.line()}"
+                if not guess.sure:
+                    line += f"; UNSURE class: add it again as '{path}=LABEL' if it is not a {guess.label}"
                 if voted_unsure(assets[-1].extra["pose"]):
                     line += (f"; UNSURE (below {SURE_CONFIDENCE}): check it with 'furnish similar \"{asset.id}\" --image "
                              "sheet.png' and add it again with --up/--front if it is wrong")

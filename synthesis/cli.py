@@ -243,7 +243,11 @@ def index_info(path: Optional[Path] = typer.Option(None, "--index", "--path", he
 
 @app.command("add")
 def add_cmd(
-    paths: List[Path] = typer.Argument(..., help="Mesh files, folders of meshes, or .sh3f libraries."),
+    paths: List[Path] = typer.Argument(..., help="Mesh files, folders of meshes, or .sh3f libraries. FILE=LABEL says "
+                                        "what a file is (model.obj=chair; a label of index/data/labels.json), "
+                                        "FILE=LABEL:up=z,front=-x also how it stands (FILE=:up=z the axes alone); "
+                                        "else its class is guessed from its names and shape and reported with the "
+                                        "runner-up and a confidence."),
     category: Optional[str] = typer.Option(None, help="Category for every added model."),
     name: Optional[str] = typer.Option(None, help="Name (single file only)."),
     unit: str = typer.Option("auto", help="m, cm, mm, in, a number of metres per unit, or auto (the size rule, then, with "
@@ -504,7 +508,10 @@ def arrange_cmd(
     room: str = typer.Argument(..., help="A furnish-room JSON file, or a corpus room id (its furniture is ignored unless "
                                "--keep; see 'furnish corpus rooms')."),
     items: Optional[List[str]] = typer.Argument(None, help="Furniture: indexed asset ids, mesh files, or LABEL[:WxHxD] boxes "
-                                                "(metres)."),
+                                                "(metres). A mesh file as FILE=LABEL (model.obj=chair; a label of "
+                                                "index/data/labels.json) or FILE=LABEL:up=z,front=-x takes that class "
+                                                "and those axes; else its class is guessed from its names and shape, "
+                                                "with a warning naming the runner-up when unsure."),
     corpus: str = typer.Option("sh3d-homes", help="Corpus of a room id: sh3d-homes or ithor."),
     priors: str = typer.Option(DEFAULT_SET, help="Priors set name or folder: ithor (195 iTHOR/RoboTHOR rooms, by "
                                 "category: what the arrangement benchmarks measure), both (iTHOR and the 9 Sweet Home "
@@ -576,11 +583,15 @@ def arrange_cmd(
             err.print(f"keeping {len(kept)} objects where they stand (items 0-{len(kept) - 1})")
         else:
             err.print(f"--keep: room {room!r} holds no furniture; arranging the items alone")
-    resolved = arranger.resolve(items) if count > 1 else items  # once: meshes, classes and proxies serve every seed
+    resolved = arranger.resolve(items)  # once: meshes, classes and proxies serve every seed
+    from .online.items import class_warnings
+
+    guessed = class_warnings(resolved)  # mesh files whose class is unsure: said with the arrangement's warnings
     rows = []
     for k in range(seed, seed + count):
         paths = [p if p is None or count == 1 else p.with_name(f"{p.stem}-seed{k}{p.suffix}") for p in (output, image, glb)]
         result = arranger.arrange(target, resolved, seed=k, drop_unfit=drop_unfit, fixed=fixed)
+        result.warnings = guessed + [w for w in result.warnings if w not in guessed]
         summary = _write_arrangement(result, target, k, *paths, detail=count == 1)
         rows.append((k, paths[0], result, summary["solver"]))
     if count > 1:
@@ -607,8 +618,12 @@ def _write_arrangement(result, target, seed: int, output: Path, image, glb, deta
     err.print(f"wrote {output}")
     if detail:
         table = Table("item", "class key", "from", "group", "x", "z", "up", "yaw°")  # up: bottom above the floor (m)
-        for o in summary["objects"]:
-            table.add_row(o["item"] + (" (kept)" if o.get("fixed") else ""), o["key"], o["key_source"] + (f" ({o['donor']})" if o["donor"] else ""),
+        for k, o in enumerate(summary["objects"]):
+            guess = (result.items[k].extra.get("class") or {}) if k < len(result.items) else {}
+            source = o["key_source"] + (f" ({o['donor']})" if o["donor"] else "")
+            if guess and guess.get("source") != "given":  # a mesh file's guessed class: how sure, and the runner-up
+                source += f"; {guess['label']} {guess['confidence']:.2f}" + (f" (or {guess['runner_up']})" if guess.get("runner_up") else "")
+            table.add_row(o["item"] + (" (kept)" if o.get("fixed") else ""), o["key"], source,
                           f"{o['group']}{'*' if o['dominant'] else ''}", f"{o['position'][0]:.2f}", f"{o['position'][2]:.2f}",
                           f"{o['position'][1] - float(result.room.floor_y):.2f}", f"{np.degrees(o['yaw']):.0f}")
         out.print(table)

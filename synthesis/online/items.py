@@ -6,7 +6,14 @@ An item is given as one of
   mesh and real size come from the index;
 - a mesh file (``chair.obj``): a model nobody has seen; the index recovers
   its pose (:meth:`index.store.AssetIndex.posed_query_asset`) and finds its
-  similar known models;
+  similar known models, and its label is guessed from every name it carries
+  and those models (:func:`index.classify.classify_file`: the class taken,
+  the runner-up and a confidence, in ``Item.extra["class"]``; an unsure guess
+  gives a warning, :func:`class_warnings`);
+- a mesh file with what its user knows (``model.obj=chair``,
+  ``model.obj=sofa:up=z,front=-x``, ``model.obj=:up=z``;
+  :func:`index.filespec.parse_file_spec`): the label given wins over the
+  guess, the axes given over pose recovery;
 - a box ``"LABEL"`` or ``"LABEL:WxHxD"`` (``"nightstand:0.45x0.55x0.4"``,
   metres): a class with no mesh; without a size, sized by the priors' typical
   size of its class, else by the median real size of the index's models with
@@ -35,9 +42,9 @@ by) is found in this order, and :attr:`Item.key_source` says which step gave it:
 
 A mesh file hangs at the height its name gives ("kitchenUpperCabinet.obj",
 "wall_tv.glb": :func:`index.meshfiles.elevation_from_name`); it also borrows
-from its most similar indexed models a label when its name gives none, and a
-mounting height, when its name gave none, when they are all mounted (a
-nameless wall cabinet hangs as theirs do; :func:`_like_similar`).
+from its most similar indexed models a mounting height, when its name gave
+none, when they are all mounted (a nameless wall cabinet hangs as theirs do;
+:func:`_like_similar`).
 """
 
 from __future__ import annotations
@@ -50,6 +57,9 @@ from pathlib import Path
 
 import numpy as np
 
+from index.classify import classify_file, given_class
+from index.errors import AssetError as _SpecError
+from index.filespec import parse_file_spec
 from index.labels import label_from_name
 from index.meshfiles import elevation_from_name
 from index.meshio import MESH_SUFFIXES
@@ -59,7 +69,7 @@ from ..learn.unseen import model_keys_of_label
 from .proxy import BUILD_VERSION as PROXY_BUILD, FORMAT_VERSION as PROXY_FORMAT
 from .proxy import CollisionProxy, box_proxy, proxy_from_mesh
 
-__all__ = ["Item", "CLASS_ALIASES", "resolve_items", "parse_box", "resize_item"]
+__all__ = ["Item", "CLASS_ALIASES", "resolve_items", "parse_box", "resize_item", "class_warnings"]
 
 #: a donor's real size may differ from the item's by at most this factor along each axis: shape
 #: descriptors are scale-free, so a staircase's nearest models were chairs (leave-one-out on the 300
@@ -236,10 +246,9 @@ def _typical_size(item: Item, priors, index):
 
 
 def _like_similar(item: Item, index, matches, cutoff: float, votes: int = MOUNT_VOTES) -> None:
-    """What a mesh file borrows from its most similar indexed models besides a class (in place):
+    """What a mesh file borrows from its most similar indexed models besides a class (in place; its label
+    is :func:`index.classify.classify_file`'s, which weighs those models with its names):
 
-    * its label, when its name gives none (``other``): the most similar model's, when it scores at
-      least ``cutoff`` (so a nameless ceiling light hangs from the ceiling);
     * a mounting height, when its name gave none (:func:`index.meshfiles.elevation_from_name`):
       when the ``votes`` most similar models scoring at least ``cutoff`` are all
       mounted (catalogue elevation > 0: a wall cabinet, a radiator, a wall light), the median of
@@ -251,15 +260,26 @@ def _like_similar(item: Item, index, matches, cutoff: float, votes: int = MOUNT_
     """
     near = [m for m in matches[:votes] if m.score >= cutoff]
     borrowed = {}
-    if item.label == "other" and near and near[0].label:
-        item.label = near[0].label
-        borrowed["label"] = near[0].asset_id
     heights = [float(index.get(m.asset_id).elevation or 0.0) for m in near]
     if near and min(heights) > 0 and item.elevation == 0:  # a height its name gave stays
         item.elevation = float(np.median(heights))
         borrowed["elevation"] = [m.asset_id for m in near]
     if borrowed:
         item.extra["borrowed"] = borrowed
+
+
+def class_warnings(items) -> list:
+    """A warning per mesh-file item whose class was guessed with low confidence
+    (:attr:`index.classify.ClassGuess.sure`), naming the runner-up and how to give the class."""
+    return [it.extra["class"]["warning"] for it in items if (it.extra.get("class") or {}).get("warning")]
+
+
+def _file_spec(spec: str):
+    """:func:`index.filespec.parse_file_spec` of an item, its errors as :class:`SynthesisError` naming it."""
+    try:
+        return parse_file_spec(spec)
+    except _SpecError as exc:
+        raise SynthesisError(f"item {exc}") from None
 
 
 def proxy_cache_kind(max_bands: int) -> str:
@@ -334,6 +354,7 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
         spec = str(spec)
         from_file, sizeless = False, False
         indexed = index is not None and spec in index  # the catalogue says where it stands
+        fspec = None if indexed else _file_spec(spec)
         if indexed:
             asset = index.get(spec)
             mesh = asset.load_mesh()
@@ -341,10 +362,12 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
                         mesh=(np.asarray(mesh.vertices), np.asarray(mesh.faces)), elevation=float(asset.elevation or 0.0))
             if asset.extra.get("pose"):  # a model added with `furnish add`: how its pose was found
                 item.extra["pose"] = asset.extra["pose"]
-        elif os.path.exists(spec):
+        elif fspec is not None:
+            if not os.path.exists(fspec.path):
+                raise SynthesisError(f"item {spec!r}: no such file {fspec.path!r}")
             if index is None:
                 raise SynthesisError(f"item {spec!r}: a mesh file needs the shape index to find its pose and class")
-            asset = index.posed_query_asset(Path(spec))
+            asset = index.posed_query_asset(Path(fspec.path), up=fspec.up, front=fspec.front)
             mesh = asset.load_mesh()
             label = asset.extra.get("label") or label_from_name(asset.name)
             item = Item(spec, spec, asset.name, label, np.asarray(asset.size, dtype=np.float64),
@@ -367,6 +390,10 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
             sizeless = size is None
         # a file's similar models, found once: they lend a class and maybe a label and a mounting height
         matches = (index.similar(_trimesh(item.mesh), k=k, space=DONOR_SPACE) if len(index) else []) if from_file else None
+        if from_file:  # the user's label, else every name the file carries weighed with its similar models
+            guess = given_class(fspec.label) if fspec.label else classify_file(fspec.path, matches)
+            item.label = guess.label
+            item.extra["class"] = dict(guess.as_dict(), warning=guess.warning(spec))
         item.key, item.key_source, item.donor = _class_key(item, priors, index, cutoff, k, matches=matches)
         if sizeless:  # a box given without a size: its class's (the key needs no size: a box has no donor)
             item.size, item.extra["size_from"] = _typical_size(item, priors, index)

@@ -945,7 +945,7 @@ def test_a_donor_far_from_the_item_s_size_lends_no_class(monkeypatch):
     assert _class_key(stairs, prio, Index(), 0.95, 10, matches=near)[0] == "cat:chair"
 
 
-def test_mesh_files_borrow_a_label_and_a_mounting_height_from_similar_models():
+def test_mesh_files_borrow_a_mounting_height_from_similar_models():
     from types import SimpleNamespace
 
     from synthesis.online.items import Item, _like_similar
@@ -962,8 +962,8 @@ def test_mesh_files_borrow_a_label_and_a_mounting_height_from_similar_models():
     # the three nearest (scoring at least the cut-off) all hang on a wall: it hangs at their median
     it = item()
     _like_similar(it, index, [match("wall1", 0.99), match("wall2", 0.98), match("wall3", 0.97), match("base", 0.96)], 0.95)
-    assert it.elevation == pytest.approx(1.45) and it.label == "kitchen cabinet"
-    assert it.extra["borrowed"] == {"label": "wall1", "elevation": ["wall1", "wall2", "wall3"]}
+    assert it.elevation == pytest.approx(1.45) and it.label == "other"  # the label is index.classify's
+    assert it.extra["borrowed"] == {"elevation": ["wall1", "wall2", "wall3"]}
     # one of them stands on the floor: it stands on the floor too; a name's label is kept
     it = item("cabinet")
     _like_similar(it, index, [match("wall1", 0.99), match("base", 0.98), match("wall3", 0.97)], 0.95)
@@ -1019,7 +1019,7 @@ def test_objects_hung_on_a_wall_end_on_a_wall(priors):
         assert not got.problems
 
 
-def test_a_nameless_file_is_keyed_by_the_label_it_borrows(tmp_path, priors):
+def test_a_nameless_file_is_keyed_by_the_label_its_shape_gives(tmp_path, priors):
     import trimesh
 
     from index import AssetIndex
@@ -1043,7 +1043,8 @@ def test_a_nameless_file_is_keyed_by_the_label_it_borrows(tmp_path, priors):
     piece = tmp_path / "piece_007.obj"  # no name to read a label from
     trimesh.util.concatenate(fins).export(piece)
     it = resolve_items([str(piece)], priors, idx)[0]
-    assert it.label == "radiator" and it.extra["borrowed"]["label"].startswith("lib#radiator")
+    assert it.label == "radiator" and it.extra["class"]["source"] == "shape"
+    assert it.extra["class"]["confidence"] > 0.5
     assert (it.key, it.key_source) == ("cat:radiator", "none")
 
 
