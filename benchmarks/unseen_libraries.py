@@ -307,14 +307,17 @@ def rescore(rows, space: str = CLASS_SPACE) -> list:
 
 
 def summarise(rows) -> dict:
-    """Shares over rows: class right (labelled models), pose right, unit right, wrong classes warned."""
+    """Shares over rows: class right (labelled models), pose right, unit right, wrong classes warned (not
+    sure) and right classes warned (a needless warning)."""
     labelled = [r for r in rows if r["label"] != "other"]
     wrong = [r for r in labelled if not r["class_right"]]
+    right = [r for r in labelled if r["class_right"]]
     return {"models": len(rows), "labelled": len(labelled),
             "class_right": float(np.mean([r["class_right"] for r in labelled])) if labelled else None,
             "pose_right": float(np.mean([r["pose_right"] for r in rows])) if rows else None,
             "unit_right": float(np.mean([r["unit_right"] for r in rows])) if rows else None,
             "wrong_warned": float(np.mean([not r.get("sure", False) for r in wrong])) if wrong else None,
+            "right_warned": float(np.mean([not r.get("sure", False) for r in right])) if right else None,
             "errors": sum("error" in r for r in rows)}
 
 
@@ -327,7 +330,8 @@ def main(argv=None) -> int:
     ap.add_argument("--rescore", type=Path, default=None, help="classify again the files of an earlier run's JSON "
                     "(their recorded cues and similar models) instead of running; its poses and units are kept")
     ap.add_argument("--space", default=CLASS_SPACE, choices=("shape", "blend"),
-                    help="with --rescore: the index space whose recorded similar models vote")
+                    help="with --rescore: the index space whose recorded similar models vote (the blend space was "
+                    "fitted with every library's labels, held-out ones included: for comparison only)")
     ap.add_argument("--out", type=Path, default=None)
     args = ap.parse_args(argv)
 
@@ -389,9 +393,9 @@ def _report(args, libs: dict, rows: list, machine: dict, t_start: float) -> int:
     write_json(out, result)
     fmt = lambda x: "-" if x is None else f"{x:.3f}"  # noqa: E731
     print(format_table(["files as", "library", "models", "labelled", "class right", "pose right", "unit right",
-                        "wrong warned"],
+                        "wrong warned", "right warned"],
                        [[*key.split("/"), s["models"], s["labelled"], fmt(s["class_right"]), fmt(s["pose_right"]),
-                         fmt(s["unit_right"]), fmt(s["wrong_warned"])] for key, s in per.items()]))
+                         fmt(s["unit_right"]), fmt(s["wrong_warned"]), fmt(s["right_warned"])] for key, s in per.items()]))
     print(f"wrote {out}")
     return 0
 
