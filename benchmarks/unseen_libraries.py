@@ -365,6 +365,7 @@ def main(argv=None) -> int:
         rows = rescore(earlier["per_model"], space=args.space)
         libs = {k: v for k, v in libs.items() if any(r["library"] == k for r in rows)}
         args.models = earlier.get("models_per_library", args.models)
+        machine = dict(machine, rescored=str(args.rescore), run_runtime_s=earlier.get("runtime_s"))
     else:
         rows = _run(index, libs, args.models, rng, t_start)
     return _report(args, libs, rows, machine, t_start)
