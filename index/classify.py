@@ -23,8 +23,9 @@ of that kind that reads as a label reads as the model's own, measured on the
 evidence in a naive-Bayes vote, zero for a kind no better than a coin. The
 shape vote's ``p`` is how often the most similar model of another library has
 the model's label (the unseen-library setting). :data:`CUE_WEIGHTS` holds the
-measured numbers. The file name keeps the largest weight whatever was
-measured (it is what a user names: ``FILE=LABEL`` aside, the strongest word).
+measured numbers. The file name gets more weight than any other kind
+whatever was measured (it is what a user names: ``FILE=LABEL`` aside, the
+strongest word).
 """
 
 from __future__ import annotations
@@ -49,13 +50,17 @@ def weight_from_precision(p: float, floor: float = 0.0, cap: float = 4.0) -> flo
     return float(min(max(math.log(p / (1 - p)), floor), cap))
 
 
-#: measured precision of a cue of each kind that reads as a label (module docstring; ``node``/``mesh``:
-#: glTF names, absent from the Sweet Home 3D libraries, taken as the OBJ ``object`` names they play the part of)
-CUE_PRECISION = {"file": 0.924, "folder": 0.924, "object": 0.641, "group": 0.705, "mtllib": 0.924, "material": 0.429,
+#: measured precision of a cue of each kind that reads as a label (module docstring). Not measurable there:
+#: ``node``/``mesh`` (glTF names, absent from the Sweet Home 3D libraries), taken as the OBJ ``object`` names
+#: they play the part of; ``folder`` (a library's folder is always its model's stem, 0.924 like it: no
+#: evidence of its own, while a user's folder names a room or a collection, "kitchen/", as often as a
+#: model), taken as a ``group`` name
+CUE_PRECISION = {"file": 0.924, "folder": 0.705, "object": 0.641, "group": 0.705, "mtllib": 0.924, "material": 0.429,
                  "texture": 0.810, "node": 0.641, "mesh": 0.641}
-#: weight of each cue kind: :func:`weight_from_precision` of :data:`CUE_PRECISION`
+#: weight of each cue kind: :func:`weight_from_precision` of :data:`CUE_PRECISION`; the file name's one more
+#: than any other's, so that it wins over any single other cue (module docstring)
 CUE_WEIGHTS = {kind: weight_from_precision(p) for kind, p in CUE_PRECISION.items()}
-CUE_WEIGHTS["file"] = max(CUE_WEIGHTS.values())  # the file name first (module docstring)
+CUE_WEIGHTS["file"] = max(CUE_WEIGHTS.values()) + 1.0
 #: measured share of models whose most similar model of another library has their label
 SHAPE_PRECISION = 0.64
 SHAPE_WEIGHT = weight_from_precision(SHAPE_PRECISION)

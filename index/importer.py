@@ -107,7 +107,7 @@ def import_paths(paths, index_path=None, category=None, name=None, unit="auto", 
                 assets.append(posed)
                 line = f"{asset.id}: {pose_line(assets[-1].extra['pose'])}; class {guess.line()}"
                 if not guess.sure:
-                    line += f"; UNSURE class: add it again as '{path}=LABEL' if it is not a {guess.label}"
+                    line += f"; UNSURE class: add it again as '{posed.mesh.path}=LABEL' if it is not a {guess.label}"
                 if voted_unsure(assets[-1].extra["pose"]):
                     line += (f"; UNSURE (below {SURE_CONFIDENCE}): check it with 'furnish similar \"{asset.id}\" --image "
                              "sheet.png' and add it again with --up/--front if it is wrong")

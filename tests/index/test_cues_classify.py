@@ -106,3 +106,10 @@ def test_bad_file_specs_name_the_spec_and_what_was_expected(spec, words):
     assert repr(spec) in str(exc.value)
     for w in words:
         assert w in str(exc.value)
+
+
+def test_a_file_name_wins_over_its_folder_and_any_single_inner_name():
+    got = guess_class([NameCue("file", "fridge"), NameCue("folder", "kitchen"), NameCue("mtllib", "cabinet_set")])
+    assert got.label == "fridge" and got.runner_up in ("kitchen cabinet", "cabinet")
+    for kind in ("folder", "mtllib", "texture", "object"):
+        assert guess_class([NameCue("file", "stool"), NameCue(kind, "bench")]).label == "stool"
