@@ -13,7 +13,8 @@ label from each with the same rules as file names
 Reading is bounded: at most :data:`MAX_READ_BYTES` of an OBJ, MTL or glTF
 JSON chunk and :data:`MAX_NAMES_PER_KIND` distinct names of a kind, so a
 huge or hostile file costs little. A companion file that is missing or
-unreadable gives no cues (it is not an error: the mesh itself still reads).
+unreadable gives no cues (it is not an error: the mesh itself still reads);
+only files ending ``.mtl`` are read as material libraries, at most 8 of them.
 """
 
 from __future__ import annotations
@@ -132,7 +133,7 @@ def obj_cues(text: str, folder: Path | None = None) -> list:
     if folder is not None:
         for ref in libraries[:8]:
             path = folder / ref.replace("\\", "/")
-            if path.is_file():
+            if path.suffix.lower() == ".mtl" and path.is_file():  # a material library, never any other file named
                 for cue in mtl_cues(_read_text(path)):
                     out.add(cue.kind, cue.text)
     return out.cues

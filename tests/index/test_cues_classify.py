@@ -113,3 +113,9 @@ def test_a_file_name_wins_over_its_folder_and_any_single_inner_name():
     assert got.label == "fridge" and got.runner_up in ("kitchen cabinet", "cabinet")
     for kind in ("folder", "mtllib", "texture", "object"):
         assert guess_class([NameCue("file", "stool"), NameCue(kind, "bench")]).label == "stool"
+
+
+def test_only_material_libraries_are_read_beside_an_obj(tmp_path):
+    (tmp_path / "notes.txt").write_text("newmtl Sofa\n")
+    (tmp_path / "m.obj").write_text("mtllib notes.txt\nv 0 0 0\n")
+    assert [(c.kind, c.text) for c in file_cues(tmp_path / "m.obj")][2:] == [("mtllib", "notes")]
