@@ -76,7 +76,7 @@ __all__ = ["Item", "CLASS_ALIASES", "resolve_items", "parse_box", "resize_item",
 #: catalogue models whose label iTHOR knows, 226 take the right class with this cut as without it, 223 with 2)
 DONOR_SIZE_RATIO = 3.0
 #: the index space donors are looked up in: the geometry alone. The blended space (shape beside
-#: class axes, ``AssetIndex.similar``'s default) was measured in session 11 as the only space:
+#: class axes, ``AssetIndex.similar``'s default) was measured as the only space:
 #: unseen files took the right class more often (68 -> 74 %), but named catalogue models borrowed
 #: worse classes (a cooker and a kitchen cabinet "fridge", not "dresser"; stress benchmark's
 #: unwarned failures 1.7 -> 2.4 %), so synthesis keeps the space its cut-offs were measured in.
