@@ -609,14 +609,10 @@ def arrange_cmd(
         else:
             err.print(f"--keep: room {room!r} holds no furniture; arranging the items alone")
     resolved = arranger.resolve(items)  # once: meshes, classes and proxies serve every seed
-    from .online.items import class_warnings
-
-    guessed = class_warnings(resolved)  # mesh files whose class is unsure: said with the arrangement's warnings
     rows = []
     for k in range(seed, seed + count):
         paths = [p if p is None or count == 1 else p.with_name(f"{p.stem}-seed{k}{p.suffix}") for p in (output, image, glb)]
         result = arranger.arrange(target, resolved, seed=k, drop_unfit=drop_unfit, fixed=fixed)
-        result.warnings = guessed + [w for w in result.warnings if w not in guessed]
         summary = _write_arrangement(result, target, k, *paths, detail=count == 1)
         rows.append((k, paths[0], result, summary["solver"]))
     if count > 1:

@@ -41,7 +41,7 @@ from .diagnostics import (CLEAN_TOL, CROWDED_SHARE, badness, crowding_warnings, 
                           residual_problems)
 from .draw import ACCESS_SHARE, ROOMY_SHARE, choose_anchor, draw_once, prepare
 from .fixed import FIXED_ON_TOL, FIXED_REACH, fixed_poses, fixed_supports, fixed_warnings, own_state
-from .items import Item, resolve_items
+from .items import Item, class_warnings, resolve_items
 from .mounting import CEILING_DISTANCE, CEILING_LABELS, CEILING_PRIOR, WALL_GAP, flush_to_wall, mount_height, off_wall, wall_hung
 from .options import ArrangerOptions
 from .repair import DISPLACE_SHARE, REPAIR_CANDIDATES, repair
@@ -254,7 +254,7 @@ class Arranger:
         timings = {"resolve": ms(t0, t1), **spent, "total": ms(t0, t4)}
         outside = room_penetrations(setup.proxies, pos, yaw, room.floor, setup.obstacles, pushes=False)[0]
         own, own_out = own_state(setup, rep, outside)
-        warnings = pose_warnings(items) + crowded + fixed_warnings(setup, rep, outside, names)
+        warnings = class_warnings(items) + pose_warnings(items) + crowded + fixed_warnings(setup, rep, outside, names)
         problems = residual_problems(own, own_out, names, off_wall(pos, yaw, setup.sizes, setup.hung, room.floor),
                                      unheld=unheld)
         views = [{"from": q, "to": j, "fault": None if f is None else f[0], "by": [] if f is None else f[1]}

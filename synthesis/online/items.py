@@ -270,8 +270,7 @@ def _like_similar(item: Item, index, matches, cutoff: float, votes: int = MOUNT_
 def class_warnings(items) -> list:
     """A warning per mesh-file item whose class was guessed with low confidence
     (:attr:`index.classify.ClassGuess.sure`), naming the runner-up and how to give the class.
-    ``furnish arrange`` puts them first among the arrangement's warnings; a caller of
-    :meth:`~synthesis.online.arrange.Arranger.arrange` adds them to ``Arrangement.warnings`` itself."""
+    :meth:`~synthesis.online.arrange.Arranger.arrange` puts them first among ``Arrangement.warnings``."""
     return [it.extra["class"]["warning"] for it in items if (it.extra.get("class") or {}).get("warning")]
 
 

@@ -105,3 +105,16 @@ def test_the_help_documents_file_labels():
         res = runner.invoke(app, [cmd, "--help"], terminal_width=200)
         text = "".join(res.output.split())  # the help is wrapped: compare without spaces
         assert "FILE=LABEL" in text and "FILE=LABEL:up=z,front=-x" in text
+
+
+def test_arrange_says_an_unsure_class_first_among_its_warnings(priors):
+    # the Python API says what the command line says: an item whose class was a low-confidence guess
+    from synthesis.online.arrange import Arranger
+    from synthesis.room import Room
+
+    arranger = Arranger(priors)
+    items = arranger.resolve(["bed", "nightstand"])
+    items[1].extra["class"] = {"label": "nightstand", "warning": "ns.obj: taken for a nightstand, or perhaps a dresser"}
+    room = Room("test/room", np.array([[0, 0], [4.5, 0], [4.5, 4.0], [0, 4.0]], dtype=float))
+    got = arranger.arrange(room, items, seed=0)
+    assert got.warnings[0] == "ns.obj: taken for a nightstand, or perhaps a dresser"
