@@ -100,9 +100,11 @@ def prepare(room: Room, items: list, priors, options: ArrangerOptions, fixed=Non
     if options.carry:
         carried = carried_templates(keys, sizes, adj, look, rest, mounted=mount > 0)
         extra = {**carried, **extra}
-    return Setup(keys=keys, sizes=sizes, proxies=[it.proxy for it in items],
-                 walls=[labelled_wall_prior(priors.wall_prior(k), it.label if options.wall_labels else None)
-                        for k, it in zip(keys, items)],
+    walls = [labelled_wall_prior(priors.wall_prior(k), it.label if options.wall_labels else None) for k, it in zip(keys, items)]
+    # floor pieces whose prior (or label) says they stand against a wall; no prior says nothing here
+    walled = np.array([w is not None and float(w.get("against_wall", 0.0)) >= AGAINST_WALL for w in walls],
+                      dtype=bool) & (mount <= 0) & ~pinned
+    return Setup(keys=keys, sizes=sizes, proxies=[it.proxy for it in items], walls=walls, walled=walled,
                  look=TemplateLookup(keys, priors, by_size, extra), templates=extra,
                  watched={pair for pair, samples in carried.items() if faces(samples)},  # q faces j: views kept clear
                  adj=adj, rest=rest, obstacles=obstacles_for_room(room), mount=mount,
@@ -123,11 +125,8 @@ def draw_once(room: Room, items: list, setup: Setup, priors, options: ArrangerOp
     t1 = time.perf_counter()
     keys, sizes, proxies, look, obstacles = setup.keys, setup.sizes, setup.proxies, setup.look, setup.obstacles
     pinned = setup.fixed
-    # floor pieces whose prior (or label) says they stand against a wall; no prior says nothing here
-    walled = np.array([w is not None and float(w.get("against_wall", 0.0)) >= AGAINST_WALL for w in setup.walls],
-                      dtype=bool) & (setup.mount <= 0) & ~pinned
     adj, on, top = attach_supported(setup.adj, sizes, look, rng, mounted=(setup.mount > 0) | pinned,
-                                    rest=setup.rest, walled=walled)
+                                    rest=setup.rest, walled=setup.walled)
     # the views: q (a sofa) watches j (the support of the TV it faces), row-major
     watch = [(int(q), int(j)) for q, j in zip(*np.nonzero(adj)) if (keys[q], keys[j]) in setup.watched]
     # every bottom's height above the floor is known: floor 0, mounted (catalogue elevation), on a top

@@ -67,6 +67,10 @@ class Setup:
         The fixed items' yaws, radians (zeros elsewhere).
     ceiling : (n,) bool
         Items hung from the ceiling (placed out in the room).
+    walled : (n,) bool
+        Free floor items whose wall prior (or label) stands them against a wall: one that
+        finds no top is placed by that prior, not beside its would-be support
+        (:func:`~synthesis.online.supports.attach_supported`).
     fixed_on : list of (int, int)
         ``(i, j)``: fixed item i stands on fixed item j as given (:func:`~synthesis.online.fixed.fixed_supports`).
     """
@@ -91,6 +95,7 @@ class Setup:
     fixed_pos: np.ndarray
     fixed_yaw: np.ndarray
     ceiling: np.ndarray
+    walled: np.ndarray
     fixed_on: list
 
 
