@@ -79,10 +79,10 @@ def _jsonable(obj):
 
 
 def write_json(path, data) -> None:
-    """Write ``data`` as indented JSON, atomically (numpy values converted)."""
-    from index.sources import atomic_write_text
+    """Write ``data`` as indented strict JSON, atomically (numpy values converted; a NaN is an error naming it)."""
+    from index.sources import atomic_write_json
 
-    atomic_write_text(Path(path), json.dumps(_jsonable(data), indent=1, sort_keys=False, allow_nan=False) + "\n")
+    atomic_write_json(Path(path), _jsonable(data), indent=1)
 
 
 def write_npz(path, **arrays) -> None:
