@@ -117,12 +117,12 @@ def render_room_cmd(
     boxes: bool = typer.Option(False, help="Draw bounding boxes instead of mesh footprints."),
 ):
     """Write a top-down PNG of a corpus room."""
-    from .corpus import load_rooms, find_room
+    from .corpus import room_by_key
     from .meshes import corpus_mesh_source
     from .render import render_room
 
     try:
-        room = find_room(load_rooms(corpus), room_id)
+        room = room_by_key(corpus, room_id)
     except KeyError as exc:
         raise typer.BadParameter(str(exc.args[0]), param_hint="ROOM_ID") from None
     path = render_room(room, output, mesh_source=None if boxes else corpus_mesh_source(corpus))

@@ -60,3 +60,19 @@ def test_data_status_json_lists_every_source(tmp_path, monkeypatch):
     rows = json.loads(res.stdout)["sources"]
     assert {r["name"] for r in rows} == {"sweethome3d", "sweethome3d-furniture", "procthor"}
     assert not any(r["complete"] for r in rows)
+
+
+@pytest.mark.realdata
+def test_a_room_key_naming_its_home_reads_only_that_home(monkeypatch):
+    from synthesis import corpus
+    from synthesis.readers import sh3d_home
+
+    whole = corpus.find_room(corpus.load_rooms("sh3d-homes"), "Studio/2-bedroom")
+    read = []
+    parse = sh3d_home.parse_home
+    monkeypatch.setattr(sh3d_home, "parse_home", lambda *a, **k: read.append(k.get("home")) or parse(*a, **k))
+    room = corpus.room_by_key("sh3d-homes", "Studio/2-bedroom")
+    assert room.id == whole.id and len(room.objects) == len(whole.objects)
+    assert read == ["Studio"]
+    with pytest.raises(KeyError, match="no room matches"):  # a key no room has: the whole corpus gives the candidates
+        corpus.room_by_key("sh3d-homes", "Studio/9-no-such-room")
