@@ -380,11 +380,11 @@ def view_rows(pairs, view: str, classes: dict) -> tuple:
     return np.concatenate(xs), np.concatenate(ys), np.concatenate(gs), cat
 
 
-def tells(pairs, classes: dict) -> dict:
-    """``{feature: accuracy}``: how well gradient boosting tells the two sides of ``pairs`` apart from one
-    per-piece feature of :data:`OBJECT_FEATURES` and the piece's class, cross-validated by home as
-    :func:`two_sample_accuracy` (0.5: the feature gives nothing away; the class alone is the ``class`` row)."""
-    x, y, g, cat = view_rows(pairs, "object", classes)
+def tells(x, y, g) -> dict:
+    """``{feature: accuracy}``: how well gradient boosting tells the two sides apart from one per-piece
+    feature of :data:`OBJECT_FEATURES` and the piece's class, on the object view's rows ``x (r, f)``,
+    ``y (r,)``, ``g (r,)`` (:func:`view_rows`), cross-validated by home as :func:`two_sample_accuracy`
+    (0.5: the feature gives nothing away; the class alone is the ``class`` row)."""
     c = OBJECT_FEATURES.index("class")
     make = classifiers()["boosting"]
     out = {"class": two_sample_accuracy(x[:, [c]], y, g, make, (0,))["accuracy"]}
@@ -584,6 +584,8 @@ def main(argv=None) -> int:
         scores[name] = {}
         for view in ("object", "neighbour", "scene"):
             x, y, g, cat = view_rows(pairs, view, classes)
+            if (name, view) == ("arranged vs human", "object"):
+                object_rows = (x, y, g)
             for clf, make in classifiers().items():
                 scores[name][f"{view} {clf}"] = two_sample_accuracy(x, y, g, make, cat)
         print(f"{name}: " + ", ".join(f"{k} {v['accuracy']:.2f}" for k, v in scores[name].items()), flush=True)
@@ -596,7 +598,7 @@ def main(argv=None) -> int:
         "pieces": int(sum(len(lay.labels) for lay in human.values())),
         "noise": {"metres": NOISE_M, "degrees": NOISE_DEG},
         "accuracy": scores, "per_class": table,
-        **({"tells": tells(tests["arranged vs human"], classes)} if args.tells else {}),
+        **({"tells": tells(*object_rows)} if args.tells else {}),
         "arrange_ms": {"median": float(np.median(ms)), "p90": float(np.percentile(ms, 90))},
         "runtime_s": time.time() - t_start,
     }

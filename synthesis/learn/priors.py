@@ -344,9 +344,9 @@ def _wall_prior(key, table: np.ndarray, params: dict) -> dict:
                      "n_noise": int(dist.n_noise)}
     out["against_wall"] = float(np.mean(np.abs(base[:, 1]) < params.get("wall_gap", 0.1)))
     # how the class hangs: share of its instances above the floor and standing on nothing, and their height
-    hung = (lift > HUNG_ELEVATION) & ~held
+    hung = ~floor & ~held
     out["hung"] = float(np.mean(hung))
-    out["on_top"] = float(np.mean((lift > HUNG_ELEVATION) & held))  # a lamp on a nightstand
+    out["on_top"] = float(np.mean(~floor & held))  # a lamp on a nightstand
     if hung.any():
         out["elevation"] = float(np.median(lift[hung]))
     return out

@@ -105,3 +105,17 @@ def test_a_piece_half_out_of_the_room_and_one_half_over_another_read_so():
     f = P.object_features(lay, {})
     assert abs(f[0, col("out of room")] - 0.5) < 1e-6 and f[1, col("out of room")] == 0.0
     assert abs(f[1, col("overlap")] - 0.5) < 1e-6 and f[0, col("overlap")] == 0.0
+
+
+def test_tells_name_the_one_feature_that_differs():
+    # two sides alike in every per-piece feature but the back gap: that one reads high, another about 0.5
+    rng = np.random.default_rng(0)
+    n, f = 400, len(P.OBJECT_FEATURES)
+    x = rng.normal(size=(2 * n, f))
+    x[:, P.OBJECT_FEATURES.index("class")] = rng.integers(0, 3, 2 * n)
+    y = np.repeat([0, 1], n)
+    x[y == 1, P.OBJECT_FEATURES.index("back gap")] += 3.0
+    g = np.tile(np.arange(10), 2 * n // 10)
+    got = P.tells(x, y, g)
+    assert set(got) == set(P.OBJECT_FEATURES)
+    assert got["back gap"] > 0.9 and abs(got["wall gap"] - 0.5) < 0.1 and abs(got["class"] - 0.5) < 0.1
