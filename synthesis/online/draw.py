@@ -100,6 +100,7 @@ def prepare(room: Room, items: list, priors, options: ArrangerOptions, fixed=Non
     if options.carry:
         carried = carried_templates(keys, sizes, adj, look, rest, mounted=mount > 0)
         extra = {**carried, **extra}
+    on_wall = np.array([wall_hung(it, room) for it in items], dtype=bool)
     walls = [labelled_wall_prior(priors.wall_prior(k), it.label if options.wall_labels else None) for k, it in zip(keys, items)]
     # floor pieces whose prior (or label) says they stand against a wall; no prior says nothing here
     walled = np.array([w is not None and float(w.get("against_wall", 0.0)) >= AGAINST_WALL for w in walls],
@@ -108,15 +109,15 @@ def prepare(room: Room, items: list, priors, options: ArrangerOptions, fixed=Non
                  look=TemplateLookup(keys, priors, by_size, extra), templates=extra,
                  watched={pair for pair, samples in carried.items() if faces(samples)},  # q faces j: views kept clear
                  adj=adj, rest=rest, obstacles=obstacles_for_room(room), mount=mount,
-                 hung=np.array([wall_hung(it, room) for it in items], dtype=bool) & ~pinned,  # fixed: where given
+                 hung=on_wall & ~pinned,  # fixed: where given
                  bases=np.stack([base_box(None if it.mesh is None else it.mesh[0], it.size) for it in items]),
                  square=np.array([options.square and priors.stands_square(k) for k in keys], dtype=bool),
                  passage=PASSAGE if floor_share <= ROOMY_SHARE else 0.0,
                  access=access_depths([it.label for it in items], mount <= 0.0)
                  * float(options.access and floor_share <= ACCESS_SHARE),
                  fixed=pinned, fixed_pos=pin_pos, fixed_yaw=pin_yaw,
-                 ceiling=np.array([options.ceiling and it.label in CEILING_LABELS and m > 0 and not wall_hung(it, room)
-                                   for it, m in zip(items, mount)], dtype=bool),
+                 ceiling=np.array([options.ceiling and it.label in CEILING_LABELS for it in items], dtype=bool)
+                 & (mount > 0) & ~on_wall,
                  fixed_on=fixed_supports(pinned, pin_pos, pin_yaw, sizes))
 
 
