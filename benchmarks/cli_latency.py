@@ -20,6 +20,8 @@ Writes ``benchmarks/results/cli_latency.json`` and prints a table.
 from __future__ import annotations
 
 import argparse
+import os
+import platform
 import shutil
 import subprocess
 import sys
@@ -84,9 +86,6 @@ def main(argv=None) -> int:
         out[name] = {"median_s": med, "runs_s": ts, "over_baseline": med / base}
         rows.append([name, med, float(min(ts)), float(max(ts)), med / base])
     print(format_table(["case", "median s", "min s", "max s", "x baseline"], rows, floatfmt="{:.2f}"))
-    import platform
-    import os
-
     write_json(args.out, {"machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version()},
                           "runs": args.runs, "baseline": " ".join(BASELINE[1:]), "cases": out})
     print(f"wrote {args.out}")
