@@ -631,25 +631,9 @@ def _write_arrangement(result, target, seed: int, output: Path, image, glb, deta
     or only its warnings, each prefixed by its seed. Returns its ``summary()``."""
     import numpy as np
 
-    from .online.export import object_world_mesh, write_glb, write_room_json
-    from .render import render_room
+    from .outputs import write_arrangement
 
-    from index.sources import replace_together
-
-    summary = result.summary()
-    # the JSON, PNG and glTF of one arrangement are replaced together or not at all
-    with replace_together([output, image, glb]) as (t_json, t_png, t_glb):
-        write_room_json(result.room, t_json, extra={"arrangement": summary})
-        if image:
-            meshes = {id(o): it.mesh for it, o in zip(result.items, result.room.objects)}
-
-            def source(obj):
-                m = meshes.get(id(obj))
-                return None if m is None else object_world_mesh(m[0], m[1], obj.position, obj.yaw)
-
-            render_room(result.room, t_png, mesh_source=source, title=f"{target.id} arranged (seed {seed})")
-        if glb:
-            write_glb(result, t_glb)
+    summary = write_arrangement(result, target, seed, output, image, glb)
     for path in (output, image, glb):
         if path:
             err.print(f"wrote {path}")
@@ -681,6 +665,49 @@ def _write_arrangement(result, target, seed: int, output: Path, image, glb, deta
     for w in result.warnings + result.problems:
         err.print(f"furnish: warning: {prefix}{w}", highlight=False, markup=False)
     return summary
+
+
+@app.command("batch")
+def batch_cmd(
+    jobs: Path = typer.Argument(..., help="A job file: one JSON object a line, each a job {\"id\", \"room\", \"items\", "
+                                "\"seeds\" (or \"seed\", \"count\"), \"priors\", \"corpus\", \"index\", \"options\" "
+                                "(arranger parameters), \"keep\", \"drop_unfit\", \"outputs\" (json, png, glb)}; "
+                                "every line is checked before any job runs."),
+    out_dir: Path = typer.Option(..., "--out", "-o", help="Folder of the results: <id>/seed<k>.json (+ .png, .glb) "
+                                 "per arrangement, and summary.json."),
+    scheduler: Optional[str] = typer.Option(None, help="Address of a running Dask scheduler (tcp://host:8786); "
+                                            "default: a local cluster started for the batch."),
+    workers: Optional[int] = typer.Option(None, help="Worker processes of the local cluster (default: the cores)."),
+):
+    """Arrange every job of a job file on a Dask cluster; a rerun skips the jobs whose results are current.
+
+    A failing job is listed with its reason and never stops the others; the exit code is 1 when any failed."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from .batch.run import run_batch
+
+    bar = Progress(TextColumn("jobs"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(), console=err)
+    task = []
+
+    def progress(done, total, _record):
+        if not task:  # started with the first job sent: nothing shows when every job is current
+            bar.start()
+            task.append(bar.add_task("jobs", total=total))
+        bar.update(task[0], completed=done)
+
+    try:
+        summary = run_batch(jobs, out_dir, scheduler=scheduler, workers=workers, progress=progress,
+                            log=lambda m: err.print(m, highlight=False, markup=False))
+    finally:
+        if task:
+            bar.stop()
+    err.print(f"{len(summary.jobs)} jobs: {summary.count('done')} done ({summary.arrangements} arrangements), {summary.count('skipped')} "
+              f"skipped (current), {summary.count('failed')} failed, in {summary.seconds:.1f} s; summary in "
+              f"{Path(out_dir) / 'summary.json'}", highlight=False, markup=False)
+    if summary.failed:
+        for rec in summary.failed:
+            err.print(f"failed {rec.id} (line {rec.line}): {rec.reason}", highlight=False, markup=False, style="red")
+        raise typer.Exit(1)
 
 
 def main() -> None:

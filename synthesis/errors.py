@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from index.errors import ArchiveError, AssetError, DataSourceError, FurnishError
 
-__all__ = ["FurnishError", "ArchiveError", "AssetError", "DataSourceError", "RoomError", "CorpusError", "PriorsError", "SynthesisError"]
+__all__ = ["FurnishError", "ArchiveError", "AssetError", "DataSourceError", "RoomError", "CorpusError", "PriorsError", "SynthesisError", "BatchError"]
 
 
 class RoomError(FurnishError, ValueError):
@@ -21,3 +21,8 @@ class PriorsError(FurnishError, ValueError):
 
 class SynthesisError(FurnishError, ValueError):
     """A synthesis request that cannot be carried out: bad item, room or parameter."""
+
+
+class BatchError(FurnishError, ValueError):
+    """A batch that cannot be run: a job file line that is no job (named by line number and field),
+    a duplicate job id, a bad output folder or cluster parameter."""

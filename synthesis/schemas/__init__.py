@@ -2,7 +2,8 @@
 
 ``room.schema.json`` is the ``furnish-room`` input (:func:`synthesis.online.export.room_from_json`
 checks every room file against it); ``arrangement.schema.json`` is what ``furnish arrange``
-writes (a ``furnish-room`` with its objects and the ``arrangement`` report). Geometry the
+writes (a ``furnish-room`` with its objects and the ``arrangement`` report); ``batch-job.schema.json``
+is one line of a ``furnish batch`` job file (:func:`synthesis.batch.jobs.read_jobs`). Geometry the
 schema cannot say (a floor that crosses itself, an opening off its wall) is checked in code.
 """
 
@@ -19,7 +20,7 @@ from ..errors import SynthesisError
 __all__ = ["NAMES", "load", "validator", "check", "first_error", "NonFinite"]
 
 #: the schemas shipped, by name
-NAMES = ("room", "arrangement")
+NAMES = ("room", "arrangement", "batch-job")
 
 
 @functools.cache
