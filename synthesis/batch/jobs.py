@@ -130,7 +130,7 @@ def read_jobs(path) -> list:
             continue
         job = parse_job(raw, number, path)
         if job.id in seen:
-            raise BatchError(f"{path}, line {number}: duplicate job id {job.id!r} (line {seen[job.id]} has it too); "
+            raise BatchError(f"{path}, line {number} (job {job.id!r}): duplicate job id {job.id!r} (line {seen[job.id]} has it too); "
                              "every job needs its own id, its output folder's name")
         seen[job.id] = number
         jobs.append(job)

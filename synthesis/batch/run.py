@@ -29,10 +29,12 @@ from .jobs import read_jobs
 from .summary import BatchSummary, JobRecord, failed_seed, seed_record
 from .worker import Task, furnish_version, run_task
 
-__all__ = ["run_batch", "is_current", "SUMMARY_EVERY"]
+__all__ = ["run_batch", "is_current", "SUMMARY_EVERY", "CONNECT_TIMEOUT"]
 
 #: seconds between two writes of the summary while jobs finish
 SUMMARY_EVERY = 2.0
+#: how long to try to reach a scheduler given by its address
+CONNECT_TIMEOUT = "20s"
 
 
 def run_batch(jobs_path, out_dir, scheduler: str | None = None, workers: int | None = None, progress=None,
@@ -189,12 +191,15 @@ def _client(scheduler, workers, log):
     if scheduler is None:
         n = workers or os.cpu_count() or 1
         log(f"starting a local Dask cluster of {n} worker processes")
+        # no dashboard; the scheduler's health and metrics routes on a free port, not on 8787, which
+        # another cluster on the machine may hold
         with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                          silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+                          scheduler_kwargs={"dashboard_address": ":0"}, silence_logs=logging.ERROR) as cluster, \
+                Client(cluster) as client:
             yield client, "local", n
         return
     try:
-        client = Client(scheduler, timeout="20s")
+        client = Client(scheduler, timeout=CONNECT_TIMEOUT)
     except (OSError, TimeoutError, ValueError) as exc:
         raise BatchError(f"--scheduler {scheduler}: cannot reach a Dask scheduler there ({exc}); start one with "
                          "'dask scheduler' and workers with 'dask worker ADDRESS'") from None

@@ -71,6 +71,11 @@ def _describe(error, root: dict) -> str:
         key = missing[0] if missing else error.validator_value[0]
         what = _resolve(root, error.schema.get("properties", {}).get(key, {})).get("description")
         return (f"{field_name(path)}: " if path else "") + f"missing {key!r}" + (f" ({what})" if what else "")
+    if error.validator == "additionalProperties" and error.validator_value is False:
+        known = list(error.schema.get("properties", {}))
+        unknown = sorted(k for k in error.instance if k not in known)
+        return ((f"{field_name(path)}: " if path else "") + f"unknown field {unknown[0]!r}"
+                + (f"; expected one of {', '.join(known)}" if known else ""))
     desc = error.schema.get("description")
     if desc is None or error.validator in ("minItems", "maxItems"):
         desc = f"{desc} ({error.message})" if desc else error.message
