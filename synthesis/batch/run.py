@@ -190,7 +190,7 @@ def _client(scheduler, workers, log):
 
     if scheduler is None:
         n = workers or os.cpu_count() or 1
-        log(f"starting a local Dask cluster of {n} worker processes")
+        log(f"starting a local Dask cluster of {n} worker process{'es' if n > 1 else ''}")
         # no dashboard; the scheduler's health and metrics routes on a free port, not on 8787, which
         # another cluster on the machine may hold
         with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,

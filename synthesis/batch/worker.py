@@ -10,9 +10,10 @@ Loading the priors and opening the index are the slow part of a short job, so
 each worker thread keeps the :class:`~synthesis.online.arrange.Arranger` it
 built for a ``(priors, index, options)`` in a small LRU cache
 (:func:`arranger_for`; per thread, as an index's SQLite connection belongs to
-the thread that opened it). The key holds each folder's file sizes and
-modification times, so priors learned again or an index grown while a
-long-lived worker runs are read again. Corpus rooms are cached the same way
+the thread that opened it). The key holds the sizes and modification
+times of the priors folder's files and of the index's search files (not of
+its SQLite file, which arranging writes proxies into), so priors learned
+again or an index grown while a long-lived worker runs are read again. Corpus rooms are cached the same way
 (a copy handed out each time).
 
 The worker writes each arrangement into a temporary folder of its own with
@@ -133,10 +134,12 @@ def _reason(exc: BaseException) -> str:
     return text if isinstance(exc, FurnishError) else f"{type(exc).__name__}: {text}"
 
 
-def _stamp(folder: Path) -> tuple:
-    """``(name, size, mtime_ns)`` of each file in ``folder`` (a changed set reads as another key)."""
+def _stamp(folder: Path, skip: tuple = ()) -> tuple:
+    """``(name, size, mtime_ns)`` of each file in ``folder`` whose name starts with none of ``skip``
+    (a changed set reads as another key)."""
     try:
-        return tuple(sorted((p.name, p.stat().st_size, p.stat().st_mtime_ns) for p in folder.iterdir() if p.is_file()))
+        return tuple(sorted((p.name, p.stat().st_size, p.stat().st_mtime_ns) for p in folder.iterdir()
+                            if p.is_file() and not p.name.startswith(skip)))
     except OSError:
         return ()
 
@@ -184,7 +187,8 @@ def arranger_for(priors: str, index: str | None, options) -> tuple:
 
         raise DataSourceError(f"{idir}: no asset index there (no catalogue.sqlite); build it with 'furnish index build "
                               f"--path {idir}' or leave 'index' out for the worker's default")
-    key = (str(pdir), _stamp(pdir), str(idir), _stamp(idir), options)
+    # the index's SQLite file changes as arranging caches proxies in it: its search files say when it grew
+    key = (str(pdir), _stamp(pdir), str(idir), _stamp(idir, skip=("catalogue.sqlite", ".")), options)
 
     def make():
         idx = AssetIndex.open(idir) if idir.exists() else None

@@ -1,0 +1,141 @@
+"""Throughput of ``furnish batch`` on a Dask ``LocalCluster`` of 1 and of 2 worker processes.
+
+The same job file runs on each cluster: ``--jobs`` Sweet Home 3D example-home
+rooms, drawn with ``--seed`` among those holding 5 to 14 pieces of catalogue
+furniture the index has (``arrangement.py``'s lists: each room re-furnished
+with its own furniture, mesh proxies), ``--seeds`` arrangements each, with the
+iTHOR priors (``--priors``). Each run gets a fresh cluster (one thread per
+worker process) and a fresh output folder, so each worker loads the priors and
+opens the index in the time measured, as a user's first batch does; the
+cluster's own start is timed apart.
+
+Figures, per worker count (medians over ``--runs`` runs, the two counts
+interleaved):
+
+* ``run s``: wall time of :func:`synthesis.batch.run_batch` on the started
+  cluster (planning, sending, every job, writing every result and the summary);
+* ``arr/s``: arrangements per second of that time;
+* ``start s``: the ``LocalCluster``'s start;
+* ``speed-up``: the 1-worker run time over this one's (the figure: 2 workers
+  on 2 cores should give at least 1.7);
+* ``end-to-end``: the same ratio with the cluster starts added, what
+  ``furnish batch --workers N`` takes.
+
+The arrangements of the 2-worker runs are checked equal to the 1-worker
+ones (same seed, same objects where they stand). The machine's load average
+before and after is recorded: other processes on the cores lower the figure.
+
+Writes ``benchmarks/results/batch_throughput.json`` and prints a table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import os
+import platform
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import REPO, format_table, write_json  # noqa: E402
+
+
+def make_jobs(path: Path, jobs: int, seeds: int, priors: str, seed: int) -> list:
+    """Write the job file: ``jobs`` rooms drawn with ``seed``; returns its lines (dicts)."""
+    from arrangement import rooms_with_catalogue_furniture
+    from index.store import AssetIndex
+
+    rooms, _ = rooms_with_catalogue_furniture(AssetIndex.open(), 3)
+    pool = [(r, ids) for r, ids in rooms if 5 <= len(ids) <= 14]
+    if len(pool) < jobs:
+        raise SystemExit(f"only {len(pool)} rooms hold 5 to 14 indexed pieces, fewer than --jobs {jobs}")
+    pick = np.random.default_rng(seed).permutation(len(pool))[:jobs]
+    lines = [{"id": f"job{k:02d}", "room": pool[i][0].id, "items": pool[i][1], "seeds": list(range(seeds)), "priors": priors}
+             for k, i in enumerate(sorted(pick))]
+    path.write_text("".join(json.dumps(line) + "\n" for line in lines))
+    return lines
+
+
+def one_run(jobs_path: Path, workers: int, out_dir: Path) -> dict:
+    """A fresh cluster of ``workers`` processes, the batch on it; times and the result folder."""
+    from distributed import LocalCluster
+
+    from synthesis.batch import run_batch
+
+    t = time.perf_counter()
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                      scheduler_kwargs={"dashboard_address": ":0"}, silence_logs=logging.ERROR) as cluster:
+        start_s = time.perf_counter() - t
+        t = time.perf_counter()
+        summary = run_batch(jobs_path, out_dir, scheduler=cluster.scheduler_address)
+        run_s = time.perf_counter() - t
+    if summary.failed:
+        raise SystemExit(f"{len(summary.failed)} jobs failed: " + "; ".join(f"{j.id}: {j.reason}" for j in summary.failed))
+    used = sorted({j.worker for j in summary.jobs})
+    return {"workers": workers, "start_s": start_s, "run_s": run_s, "arrangements": summary.arrangements,
+            "worker_processes_used": len(used), "setup_s": [j.setup_seconds for j in summary.jobs if j.setup_seconds]}
+
+
+def positions(out_dir: Path) -> dict:
+    """``{file name: object positions}`` of every arrangement under ``out_dir``."""
+    return {str(p.relative_to(out_dir)): [o["position"] for o in json.loads(p.read_text())["objects"]]
+            for p in sorted(out_dir.glob("*/seed*.json"))}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--jobs", type=int, default=20, help="jobs (rooms) in the file")
+    ap.add_argument("--seeds", type=int, default=2, help="arrangements per job")
+    ap.add_argument("--runs", type=int, default=3, help="runs per worker count (medians)")
+    ap.add_argument("--priors", default="ithor")
+    ap.add_argument("--seed", type=int, default=0, help="seed of the draw of rooms")
+    ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "batch_throughput.json")
+    args = ap.parse_args(argv)
+    counts = (1, 2)
+    load_before = os.getloadavg()
+    runs = {n: [] for n in counts}
+    with tempfile.TemporaryDirectory(prefix="batch-throughput-") as tmp:
+        jobs_path = Path(tmp) / "jobs.jsonl"
+        lines = make_jobs(jobs_path, args.jobs, args.seeds, args.priors, args.seed)
+        print(f"{len(lines)} jobs, {sum(len(j['items']) for j in lines)} pieces, {args.seeds} seeds each; "
+              f"load average {load_before[0]:.2f} {load_before[1]:.2f} {load_before[2]:.2f}", flush=True)
+        reference, identical = None, True
+        for r in range(args.runs):
+            for n in counts:
+                out_dir = Path(tmp) / f"out-{n}-{r}"
+                got = one_run(jobs_path, n, out_dir)
+                runs[n].append(got)
+                pos = positions(out_dir)
+                if reference is None:
+                    reference = pos
+                identical &= pos.keys() == reference.keys() and all(np.allclose(pos[k], reference[k], atol=1e-6) for k in pos)
+                print(f"  run {r + 1}, {n} worker(s): start {got['start_s']:.1f} s, run {got['run_s']:.1f} s", flush=True)
+    load_after = os.getloadavg()
+    med = {n: {k: float(np.median([g[k] for g in runs[n]])) for k in ("start_s", "run_s")} for n in counts}
+    arrangements = runs[1][0]["arrangements"]
+    rows, figures = [], {}
+    for n in counts:
+        speedup = med[1]["run_s"] / med[n]["run_s"]
+        end_to_end = (med[1]["run_s"] + med[1]["start_s"]) / (med[n]["run_s"] + med[n]["start_s"])
+        figures[str(n)] = {"run_s": med[n]["run_s"], "start_s": med[n]["start_s"], "arrangements_per_s": arrangements / med[n]["run_s"],
+                           "speedup": speedup, "end_to_end_speedup": end_to_end, "runs": runs[n]}
+        rows.append([str(n), med[n]["run_s"], arrangements / med[n]["run_s"], med[n]["start_s"], speedup, end_to_end])
+    print(format_table(["workers", "run s", "arr/s", "start s", "speed-up", "end-to-end"], rows, floatfmt="{:.2f}"))
+    print(f"{arrangements} arrangements per run; 2-worker results identical to 1-worker: {identical}; load average "
+          f"before {load_before[0]:.2f}, after {load_after[0]:.2f} (1 min)")
+    write_json(args.out, {"machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version()},
+                          "load_average_before": list(load_before), "load_average_after": list(load_after),
+                          "jobs": len(lines), "seeds": args.seeds, "arrangements": arrangements, "priors": args.priors,
+                          "seed": args.seed, "runs": args.runs, "identical": bool(identical), "workers": figures})
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
