@@ -168,7 +168,8 @@ def test_a_worker_thread_reuses_its_arranger_per_priors_index_and_options(folder
 @pytest.fixture(scope="module")
 def cluster(tmp_path_factory):
     """A ``LocalCluster`` of 2 worker processes (one thread each), its workers' FURNISH_HOME empty."""
-    distributed = pytest.importorskip("distributed")
+    import distributed
+
     home = tmp_path_factory.mktemp("home")
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("FURNISH_HOME", str(home))  # the worker processes inherit it: no index, no real priors
@@ -278,3 +279,10 @@ def test_a_scheduler_that_cannot_be_reached_is_a_clear_error(folder, tmp_path, m
         run_batch(path, tmp_path / "out", scheduler="tcp://127.0.0.1:9")
     doc = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert not doc["finished"] and doc["counts"]["pending"] == 1  # the summary says what did not run
+
+
+def test_the_command_help_imports_neither_dask_nor_a_mesh_library():
+    from test_startup import HEAVY, _imported
+
+    mods = _imported(["batch", "--help"])
+    assert "typer" in mods and not mods & {*HEAVY, "dask", "distributed"}, sorted(mods & {*HEAVY, "dask", "distributed"})
