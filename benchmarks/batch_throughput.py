@@ -23,7 +23,12 @@ interleaved):
 
 The arrangements of the 2-worker runs are checked equal to the 1-worker
 ones (same seed, same objects where they stand). The machine's load average
-before and after is recorded: other processes on the cores lower the figure.
+before, after and at the end of each run is recorded, with Linux's CPU
+pressure (the share of time some runnable task waited for a core): on a
+machine whose kernel shares the CPU between sessions (``autogroup``), the
+worker processes of one batch share one session's part, so while other
+sessions keep the cores busy a second worker adds no CPU, and the figure
+means something only on a quiet machine.
 
 Writes ``benchmarks/results/batch_throughput.json`` and prints a table.
 """
@@ -62,6 +67,15 @@ def make_jobs(path: Path, jobs: int, seeds: int, priors: str, seed: int) -> list
     return lines
 
 
+def cpu_pressure() -> float | None:
+    """The share of the last 10 s some runnable task waited for a CPU (Linux PSI), None where unknown."""
+    try:
+        line = Path("/proc/pressure/cpu").read_text().splitlines()[0]
+        return float(dict(kv.split("=") for kv in line.split()[1:])["avg10"]) / 100
+    except (OSError, KeyError, ValueError, IndexError):
+        return None
+
+
 def one_run(jobs_path: Path, workers: int, out_dir: Path) -> dict:
     """A fresh cluster of ``workers`` processes, the batch on it; times and the result folder."""
     from distributed import LocalCluster
@@ -79,6 +93,7 @@ def one_run(jobs_path: Path, workers: int, out_dir: Path) -> dict:
         raise SystemExit(f"{len(summary.failed)} jobs failed: " + "; ".join(f"{j.id}: {j.reason}" for j in summary.failed))
     used = sorted({j.worker for j in summary.jobs})
     return {"workers": workers, "start_s": start_s, "run_s": run_s, "arrangements": summary.arrangements,
+            "load_average": os.getloadavg()[0], "cpu_pressure": cpu_pressure(),
             "worker_processes_used": len(used), "setup_s": [j.setup_seconds for j in summary.jobs if j.setup_seconds]}
 
 
@@ -115,7 +130,8 @@ def main(argv=None) -> int:
                 if reference is None:
                     reference = pos
                 identical &= pos.keys() == reference.keys() and all(np.allclose(pos[k], reference[k], atol=1e-6) for k in pos)
-                print(f"  run {r + 1}, {n} worker(s): start {got['start_s']:.1f} s, run {got['run_s']:.1f} s", flush=True)
+                print(f"  run {r + 1}, {n} worker(s): start {got['start_s']:.1f} s, run {got['run_s']:.1f} s; load average "
+                      f"{got['load_average']:.2f}", flush=True)
     load_after = os.getloadavg()
     med = {n: {k: float(np.median([g[k] for g in runs[n]])) for k in ("start_s", "run_s")} for n in counts}
     arrangements = runs[1][0]["arrangements"]
