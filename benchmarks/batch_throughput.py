@@ -15,6 +15,8 @@ interleaved):
 * ``run s``: wall time of :func:`synthesis.batch.run_batch` on the started
   cluster (planning, sending, every job, writing every result and the summary);
 * ``arr/s``: arrangements per second of that time;
+* ``cores used``: the worker processes' CPU time over the run time (about 2
+  for 2 workers on a quiet 2-core machine; less when other work holds the cores);
 * ``start s``: the ``LocalCluster``'s start;
 * ``speed-up``: the 1-worker run time over this one's (the figure: 2 workers
   on 2 cores should give at least 1.7);
@@ -78,7 +80,7 @@ def cpu_pressure() -> float | None:
 
 def one_run(jobs_path: Path, workers: int, out_dir: Path) -> dict:
     """A fresh cluster of ``workers`` processes, the batch on it; times and the result folder."""
-    from distributed import LocalCluster
+    from distributed import Client, LocalCluster
 
     from synthesis.batch import run_batch
 
@@ -86,14 +88,18 @@ def one_run(jobs_path: Path, workers: int, out_dir: Path) -> dict:
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
                       scheduler_kwargs={"dashboard_address": ":0"}, silence_logs=logging.ERROR) as cluster:
         start_s = time.perf_counter() - t
-        t = time.perf_counter()
-        summary = run_batch(jobs_path, out_dir, scheduler=cluster.scheduler_address)
-        run_s = time.perf_counter() - t
+        with Client(cluster) as client:
+            cpu0 = sum(client.run(time.process_time).values())
+            t = time.perf_counter()
+            summary = run_batch(jobs_path, out_dir, scheduler=cluster.scheduler_address)
+            run_s = time.perf_counter() - t
+            cpu_s = sum(client.run(time.process_time).values()) - cpu0
     if summary.failed:
         raise SystemExit(f"{len(summary.failed)} jobs failed: " + "; ".join(f"{j.id}: {j.reason}" for j in summary.failed))
     used = sorted({j.worker for j in summary.jobs})
     return {"workers": workers, "start_s": start_s, "run_s": run_s, "arrangements": summary.arrangements,
-            "load_average": os.getloadavg()[0], "cpu_pressure": cpu_pressure(),
+            "load_average": os.getloadavg()[0], "cpu_pressure": cpu_pressure(), "worker_cpu_s": cpu_s,
+            "cores_used": cpu_s / run_s,
             "worker_processes_used": len(used), "setup_s": [j.setup_seconds for j in summary.jobs if j.setup_seconds]}
 
 
@@ -105,8 +111,8 @@ def positions(out_dir: Path) -> dict:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--jobs", type=int, default=20, help="jobs (rooms) in the file")
-    ap.add_argument("--seeds", type=int, default=2, help="arrangements per job")
+    ap.add_argument("--jobs", type=int, default=24, help="jobs (rooms) in the file")
+    ap.add_argument("--seeds", type=int, default=3, help="arrangements per job")
     ap.add_argument("--runs", type=int, default=3, help="runs per worker count (medians)")
     ap.add_argument("--priors", default="ithor")
     ap.add_argument("--seed", type=int, default=0, help="seed of the draw of rooms")
@@ -130,19 +136,22 @@ def main(argv=None) -> int:
                 if reference is None:
                     reference = pos
                 identical &= pos.keys() == reference.keys() and all(np.allclose(pos[k], reference[k], atol=1e-6) for k in pos)
-                print(f"  run {r + 1}, {n} worker(s): start {got['start_s']:.1f} s, run {got['run_s']:.1f} s; load average "
-                      f"{got['load_average']:.2f}", flush=True)
+                print(f"  run {r + 1}, {n} worker(s): start {got['start_s']:.1f} s, run {got['run_s']:.1f} s, workers' CPU "
+                      f"{got['worker_cpu_s']:.1f} s ({got['cores_used']:.2f} cores); load average {got['load_average']:.2f}",
+                      flush=True)
     load_after = os.getloadavg()
-    med = {n: {k: float(np.median([g[k] for g in runs[n]])) for k in ("start_s", "run_s")} for n in counts}
+    med = {n: {k: float(np.median([g[k] for g in runs[n]])) for k in ("start_s", "run_s", "cores_used")} for n in counts}
     arrangements = runs[1][0]["arrangements"]
     rows, figures = [], {}
     for n in counts:
         speedup = med[1]["run_s"] / med[n]["run_s"]
         end_to_end = (med[1]["run_s"] + med[1]["start_s"]) / (med[n]["run_s"] + med[n]["start_s"])
         figures[str(n)] = {"run_s": med[n]["run_s"], "start_s": med[n]["start_s"], "arrangements_per_s": arrangements / med[n]["run_s"],
+                           "cores_used": med[n]["cores_used"],
                            "speedup": speedup, "end_to_end_speedup": end_to_end, "runs": runs[n]}
-        rows.append([str(n), med[n]["run_s"], arrangements / med[n]["run_s"], med[n]["start_s"], speedup, end_to_end])
-    print(format_table(["workers", "run s", "arr/s", "start s", "speed-up", "end-to-end"], rows, floatfmt="{:.2f}"))
+        rows.append([str(n), med[n]["run_s"], arrangements / med[n]["run_s"], med[n]["cores_used"], med[n]["start_s"], speedup,
+                     end_to_end])
+    print(format_table(["workers", "run s", "arr/s", "cores used", "start s", "speed-up", "end-to-end"], rows, floatfmt="{:.2f}"))
     print(f"{arrangements} arrangements per run; 2-worker results identical to 1-worker: {identical}; load average "
           f"before {load_before[0]:.2f}, after {load_after[0]:.2f} (1 min)")
     write_json(args.out, {"machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version()},
