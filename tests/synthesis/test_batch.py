@@ -286,3 +286,29 @@ def test_the_command_help_imports_neither_dask_nor_a_mesh_library():
 
     mods = _imported(["batch", "--help"])
     assert "typer" in mods and not mods & {*HEAVY, "dask", "distributed"}, sorted(mods & {*HEAVY, "dask", "distributed"})
+
+
+@pytest.mark.realdata
+def test_a_corpus_room_with_catalogue_models_on_a_local_cluster(folder, tmp_path):
+    """A Sweet Home 3D bedroom by its id, furnished with catalogue models of an index of its own, on the
+    local cluster ``run_batch`` starts; a room id no corpus has fails alone."""
+    from index import AssetIndex, load_default_catalogs
+
+    wanted = ["eTeks#bed", "eTeks#bedsideTable"]
+    idx = AssetIndex.open(tmp_path / "idx")
+    assert not idx.add([a for a in load_default_catalogs().assets if a.id in wanted]).failed
+    base = {"priors": str(folder / "priors"), "index": str(tmp_path / "idx"), "options": FAST}
+    jobs = _write_jobs(tmp_path / "jobs.jsonl", [
+        {"id": "bedroom", "room": "2BedroomApartment/0-bedroom", "items": [wanted[0], wanted[1], wanted[1]],
+         "outputs": ["json", "glb"], **base},
+        {"id": "nowhere", "room": "NoSuchHome/9-attic", "items": [wanted[0]], **base},
+    ])
+    summary = run_batch(jobs, tmp_path / "out", workers=1)
+    assert summary.scheduler == "local" and summary.workers == 1
+    assert [j.status for j in summary.jobs] == ["done", "failed"]
+    assert "NoSuchHome/9-attic" in summary.jobs[1].reason and "no room matches" in summary.jobs[1].reason
+    doc = json.loads((tmp_path / "out" / "bedroom" / "seed0.json").read_text())
+    assert "2BedroomApartment/0-bedroom" in doc["id"]  # the one room the key names a part of
+    assert [o["item"] for o in doc["arrangement"]["objects"]] == [wanted[0], wanted[1], wanted[1]]
+    assert all(o["proxy"] == "mesh" for o in doc["arrangement"]["objects"])
+    assert (tmp_path / "out" / "bedroom" / "seed0.glb").stat().st_size > 10_000
