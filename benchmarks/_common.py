@@ -130,6 +130,23 @@ def held_out_furniture(index, models: int, seed: int):
     return [pool[i] for i in rng.permutation(len(pool))[:models]], rng
 
 
+def priors_of_home(name: str, priors):
+    """``(held_out, priors for a home)``: when the set ``name`` learns from the example homes, a function
+    that gives, for a home, that set learned without it (:func:`priors_without`), so that no figure tests
+    on a room it learned from; otherwise one that gives ``priors`` for every home."""
+    from synthesis.learn.defaults import DEFAULT_SETS
+
+    held_out = name in DEFAULT_SETS and "sh3d-homes" in DEFAULT_SETS[name][0]
+    cache = {}
+
+    def of(home: str):
+        if home not in cache:
+            cache[home] = priors_without(name, home) if held_out else priors
+        return cache[home]
+
+    return held_out, of
+
+
 def priors_without(name: str, home: str):
     """The default priors set ``name`` learned without the example home ``home``
     (:func:`synthesis.learn.defaults.learn_default`), so that a figure on that home's rooms never uses

@@ -6,8 +6,10 @@ list (the catalogue models at their catalogue size, meshes from the shape
 index; the texturable box and cylinder, primitives the homes stretch into
 wall panels and shelves, are left out) by
 :class:`synthesis.online.arrange.Arranger`, ``--seeds`` seeds each, with the
-priors learned from iTHOR/RoboTHOR (``--priors``; out of sample: those rooms
-are not these). Variants:
+default priors (``--priors``): a set learned from the example homes, as the
+default ``both`` is, is learned again without each home for that home's rooms
+(:func:`_common.priors_of_home`), so no room is arranged by priors learned
+from it. Variants:
 
 * ``mesh``: the default (height bands of convex footprints from each mesh);
 * ``box``: bounding-box proxies, the paper's baseline (docs/design.md);
@@ -121,7 +123,9 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import REPO, format_table, index_and_priors, write_json  # noqa: E402
+from _common import REPO, format_table, index_and_priors, priors_of_home, write_json  # noqa: E402
+from synthesis import DEFAULT_SET  # noqa: E402
+from synthesis.learn.taxonomy import home_of  # noqa: E402
 
 
 #: list-length bins of the timing breakdown (pieces, inclusive)
@@ -430,7 +434,8 @@ def _share_failed(rs):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--priors", default="ithor", help="priors set name or folder (default ithor)")
+    ap.add_argument("--priors", default=DEFAULT_SET, help=f"priors set name or folder (default {DEFAULT_SET}, as furnish "
+                    "arrange); a set learned from the example homes is learned again without each home for its rooms")
     ap.add_argument("--seeds", type=int, default=2, help="seeds per room (docs/benchmarks.md's table uses the default)")
     ap.add_argument("--min-objects", type=int, default=3)
     ap.add_argument("--rooms", type=int, default=0, help="at most this many rooms (0: all)")
@@ -460,12 +465,22 @@ def main(argv=None) -> int:
         if unknown or "mesh" not in args.variants:
             raise SystemExit(f"--variants: expected 'mesh' and any of {list(variants)}, got {args.variants}")
         variants = {k: v for k, v in variants.items() if k in args.variants}
-    arrangers = {name: Arranger(priors, index, **kw) for name, kw in variants.items()}
+    held_out, priors_for = priors_of_home(args.priors, priors)
+    by_home = {}
+
+    def arrangers_for(home):
+        """The variants' arrangers with the priors a room of ``home`` is arranged by (learned without it)."""
+        if home not in by_home:
+            by_home[home] = {name: Arranger(priors_for(home), index, **kw) for name, kw in variants.items()}
+        return by_home[home]
+
     items_cache = {}
     rows = {name: [] for name in variants}
     human = []
     t_start = time.time()
     for r, (room, ids) in enumerate(rooms):
+        arrangers = arrangers_for(home_of(room.id))
+        room_priors = priors_for(home_of(room.id))
         for name, arranger in arrangers.items():
             key = (r, arranger.proxy)
             t0 = time.perf_counter()
@@ -476,7 +491,7 @@ def main(argv=None) -> int:
             meshes = [it.mesh for it in items]
             for seed in range(args.seeds):
                 arr = arranger.arrange(room, items, seed=seed)
-                got = judge(arr, meshes, priors=priors)
+                got = judge(arr, meshes, priors=room_priors)
                 got.update(room=room.id, seed=seed, n=len(items), ms=arr.timings_ms["total"] - arr.timings_ms["resolve"],
                            resolve_ms=resolve_ms, max_overlap=arr.report.max_overlap, max_outside=arr.report.max_outside,
                            warned=bool(arr.warnings))
@@ -522,7 +537,8 @@ def main(argv=None) -> int:
 
     result = {
         "machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version()},
-        "priors": str(pdir), "seeds": args.seeds, "rooms": len(rooms), "pieces_left_out": skipped,
+        "priors": str(pdir), "priors_without_each_home": held_out, "seeds": args.seeds, "rooms": len(rooms),
+        "pieces_left_out": skipped,
         "variants": {name: summary(rs) for name, rs in rows.items()},
         "mesh_ms_by_list_size": by_size(rows["mesh"]),
         "human": {"rooms": len(human), "collide": float(np.mean([h["pairs"] > 0 for h in human])),

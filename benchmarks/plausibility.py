@@ -24,7 +24,9 @@ the arranger keeps catalogue sizes. Three views:
   another floor piece, capped at :data:`CAP` m), how far off square to the
   nearest wall it stands and whether it faces away from it, plan distances
   to its nearest and second-nearest pieces, distance from the room's centre
-  (over the square root of the floor area), its elevation, the share of its
+  (over the square root of the floor area), its level (:func:`level`: on the
+  floor, raised on a top or low on a wall, high on a wall, hung from the
+  ceiling; not its height in centimetres, which the stretched sizes set), the share of its
   footprint out of the floor and the largest share of it another piece's
   footprint takes (pieces standing on one another left out), its class;
 * ``neighbour``: one row per piece, its class and its two nearest pieces'
@@ -61,6 +63,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import pickle
 import platform
 import sys
 import time
@@ -70,7 +73,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import REPO, format_table, index_and_priors, priors_without, write_json  # noqa: E402
+from _common import REPO, format_table, index_and_priors, priors_of_home, write_json  # noqa: E402
 
 from synthesis.learn.taxonomy import home_of  # noqa: E402
 
@@ -89,7 +92,7 @@ TEMPLATE_TOL = 0.25
 FOLDS = 5
 
 OBJECT_FEATURES = ("wall gap", "back gap", "front free", "side free min", "side free max", "off square",
-                   "faces room", "nearest", "second nearest", "centre", "elevation", "out of room", "overlap", "class")
+                   "faces room", "nearest", "second nearest", "centre", "level", "out of room", "overlap", "class")
 NEIGHBOUR_FEATURES = ("class", "n1 class", "n1 sin", "n1 cos", "n1 yaw", "n1 gap",
                       "n2 class", "n2 sin", "n2 cos", "n2 yaw", "n2 gap")
 
@@ -113,6 +116,8 @@ class Layout:
     yaws : (n,) float
     sizes : (n, 3) float
         (w, h, d) of each piece as it stands in this layout.
+    height : float
+        The room's ceiling above its floor, metres.
     """
 
     room: str
@@ -124,6 +129,7 @@ class Layout:
     positions: np.ndarray
     yaws: np.ndarray
     sizes: np.ndarray
+    height: float = 2.5
 
 
 def jittered(layout: Layout, rng) -> Layout:
@@ -149,6 +155,34 @@ def randomised(layout: Layout, rng) -> Layout:
         pos[i, [0, 2]] = p
         yaw[i] = rng.uniform(-np.pi, np.pi)
     return replace(layout, kind="random", positions=pos, yaws=yaw)
+
+
+#: metres under the ceiling within which a piece's top hangs it from the ceiling; metres above the floor
+#: from which a raised piece is high on a wall (:func:`level`)
+CEILING_TOP, HIGH = 0.3, 1.2
+
+
+def level(layout: Layout) -> np.ndarray:
+    """``(n,)`` each piece's level as a person sees it: 0 on the floor, 1 raised (on a top, low on a wall),
+    2 high on a wall (bottom at least :data:`HIGH` m up), 3 hung from the ceiling (top within
+    :data:`CEILING_TOP` of it). Not the height itself: the homes stretch their models (a pendant lamp
+    cut to 0.5 m hangs from 2.0 m, the catalogue's 0.8 m one from 1.7 m: the same lamp to the eye)."""
+    bottom = layout.positions[:, 1]
+    top = bottom + layout.sizes[:, 1]
+    return np.where(bottom < ON_FLOOR, 0, np.where(top >= layout.height - CEILING_TOP, 3, np.where(bottom >= HIGH, 2, 1)))
+
+
+def resized(layout: Layout, sizes) -> Layout:
+    """``layout`` with its pieces at ``sizes (n, 3)`` (the arrangement's catalogue sizes), each with the
+    middle of its back edge where it was (a piece against a wall stays on it) and, hung from the ceiling
+    (:func:`level` 3), its top where it was; else its bottom."""
+    sizes = np.asarray(sizes, dtype=np.float64)
+    front = np.stack([np.sin(layout.yaws), np.cos(layout.yaws)], axis=1)
+    pos = layout.positions.copy()
+    pos[:, [0, 2]] += front * ((sizes[:, 2] - layout.sizes[:, 2]) / 2.0)[:, None]
+    hung = level(layout) == 3
+    pos[hung, 1] += layout.sizes[hung, 1] - sizes[hung, 1]
+    return replace(layout, kind="resized", positions=pos, sizes=sizes)
 
 
 def _boxes(layout: Layout):
@@ -211,6 +245,7 @@ def object_features(layout: Layout, classes: dict) -> np.ndarray:
     edges = np.roll(fl, -1, axis=0) - fl
     centre = np.asarray(floor.centroid.coords[0])
     walls, _, headings = nearest_wall(layout.positions[:, [0, 2]], fl)  # the floor edge nearest each centre
+    levels = level(layout)
     out = np.zeros((n, len(OBJECT_FEATURES)))
     for i in range(n):
         yaw, (w, _, d) = layout.yaws[i], layout.sizes[i]
@@ -231,7 +266,7 @@ def object_features(layout: Layout, classes: dict) -> np.ndarray:
         inward = (c - foot) / max(np.linalg.norm(c - foot), 1e-9)
         out[i] = [float(boxes[i].distance(ring)), min(back, CAP), ahead, sides[0], sides[1], np.degrees(off),
                   float(front @ inward), min(near[i, 0], CAP), min(near[i, 1], CAP) if n > 2 else CAP,
-                  float(np.linalg.norm(c - centre) / np.sqrt(floor.area)), float(layout.positions[i, 1]),
+                  float(np.linalg.norm(c - centre) / np.sqrt(floor.area)), float(levels[i]),
                   float(out_of_room[i]), float(shared[i].max(initial=0.0)), classes.get(layout.labels[i], -1)]
     return out
 
@@ -326,7 +361,7 @@ def classifiers():
     return {"logistic": logistic, "boosting": boosting}
 
 
-def two_sample_accuracy(x, y, groups, make, cat_cols=(), folds: int = FOLDS, seed: int = 0) -> dict:
+def two_sample_accuracy(x, y, groups, make, cat_cols=(), folds: int = FOLDS, seed: int = 0, right_out=None) -> dict:
     """Held-out accuracy of telling ``y`` = 1 rows from ``y`` = 0 rows of ``x (r, f)``, cross-validated by
     ``groups (r,)`` (no group in both a training and its test fold), with a 95 % interval from resampling
     the groups (1000 draws, ``seed``).
@@ -334,7 +369,8 @@ def two_sample_accuracy(x, y, groups, make, cat_cols=(), folds: int = FOLDS, see
     Returns
     -------
     dict
-        ``accuracy``, ``low``, ``high``, ``rows``.
+        ``accuracy``, ``low``, ``high``, ``rows``. ``right_out``, a list when given, receives the held-out
+        verdict of every row (``(r,)`` bool: told right).
     """
     from sklearn.model_selection import GroupKFold
 
@@ -350,6 +386,8 @@ def two_sample_accuracy(x, y, groups, make, cat_cols=(), folds: int = FOLDS, see
             model.set_params(min_samples_leaf=max(2, min(20, len(train) // 50)))
         model.fit(x[train], y[train])
         right[test] = model.predict(x[test]) == y[test]
+    if right_out is not None:
+        right_out.append(right)
     homes = np.unique(groups)
     per = {h: right[groups == h] for h in homes}
     rng = np.random.default_rng(seed)
@@ -392,6 +430,22 @@ def tells(x, y, g) -> dict:
         if k != c:
             out[name] = two_sample_accuracy(x[:, [k, c]], y, g, make, (1,))["accuracy"]
     return out
+
+
+def told_by_class(x, y, right, classes: dict, top: int = 12) -> list:
+    """Where the object view's gradient boosting tells the sides apart: per class, its rows, held-out
+    accuracy and share of the excess over chance (``sum(right - 0.5)`` of its rows over all rows'), the
+    largest share first; ``x``, ``y`` from :func:`view_rows`, ``right`` from :func:`two_sample_accuracy`."""
+    c = OBJECT_FEATURES.index("class")
+    names = {k: lab for lab, k in classes.items()}
+    excess = float((right - 0.5).sum())
+    rows = []
+    for code in np.unique(x[:, c]):
+        sel = x[:, c] == code
+        rows.append({"class": names.get(int(code), "?"), "rows": int(sel.sum()), "accuracy": float(right[sel].mean()),
+                     "arranged share": float(y[sel].mean()),
+                     "excess share": float((right[sel] - 0.5).sum() / excess) if excess > 0 else 0.0})
+    return sorted(rows, key=lambda r: -r["excess share"])[:top]
 
 
 def per_class(human: list, arranged: list, priors_of, min_count: int = 6) -> list:
@@ -458,7 +512,8 @@ def human_layout(room, index, items) -> Layout:
     objs = [o for o in room.objects if o.asset_key in index and o.size[1] > 0.03 and not _primitive(o.asset_key)]
     pos = np.stack([o.position for o in objs]) - [0.0, room.floor_y, 0.0]
     return Layout(room.id, home_of(room.id), "human", np.asarray(room.floor), tuple(it.label for it in items),
-                  tuple(it.key for it in items), pos, np.array([o.yaw for o in objs]), np.stack([o.size for o in objs]))
+                  tuple(it.key for it in items), pos, np.array([o.yaw for o in objs]), np.stack([o.size for o in objs]),
+                  float(room.height))
 
 
 def arranged_layout(arr, items) -> Layout:
@@ -466,21 +521,27 @@ def arranged_layout(arr, items) -> Layout:
     room = arr.room
     return Layout(room.id, home_of(room.id), "arranged", np.asarray(room.floor), tuple(it.label for it in items),
                   tuple(it.key for it in items), arr.positions - [0.0, room.floor_y, 0.0], arr.yaws,
-                  np.stack([o.size for o in room.objects]))
+                  np.stack([o.size for o in room.objects]), float(room.height))
 
 
 def comparisons(human: dict, arranged: dict, seeds: int) -> dict:
-    """``{name: [(side 0, side 1)]}``: the test (human against arranged) and its two controls, each
-    layout with its own seeded draw of the noise (module docstring). ``human``: {room: Layout};
-    ``arranged``: {(room, seed): Layout}."""
-    out = {"arranged vs human": [], "human vs human": [], "random vs human": []}
+    """``{name: [(side 0, side 1)]}``: the test and its controls, each layout with its own seeded draw of
+    the noise (module docstring). ``human``: {room: Layout}; ``arranged``: {(room, seed): Layout}. The
+    test sets each arrangement against its room's human layout at the arrangement's (catalogue) sizes
+    (:func:`resized`), so that both sides hold the same boxes and only where they stand differs."""
+    out = {"arranged vs human": [], "arranged vs human as designed": [], "human vs human": [], "random vs human": [],
+           "human at catalogue sizes vs human": []}
     for r, room in enumerate(sorted(human)):
         h = human[room]
         for s in range(seeds):
-            rng = [np.random.default_rng([r, s, k]) for k in range(7)]
-            out["arranged vs human"].append((jittered(h, rng[0]), jittered(arranged[(room, s)], rng[1])))
-            out["human vs human"].append((jittered(h, rng[2]), jittered(h, rng[3])))
-            out["random vs human"].append((jittered(h, rng[4]), jittered(randomised(h, rng[5]), rng[6])))
+            rng = [np.random.default_rng([r, s, k]) for k in range(11)]
+            a = arranged[(room, s)]
+            same = resized(h, a.sizes)
+            out["arranged vs human"].append((jittered(same, rng[0]), jittered(a, rng[1])))
+            out["arranged vs human as designed"].append((jittered(h, rng[9]), jittered(a, rng[10])))
+            out["human vs human"].append((jittered(same, rng[2]), jittered(same, rng[3])))
+            out["random vs human"].append((jittered(same, rng[4]), jittered(randomised(same, rng[5]), rng[6])))
+            out["human at catalogue sizes vs human"].append((jittered(h, rng[7]), jittered(same, rng[8])))
     return out
 
 
@@ -536,6 +597,8 @@ def main(argv=None) -> int:
     ap.add_argument("--tells", action="store_true",
                     help="also the accuracy of each per-piece feature alone with the class (gradient boosting): what gives the arrangements away")
     ap.add_argument("--pictures", type=Path, default=None, help="write a PNG per room (human beside arranged) into this folder")
+    ap.add_argument("--layouts", type=Path, default=None, help="a pickle of the layouts: read from it when it exists "
+                    "(no arranging: for trying the classifiers' features), else written after arranging")
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "plausibility.json")
     args = ap.parse_args(argv)
 
@@ -543,17 +606,14 @@ def main(argv=None) -> int:
 
     from synthesis.online.arrange import Arranger
 
-    from synthesis.learn.defaults import DEFAULT_SETS
-
     options = dict(_option(s) for s in args.set)
     index, pdir, priors = index_and_priors(args.priors)
-    held_out = args.priors in DEFAULT_SETS and "sh3d-homes" in DEFAULT_SETS[args.priors][0]
-    priors_of_home, arrangers = {}, {}
+    held_out, priors_for = priors_of_home(args.priors, priors)
+    arrangers = {}
 
     def arranger_for(home):
         if home not in arrangers:
-            priors_of_home[home] = priors_without(args.priors, home) if held_out else priors
-            arrangers[home] = Arranger(priors_of_home[home], index, **options)
+            arrangers[home] = Arranger(priors_for(home), index, **options)
         return arrangers[home]
 
     rooms, _ = rooms_with_catalogue_furniture(index, args.min_objects)
@@ -563,7 +623,12 @@ def main(argv=None) -> int:
           f"{sum(len(i) for _, i in rooms)} pieces, {args.seeds} seeds", flush=True)
     human, arranged, ms, arrangements = {}, {}, [], {}
     t_start = time.time()
-    for r, (room, ids) in enumerate(rooms):
+    cached = args.layouts is not None and args.layouts.exists()
+    if cached:
+        with open(args.layouts, "rb") as fh:
+            human, arranged, ms = pickle.load(fh)
+        print(f"layouts read from {args.layouts} (not arranged again)", flush=True)
+    for r, (room, ids) in enumerate([] if cached else rooms):
         arranger = arranger_for(home_of(room.id))
         items = arranger.resolve(ids)
         human[room.id] = human_layout(room, index, items)
@@ -577,6 +642,10 @@ def main(argv=None) -> int:
             picture(room, human[room.id], arrangements[room.id], args.pictures / f"{room.id.replace('/', '__')}.png")
         print(f"  {r + 1}/{len(rooms)} {room.id} ({len(ids)} pieces) {time.time() - t_start:.0f} s", flush=True)
 
+    if args.layouts is not None and not cached:
+        args.layouts.parent.mkdir(parents=True, exist_ok=True)
+        with open(args.layouts, "wb") as fh:
+            pickle.dump((human, arranged, ms), fh)
     classes = {lab: k for k, lab in enumerate(sorted({lab for lay in human.values() for lab in lay.labels}))}
     tests = comparisons(human, arranged, args.seeds)
     scores = {}
@@ -587,17 +656,20 @@ def main(argv=None) -> int:
             if (name, view) == ("arranged vs human", "object"):
                 object_rows = (x, y, g)
             for clf, make in classifiers().items():
-                scores[name][f"{view} {clf}"] = two_sample_accuracy(x, y, g, make, cat)
+                got = [] if (name, view, clf) == ("arranged vs human", "object", "boosting") else None
+                scores[name][f"{view} {clf}"] = two_sample_accuracy(x, y, g, make, cat, right_out=got)
+                if got:
+                    told = told_by_class(x, y, got[0], classes)
         print(f"{name}: " + ", ".join(f"{k} {v['accuracy']:.2f}" for k, v in scores[name].items()), flush=True)
     table = per_class(list(human.values()), [arranged[(r, s)] for r in human for s in range(args.seeds)],
-                      lambda lay: priors_of_home[lay.home])
+                      lambda lay: priors_for(lay.home))
     result = {
         "machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version()},
         "priors": str(pdir), "priors_without_each_home": held_out, "arranger": {k: repr(v) for k, v in options.items()}, "seeds": args.seeds,
         "rooms": len(rooms), "homes": len({lay.home for lay in human.values()}),
         "pieces": int(sum(len(lay.labels) for lay in human.values())),
         "noise": {"metres": NOISE_M, "degrees": NOISE_DEG},
-        "accuracy": scores, "per_class": table,
+        "accuracy": scores, "told_by_class": told, "per_class": table,
         **({"tells": tells(*object_rows)} if args.tells else {}),
         "arrange_ms": {"median": float(np.median(ms)), "p90": float(np.percentile(ms, 90))},
         "runtime_s": time.time() - t_start,
@@ -610,6 +682,8 @@ def main(argv=None) -> int:
     dash = lambda v: "-" if v is None else v  # noqa: E731
     keys = [k for k in table[0] if k not in ("class",)] if table else []
     print(format_table(["class", *keys], [[row["class"], *[dash(row[k]) for k in keys]] for row in table], floatfmt="{:.2f}"))
+    print(format_table(["class (object boosting)", "rows", "accuracy", "excess share"],
+                       [[r["class"], r["rows"], r["accuracy"], r["excess share"]] for r in told], floatfmt="{:.2f}"))
     if args.tells:
         print(format_table(["feature (with the class)", "accuracy"], sorted(result["tells"].items(), key=lambda kv: -kv[1]),
                            floatfmt="{:.2f}"))

@@ -5,7 +5,7 @@ import lazy_loader
 #: the priors set synthesis reads when none is named: ``furnish arrange``, ``furnish priors show`` / ``graph`` /
 #: ``pairs`` and :meth:`synthesis.learn.priors.LayoutPriors.load` alike (:mod:`synthesis.learn.defaults`
 #: lists the sets)
-DEFAULT_SET = "ithor"
+DEFAULT_SET = "both"
 
 # names are imported on first use, so that a command imports only what it uses
 __getattr__, __dir__, _names = lazy_loader.attach(

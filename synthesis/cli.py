@@ -538,9 +538,10 @@ def arrange_cmd(
                                                 "and those axes; else its class is guessed from its names and shape, "
                                                 "with a warning naming the runner-up when unsure."),
     corpus: str = typer.Option("sh3d-homes", help="Corpus of a room id: sh3d-homes or ithor."),
-    priors: str = typer.Option(DEFAULT_SET, help="Priors set name or folder: ithor (195 iTHOR/RoboTHOR rooms, by "
-                                "category: what the arrangement benchmarks measure), both (iTHOR and the 9 Sweet Home "
-                                "3D example homes in one taxonomy), sh3d (the homes, by model), sh3d-category, or a folder."),
+    priors: str = typer.Option(DEFAULT_SET, help="Priors set name or folder: both (the default: the 195 iTHOR/RoboTHOR "
+                                "rooms and the 9 Sweet Home 3D example homes in one taxonomy, so wardrobes, pianos, "
+                                "radiators... have priors of their own), ithor (iTHOR/RoboTHOR alone, by category), "
+                                "sh3d (the homes, by model), sh3d-category, or a folder ('furnish learn --out')."),
     seed: int = typer.Option(0, help="Seed of every random choice (one seed, one arrangement)."),
     count: int = typer.Option(1, help="Arrangements to make, with seeds SEED, SEED+1, ...; the items are resolved "
                                       "once and each output file gets a -seed<k> suffix when COUNT > 1."),

@@ -37,22 +37,26 @@ from ..errors import SynthesisError
 from ..room import PlacedObject, Room
 from .access import access_depths, front_report
 from .collide import room_penetrations
+from .ceiling import hang_lights
 from .diagnostics import (CLEAN_TOL, CROWDED_SHARE, badness, crowding_warnings, in_trouble, least_needed, pose_warnings,
                           residual_problems)
 from .draw import ACCESS_SHARE, ROOMY_SHARE, choose_anchor, draw_once, prepare
 from .fixed import FIXED_ON_TOL, FIXED_REACH, fixed_poses, fixed_supports, fixed_warnings, own_state
 from .items import Item, class_warnings, resolve_items
+from .lamps import set_lamps
 from .mounting import CEILING_DISTANCE, CEILING_LABELS, CEILING_PRIOR, WALL_GAP, flush_to_wall, mount_height, off_wall, wall_hung
 from .options import ArrangerOptions
 from .repair import DISPLACE_SHARE, REPAIR_CANDIDATES, repair
 from .result import Arrangement
+from .runs import close_runs
 from .seeds import make_rng
 from .state import Draw, Setup
 from .supports import (CARRY_REACH, CARRY_TURN, LOOSE_SPREAD, OVERHANG, SUPPORTED_HEIGHT, TOP_FILL, attach_supported,
                        carried_templates, loose_pairs, top_fallbacks)
 from .surfaces import HELD_SHARE, RESTING_TOL, SLIDE_STEPS, SLIDE_TOL, rest_on_surfaces
 from .views import SIGHT_HEIGHTS, VIEW_MARGIN, faces, sight_line, view_faults
-from .wallmoves import BACK_SHIFT, FLUSH_ANGLE, FLUSH_MIN, FLUSH_REACH, STRANDED_GAP, VIEW_BACK_SHIFT, adrift, flush, to_walls
+from .wallmoves import (BACK_SHIFT, FLUSH_ANGLE, FLUSH_MIN, FLUSH_REACH, STRANDED_GAP, VIEW_BACK_SHIFT, adrift, flush,
+                        square_up, to_walls)
 
 __all__ = ["Arranger", "ArrangerOptions", "Arrangement", "attach_supported", "top_fallbacks", "carried_templates",
            "sight_line", "choose_anchor", "crowding_warnings", "pose_warnings", "residual_problems", "SUPPORTED_HEIGHT",
@@ -224,6 +228,15 @@ class Arranger:
             moved = moved + [k for k in back if k not in moved]
         if self.options.flush:
             pos, yaw, rep, _ = flush(room, setup, best, pos, yaw, rep)
+        if self.options.square_up:
+            pos, yaw, rep, _ = square_up(room, setup, best, pos, yaw, rep)
+        if self.options.runs:
+            pos, yaw, rep, _ = close_runs(room, setup, best, pos, yaw, rep, [it.label for it in items])
+        if self.options.lamps:
+            pos, yaw, rep, _ = set_lamps(room, setup, best, pos, yaw, rep, [it.label for it in items])
+        if self.options.lights:
+            pos, yaw, rep, _ = hang_lights(room, setup, best, pos, yaw, rep, [it.label for it in items],
+                                           make_rng([seed, 7]))
         if rep is not best.rep:  # settled again after the repair or the move back to the walls: count the draw's too
             rep = copy.copy(rep)
             rep.iterations = best.rep.iterations + rep.iterations

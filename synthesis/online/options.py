@@ -129,6 +129,24 @@ class ArrangerOptions:
         within :data:`~synthesis.online.wallmoves.FLUSH_REACH` of the wall
         behind it back onto that wall, square to it, where the move stands
         clear (:func:`~synthesis.online.wallmoves.flush`).
+    square_up : bool
+        After solving, turn each floor piece standing within
+        :data:`~synthesis.online.wallmoves.SNAP_ANGLE` of square to its
+        nearest wall exactly square, where the turn is clear
+        (:func:`~synthesis.online.wallmoves.square_up`).
+    runs : bool
+        After solving, slide the kitchen units standing on one wall side by
+        side where the gap between two is at most
+        :data:`~synthesis.online.runs.RUN_REACH` and the move is clear
+        (:func:`~synthesis.online.runs.close_runs`).
+    lamps : bool
+        After solving, set each desk lamp on a top that stands against a
+        wall at the back of that top, turned toward the room, where it is
+        clear (:func:`~synthesis.online.lamps.set_lamps`).
+    lights : bool
+        After solving, hang each ceiling light (``ceiling``) over the middle
+        of its share of the room, or over a table standing in that share,
+        where it is clear (:func:`~synthesis.online.ceiling.hang_lights`).
 
     Raises
     ------
@@ -158,6 +176,10 @@ class ArrangerOptions:
     revisit: bool = True
     wall_labels: bool = True
     flush: bool = True
+    square_up: bool = True
+    runs: bool = True
+    lamps: bool = True
+    lights: bool = True
 
     def __post_init__(self):
         if self.proxy not in PROXY_KINDS:

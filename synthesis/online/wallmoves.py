@@ -19,8 +19,8 @@ from .placement import AGAINST_WALL, WallPose, back_gaps, box_clean, stands_agai
 from .state import Draw, Setup
 from .views import view_faults
 
-__all__ = ["STRANDED_GAP", "BACK_SHIFT", "FLUSH_MIN", "FLUSH_REACH", "FLUSH_ANGLE", "VIEW_BACK_SHIFT", "adrift",
-           "to_walls", "flush"]
+__all__ = ["STRANDED_GAP", "BACK_SHIFT", "FLUSH_MIN", "FLUSH_REACH", "FLUSH_ANGLE", "VIEW_BACK_SHIFT", "SNAP_ANGLE",
+           "adrift", "to_walls", "flush", "square_up"]
 
 
 #: metres between a wall-standing object's back and the nearest wall beyond which it is moved back to
@@ -35,6 +35,10 @@ FLUSH_MIN, FLUSH_REACH, FLUSH_ANGLE = 0.005, 0.3, np.radians(10.0)
 #: from the wall behind it), whose distance from the sofa matters less than a member's from its partners
 #: (every member moved up to this far would break more template pairs)
 VIEW_BACK_SHIFT = 2.0
+#: radians off square to its nearest wall within which a floor piece is turned exactly square (:func:`square_up`)
+SNAP_ANGLE = np.radians(8.0)
+#: metres by which the turns may deepen the deepest overlap (or poke) of the solver's report
+SNAP_TOL = 0.005
 
 
 def adrift(room: Room, setup: Setup, got: Draw) -> int:
@@ -175,3 +179,53 @@ def flush(room: Room, setup: Setup, got: Draw, pos, yaw, rep) -> tuple:
     if moved:
         pos, yaw, rep = settled(room, setup, got, pos, yaw)
     return pos, yaw, rep, moved
+
+
+def square_up(room: Room, setup: Setup, got: Draw, pos, yaw, rep) -> tuple:
+    """Turn floor pieces that stand nearly square to their nearest wall (within :data:`SNAP_ANGLE`)
+    exactly square, with what stands on them, where the turn stands clear by bounding boxes: people
+    line a chair up with the room, a solver leaves it 2 degrees off (in the example homes a chair
+    stands 0.2 degrees off square, median; arranged, 1.7). Returns ``(positions, yaws, report, moved)``."""
+    from .pbd import square_to_walls
+
+    sizes = setup.sizes
+    on = dict(got.supports)
+    moved = []
+    pos0, yaw0 = pos, yaw
+    for k in range(len(sizes)):
+        if k in on or setup.mount[k] > 0.0 or setup.hung[k] or setup.fixed[k]:
+            continue
+        square = float(square_to_walls(pos[k, [0, 2]][None], yaw[k:k + 1], room.floor)[0])
+        off = abs(float(wrap_angle(square - yaw[k])))
+        if not (1e-6 < off <= SNAP_ANGLE):
+            continue
+        members, others, boxes, all_pos, all_yaw = carried_moves(pos, yaw, sizes, k, got.supports,
+                                                                 pos[k, [0, 2]][None], np.array([square]))
+        # what it already overlaps by its box (a chair tucked under its table) is judged by the solver's report
+        apart = ~_boxes_overlap(pos[k], yaw[k], sizes[k], pos[others], yaw[others], sizes[others])
+        kept = (boxes[0][apart], boxes[1][apart], boxes[2][apart])
+        if box_clean(all_pos, all_yaw, sizes[members], room.floor, kept, setup.obstacles)[0]:
+            pos, yaw = pos.copy(), yaw.copy()
+            pos[members], yaw[members] = all_pos[0], all_yaw[0]
+            moved.append(int(k))
+    if moved:
+        before = (rep.max_overlap, rep.max_outside)
+        turned = settled(room, setup, got, pos, yaw)
+        if turned[2].max_overlap > before[0] + SNAP_TOL or turned[2].max_outside > before[1] + SNAP_TOL:
+            return pos0, yaw0, rep, []  # a turn pressed into what it stood against: none is kept
+        pos, yaw, rep = turned
+    return pos, yaw, rep, moved
+
+
+def _boxes_overlap(p, y, size, others_pos, others_yaw, others_size) -> np.ndarray:
+    """``(m,)`` whether the plan box of one object (``p (3,)``, ``y``, ``size (3,)``) overlaps each other's
+    (height ranges included)."""
+    import shapely
+
+    from ..room import box_corners
+
+    mine = shapely.Polygon(box_corners(p[None], np.array([y]), size[None])[0])
+    theirs = shapely.polygons(box_corners(others_pos, others_yaw, others_size))
+    low = np.maximum(p[1], others_pos[:, 1])
+    high = np.minimum(p[1] + size[1], others_pos[:, 1] + others_size[:, 1])
+    return shapely.intersects(mine, theirs) & (high > low)

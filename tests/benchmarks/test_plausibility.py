@@ -40,11 +40,26 @@ def test_a_turned_piece_reads_off_square_and_a_lamp_on_a_table_is_no_neighbour_o
                  [[1.0, 0.75, 1.0], [0.2, 0.4, 0.2], [0.4, 0.9, 0.4]], ["table", "lamp", "chair"])
     f = P.object_features(lay, {})
     assert abs(f[0, col("off square")] - 30.0) < 1e-6
-    assert f[1, col("elevation")] == 0.75
+    assert f[1, col("level")] == 1 and f[0, col("level")] == 0  # the lamp raised on the table, which stands on the floor
     # the table's nearest is the chair, not the lamp standing on it
     assert f[0, col("nearest")] > 0.3
     n = P.neighbour_features(lay, {"table": 0, "lamp": 1, "chair": 2})
     assert n[0, P.NEIGHBOUR_FEATURES.index("n1 class")] == 2
+
+
+def test_levels_read_what_a_person_sees_not_the_height():
+    # a pendant cut to 0.5 m from 2.0 m and the catalogue's 0.8 m one from 1.7 m: both hang from the 2.5 m ceiling
+    lay = layout([[1.0, 2.0, 1.0], [3.0, 1.7, 1.0], [2.0, 1.45, 0.2], [2.0, 0.0, 2.0]], [0.0] * 4,
+                 [[0.6, 0.5, 0.6], [0.6, 0.8, 0.6], [0.6, 0.7, 0.35], [1.0, 0.8, 0.5]], ["light", "light", "cabinet", "table"])
+    assert list(P.level(lay)) == [3, 3, 2, 0]
+
+
+def test_resized_keeps_the_back_on_its_wall_and_a_hung_top_at_the_ceiling():
+    lay = layout([[2.0, 0.0, 0.1], [2.0, 2.0, 2.0]], [0.0, 0.0], [[2.0, 0.8, 0.2], [0.6, 0.5, 0.6]], ["table", "light"])
+    out = P.resized(lay, [[1.0, 0.75, 0.9], [0.6, 0.8, 0.6]])
+    assert np.allclose(out.positions[0], [2.0, 0.0, 0.45])  # back still at z = 0, now 0.9 deep
+    assert np.allclose(out.positions[1], [2.0, 1.7, 2.0])  # top still at 2.5 m
+    assert out.kind == "resized" and np.allclose(out.sizes[0], [1.0, 0.75, 0.9])
 
 
 def test_scene_features_cover_the_band_at_the_walls():

@@ -1,0 +1,131 @@
+"""The passes after solving that set pieces as people do: ceiling lights, kitchen runs, desk lamps."""
+
+import numpy as np
+
+from synthesis.online.arrange import Arranger
+from synthesis.online.ceiling import hang_lights, light_spots
+from synthesis.online.draw import draw_once, prepare
+from synthesis.online.lamps import set_lamps
+from synthesis.online.moves import settled
+from synthesis.online.runs import RUN_REACH, close_runs
+from synthesis.online.seeds import make_rng
+from synthesis.online.state import Draw
+from synthesis.room import Room
+
+from test_online_groups import _handmade
+
+SQUARE = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0]])
+LONG = np.array([[0.0, 0.0], [6.0, 0.0], [6.0, 3.0], [0.0, 3.0]])
+
+
+def test_one_light_hangs_over_the_middle_and_two_share_a_long_room():
+    rng = np.random.default_rng(0)
+    assert np.allclose(light_spots(SQUARE, 1, rng)[0], [2.0, 2.0], atol=0.06)
+    two = light_spots(LONG, 2, np.random.default_rng(1))
+    # the halves of the floor at least 0.3 m from the walls: x 0.3-3.0 and 3.0-5.7
+    assert np.allclose(sorted(two[:, 0]), [1.65, 4.35], atol=0.06) and np.allclose(two[:, 1], 1.5, atol=0.1)
+
+
+def _state(priors, room, specs, poses, **options):
+    """Setup and a draw of ``specs`` in ``room`` with the floor poses ``poses`` [(x, z, yaw)] set by hand."""
+    a = Arranger(priors, **options)
+    items = a.resolve(specs)
+    setup = prepare(room, items, priors, a.options)
+    got = draw_once(room, items, setup, priors, a.options, make_rng(0))
+    pos, yaw = got.pos.copy(), got.yaw.copy()
+    for k, (x, z, w) in enumerate(poses):
+        if x is not None:
+            pos[k, 0], pos[k, 2], yaw[k] = x, z, w
+    pos, yaw, rep = settled(room, setup, got, pos, yaw)
+    return items, setup, got, pos, yaw, rep
+
+
+def _priors(sizes):
+    pr = _handmade([], {}, sizes)
+    pr.corpus_ = "handmade"
+    return pr
+
+
+def test_a_ceiling_light_left_near_a_wall_is_hung_over_the_middle_of_the_room():
+    room = Room("test/room", SQUARE)
+    items, setup, got, pos, yaw, rep = _state(_priors({}), room, ["ceiling light:0.5x0.6x0.5"], [(0.5, 0.5, 0.3)])
+    assert setup.ceiling[0] and pos[0, 1] > 1.5  # hung from the ceiling
+    p, y, _, moved = hang_lights(room, setup, got, pos, yaw, rep, [it.label for it in items], make_rng(0))
+    assert moved == [0] and np.allclose(p[0, [0, 2]], [2.0, 2.0], atol=0.06)
+    assert abs(y[0]) < 1e-9 and p[0, 1] == pos[0, 1]  # square, at its height
+
+
+def test_a_light_hangs_over_a_table_out_in_the_room_but_not_over_one_at_a_wall():
+    room = Room("test/room", SQUARE)
+    specs = ["ceiling light:0.5x0.6x0.5", "dining table:1.2x0.75x0.9"]
+    for table, over in (((1.2, 2.8, 0.0), True), ((2.0, 0.5, 0.0), False)):
+        items, setup, got, pos, yaw, rep = _state(_priors({}), room, specs, [(0.5, 0.5, 0.0), table])
+        p, _, _, _ = hang_lights(room, setup, got, pos, yaw, rep, [it.label for it in items], make_rng(0))
+        at_table = np.allclose(p[0, [0, 2]], table[:2], atol=1e-6)
+        assert at_table == over
+
+
+def _cabinets(gap, door=False):
+    room = Room("test/room", LONG)
+    specs = ["kitchen cabinet:0.6x0.85x0.6", "kitchen cabinet:0.6x0.85x0.6", "kitchen cabinet:0.6x0.85x0.6"]
+    # three units on the wall z = 0, facing +z: at the corner x = 0, then gap metres apart each
+    xs = [0.3, 0.9 + gap, 1.5 + 2 * gap]
+    items, setup, got, pos, yaw, rep = _state(_priors({}), room, specs, [(x, 0.302, 0.0) for x in xs])
+    return room, items, setup, got, pos, yaw, rep
+
+
+def test_kitchen_units_along_one_wall_are_pushed_side_by_side_into_the_corner():
+    room, items, setup, got, pos, yaw, rep = _cabinets(0.25)
+    p, _, _, moved = close_runs(room, setup, got, pos, yaw, rep, [it.label for it in items])
+    assert sorted(moved) == [1, 2]
+    assert np.allclose(np.sort(p[:, 0]), [0.3, 0.902, 1.504], atol=0.005)
+    assert np.allclose(p[:, 2], pos[:, 2])  # along the wall only
+
+
+def test_units_too_far_apart_are_left_where_they_are():
+    room, items, setup, got, pos, yaw, rep = _cabinets(RUN_REACH + 0.1)
+    p, _, _, moved = close_runs(room, setup, got, pos, yaw, rep, [it.label for it in items])
+    assert moved == [] and np.allclose(p, pos)
+
+
+def _lamp_on_nightstand(bed_side: float):
+    """A nightstand on the wall z = 0 (facing +z) with a desk lamp on it, a bed beside it on ``bed_side``."""
+    room = Room("test/room", SQUARE)
+    specs = ["nightstand:0.5x0.5x0.45", "desk lamp:0.15x0.45x0.2", "bed:1.6x0.5x2.0"]
+    items, setup, got, pos, yaw, rep = _state(_priors({}), room, specs,
+                                              [(2.0, 0.227, 0.0), (None, None, None), (2.0 + bed_side * 1.1, 1.002, 0.0)])
+    pos[1, [0, 2]], yaw[1], pos[1, 1] = [2.05, 0.3], 0.0, 0.5  # on the nightstand's top, out at its front
+    got = Draw(**{**got.__dict__, "supports": [(1, 0)]})
+    return room, items, setup, got, pos, yaw, rep
+
+
+def test_a_desk_lamp_goes_to_the_back_of_its_top_turned_toward_the_bed():
+    for side in (1.0, -1.0):
+        room, items, setup, got, pos, yaw, rep = _lamp_on_nightstand(side)
+        p, y, _, moved = set_lamps(room, setup, got, pos, yaw, rep, [it.label for it in items])
+        assert moved == [1]
+        front = np.array([np.sin(y[1]), np.cos(y[1])])
+        assert p[1, 2] < 0.3 and front[1] > 0.7 and np.sign(front[0]) == side  # back of the top, toward the bed
+        assert 0.0 < p[1, 2] - 0.1 < 0.2  # on the top, which spans z 0.002-0.452
+
+
+def test_the_finishing_passes_can_be_switched_off():
+    a = Arranger(_priors({}), lights=False, runs=False, lamps=False)
+    assert not (a.options.lights or a.options.runs or a.options.lamps)
+    room = Room("test/room", SQUARE)
+    on = Arranger(_priors({})).arrange(room, Arranger(_priors({})).resolve(["ceiling light:0.5x0.6x0.5"]), seed=0)
+    off = a.arrange(room, a.resolve(["ceiling light:0.5x0.6x0.5"]), seed=0)
+    assert np.allclose(on.positions[0, [0, 2]], [2.0, 2.0], atol=0.06)
+    assert not np.allclose(off.positions[0, [0, 2]], [2.0, 2.0], atol=0.3)  # placed 1 m from a wall without it
+
+
+def test_a_chair_left_a_few_degrees_off_square_is_turned_square_but_not_one_set_at_an_angle():
+    from synthesis.online.wallmoves import SNAP_ANGLE, square_up
+
+    room = Room("test/room", SQUARE)
+    specs = ["chair:0.45x0.9x0.45", "chair:0.45x0.9x0.45"]
+    tilt = [np.radians(3.0), SNAP_ANGLE + np.radians(20.0)]
+    items, setup, got, pos, yaw, rep = _state(_priors({}), room, specs, [(1.0, 2.0, tilt[0]), (3.0, 2.0, tilt[1])])
+    p, y, _, moved = square_up(room, setup, got, pos, yaw, rep)
+    assert moved == [0] and abs(y[0]) < 1e-9 and abs(y[1] - tilt[1]) < 1e-9
+    assert np.allclose(p[:, [0, 2]], pos[:, [0, 2]])  # turned where it stands
