@@ -25,11 +25,11 @@ $F index build
 $F similar "Scopia#bed1" -k 8 --image out/similar-Scopia-bed1.png
 echo "== furnish priors unseen (a model the homes never use borrows the template of similar known ones)"
 $F priors unseen "Blend Swap CC-BY#bedsideTable" "eTeks#workLamp"
-echo "== furnish arrange (the online stage: a real bedroom, emptied, furnished with catalogue models by priors learned from iTHOR)"
+echo "== furnish arrange (the online stage: a real bedroom, emptied, furnished with catalogue models by the default priors, learned from iTHOR and the example homes)"
 $F arrange "2BedroomApartment/0-bedroom" eTeks#bed eTeks#bedsideTable "Blend Swap CC-BY#bedsideTable" eTeks#workLamp eTeks#workLamp \
-    eTeks#wardrobe eTeks#squareTable eTeks#chair --priors ithor --seed 1 \
+    eTeks#wardrobe eTeks#squareTable eTeks#chair --seed 1 \
     --out out/arranged-bedroom.json --image out/arranged-bedroom.png --glb out/arranged-bedroom.glb
 echo "== furnish arrange --keep (that bedroom kept as it stands; a floor lamp and a plant arranged around it)"
-$F arrange out/arranged-bedroom.json --keep "floor lamp" plant --priors ithor \
+$F arrange out/arranged-bedroom.json --keep "floor lamp" plant \
     --out out/arranged-bedroom-kept.json --image out/arranged-bedroom-kept.png
 echo "demo done: see out/"
