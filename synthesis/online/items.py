@@ -138,6 +138,10 @@ class Item:
         1.7 m), 0 for models standing on the floor and boxes; a mesh file
         borrows one from its most similar models when they are all mounted
         (:func:`_like_similar`).
+    asset : index.asset.Asset or None
+        The library record the item was made from (an indexed asset, or a
+        mesh file posed as one: where its mesh lives and how it is turned and
+        scaled, what :mod:`synthesis.sh3d_out` copies); None for boxes.
     """
 
     spec: str
@@ -152,6 +156,7 @@ class Item:
     donor: str = ""
     elevation: float = 0.0
     extra: dict = field(default_factory=dict)
+    asset: object = None
 
 
 def parse_box(spec: str) -> tuple:
@@ -359,7 +364,8 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
             asset = index.get(spec)
             mesh = asset.load_mesh()
             item = Item(spec, spec, asset.name, asset.extra.get("label") or "other", np.asarray(asset.size, dtype=np.float64),
-                        mesh=(np.asarray(mesh.vertices), np.asarray(mesh.faces)), elevation=float(asset.elevation or 0.0))
+                        mesh=(np.asarray(mesh.vertices), np.asarray(mesh.faces)), elevation=float(asset.elevation or 0.0),
+                        asset=asset)
             if asset.extra.get("pose"):  # a model added with `furnish add`: how its pose was found
                 item.extra["pose"] = asset.extra["pose"]
         elif fspec is not None:
@@ -371,7 +377,8 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
             mesh = asset.load_mesh()
             label = asset.extra.get("label") or label_from_name(asset.name)
             item = Item(spec, spec, asset.name, label, np.asarray(asset.size, dtype=np.float64),
-                        mesh=(np.asarray(mesh.vertices), np.asarray(mesh.faces)), elevation=float(asset.elevation or 0.0))
+                        mesh=(np.asarray(mesh.vertices), np.asarray(mesh.faces)), elevation=float(asset.elevation or 0.0),
+                        asset=asset)
             item.extra["pose"] = asset.extra.get("pose", {})
             if item.elevation > 0:  # its name says it hangs ("kitchenUpperCabinet.obj"): index.meshfiles.elevation_from_name
                 item.extra["elevation_from"] = asset.extra.get("elevation_from")
