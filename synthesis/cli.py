@@ -530,8 +530,9 @@ def priors_pairs(
 
 @app.command("arrange")
 def arrange_cmd(
-    room: str = typer.Argument(..., help="A furnish-room JSON file, or a corpus room id (its furniture is ignored unless "
-                               "--keep; see 'furnish corpus rooms')."),
+    room: str = typer.Argument(..., help="A furnish-room JSON file, a Sweet Home 3D home (.sh3d or Home.xml; with "
+                               "--room), or a corpus room id (its furniture is ignored unless --keep; see 'furnish "
+                               "corpus rooms')."),
     items: Optional[List[str]] = typer.Argument(None, help="Furniture: indexed asset ids, mesh files, or LABEL[:WxHxD] boxes "
                                                 "(metres). A mesh file as FILE=LABEL (model.obj=chair; a label of "
                                                 "index/data/labels.json) or FILE=LABEL:up=z,front=-x takes that class "
@@ -570,6 +571,12 @@ def arrange_cmd(
     image: Optional[Path] = typer.Option(None, help="Also write a top-down PNG."),
     glb: Optional[Path] = typer.Option(None, help="Also write a binary glTF scene."),
     index_path: Optional[Path] = typer.Option(None, "--index", help="Index folder (default $FURNISH_HOME/index)."),
+    room_name: Optional[str] = typer.Option(None, "--room", help="The room of a Sweet Home 3D home ROOM to arrange: its "
+                                            "name, its id's tail (3-bedroom) or its number; missing or wrong, the "
+                                            "home's rooms are listed."),
+    sh3d: Optional[Path] = typer.Option(None, "--sh3d", help="Also write a Sweet Home 3D home (.sh3d): the rest of "
+                                        "the home kept as it was when ROOM is one (--room, or a corpus room of an "
+                                        "example home), else the room alone with walls, doors and windows."),
 ):
     """Arrange a furniture list in a room: groups, wall priors, template matching with mesh-accurate collision."""
     from index.store import AssetIndex, default_index_path
@@ -579,7 +586,16 @@ def arrange_cmd(
 
     if count < 1:
         raise typer.BadParameter(f"expected at least 1 arrangement, found {count}", param_hint="--count")
-    if Path(room).suffix.lower() == ".json" or Path(room).is_file():
+    home = None  # the Sweet Home 3D home ROOM is read from: written back around the arranged room by --sh3d
+    if _is_home_file(room):
+        from .readers.sh3d_file import read_sh3d
+
+        home = read_sh3d(room)
+        target = home.room(room_name)  # none or a wrong one named: an error listing the home's rooms
+    elif room_name is not None:
+        raise typer.BadParameter(f"--room picks a room of a Sweet Home 3D home (.sh3d, Home.xml); {room!r} is none",
+                                 param_hint="--room")
+    elif Path(room).suffix.lower() == ".json" or Path(room).is_file():
         target = room_from_json(room)
     else:
         from .corpus import room_by_key
@@ -614,6 +630,8 @@ def arrange_cmd(
         paths = [p if p is None or count == 1 else p.with_name(f"{p.stem}-seed{k}{p.suffix}") for p in (output, image, glb)]
         result = arranger.arrange(target, resolved, seed=k, drop_unfit=drop_unfit, fixed=fixed)
         summary = _write_arrangement(result, target, k, *paths, detail=count == 1)
+        if sh3d is not None:
+            home = _write_sh3d(result, home, target, sh3d if count == 1 else sh3d.with_name(f"{sh3d.stem}-seed{k}{sh3d.suffix}"))
         rows.append((k, paths[0], result, summary["solver"]))
     if count > 1:
         table = Table("seed", "JSON", "deepest overlap cm", "deepest outside cm", "warnings", "problems", "dropped",
@@ -624,6 +642,31 @@ def arrange_cmd(
                           str(len(result.warnings)), str(len(result.problems)), str(len(result.dropped)), clear,
                           f"{result.timings_ms['total'] - result.timings_ms['resolve']:.0f}")
         out.print(table)
+
+
+def _is_home_file(room: str) -> bool:
+    """Whether ROOM names a Sweet Home 3D home: a .sh3d or .xml file, or any existing zip."""
+    path = Path(room)
+    if path.suffix.lower() in (".sh3d", ".xml"):
+        return True
+    if path.suffix.lower() == ".json" or not path.is_file():
+        return False
+    with path.open("rb") as fh:
+        return fh.read(2) == b"PK"
+
+
+def _write_sh3d(result, home, target, path: Path):
+    """Write one arrangement as a Sweet Home 3D home (the home ROOM came from, that of a corpus room of an example
+    home, else the room alone); returns the home, read once for every seed."""
+    from .readers.sh3d_file import example_home
+    from .readers.sh3d_home import EXAMPLES_PREFIX
+    from .sh3d_out import write_sh3d
+
+    if home is None and target.source == "sh3d-homes" and EXAMPLES_PREFIX in str(target.extra.get("file", "")):
+        home = example_home(target.extra["home"])
+    write_sh3d(result, path, home=home)
+    err.print(f"wrote {path}")
+    return home
 
 
 def _write_arrangement(result, target, seed: int, output: Path, image, glb, detail: bool = True) -> dict:

@@ -44,9 +44,9 @@ class RoomNotFound(CorpusError):
 def room_line(room) -> str:
     """One line describing a room read from a home: id tail, name, level, area, furniture, openings."""
     level = room.extra.get("level") or ""
-    return (f"{room.id.rsplit('/', 1)[-1]:<24} {room.extra.get('name') or '(unnamed)'!r:<24} "
-            f"{'level ' + level + ', ' if level else ''}{room.area:.1f} m2, {len(room.objects)} pieces, "
-            f"{len(room.doors)} doors, {len(room.windows)} windows")
+    name = room.extra.get("name") or "(no name)"
+    return (f"{room.id.rsplit('/', 1)[-1]:<16} {name:<14} {room.area:5.1f} m2 {len(room.objects):3d} pieces "
+            f"{len(room.doors)} doors {len(room.windows)} windows" + (f" (level {level})" if level else ""))
 
 
 @dataclass
@@ -105,7 +105,7 @@ class Sh3dHome:
             return hits[0]
         listing = "\n  ".join(room_line(r) for r in self.rooms)
         if not key:
-            what = "no room named; pick one with --room NAME"
+            what = "which room? name one with --room NAME"
         elif hits:
             what = f"{len(hits)} rooms are called {key!r}; name one by its id (first column) or number"
         else:

@@ -1,11 +1,11 @@
 // Reads a .sh3d file with Sweet Home 3D's own reader and prints what it found as one JSON object.
 //
 // Run as a single-file source program, headless, with the sweethome3d jar on the class path:
-//   java -Djava.awt.headless=true -cp sweethome3d.jar tests/java/ReadHome.java HOME.sh3d
+//   java -Djava.awt.headless=true -cp sweethome3d.jar tests/java/ReadHome.java HOME.sh3d [HOME.sh3d...]
 // The reader is HomeFileRecorder as the Sweet Home 3D 7 application builds it (Home.xml entry preferred),
 // without user preferences. Every piece's model (and icon) content is opened and its bytes counted, so a
 // model entry missing from the archive fails here, as it would in the application.
-// Output: {"version": ..., "levels": [...], "walls": n, "rooms": [...], "furniture": [...]}, furniture
+// Output, one line per file: {"version": ..., "levels": [...], "walls": n, "rooms": [...], "furniture": [...]}, furniture
 // flattened out of groups, each piece's plan x, y (cm), elevation (cm, above its level), angle (radians),
 // width, depth, height (cm), its level's elevation, name, catalogId, model entry and bytes.
 
@@ -69,7 +69,12 @@ public class ReadHome {
   }
 
   public static void main(String[] args) throws Exception {
-    Home home = new HomeFileRecorder(0, false, null, false, true).readHome(args[0]);
+    for (String file : args) {
+      System.out.println(describe(new HomeFileRecorder(0, false, null, false, true).readHome(file)));
+    }
+  }
+
+  static String describe(Home home) throws Exception {
     StringBuilder o = new StringBuilder("{\"version\": " + home.getVersion());
     o.append(", \"levels\": [");
     String sep = "";
@@ -106,6 +111,6 @@ public class ReadHome {
           .append(", \"iconBytes\": ").append(bytes(p.getIcon())).append("}");
       sep = ", ";
     }
-    System.out.println(o.append("]}"));
+    return o.append("]}").toString();
   }
 }
