@@ -272,7 +272,8 @@ def _own_folder(member: str) -> bool:
 
 def _resolve_content(root, archive, packer: ContentPacker, source: str) -> None:
     """Make every content attribute of the document name an entry of the file being written: an entry of
-    ``archive`` is copied with its folder, a member of the Sweet Home 3D jar packed anew; URLs stay."""
+    ``archive`` (a .sh3d) is copied with its folder; without an archive (an example home, a plain Home.xml),
+    the member of the Sweet Home 3D jar it names is packed anew; URLs stay."""
     names = set(open_zip(str(archive)).names()) if archive is not None else set()
     jar = None
     for el in root.iter():
@@ -285,16 +286,18 @@ def _resolve_content(root, archive, packer: ContentPacker, source: str) -> None:
             except ArchiveError:
                 raise SynthesisError(f"{source}: <{el.tag}> {el.get('name', '')!r}: {attr}={value!r} escapes the "
                                      "archive") from None
-            if member in names:
+            if archive is not None:  # as Sweet Home 3D reads a .sh3d: its own entries only
+                if member not in names:
+                    raise SynthesisError(f"{source}: <{el.tag}> {el.get('name', '')!r}: {attr}={value!r} is no entry "
+                                         f"of {archive} (a damaged home?)")
                 group = member.split("/", 1)[0]
                 packer.copy_entries(str(archive), [n for n in names if n == group or n.startswith(group + "/")])
                 continue
             jar = jar or _jar()
             z = open_zip(jar)
             if member not in z:
-                where = f"an entry of {archive} nor " if archive is not None else ""
-                raise SynthesisError(f"{source}: <{el.tag}> {el.get('name', '')!r}: {attr}={value!r} is neither "
-                                     f"{where}a member of the Sweet Home 3D jar {jar}")
+                raise SynthesisError(f"{source}: <{el.tag}> {el.get('name', '')!r}: {attr}={value!r} is not a member "
+                                     f"of the Sweet Home 3D jar {jar}")
             if attr == "model":
                 el.set(attr, packer.model_from_zip(jar, member, whole_folder=_own_folder(member)))
             else:

@@ -1,13 +1,14 @@
-// Reads a .sh3d file with Sweet Home 3D's own reader and prints what it found as one JSON object.
+// Reads .sh3d files with Sweet Home 3D's own reader and prints what it found, one JSON object per file.
 //
 // Run as a single-file source program, headless, with the sweethome3d jar on the class path:
 //   java -Djava.awt.headless=true -cp sweethome3d.jar tests/java/ReadHome.java HOME.sh3d [HOME.sh3d...]
 // The reader is HomeFileRecorder as the Sweet Home 3D 7 application builds it (Home.xml entry preferred),
 // without user preferences. Every piece's model (and icon) content is opened and its bytes counted, so a
 // model entry missing from the archive fails here, as it would in the application.
-// Output, one line per file: {"version": ..., "levels": [...], "walls": n, "rooms": [...], "furniture": [...]}, furniture
-// flattened out of groups, each piece's plan x, y (cm), elevation (cm, above its level), angle (radians),
-// width, depth, height (cm), its level's elevation, name, catalogId, model entry and bytes.
+// Output, one line per file: {"version": ..., "levels": [...], "walls": n, "rooms": [...], "furniture": [...]},
+// furniture flattened out of groups, each piece's plan x, y (cm), elevation (cm, above its level), angle
+// (radians), width, depth, height (cm), its level's elevation, name, catalogId, model entry and bytes; for a
+// file it cannot read, {"error": "..."} (and the exit status is 1).
 
 import com.eteks.sweethome3d.io.HomeFileRecorder;
 import com.eteks.sweethome3d.model.Content;
@@ -69,9 +70,18 @@ public class ReadHome {
   }
 
   public static void main(String[] args) throws Exception {
+    int failed = 0;
     for (String file : args) {
-      System.out.println(describe(new HomeFileRecorder(0, false, null, false, true).readHome(file)));
+      try {
+        System.out.println(describe(new HomeFileRecorder(0, false, null, false, true).readHome(file)));
+      } catch (Exception ex) {
+        failed++;
+        Throwable cause = ex.getCause() != null ? ex.getCause() : ex;
+        System.out.println("{\"error\": " + text(ex.getClass().getSimpleName() + ": " + ex.getMessage() + " ("
+            + cause.getClass().getSimpleName() + ": " + cause.getMessage() + ")") + "}");
+      }
     }
+    System.exit(failed == 0 ? 0 : 1);
   }
 
   static String describe(Home home) throws Exception {

@@ -311,7 +311,7 @@ def test_mesh_files_are_written_as_obj_with_their_materials(flat, tmp_path):
     # model where the arrangement did
     for obj, item, piece in zip(objs, items, read_sh3d(out).room("1-bedroom").objects):
         placed, _ = object_world_mesh(item.mesh[0], item.mesh[1], obj.position, obj.yaw)
-        drawn = piece_world_vertices(piece, jar=out)
+        drawn = piece_world_vertices(piece, catalogue={}, jar=out)  # no catalogue: the rotation written, or none
         np.testing.assert_allclose(drawn.min(axis=0), placed.min(axis=0), atol=1e-3, err_msg=obj.name)
         np.testing.assert_allclose(drawn.max(axis=0), placed.max(axis=0), atol=1e-3, err_msg=obj.name)
 
@@ -329,8 +329,8 @@ def test_write_errors_name_what_is_wrong(flat, tmp_path):
             if n != "10/box.obj":  # the door's model
                 dst.writestr(n, src.read(n))
     home = read_sh3d(broken)
-    with pytest.raises(SynthesisError, match=r"<doorOrWindow> 'Door': model='10/box.obj' is neither an entry of "
-                                             r".*broken.sh3d nor a member of the Sweet Home 3D jar"):
+    with pytest.raises(SynthesisError, match=r"<doorOrWindow> 'Door': model='10/box.obj' is no entry of "
+                                             r".*broken.sh3d \(a damaged home\?\)"):
         write_sh3d(_arranged(home.room("0-kitchen"), [], []), tmp_path / "y.sh3d", home=home)
     assert not (tmp_path / "x.sh3d").exists() and not (tmp_path / "y.sh3d").exists()
 
