@@ -28,6 +28,19 @@ if ! ldconfig -p 2>/dev/null | grep -q 'libusb-1\.0\.so\.0'; then
   fi
 fi
 
+# 2b. a Java runtime, for the tests: they read the .sh3d files furnish writes with Sweet Home 3D's own
+# reader (tests/java/ReadHome.java, run with the jar of the fetched sweethome3d package); furnish needs none
+if ! command -v java >/dev/null; then
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+    say "installing a Java runtime (default-jre-headless; the tests check .sh3d files with Sweet Home 3D's reader)"
+    apt-get update -q >/dev/null || die "apt-get update failed; check the Debian package mirror"
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends default-jre-headless >/dev/null \
+      || die "could not install default-jre-headless; run: apt-get install -y default-jre-headless"
+  else
+    say "WARNING: no java; the Sweet Home 3D tests need one: sudo apt-get install -y default-jre-headless"
+  fi
+fi
+
 # 3. virtual environment and packages (redone only when pyproject.toml changes)
 if [ ! -x "$VENV/bin/python" ]; then
   say "creating the virtual environment $VENV"
