@@ -326,11 +326,37 @@ def _icon(asset, packer: ContentPacker) -> str:
     return packer.single(plain_icon(), key=("icon", "plain"))
 
 
+def _light_sources(asset) -> list:
+    """The ``<lightSource>`` attributes of a catalogue light (its ``lightSourceX/Y/Z/Color/Diameter`` fields, cm
+    of its catalogue size, as ratios of that size the way Sweet Home 3D's catalogue reader makes them); [] for
+    anything else, or fields that do not parse (the piece is then written without light)."""
+    extra = asset.extra if asset is not None else {}
+    if not extra.get("lightSourceX"):
+        return []
+    try:
+        cols = [extra.get(f"lightSource{k}", "").split() for k in ("X", "Y", "Z", "Color")]
+        diam = extra.get("lightSourceDiameter", "").split()
+        if len({len(c) for c in cols}) != 1 or (diam and len(diam) != len(cols[0])):
+            return []
+        w, h, d = (float(v) * 100.0 for v in asset.size)
+        out = []
+        for i, (x, y, z, color) in enumerate(zip(*cols)):
+            rgb = int(color[1:], 16) if color.startswith("#") else int(color)
+            src = {"x": _num(float(x) / w), "y": _num(float(y) / d), "z": _num(float(z) / h), "color": f"{rgb:08X}"}
+            if diam:
+                src["diameter"] = _num(float(diam[i]) / w)
+            out.append(src)
+        return out
+    except (ValueError, ZeroDivisionError):
+        return []
+
+
 def _piece(obj, item, packer: ContentPacker, level, floor_y: float):
-    """The ``<pieceOfFurniture>`` of one arranged object, its model packed."""
+    """The ``<pieceOfFurniture>`` (a ``<light>`` for a catalogue light) of one arranged object, its model packed."""
     asset = getattr(item, "asset", None)
     ref = asset.mesh if asset is not None else None
-    el = ET.Element("pieceOfFurniture")
+    sources = _light_sources(asset)
+    el = ET.Element("light" if sources else "pieceOfFurniture")
     if asset is not None and asset.id:
         el.set("catalogId", asset.id)
     el.set("name", obj.name or item.name or item.label or "piece")
@@ -354,6 +380,10 @@ def _piece(obj, item, packer: ContentPacker, level, floor_y: float):
         el.set("modelRotation", " ".join(_num(v) for v in rotation))
     if ref is not None and ref.mirrored:
         el.set("modelMirrored", "true")
+    if sources:
+        el.set("power", "0.5")
+        for src in sources:
+            ET.SubElement(el, "lightSource", src)
     return el
 
 

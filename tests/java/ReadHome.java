@@ -7,14 +7,15 @@
 // model entry missing from the archive fails here, as it would in the application.
 // Output, one line per file: {"version": ..., "levels": [...], "walls": n, "rooms": [...], "furniture": [...]},
 // furniture flattened out of groups, each piece's plan x, y (cm), elevation (cm, above its level), angle
-// (radians), width, depth, height (cm), its level's elevation, name, catalogId, model entry and bytes; for a
-// file it cannot read, {"error": "..."} (and the exit status is 1).
+// (radians), width, depth, height (cm), its level's elevation, name, catalogId, model entry and bytes, its
+// light sources (-1: not a light); for a file it cannot read, {"error": "..."} (and the exit status is 1).
 
 import com.eteks.sweethome3d.io.HomeFileRecorder;
 import com.eteks.sweethome3d.model.Content;
 import com.eteks.sweethome3d.model.Home;
 import com.eteks.sweethome3d.model.HomeDoorOrWindow;
 import com.eteks.sweethome3d.model.HomeFurnitureGroup;
+import com.eteks.sweethome3d.model.HomeLight;
 import com.eteks.sweethome3d.model.HomePieceOfFurniture;
 import com.eteks.sweethome3d.model.Level;
 import com.eteks.sweethome3d.model.Room;
@@ -116,6 +117,7 @@ public class ReadHome {
           .append(", \"mirrored\": ").append(p.isModelMirrored())
           .append(", \"visible\": ").append(p.isVisible())
           .append(", \"doorOrWindow\": ").append(p instanceof HomeDoorOrWindow)
+          .append(", \"lightSources\": ").append(p instanceof HomeLight ? ((HomeLight) p).getLightSources().length : -1)
           .append(", \"model\": ").append(text(where(p.getModel())))
           .append(", \"modelBytes\": ").append(bytes(p.getModel()))
           .append(", \"iconBytes\": ").append(bytes(p.getIcon())).append("}");

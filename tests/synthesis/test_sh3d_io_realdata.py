@@ -44,7 +44,7 @@ READER = Path(__file__).resolve().parents[1] / "java" / "ReadHome.java"
 HOME = "2BedroomApartment"
 ROOM = "Bedroom #1"
 CATALOGUE = ["eTeks#bed140x190", "eTeks#bedsideTable", "Blend Swap CC-BY#bedsideTable", "eTeks#wardrobe",
-             "eTeks#chair", "eTeks#bath"]
+             "eTeks#chair", "eTeks#bath", "eTeks#workLamp"]
 
 
 def sweet_home_3d_reads(paths, home_dir) -> list:
@@ -206,6 +206,9 @@ def test_the_arranged_room_replaces_its_own_furniture_and_the_home_stays(made):
     new = after["furniture"][-len(objects):]
     _check_pieces(new, objects, room.floor_y)
     assert {p["catalogId"] for p in new} >= set(CATALOGUE)
+    # a catalogue light is a light, with the catalogue's light source
+    assert {p["catalogId"]: p["lightSources"] for p in new}["eTeks#workLamp"] == 1
+    assert all(p["lightSources"] == -1 for p in new if p["catalogId"] != "eTeks#workLamp")
     # the rest of the home: every other piece, the walls, the rooms, the levels
     rest = Counter(p["name"] for p in before["furniture"]) - Counter(o.name for o in room.objects)
     assert Counter(p["name"] for p in after["furniture"][:-len(objects)]) == rest
