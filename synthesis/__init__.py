@@ -10,10 +10,12 @@ DEFAULT_SET = "ithor"
 # names are imported on first use, so that a command imports only what it uses
 __getattr__, __dir__, _names = lazy_loader.attach(
     __name__,
-    submodules=["cli", "corpus", "errors", "figures", "footprint", "learn", "meshes", "online", "readers", "render", "room", "schemas"],
+    submodules=["cli", "corpus", "errors", "figures", "footprint", "learn", "meshes", "online", "readers", "render", "room", "schemas",
+                "sh3d_content", "sh3d_out"],
     submod_attrs={
         "errors": ["CorpusError", "RoomError"],
         "room": ["Opening", "PlacedObject", "Room", "Wall", "normalise_polygon", "shoelace_area", "wrap_angle"],
+        "sh3d_out": ["write_sh3d"],
     },
 )
 __all__ = ["DEFAULT_SET", *_names]
