@@ -185,6 +185,12 @@ def test_bad_files_are_clear_errors(tmp_path):
         z.writestr("Home", b"\xac\xed\x00\x05")
     with pytest.raises(CorpusError, match=r"serialised 'Home' entry.*5.3"):
         read_sh3d(old)
+    cut = tmp_path / "cut.sh3d"  # a home whose download stopped half way
+    with zipfile.ZipFile(cut, "w", zipfile.ZIP_DEFLATED) as z:
+        z.writestr("Home.xml", HOME_XML * 20)
+    cut.write_bytes(cut.read_bytes()[: cut.stat().st_size // 2])
+    with pytest.raises(CorpusError, match=r"cut.sh3d: not a Sweet Home 3D file.*truncated or damaged"):
+        read_sh3d(cut)
     plain = tmp_path / "Home.xml"
     plain.write_text(HOME_XML)
     assert len(read_sh3d(plain).rooms) == 3 and read_sh3d(plain).archive is None
