@@ -16,13 +16,22 @@ command -v "$PY" >/dev/null || die "python3 not found; install Python 3.11 or ne
 "$PY" -c 'import sys; sys.exit(sys.version_info < (3, 11))' \
   || die "Python 3.11+ is needed, found $("$PY" --version 2>&1); set PYTHON=/path/to/python3.11"
 
+# Debian packages, as root: apt-get update once, then the packages named
+APT_UPDATED=
+apt_install() {
+  [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null || return 1
+  if [ -z "$APT_UPDATED" ]; then
+    apt-get update -q >/dev/null || die "apt-get update failed; check the Debian package mirror"
+    APT_UPDATED=1
+  fi
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "$@" >/dev/null
+}
+
 # 2. libusb-1.0-0, needed by open3d at import time
 if ! ldconfig -p 2>/dev/null | grep -q 'libusb-1\.0\.so\.0'; then
   if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
     say "installing the system library libusb-1.0-0 (needed by open3d)"
-    apt-get update -q >/dev/null || die "apt-get update failed; check the Debian package mirror"
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -q libusb-1.0-0 >/dev/null \
-      || die "could not install libusb-1.0-0; run: apt-get install -y libusb-1.0-0"
+    apt_install libusb-1.0-0 || die "could not install libusb-1.0-0; run: apt-get install -y libusb-1.0-0"
   else
     die "the system library libusb-1.0-0 (needed by open3d) is missing; run: sudo apt-get install -y libusb-1.0-0"
   fi
@@ -44,5 +53,25 @@ if [ "$want" != "$have" ] || ! "$VENV/bin/python" -c 'import synthesis, index, s
 fi
 "$VENV/bin/python" -c 'import open3d' 2>/dev/null || die "open3d does not import; run: $VENV/bin/python -c 'import open3d' to see why"
 
-# 4. the real data (fetched, verified, cached in $FURNISH_HOME or ~/.cache/furnish)
+# 4. three.js for the HTML page of an arrangement (furnish arrange --html): the npm package three, at the
+#    version synthesis/three_modules.py names, in .node/ (gitignored; the page inlines it from there)
+if ! "$VENV/bin/python" -c 'from synthesis.three_modules import three_dir; three_dir()' 2>/dev/null; then
+  THREE=$("$VENV/bin/python" -c 'from synthesis.three_modules import THREE_VERSION; print(THREE_VERSION)')
+  if ! command -v npm >/dev/null; then
+    say "installing Node.js and npm (to install three.js)"
+    apt_install nodejs npm || die "npm is missing; install Node.js and npm (on Debian: sudo apt-get install -y nodejs npm)"
+  fi
+  say "installing three.js $THREE into .node/"
+  npm install --prefix .node --no-audit --no-fund --no-save --loglevel=error "three@$THREE" >/dev/null \
+    || die "npm could not install three@$THREE; check that the npm registry is reachable (npm config get registry)"
+fi
+
+# 5. headless Chromium, which the tests load the HTML page in (Debian's package)
+if [ ! -x /usr/bin/chromium ] && [ -z "${FURNISH_CHROMIUM:-}" ]; then
+  say "installing Chromium (the tests load the HTML page in it, headless)"
+  apt_install chromium \
+    || die "Chromium is missing; run: sudo apt-get install -y chromium (or set FURNISH_CHROMIUM to a Chromium executable)"
+fi
+
+# 6. the real data (fetched, verified, cached in $FURNISH_HOME or ~/.cache/furnish)
 "$VENV/bin/furnish" data fetch --quiet

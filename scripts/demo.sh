@@ -28,7 +28,7 @@ $F priors unseen "Blend Swap CC-BY#bedsideTable" "eTeks#workLamp"
 echo "== furnish arrange (the online stage: a real bedroom, emptied, furnished with catalogue models by priors learned from iTHOR)"
 $F arrange "2BedroomApartment/0-bedroom" eTeks#bed eTeks#bedsideTable "Blend Swap CC-BY#bedsideTable" eTeks#workLamp eTeks#workLamp \
     eTeks#wardrobe eTeks#squareTable eTeks#chair --priors ithor --seed 1 \
-    --out out/arranged-bedroom.json --image out/arranged-bedroom.png --glb out/arranged-bedroom.glb
+    --out out/arranged-bedroom.json --image out/arranged-bedroom.png --glb out/arranged-bedroom.glb --html out/arranged-bedroom.html
 echo "== furnish arrange --keep (that bedroom kept as it stands; a floor lamp and a plant arranged around it)"
 $F arrange out/arranged-bedroom.json --keep "floor lamp" plant --priors ithor \
     --out out/arranged-bedroom-kept.json --image out/arranged-bedroom-kept.png

@@ -10,7 +10,8 @@ DEFAULT_SET = "ithor"
 # names are imported on first use, so that a command imports only what it uses
 __getattr__, __dir__, _names = lazy_loader.attach(
     __name__,
-    submodules=["cli", "corpus", "errors", "figures", "footprint", "learn", "meshes", "online", "readers", "render", "room", "schemas"],
+    submodules=["cli", "corpus", "errors", "figures", "footprint", "html_page", "learn", "meshes", "online", "readers", "render", "room", "schemas",
+                "three_modules", "wall_panels"],
     submod_attrs={
         "errors": ["CorpusError", "RoomError"],
         "room": ["Opening", "PlacedObject", "Room", "Wall", "normalise_polygon", "shoelace_area", "wrap_angle"],

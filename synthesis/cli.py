@@ -569,6 +569,9 @@ def arrange_cmd(
     output: Path = typer.Option(Path("out/arranged.json"), "--out", "-o", help="JSON of the arranged room."),
     image: Optional[Path] = typer.Option(None, help="Also write a top-down PNG."),
     glb: Optional[Path] = typer.Option(None, help="Also write a binary glTF scene."),
+    html: Optional[Path] = typer.Option(None, help="Also write one self-contained HTML page: the room in 3D (orbit; "
+                                        "objects named on hover) beside its plan and its problems (needs three.js, "
+                                        "installed by scripts/bootstrap.sh)."),
     index_path: Optional[Path] = typer.Option(None, "--index", help="Index folder (default $FURNISH_HOME/index)."),
 ):
     """Arrange a furniture list in a room: groups, wall priors, template matching with mesh-accurate collision."""
@@ -579,6 +582,10 @@ def arrange_cmd(
 
     if count < 1:
         raise typer.BadParameter(f"expected at least 1 arrangement, found {count}", param_hint="--count")
+    if html:  # a page needs three.js: said before any arranging
+        from .three_modules import three_dir
+
+        three_dir()
     if Path(room).suffix.lower() == ".json" or Path(room).is_file():
         target = room_from_json(room)
     else:
@@ -611,7 +618,7 @@ def arrange_cmd(
     resolved = arranger.resolve(items)  # once: meshes, classes and proxies serve every seed
     rows = []
     for k in range(seed, seed + count):
-        paths = [p if p is None or count == 1 else p.with_name(f"{p.stem}-seed{k}{p.suffix}") for p in (output, image, glb)]
+        paths = [p if p is None or count == 1 else p.with_name(f"{p.stem}-seed{k}{p.suffix}") for p in (output, image, glb, html)]
         result = arranger.arrange(target, resolved, seed=k, drop_unfit=drop_unfit, fixed=fixed)
         summary = _write_arrangement(result, target, k, *paths, detail=count == 1)
         rows.append((k, paths[0], result, summary["solver"]))
@@ -626,8 +633,8 @@ def arrange_cmd(
         out.print(table)
 
 
-def _write_arrangement(result, target, seed: int, output: Path, image, glb, detail: bool = True) -> dict:
-    """Write one arrangement's JSON (and PNG, glTF when asked); print its table and warnings (``detail``)
+def _write_arrangement(result, target, seed: int, output: Path, image, glb, html=None, detail: bool = True) -> dict:
+    """Write one arrangement's JSON (and PNG, glTF, HTML page when asked); print its table and warnings (``detail``)
     or only its warnings, each prefixed by its seed. Returns its ``summary()``."""
     import numpy as np
 
@@ -637,8 +644,8 @@ def _write_arrangement(result, target, seed: int, output: Path, image, glb, deta
     from index.sources import replace_together
 
     summary = result.summary()
-    # the JSON, PNG and glTF of one arrangement are replaced together or not at all
-    with replace_together([output, image, glb]) as (t_json, t_png, t_glb):
+    # the JSON, PNG, glTF and page of one arrangement are replaced together or not at all
+    with replace_together([output, image, glb, html]) as (t_json, t_png, t_glb, t_html):
         write_room_json(result.room, t_json, extra={"arrangement": summary})
         if image:
             meshes = {id(o): it.mesh for it, o in zip(result.items, result.room.objects)}
@@ -650,7 +657,12 @@ def _write_arrangement(result, target, seed: int, output: Path, image, glb, deta
             render_room(result.room, t_png, mesh_source=source, title=f"{target.id} arranged (seed {seed})")
         if glb:
             write_glb(result, t_glb)
-    for path in (output, image, glb):
+        if html:  # the PNG and glTF just written, when they were asked for
+            from .html_page import write_html
+
+            write_html(result, t_html, title=f"{target.id} arranged (seed {seed})", plan=t_png if image else None,
+                       glb=t_glb if glb else None)
+    for path in (output, image, glb, html):
         if path:
             err.print(f"wrote {path}")
     if detail:

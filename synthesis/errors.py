@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from index.errors import ArchiveError, AssetError, DataSourceError, FurnishError
 
-__all__ = ["FurnishError", "ArchiveError", "AssetError", "DataSourceError", "RoomError", "CorpusError", "PriorsError", "SynthesisError"]
+__all__ = ["FurnishError", "ArchiveError", "AssetError", "DataSourceError", "RoomError", "CorpusError", "PriorsError", "SynthesisError", "PageError"]
 
 
 class RoomError(FurnishError, ValueError):
@@ -21,3 +21,7 @@ class PriorsError(FurnishError, ValueError):
 
 class SynthesisError(FurnishError, ValueError):
     """A synthesis request that cannot be carried out: bad item, room or parameter."""
+
+
+class PageError(FurnishError, RuntimeError):
+    """An HTML page of an arrangement that cannot be written: three.js not installed (what to install named)."""
