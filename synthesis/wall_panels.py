@@ -73,6 +73,8 @@ class OpeningPane:
         stands in one; else its own width about its centre.
     bottom, top : float
         World heights (y) of its lower and upper edges.
+    inward : (2,) float or None
+        Its wall's :attr:`WallPanel.inward`; None when it stands in no wall.
     """
 
     kind: str
@@ -82,6 +84,7 @@ class OpeningPane:
     end: np.ndarray
     bottom: float
     top: float
+    inward: np.ndarray | None = None
 
 
 def _wall_of(seg, o) -> tuple:
@@ -121,14 +124,15 @@ def opening_panes(room: Room) -> list:
     for o in list(room.doors) + list(room.windows):
         k, t0, t1 = _wall_of(seg, o)
         bottom, top = _spans(room, o)
+        inward = None
         if k is None:
             c, half = o.position[[0, 2]], float(o.size[0]) / 2.0
             width = np.array([np.cos(o.yaw), -np.sin(o.yaw)])
             start, end = c - half * width, c + half * width
         else:
             u = (seg[k, 1] - seg[k, 0]) / np.linalg.norm(seg[k, 1] - seg[k, 0])
-            start, end = seg[k, 0] + t0 * u, seg[k, 0] + t1 * u
-        out.append(OpeningPane(o.kind, o.name, k, start, end, bottom, top))
+            start, end, inward = seg[k, 0] + t0 * u, seg[k, 0] + t1 * u, np.array([-u[1], u[0]])
+        out.append(OpeningPane(o.kind, o.name, k, start, end, bottom, top, inward))
     return out
 
 

@@ -4,7 +4,8 @@ screenshot, and what hovering points shows.
 
 :func:`load_page` starts Chromium on ``about:blank`` (software WebGL: SwiftShader), turns the console, log
 and network events on, opens the page, waits for ``document.body.dataset.state`` to leave ``"loading"``,
-optionally moves the mouse to points the page names, and takes a screenshot; then stops Chromium.
+optionally moves the mouse to points the page names, and takes a screenshot; then stops Chromium (its
+process group: the browser and its helpers).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import base64
 import json
 import os
 import shutil
+import signal
 import subprocess
 import tempfile
 import time
@@ -57,6 +59,8 @@ class PageLoad:
         What the ``evaluate`` expressions gave, by expression (none unless ``state`` is ``"ready"``).
     hovers : list
         Per point of ``hover``: what the ``read`` expression gave after the mouse moved there.
+    dragged : tuple or None
+        With ``drag``: (what ``drag_read`` gave after the drag, a PNG of the viewport then).
     """
 
     state: str
@@ -66,6 +70,7 @@ class PageLoad:
     screenshot: bytes = b""
     values: dict = field(default_factory=dict)
     hovers: list = field(default_factory=list)
+    dragged: tuple | None = None
 
 
 class _Page:
@@ -117,18 +122,22 @@ class _Page:
 
 
 def load_page(path: Path, width: int = 1400, height: int = 860, timeout: float = 90.0, evaluate=(), hover=None,
-              read: str | None = None) -> PageLoad:
+              read: str | None = None, drag=None, drag_read: str | None = None) -> PageLoad:
     """Open ``path`` in headless Chromium at ``width`` x ``height`` CSS pixels and wait (at most
     ``timeout`` seconds) for its ``document.body.dataset.state`` to leave ``"loading"``; then
-    evaluate each of ``evaluate`` (JSON values), move the mouse to each point the JS expression
-    ``hover`` gives (a list of ``{x, y}`` or null) reading the expression ``read`` after each move, and
-    take a screenshot."""
+    evaluate each of ``evaluate`` (JSON values), take a screenshot, and move the mouse to each point
+    the JS expression ``hover`` gives (a list of ``{x, y}`` or null), reading the expression ``read``
+    after each move; last, with ``drag`` ``(x0, y0, x1, y1)``, drag the mouse with its left button
+    held from one point to the other, then evaluate ``drag_read`` and take a second screenshot."""
     exe = chromium()
-    with tempfile.TemporaryDirectory(prefix="furnish-chromium-") as profile, tempfile.TemporaryFile() as log:
+    with tempfile.TemporaryDirectory(prefix="furnish-chromium-") as base, tempfile.TemporaryFile() as log:
+        profile, scratch = Path(base) / "profile", Path(base) / "tmp"  # its temporary files too: all removed after
+        scratch.mkdir()
         proc = subprocess.Popen([exe, *FLAGS, f"--user-data-dir={profile}", f"--window-size={width},{height}", "about:blank"],
-                                stdout=subprocess.DEVNULL, stderr=log)
+                                stdout=subprocess.DEVNULL, stderr=log, env=dict(os.environ, TMPDIR=str(scratch)),
+                                process_group=0)  # its helpers in its group
         try:
-            port_file = Path(profile) / "DevToolsActivePort"
+            port_file = profile / "DevToolsActivePort"
             end = time.monotonic() + 60
             while not (port_file.exists() and port_file.read_text().strip()):
                 if proc.poll() is not None:
@@ -157,6 +166,8 @@ def load_page(path: Path, width: int = 1400, height: int = 860, timeout: float =
                 page.load.state = state
                 for expr in evaluate if state == "ready" else ():
                     page.load.values[expr] = page.evaluate(f"JSON.parse(JSON.stringify({expr}))")
+                shot = page.send("Page.captureScreenshot", {"format": "png"})
+                page.load.screenshot = base64.b64decode(shot["data"])
                 if hover is not None and state == "ready":
                     for point in page.evaluate(hover) or []:
                         if point is None:
@@ -164,15 +175,43 @@ def load_page(path: Path, width: int = 1400, height: int = 860, timeout: float =
                             continue
                         page.send("Input.dispatchMouseEvent", {"type": "mouseMoved", "x": point["x"], "y": point["y"]})
                         page.load.hovers.append(page.evaluate(read) if read else None)
-                shot = page.send("Page.captureScreenshot", {"format": "png"})
-                page.load.screenshot = base64.b64decode(shot["data"])
+                if drag is not None and state == "ready":
+                    x0, y0, x1, y1 = drag
+                    mouse = lambda kind, x, y, **kw: page.send("Input.dispatchMouseEvent", {  # noqa: E731
+                        "type": kind, "x": x, "y": y, "button": "left", **kw})
+                    mouse("mouseMoved", x0, y0)
+                    mouse("mousePressed", x0, y0, clickCount=1, buttons=1)
+                    for k in range(1, 11):
+                        mouse("mouseMoved", x0 + (x1 - x0) * k / 10, y0 + (y1 - y0) * k / 10, buttons=1)
+                    mouse("mouseReleased", x1, y1, clickCount=1)
+                    after = page.send("Page.captureScreenshot", {"format": "png"})
+                    page.load.dragged = (page.evaluate(drag_read) if drag_read else None, base64.b64decode(after["data"]))
                 return page.load
             finally:
                 page.ws.close()
         finally:
-            proc.terminate()
-            try:
-                proc.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
+            _stop(proc)
+
+
+def _stop(proc) -> None:
+    """End the Chromium started as ``proc`` and its helper processes (its process group), and wait until
+    none is left (one still writing into its profile would stop the profile's removal)."""
+    try:
+        os.killpg(proc.pid, signal.SIGTERM)
+    except ProcessLookupError:
+        pass
+    try:
+        proc.wait(timeout=20)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    end = time.monotonic() + 20
+    while True:
+        try:
+            os.killpg(proc.pid, 0)
+        except ProcessLookupError:
+            return
+        if time.monotonic() > end:
+            os.killpg(proc.pid, signal.SIGKILL)
+            end = time.monotonic() + 20
+        time.sleep(0.05)

@@ -81,7 +81,7 @@ scene.add(sun);
 
 const pickable = [];          // meshes hovering can name: the objects' and the floor
 const meshesOf = new Map();   // object index -> its meshes
-let floorColour = null;       // what the floor shows: FLOOR_COLOUR, or 'texture' when the glTF's floor has one
+let floorColour = null;       // what the floor shows: FLOOR_COLOUR, or 'glTF' when the glTF gives the floor a material
 
 function decodeGlb() {
   const text = document.getElementById('furnish-glb').textContent.trim();
@@ -99,15 +99,17 @@ function nodeName(parser, object) {
   return '';
 }
 
-function hasTexture(material) {
-  return Boolean(material && (material.map || material.emissiveMap));
+function ownMaterial(parser, mesh) {
+  // whether the glTF gives this mesh a material (colours, textures), not the loader's default one
+  const a = parser.associations.get(mesh.material);
+  return Boolean(a && a.materials !== undefined) || Boolean(mesh.geometry.getAttribute('color'));
 }
 
-function prepareMesh(mesh, colour) {
+function prepareMesh(parser, mesh, colour) {
   const geometry = mesh.geometry;
   const normals = Boolean(geometry.getAttribute('normal'));
   if (!normals) geometry.computeVertexNormals();
-  if (!hasTexture(mesh.material) && !geometry.getAttribute('color')) {
+  if (!ownMaterial(parser, mesh)) {  // a plain mesh: its category's colour in the plan
     mesh.material = new THREE.MeshLambertMaterial({ color: colour, flatShading: !normals });
   } else if (!normals) {
     mesh.material.flatShading = true;
@@ -123,8 +125,8 @@ function addMeshes(gltf) {
     if (!m.isMesh) return;
     const name = nodeName(parser, m);
     if (name === 'floor') {
-      if (hasTexture(m.material)) {
-        floorColour = 'texture';
+      if (ownMaterial(parser, m)) {
+        floorColour = 'glTF';
       } else {
         m.material = new THREE.MeshBasicMaterial({ color: data.floor_colour, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1 });
         floorColour = data.floor_colour;
@@ -140,7 +142,7 @@ function addMeshes(gltf) {
       unmatched.push(name);
       return;
     }
-    prepareMesh(m, o.colour);
+    prepareMesh(parser, m, o.colour);
     if (o.trouble) m.material.emissive = new THREE.Color(0x5a0000);
     m.userData.furnishIndex = index;
     m.userData.baseEmissive = m.material.emissive ? m.material.emissive.clone() : null;
@@ -178,27 +180,40 @@ function addRoom() {
   const top = r.floor_y + r.height;
   scene.add(outline(r.outline.map((q) => [q[0], r.floor_y + 0.002, q[1]]), '#555555'));
   scene.add(outline(r.outline.map((q) => [q[0], top, q[1]]), '#888888'));
-  const glass = new THREE.MeshBasicMaterial({ color: '#2e86c1', transparent: true, opacity: 0.25, side: THREE.DoubleSide, depthWrite: false });
+  // a window's glass faces into the room as its wall does: seen through from outside, as the wall is
+  const glass = (side) => new THREE.MeshBasicMaterial({ color: '#2e86c1', transparent: true, opacity: 0.25, side, depthWrite: false });
   for (const o of data.openings) {
     const colour = o.kind === 'door' ? '#c0392b' : '#2e86c1';
     const y0 = o.bottom + (o.kind === 'door' ? 0.003 : 0);
     scene.add(outline([[o.start[0], y0, o.start[1]], [o.end[0], y0, o.end[1]], [o.end[0], o.top, o.end[1]], [o.start[0], o.top, o.start[1]]], colour));
-    if (o.kind === 'window') scene.add(quad(o.start, o.end, o.bottom, o.top, [0, 0], glass));
+    if (o.kind !== 'window') continue;
+    const pane = o.inward ? quad(o.start, o.end, o.bottom, o.top, o.inward, glass(THREE.FrontSide))
+      : quad(o.start, o.end, o.bottom, o.top, [0, 0], glass(THREE.DoubleSide));
+    scene.add(pane);
   }
 }
 
 function frame() {
   const r = data.room;
   const box = new THREE.Box3();
-  for (const q of r.outline) box.expandByPoint(new THREE.Vector3(q[0], r.floor_y, q[1]));
-  box.expandByPoint(new THREE.Vector3(r.outline[0][0], r.floor_y + r.height, r.outline[0][1]));
+  for (const q of r.outline) {
+    box.expandByPoint(new THREE.Vector3(q[0], r.floor_y, q[1]));
+    box.expandByPoint(new THREE.Vector3(q[0], r.floor_y + r.height, q[1]));
+  }
   const centre = box.getCenter(new THREE.Vector3());
-  const radius = box.getSize(new THREE.Vector3()).length() / 2;
-  const target = new THREE.Vector3(centre.x, r.floor_y + 0.25 * r.height, centre.z);
-  const distance = radius / Math.sin(THREE.MathUtils.degToRad(camera.fov / 2)) * 0.95;
+  const target = new THREE.Vector3(centre.x, r.floor_y + 0.35 * r.height, centre.z);
+  let radius = 0;  // of the sphere about the target that holds the room's box
+  for (const x of [box.min.x, box.max.x]) for (const y of [box.min.y, box.max.y]) for (const z of [box.min.z, box.max.z]) {
+    radius = Math.max(radius, target.distanceTo(new THREE.Vector3(x, y, z)));
+  }
+  // that sphere just inside the narrower of the two fields of view
+  const half = THREE.MathUtils.degToRad(camera.fov / 2);
+  const narrow = Math.min(half, Math.atan(Math.tan(half) * camera.aspect));
+  const distance = radius / Math.sin(narrow) * 0.9;
   camera.position.copy(target).add(new THREE.Vector3(0, 1.15, 1).normalize().multiplyScalar(distance));
   camera.near = Math.max(0.01, distance / 200);
   camera.far = distance * 20;
+  camera.updateProjectionMatrix();
   controls.target.copy(target);
   controls.update();
 }
@@ -276,10 +291,14 @@ async function start() {
   addRoom();
   const gltf = await new GLTFLoader().parseAsync(decodeGlb(), '');
   addMeshes(gltf);
+  resize();  // the canvas's size and the camera's aspect first, then the camera framed on the room
   frame();
+  render();
   controls.addEventListener('change', render);
-  window.addEventListener('resize', resize);
-  resize();
+  new ResizeObserver(resize).observe(view);  // the window's size, or the plan made larger
+  const plan = document.getElementById('plan');
+  plan.addEventListener('click', () => plan.closest('aside').classList.toggle('wide'));
+  if (data.objects.some((o) => o.trouble)) document.getElementById('hint').textContent += ' \u00b7 tinted red: a problem is about it';
   window.furnishView = {
     objects: data.objects.map((o) => ({ index: o.index, item: o.item, meshes: (meshesOf.get(o.index) || []).length })),
     panels: data.panels.length,
@@ -287,8 +306,13 @@ async function start() {
     screenOf,
     pick: (x, y) => pick(x, y),
     tip: () => (tip.hidden ? '' : tip.textContent),
+    camera: () => camera.position.toArray(),
+    target: () => controls.target.toArray(),
   };
-  requestAnimationFrame(() => { document.body.dataset.state = 'ready'; });
+  requestAnimationFrame(() => {
+    window.furnishView.readyMs = performance.now();  // since the navigation began
+    document.body.dataset.state = 'ready';
+  });
 }
 
 window.addEventListener('error', (event) => fail(event.error || event.message));

@@ -31,6 +31,10 @@ WIDTH, HEIGHT = 1400, 860
 VIEW = "window.furnishView && {objects: furnishView.objects, floor: furnishView.floorColour, panels: furnishView.panels}"
 #: where each object shows (its bounding box's top centre), the mouse moved to each in turn
 POINTS = "furnishView.objects.map(o => furnishView.screenOf(o.index))"
+#: what the page's ray casting finds at every 20th pixel of the 3D view: [x, y, object index, -1 the floor, null nothing]
+GRID = ("(() => { const r = document.getElementById('scene').getBoundingClientRect(), out = []; "
+        "for (let y = r.top + 10; y < r.bottom; y += 20) for (let x = r.left + 10; x < r.right; x += 20) "
+        "out.push([x, y, furnishView.pick(x, y)]); return out; })()")
 
 
 def _room() -> Room:
@@ -173,12 +177,22 @@ def _check_loaded(load, page, names):
     pixels = _canvas_pixels(load.screenshot)
     colours = np.unique(pixels.reshape(-1, 3), axis=0)
     assert len(colours) > 300, f"{len(colours)} distinct colours: a blank or flat view"
-    if view["floor"] != "texture":  # the floor shows in its own colour, over a good part of the view
-        want = np.array([int(FLOOR_COLOUR[k:k + 2], 16) for k in (1, 3, 5)])
-        share = float((np.abs(pixels.astype(int) - want).max(axis=2) <= 3).mean())
-        assert share > 0.08, f"the floor colour {FLOOR_COLOUR} covers {share:.1%} of the view"
+    # the floor: where the page's ray casting finds it, the screenshot shows it (not the background), in its colour
+    grid = load.values[GRID]
+    floor = np.array([(int(y), int(x)) for x, y, k in grid if k == -1])
+    assert len(floor) > 0.08 * len(grid), f"the floor is under {len(floor)} of {len(grid)} points of the view"
     background = np.array([0xee, 0xf1, 0xf4])
-    assert float((np.abs(pixels.astype(int) - background).max(axis=2) <= 2).mean()) < 0.7  # the room fills the view
+    seen = pixels[floor[:, 0], floor[:, 1]].astype(int)
+    assert float((np.abs(seen - background).max(axis=1) > 6).mean()) > 0.95, "the floor is not drawn where it is"
+    if view["floor"] == FLOOR_COLOUR:  # not a material of the glTF's own
+        want = np.array([int(FLOOR_COLOUR[k:k + 2], 16) for k in (1, 3, 5)])
+        share = float((np.abs(seen - want).max(axis=1) <= 3).mean())
+        assert share > 0.8, f"the floor colour {FLOOR_COLOUR} shows at {share:.0%} of the floor's points"
+    else:
+        assert view["floor"] == "glTF", view["floor"]
+    # the objects: each is found by the ray casting somewhere, and the room fills the view
+    assert {k for _, _, k in grid if k is not None and k >= 0} == set(range(len(names))), "an object is nowhere in view"
+    assert float((np.abs(pixels.astype(int) - background).max(axis=2) <= 2).mean()) < 0.7
     return view
 
 
@@ -197,7 +211,8 @@ def test_page_loads_in_headless_chromium_and_names_the_objects(priors, tmp_path)
 
     assert base64.b64encode((out / "a.glb").read_bytes()).decode() in html
     assert base64.b64encode((out / "a.png").read_bytes()).decode() in html
-    load = load_page(page, WIDTH, HEIGHT, evaluate=[VIEW], hover=POINTS, read="furnishView.tip()")
+    load = load_page(page, WIDTH, HEIGHT, evaluate=[VIEW, GRID, "furnishView.camera()"], hover=POINTS, read="furnishView.tip()",
+                     drag=(300, 400, 600, 300), drag_read="[furnishView.camera(), furnishView.target()]")
     _check_loaded(load, page, items)
     # hovering each object's top names it (a point on another object in front names that one, never nothing)
     assert len(load.hovers) == len(items)
@@ -205,6 +220,13 @@ def test_page_loads_in_headless_chromium_and_names_the_objects(priors, tmp_path)
     assert all(named), load.hovers
     assert sum(int(m.group(1)) == k for k, m in enumerate(named)) >= len(items) - 1, load.hovers
     assert load.hovers[0].startswith("#0 bed") and "class key cat:bed, group 0 (dominant)" in load.hovers[0]
+    # a drag orbits the camera about the room (as far from its target as before) and the view changes with it
+    before = np.array(load.values["furnishView.camera()"])
+    (after, target), after_png = load.dragged
+    assert np.linalg.norm(np.subtract(after, before)) > 0.5, (before, after)
+    assert np.linalg.norm(np.subtract(after, target)) == pytest.approx(np.linalg.norm(before - target), rel=1e-3)
+    shot0, shot1 = _canvas_pixels(load.screenshot).astype(int), _canvas_pixels(after_png).astype(int)
+    assert float((np.abs(shot0 - shot1).max(axis=2) > 10).mean()) > 0.2, "the view did not change with the drag"
     (tmp_path / "shot.png").write_bytes(load.screenshot)
 
 
@@ -242,6 +264,6 @@ def test_real_bedroom_page_with_catalogue_models(tmp_path):
     res = CliRunner().invoke(app, ["arrange", "2BedroomApartment/0-bedroom", *items, "--priors", "ithor", "--seed", "1",
                                    "--out", str(out / "b.json"), "--html", str(out / "b.html")])
     assert res.exit_code == 0, res.output
-    load = load_page(out / "b.html", WIDTH, HEIGHT, evaluate=[VIEW], hover=POINTS, read="furnishView.tip()")
+    load = load_page(out / "b.html", WIDTH, HEIGHT, evaluate=[VIEW, GRID], hover=POINTS, read="furnishView.tip()")
     _check_loaded(load, out / "b.html", items)
     assert load.hovers[0].startswith("#0 eTeks#bed (Bed)"), load.hovers
