@@ -1,9 +1,9 @@
 """The HTML page of an arrangement (``furnish arrange --html``): how large it is, part by part, how long it
 takes to write and to draw in headless Chromium.
 
-Cases: the demo's bedroom (a Sweet Home 3D bedroom, emptied, nine catalogue models arranged by the
-``ithor`` priors, seed 1) and the same room with the same classes as boxes. Per case: the page's bytes
-and what of them is three.js (the import map of its ES modules), the scene (the glTF binary, base64),
+Cases: the demo's bedroom (a Sweet Home 3D bedroom, emptied, the eight catalogue models of ``make demo``
+arranged by the ``ithor`` priors, seed 1) and the same room with the same classes as boxes. Per case: the
+page's bytes and what of them is three.js (the import map of its ES modules), the scene (the glTF binary, base64),
 the plan (PNG, base64) and the rest (data, script, style); the median seconds of ``write_html`` (plan
 and glTF made inside it) over ``--runs``; the median seconds from the start of the navigation to the
 page's "ready" (``furnishView.readyMs``: modules compiled, scene parsed and drawn once) in headless
@@ -17,7 +17,6 @@ Needs the real data, three.js and Chromium (scripts/bootstrap.sh). Writes
 from __future__ import annotations
 
 import argparse
-import base64
 import os
 import platform
 import re

@@ -7,6 +7,7 @@ show the room in its screenshot and name the objects under the mouse.
 
 from __future__ import annotations
 
+import base64
 import io
 import json
 import re
@@ -207,8 +208,6 @@ def test_page_loads_in_headless_chromium_and_names_the_objects(priors, tmp_path)
     page = out / "a.html"
     html = page.read_text()
     # the PNG and glTF written beside it are the ones inlined
-    import base64
-
     assert base64.b64encode((out / "a.glb").read_bytes()).decode() in html
     assert base64.b64encode((out / "a.png").read_bytes()).decode() in html
     load = load_page(page, WIDTH, HEIGHT, evaluate=[VIEW, GRID, "furnishView.camera()"], hover=POINTS, read="furnishView.tip()",
@@ -251,8 +250,6 @@ def test_write_html_makes_its_own_plan_and_scene(priors, tmp_path):  # noqa: F81
     html = path.read_text()
     assert 'src="data:image/png;base64,iVBOR' in html  # a PNG's signature, base64
     glb = re.search(r'id="furnish-glb">([^<]*)</script>', html).group(1)
-    import base64
-
     assert base64.b64decode(glb)[:4] == b"glTF"
     assert [p.name for p in (tmp_path / "p").iterdir()] == ["page.html"]  # no temporary left beside it
 
@@ -267,3 +264,19 @@ def test_real_bedroom_page_with_catalogue_models(tmp_path):
     load = load_page(out / "b.html", WIDTH, HEIGHT, evaluate=[VIEW, GRID], hover=POINTS, read="furnishView.tip()")
     _check_loaded(load, out / "b.html", items)
     assert load.hovers[0].startswith("#0 eTeks#bed (Bed)"), load.hovers
+
+
+def test_the_benchmark_splits_a_page_into_parts_that_add_up_to_it(priors, tmp_path):  # noqa: F811
+    from bench_loader import load_benchmark
+    from synthesis.online.export import write_glb
+
+    bench = load_benchmark("html_page")
+    result = Arranger(priors).arrange(_room(), ["bed"], seed=0)
+    glb = write_glb(result, tmp_path / "s.glb")
+    html = page_html(result, plan=b"not really a PNG", glb=glb)
+    parts = bench._parts(html)
+    assert sum(parts.values()) == len(html.encode())
+    assert parts["three.js"] == len(("\n" + json.dumps(import_map(three_modules())) + "\n").encode())
+    assert parts["scene (glTF, base64)"] == len(base64.b64encode(glb.read_bytes()))
+    assert parts["plan (PNG, base64)"] == len(base64.b64encode(b"not really a PNG"))
+    assert 0 < parts["rest"] < 100_000
