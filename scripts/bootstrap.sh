@@ -42,9 +42,7 @@ fi
 if ! command -v java >/dev/null; then
   if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
     say "installing a Java runtime (default-jre-headless; the tests check .sh3d files with Sweet Home 3D's reader)"
-    apt-get update -q >/dev/null || die "apt-get update failed; check the Debian package mirror"
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends default-jre-headless >/dev/null \
-      || die "could not install default-jre-headless; run: apt-get install -y default-jre-headless"
+    apt_install default-jre-headless || die "could not install default-jre-headless; run: apt-get install -y default-jre-headless"
   else
     say "WARNING: no java; the Sweet Home 3D tests need one: sudo apt-get install -y default-jre-headless"
   fi
