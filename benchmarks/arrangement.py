@@ -36,6 +36,9 @@ from it. Variants:
 * ``mesh, no wall labels``: the default with each piece placed by its
   borrowed class's wall prior alone, not against a wall by its own label
   (``Arranger(wall_labels=False)``);
+* ``baseline: ithor priors, no finishing passes``: the arranger before the
+  passes after solving (``square_up``, ``runs``, ``lamps``, ``lights``) with
+  the iTHOR-only priors, the time baseline of the default (same run);
 * ``no-pbd``: mesh proxies, group placement only (no template matching, no
   restarts, no repair, no move back to the walls).
 
@@ -128,6 +131,9 @@ from synthesis import DEFAULT_SET  # noqa: E402
 from synthesis.learn.taxonomy import home_of  # noqa: E402
 
 
+#: the variant arranged as before the finishing passes, with the iTHOR-only priors that were the default then: what
+#: the default's time is compared with in the same run
+BASELINE = "baseline: ithor priors, no finishing passes"
 #: list-length bins of the timing breakdown (pieces, inclusive)
 SIZE_BINS = ((1, 7), (8, 12), (13, 19), (20, 999))
 
@@ -459,7 +465,9 @@ def main(argv=None) -> int:
                 "mesh, no access zones": dict(proxy="mesh", access=False),
                 "mesh, no second look at fronts": dict(proxy="mesh", revisit=False),
                 "mesh, no wall labels": dict(proxy="mesh", wall_labels=False),
-                "no-pbd": dict(proxy="mesh", iterations=0, settle=0, settle_extra=0, restarts=1, repair=False, to_walls=False)}
+                "no-pbd": dict(proxy="mesh", iterations=0, settle=0, settle_extra=0, restarts=1, repair=False, to_walls=False),
+                # the arranger as it was before the finishing passes and the both-corpora default: the time baseline
+                BASELINE: dict(proxy="mesh", square_up=False, runs=False, lamps=False, lights=False)}
     if args.variants:
         unknown = [v for v in args.variants if v not in variants]
         if unknown or "mesh" not in args.variants:
@@ -467,11 +475,18 @@ def main(argv=None) -> int:
         variants = {k: v for k, v in variants.items() if k in args.variants}
     held_out, priors_for = priors_of_home(args.priors, priors)
     by_home = {}
+    iso = {}
+
+    def baseline_priors():
+        if "p" not in iso:
+            iso["p"] = index_and_priors("ithor")[2]
+        return iso["p"]
 
     def arrangers_for(home):
         """The variants' arrangers with the priors a room of ``home`` is arranged by (learned without it)."""
         if home not in by_home:
-            by_home[home] = {name: Arranger(priors_for(home), index, **kw) for name, kw in variants.items()}
+            by_home[home] = {name: Arranger(baseline_priors() if name == BASELINE else priors_for(home), index, **kw)
+                             for name, kw in variants.items()}
         return by_home[home]
 
     items_cache = {}

@@ -44,6 +44,7 @@ from .draw import ACCESS_SHARE, ROOMY_SHARE, choose_anchor, draw_once, prepare
 from .fixed import FIXED_ON_TOL, FIXED_REACH, fixed_poses, fixed_supports, fixed_warnings, own_state
 from .items import Item, class_warnings, resolve_items
 from .lamps import set_lamps
+from .moves import settled
 from .mounting import CEILING_DISTANCE, CEILING_LABELS, CEILING_PRIOR, WALL_GAP, flush_to_wall, mount_height, off_wall, wall_hung
 from .options import ArrangerOptions
 from .repair import DISPLACE_SHARE, REPAIR_CANDIDATES, repair
@@ -230,13 +231,18 @@ class Arranger:
             pos, yaw, rep, _ = flush(room, setup, best, pos, yaw, rep)
         if self.options.square_up:
             pos, yaw, rep, _ = square_up(room, setup, best, pos, yaw, rep)
+        labels, finished = [it.label for it in items], []  # the passes that only move pieces, settled once after
         if self.options.runs:
-            pos, yaw, rep, _ = close_runs(room, setup, best, pos, yaw, rep, [it.label for it in items])
+            pos, yaw, _, got_moved = close_runs(room, setup, best, pos, yaw, rep, labels, settle=False)
+            finished += got_moved
         if self.options.lamps:
-            pos, yaw, rep, _ = set_lamps(room, setup, best, pos, yaw, rep, [it.label for it in items])
+            pos, yaw, _, got_moved = set_lamps(room, setup, best, pos, yaw, rep, labels, settle=False)
+            finished += got_moved
         if self.options.lights:
-            pos, yaw, rep, _ = hang_lights(room, setup, best, pos, yaw, rep, [it.label for it in items],
-                                           make_rng([seed, 7]))
+            pos, yaw, _, got_moved = hang_lights(room, setup, best, pos, yaw, rep, labels, make_rng([seed, 7]), settle=False)
+            finished += got_moved
+        if finished:
+            pos, yaw, rep = settled(room, setup, best, pos, yaw)
         if rep is not best.rep:  # settled again after the repair or the move back to the walls: count the draw's too
             rep = copy.copy(rep)
             rep.iterations = best.rep.iterations + rep.iterations

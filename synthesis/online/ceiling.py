@@ -78,7 +78,7 @@ def light_spots(floor, k: int, rng, margin: float = 0.3) -> np.ndarray:
     return c
 
 
-def hang_lights(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels, rng) -> tuple:
+def hang_lights(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels, rng, settle: bool = True) -> tuple:
     """Move the ceiling-hung lights to their spots (module docstring). ``labels``: each item's label.
     Returns ``(positions, yaws, report, moved)``."""
     lights = [i for i in np.flatnonzero(setup.ceiling) if not setup.fixed[i] and not setup.hung[i]]
@@ -121,7 +121,7 @@ def hang_lights(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels, rng)
         first = int(np.flatnonzero(clean)[0])
         pos[k, [0, 2]], yaw[k] = cand[first], turn
         moved.append(int(k))
-    if moved:
+    if moved and settle:  # else the caller settles once after every pass (``rep`` is then the state before)
         pos, yaw, rep = settled(room, setup, got, pos, yaw)
     return pos, yaw, rep, moved
 

@@ -36,7 +36,7 @@ AGAINST = 0.1
 NEIGHBOUR = 1.5
 
 
-def set_lamps(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels) -> tuple:
+def set_lamps(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels, settle: bool = True) -> tuple:
     """Move the desk lamps to the back of their tops (module docstring). Returns ``(positions, yaws,
     report, moved)``."""
     floor = np.asarray(room.floor, dtype=np.float64)
@@ -80,6 +80,6 @@ def set_lamps(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels) -> tup
         if box_clean(cand, np.array([[new_yaw]]), sizes[[i]], floor, boxes, setup.obstacles)[0]:
             pos[i, [0, 2]], yaw[i] = xz, new_yaw
             moved.append(int(i))
-    if moved:
+    if moved and settle:  # else the caller settles once after every pass (``rep`` is then the state before)
         pos, yaw, rep = settled(room, setup, got, pos, yaw)
     return pos, yaw, rep, moved

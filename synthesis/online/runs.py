@@ -58,7 +58,7 @@ def _on_walls(setup: Setup, got: Draw, pos, yaw, labels, floor) -> dict:
     return out
 
 
-def close_runs(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels) -> tuple:
+def close_runs(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels, settle: bool = True) -> tuple:
     """Close the gaps of each run (module docstring): the run is packed toward the end of its wall
     nearer its units (a corner, where runs start), the unit at that end up to the wall there when it is
     at most :data:`RUN_REACH` from it, each next one up to the one before. Returns ``(positions, yaws,
@@ -102,7 +102,7 @@ def close_runs(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels) -> tu
             if box_clean(all_pos, all_yaw, sizes[members], floor, boxes, setup.obstacles)[0]:
                 pos[members], yaw[members] = all_pos[0], all_yaw[0]
                 moved.append(int(k))
-    if moved:
+    if moved and settle:  # else the caller settles once after every pass (``rep`` is then the state before)
         pos, yaw, rep = settled(room, setup, got, pos, yaw)
     return pos, yaw, rep, moved
 
