@@ -21,7 +21,7 @@ import numpy as np
 
 from .errors import AssetError
 
-__all__ = ["MeshRef", "Asset", "canonical_transform"]
+__all__ = ["MeshRef", "Asset", "canonical_transform", "canonical_affine"]
 
 
 @dataclass(frozen=True)
@@ -140,6 +140,45 @@ def canonical_transform(vertices, faces, rotation=None, unit=1.0, fit_size=None,
     lo, hi = v.min(axis=0), v.max(axis=0)
     v = v - np.array([(lo[0] + hi[0]) / 2.0, lo[1], (lo[2] + hi[2]) / 2.0])
     return v, f
+
+
+def canonical_affine(vertices, faces, rotation=None, unit=1.0, fit_size=None, mirrored=False, name="mesh") -> np.ndarray:
+    """The ``(4, 4)`` matrix that :func:`canonical_transform` applies to the vertices the faces use
+    (``v' = M[:3, :3] @ v + M[:3, 3]``), for data that travels with the vertices (texture
+    coordinates, normals, a model's parts): apply it to every part of a model read in pieces.
+    The winding flips when ``mirrored``, as there.
+
+    Raises
+    ------
+    AssetError
+        As :func:`canonical_transform`.
+    """
+    v, f = np.asarray(vertices, dtype=np.float64), np.asarray(faces, dtype=np.int64)
+    if v.ndim != 2 or v.shape[1] != 3 or f.ndim != 2 or f.shape[1] != 3 or len(f) == 0:
+        raise AssetError(f"{name}: expected (n, 3) vertices and a non-empty (m, 3) array of faces, got {v.shape} and {f.shape}")
+    if f.min() < 0 or f.max() >= len(v):
+        raise AssetError(f"{name}: face indices out of range for {len(v)} vertices")
+    used = v[np.unique(f.ravel())]
+    if not np.isfinite(used).all():
+        raise AssetError(f"{name}: vertices hold NaN or infinite values")
+    centre = (used.min(axis=0) + used.max(axis=0)) / 2.0
+    rot = np.eye(3) if rotation is None else np.asarray(rotation, dtype=np.float64).reshape(3, 3)
+    turned = (used - centre) @ rot.T
+    if fit_size is not None:
+        ext = turned.max(axis=0) - turned.min(axis=0)
+        scale = np.where(ext > 1e-12, np.asarray(fit_size, dtype=np.float64) / np.where(ext > 1e-12, ext, 1.0), 1.0)
+    else:
+        scale = np.full(3, float(unit))
+    if mirrored:
+        scale = scale * np.array([-1.0, 1.0, 1.0])
+    linear = np.diag(scale) @ rot
+    placed = (used - centre) @ linear.T
+    lo, hi = placed.min(axis=0), placed.max(axis=0)
+    shift = np.array([(lo[0] + hi[0]) / 2.0, lo[1], (lo[2] + hi[2]) / 2.0])
+    out = np.eye(4)
+    out[:3, :3] = linear
+    out[:3, 3] = -linear @ centre - shift
+    return out
 
 
 @dataclass

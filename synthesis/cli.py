@@ -568,7 +568,10 @@ def arrange_cmd(
                               "and arrange ITEMS around it and in relation to it."),
     output: Path = typer.Option(Path("out/arranged.json"), "--out", "-o", help="JSON of the arranged room."),
     image: Optional[Path] = typer.Option(None, help="Also write a top-down PNG."),
-    glb: Optional[Path] = typer.Option(None, help="Also write a binary glTF scene."),
+    glb: Optional[Path] = typer.Option(None, help="Also write a binary glTF scene: the floor, the walls with their "
+                                       "doors and windows cut out, and each model with its own materials and textures."),
+    glb_plain: bool = typer.Option(False, "--glb-plain", help="Draw every object of the --glb scene in one plain "
+                                   "colour (its geometry only; no model file read again for its materials)."),
     index_path: Optional[Path] = typer.Option(None, "--index", help="Index folder (default $FURNISH_HOME/index)."),
 ):
     """Arrange a furniture list in a room: groups, wall priors, template matching with mesh-accurate collision."""
@@ -579,6 +582,8 @@ def arrange_cmd(
 
     if count < 1:
         raise typer.BadParameter(f"expected at least 1 arrangement, found {count}", param_hint="--count")
+    if glb_plain and glb is None:
+        raise typer.BadParameter("draws the --glb scene plain, but no --glb file was given", param_hint="--glb-plain")
     if Path(room).suffix.lower() == ".json" or Path(room).is_file():
         target = room_from_json(room)
     else:
@@ -613,7 +618,7 @@ def arrange_cmd(
     for k in range(seed, seed + count):
         paths = [p if p is None or count == 1 else p.with_name(f"{p.stem}-seed{k}{p.suffix}") for p in (output, image, glb)]
         result = arranger.arrange(target, resolved, seed=k, drop_unfit=drop_unfit, fixed=fixed)
-        summary = _write_arrangement(result, target, k, *paths, detail=count == 1)
+        summary = _write_arrangement(result, target, k, *paths, detail=count == 1, glb_textures=not glb_plain)
         rows.append((k, paths[0], result, summary["solver"]))
     if count > 1:
         table = Table("seed", "JSON", "deepest overlap cm", "deepest outside cm", "warnings", "problems", "dropped",
@@ -626,12 +631,14 @@ def arrange_cmd(
         out.print(table)
 
 
-def _write_arrangement(result, target, seed: int, output: Path, image, glb, detail: bool = True) -> dict:
-    """Write one arrangement's JSON (and PNG, glTF when asked); print its table and warnings (``detail``)
-    or only its warnings, each prefixed by its seed. Returns its ``summary()``."""
+def _write_arrangement(result, target, seed: int, output: Path, image, glb, detail: bool = True,
+                       glb_textures: bool = True) -> dict:
+    """Write one arrangement's JSON (and PNG, glTF when asked, with the models' materials unless not
+    ``glb_textures``); print its table and warnings (``detail``) or only its warnings, each prefixed by
+    its seed. Returns its ``summary()``."""
     import numpy as np
 
-    from .online.export import object_world_mesh, write_glb, write_room_json
+    from .online.export import export_glb, object_world_mesh, write_room_json
     from .render import render_room
 
     from index.sources import replace_together
@@ -648,8 +655,7 @@ def _write_arrangement(result, target, seed: int, output: Path, image, glb, deta
                 return None if m is None else object_world_mesh(m[0], m[1], obj.position, obj.yaw)
 
             render_room(result.room, t_png, mesh_source=source, title=f"{target.id} arranged (seed {seed})")
-        if glb:
-            write_glb(result, t_glb)
+        glb_notes = export_glb(result, t_glb, textures=glb_textures).notes if glb else []
     for path in (output, image, glb):
         if path:
             err.print(f"wrote {path}")
@@ -678,7 +684,7 @@ def _write_arrangement(result, target, seed: int, output: Path, image, glb, deta
                 out.print(f"front of {name(f['object'])}: {f['taken']:.0%} of the {f['depth']:.1f} m before it taken by "
                           + ", ".join(by), highlight=False, markup=False)
     prefix = "" if detail else f"seed {seed}: "
-    for w in result.warnings + result.problems:
+    for w in result.warnings + result.problems + [f"{glb}: {n}" for n in glb_notes]:
         err.print(f"furnish: warning: {prefix}{w}", highlight=False, markup=False)
     return summary
 

@@ -32,15 +32,17 @@ Modules, in the order the stage uses them:
   parameters :class:`~synthesis.online.options.ArrangerOptions`, its result
   :class:`~synthesis.online.result.Arrangement`; seeds by
   :func:`~synthesis.online.seeds.make_rng`);
-- :mod:`~synthesis.online.export`: the ``furnish-room`` JSON format, glTF scenes;
+- :mod:`~synthesis.online.export`: the ``furnish-room`` JSON format, glTF scenes
+  (:mod:`~synthesis.online.glb`: the room and the models' materials and textures,
+  written by :mod:`~synthesis.online.gltfwrite`);
 - :mod:`~synthesis.online.meshcheck`: an independent check on the meshes (fcl).
 """
 
 from .arrange import Arranger
-from .export import room_from_json, room_to_dict, write_glb, write_room_json
+from .export import glb_bytes, room_from_json, room_to_dict, write_glb, write_room_json
 from .items import Item, resolve_items
 from .options import ArrangerOptions
 from .result import Arrangement
 
 __all__ = ["Arranger", "ArrangerOptions", "Arrangement", "Item", "resolve_items", "room_from_json", "room_to_dict",
-           "write_room_json", "write_glb"]
+           "write_room_json", "write_glb", "glb_bytes"]

@@ -30,8 +30,9 @@ ignores them unless told to keep them where they stand (``furnish arrange
 ``extra["item"]``, the item spec an arrangement writes for each object, else
 its ``asset_key`` in the index, else a box of its ``category`` and ``size``).
 
-:func:`write_glb` writes the arranged meshes (boxes for items without a
-mesh) on a floor slab, y up, in metres, for any glTF viewer.
+:func:`write_glb` writes the arranged room as a binary glTF scene (y up, metres) for any glTF
+viewer: the floor and walls, each object with its model's own materials and textures
+(:mod:`synthesis.online.glb`; :func:`glb_bytes` for the bytes alone).
 """
 
 from __future__ import annotations
@@ -48,9 +49,10 @@ from ..errors import SynthesisError
 from ..footprint import place_vertices
 from ..learn.walls import point_segment_distance
 from ..room import Opening, PlacedObject, Room, RoomError, box_corners
+from .glb import box_mesh, export_glb, floor_mesh, glb_bytes
 
-__all__ = ["room_from_json", "room_to_dict", "write_room_json", "write_glb", "floor_mesh", "object_world_mesh", "box_mesh", "FORMAT", "wall_yaw", "wall_misalignment",
-           "opening_wall_fault"]
+__all__ = ["room_from_json", "room_to_dict", "write_room_json", "write_glb", "export_glb", "glb_bytes", "floor_mesh",
+           "object_world_mesh", "box_mesh", "FORMAT", "wall_yaw", "wall_misalignment", "opening_wall_fault"]
 
 FORMAT = "furnish-room"
 VERSION = 1
@@ -250,50 +252,8 @@ def object_world_mesh(vertices, faces, position, yaw) -> tuple:
     return place_vertices(vertices, position, yaw), np.asarray(faces)
 
 
-def box_mesh(size) -> tuple:
-    """``(vertices (8, 3), faces (12, 3))`` of a canonical box of ``size`` (w, h, d): bottom at y = 0,
-    centred in plan (what an item without a mesh is drawn and judged as)."""
-    import trimesh
-
-    size = np.asarray(size, dtype=np.float64)
-    box = trimesh.creation.box(extents=size)
-    return np.asarray(box.vertices, dtype=np.float64) + [0.0, float(size[1]) / 2.0, 0.0], np.asarray(box.faces)
-
-
-def floor_mesh(floor, floor_y: float = 0.0):
-    """The floor polygon as a ``trimesh.Trimesh`` at height ``floor_y``, facing up (shapely's constrained Delaunay)."""
-    import shapely
-    import trimesh
-
-    tris = shapely.constrained_delaunay_triangles(shapely.Polygon(np.asarray(floor, dtype=np.float64)))
-    corners = np.array([np.asarray(t.exterior.coords)[:3] for t in tris.geoms])  # (t, 3, 2) (x, z)
-    v = np.concatenate([corners[..., :1], np.full(corners.shape[:2] + (1,), float(floor_y)), corners[..., 1:]], axis=2)
-    v = v.reshape(-1, 3)
-    f = np.arange(len(v)).reshape(-1, 3)
-    # face normals up (+y): with (x, y, z) = (x, floor_y, z), a counter-clockwise (x, z) triangle faces -y
-    e1, e2 = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
-    ccw = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0] > 0
-    f[ccw] = f[ccw][:, ::-1]
-    return trimesh.Trimesh(v, f, process=True)
-
-
-def write_glb(arrangement, path) -> Path:
-    """Write the arranged room as a binary glTF scene (floor slab + one node per object)."""
-    import trimesh
-
-    room = arrangement.room
-    scene = trimesh.Scene()
-    scene.add_geometry(floor_mesh(room.floor, room.floor_y), node_name="floor", geom_name="floor")
-    for k, (it, obj) in enumerate(zip(arrangement.items, room.objects)):
-        if it.mesh is not None:
-            v, f = object_world_mesh(it.mesh[0], it.mesh[1], obj.position, obj.yaw)
-        else:
-            v, f = object_world_mesh(*box_mesh(obj.size), obj.position, obj.yaw)
-        scene.add_geometry(trimesh.Trimesh(v, f, process=False), node_name=f"{k}:{it.name or it.label}",
-                           geom_name=f"{k}:{it.asset_key}")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.part")
-    tmp.write_bytes(scene.export(file_type="glb"))
-    os.replace(tmp, path)
-    return path
+def write_glb(arrangement, path, textures: bool = True) -> Path:
+    """Write the arranged room as a binary glTF scene, atomically: the floor and walls, and each
+    object with its model's own materials and textures (``textures=False``: every object plain);
+    :func:`synthesis.online.glb.export_glb` also says what the file holds."""
+    return export_glb(arrangement, path, textures=textures).path

@@ -57,6 +57,7 @@ from pathlib import Path
 
 import numpy as np
 
+from index.asset import MeshRef
 from index.classify import classify_file, given_class
 from index.errors import AssetError as _SpecError
 from index.filespec import parse_file_spec
@@ -138,6 +139,10 @@ class Item:
         1.7 m), 0 for models standing on the floor and boxes; a mesh file
         borrows one from its most similar models when they are all mounted
         (:func:`_like_similar`).
+    model : MeshRef or None
+        The model file ``mesh`` was read from (an indexed asset's, a mesh file's with its
+        recovered pose), for what reads it again for more than geometry (the glTF export's
+        materials and textures, :mod:`synthesis.online.glb`); None for boxes.
     """
 
     spec: str
@@ -152,6 +157,7 @@ class Item:
     donor: str = ""
     elevation: float = 0.0
     extra: dict = field(default_factory=dict)
+    model: MeshRef | None = None
 
 
 def parse_box(spec: str) -> tuple:
@@ -359,7 +365,8 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
             asset = index.get(spec)
             mesh = asset.load_mesh()
             item = Item(spec, spec, asset.name, asset.extra.get("label") or "other", np.asarray(asset.size, dtype=np.float64),
-                        mesh=(np.asarray(mesh.vertices), np.asarray(mesh.faces)), elevation=float(asset.elevation or 0.0))
+                        mesh=(np.asarray(mesh.vertices), np.asarray(mesh.faces)), elevation=float(asset.elevation or 0.0),
+                        model=asset.mesh)
             if asset.extra.get("pose"):  # a model added with `furnish add`: how its pose was found
                 item.extra["pose"] = asset.extra["pose"]
         elif fspec is not None:
@@ -371,7 +378,8 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
             mesh = asset.load_mesh()
             label = asset.extra.get("label") or label_from_name(asset.name)
             item = Item(spec, spec, asset.name, label, np.asarray(asset.size, dtype=np.float64),
-                        mesh=(np.asarray(mesh.vertices), np.asarray(mesh.faces)), elevation=float(asset.elevation or 0.0))
+                        mesh=(np.asarray(mesh.vertices), np.asarray(mesh.faces)), elevation=float(asset.elevation or 0.0),
+                        model=asset.mesh)
             item.extra["pose"] = asset.extra.get("pose", {})
             if item.elevation > 0:  # its name says it hangs ("kitchenUpperCabinet.obj"): index.meshfiles.elevation_from_name
                 item.extra["elevation_from"] = asset.extra.get("elevation_from")

@@ -121,7 +121,7 @@ def test_an_interrupted_arrangement_replaces_none_of_its_files(tmp_path, priors_
     def killed(*a, **kw):
         raise RuntimeError("killed while writing the glTF")
 
-    monkeypatch.setattr(synthesis.online.export, "write_glb", killed)
+    monkeypatch.setattr(synthesis.online.export, "export_glb", killed)
     res = _arrange(tmp_path, priors_dir, out, "--seed", "5")
     assert res.exit_code != 0 and "killed" in str(res.exception)
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # the old three, nothing beside them

@@ -536,7 +536,9 @@ def test_room_json_round_trip_and_glb(priors, tmp_path):
 
     glb = write_glb(arr, tmp_path / "a.glb")
     scene = trimesh.load(glb)
-    assert len(scene.geometry) == len(ITEMS) + 1
+    # the floor, the walls, and one node per object (named "<k>:<name>")
+    assert {name.split(":")[0] for name in scene.geometry if name[0].isdigit()} == {str(k) for k in range(len(ITEMS))}
+    assert "floor" in scene.geometry and any(name.startswith("walls") for name in scene.geometry)
     # each box sits where the arrangement says (its bounds centre over the object's position)
     for k, o in enumerate(arr.room.objects):
         g = [v for name, v in scene.geometry.items() if name.startswith(f"{k}:")][0]
