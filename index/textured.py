@@ -41,6 +41,9 @@ __all__ = ["Texture", "Material", "Part", "TexturedModel", "load_textured", "srg
            "texture_from_bytes", "plain_material"]
 
 _MTL_NAME = "furnish-materials.mtl"
+#: what trimesh's readers raise on a file they cannot parse
+_READ_ERRORS = (ValueError, KeyError, IndexError, TypeError, AttributeError, UnicodeDecodeError, OSError,
+                NotImplementedError, EOFError)
 
 
 def srgb_to_linear(c):
@@ -193,7 +196,7 @@ def _obj_parts(text: str, found: ObjMaterials, read, name: str) -> tuple:
             warnings.simplefilter("ignore")
             loaded = trimesh.load(io.BytesIO(body.encode()), file_type="obj", resolver=_Resolver(compose_mtl(found)),
                                   process=False, group_material=True)
-    except (ValueError, KeyError, IndexError, TypeError, AttributeError, UnicodeDecodeError, OSError) as exc:
+    except _READ_ERRORS as exc:
         raise AssetError(f"{name}: could not be read as obj ({type(exc).__name__}: {exc})") from None
     geoms = list(loaded.geometry.values()) if isinstance(loaded, trimesh.Scene) else [loaded]
     notes = list(found.notes)
@@ -319,7 +322,7 @@ def _raw(path: str, member: str | None, file_type: str, version: tuple) -> Textu
                 loaded = trimesh.load(io.BytesIO(open_zip(path).read(member)), file_type=file_type, process=False)
             else:
                 loaded = trimesh.load(path, file_type=file_type, process=False)
-    except (ValueError, KeyError, IndexError, TypeError, AttributeError, OSError) as exc:
+    except _READ_ERRORS as exc:
         raise AssetError(f"{name}: could not be read as {file_type} ({type(exc).__name__}: {exc})") from None
     parts, notes = _gltf_parts(loaded, name)
     return TexturedModel(parts, notes)

@@ -44,5 +44,24 @@ if [ "$want" != "$have" ] || ! "$VENV/bin/python" -c 'import synthesis, index, s
 fi
 "$VENV/bin/python" -c 'import open3d' 2>/dev/null || die "open3d does not import; run: $VENV/bin/python -c 'import open3d' to see why"
 
-# 4. the real data (fetched, verified, cached in $FURNISH_HOME or ~/.cache/furnish)
+# 4. the Khronos glTF validator (npm package gltf-validator, into the gitignored .node/): the tests run it
+#    on the GLB scenes furnish writes (scripts/gltf_validate.js)
+GLTF_VALIDATOR=2.0.0-dev.3.10
+if ! grep -qs "\"version\": \"$GLTF_VALIDATOR\"" .node/node_modules/gltf-validator/package.json; then
+  if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+    if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+      say "installing node and npm (for the glTF validator the tests run)"
+      apt-get update -q >/dev/null || die "apt-get update failed; check the Debian package mirror"
+      DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends nodejs npm >/dev/null \
+        || die "could not install nodejs and npm; run: apt-get install -y nodejs npm"
+    else
+      die "node and npm (for the glTF validator the tests run) are missing; run: sudo apt-get install -y nodejs npm"
+    fi
+  fi
+  say "installing the glTF validator (npm gltf-validator $GLTF_VALIDATOR) into .node/"
+  npm install --prefix .node --no-save --no-audit --no-fund "gltf-validator@$GLTF_VALIDATOR" >/dev/null \
+    || die "npm could not install gltf-validator; check that the npm registry is reachable (npm config get registry)"
+fi
+
+# 5. the real data (fetched, verified, cached in $FURNISH_HOME or ~/.cache/furnish)
 "$VENV/bin/furnish" data fetch --quiet

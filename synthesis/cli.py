@@ -583,7 +583,7 @@ def arrange_cmd(
     if count < 1:
         raise typer.BadParameter(f"expected at least 1 arrangement, found {count}", param_hint="--count")
     if glb_plain and glb is None:
-        raise typer.BadParameter("draws the --glb scene plain, but no --glb file was given", param_hint="--glb-plain")
+        raise typer.BadParameter("expected a --glb file, found none", param_hint="--glb-plain")
     if Path(room).suffix.lower() == ".json" or Path(room).is_file():
         target = room_from_json(room)
     else:

@@ -46,8 +46,9 @@ WALL_RGB = (0.93, 0.92, 0.90)
 BOX_RGB = (0.62, 0.63, 0.66)
 #: an opening is cut out of each wall its footprint comes this close to (metres)
 OPENING_REACH = 0.05
-#: an arranged mesh may differ from its model file's extent by this share per axis and still be the model
-EXTENT_TOL = 1e-3
+#: the model file read again may differ from the extent it was arranged at by this many metres plus this share
+#: of it along each axis and still be that model (an item's ``resized_from`` is rounded to 0.1 mm)
+EXTENT_TOL = (1e-3, 1e-3)
 
 
 @dataclass
@@ -177,11 +178,13 @@ def _model_parts(item, where: str, notes: list):
         return None
     target = np.ptp(np.asarray(item.mesh[0], dtype=np.float64), axis=0)
     extent = model.extent
-    scale = np.where(extent > 1e-9, target / np.where(extent > 1e-9, extent, 1.0), 1.0)
-    if "resized_from" not in item.extra and np.abs(scale - 1.0).max() > EXTENT_TOL:
-        notes.append(f"{where}: its model file's extent {np.round(extent, 3).tolist()} m is not its arranged mesh's "
-                     f"{np.round(target, 3).tolist()} m (the file changed?); drawn plain")
+    # the model as the index read it: the item's size before a resize stretched it (items.resize_item)
+    read = np.asarray(item.extra.get("resized_from", target), dtype=np.float64)
+    if (np.abs(read - extent) > EXTENT_TOL[0] + EXTENT_TOL[1] * extent).any():
+        notes.append(f"{where}: its model file's extent {np.round(extent, 3).tolist()} m is not the "
+                     f"{np.round(read, 3).tolist()} m it was arranged at (the file changed?); drawn plain")
         return None
+    scale = np.where(extent > 1e-9, target / np.where(extent > 1e-9, extent, 1.0), 1.0)
     notes.extend(f"{where}: {n}" for n in model.notes)
     return [Part(p.vertices * scale, p.faces, p.material, p.uv,
                  None if p.normals is None else p.normals / scale, p.colors) for p in model.parts], np.ones(3)

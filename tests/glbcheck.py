@@ -1,4 +1,8 @@
-"""A reader of GLB files and a top-down rasteriser, written for the tests from the glTF 2.0 spec alone.
+"""Checks of GLB files for the tests: the Khronos validator, and a reader and top-down rasteriser
+written from the glTF 2.0 spec alone.
+
+:func:`validate` runs the validator (npm ``gltf-validator``, which ``scripts/bootstrap.sh``
+installs into ``.node/``) through ``scripts/gltf_validate.js``.
 
 Nothing of furnish's writer is used: :func:`read_glb` parses the chunks, accessors,
 buffer views, node transforms, materials and embedded images itself, and
@@ -12,13 +16,36 @@ from __future__ import annotations
 
 import io
 import json
+import shutil
 import struct
+import subprocess
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 _TYPES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}
 _COMPONENTS = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16, 5125: np.uint32, 5126: np.float32}
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def validate(path) -> dict:
+    """The validator's report on one GLB file: ``errors``, ``warnings``, ``infos``, ``messages`` (the
+    first 20), ``materials``, ``textures`` (images in buffer views). Fails the test, saying how to
+    install it, when node or the validator is missing."""
+    import pytest
+
+    node = shutil.which("node")
+    if node is None or not (ROOT / ".node" / "node_modules" / "gltf-validator" / "package.json").is_file():
+        pytest.fail("the glTF validator is not installed (node and .node/node_modules/gltf-validator); "
+                    "run scripts/bootstrap.sh")
+    done = subprocess.run([node, str(ROOT / "scripts" / "gltf_validate.js"), str(path)], capture_output=True,
+                          text=True, timeout=300)
+    if done.returncode not in (0, 1) or not done.stdout.strip():
+        pytest.fail(f"gltf_validate.js failed ({done.returncode}): {done.stderr.strip()}")
+    return json.loads(done.stdout.strip().splitlines()[-1])
 
 
 def to_linear(c):
