@@ -281,6 +281,11 @@ def _gltf_parts(loaded, name: str) -> tuple:
     return parts, notes
 
 
+def _lines(data: bytes) -> str:
+    """OBJ bytes as text with ``\n`` line ends (libraries ship files written on Windows and old Macs)."""
+    return data.decode("utf-8", "replace").replace("\r\n", "\n").replace("\r", "\n")
+
+
 def _version(path: str) -> tuple:
     try:
         st = os.stat(path)
@@ -300,7 +305,7 @@ def _raw(path: str, member: str | None, file_type: str, version: tuple) -> Textu
     if file_type == "obj":
         if member is not None:
             archive = open_zip(path)
-            text = archive.read(member).decode("utf-8", "replace")
+            text = _lines(archive.read(member))
             extra = []
             try:  # a Sweet Home 3D library: its reader's defaults stand behind the model's own MTL
                 defaults = sh3d_default_materials()
@@ -311,7 +316,7 @@ def _raw(path: str, member: str | None, file_type: str, version: tuple) -> Textu
             parts, notes = _obj_parts(text, found, archive.read, name)
             return TexturedModel(parts, extra + notes)
         folder = _DiskFolder(Path(path).parent)
-        text = Path(path).read_bytes().decode("utf-8", "replace")
+        text = _lines(Path(path).read_bytes())
         found = obj_materials(text, folder, Path(path).name, None)
         parts, notes = _obj_parts(text, found, folder.read, name)
         return TexturedModel(parts, notes)

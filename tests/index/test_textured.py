@@ -160,6 +160,13 @@ def test_an_obj_on_disk_keeps_its_parts_in_the_canonical_frame(tmp_path):
     assert any({tuple(np.round(x, 9)) for x in p.vertices[p.faces[k]]} == g for p in model.parts for k in range(len(p.faces)))
 
 
+def test_windows_line_ends_are_read(tmp_path):
+    (tmp_path / "m.obj").write_bytes(b"mtllib m.mtl\r\nv 0 0 0\r\nv 1 0 0\r\nv 0 1 1\r\nusemtl red\r\nf 1 2 3\r\n")
+    (tmp_path / "m.mtl").write_bytes(b"newmtl red\r\nKd 1 0 0\r\n")
+    model = load_textured(MeshRef(str(tmp_path / "m.obj")))
+    assert model.notes == [] and [p.material.name for p in model.parts] == ["red"]
+
+
 def test_a_file_that_does_not_read_is_named(tmp_path):
     bad = tmp_path / "bad.glb"
     bad.write_bytes(b"glTF garbage")
