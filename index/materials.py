@@ -1,4 +1,4 @@
-"""The materials of an OBJ model in an archive: its MTL files, its textures, Sweet Home 3D's defaults.
+"""The materials of an OBJ model: its MTL files, its textures, Sweet Home 3D's defaults.
 
 Sweet Home 3D's own catalogue models (``sweethome3d.jar``) name materials with
 ``usemtl`` but carry no MTL file: ``flgrey``, ``amber``, ``sand_stone`` are the
@@ -11,10 +11,11 @@ pool, :func:`class_file_strings`), nothing copied into furnish.
 a material its own MTL files define wins, else the jar's default of that name.
 A Blender copy's name (``white.001``) that neither defines falls back to the name
 it copies (``white``). Texture paths are read relative to the MTL file's folder
-in the archive, else by file name in the model's folder (some libraries name
-absolute paths of their author's disk); a texture found nowhere, or a material
-defined nowhere, is reported in :attr:`ObjMaterials.notes` (the part is then
-drawn in its ``Kd`` colour, or :data:`PLAIN_RGB`).
+in the archive (or, for a model on disk, its folder, which no path may climb out
+of), else by file name in the model's folder (some libraries name absolute paths
+of their author's disk); a texture found nowhere, or a material defined nowhere,
+is reported in :attr:`ObjMaterials.notes` (the part is then drawn in its ``Kd``
+colour, or :data:`PLAIN_RGB`).
 """
 
 from __future__ import annotations
@@ -204,7 +205,7 @@ def obj_materials(obj_text: str, archive, member: str, defaults: dict | None = N
         try:
             text = archive.read(name).decode("utf-8", "replace")
         except ArchiveError:
-            notes.append(f"material file {m.group(1)!r} is not in the archive")
+            notes.append(f"material file {m.group(1)!r} is not beside the model")
             continue
         blocks = parse_mtl_blocks(text)
         own.update(blocks)
@@ -222,7 +223,7 @@ def obj_materials(obj_text: str, archive, member: str, defaults: dict | None = N
         if mtl.texture:
             found = _find_texture(archive, tex_dir.get(mtl.name, folder), folder, mtl.texture)
             if found is None:
-                notes.append(f"texture {mtl.texture!r} of material {name!r} is not in the archive; drawn in its colour")
+                notes.append(f"texture {mtl.texture!r} of material {name!r} is not beside the model; drawn in its colour")
             else:
                 textures[name] = found
     return ObjMaterials(used, materials, textures, notes)

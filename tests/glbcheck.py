@@ -8,7 +8,7 @@ Nothing of furnish's writer is used: :func:`read_glb` parses the chunks, accesso
 buffer views, node transforms, materials and embedded images itself, and
 :func:`render_top` draws an orthographic view looking down -y (image columns
 along +x, rows along +z), unlit: each pixel shows the nearest (highest) surface's
-base colour, ``texel (sRGB decoded to linear) x baseColorFactor``, encoded back to
+base colour, ``texel (sRGB decoded to linear) x baseColorFactor x COLOR_0``, encoded back to
 sRGB; texture coordinates repeat (wrap) and are sampled at the nearest texel.
 """
 
@@ -62,7 +62,8 @@ def to_srgb(c):
 class ViewPart:
     """Triangles to draw: ``vertices (n, 3)`` world, ``faces (m, 3)``, ``uv (n, 2)`` in glTF's
     convention (origin top left) or None, ``image (h, w, 3)`` sRGB 0..1 or None, ``factor (3,)``
-    linear RGB, ``owner``: the name of the scene's root node it belongs to."""
+    linear RGB, ``owner``: the name of the scene's root node it belongs to, ``colors (n, 3)``
+    linear vertex colours (``COLOR_0``) or None."""
 
     vertices: np.ndarray
     faces: np.ndarray
@@ -70,6 +71,7 @@ class ViewPart:
     image: np.ndarray | None
     factor: np.ndarray
     owner: str
+    colors: np.ndarray | None = None
 
 
 def read_glb(data: bytes) -> tuple:
@@ -147,7 +149,9 @@ def read_glb(data: bytes) -> tuple:
                     if tex is not None:
                         uv = accessor(prim["attributes"][f"TEXCOORD_{tex.get('texCoord', 0)}"]).astype(np.float64)
                         img = image(doc["textures"][tex["index"]]["source"])
-                parts.append(ViewPart(v, f, uv, img, factor, owner))
+                colors = accessor(prim["attributes"]["COLOR_0"])[:, :3].astype(np.float64) \
+                    if "COLOR_0" in prim["attributes"] else None
+                parts.append(ViewPart(v, f, uv, img, factor, owner, colors))
         for c in node.get("children", []):
             walk(c, m, owner)
 
@@ -199,6 +203,9 @@ def render_top(parts, lo, hi, pixel: float = 0.01) -> tuple:
                 colour = to_linear(p.image[py, px]) * p.factor
             else:
                 colour = np.broadcast_to(p.factor, (len(rr), 3))
+            if p.colors is not None:
+                colour = colour * (l0[win, None] * p.colors[tri[0]] + l1[win, None] * p.colors[tri[1]]
+                                   + l2[win, None] * p.colors[tri[2]])
             rgb[rr, cc] = to_srgb(colour)
             depth[rr, cc] = y[win]
             owner[rr, cc] = oid

@@ -86,12 +86,12 @@ def test_obj_materials_resolve_in_sweet_home_3ds_order(tmp_path):
     assert got.materials["amber"].kd == (0.6, 0.3, 0.0)  # named by no MTL: the reader's default
     assert got.textures == {"wood": "lib/chair/mat/tex/wood.png"}
     assert got.notes == ["material 'nowhere' is defined nowhere; drawn plain",
-                         "texture 'C:\\\\Users\\\\someone\\\\gone.jpg' of material 'lost' is not in the archive; drawn in its colour"]
+                         "texture 'C:\\\\Users\\\\someone\\\\gone.jpg' of material 'lost' is not beside the model; drawn in its colour"]
     # without defaults the default-named material is named nowhere, and a missing MTL file is said
     (tmp_path / "b").mkdir()
     z2 = _library(tmp_path / "b", {"m.obj": "mtllib gone.mtl\nusemtl amber\n"})
     bare = obj_materials(z2.read_text("m.obj"), z2, "m.obj", None)
-    assert bare.notes == ["material file 'gone.mtl' is not in the archive", "material 'amber' is defined nowhere; drawn plain"]
+    assert bare.notes == ["material file 'gone.mtl' is not beside the model", "material 'amber' is defined nowhere; drawn plain"]
 
 
 def test_canonical_affine_is_canonical_transform():
@@ -174,3 +174,30 @@ def test_a_file_that_does_not_read_is_named(tmp_path):
         load_textured(MeshRef(str(bad), file_type="glb"))
     with pytest.raises(AssetError, match="gone.obj: no such file"):
         load_textured(MeshRef(str(tmp_path / "gone.obj")))
+
+
+def test_a_gltf_keeps_its_own_material_and_a_ply_its_vertex_colours(tmp_path):
+    import trimesh
+    from trimesh.visual.material import PBRMaterial
+
+    box = trimesh.creation.box(extents=(1.0, 0.5, 0.25))
+    uv = np.stack([box.vertices[:, 0] + 0.5, box.vertices[:, 1] + 0.25], axis=1)
+    img = Image.new("RGB", (4, 4), (10, 200, 30))
+    box.visual = trimesh.visual.TextureVisuals(uv=uv, material=PBRMaterial(name="leaf", baseColorTexture=img,
+                                                                          baseColorFactor=[255, 128, 255, 255]))
+    box.export(tmp_path / "box.glb")
+    model = load_textured(MeshRef(str(tmp_path / "box.glb"), file_type="glb"))
+    (part,) = model.parts
+    assert part.material.name == "leaf" and part.material.texture is not None
+    assert part.material.base_color == pytest.approx((1.0, 128 / 255, 1.0, 1.0))
+    shown = np.asarray(Image.open(io.BytesIO(part.material.texture.data)).convert("RGB"))
+    assert np.abs(shown.reshape(-1, 3).mean(axis=0) - (10, 200, 30)).max() < 3
+    assert part.uv is not None and len(part.uv) == len(part.vertices)
+    assert np.allclose(model.extent, (1.0, 0.5, 0.25))
+
+    painted = trimesh.creation.box(extents=(1.0, 1.0, 1.0))
+    painted.visual = trimesh.visual.ColorVisuals(painted, vertex_colors=np.tile([200, 10, 10, 255], (8, 1)))
+    painted.export(tmp_path / "box.ply")
+    (part,) = load_textured(MeshRef(str(tmp_path / "box.ply"), file_type="ply")).parts
+    assert part.colors is not None and (part.colors[:, :3] == [200, 10, 10]).all()
+    assert part.material.texture is None and part.material.base_color == (1.0, 1.0, 1.0, 1.0)

@@ -141,7 +141,7 @@ def test_what_is_not_kept_of_a_look_is_said(tmp_path):
     arr = _arrangement(tmp_path, texture="gone.png")
     report = export_glb(arr, tmp_path / "a.glb")
     assert report.textures == 0 and report.textured == [0, 2]
-    assert len(report.notes) == 2 and all("texture 'gone.png' of material 'top' is not in the archive" in n
+    assert len(report.notes) == 2 and all("texture 'gone.png' of material 'top' is not beside the model" in n
                                           for n in report.notes)
     assert report.notes[0].startswith("item 0 (block.obj): ")
     parts, _ = read_glb((tmp_path / "a.glb").read_bytes())
@@ -156,3 +156,28 @@ def test_what_is_not_kept_of_a_look_is_said(tmp_path):
 def test_cli_glb_plain_needs_a_glb():
     res = CliRunner().invoke(app, ["arrange", "room.json", "bed", "--glb-plain"], terminal_width=200)
     assert res.exit_code != 0 and "--glb-plain: expected a --glb file, found none" in res.output, res.output
+
+
+def test_vertex_colours_and_the_files_normals_are_kept_valid(tmp_path):
+    import trimesh
+
+    painted = trimesh.creation.box(extents=(0.5, 0.5, 0.5))
+    painted.visual = trimesh.visual.ColorVisuals(painted, vertex_colors=np.tile([200, 120, 10, 255], (8, 1)))
+    painted.export(tmp_path / "painted.ply")
+    (tmp_path / "round.obj").write_text("v 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nv 0.5 0.6 0.5\nvn 0 1 0\nvn 0.3 0.9 0.1\n"
+                                        "f 1//1 3//1 2//1\nf 1//1 4//1 3//1\nf 1//2 2//2 5//2\nf 2//2 3//2 5//2\n"
+                                        "f 3//2 4//2 5//2\nf 4//2 1//2 5//2\n")
+    items = [_item(MeshRef(str(tmp_path / "painted.ply"), file_type="ply"), "painted.ply"),
+             _item(MeshRef(str(tmp_path / "round.obj"), file_type="obj"), "round.obj")]
+    room = _room()
+    for it, x in zip(items, (1.0, 3.0)):
+        room.objects.append(PlacedObject(it.asset_key, it.label, [x, 0.0, 1.5], 0.7, it.size, name=it.name))
+    report = export_glb(Arrangement(room, items, groups=[], report=None, seed=0), tmp_path / "a.glb")
+    assert report.textured == [0, 1] and report.notes == []
+    check = validate(tmp_path / "a.glb")
+    assert check["errors"] == 0 and check["warnings"] == 0, check["messages"]
+    parts, doc = read_glb((tmp_path / "a.glb").read_bytes())
+    prims = {n["name"]: doc["meshes"][n["mesh"]]["primitives"] for n in doc["nodes"] if "mesh" in n}
+    assert "COLOR_0" in prims["0:block"][0]["attributes"] and "NORMAL" in prims["1:block"][0]["attributes"]
+    seen = _colours([p for p in parts if p.owner == "0:block"])["0:block"][0]
+    assert np.abs(seen * 255 - (200, 120, 10)).max() < 3
