@@ -235,16 +235,24 @@ class Opening:
 
 @dataclass
 class Wall:
-    """A wall segment: ``start``/``end`` (x, z), thickness and height, metres."""
+    """A wall segment: ``start``/``end`` (x, z), thickness and height, metres; ``centre``, for a round
+    wall, its arc's centre line as ``(k, 2)`` (x, z) points from ``start`` to ``end`` (None: straight)."""
 
     start: np.ndarray
     end: np.ndarray
     thickness: float = 0.1
     height: float = 2.5
+    centre: np.ndarray | None = None
 
     def __post_init__(self):
         self.start = np.asarray(self.start, dtype=np.float64).reshape(2)
         self.end = np.asarray(self.end, dtype=np.float64).reshape(2)
+        if self.centre is not None:
+            self.centre = np.asarray(self.centre, dtype=np.float64).reshape(-1, 2)
+
+    def centre_line(self) -> np.ndarray:
+        """``(k, 2)`` points of the wall's centre line: ``centre``, else start and end."""
+        return self.centre if self.centre is not None else np.stack([self.start, self.end])
 
 
 @dataclass

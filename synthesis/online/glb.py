@@ -6,9 +6,11 @@
 returning the path. Y up, metres, the room's world frame:
 
 * ``floor``: the floor polygon facing up, in :data:`FLOOR_RGB`;
-* ``walls``: one quad per edge of the floor polygon, ``room.height`` tall,
-  facing into the room (seen from outside, a viewer looks through the near
-  walls), the doors and windows standing in it cut out, in :data:`WALL_RGB`;
+* ``walls``: along each edge of the floor polygon where the room has a wall
+  (a corpus room's ``walls``: a side open to the next room stays open; a room
+  file has none, and a wall on every edge), ``room.height`` tall, facing into
+  the room (seen from outside, a viewer looks through the near walls), the
+  doors and windows standing in it cut out, in :data:`WALL_RGB`;
 * one node per arranged object, ``<k>:<name>`` (``k`` its index in
   ``arrangement.items``), holding its model's parts as the model file draws them
   (:func:`index.textured.load_textured`, read once per model file and process,
@@ -38,7 +40,7 @@ from ..footprint import place_vertices
 from .gltfwrite import GlbBuilder
 
 __all__ = ["GlbReport", "glb_scene", "glb_bytes", "export_glb", "wall_parts", "floor_mesh", "box_mesh", "FLOOR_RGB",
-           "WALL_RGB", "BOX_RGB", "OPENING_REACH"]
+           "WALL_RGB", "BOX_RGB", "OPENING_REACH", "WALL_REACH", "WALL_MIN"]
 
 #: sRGB colours (0..1) of the room's floor and walls, and of objects drawn without their model's materials
 FLOOR_RGB = (0.78, 0.72, 0.63)
@@ -46,6 +48,10 @@ WALL_RGB = (0.93, 0.92, 0.90)
 BOX_RGB = (0.62, 0.63, 0.66)
 #: an opening is cut out of each wall its footprint comes this close to (metres)
 OPENING_REACH = 0.05
+#: a floor edge stands against a wall record when within half its thickness and this many metres of its centre line
+WALL_REACH = 0.05
+#: stretches of a floor edge shorter than this (metres) along a wall are left open
+WALL_MIN = 0.05
 #: the model file read again may differ from the extent it was arranged at by this many metres plus this share
 #: of it along each axis and still be that model (an item's ``resized_from`` is rounded to 0.1 mm)
 EXTENT_TOL = (1e-3, 1e-3)
@@ -109,11 +115,35 @@ def _inside(floor, points) -> np.ndarray:
     return shapely.contains_xy(shapely.Polygon(floor), points[:, 0], points[:, 1])
 
 
+def _walled(room, a, b, length: float) -> list:
+    """``[(s0, s1), ...]``: the stretches of the floor edge ``a``-``b`` (metres along it) that stand
+    against one of ``room.walls`` (within half its thickness and :data:`WALL_REACH` of its centre line,
+    a round wall's arc); the whole edge when the room has no wall records."""
+    import shapely
+
+    if not room.walls:
+        return [(0.0, length)]
+    near = shapely.union_all([shapely.LineString(w.centre_line()).buffer(w.thickness / 2.0 + WALL_REACH)
+                              for w in room.walls])
+    hit = shapely.LineString([a, b]).intersection(near)
+    lines = [hit] if isinstance(hit, shapely.LineString) else [g for g in getattr(hit, "geoms", []) if g.length > 0]
+    u = (b - a) / length
+    out = []
+    for line in lines:
+        if line.is_empty:
+            continue
+        s = (np.asarray(line.coords) - a) @ u
+        if s.max() - s.min() >= min(WALL_MIN, 0.9 * length):  # a short edge wholly against a wall stays
+            out.append((float(max(s.min(), 0.0)), float(min(s.max(), length))))
+    return out
+
+
 def wall_parts(room) -> list:
-    """One :class:`~index.textured.Part` per edge of the floor polygon (module docstring): a wall
-    ``room.height`` tall from ``room.floor_y``, facing the floor's inside, with each door and window
-    whose footprint comes within :data:`OPENING_REACH` of it cut out (as wide as its footprint
-    reaches along the wall, from its bottom up its height)."""
+    """One :class:`~index.textured.Part` per walled edge of the floor polygon (module docstring): a wall
+    ``room.height`` tall from ``room.floor_y`` along the stretches of the edge that stand against the
+    room's walls (every edge of a room without wall records), facing the floor's inside, with each door
+    and window whose footprint comes within :data:`OPENING_REACH` of it cut out (as wide as its
+    footprint reaches along the wall, from its bottom up its height)."""
     import shapely
 
     material = plain_material("wall", WALL_RGB, double_sided=False)
@@ -126,7 +156,10 @@ def wall_parts(room) -> list:
             continue
         u = (b - a) / length
         line = shapely.LineString([a, b])
-        face = shapely.box(0.0, y0, length, y1)
+        stretches = _walled(room, a, b, length)
+        if not stretches:
+            continue
+        face = shapely.union_all([shapely.box(s0, y0, s1, y1) for s0, s1 in stretches])
         for o, foot in openings:
             if foot.distance(line) > OPENING_REACH:
                 continue

@@ -702,7 +702,8 @@ def _attach_walls(doc: HomeDocument, slots, result: ReaderResult) -> None:
                 continue
             if line.intersection(s.geom.buffer(reach)).length >= need:
                 s.room.walls.append(Wall(start=wall.start / 100.0, end=wall.end / 100.0,
-                                         thickness=wall.thickness / 100.0, height=height))
+                                         thickness=wall.thickness / 100.0, height=height,
+                                         centre=wall.centre_line() / 100.0 if wall.arc_extent else None))
                 touched += 1
         if not touched:
             result.skip(doc.source, item, "wall on no room boundary",

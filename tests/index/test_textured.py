@@ -201,3 +201,14 @@ def test_a_gltf_keeps_its_own_material_and_a_ply_its_vertex_colours(tmp_path):
     (part,) = load_textured(MeshRef(str(tmp_path / "box.ply"), file_type="ply")).parts
     assert part.colors is not None and (part.colors[:, :3] == [200, 10, 10]).all()
     assert part.material.texture is None and part.material.base_color == (1.0, 1.0, 1.0, 1.0)
+
+
+def test_a_model_on_disk_reads_no_texture_outside_its_folder(tmp_path):
+    (tmp_path / "outside.png").write_bytes(_png((255, 0, 0)))
+    (tmp_path / "m").mkdir()
+    (tmp_path / "m" / "m.obj").write_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 1\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                                          "usemtl t\nf 1/1 2/2 3/3\n")
+    (tmp_path / "m" / "m.mtl").write_text("newmtl t\nKd 0 1 0\nmap_Kd ../outside.png\n")
+    model = load_textured(MeshRef(str(tmp_path / "m" / "m.obj")))
+    assert model.notes == ["texture '../outside.png' of material 't' is not beside the model; drawn in its colour"]
+    assert model.parts[0].material.texture is None and model.parts[0].material.base_color == (0.0, 1.0, 0.0, 1.0)

@@ -181,3 +181,34 @@ def test_vertex_colours_and_the_files_normals_are_kept_valid(tmp_path):
     assert "COLOR_0" in prims["0:block"][0]["attributes"] and "NORMAL" in prims["1:block"][0]["attributes"]
     seen = _colours([p for p in parts if p.owner == "0:block"])["0:block"][0]
     assert np.abs(seen * 255 - (200, 120, 10)).max() < 3
+
+
+def test_a_room_with_wall_records_is_walled_only_where_they_stand():
+    from synthesis.room import Wall
+
+    t = np.linspace(0.0, 1.0, 9)
+    bow = np.stack([4.0 + 0.4 * np.sin(t * np.pi), 3.0 * t], axis=1)  # the floor's right side follows a round wall
+    floor = np.vstack([[[0.0, 0.0]], bow, [[0.0, 3.0]]])
+    room = Room("test/open", floor, height=2.5)
+    room.walls = [Wall([0.0, -0.05], [4.0, -0.05], 0.1),  # z = 0, its centre line 5 cm outside the floor
+                  Wall([4.05, 0.0], [4.05, 3.0], 0.1, centre=bow + [0.05, 0.0]),  # round: its chord is x = 4.05
+                  Wall([-0.05, 3.0], [-0.05, 1.0], 0.1)]  # x = 0 from z 3 to 1 only; z = 3 has none (open plan)
+    covered = lambda x, z, walls: any(_on_wall(w, np.array([x, 1.0, z])) for w in walls)  # noqa: E731
+    walls = wall_parts(room)
+    assert covered(2.0, 0.0, walls) and covered(0.0, 2.0, walls)
+    assert not covered(0.0, 0.5, walls) and not covered(2.0, 3.0, walls)  # the open stretches
+    top = (bow[4] + bow[5]) / 2.0
+    assert covered(*top, walls)  # the round wall's middle, 0.4 m off its chord
+    room.walls[1] = Wall([4.05, 0.0], [4.05, 3.0], 0.1)  # the same wall as its chord alone
+    assert not covered(*top, wall_parts(room))
+
+
+def _on_wall(part, point) -> bool:
+    for tri in part.vertices[part.faces]:
+        n = np.cross(tri[1] - tri[0], tri[2] - tri[0])
+        area = np.linalg.norm(n)
+        if abs(np.dot(point - tri[0], n / area)) > 1e-6:
+            continue
+        if sum(np.linalg.norm(np.cross(tri[(k + 1) % 3] - point, tri[(k + 2) % 3] - point)) for k in range(3)) <= area * (1 + 1e-9):
+            return True
+    return False
