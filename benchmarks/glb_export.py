@@ -111,6 +111,15 @@ def in_process(tmp: Path) -> dict:
                       for name, r in reports.items() if name != "textured, again"}}
 
 
+def _note_kind(note: str) -> str:
+    """The kind of a :attr:`index.textured.TexturedModel.notes` line, for counting."""
+    for cue, kind in (("texture coordinates", "texture without texture coordinates"), ("defined nowhere", "material named nowhere"),
+                      ("material file", "material file not found"), ("texture ", "texture not found")):
+        if cue in note:
+            return kind
+    return note[:60]
+
+
 def catalogue(tmp: Path) -> dict:
     """Part 3: every indexed model alone in a GLB."""
     from index.store import AssetIndex
@@ -147,8 +156,7 @@ def catalogue(tmp: Path) -> dict:
         rows[lib]["with notes"] += bool(model.notes)
         rows[lib]["notes"] += len(model.notes)
         for n in model.notes:
-            kinds["texture not found" if n.startswith("texture ") else "material named nowhere" if "defined nowhere" in n
-                  else n.split(":")[0][:60]] += 1
+            kinds[_note_kind(n)] += 1
     for path, rep in validate(files).items():
         lib = library_of[path]
         rows[lib]["validator errors"] += rep["errors"]

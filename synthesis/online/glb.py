@@ -190,13 +190,10 @@ def _floor_part(room) -> Part:
                 plain_material("floor", FLOOR_RGB, double_sided=False))
 
 
-def _placed(part: Part, scale, position, yaw) -> Part:
-    v = place_vertices(part.vertices, position, yaw, scale=scale)
-    normals = None
-    if part.normals is not None:  # scale's inverse (the inverse transpose of a diagonal), then the yaw
-        n = place_vertices(part.normals / np.asarray(scale, dtype=np.float64), np.zeros(3), yaw)
-        normals = n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
-    return Part(v, part.faces, part.material, part.uv, normals, part.colors)
+def _placed(part: Part, position, yaw) -> Part:
+    """``part`` (canonical frame) at an object's pose."""
+    normals = None if part.normals is None else place_vertices(part.normals, np.zeros(3), yaw)
+    return Part(place_vertices(part.vertices, position, yaw), part.faces, part.material, part.uv, normals, part.colors)
 
 
 def _model_parts(item, where: str, notes: list):
@@ -219,8 +216,12 @@ def _model_parts(item, where: str, notes: list):
         return None
     scale = np.where(extent > 1e-9, target / np.where(extent > 1e-9, extent, 1.0), 1.0)
     notes.extend(f"{where}: {n}" for n in model.notes)
-    return [Part(p.vertices * scale, p.faces, p.material, p.uv,
-                 None if p.normals is None else p.normals / scale, p.colors) for p in model.parts], np.ones(3)
+    out = []
+    for p in model.parts:  # stretched as the item was: normals by the inverse (transpose) of the stretch
+        n = None if p.normals is None else p.normals / scale
+        n = None if n is None else n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
+        out.append(Part(p.vertices * scale, p.faces, p.material, p.uv, n, p.colors))
+    return out
 
 
 def glb_scene(arrangement, textures: bool = True) -> tuple:
@@ -235,14 +236,13 @@ def glb_scene(arrangement, textures: bool = True) -> tuple:
     textured, notes = [], []
     for k, (it, obj) in enumerate(zip(arrangement.items, room.objects)):
         name = f"{k}:{it.name or it.label}"
-        got = _model_parts(it, f"item {k} ({it.spec})", notes) if textures else None
-        if got is not None:
-            parts, scale = got
+        parts = _model_parts(it, f"item {k} ({it.spec})", notes) if textures else None
+        if parts is not None:
             textured.append(k)
         else:
             v, f = (it.mesh[0], it.mesh[1]) if it.mesh is not None else box_mesh(obj.size)
-            parts, scale = [Part(np.asarray(v, dtype=np.float64), np.asarray(f, dtype=np.int64), box)], np.ones(3)
-        gltf.node(name, [_placed(p, scale, obj.position, obj.yaw) for p in parts])
+            parts = [Part(np.asarray(v, dtype=np.float64), np.asarray(f, dtype=np.int64), box)]
+        gltf.node(name, [_placed(p, obj.position, obj.yaw) for p in parts])
     return gltf, GlbReport(None, 0, len(gltf.materials), len(gltf.images), textured, notes)
 
 

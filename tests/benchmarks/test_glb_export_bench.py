@@ -24,3 +24,11 @@ def test_a_process_is_timed_and_a_failing_one_stops_the_benchmark():
     assert 0.2 <= wall < 10.0 and 0.0 < cpu < wall
     with pytest.raises(SystemExit, match="failed"):
         B.process_seconds([sys.executable, "-c", "raise SystemExit(3)"])
+
+
+def test_notes_are_counted_by_kind():
+    assert B._note_kind("texture 'a.jpg' of material 'm' is not beside the model; drawn in its colour") == "texture not found"
+    assert B._note_kind("material 'm' is defined nowhere; drawn plain") == "material named nowhere"
+    assert B._note_kind("material file 'x.mtl' is not beside the model") == "material file not found"
+    assert B._note_kind("material 'm' has a texture but its faces no texture coordinates; drawn in its colour") \
+        == "texture without texture coordinates"
