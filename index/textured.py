@@ -14,7 +14,7 @@ the very transform the geometry gets (:func:`index.asset.canonical_affine`).
   texture as it is and a plain one its ``Kd`` colour, as Sweet Home 3D draws
   them (docs/design.md, "Textured glTF export").
 * A glTF/GLB keeps its own materials (base colour, texture, alpha mode).
-* A PLY keeps its vertex colours; a STL, an OFF (or an OBJ part whose material
+* A PLY or an OBJ without materials keeps its vertex colours; a STL, an OFF (or an OBJ part whose material
   is named nowhere) is drawn in :data:`~index.materials.PLAIN_RGB`.
 
 Colours follow glTF: factors are linear (an MTL ``Kd`` is an sRGB colour, turned
@@ -213,7 +213,11 @@ def _obj_parts(text: str, found: ObjMaterials, read, name: str) -> tuple:
         mat = getattr(getattr(g.visual, "material", None), "name", None)
         mtl = found.materials.get(mat) if mat is not None else None
         uv = getattr(g.visual, "uv", None)
-        if mtl is None:
+        colors = None
+        if mtl is None and getattr(g.visual, "kind", None) == "vertex":  # an OBJ's "v x y z r g b"
+            colors = np.asarray(g.visual.vertex_colors, dtype=np.uint8)
+            material = plain_material("vertex colours", (1.0, 1.0, 1.0))
+        elif mtl is None:
             material = plain_material("plain")
         elif mat in textures and uv is not None and len(uv) == len(g.vertices):
             tex = textures[mat]
@@ -226,7 +230,7 @@ def _obj_parts(text: str, found: ObjMaterials, read, name: str) -> tuple:
                                 roughness=_roughness(mtl.shininess), blend=mtl.alpha < 1.0)
         keep_uv = material.texture is not None
         parts.append(Part(np.asarray(g.vertices, dtype=np.float64), np.asarray(g.faces, dtype=np.int64), material,
-                          uv=np.asarray(uv, dtype=np.float64) if keep_uv else None, normals=_file_normals(g)))
+                          uv=np.asarray(uv, dtype=np.float64) if keep_uv else None, normals=_file_normals(g), colors=colors))
     return parts, notes
 
 

@@ -212,3 +212,9 @@ def test_a_model_on_disk_reads_no_texture_outside_its_folder(tmp_path):
     model = load_textured(MeshRef(str(tmp_path / "m" / "m.obj")))
     assert model.notes == ["texture '../outside.png' of material 't' is not beside the model; drawn in its colour"]
     assert model.parts[0].material.texture is None and model.parts[0].material.base_color == (0.0, 1.0, 0.0, 1.0)
+
+
+def test_an_obj_s_vertex_colours_are_kept(tmp_path):
+    (tmp_path / "c.obj").write_text("v 0 0 0 1 0 0\nv 1 0 0 1 0 0\nv 0 1 1 1 0 0\nf 1 2 3\n")
+    (part,) = load_textured(MeshRef(str(tmp_path / "c.obj"))).parts
+    assert part.colors is not None and (part.colors[:, :3] == [255, 0, 0]).all()
