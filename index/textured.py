@@ -14,8 +14,9 @@ the very transform the geometry gets (:func:`index.asset.canonical_affine`).
   texture as it is and a plain one its ``Kd`` colour, as Sweet Home 3D draws
   them (docs/design.md, "Textured glTF export").
 * A glTF/GLB keeps its own materials (base colour, texture, alpha mode).
-* A PLY or an OBJ without materials keeps its vertex colours; a STL, an OFF (or an OBJ part whose material
-  is named nowhere) is drawn in :data:`~index.materials.PLAIN_RGB`.
+* A PLY, or an OBJ without materials, keeps its vertex colours; a STL, an OFF
+  (or an OBJ part whose material is named nowhere) is drawn in
+  :data:`~index.materials.PLAIN_RGB`.
 
 Colours follow glTF: factors are linear (an MTL ``Kd`` is an sRGB colour, turned
 linear by :func:`srgb_to_linear`), texture images sRGB.
