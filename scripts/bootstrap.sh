@@ -64,17 +64,22 @@ if [ "$want" != "$have" ] || ! "$VENV/bin/python" -c 'import synthesis, index, s
 fi
 "$VENV/bin/python" -c 'import open3d' 2>/dev/null || die "open3d does not import; run: $VENV/bin/python -c 'import open3d' to see why"
 
-# 4. three.js for the HTML page of an arrangement (furnish arrange --html): the npm package three, at the
-#    version synthesis/three_modules.py names, in .node/ (gitignored; the page inlines it from there)
-if ! "$VENV/bin/python" -c 'from synthesis.three_modules import three_dir; three_dir()' 2>/dev/null; then
-  THREE=$("$VENV/bin/python" -c 'from synthesis.three_modules import THREE_VERSION; print(THREE_VERSION)')
-  if ! command -v npm >/dev/null; then
-    say "installing Node.js and npm (to install three.js)"
-    apt_install nodejs npm || die "npm is missing; install Node.js and npm (on Debian: sudo apt-get install -y nodejs npm)"
+# 4. npm packages, into the gitignored .node/, installed together in one npm call (an install of one
+#    alone would prune the other): three.js, which the HTML page of an arrangement inlines (furnish arrange
+#    --html; the version synthesis/three_modules.py names), and the Khronos glTF validator, which the tests
+#    run on the GLB scenes furnish writes (scripts/gltf_validate.js)
+GLTF_VALIDATOR=2.0.0-dev.3.10
+THREE=$("$VENV/bin/python" -c 'from synthesis.three_modules import THREE_VERSION; print(THREE_VERSION)')
+if ! "$VENV/bin/python" -c 'from synthesis.three_modules import three_dir; three_dir()' 2>/dev/null \
+   || ! grep -qs "\"version\": \"$GLTF_VALIDATOR\"" .node/node_modules/gltf-validator/package.json; then
+  if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+    say "installing Node.js and npm (for three.js and the glTF validator)"
+    apt_install nodejs npm || die "node and npm are missing; run: sudo apt-get install -y nodejs npm"
   fi
-  say "installing three.js $THREE into .node/"
-  npm install --prefix .node --no-audit --no-fund --no-save --loglevel=error "three@$THREE" >/dev/null \
-    || die "npm could not install three@$THREE; check that the npm registry is reachable (npm config get registry)"
+  say "installing three.js $THREE and the glTF validator $GLTF_VALIDATOR into .node/"
+  npm install --prefix .node --no-save --no-audit --no-fund --loglevel=error "three@$THREE" \
+      "gltf-validator@$GLTF_VALIDATOR" >/dev/null \
+    || die "npm could not install three@$THREE and gltf-validator@$GLTF_VALIDATOR; check that the npm registry is reachable (npm config get registry)"
 fi
 
 # 5. headless Chromium, which the tests load the HTML page in (Debian's package)
