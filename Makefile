@@ -19,7 +19,7 @@ bench: setup
 	@for b in $(BENCHMARKS); do .venv/bin/python $$b || exit 1; done
 	@.venv/bin/python benchmarks/stress.py --priors sh3d --out benchmarks/results/stress_sh3d.json
 	@.venv/bin/python benchmarks/stress.py --drop-unfit
-	@.venv/bin/python benchmarks/plausibility.py --priors both --pictures out/plausibility --out benchmarks/results/plausibility_both.json
+	@.venv/bin/python benchmarks/plausibility.py --priors ithor --pictures out/plausibility-ithor --out benchmarks/results/plausibility_ithor.json
 
 clean-venv:
 	rm -rf .venv

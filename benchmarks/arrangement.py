@@ -467,7 +467,7 @@ def main(argv=None) -> int:
                 "mesh, no wall labels": dict(proxy="mesh", wall_labels=False),
                 "no-pbd": dict(proxy="mesh", iterations=0, settle=0, settle_extra=0, restarts=1, repair=False, to_walls=False),
                 # the arranger as it was before the finishing passes and the both-corpora default: the time baseline
-                BASELINE: dict(proxy="mesh", square_up=False, runs=False, lamps=False, lights=False)}
+                BASELINE: dict(proxy="mesh", square_up=False, runs=False, lamps=False, lights=False, fault_draws=4)}
     if args.variants:
         unknown = [v for v in args.variants if v not in variants]
         if unknown or "mesh" not in args.variants:

@@ -210,8 +210,8 @@ class Arranger:
                                                                got.watch, got.on)) if self.options.view_draws else 0
             if best is None or (got.bad, got.adrift, got.views) < (best.bad, best.adrift, best.views):
                 best = got
-            if best.bad == 0.0 and best.adrift == 0 and best.views == 0:
-                break
+            if best.bad == 0.0 and (best.adrift == 0 and best.views == 0 or k + 1 >= self.options.fault_draws):
+                break  # clean, and nothing adrift or faulty, or drawn fault_draws times for those already
         pos, yaw, rep, layouts, on, group_of = best.pos, best.yaw, best.rep, best.layouts, best.on, best.group_of
         moved = []
         standing = (on < 0) & (setup.mount <= 0.0)

@@ -143,6 +143,11 @@ class ArrangerOptions:
         After solving, set each desk lamp on a top that stands against a
         wall at the back of that top, turned toward the room, where it is
         clear (:func:`~synthesis.online.lamps.set_lamps`).
+    fault_draws : int
+        Draws at most, of the ``restarts``, while the draws are clean but
+        leave a wall-standing piece adrift (``walled_draws``) or a view
+        faulty (``view_draws``); a draw that leaves an overlap is drawn
+        again up to ``restarts`` times whatever this is.
     lights : bool
         After solving, hang each ceiling light (``ceiling``) over the middle
         of its share of the room, or over a table standing in that share,
@@ -180,11 +185,13 @@ class ArrangerOptions:
     runs: bool = True
     lamps: bool = True
     lights: bool = True
+    fault_draws: int = 2
 
     def __post_init__(self):
         if self.proxy not in PROXY_KINDS:
             raise _bad("proxy", f"one of {', '.join(map(repr, PROXY_KINDS))}", self.proxy)
-        for name, least in (("candidates", 1), ("iterations", 0), ("settle", 0), ("settle_extra", 0), ("restarts", 0)):
+        for name, least in (("candidates", 1), ("iterations", 0), ("settle", 0), ("settle_extra", 0), ("restarts", 0),
+                            ("fault_draws", 1)):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < least:
                 raise _bad(name, f"an integer of at least {least}", value)
