@@ -530,17 +530,19 @@ def priors_pairs(
 
 @app.command("arrange")
 def arrange_cmd(
-    room: str = typer.Argument(..., help="A furnish-room JSON file, or a corpus room id (its furniture is ignored unless "
-                               "--keep; see 'furnish corpus rooms')."),
+    room: str = typer.Argument(..., help="A furnish-room JSON file, a Sweet Home 3D home (.sh3d or Home.xml; with "
+                               "--room), or a corpus room id (its furniture is ignored unless --keep; see 'furnish "
+                               "corpus rooms')."),
     items: Optional[List[str]] = typer.Argument(None, help="Furniture: indexed asset ids, mesh files, or LABEL[:WxHxD] boxes "
                                                 "(metres). A mesh file as FILE=LABEL (model.obj=chair; a label of "
                                                 "index/data/labels.json) or FILE=LABEL:up=z,front=-x takes that class "
                                                 "and those axes; else its class is guessed from its names and shape, "
                                                 "with a warning naming the runner-up when unsure."),
     corpus: str = typer.Option("sh3d-homes", help="Corpus of a room id: sh3d-homes or ithor."),
-    priors: str = typer.Option(DEFAULT_SET, help="Priors set name or folder: ithor (195 iTHOR/RoboTHOR rooms, by "
-                                "category: what the arrangement benchmarks measure), both (iTHOR and the 9 Sweet Home "
-                                "3D example homes in one taxonomy), sh3d (the homes, by model), sh3d-category, or a folder."),
+    priors: str = typer.Option(DEFAULT_SET, help="Priors set name or folder: both (the default: the 195 iTHOR/RoboTHOR "
+                                "rooms and the 9 Sweet Home 3D example homes in one taxonomy, so wardrobes, pianos, "
+                                "radiators... have priors of their own), ithor (iTHOR/RoboTHOR alone, by category), "
+                                "sh3d (the homes, by model), sh3d-category, or a folder ('furnish learn --out')."),
     seed: int = typer.Option(0, help="Seed of every random choice (one seed, one arrangement)."),
     count: int = typer.Option(1, help="Arrangements to make, with seeds SEED, SEED+1, ...; the items are resolved "
                                       "once and each output file gets a -seed<k> suffix when COUNT > 1."),
@@ -568,8 +570,20 @@ def arrange_cmd(
                               "and arrange ITEMS around it and in relation to it."),
     output: Path = typer.Option(Path("out/arranged.json"), "--out", "-o", help="JSON of the arranged room."),
     image: Optional[Path] = typer.Option(None, help="Also write a top-down PNG."),
-    glb: Optional[Path] = typer.Option(None, help="Also write a binary glTF scene."),
+    glb: Optional[Path] = typer.Option(None, help="Also write a binary glTF scene: the floor, the walls with their "
+                                       "doors and windows cut out, and each model with its own materials and textures."),
+    html: Optional[Path] = typer.Option(None, help="Also write one self-contained HTML page: the room in 3D (orbit; "
+                                        "objects named on hover) beside its plan and its problems (needs three.js, "
+                                        "installed by scripts/bootstrap.sh)."),
+    glb_plain: bool = typer.Option(False, "--glb-plain", help="Draw every object of the --glb scene in one plain "
+                                   "colour (its geometry only; no model file read again for its materials)."),
     index_path: Optional[Path] = typer.Option(None, "--index", help="Index folder (default $FURNISH_HOME/index)."),
+    room_name: Optional[str] = typer.Option(None, "--room", help="The room of a Sweet Home 3D home ROOM to arrange: its "
+                                            "name, its id's tail (3-bedroom) or its number; missing or wrong, the "
+                                            "home's rooms are listed."),
+    sh3d: Optional[Path] = typer.Option(None, "--sh3d", help="Also write a Sweet Home 3D home (.sh3d): the rest of "
+                                        "the home kept as it was when ROOM is one (--room, or a corpus room of an "
+                                        "example home), else the room alone with walls, doors and windows."),
 ):
     """Arrange a furniture list in a room: groups, wall priors, template matching with mesh-accurate collision."""
     from index.store import AssetIndex, default_index_path
@@ -579,7 +593,22 @@ def arrange_cmd(
 
     if count < 1:
         raise typer.BadParameter(f"expected at least 1 arrangement, found {count}", param_hint="--count")
-    if Path(room).suffix.lower() == ".json" or Path(room).is_file():
+    if glb_plain and glb is None:
+        raise typer.BadParameter("expected a --glb file, found none", param_hint="--glb-plain")
+    if html:  # a page needs three.js: said before any arranging
+        from .three_modules import three_dir
+
+        three_dir()
+    home = None  # the Sweet Home 3D home ROOM is read from: written back around the arranged room by --sh3d
+    if _is_home_file(room):
+        from .readers.sh3d_file import read_sh3d
+
+        home = read_sh3d(room)
+        target = home.room(room_name)  # none or a wrong one named: an error listing the home's rooms
+    elif room_name is not None:
+        raise typer.BadParameter(f"--room picks a room of a Sweet Home 3D home (.sh3d, Home.xml); {room!r} is none",
+                                 param_hint="--room")
+    elif Path(room).suffix.lower() == ".json" or Path(room).is_file():
         target = room_from_json(room)
     else:
         from .corpus import room_by_key
@@ -611,9 +640,11 @@ def arrange_cmd(
     resolved = arranger.resolve(items)  # once: meshes, classes and proxies serve every seed
     rows = []
     for k in range(seed, seed + count):
-        paths = [p if p is None or count == 1 else p.with_name(f"{p.stem}-seed{k}{p.suffix}") for p in (output, image, glb)]
+        paths = [p if p is None or count == 1 else p.with_name(f"{p.stem}-seed{k}{p.suffix}") for p in (output, image, glb, html)]
         result = arranger.arrange(target, resolved, seed=k, drop_unfit=drop_unfit, fixed=fixed)
-        summary = _write_arrangement(result, target, k, *paths, detail=count == 1)
+        summary = _write_arrangement(result, target, k, *paths, detail=count == 1, glb_textures=not glb_plain)
+        if sh3d is not None:
+            home = _write_sh3d(result, home, target, sh3d if count == 1 else sh3d.with_name(f"{sh3d.stem}-seed{k}{sh3d.suffix}"))
         rows.append((k, paths[0], result, summary["solver"]))
     if count > 1:
         table = Table("seed", "JSON", "deepest overlap cm", "deepest outside cm", "warnings", "problems", "dropped",
@@ -626,15 +657,43 @@ def arrange_cmd(
         out.print(table)
 
 
-def _write_arrangement(result, target, seed: int, output: Path, image, glb, detail: bool = True) -> dict:
-    """Write one arrangement's JSON (and PNG, glTF when asked); print its table and warnings (``detail``)
-    or only its warnings, each prefixed by its seed. Returns its ``summary()``."""
+def _is_home_file(room: str) -> bool:
+    """Whether ROOM names a Sweet Home 3D home: a .sh3d or .xml file, or any existing zip."""
+    path = Path(room)
+    if path.suffix.lower() in (".sh3d", ".xml"):
+        return True
+    if path.suffix.lower() == ".json" or not path.is_file():
+        return False
+    with path.open("rb") as fh:
+        return fh.read(2) == b"PK"
+
+
+def _write_sh3d(result, home, target, path: Path):
+    """Write one arrangement as a Sweet Home 3D home (the home ROOM came from, that of a corpus room of an example
+    home, else the room alone); returns the home, read once for every seed."""
+    from .readers.sh3d_file import example_home
+    from .readers.sh3d_home import EXAMPLES_PREFIX
+    from .sh3d_out import write_sh3d
+
+    if home is None and target.source == "sh3d-homes" and EXAMPLES_PREFIX in str(target.extra.get("file", "")):
+        home = example_home(target.extra["home"])
+    write_sh3d(result, path, home=home)
+    err.print(f"wrote {path}")
+    return home
+
+
+def _write_arrangement(result, target, seed: int, output: Path, image, glb, html=None, detail: bool = True,
+                       glb_textures: bool = True) -> dict:
+    """Write one arrangement's JSON (and PNG, glTF, HTML page when asked; the glTF with the models' materials
+    unless not ``glb_textures``); print its table and warnings (``detail``) or only its warnings, each
+    prefixed by its seed. Returns its ``summary()``."""
     import numpy as np
 
     from .outputs import write_arrangement
 
-    summary = write_arrangement(result, target, seed, output, image, glb)
-    for path in (output, image, glb):
+    written = write_arrangement(result, target, seed, output, image, glb, html, glb_textures=glb_textures)
+    summary, glb_notes = written.summary, written.glb_notes
+    for path in (output, image, glb, html):
         if path:
             err.print(f"wrote {path}")
     if detail:
@@ -662,7 +721,7 @@ def _write_arrangement(result, target, seed: int, output: Path, image, glb, deta
                 out.print(f"front of {name(f['object'])}: {f['taken']:.0%} of the {f['depth']:.1f} m before it taken by "
                           + ", ".join(by), highlight=False, markup=False)
     prefix = "" if detail else f"seed {seed}: "
-    for w in result.warnings + result.problems:
+    for w in result.warnings + result.problems + [f"{glb}: {n}" for n in glb_notes]:
         err.print(f"furnish: warning: {prefix}{w}", highlight=False, markup=False)
     return summary
 
@@ -671,9 +730,9 @@ def _write_arrangement(result, target, seed: int, output: Path, image, glb, deta
 def batch_cmd(
     jobs: Path = typer.Argument(..., help="A job file: one JSON object a line, each a job {\"id\", \"room\", \"items\", "
                                 "\"seeds\" (or \"seed\", \"count\"), \"priors\", \"corpus\", \"index\", \"options\" "
-                                "(arranger parameters), \"keep\", \"drop_unfit\", \"outputs\" (json, png, glb)}; "
+                                "(arranger parameters), \"keep\", \"drop_unfit\", \"outputs\" (json, png, glb, html)}; "
                                 "every line is checked before any job runs."),
-    out_dir: Path = typer.Option(..., "--out", "-o", help="Folder of the results: <id>/seed<k>.json (+ .png, .glb) "
+    out_dir: Path = typer.Option(..., "--out", "-o", help="Folder of the results: <id>/seed<k>.json (+ .png, .glb, .html) "
                                  "per arrangement, and summary.json."),
     scheduler: Optional[str] = typer.Option(None, help="Address of a running Dask scheduler (tcp://host:8786); "
                                             "default: a local cluster started for the batch."),

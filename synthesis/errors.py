@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from index.errors import ArchiveError, AssetError, DataSourceError, FurnishError
 
-__all__ = ["FurnishError", "ArchiveError", "AssetError", "DataSourceError", "RoomError", "CorpusError", "PriorsError", "SynthesisError", "BatchError"]
+__all__ = ["FurnishError", "ArchiveError", "AssetError", "DataSourceError", "RoomError", "CorpusError", "PriorsError", "SynthesisError", "PageError",
+           "BatchError"]
 
 
 class RoomError(FurnishError, ValueError):
@@ -21,6 +22,10 @@ class PriorsError(FurnishError, ValueError):
 
 class SynthesisError(FurnishError, ValueError):
     """A synthesis request that cannot be carried out: bad item, room or parameter."""
+
+
+class PageError(FurnishError, RuntimeError):
+    """An HTML page of an arrangement that cannot be written: three.js not installed (what to install named)."""
 
 
 class BatchError(FurnishError, ValueError):

@@ -5,7 +5,7 @@ A line (blank lines and lines starting with ``#`` are skipped)::
     {"id": "bed-1", "room": "2BedroomApartment/0-bedroom", "corpus": "sh3d-homes",
      "items": ["bed", "nightstand", "wardrobe"], "seeds": [0, 1, 2], "priors": "ithor",
      "options": {"proxy": "box", "restarts": 2}, "keep": false, "drop_unfit": false,
-     "outputs": ["json", "png", "glb"]}
+     "outputs": ["json", "png", "glb", "html"]}
 
 Its fields are those of ``furnish arrange`` (``synthesis/schemas/batch-job.schema.json``
 says each one's type and range): ``id`` (the job's folder under the output folder,
@@ -41,7 +41,7 @@ from ..errors import BatchError, SynthesisError
 __all__ = ["Job", "read_jobs", "parse_job", "OUTPUT_SUFFIXES", "SEED_FIELDS"]
 
 #: the files an arrangement can have, by the name a job's ``outputs`` gives them
-OUTPUT_SUFFIXES = {"json": ".json", "png": ".png", "glb": ".glb"}
+OUTPUT_SUFFIXES = {"json": ".json", "png": ".png", "glb": ".glb", "html": ".html"}
 #: the fields saying which seeds a job runs (left out of its digest: each result stores its seed's)
 SEED_FIELDS = ("seeds", "seed", "count")
 
@@ -73,7 +73,7 @@ class Job:
         ``ArrangerOptions`` fields by name (checked), as sorted ``(name, value)`` pairs.
     keep, drop_unfit : bool
     outputs : tuple of str
-        ``json`` first, then ``png`` and/or ``glb``.
+        ``json`` first, then any of ``png``, ``glb``, ``html`` (in that order).
     digest : str
         sha256 (hex) of the line without its seeds, and of the room file's bytes.
     """
@@ -104,7 +104,7 @@ class Job:
         return ArrangerOptions(**dict(self.options))
 
     def files(self, out_dir: Path, seed: int) -> dict:
-        """``{output name: path}`` of one seed's files: ``out_dir/<id>/seed<k>.json`` (+ ``.png``, ``.glb``)."""
+        """``{output name: path}`` of one seed's files: ``out_dir/<id>/seed<k>.json`` (+ ``.png``, ``.glb``, ``.html``)."""
         folder = Path(out_dir) / self.id
         return {name: folder / f"seed{int(seed)}{OUTPUT_SUFFIXES[name]}" for name in self.outputs}
 
@@ -182,7 +182,7 @@ def parse_job(raw: str, number: int, path: Path) -> Job:
     priors = data.get("priors", DEFAULT_SET)
     if "/" in priors or (base / priors).exists():
         priors = str(base / priors)
-    outputs = ("json", *(o for o in ("png", "glb") if o in data.get("outputs", ())))
+    outputs = ("json", *(o for o in ("png", "glb", "html") if o in data.get("outputs", ())))
     return Job(id=data["id"], line=number, room=room, room_is_file=room_is_file, corpus=data.get("corpus", "sh3d-homes"),
                items=tuple(_item(s, base) for s in data.get("items", [])), seeds=seeds, priors=priors,
                index=str(base / data["index"]) if "index" in data else None,

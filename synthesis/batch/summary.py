@@ -39,7 +39,8 @@ class SeedRecord:
     clean : bool
         No problem left (no overlap, nothing out of the room or in a doorway, as the arranger judges).
     problems, warnings : list of str
-        The arrangement's problems (what it leaves wrong) and warnings (about the list as given).
+        The arrangement's problems (what it leaves wrong) and warnings (about the list as given; what
+        its glTF could not carry, prefixed ``glTF:``).
     dropped : int
         Items left out (``drop_unfit``).
     views_clear, views : int
@@ -178,7 +179,8 @@ def seed_record(seed: int, status: str, json_path: Path, files: list, out_dir: P
         seed=int(seed), status=status, files=[str(Path(f).relative_to(out_dir)) for f in files],
         seconds=(doc.get("batch") or {}).get("seconds"),
         max_overlap_cm=_cm(sv.get("max_overlap_m")), max_outside_cm=_cm(sv.get("max_outside_m")),
-        clean=not rep.get("problems"), problems=list(rep.get("problems", [])), warnings=list(rep.get("warnings", [])),
+        clean=not rep.get("problems"), problems=list(rep.get("problems", [])),
+        warnings=list(rep.get("warnings", [])) + [f"glTF: {n}" for n in (doc.get("batch") or {}).get("glb_notes", [])],
         dropped=len(rep.get("dropped", [])), views_clear=sum(v.get("fault") is None for v in views), views=len(views),
         fronts_blocked=sum(bool(f.get("blocked")) for f in rep.get("fronts", [])))
 

@@ -25,6 +25,7 @@ which the workers need not see.
 from __future__ import annotations
 
 import copy
+import json
 import os
 import socket
 import tempfile
@@ -74,7 +75,7 @@ class SeedOutcome:
     ----------
     seed : int
     files : dict
-        ``{output name ("json", "png", "glb"): bytes}``; empty when the seed failed.
+        ``{output name ("json", "png", "glb", "html"): bytes}``; empty when the seed failed.
     seconds : float
         Wall time of the arrangement and its files.
     error : str or None
@@ -253,6 +254,8 @@ def run_task(task: Task) -> JobOutcome:
 
 def _one_seed(job, arranger, target, resolved, fixed, seed: int, furnish: str) -> SeedOutcome:
     """One arrangement and its files (written into a temporary folder, returned as bytes)."""
+    from index.sources import json_text
+
     from ..outputs import write_arrangement
 
     t = time.perf_counter()
@@ -263,9 +266,13 @@ def _one_seed(job, arranger, target, resolved, fixed, seed: int, furnish: str) -
                   "furnish": furnish, "seconds": round(seconds, 4)}
         with tempfile.TemporaryDirectory(prefix="furnish-batch-") as tmp:
             paths = {name: Path(tmp) / p.name for name, p in job.files(Path(tmp), seed).items()}
-            write_arrangement(result, target, seed, paths["json"], paths.get("png"), paths.get("glb"),
-                              extra={"batch": record})
+            written = write_arrangement(result, target, seed, paths["json"], paths.get("png"), paths.get("glb"),
+                                        paths.get("html"), extra={"batch": record})
             files = {name: p.read_bytes() for name, p in paths.items()}
+        if written.glb_notes:  # what the glTF could not carry, known once it is written: kept in the JSON too
+            doc = json.loads(files["json"])
+            doc["batch"]["glb_notes"] = list(written.glb_notes)
+            files["json"] = (json_text(doc, paths["json"].name, indent=1) + "\n").encode()
     except Exception as exc:  # noqa: BLE001 - one seed's failure is that seed's alone
         return SeedOutcome(seed=int(seed), seconds=time.perf_counter() - t, error=_reason(exc))
     return SeedOutcome(seed=int(seed), files=files, seconds=time.perf_counter() - t)

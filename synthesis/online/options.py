@@ -129,6 +129,29 @@ class ArrangerOptions:
         within :data:`~synthesis.online.wallmoves.FLUSH_REACH` of the wall
         behind it back onto that wall, square to it, where the move stands
         clear (:func:`~synthesis.online.wallmoves.flush`).
+    square_up : bool
+        After solving, turn each floor piece standing within
+        :data:`~synthesis.online.wallmoves.SNAP_ANGLE` of square to its
+        nearest wall exactly square, where the turn is clear
+        (:func:`~synthesis.online.wallmoves.square_up`).
+    runs : bool
+        After solving, slide the kitchen units standing on one wall side by
+        side where the gap between two is at most
+        :data:`~synthesis.online.runs.RUN_REACH` and the move is clear
+        (:func:`~synthesis.online.runs.close_runs`).
+    lamps : bool
+        After solving, set each desk lamp on a top that stands against a
+        wall at the back of that top, turned toward the room, where it is
+        clear (:func:`~synthesis.online.lamps.set_lamps`).
+    fault_draws : int
+        Draws at most, of the ``restarts``, while the draws are clean but
+        leave a wall-standing piece adrift (``walled_draws``) or a view
+        faulty (``view_draws``); a draw that leaves an overlap is drawn
+        again up to ``restarts`` times whatever this is.
+    lights : bool
+        After solving, hang each ceiling light (``ceiling``) over the middle
+        of its share of the room, or over a table standing in that share,
+        where it is clear (:func:`~synthesis.online.ceiling.hang_lights`).
 
     Raises
     ------
@@ -158,11 +181,17 @@ class ArrangerOptions:
     revisit: bool = True
     wall_labels: bool = True
     flush: bool = True
+    square_up: bool = True
+    runs: bool = True
+    lamps: bool = True
+    lights: bool = True
+    fault_draws: int = 2
 
     def __post_init__(self):
         if self.proxy not in PROXY_KINDS:
             raise _bad("proxy", f"one of {', '.join(map(repr, PROXY_KINDS))}", self.proxy)
-        for name, least in (("candidates", 1), ("iterations", 0), ("settle", 0), ("settle_extra", 0), ("restarts", 0)):
+        for name, least in (("candidates", 1), ("iterations", 0), ("settle", 0), ("settle_extra", 0), ("restarts", 0),
+                            ("fault_draws", 1)):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < least:
                 raise _bad(name, f"an integer of at least {least}", value)

@@ -17,12 +17,12 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from synthesis import schemas
+from synthesis import DEFAULT_SET, schemas
 from synthesis.batch.jobs import read_jobs
 from synthesis.batch.run import run_batch
 from synthesis.batch.worker import arranger_for
 from synthesis.cli import app
-from synthesis.errors import BatchError
+from synthesis.errors import BatchError, SynthesisError
 from synthesis.learn.priors import LayoutPriors
 from synthesis.online.arrange import Arranger
 from synthesis.online.export import room_from_json
@@ -66,7 +66,7 @@ def _job(id, items, **kw):
     ('{"id": "x", "room": "room.json", "items": ["bed"], "options": {"flsh": false}}', r"options: unknown field 'flsh'; expected one of proxy, candidates"),
     ('{"id": "x", "room": "room.json", "items": ["bed"], "options": {"candidates": 0}}', r"options: 'candidates' must be an integer >= 1 \(default 48\), found 0"),
     ('{"id": "x", "room": "room.json", "items": ["bed"], "options": {"cutoff": NaN}}', r"options: 'cutoff' must be a number from 0 to 1 \(default 0.95\), found NaN"),
-    ('{"id": "x", "room": "room.json", "items": ["bed"], "outputs": ["png"]}', r"'outputs' must be a list of distinct 'json', 'png', 'glb' holding 'json'"),
+    ('{"id": "x", "room": "room.json", "items": ["bed"], "outputs": ["png"]}', r"'outputs' must be a list of distinct 'json', 'png', 'glb', 'html' holding 'json'"),
     ('{"id": "x", "room": "room.json", "items": ["bed"], "corpus": "3d-front"}', r"'corpus' must be 'sh3d-homes' or 'ithor'"),
     ('{"id": "a", "room": "other.json", "items": ["chair"]}', r"line 2 \(job 'a'\): duplicate job id 'a' \(line 1 has it too\)"),
 ])
@@ -101,18 +101,18 @@ def test_jobs_read_with_their_paths_seeds_and_defaults(folder, tmp_path):
         "# a comment, then a blank line", "",
         {"id": "a", "room": str(folder / "room.json"), "items": ["bed", "models/thing.obj=chair:up=z", "lamp:0.3x0.5x0.3"],
          "seed": 5, "count": 3, "options": {"proxy": "box"}, "outputs": ["glb", "json"]},
-        {"id": "b", "room": "2BedroomApartment/0-bedroom", "items": ["bed"], "seeds": [7, 2], "priors": "ithor",
-         "index": "idx", "keep": True},
+        {"id": "b", "room": "2BedroomApartment/0-bedroom", "items": ["bed"], "seeds": [7, 2], "priors": "sh3d",
+         "index": "idx", "keep": True, "outputs": ["html", "json"]},
     ])
     a, b = read_jobs(path)
     assert (a.line, b.line) == (3, 4)
     assert a.room_is_file and a.room == str(folder / "room.json") and a.corpus == "sh3d-homes"
     assert a.items == ("bed", f"{mesh}=chair:up=z", "lamp:0.3x0.5x0.3")
-    assert a.seeds == (5, 6, 7) and a.priors == "ithor" and a.index is None and a.outputs == ("json", "glb")
+    assert a.seeds == (5, 6, 7) and a.priors == DEFAULT_SET and a.index is None and a.outputs == ("json", "glb")
     assert a.arranger_options() == ArrangerOptions(proxy="box") and not a.keep and not a.drop_unfit
     assert a.files(tmp_path / "o", 6) == {"json": tmp_path / "o" / "a" / "seed6.json", "glb": tmp_path / "o" / "a" / "seed6.glb"}
     assert not b.room_is_file and b.room == "2BedroomApartment/0-bedroom" and b.seeds == (7, 2) and b.keep
-    assert b.index == str(tmp_path / "idx") and b.outputs == ("json",)
+    assert b.index == str(tmp_path / "idx") and b.outputs == ("json", "html") and b.priors == "sh3d"
 
 
 def test_the_digest_follows_the_job_line_and_the_room_file_not_its_spacing_or_seeds(folder, tmp_path):
@@ -141,6 +141,17 @@ def test_the_schema_options_are_the_arrangers_parameters_with_their_defaults():
         text = str(default).lower() if isinstance(default, bool) else repr(default) if isinstance(default, str) else str(default)
         assert f"default {text})" in prop["description"], (name, prop["description"])
         assert schemas.first_error("batch-job", {"id": "x", "room": "r.json", "options": {name: default}}) is None
+        # the schema refuses exactly what the arranger refuses
+        probes = {bool: [True, False, 1, "yes"], int: [-1, 0, 1, 2, 1.5, True], float: [-0.1, 0.0, 0.5, 1.0, 1.1, "0.5"],
+                  str: ["mesh", "box", "hull", 3]}[type(default)]
+        for value in probes:
+            try:
+                ArrangerOptions(**{name: value})
+                ok = True
+            except SynthesisError:
+                ok = False
+            got = schemas.first_error("batch-job", {"id": "x", "room": "r.json", "options": {name: value}}) is None
+            assert got == ok, (name, value, got, ok)
 
 
 def test_a_worker_thread_reuses_its_arranger_per_priors_index_and_options(folder, tmp_path):
@@ -185,7 +196,7 @@ def _expected(folder, items, seed, **options):
 
 def test_a_batch_runs_on_worker_processes_and_lists_its_failures(folder, cluster, tmp_path):
     jobs = _write_jobs(folder / "run.jsonl", [
-        _job("bed", ["bed", "nightstand", "nightstand"], seeds=[3, 4], outputs=["json", "png"]),
+        _job("bed", ["bed", "nightstand", "nightstand"], seeds=[3, 4], outputs=["json", "png", "html"]),
         _job("unicorn", ["bed", "unicorn"]),  # an unknown item: fails alone
         _job("study", ["desk", "chair", "plant"], seed=1, count=2, options=dict(FAST, proxy="box")),
         {"id": "nowhere", "room": "missing.json", "items": ["bed"], "priors": "priors"},  # no such room file
@@ -212,6 +223,7 @@ def test_a_batch_runs_on_worker_processes_and_lists_its_failures(folder, cluster
             assert doc["batch"]["seed"] == k and doc["batch"]["job"] == job
             assert schemas.first_error("arrangement", doc) is None
     assert (out / "bed" / "seed3.png").stat().st_size > 1000 and not (out / "study" / "seed1.png").exists()
+    assert "<html" in (out / "bed" / "seed4.html").read_text().lower()
     assert not (out / "unicorn").exists()
     # the summary on disk: per job its time, worker and per seed the validity figures
     doc = json.loads((out / "summary.json").read_text())
@@ -220,7 +232,7 @@ def test_a_batch_runs_on_worker_processes_and_lists_its_failures(folder, cluster
     assert bed["seconds"] > 0 and bed["worker"] and [s["seed"] for s in bed["seeds"]] == [3, 4]
     for s in bed["seeds"]:
         want = _expected(folder, ["bed", "nightstand", "nightstand"], s["seed"]).summary()["solver"]
-        assert s["status"] == "done" and s["files"] == [f"bed/seed{s['seed']}.json", f"bed/seed{s['seed']}.png"]
+        assert s["status"] == "done" and s["files"] == [f"bed/seed{s['seed']}.{x}" for x in ("json", "png", "html")]
         assert s["max_overlap_cm"] == pytest.approx(want["max_overlap_m"] * 100, abs=0.01) and s["seconds"] > 0
         assert s["clean"] == (s["problems"] == [])
     assert doc["jobs"][1]["reason"] == reasons["unicorn"] and doc["jobs"][1]["seeds"] == []
