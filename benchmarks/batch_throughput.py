@@ -4,24 +4,26 @@ The same job file runs on each cluster: ``--jobs`` Sweet Home 3D example-home
 rooms, drawn with ``--seed`` among those holding 5 to 14 pieces of catalogue
 furniture the index has (``arrangement.py``'s lists: each room re-furnished
 with its own furniture, mesh proxies), ``--seeds`` arrangements each, with the
-iTHOR priors (``--priors``). Each run gets a fresh cluster (one thread per
-worker process) and a fresh output folder, so each worker loads the priors and
-opens the index in the time measured, as a user's first batch does; the
-cluster's own start is timed apart.
+iTHOR priors (``--priors``), JSON outputs.
 
-Figures, per worker count (medians over ``--runs`` runs, the two counts
-interleaved):
+Each run gets a fresh cluster (one thread per worker process) and runs the batch on it twice, into fresh
+output folders: ``cold`` (each worker imports furnish's libraries, loads
+the priors and opens the index on its first job, as a user's first batch
+does) and ``warm`` (the same workers again, their arrangers kept: the
+steady throughput of a running cluster). Figures, per worker count
+(medians over ``--runs`` runs, the two counts interleaved):
 
-* ``run s``: wall time of :func:`synthesis.batch.run_batch` on the started
-  cluster (planning, sending, every job, writing every result and the summary);
-* ``arr/s``: arrangements per second of that time;
-* ``cores used``: the worker processes' CPU time over the run time (about 2
-  for 2 workers on a quiet 2-core machine; less when other work holds the cores);
-* ``start s``: the ``LocalCluster``'s start;
-* ``speed-up``: the 1-worker run time over this one's (the figure: 2 workers
-  on 2 cores should give at least 1.7);
-* ``end-to-end``: the same ratio with the cluster starts added, what
-  ``furnish batch --workers N`` takes.
+* ``warm s``, ``cold s``: wall time of :func:`synthesis.batch.run_batch` on
+  the started cluster (planning, sending, every job, writing every result
+  and the summary);
+* ``arr/s``: arrangements per second, warm;
+* ``cores``: the worker processes' CPU time over the warm run's time (about
+  2 for 2 workers on a quiet 2-core machine; less when other work holds the
+  cores);
+* ``speed-up``, ``cold speed-up``: the 1-worker time over this one's (the
+  figure: 2 workers on 2 cores should give at least 1.7);
+* ``start s``: the ``LocalCluster``'s start; ``end-to-end``: the cold
+  speed-up with the starts added, what ``furnish batch --workers N`` takes.
 
 The arrangements of the 2-worker runs are checked equal to the 1-worker
 ones (same seed, same objects where they stand). The machine's load average
@@ -78,29 +80,36 @@ def cpu_pressure() -> float | None:
         return None
 
 
-def one_run(jobs_path: Path, workers: int, out_dir: Path) -> dict:
-    """A fresh cluster of ``workers`` processes, the batch on it; times and the result folder."""
-    from distributed import Client, LocalCluster
-
+def _timed(client, jobs_path: Path, out_dir: Path, scheduler: str) -> dict:
+    """One batch on a started cluster: its time, the workers' CPU time over it, the summary's figures."""
     from synthesis.batch import run_batch
+
+    cpu0 = sum(client.run(time.process_time).values())
+    t = time.perf_counter()
+    summary = run_batch(jobs_path, out_dir, scheduler=scheduler)
+    run_s = time.perf_counter() - t
+    cpu_s = sum(client.run(time.process_time).values()) - cpu0
+    if summary.failed:
+        raise SystemExit(f"{len(summary.failed)} jobs failed: " + "; ".join(f"{j.id}: {j.reason}" for j in summary.failed))
+    return {"run_s": run_s, "arrangements": summary.arrangements, "worker_cpu_s": cpu_s, "cores_used": cpu_s / run_s,
+            "worker_processes_used": len({j.worker for j in summary.jobs}),
+            "setup_s": [j.setup_seconds for j in summary.jobs if j.setup_seconds],
+            "load_average": os.getloadavg()[0], "cpu_pressure": cpu_pressure()}
+
+
+def one_run(jobs_path: Path, workers: int, out_dir: Path) -> dict:
+    """A fresh cluster of ``workers`` processes; the batch on it twice: ``cold`` (the workers load
+    everything) into ``out_dir/cold``, then ``warm`` (their arrangers kept) into ``out_dir/warm``."""
+    from distributed import Client, LocalCluster
 
     t = time.perf_counter()
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
                       scheduler_kwargs={"dashboard_address": ":0"}, silence_logs=logging.ERROR) as cluster:
         start_s = time.perf_counter() - t
         with Client(cluster) as client:
-            cpu0 = sum(client.run(time.process_time).values())
-            t = time.perf_counter()
-            summary = run_batch(jobs_path, out_dir, scheduler=cluster.scheduler_address)
-            run_s = time.perf_counter() - t
-            cpu_s = sum(client.run(time.process_time).values()) - cpu0
-    if summary.failed:
-        raise SystemExit(f"{len(summary.failed)} jobs failed: " + "; ".join(f"{j.id}: {j.reason}" for j in summary.failed))
-    used = sorted({j.worker for j in summary.jobs})
-    return {"workers": workers, "start_s": start_s, "run_s": run_s, "arrangements": summary.arrangements,
-            "load_average": os.getloadavg()[0], "cpu_pressure": cpu_pressure(), "worker_cpu_s": cpu_s,
-            "cores_used": cpu_s / run_s,
-            "worker_processes_used": len(used), "setup_s": [j.setup_seconds for j in summary.jobs if j.setup_seconds]}
+            cold = _timed(client, jobs_path, out_dir / "cold", cluster.scheduler_address)
+            warm = _timed(client, jobs_path, out_dir / "warm", cluster.scheduler_address)
+    return {"workers": workers, "start_s": start_s, "cold": cold, "warm": warm}
 
 
 def positions(out_dir: Path) -> dict:
@@ -129,29 +138,36 @@ def main(argv=None) -> int:
         reference, identical = None, True
         for r in range(args.runs):
             for n in counts:
-                out_dir = Path(tmp) / f"out-{n}-{r}"
-                got = one_run(jobs_path, n, out_dir)
+                got = one_run(jobs_path, n, Path(tmp) / f"out-{n}-{r}")
                 runs[n].append(got)
-                pos = positions(out_dir)
-                if reference is None:
-                    reference = pos
-                identical &= pos.keys() == reference.keys() and all(np.allclose(pos[k], reference[k], atol=1e-6) for k in pos)
-                print(f"  run {r + 1}, {n} worker(s): start {got['start_s']:.1f} s, run {got['run_s']:.1f} s, workers' CPU "
-                      f"{got['worker_cpu_s']:.1f} s ({got['cores_used']:.2f} cores); load average {got['load_average']:.2f}",
-                      flush=True)
+                for kind in ("cold", "warm"):
+                    pos = positions(Path(tmp) / f"out-{n}-{r}" / kind)
+                    reference = pos if reference is None else reference
+                    identical &= pos.keys() == reference.keys() and all(np.allclose(pos[k], reference[k], atol=1e-6) for k in pos)
+                print(f"  run {r + 1}, {n} worker(s): start {got['start_s']:.1f} s, cold {got['cold']['run_s']:.1f} s "
+                      f"({got['cold']['cores_used']:.2f} cores), warm {got['warm']['run_s']:.1f} s "
+                      f"({got['warm']['cores_used']:.2f} cores); load average {got['warm']['load_average']:.2f}", flush=True)
     load_after = os.getloadavg()
-    med = {n: {k: float(np.median([g[k] for g in runs[n]])) for k in ("start_s", "run_s", "cores_used")} for n in counts}
-    arrangements = runs[1][0]["arrangements"]
+
+    def med(n, kind, key):
+        return float(np.median([g[kind][key] if kind else g[key] for g in runs[n]]))
+
+    arrangements = runs[1][0]["cold"]["arrangements"]
     rows, figures = [], {}
     for n in counts:
-        speedup = med[1]["run_s"] / med[n]["run_s"]
-        end_to_end = (med[1]["run_s"] + med[1]["start_s"]) / (med[n]["run_s"] + med[n]["start_s"])
-        figures[str(n)] = {"run_s": med[n]["run_s"], "start_s": med[n]["start_s"], "arrangements_per_s": arrangements / med[n]["run_s"],
-                           "cores_used": med[n]["cores_used"],
-                           "speedup": speedup, "end_to_end_speedup": end_to_end, "runs": runs[n]}
-        rows.append([str(n), med[n]["run_s"], arrangements / med[n]["run_s"], med[n]["cores_used"], med[n]["start_s"], speedup,
-                     end_to_end])
-    print(format_table(["workers", "run s", "arr/s", "cores used", "start s", "speed-up", "end-to-end"], rows, floatfmt="{:.2f}"))
+        fig = {"start_s": med(n, None, "start_s")}
+        for kind in ("cold", "warm"):
+            fig[kind] = {"run_s": med(n, kind, "run_s"), "cores_used": med(n, kind, "cores_used"),
+                         "arrangements_per_s": arrangements / med(n, kind, "run_s"),
+                         "speedup": med(1, kind, "run_s") / med(n, kind, "run_s")}
+        fig["end_to_end_speedup"] = (med(1, "cold", "run_s") + med(1, None, "start_s")) / (fig["cold"]["run_s"] + fig["start_s"])
+        fig["runs"] = runs[n]
+        figures[str(n)] = fig
+        rows.append([str(n), fig["warm"]["run_s"], fig["warm"]["arrangements_per_s"], fig["warm"]["cores_used"],
+                     fig["warm"]["speedup"], fig["cold"]["run_s"], fig["cold"]["speedup"], fig["start_s"],
+                     fig["end_to_end_speedup"]])
+    print(format_table(["workers", "warm s", "arr/s", "cores", "speed-up", "cold s", "cold speed-up", "start s",
+                        "end-to-end"], rows, floatfmt="{:.2f}"))
     print(f"{arrangements} arrangements per run; 2-worker results identical to 1-worker: {identical}; load average "
           f"before {load_before[0]:.2f}, after {load_after[0]:.2f} (1 min)")
     write_json(args.out, {"machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version()},
