@@ -20,8 +20,10 @@ steady throughput of a running cluster). Figures, per worker count
 * ``cores``: the worker processes' CPU time over the warm run's time (about
   2 for 2 workers on a quiet 2-core machine; less when other work holds the
   cores);
-* ``speed-up``, ``cold speed-up``: the 1-worker time over this one's (the
-  figure: 2 workers on 2 cores should give at least 1.7);
+* ``speed-up``, ``cold speed-up``: the 1-worker median time over this
+  one's (the figure: 2 workers on 2 cores should give at least 1.7); ``by
+  run``: the range of the same ratio run by run (each run's two clusters
+  one after the other, their order alternated from run to run);
 * ``start s``: the ``LocalCluster``'s start; ``end-to-end``: the cold
   speed-up with the starts added, what ``furnish batch --workers N`` takes.
 
@@ -122,7 +124,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--jobs", type=int, default=24, help="jobs (rooms) in the file")
     ap.add_argument("--seeds", type=int, default=3, help="arrangements per job")
-    ap.add_argument("--runs", type=int, default=3, help="runs per worker count (medians)")
+    ap.add_argument("--runs", type=int, default=5, help="runs per worker count (medians)")
     ap.add_argument("--priors", default="ithor")
     ap.add_argument("--seed", type=int, default=0, help="seed of the draw of rooms")
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "batch_throughput.json")
@@ -137,7 +139,7 @@ def main(argv=None) -> int:
               f"load average {load_before[0]:.2f} {load_before[1]:.2f} {load_before[2]:.2f}", flush=True)
         reference, identical = None, True
         for r in range(args.runs):
-            for n in counts:
+            for n in (counts if r % 2 == 0 else counts[::-1]):  # alternated, so a drift of the machine's speed cancels
                 got = one_run(jobs_path, n, Path(tmp) / f"out-{n}-{r}")
                 runs[n].append(got)
                 for kind in ("cold", "warm"):
@@ -157,17 +159,20 @@ def main(argv=None) -> int:
     for n in counts:
         fig = {"start_s": med(n, None, "start_s")}
         for kind in ("cold", "warm"):
+            pairs = [a[kind]["run_s"] / b[kind]["run_s"] for a, b in zip(runs[1], runs[n])]  # run by run
             fig[kind] = {"run_s": med(n, kind, "run_s"), "cores_used": med(n, kind, "cores_used"),
                          "arrangements_per_s": arrangements / med(n, kind, "run_s"),
-                         "speedup": med(1, kind, "run_s") / med(n, kind, "run_s")}
+                         "speedup": med(1, kind, "run_s") / med(n, kind, "run_s"),
+                         "speedup_by_run": pairs, "speedup_by_run_median": float(np.median(pairs))}
         fig["end_to_end_speedup"] = (med(1, "cold", "run_s") + med(1, None, "start_s")) / (fig["cold"]["run_s"] + fig["start_s"])
         fig["runs"] = runs[n]
         figures[str(n)] = fig
+        spread = lambda kind: f"{min(fig[kind]['speedup_by_run']):.2f}-{max(fig[kind]['speedup_by_run']):.2f}"  # noqa: E731
         rows.append([str(n), fig["warm"]["run_s"], fig["warm"]["arrangements_per_s"], fig["warm"]["cores_used"],
-                     fig["warm"]["speedup"], fig["cold"]["run_s"], fig["cold"]["speedup"], fig["start_s"],
-                     fig["end_to_end_speedup"]])
-    print(format_table(["workers", "warm s", "arr/s", "cores", "speed-up", "cold s", "cold speed-up", "start s",
-                        "end-to-end"], rows, floatfmt="{:.2f}"))
+                     fig["warm"]["speedup"], spread("warm"), fig["cold"]["run_s"], fig["cold"]["speedup"], spread("cold"),
+                     fig["start_s"], fig["end_to_end_speedup"]])
+    print(format_table(["workers", "warm s", "arr/s", "cores", "speed-up", "by run", "cold s", "cold speed-up", "by run",
+                        "start s", "end-to-end"], rows, floatfmt="{:.2f}"))
     print(f"{arrangements} arrangements per run; 2-worker results identical to 1-worker: {identical}; load average "
           f"before {load_before[0]:.2f}, after {load_after[0]:.2f} (1 min)")
     write_json(args.out, {"machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version()},
