@@ -28,13 +28,16 @@ steady throughput of a running cluster). Figures, per worker count
   speed-up with the starts added, what ``furnish batch --workers N`` takes.
 
 The arrangements of the 2-worker runs are checked equal to the 1-worker
-ones (same seed, same objects where they stand). The machine's load average
-before, after and at the end of each run is recorded, with Linux's CPU
-pressure (the share of time some runnable task waited for a core): on a
-machine whose kernel shares the CPU between sessions (``autogroup``), the
-worker processes of one batch share one session's part, so while other
-sessions keep the cores busy a second worker adds no CPU, and the figure
-means something only on a quiet machine.
+ones (same seed, same objects where they stand). On a machine whose kernel
+shares the CPU between sessions (``autogroup``), the worker processes of
+one batch share one session's part, so while other sessions keep the cores
+busy a second worker adds no CPU: before each pair of runs the script waits
+(``--quiet-wait``) for Linux's CPU pressure (the share of time some runnable
+task waited for a core) to fall under 1 %, and a pair counts (``clean``)
+only when its 2-worker runs used at least 1.75 cores and its 1-worker runs
+0.95; runs go on until ``--runs`` pairs are clean (at most ``--max-runs``).
+The load average before and after, each run's cores and the pairs left out
+are recorded.
 
 Writes ``benchmarks/results/batch_throughput.json`` and prints a table.
 """
@@ -71,6 +74,23 @@ def make_jobs(path: Path, jobs: int, seeds: int, priors: str, seed: int) -> list
              for k, i in enumerate(sorted(pick))]
     path.write_text("".join(json.dumps(line) + "\n" for line in lines))
     return lines
+
+
+#: cores the workers of a run must have used for its pair of runs to count (clean): other work beside
+#: the batch takes cores from it (the kernel shares the CPU between sessions)
+CLEAN_CORES = {1: 0.95, 2: 1.75}
+
+
+def wait_quiet(limit_s: float, pressure: float = 0.01) -> float:
+    """Wait (at most ``limit_s`` seconds) until no task waited for a CPU more than ``pressure`` of the
+    last 10 s; returns the seconds waited."""
+    t = time.perf_counter()
+    while time.perf_counter() - t < limit_s:
+        got = cpu_pressure()
+        if got is None or got < pressure:
+            break
+        time.sleep(5)
+    return time.perf_counter() - t
 
 
 def cpu_pressure() -> float | None:
@@ -124,24 +144,29 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--jobs", type=int, default=24, help="jobs (rooms) in the file")
     ap.add_argument("--seeds", type=int, default=3, help="arrangements per job")
-    ap.add_argument("--runs", type=int, default=5, help="runs per worker count (medians)")
+    ap.add_argument("--runs", type=int, default=5, help="clean runs per worker count wanted (medians)")
+    ap.add_argument("--max-runs", type=int, default=12, help="runs at most, clean or not")
+    ap.add_argument("--quiet-wait", type=float, default=600.0,
+                    help="seconds to wait before each run for the CPU pressure to fall under 1 %% (0: do not wait)")
     ap.add_argument("--priors", default="ithor")
     ap.add_argument("--seed", type=int, default=0, help="seed of the draw of rooms")
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "batch_throughput.json")
     args = ap.parse_args(argv)
     counts = (1, 2)
     load_before = os.getloadavg()
-    runs = {n: [] for n in counts}
+    pairs = []
     with tempfile.TemporaryDirectory(prefix="batch-throughput-") as tmp:
         jobs_path = Path(tmp) / "jobs.jsonl"
         lines = make_jobs(jobs_path, args.jobs, args.seeds, args.priors, args.seed)
         print(f"{len(lines)} jobs, {sum(len(j['items']) for j in lines)} pieces, {args.seeds} seeds each; "
               f"load average {load_before[0]:.2f} {load_before[1]:.2f} {load_before[2]:.2f}", flush=True)
         reference, identical = None, True
-        for r in range(args.runs):
+        while sum(p["clean"] for p in pairs) < args.runs and len(pairs) < args.max_runs:
+            r = len(pairs)
+            pair = {"waited_s": wait_quiet(args.quiet_wait), "pressure_at_start": cpu_pressure()}
             for n in (counts if r % 2 == 0 else counts[::-1]):  # alternated, so a drift of the machine's speed cancels
                 got = one_run(jobs_path, n, Path(tmp) / f"out-{n}-{r}")
-                runs[n].append(got)
+                pair[n] = got
                 for kind in ("cold", "warm"):
                     pos = positions(Path(tmp) / f"out-{n}-{r}" / kind)
                     reference = pos if reference is None else reference
@@ -149,36 +174,46 @@ def main(argv=None) -> int:
                 print(f"  run {r + 1}, {n} worker(s): start {got['start_s']:.1f} s, cold {got['cold']['run_s']:.1f} s "
                       f"({got['cold']['cores_used']:.2f} cores), warm {got['warm']['run_s']:.1f} s "
                       f"({got['warm']['cores_used']:.2f} cores); load average {got['warm']['load_average']:.2f}", flush=True)
+            pair["clean"] = all(pair[n][kind]["cores_used"] >= CLEAN_CORES[n] for n in counts for kind in ("cold", "warm"))
+            pairs.append(pair)
+            if not pair["clean"]:
+                print(f"  run {r + 1} not clean (other work took cores from the workers): left out", flush=True)
     load_after = os.getloadavg()
+    used = [p for p in pairs if p["clean"]] or pairs
 
     def med(n, kind, key):
-        return float(np.median([g[kind][key] if kind else g[key] for g in runs[n]]))
+        return float(np.median([p[n][kind][key] if kind else p[n][key] for p in used]))
 
-    arrangements = runs[1][0]["cold"]["arrangements"]
+    arrangements = pairs[0][1]["cold"]["arrangements"]
     rows, figures = [], {}
     for n in counts:
         fig = {"start_s": med(n, None, "start_s")}
         for kind in ("cold", "warm"):
-            pairs = [a[kind]["run_s"] / b[kind]["run_s"] for a, b in zip(runs[1], runs[n])]  # run by run
+            by_run = [p[1][kind]["run_s"] / p[n][kind]["run_s"] for p in used]
             fig[kind] = {"run_s": med(n, kind, "run_s"), "cores_used": med(n, kind, "cores_used"),
                          "arrangements_per_s": arrangements / med(n, kind, "run_s"),
                          "speedup": med(1, kind, "run_s") / med(n, kind, "run_s"),
-                         "speedup_by_run": pairs, "speedup_by_run_median": float(np.median(pairs))}
+                         "speedup_by_run": by_run, "speedup_by_run_median": float(np.median(by_run))}
         fig["end_to_end_speedup"] = (med(1, "cold", "run_s") + med(1, None, "start_s")) / (fig["cold"]["run_s"] + fig["start_s"])
-        fig["runs"] = runs[n]
         figures[str(n)] = fig
         spread = lambda kind: f"{min(fig[kind]['speedup_by_run']):.2f}-{max(fig[kind]['speedup_by_run']):.2f}"  # noqa: E731
         rows.append([str(n), fig["warm"]["run_s"], fig["warm"]["arrangements_per_s"], fig["warm"]["cores_used"],
                      fig["warm"]["speedup"], spread("warm"), fig["cold"]["run_s"], fig["cold"]["speedup"], spread("cold"),
                      fig["start_s"], fig["end_to_end_speedup"]])
+    clean = sum(p["clean"] for p in pairs)
     print(format_table(["workers", "warm s", "arr/s", "cores", "speed-up", "by run", "cold s", "cold speed-up", "by run",
                         "start s", "end-to-end"], rows, floatfmt="{:.2f}"))
-    print(f"{arrangements} arrangements per run; 2-worker results identical to 1-worker: {identical}; load average "
-          f"before {load_before[0]:.2f}, after {load_after[0]:.2f} (1 min)")
+    print(f"{arrangements} arrangements per run; {clean} clean runs of {len(pairs)}"
+          + ("" if clean else " (none clean: the figures are of all runs)")
+          + f"; 2-worker results identical to 1-worker: {identical}; load average before {load_before[0]:.2f}, after "
+          f"{load_after[0]:.2f} (1 min)")
     write_json(args.out, {"machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version()},
                           "load_average_before": list(load_before), "load_average_after": list(load_after),
                           "jobs": len(lines), "seeds": args.seeds, "arrangements": arrangements, "priors": args.priors,
-                          "seed": args.seed, "runs": args.runs, "identical": bool(identical), "workers": figures})
+                          "seed": args.seed, "runs": len(pairs), "clean_runs": clean, "identical": bool(identical),
+                          "clean_cores": {str(k): v for k, v in CLEAN_CORES.items()}, "workers": figures,
+                          "pairs": [{**{k: v for k, v in p.items() if k not in counts}, **{str(n): p[n] for n in counts}}
+                                    for p in pairs]})
     print(f"wrote {args.out}")
     return 0
 
