@@ -29,9 +29,9 @@ The arrangements of the 2-worker runs are checked equal to the 1-worker
 ones (same seed, same objects where they stand). The machine's load average
 before, after and at the end of each run is recorded, with Linux's CPU
 pressure (the share of time some runnable task waited for a core): on a
-machine whose kernel shares the CPU between sessions (``autogroup``), the
-worker processes of one batch share one session's part, so while other
-sessions keep the cores busy a second worker adds no CPU, and the figure
+machine whose kernel shares the CPU between terminal groups (``autogroup``), the
+worker processes of one batch share one group's part, so while other
+groups keep the cores busy a second worker adds no CPU, and the figure
 means something only on a quiet machine.
 
 Writes ``benchmarks/results/batch_throughput.json`` and prints a table.
