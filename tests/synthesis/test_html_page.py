@@ -256,10 +256,18 @@ def test_write_html_makes_its_own_plan_and_scene(priors, tmp_path):  # noqa: F81
 
 @pytest.mark.realdata
 def test_real_bedroom_page_with_catalogue_models(tmp_path):
+    from index import AssetIndex, load_default_catalogs
+    from synthesis.corpus import load_rooms
+    from synthesis.learn.priors import LayoutPriors
+
     out = tmp_path / "o"
     items = ["eTeks#bed", "eTeks#bedsideTable", "eTeks#wardrobe", "eTeks#chair"]
-    res = CliRunner().invoke(app, ["arrange", "2BedroomApartment/0-bedroom", *items, "--priors", "ithor", "--seed", "1",
-                                   "--out", str(out / "b.json"), "--html", str(out / "b.html")])
+    idx = AssetIndex.open(tmp_path / "idx")  # an index of the four models, priors of iTHOR's bedrooms: no cache needed
+    assert not idx.add([a for a in load_default_catalogs().assets if a.id in set(items)]).failed
+    bedrooms = [r for r in load_rooms("ithor").rooms if r.room_type == "bedroom"]
+    pdir = LayoutPriors(by="category", seed=0).fit(bedrooms, corpus="ithor").save(tmp_path / "priors")
+    res = CliRunner().invoke(app, ["arrange", "2BedroomApartment/0-bedroom", *items, "--priors", str(pdir), "--index",
+                                   str(idx.path), "--seed", "1", "--out", str(out / "b.json"), "--html", str(out / "b.html")])
     assert res.exit_code == 0, res.output
     load = load_page(out / "b.html", WIDTH, HEIGHT, evaluate=[VIEW, GRID], hover=POINTS, read="furnishView.tip()")
     _check_loaded(load, out / "b.html", items)
