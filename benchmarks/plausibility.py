@@ -159,7 +159,7 @@ def randomised(layout: Layout, rng) -> Layout:
 
 #: metres under the ceiling within which a piece's top hangs it from the ceiling; metres above the floor
 #: from which a raised piece is high on a wall (:func:`level`)
-CEILING_TOP, HIGH = 0.3, 1.2
+CEILING_TOP, HIGH = 0.1, 1.2
 
 
 def level(layout: Layout) -> np.ndarray:
