@@ -517,15 +517,18 @@ def priors_pairs(
     related_only: bool = typer.Option(True, help="Only related pairs."),
     json_out: bool = typer.Option(False, "--json"),
 ):
-    """List the pair records (every measure by name with --json; a measure a pair with too few samples was not
-    tested on is null there)."""
+    """List the pair records: samples, rooms, strength (d-value), z, the concentration effect size, related
+    (every measure by name with --json; a measure a pair with too few samples was not tested on is null there)."""
     pr = _load_priors(priors, say=True)
     recs = [r for r in pr.pairs() if r["related"] or not related_only]
     if json_out:
         _print_json(_nan_to_null(recs), "furnish priors pairs --json")
         return
     for r in sorted(recs, key=lambda r: -(r["z"] if r["z"] == r["z"] else -1e9)):
-        print(f"{r['a']}\t{r['b']}\tn={r['n_samples']}\trooms={r['cooccurrence']}\tstrength={r['d_value']:.2f}\tz={r['z']:.1f}\trelated={r['related']}")
+        conc = ((r.get("measures") or {}).get("concentration") or {}).get("statistic")  # the effect size beside the test
+        conc = "-" if conc is None or conc != conc else f"{conc:.2f}"
+        print(f"{r['a']}\t{r['b']}\tn={r['n_samples']}\trooms={r['cooccurrence']}\tstrength={r['d_value']:.2f}\tz={r['z']:.1f}"
+              f"\tconcentration={conc}\trelated={r['related']}")
 
 
 @app.command("arrange")

@@ -49,6 +49,13 @@ def test_priors_graph_and_pairs(folder, tmp_path):
     recs = json.loads(res.stdout)
     assert {(r["a"], r["b"]) for r in recs} >= {("cat:bed", "cat:nightstand")}
     assert all(r["related"] for r in recs)
+    # the plain listing names the concentration effect size of each pair, as the JSON's measures hold it
+    plain = runner.invoke(app, ["priors", "pairs", "--priors", str(folder)])
+    assert plain.exit_code == 0, plain.output
+    for r in recs:
+        conc = ((r.get("measures") or {}).get("concentration") or {}).get("statistic")
+        want = "-" if conc is None else f"{conc:.2f}"
+        assert f"{r['a']}\t{r['b']}\t" in plain.stdout and f"concentration={want}" in plain.stdout
 
 
 @pytest.mark.realdata
