@@ -29,8 +29,8 @@ steady throughput of a running cluster). Figures, per worker count
 
 The arrangements of the 2-worker runs are checked equal to the 1-worker
 ones (same seed, same objects where they stand). On a machine whose kernel
-shares the CPU between sessions (``autogroup``), the worker processes of
-one batch share one session's part, so while other sessions keep the cores
+shares the CPU between terminal groups (``autogroup``), the worker processes
+of one batch share one group's part, so while other groups keep the cores
 busy a second worker adds no CPU: before each pair of runs the script waits
 (``--quiet-wait``) for Linux's CPU pressure (the share of time some runnable
 task waited for a core) to fall under 1 %, and a pair counts (``clean``)
@@ -77,7 +77,7 @@ def make_jobs(path: Path, jobs: int, seeds: int, priors: str, seed: int) -> list
 
 
 #: cores the workers of a run must have used for its pair of runs to count (clean): other work beside
-#: the batch takes cores from it (the kernel shares the CPU between sessions)
+#: the batch takes cores from it (the kernel shares the CPU between terminal groups)
 CLEAN_CORES = {1: 0.95, 2: 1.75}
 
 
