@@ -17,9 +17,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..learn.walls import nearest_wall
-from ..room import Room, box_corners, wrap_angle
-from .moves import settled
+from ..room import Room, box_corners
+from .moves import carried_moves, settled
+from .pbd import square_to_walls
 from .placement import box_clean
 from .state import Draw, Setup
 
@@ -102,24 +102,19 @@ def hang_lights(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels, rng,
     rows, cols = linear_sum_assignment(cost)
     pos, yaw = pos.copy(), yaw.copy()
     moved = []
-    _, _, heading = nearest_wall(spots, floor)
+    # square to the nearest wall, the quarter turn nearest yaw 0 (as a light is inserted)
+    turns = square_to_walls(spots, np.zeros(len(spots)), floor)
     offsets = _search_offsets()
     for r, c in zip(rows, cols):
         k = lights[r]
-        square = float(heading[c])
-        # square to the nearest wall, the quarter turn nearest yaw 0 (as a light is inserted)
-        turn = float(wrap_angle(square - np.round(square / (np.pi / 2.0)) * (np.pi / 2.0)))
         cand = spots[c][None] + offsets
-        others = np.setdiff1d(np.arange(len(pos)), [k])
-        boxes = (box_corners(pos[others], yaw[others], setup.sizes[others]), pos[others, 1],
-                 pos[others, 1] + setup.sizes[others, 1])
-        p = np.repeat(pos[k][None, None], len(cand), axis=0)
-        p[:, 0, 0], p[:, 0, 2] = cand[:, 0], cand[:, 1]
-        clean = box_clean(p, np.full((len(cand), 1), turn), setup.sizes[[k]], floor, boxes, setup.obstacles)
+        members, _, boxes, all_pos, all_yaw = carried_moves(pos, yaw, setup.sizes, k, got.supports, cand,
+                                                            np.full(len(cand), turns[c]))
+        clean = box_clean(all_pos, all_yaw, setup.sizes[members], floor, boxes, setup.obstacles)
         if not clean.any():
             continue
         first = int(np.flatnonzero(clean)[0])
-        pos[k, [0, 2]], yaw[k] = cand[first], turn
+        pos[members], yaw[members] = all_pos[first], all_yaw[first]
         moved.append(int(k))
     if moved and settle:  # else the caller settles once after every pass (``rep`` is then the state before)
         pos, yaw, rep = settled(room, setup, got, pos, yaw)
