@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..learn.walls import inward_normals
 from ..room import Room
 from .mounting import WALL_GAP
 from .moves import carried_moves, ray_hit, settled
@@ -65,6 +66,7 @@ def close_runs(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels, settl
     report, moved)``."""
     floor = np.asarray(room.floor, dtype=np.float64)
     runs = _on_walls(setup, got, pos, yaw, labels, floor)
+    inward = inward_normals(floor)
     moved = []
     pos, yaw = pos.copy(), yaw.copy()
     sizes = setup.sizes
@@ -82,7 +84,7 @@ def close_runs(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels, settl
         def end_gap(k, sign):
             """Metres from unit k's side (sign -1: its start side) along the wall to the room's edge."""
             side = pos[k, [0, 2]] + sign * (float(sizes[k, 0]) / 2.0) * along
-            return ray_hit(side - 0.01 * _inward(floor, e), sign * along, floor)[0]
+            return ray_hit(side - 0.01 * inward[e], sign * along, floor)[0]
 
         units = sorted(units, key=lambda k: span(k)[0])
         gaps = [end_gap(units[0], -1.0), end_gap(units[-1], 1.0)]
@@ -105,10 +107,3 @@ def close_runs(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels, settl
     if moved and settle:  # else the caller settles once after every pass (``rep`` is then the state before)
         pos, yaw, rep = settled(room, setup, got, pos, yaw)
     return pos, yaw, rep, moved
-
-
-def _inward(floor: np.ndarray, e: int) -> np.ndarray:
-    """Unit inward normal of floor edge ``e``."""
-    from ..learn.walls import inward_normals
-
-    return inward_normals(floor)[e]
