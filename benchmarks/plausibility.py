@@ -39,8 +39,10 @@ the arranger keeps catalogue sizes. Three views:
 
 Two classifiers per view: a logistic regression (classes one-hot, numbers
 standardised) and gradient boosting (:class:`~sklearn.ensemble.HistGradientBoostingClassifier`,
-the class as a categorical feature). Accuracy is over all held-out rows,
-with a 95 % interval from resampling the homes.
+the class as a categorical feature). Accuracy is over all held-out rows
+and :data:`NOISE_DRAWS` draws of the noise (each draw cross-validated on its
+own, a row's verdict its share of draws told right), with a 95 % interval
+from resampling the homes.
 
 Controls, the same classifiers on other pairs of layouts:
 
@@ -86,15 +88,19 @@ ON_FLOOR = 0.05
 #: raster cell of the scene view, metres; bands of distance from the walls, metres
 RASTER = 0.1
 BANDS = (0.0, 0.3, 0.6, 1.0, 1.5, np.inf)
+#: metres from a wall within which the scene view counts a floor piece as at the wall
+AT_WALL = 0.1
 #: metres in plan within which a related pair counts as on one of its template's samples
 TEMPLATE_TOL = 0.25
 #: folds of the cross-validation by home
 FOLDS = 5
+#: draws of the noise each comparison is scored over (``--noise-draws``)
+NOISE_DRAWS = 5
 
 OBJECT_FEATURES = ("wall gap", "back gap", "front free", "side free min", "side free max", "off square",
                    "faces room", "nearest", "second nearest", "centre", "level", "out of room", "overlap", "class")
-NEIGHBOUR_FEATURES = ("class", "n1 class", "n1 sin", "n1 cos", "n1 yaw", "n1 gap",
-                      "n2 class", "n2 sin", "n2 cos", "n2 yaw", "n2 gap")
+NEIGHBOUR_FEATURES = ("class", "n1 class", "n1 sin", "n1 cos", "n1 yaw", "n1 off square", "n1 gap",
+                      "n2 class", "n2 sin", "n2 cos", "n2 yaw", "n2 off square", "n2 gap")
 
 
 @dataclass(frozen=True)
@@ -274,7 +280,9 @@ def object_features(layout: Layout, classes: dict) -> np.ndarray:
 def neighbour_features(layout: Layout, classes: dict) -> np.ndarray:
     """``(n, len(NEIGHBOUR_FEATURES))``: each piece's class, and for its two nearest pieces in plan (stacked
     pairs left out) their class, the direction to their centre in the piece's frame (sin, cos), their yaw
-    relative to it (degrees, 0-180) and the plan gap; a missing neighbour is class -1 at CAP."""
+    relative to it (degrees, 0-180), how far that is off a multiple of 90 degrees (0-45: what a linear
+    classifier can read of two pieces squared to each other) and the plan gap; a missing neighbour is
+    class -1 at CAP."""
     import shapely
 
     from synthesis.room import wrap_angle
@@ -288,13 +296,14 @@ def neighbour_features(layout: Layout, classes: dict) -> np.ndarray:
         order = np.argsort(gaps[i])
         for j in order[:2]:
             if not np.isfinite(gaps[i, j]):
-                row += [-1, 0.0, 0.0, 0.0, CAP]
+                row += [-1, 0.0, 0.0, 0.0, 0.0, CAP]
                 continue
             dv = layout.positions[j, [0, 2]] - layout.positions[i, [0, 2]]
             ang = float(np.arctan2(dv[0], dv[1]) - layout.yaws[i])
-            row += [classes.get(layout.labels[j], -1), np.sin(ang), np.cos(ang),
-                    abs(np.degrees(float(wrap_angle(layout.yaws[j] - layout.yaws[i])))), min(float(gaps[i, j]), CAP)]
-        row += [-1, 0.0, 0.0, 0.0, CAP] * (2 - min(len(order), 2))
+            turn = abs(np.degrees(float(wrap_angle(layout.yaws[j] - layout.yaws[i]))))
+            row += [classes.get(layout.labels[j], -1), np.sin(ang), np.cos(ang), turn, min(turn % 90.0, 90.0 - turn % 90.0),
+                    min(float(gaps[i, j]), CAP)]
+        row += [-1, 0.0, 0.0, 0.0, 0.0, CAP] * (2 - min(len(order), 2))
         out[i] = row[: len(NEIGHBOUR_FEATURES)]
     return out
 
@@ -307,11 +316,16 @@ def template_share(layout: Layout, priors) -> tuple:
 
 
 def scene_features(layout: Layout) -> np.ndarray:
-    """``(len(BANDS) + 1,)``: the share of each band of distance from the walls that floor pieces cover,
-    the radius of the largest circle of free floor (metres) and the share of free floor in its largest
-    connected part."""
+    """``(len(BANDS) + 4,)``: the share of each band of distance from the walls that floor pieces cover,
+    the radius of the largest circle of free floor (metres), the share of free floor in its largest
+    connected part, and three of how the floor pieces stand: their mean degrees off square to the nearest
+    wall, the share of them within :data:`AT_WALL` m of a wall, and the share of their footprint area
+    that another floor piece's footprint takes."""
     import shapely
     from scipy import ndimage
+
+    from synthesis.learn.walls import nearest_wall
+    from synthesis.room import wrap_angle
 
     boxes, floor_standing = _boxes(layout)
     floor = shapely.Polygon(layout.floor)
@@ -335,6 +349,20 @@ def scene_features(layout: Layout) -> np.ndarray:
     out.append(float(ndimage.distance_transform_edt(np.pad(free, 1)).max() * RASTER) if free.any() else 0.0)
     parts, count = ndimage.label(free)
     out.append(float(np.bincount(parts.ravel())[1:].max() / free.sum()) if count else 0.0)
+    on = np.flatnonzero(floor_standing)
+    if len(on):
+        fl = np.asarray(layout.floor, dtype=np.float64)
+        _, _, headings = nearest_wall(layout.positions[on][:, [0, 2]], fl)
+        rel = wrap_angle(layout.yaws[on] - headings)
+        off = np.abs(wrap_angle(rel - np.round(rel / (np.pi / 2)) * (np.pi / 2)))
+        mine = boxes[on]
+        area = np.maximum(shapely.area(mine), 1e-9)
+        shared = shapely.area(shapely.intersection(mine[:, None], mine[None, :]))
+        np.fill_diagonal(shared, 0.0)
+        out += [float(np.degrees(off).mean()), float(np.mean(shapely.distance(mine, ring) <= AT_WALL)),
+                float(np.minimum(shared.sum(axis=1) / area, 1.0).mean())]
+    else:
+        out += [0.0, 0.0, 0.0]
     return np.asarray(out)
 
 
@@ -366,26 +394,20 @@ def two_sample_accuracy(x, y, groups, make, cat_cols=(), folds: int = FOLDS, see
     ``groups (r,)`` (no group in both a training and its test fold), with a 95 % interval from resampling
     the groups (1000 draws, ``seed``).
 
+    ``x`` may also be a list of ``(r, f)`` arrays, the same rows under several draws of the noise
+    (:data:`NOISE_DRAWS`): each is cross-validated on its own and a row's verdict is its share of
+    draws told right, so that one lucky or unlucky draw of the noise does not make the figure (with one
+    row per layout, the scene view's accuracy moves by 0.05 or more from one draw to the next).
+
     Returns
     -------
     dict
-        ``accuracy``, ``low``, ``high``, ``rows``. ``right_out``, a list when given, receives the held-out
-        verdict of every row (``(r,)`` bool: told right).
+        ``accuracy``, ``low``, ``high``, ``rows``, ``draws``. ``right_out``, a list when given, receives
+        the held-out verdict of every row (``(r,)`` float: the share of draws told right).
     """
-    from sklearn.model_selection import GroupKFold
-
-    x, y, groups = np.asarray(x, dtype=np.float64), np.asarray(y), np.asarray(groups)
-    cat_cols = tuple(cat_cols)
-    right = np.zeros(len(y), dtype=bool)
-    # categorical codes must be non-negative for the boosting: -1 (none) becomes the largest code + 1
-    for c in cat_cols:
-        x[:, c] = np.where(x[:, c] < 0, x[:, c].max() + 1, x[:, c])
-    for train, test in GroupKFold(n_splits=min(folds, len(set(groups)))).split(x, y, groups):
-        model = make(cat_cols, x.shape[1])
-        if hasattr(model, "min_samples_leaf"):  # a few hundred scenes: leaves of 20 would leave the boosting no split
-            model.set_params(min_samples_leaf=max(2, min(20, len(train) // 50)))
-        model.fit(x[train], y[train])
-        right[test] = model.predict(x[test]) == y[test]
+    draws = x if isinstance(x, list) else [x]
+    y, groups = np.asarray(y), np.asarray(groups)
+    right = np.mean([_held_out_right(xd, y, groups, make, cat_cols, folds) for xd in draws], axis=0)
     if right_out is not None:
         right_out.append(right)
     homes = np.unique(groups)
@@ -397,7 +419,26 @@ def two_sample_accuracy(x, y, groups, make, cat_cols=(), folds: int = FOLDS, see
         r = np.concatenate([per[h] for h in pick])
         boot.append(r.mean())
     return {"accuracy": float(right.mean()), "low": float(np.percentile(boot, 2.5)),
-            "high": float(np.percentile(boot, 97.5)), "rows": int(len(y))}
+            "high": float(np.percentile(boot, 97.5)), "rows": int(len(y)), "draws": len(draws)}
+
+
+def _held_out_right(x, y, groups, make, cat_cols, folds: int) -> np.ndarray:
+    """``(r,)`` bool: each row of ``x (r, f)`` told right by a classifier (``make``) fitted on the other folds' groups."""
+    from sklearn.model_selection import GroupKFold
+
+    x = np.array(x, dtype=np.float64)
+    cat_cols = tuple(cat_cols)
+    right = np.zeros(len(y), dtype=bool)
+    # categorical codes must be non-negative for the boosting: -1 (none) becomes the largest code + 1
+    for c in cat_cols:
+        x[:, c] = np.where(x[:, c] < 0, x[:, c].max() + 1, x[:, c])
+    for train, test in GroupKFold(n_splits=min(folds, len(set(groups)))).split(x, y, groups):
+        model = make(cat_cols, x.shape[1])
+        if hasattr(model, "min_samples_leaf"):  # a few hundred scenes: leaves of 20 would leave the boosting no split
+            model.set_params(min_samples_leaf=max(2, min(20, len(train) // 50)))
+        model.fit(x[train], y[train])
+        right[test] = model.predict(x[test]) == y[test]
+    return right
 
 
 def view_rows(pairs, view: str, classes: dict) -> tuple:
@@ -414,7 +455,8 @@ def view_rows(pairs, view: str, classes: dict) -> tuple:
             xs.append(f)
             ys.append(np.full(len(f), y))
             gs.append(np.full(len(f), lay.home, dtype=object))
-    cat = {"object": (OBJECT_FEATURES.index("class"),), "neighbour": (0, 1, 6), "scene": ()}[view]
+    cat = {"object": (OBJECT_FEATURES.index("class"),), "neighbour": tuple(NEIGHBOUR_FEATURES.index(c) for c in ("class", "n1 class", "n2 class")),
+           "scene": ()}[view]
     return np.concatenate(xs), np.concatenate(ys), np.concatenate(gs), cat
 
 
@@ -524,17 +566,18 @@ def arranged_layout(arr, items) -> Layout:
                   np.stack([o.size for o in room.objects]), float(room.height))
 
 
-def comparisons(human: dict, arranged: dict, seeds: int) -> dict:
+def comparisons(human: dict, arranged: dict, seeds: int, draw: int = 0) -> dict:
     """``{name: [(side 0, side 1)]}``: the test and its controls, each layout with its own seeded draw of
-    the noise (module docstring). ``human``: {room: Layout}; ``arranged``: {(room, seed): Layout}. The
-    test sets each arrangement against its room's human layout at the arrangement's (catalogue) sizes
+    the noise (module docstring; ``draw``: which draw, the same pairs in the same order in every draw,
+    the random control's poses the same too). ``human``: {room: Layout}; ``arranged``: {(room, seed): Layout}.
+    The test sets each arrangement against its room's human layout at the arrangement's (catalogue) sizes
     (:func:`resized`), so that both sides hold the same boxes and only where they stand differs."""
     out = {"arranged vs human": [], "arranged vs human as designed": [], "human vs human": [], "random vs human": [],
            "human at catalogue sizes vs human": []}
     for r, room in enumerate(sorted(human)):
         h = human[room]
         for s in range(seeds):
-            rng = [np.random.default_rng([r, s, k]) for k in range(11)]
+            rng = [np.random.default_rng([r, s, k] + ([draw] if draw and k != 5 else [])) for k in range(11)]
             a = arranged[(room, s)]
             same = resized(h, a.sizes)
             out["arranged vs human"].append((jittered(same, rng[0]), jittered(a, rng[1])))
@@ -599,8 +642,12 @@ def main(argv=None) -> int:
     ap.add_argument("--pictures", type=Path, default=None, help="write a PNG per room (human beside arranged) into this folder")
     ap.add_argument("--layouts", type=Path, default=None, help="a pickle of the layouts: read from it when it exists "
                     "(no arranging: for trying the classifiers' features), else written after arranging")
+    ap.add_argument("--noise-draws", type=int, default=NOISE_DRAWS,
+                    help=f"draws of the noise each cell is scored over, verdicts averaged (default {NOISE_DRAWS})")
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "plausibility.json")
     args = ap.parse_args(argv)
+    if args.noise_draws < 1:
+        raise SystemExit(f"--noise-draws: expected 1 or more, got {args.noise_draws}")
 
     from arrangement import rooms_with_catalogue_furniture
 
@@ -647,19 +694,20 @@ def main(argv=None) -> int:
         with open(args.layouts, "wb") as fh:
             pickle.dump((human, arranged, ms), fh)
     classes = {lab: k for k, lab in enumerate(sorted({lab for lay in human.values() for lab in lay.labels}))}
-    tests = comparisons(human, arranged, args.seeds)
+    draws = [comparisons(human, arranged, args.seeds, draw=k) for k in range(args.noise_draws)]
     scores = {}
-    for name, pairs in tests.items():
+    for name in draws[0]:
         scores[name] = {}
         for view in ("object", "neighbour", "scene"):
-            x, y, g, cat = view_rows(pairs, view, classes)
+            rows = [view_rows(d[name], view, classes) for d in draws]
+            x, y, g, cat = [r[0] for r in rows], rows[0][1], rows[0][2], rows[0][3]
             if (name, view) == ("arranged vs human", "object"):
-                object_rows = (x, y, g)
+                object_rows = (x[0], y, g)
             for clf, make in classifiers().items():
                 got = [] if (name, view, clf) == ("arranged vs human", "object", "boosting") else None
                 scores[name][f"{view} {clf}"] = two_sample_accuracy(x, y, g, make, cat, right_out=got)
                 if got:
-                    told = told_by_class(x, y, got[0], classes)
+                    told = told_by_class(x[0], y, got[0], classes)
         print(f"{name}: " + ", ".join(f"{k} {v['accuracy']:.2f}" for k, v in scores[name].items()), flush=True)
     table = per_class(list(human.values()), [arranged[(r, s)] for r in human for s in range(args.seeds)],
                       lambda lay: priors_for(lay.home))
@@ -668,7 +716,7 @@ def main(argv=None) -> int:
         "priors": str(pdir), "priors_without_each_home": held_out, "arranger": {k: repr(v) for k, v in options.items()}, "seeds": args.seeds,
         "rooms": len(rooms), "homes": len({lay.home for lay in human.values()}),
         "pieces": int(sum(len(lay.labels) for lay in human.values())),
-        "noise": {"metres": NOISE_M, "degrees": NOISE_DEG},
+        "noise": {"metres": NOISE_M, "degrees": NOISE_DEG, "draws": args.noise_draws},
         "accuracy": scores, "told_by_class": told, "per_class": table,
         **({"tells": tells(*object_rows)} if args.tells else {}),
         "arrange_ms": {"median": float(np.median(ms)), "p90": float(np.percentile(ms, 90))},

@@ -35,13 +35,14 @@ from .groups import TemplateLookup, adjacency, groups as connected_groups, layou
 from .mounting import CEILING_LABELS, CEILING_PRIOR, WALL_GAP, flush_to_wall, mount_height, wall_hung
 from .options import ArrangerOptions
 from .pbd import TemplateConstraint, WallConstraint, solve
-from .placement import AGAINST_WALL, PASSAGE, group_poses, labelled_wall_prior, place_group, stands_against_wall
+from .placement import (AGAINST_WALL, PASSAGE, WALL_LABELS, group_poses, labelled_wall_prior, place_group,
+                        stands_against_wall)
 from .resting import base_box
 from .state import Draw, Setup
 from .supports import attach_supported, carried_templates, loose_pairs, top_fallbacks
 from .views import SIGHT_HEIGHTS, faces, sight_line
 
-__all__ = ["ROOMY_SHARE", "ACCESS_SHARE", "choose_anchor", "prepare", "draw_once", "revisit"]
+__all__ = ["ROOMY_SHARE", "ACCESS_SHARE", "choose_anchor", "wall_anchor", "prepare", "draw_once", "revisit"]
 
 
 #: footprint share of the floor (floor-standing items) up to which free-standing groups keep a passage
@@ -71,6 +72,22 @@ def choose_anchor(group, adj, sizes, rng) -> int:
     area = sizes[top, 0] * sizes[top, 2]
     big = top[area >= area.max() - 1e-9]
     return int(big[0]) if len(big) == 1 else int(rng.choice(big))
+
+
+def wall_anchor(d: int, members, setup: Setup, labels) -> int:
+    """The member a group is laid out around: ``d`` (:func:`choose_anchor`), unless its class does not
+    stand against a wall and a floor member of ``members`` has a wall label
+    (:data:`~synthesis.online.placement.WALL_LABELS`); then the largest such (footprint w x d, the
+    first on ties). A sofa's group with the dresser its TV stands on is laid out from the dresser at
+    its wall, the sofa before it, as the homes have them, not the dresser wherever the sofa's template
+    puts it out in the room."""
+    if stands_against_wall(setup.walls[d]):
+        return int(d)
+    walled = [int(m) for m in members if labels[m] in WALL_LABELS and setup.mount[m] <= 0.0 and not setup.hung[m]]
+    if not walled:
+        return int(d)
+    area = [float(setup.sizes[m, 0] * setup.sizes[m, 2]) for m in walled]
+    return walled[int(np.argmax(area))]
 
 
 def prepare(room: Room, items: list, priors, options: ArrangerOptions, fixed=None) -> Setup:
@@ -144,6 +161,8 @@ def draw_once(room: Room, items: list, setup: Setup, priors, options: ArrangerOp
                                                 setup.fixed_yaw[m]) for m in g[pinned[g]] if m != d}
         else:
             d = choose_anchor(floor_members, adj, sizes, rng)
+            if options.wall_labels:
+                d = wall_anchor(d, floor_members, setup, [it.label for it in items])
         # views inside the group kept clear (a plant or the dining table between the sofa and the TV's support)
         views = [(q, j, frozenset(int(i) for i in g if top[i] and on[i] in (q, j)))
                  for q, j in watch if q in g] if options.views else []

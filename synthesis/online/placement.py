@@ -53,6 +53,9 @@ __all__ = ["WallPose", "chord_walls", "sample_wall_poses", "wall_scan_poses", "p
 
 #: share of a class's corpus objects within ``wall_gap`` of a wall above which it is placed against one
 AGAINST_WALL = 0.5
+#: metres: the gap between a footprint and its wall under which a corpus object counts as at the wall (the
+#: learning's ``wall_gap``); a piece of a wall label draws its gap among those (:func:`labelled_wall_prior`)
+AT_WALL_GAP = 0.1
 
 
 def stands_against_wall(prior: dict | None) -> bool:
@@ -67,19 +70,34 @@ def stands_against_wall(prior: dict | None) -> bool:
 #: homes every floor-standing one of these labels but the kitchen cabinets (78 %, islands) and cookers (89 %)
 #: ends within 0.3 m of a wall; their nightstands stand 1 cm from the wall (median), where a nightstand that
 #: borrows iTHOR's side tables (45 % against a wall: many stand beside sofas) stood 0.1 m off it.
-WALL_LABELS = frozenset({"wardrobe", "dresser", "cabinet", "kitchen cabinet", "tv unit", "bookcase", "fridge", "cooker",
+WALL_LABELS = frozenset({"bed", "bunk bed", "wardrobe", "dresser", "cabinet", "kitchen cabinet", "tv unit", "bookcase", "fridge", "cooker",
                          "dishwasher", "washing machine", "toilet", "washbasin", "bathtub", "shower", "piano", "fireplace",
                          "radiator", "nightstand"})
 
 
 def labelled_wall_prior(prior: dict | None, label: str | None) -> dict | None:
-    """``prior`` for a piece labelled ``label``: as it is, unless the label is one of :data:`WALL_LABELS`
-    and the prior does not stand its class against a wall; then against a wall, facing the room, flush
-    (the prior's distance, gap and orientation draws are those of the free-standing corpus objects), its
-    hanging and top shares kept, marked ``"by_label": True``, the prior itself under ``"free"``: where no
-    pose along the walls is clear (a crowded kitchen), :func:`place_group` draws from it too."""
-    if label not in WALL_LABELS or stands_against_wall(prior):
+    """``prior`` for a piece labelled ``label``: as it is, unless the label is one of :data:`WALL_LABELS`.
+
+    Such a piece stands at a wall. When ``prior`` does not stand its class against a wall: against a
+    wall, facing the room, flush (the prior's distance, gap and orientation draws are those of the
+    free-standing corpus objects), its hanging and top shares kept, marked ``"by_label": True``, the
+    prior itself under ``"free"``: where no pose along the walls is clear (a crowded kitchen),
+    :func:`place_group` draws from it too. When it does, its gap draws are kept to those of the corpus
+    objects at a wall (:data:`AT_WALL_GAP`), its orientations as they are: the others are the class's
+    free-standing objects (a fifth of the beds and dressers of the iTHOR rooms and the homes stand 0.1 m
+    or more off every wall, none of the homes' own), which a piece of a wall label is not."""
+    if label not in WALL_LABELS:
         return prior
+    if stands_against_wall(prior):
+        if prior is None or not (prior.get("gap") or {}).get("values"):
+            return prior
+        gap = prior["gap"]
+        values, weights = np.asarray(gap["values"], dtype=np.float64), np.asarray(gap["weights"], dtype=np.float64)
+        keep = values < AT_WALL_GAP
+        out = dict(prior)
+        out["gap"] = ({**gap, "values": values[keep].tolist(), "weights": weights[keep].tolist()} if keep.any() and weights[keep].sum() > 0
+                      else None)
+        return out
     out = {k: v for k, v in prior.items() if k not in ("distance", "gap", "orientation")}
     out.update(against_wall=1.0, by_label=True, free=prior)
     return out

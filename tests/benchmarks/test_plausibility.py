@@ -45,6 +45,9 @@ def test_a_turned_piece_reads_off_square_and_a_lamp_on_a_table_is_no_neighbour_o
     assert f[0, col("nearest")] > 0.3
     n = P.neighbour_features(lay, {"table": 0, "lamp": 1, "chair": 2})
     assert n[0, P.NEIGHBOUR_FEATURES.index("n1 class")] == 2
+    # the chair is square to the room, the table turned 30 degrees: off square by 30 either way
+    assert abs(n[0, P.NEIGHBOUR_FEATURES.index("n1 off square")] - 30.0) < 1e-6
+    assert abs(n[2, P.NEIGHBOUR_FEATURES.index("n1 off square")] - 30.0) < 1e-6
 
 
 def test_levels_read_what_a_person_sees_not_the_height():
@@ -68,6 +71,11 @@ def test_scene_features_cover_the_band_at_the_walls():
     assert f[0] > 0.2 and np.all(f[1 : len(P.BANDS) - 1] == 0.0)  # the 0-0.3 m band only
     assert 1.2 < f[len(P.BANDS) - 1] < 1.5  # the largest free circle: 2.7 m deep room left -> radius ~1.35
     assert f[len(P.BANDS)] == 1.0  # one free part
+    assert f[len(P.BANDS) + 1] < 1e-9 and f[len(P.BANDS) + 2] == 1.0 and f[len(P.BANDS) + 3] == 0.0  # square, at the wall
+    # two chairs, one turned 45 degrees out in the room, half of the other's footprint over the first
+    two = P.scene_features(layout([[2.0, 0.0, 1.5], [2.25, 0.0, 1.5]], [np.pi / 4, 0.0], [[0.5, 0.9, 0.5]] * 2,
+                                  ["chair", "chair"]))
+    assert abs(two[len(P.BANDS) + 1] - 22.5) < 1e-6 and two[len(P.BANDS) + 2] == 0.0 and two[len(P.BANDS) + 3] > 0.2
 
 
 def test_jitter_and_random_poses_are_seeded_and_keep_each_piece_s_height():
@@ -94,6 +102,13 @@ def test_the_two_sample_accuracy_is_chance_on_one_distribution_and_high_on_two()
     shifted = x + y[:, None] * 1.5
     for make in P.classifiers().values():
         assert P.two_sample_accuracy(shifted, y, groups, make)["accuracy"] > 0.8
+    # several draws of the noise: each scored on its own, the verdicts averaged
+    draws = [shifted, x + y[:, None] * 1.5 + rng.normal(scale=0.1, size=x.shape)]
+    got, right = P.two_sample_accuracy(draws, y, groups, P.classifiers()["logistic"], right_out=[]), []
+    P.two_sample_accuracy(draws, y, groups, P.classifiers()["logistic"], right_out=right)
+    assert got["draws"] == 2 and got["accuracy"] > 0.8 and set(np.unique(right[0] * 2)) <= {0.0, 1.0, 2.0}
+    one = [P.two_sample_accuracy(d, y, groups, P.classifiers()["logistic"])["accuracy"] for d in draws]
+    assert abs(got["accuracy"] - np.mean(one)) < 1e-9
 
 
 def test_template_share_counts_pairs_on_a_sample():

@@ -1350,8 +1350,8 @@ def test_walled_draws_bring_beds_back_to_the_walls(beds_out):
         return float(back_gaps(arr.positions[:1, [0, 2]], arr.yaws[:1], arr.items[0].size[2], arr.room.floor)[0]) > STRANDED_GAP
 
     got = {}
-    for walled in (False, True):
-        arr = Arranger(pr, walled_draws=walled, fault_draws=4)
+    for walled in (False, True):  # the bed by its class's prior alone (a wall label draws its gaps at a wall)
+        arr = Arranger(pr, walled_draws=walled, fault_draws=4, wall_labels=False)
         items = arr.resolve(["bed", "nightstand", "nightstand", "plant"])
         res = [arr.arrange(_room(), items, seed=s) for s in range(12)]
         assert all(not r.report.overlaps for r in res)
@@ -1361,10 +1361,13 @@ def test_walled_draws_bring_beds_back_to_the_walls(beds_out):
     # with these priors: 11 of 12 beds off the wall with the first clean draw, 5 of 12 with the walled draws
     assert sum(got[True]) < sum(got[False]) - 3
     assert all(a or not b for a, b in zip(got[False], got[True]))  # no bed that stood at a wall is taken from it
-    # by default a clean draw is drawn again at most once for a bed off its wall
+    # by default a clean draw is drawn again at most once for a bed off its wall, and beds (a wall label)
+    # are drawn at their wall: fewer off it than with the walled draws of the prior alone
     arr = Arranger(pr)
     items = arr.resolve(["bed", "nightstand", "nightstand", "plant"])
-    assert max(arr.arrange(_room(), items, seed=s).attempts for s in range(12)) <= arr.options.fault_draws == 2
+    res = [arr.arrange(_room(), items, seed=s) for s in range(12)]
+    assert max(r.attempts for r in res) <= arr.options.fault_draws == 2
+    assert sum(stranded(r) for r in res) < sum(got[True])
 
 
 def test_cli_arrange_walled_or_first_clean_draw(beds_out, tmp_path):

@@ -25,9 +25,33 @@ def test_labelled_wall_prior_stands_wall_labels_against_a_wall():
     assert FREE["against_wall"] == 0.2  # the priors' own dict is not changed
     assert labelled_wall_prior(FREE, "chair") is FREE  # not a wall label: as it is
     walled = dict(FREE, against_wall=0.9)
-    assert labelled_wall_prior(walled, "dishwasher") is walled  # already against a wall: its own draws
+    assert labelled_wall_prior(walled, "chair") is walled
     assert labelled_wall_prior(None, "dishwasher") is None  # no prior: against a wall already
-    assert {"wardrobe", "fridge", "dishwasher", "toilet", "bookcase", "nightstand"} <= WALL_LABELS and "chair" not in WALL_LABELS
+    assert {"bed", "wardrobe", "fridge", "dishwasher", "toilet", "bookcase", "nightstand"} <= WALL_LABELS
+    assert "chair" not in WALL_LABELS and "sofa" not in WALL_LABELS
+
+
+def test_a_wall_label_standing_against_a_wall_draws_only_the_gaps_at_a_wall():
+    mixed = dict(FREE, against_wall=0.7, gap={"values": [0.0, 0.04, 0.6, 1.3], "weights": [3.0, 1.0, 1.0, 1.0]})
+    got = labelled_wall_prior(mixed, "bed")
+    assert got["gap"]["values"] == [0.0, 0.04] and got["gap"]["weights"] == [3.0, 1.0]
+    assert got["orientation"] is mixed["orientation"] and got["distance"] is mixed["distance"]  # its own draws
+    assert "by_label" not in got and len(mixed["gap"]["values"]) == 4  # the priors' own dict is not changed
+    off = dict(mixed, gap={"values": [0.5, 1.3], "weights": [1.0, 1.0]})
+    assert labelled_wall_prior(off, "bed")["gap"] is None  # no gap at a wall among them: flush
+    import shapely
+
+    from synthesis.online.placement import sample_wall_poses
+    from synthesis.room import box_corners
+
+    room = np.array([[0.0, 0.0], [6.0, 0.0], [6.0, 6.0], [0.0, 6.0]])
+    size = np.array([1.6, 0.5, 2.0])
+    for prior, widest in ((got, 0.04), (mixed, 1.3)):
+        poses = sample_wall_poses(prior, room, size, 300, np.random.default_rng(0))
+        pos = np.column_stack([poses.positions[:, 0], np.zeros(len(poses.yaws)), poses.positions[:, 1]])
+        boxes = shapely.polygons(box_corners(pos, poses.yaws, np.broadcast_to(size, (len(pos), 3))))
+        gap = shapely.distance(boxes, shapely.LinearRing(room))
+        assert gap.max() == pytest.approx(widest, abs=0.02)  # the wall label: never farther than its gaps at a wall
 
 
 def _priors():
@@ -71,7 +95,7 @@ def _flush_gaps(flush: bool) -> tuple:
     pr = _handmade([], {}, {"cat:dresser": (0.8, 0.9, 0.6)})
     pr.corpus_ = "handmade"
     pr.walls_ = {"cat:dresser": dict(OFF)}
-    a = Arranger(pr, flush=flush)
+    a = Arranger(pr, flush=flush, wall_labels=False)  # the drawn gap as the prior gives it (a wall label: at its wall)
     item = a.resolve(["dresser:0.8x0.9x0.6"])[0]
     room = Room("test/room", np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]]))
     gaps, off = [], []
@@ -109,3 +133,20 @@ def test_labels_and_sized_boxes_are_still_boxes():
     with pytest.raises(Exception) as exc:  # a label without a size is read as a box (its size is what fails here)
         a.resolve(["wardrobe"])
     assert "no such file" not in str(exc.value) and "typical size" in str(exc.value)
+
+
+def test_a_group_whose_anchor_stands_free_is_laid_out_from_its_wall_label():
+    from types import SimpleNamespace
+
+    from synthesis.online.draw import wall_anchor
+
+    free, walled = dict(FREE, against_wall=0.3), dict(FREE, against_wall=0.9)
+    setup = SimpleNamespace(walls=[free, walled, walled, free], mount=np.array([0.0, 0.0, 0.0, 0.0]),
+                            hung=np.zeros(4, dtype=bool),
+                            sizes=np.array([[2.0, 0.8, 0.9], [1.2, 0.7, 0.45], [1.6, 0.7, 0.5], [0.5, 0.9, 0.5]]))
+    labels = ["sofa", "dresser", "tv unit", "chair"]
+    assert wall_anchor(0, [0, 1, 2, 3], setup, labels) == 2  # the larger of the sofa's wall-label partners
+    assert wall_anchor(0, [0, 3], setup, labels) == 0  # none: the sofa
+    assert wall_anchor(1, [0, 1, 2, 3], setup, labels) == 1  # an anchor standing at a wall stays
+    setup.hung[2] = True
+    assert wall_anchor(0, [0, 1, 2, 3], setup, labels) == 1  # a hung piece is no anchor on the floor
