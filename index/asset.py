@@ -13,7 +13,9 @@ so it can be stored in the index catalogue and rebuilt from it.
 
 from __future__ import annotations
 
+import hashlib
 import io
+import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -21,7 +23,7 @@ import numpy as np
 
 from .errors import AssetError
 
-__all__ = ["MeshRef", "Asset", "canonical_transform", "canonical_affine"]
+__all__ = ["MeshRef", "Asset", "canonical_transform", "canonical_affine", "mesh_content_sha"]
 
 
 @dataclass(frozen=True)
@@ -234,3 +236,20 @@ class Asset:
         if self.mesh is None:
             raise AssetError(f"asset {self.id!r} from {self.source!r} has no mesh")
         return self.mesh.load()
+
+
+def mesh_content_sha(asset: Asset) -> str | None:
+    """sha256 of the bytes the asset's mesh is read from (None without a mesh)."""
+    ref = asset.mesh
+    if ref is None:
+        return None
+    h = hashlib.sha256()
+    if ref.member is None:
+        h.update(Path(ref.path).read_bytes())
+    else:
+        from .meshio import open_zip
+
+        h.update(open_zip(str(ref.path)).read(ref.member))
+    # the same bytes with another pose or size are another asset
+    h.update(json.dumps([ref.rotation, ref.unit, ref.fit_size, ref.mirrored]).encode())
+    return h.hexdigest()

@@ -9,7 +9,9 @@ its most similar indexed models (:func:`index.classify.classify_file`) and
 reported with its runner-up and confidence, an unsure one with how to give
 it; a path given as ``FILE=LABEL`` or ``FILE=LABEL:up=z,front=-x``
 (:func:`index.filespec.parse_file_spec`) takes that label and those axes.
-The names of :mod:`index.posing` are re-exported here.
+Each plain file is read once and analysed once (:func:`index.analysis.analyse_asset`:
+a huge mesh is simplified before its pose, descriptor and surface cells, which
+are stored as computed). The names of :mod:`index.posing` are re-exported here.
 """
 
 from __future__ import annotations
@@ -17,7 +19,8 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
-from .classify import classify_file, given_class
+from .analysis import analyse_asset
+from .classify import classify_file, given_class, guess_class
 from .errors import FurnishError
 from .filespec import parse_file_spec
 from .labels import FROM_NAME, label_from_name
@@ -30,13 +33,17 @@ from .store import AddReport, AssetIndex
 __all__ = ["import_paths", "with_class", "posed_asset", "pose_for", "with_unit", "unit_line", "pose_line", "Y_UP_FILE_TYPES"]
 
 
-def with_class(index, asset, label=None):
+def with_class(index, asset, label=None, analysis=None):
     """``(asset with its class, ClassGuess)``: ``label`` when given (the user's), else the guess of its name
     cues and its 10 most similar models in the shape space. ``extra["label_from"]`` stays ``"name"`` (the
     label follows a change of the name rules) only when the guess is the file name's label; else it is
-    ``"given"`` or ``"cues"``. The category follows the label when it followed the name."""
+    ``"given"`` or ``"cues"``. The category follows the label when it followed the name. ``analysis``: the
+    file's :class:`~index.analysis.FileAnalysis` (its descriptor and cues), used instead of reading it again."""
     if label:
         guess = given_class(label)
+    elif analysis is not None:
+        matches = index.similar(analysis, k=10, space="shape") if len(index) else []
+        guess = guess_class(analysis.cues, matches)
     else:
         matches = index.similar(asset, k=10, space="shape") if len(index) else []
         guess = classify_file(asset.mesh.path, matches)
@@ -86,6 +93,7 @@ def import_paths(paths, index_path=None, category=None, name=None, unit="auto", 
         if not path.exists():
             report.failed.append((str(path), "no such file or folder"))
             continue
+        described = {}  # asset id -> (descriptor, surface cells) of each plain file, as analysed
         if path.suffix.lower() == ".sh3f":
             try:
                 cat = read_catalog(path, "PluginFurnitureCatalog.properties", library=path.stem, licence_default="see library")
@@ -100,12 +108,16 @@ def import_paths(paths, index_path=None, category=None, name=None, unit="auto", 
             assets = []
             for asset in res.assets:
                 try:
-                    posed, guess = with_class(index, pose_for(index, asset, file_up, file_front), spec.label if spec else None)
+                    analysed = analyse_asset(index, asset, file_up, file_front, keep_full=False)
+                    posed, guess = with_class(index, analysed.asset, spec.label if spec else None, analysis=analysed)
                 except FurnishError as exc:
                     report.failed.append((asset.id, str(exc)))
                     continue
                 assets.append(posed)
+                described[posed.id] = (analysed.descriptor, analysed.cells)
                 line = f"{asset.id}: {pose_line(assets[-1].extra['pose'])}; class {guess.line()}"
+                if analysed.simplified:
+                    line += f"; {analysed.faces} faces, analysed simplified to {analysed.analysed_faces}"
                 if not guess.sure:
                     line += f"; UNSURE class: add it again as '{posed.mesh.path}=LABEL' if it is not a {guess.label}"
                 if voted_unsure(assets[-1].extra["pose"]):
@@ -115,7 +127,7 @@ def import_paths(paths, index_path=None, category=None, name=None, unit="auto", 
                 if assets[-1].elevation > 0:
                     line += f"; hangs at {assets[-1].elevation:g} m ({assets[-1].extra.get('elevation_from')})"
                 log(line + (f"; {units}" if units else ""))
-        got = index.add(assets)
+        got = index.add(assets, described=described)
         report.added.extend(got.added)
         report.unchanged.extend(got.unchanged)
         report.failed.extend(got.failed)

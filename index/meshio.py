@@ -4,6 +4,11 @@ trimesh does the parsing; this module turns whatever it returns (a mesh, a
 scene of parts, a point cloud, nothing) into one ``trimesh.Trimesh`` or a
 :class:`~index.errors.AssetError` naming the file and the reason. Materials
 and textures are skipped: furnish needs geometry only.
+
+:func:`load_mesh_file` keeps the last mesh it read (one, by path, size, mtime
+and inode): a file is measured, posed, described and arranged by several
+steps of one command, and a huge one takes seconds to parse each time. Each
+caller gets its own copy of the arrays.
 """
 
 from __future__ import annotations
@@ -89,14 +94,20 @@ def load_mesh_bytes(data: bytes, file_type: str, resolver=None, name: str = "<by
     return _to_trimesh(loaded, name)
 
 
+#: the last mesh :func:`load_mesh_file` read: ``(key, trimesh.Trimesh)``, or None
+_LAST = None
+
+
 def load_mesh_file(path, file_type: str | None = None):
-    """Load a mesh file (OBJ with MTL, GLB/glTF, PLY, STL, OFF).
+    """Load a mesh file (OBJ with MTL, GLB/glTF, PLY, STL, OFF); the same file read again (unchanged:
+    same size, mtime and inode) comes from the last read, as a new ``trimesh.Trimesh`` of copied arrays.
 
     Raises
     ------
     AssetError
         Missing file, unknown suffix, unreadable or faceless content.
     """
+    global _LAST
     path = Path(path)
     if not path.is_file():
         raise AssetError(f"{path}: no such file")
@@ -104,6 +115,20 @@ def load_mesh_file(path, file_type: str | None = None):
         file_type = MESH_SUFFIXES.get(path.suffix.lower())
         if file_type is None:
             raise AssetError(f"{path}: unknown mesh suffix {path.suffix!r}; expected one of {sorted(MESH_SUFFIXES)}")
+    import trimesh
+
+    st = path.stat()
+    key = (os.path.abspath(path), file_type, st.st_size, st.st_mtime_ns, st.st_ino)
+    if _LAST is not None and _LAST[0] == key:
+        kept = _LAST[1]
+        return trimesh.Trimesh(vertices=np.array(kept.vertices), faces=np.array(kept.faces), process=False)
+    _LAST = None  # the old one goes before the new one is read
+    loaded = _load_file(path, file_type)
+    _LAST = (key, loaded)
+    return trimesh.Trimesh(vertices=np.array(loaded.vertices), faces=np.array(loaded.faces), process=False)
+
+
+def _load_file(path: Path, file_type: str):
     import trimesh
 
     if file_type == "gltf":  # needs its side files: let trimesh resolve them next to the file

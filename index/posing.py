@@ -58,7 +58,7 @@ def check_axes(up, front) -> None:
         rotation_from_axes(up, front)
 
 
-def pose_for(index, asset: Asset, up=None, front=None, exclude=()) -> Asset:
+def pose_for(index, asset: Asset, up=None, front=None, exclude=(), raw=None) -> Asset:
     """``asset`` turned into the pose given (``up``/``front``) or recovered against ``index``
     (an :class:`~index.store.AssetIndex`, only read: its models vote).
 
@@ -76,7 +76,9 @@ def pose_for(index, asset: Asset, up=None, front=None, exclude=()) -> Asset:
     (:data:`index.units.POSED_PAIR`), when the vote picks one of them and both are
     plausible, is decided by the pose recovered at each (``unit_vote["decided_by"]``,
     the one-pose vote kept as ``unit_vote["shape_vote"]``). ``exclude``: asset ids
-    that vote neither the pose nor the unit (held-out tests).
+    that vote neither the pose nor the unit (held-out tests). ``raw``: ``(vertices (n, 3),
+    faces (m, 3))`` of the file as stored, voted with instead of reading the file (its mesh
+    already read, or a huge one simplified: :mod:`index.analysis`).
     """
     check_axes(up, front)
     if up is not None and front is not None:
@@ -100,9 +102,11 @@ def pose_for(index, asset: Asset, up=None, front=None, exclude=()) -> Asset:
         return posed_asset(asset, rot, {"up": u, "front": f, "confidence": 0.0, "method": "file axes (empty index)"})
     if up is not None and front is not None and asset.extra.get("unit_chosen") != "auto":
         return posed_asset(asset, rot, given)  # nothing to vote: no mesh read
-    raw = asset.mesh.load_raw()
-    v = np.asarray(raw.vertices, dtype=np.float64) @ np.asarray(asset.mesh.rotation, dtype=np.float64).reshape(3, 3).T
-    faces = np.asarray(raw.faces)
+    if raw is None:
+        got = asset.mesh.load_raw()
+        raw = (got.vertices, got.faces)
+    v = np.asarray(raw[0], dtype=np.float64) @ np.asarray(asset.mesh.rotation, dtype=np.float64).reshape(3, 3).T
+    faces = np.asarray(raw[1])
 
     fixed_pose = up is not None and front is not None
     poses = {}  # metres per file unit -> (rotation, info, distance)

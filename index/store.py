@@ -44,7 +44,6 @@ sqrt(n)``, ``nprobe = NPROBE``) above it.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import tempfile
@@ -53,12 +52,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .asset import Asset
+from .asset import Asset, mesh_content_sha
 from .catalogue import Catalogue
 from .errors import AssetError, FurnishError
-from .meshfiles import assets_from_path
 from .pose import CELL_GRID, CELLS_KEY
-from .posing import pose_for
 
 __all__ = ["AssetIndex", "Match", "AddReport", "default_index_path", "IVF_THRESHOLD", "NPROBE", "SPACES"]
 
@@ -132,23 +129,6 @@ class AddReport:
     added: list = field(default_factory=list)
     unchanged: list = field(default_factory=list)
     failed: list = field(default_factory=list)  # (asset id, reason)
-
-
-def mesh_content_sha(asset: Asset) -> str | None:
-    """sha256 of the bytes the asset's mesh is read from (None without a mesh)."""
-    ref = asset.mesh
-    if ref is None:
-        return None
-    h = hashlib.sha256()
-    if ref.member is None:
-        h.update(Path(ref.path).read_bytes())
-    else:
-        from .meshio import open_zip
-
-        h.update(open_zip(str(ref.path)).read(ref.member))
-    # the same bytes with another pose or size are another asset
-    h.update(json.dumps([ref.rotation, ref.unit, ref.fit_size, ref.mirrored]).encode())
-    return h.hexdigest()
 
 
 class AssetIndex:
@@ -259,14 +239,17 @@ class AssetIndex:
         return np.asarray(self.describer.describe(vertices, faces, size), dtype=np.float32)
 
     # -- writing ---------------------------------------------------------------------
-    def add(self, assets, progress=None, replace: bool = False) -> AddReport:
+    def add(self, assets, progress=None, replace: bool = False, described=None) -> AddReport:
         """Add assets (one or many); returns an :class:`AddReport`.
 
         An asset whose id is already indexed, or whose mesh bytes (with the
         same pose and size) already are, is left alone (``unchanged``) unless
         ``replace``. A mesh that fails to load or describe is listed in
         ``failed`` with its reason; the rest are committed together, so a
-        crash midway leaves the index as it was.
+        crash midway leaves the index as it was. ``described``: asset id ->
+        ``(descriptor (d,), surface cells (CELL_GRID**3,))`` already computed
+        (:func:`index.analysis.analyse_asset`), stored instead of loading and
+        describing the mesh again.
         """
         self._check_current()
         if isinstance(assets, Asset):
@@ -283,7 +266,7 @@ class AssetIndex:
                 if other is not None and not replace:
                     report.unchanged.append(asset.id if other == asset.id else f"{asset.id} (same mesh as {other})")
                     continue
-                staged.append((asset, *self._storable_descriptor(asset), sha))
+                staged.append((asset, *self._storable_descriptor(asset, (described or {}).get(asset.id)), sha))
             except FurnishError as exc:
                 report.failed.append((asset.id, str(exc)))
             finally:
@@ -304,12 +287,21 @@ class AssetIndex:
                 self._rebuild_faiss()
         return report
 
-    def _storable_descriptor(self, asset: Asset) -> tuple:
-        """``(descriptor, surface cells)`` of the asset from its mesh, the descriptor checked finite and
-        storable (else a FurnishError naming it); the cells are what pose recovery compares
-        (:func:`index.pose.model_cells`)."""
+    def _storable_descriptor(self, asset: Asset, given=None) -> tuple:
+        """``(descriptor, surface cells)`` of the asset from its mesh (or ``given``, the pair computed
+        already), the descriptor checked finite and storable (else a FurnishError naming it); the cells
+        are what pose recovery compares (:func:`index.pose.model_cells`)."""
         from shapesim.surface import surface_cells
 
+        if given is not None:
+            vec, cells = np.asarray(given[0], dtype=np.float32).reshape(-1), np.asarray(given[1], dtype=np.float64)
+            if vec.shape != (self.describer.dim,) or cells.shape != (CELL_GRID**3,):
+                raise AssetError(f"asset {asset.id!r}: a given descriptor must be ({self.describer.dim},) and its cells "
+                                 f"({CELL_GRID**3},), found {vec.shape} and {cells.shape}")
+            if not np.isfinite(vec).all():
+                raise AssetError(f"asset {asset.id!r}: descriptor is not finite")
+            self.catalogue.encode(vec, asset.id)
+            return vec, cells
         mesh = asset.load_mesh()
         vec = self.descriptor(mesh, asset.size)
         if not np.isfinite(vec).all():
@@ -587,8 +579,14 @@ class AssetIndex:
                 raise KeyError(f"{query!r} is neither an asset id in the index at {self.path} nor an existing mesh file")
             rec = self.catalogue.record(query)
             return vec, np.array([rec["width"], rec["height"], rec["depth"]]), query
-        if isinstance(query, (str, Path, Asset)):
-            asset = query if isinstance(query, Asset) else self.posed_query_asset(query)
+        if hasattr(query, "query_vector"):  # a file analysed already (index.analysis.FileAnalysis)
+            return query.query_vector(self)
+        if isinstance(query, (str, Path)):  # a mesh file: analysed once (index.analysis), then read back
+            from .analysis import analyse_file
+
+            return analyse_file(self, query).query_vector(self)
+        if isinstance(query, Asset):
+            asset = query
             sha = mesh_content_sha(asset)
             # a file already indexed in the same pose is that asset: left out of its own results
             own = self.catalogue.id_of_sha(sha) if sha else None
@@ -604,12 +602,12 @@ class AssetIndex:
         them given: the other recovered), else the recovered pose; the
         file's own axes (or the given one) when the index is empty. ``unit``
         as for :func:`index.meshfiles.asset_from_file`; ``"auto"`` lets the
-        index choose among the plausible units by shape (:mod:`index.units`)."""
-        res = assets_from_path(path, unit=unit)
-        if not res.assets:
-            reason = res.failed[0][1] if res.failed else "no mesh found"
-            raise AssetError(f"{path}: cannot be used as a query ({reason})")
-        return pose_for(self, res.assets[0], up, front)
+        index choose among the plausible units by shape (:mod:`index.units`). The file is analysed
+        once and the result kept (:func:`index.analysis.analyse_file`: pose, unit, descriptor, a huge
+        mesh simplified first); the same call again reads it back."""
+        from .analysis import analyse_file
+
+        return analyse_file(self, path, up=up, front=front, unit=unit).asset
 
     def similar(self, query, k: int = 10, category: str | None = None, size_ratio: float | None = None,
                 space: str | None = None) -> list:

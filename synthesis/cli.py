@@ -316,16 +316,19 @@ def similar_cmd(
     from index.errors import FurnishError
     from index.posing import pose_line, unit_line
     from index.pose import voted_unsure
+    from index.analysis import analyse_file
+
     idx = _open_index(index_path)
-    asked = query
-    if Path(query).exists():  # a file first, as AssetIndex.similar reads its query
+    asked = shown = query
+    if Path(query).exists():  # a file first, as AssetIndex.similar reads its query; analysed once, then kept
         try:
-            asked = idx.posed_query_asset(Path(query), up=up, front=front, unit=unit)
+            asked = analyse_file(idx, Path(query), up=up, front=front, unit=unit)
         except FurnishError as exc:
             raise typer.BadParameter(str(exc), param_hint="QUERY/--up/--front/--unit") from None
-        p = asked.extra.get("pose", {})
+        shown = asked.asset
+        p = shown.extra.get("pose", {})
         hint = "; UNSURE: check it with --image and pass --up/--front if it is wrong" if voted_unsure(p) else ""
-        units = unit_line(asked.extra)
+        units = unit_line(shown.extra)
         err.print(f"query pose: {pose_line(p)}{hint}" + (f"; {units}" if units else ""), highlight=False, markup=False)
     elif up is not None or front is not None or unit != "auto":
         raise typer.BadParameter("--up/--front/--unit apply to a mesh file, not to an indexed asset id",
@@ -351,7 +354,7 @@ def similar_cmd(
     if image is not None:
         from index.contact_sheet import contact_sheet
 
-        contact_sheet(idx, asked, matches, image)
+        contact_sheet(idx, shown, matches, image)
         err.print(f"wrote {image}")
 
 

@@ -100,9 +100,12 @@ def unseen_template(priors, index, query, partner: str, k: int = 10, cutoff: flo
             return UnseenTemplate(merged, "own", pk)
 
     if isinstance(query, Path) or (isinstance(query, str) and os.path.exists(query)):
-        # a mesh file: recover its pose once, then query with the posed mesh
-        posed = index.posed_query_asset(query)
-        query, size = posed.load_mesh(), (posed.size if size is None else size)
+        # a mesh file: analysed once (pose, descriptor; kept in the analysis cache: index.analysis), then
+        # queried with that analysis
+        from index.analysis import analyse_file
+
+        analysis = analyse_file(index, query)
+        query, size = analysis, (analysis.asset.size if size is None else size)
     if size is None:
         size = query_size(index, query)
     matches = index.similar(query, k=k, space="shape")  # as merge_templates searches

@@ -5,11 +5,15 @@ An item is given as one of
 - an asset id of the shape index (``"eTeks#bed140x190"``): its canonical
   mesh and real size come from the index;
 - a mesh file (``chair.obj``): a model nobody has seen; the index recovers
-  its pose (:meth:`index.store.AssetIndex.posed_query_asset`) and finds its
-  similar known models, and its label is guessed from every name it carries
-  and those models (:func:`index.classify.classify_file`: the class taken,
+  its pose and finds its similar known models, and its label is guessed from
+  every name it carries and those models (:func:`index.classify.guess_class`:
+  the class taken,
   the runner-up and a confidence, in ``Item.extra["class"]``; an unsure guess
-  gives a warning, :func:`class_warnings`);
+  gives a warning, :func:`class_warnings`). The file is analysed once
+  (:func:`index.analysis.analyse_file`: pose, unit, descriptor, name cues, a
+  huge mesh simplified first) and its collision proxy built once
+  (:func:`_file_proxy`), both kept in the analysis cache by the file's content
+  hash: the same file given again costs about what an indexed id does;
 - a mesh file with what its user knows (``model.obj=chair``,
   ``model.obj=sofa:up=z,front=-x``, ``model.obj=:up=z``;
   :func:`index.filespec.parse_file_spec`): the label given wins over the
@@ -58,7 +62,9 @@ from pathlib import Path
 import numpy as np
 
 from index.asset import MeshRef
-from index.classify import classify_file, given_class
+from index.analysis import analyse_file
+from index.analysis_cache import CacheEntry, cache_key, default_cache
+from index.classify import given_class, guess_class
 from index.errors import AssetError as _SpecError
 from index.filespec import parse_file_spec
 from index.labels import label_from_name
@@ -257,7 +263,7 @@ def _typical_size(item: Item, priors, index):
 
 def _like_similar(item: Item, index, matches, cutoff: float, votes: int = MOUNT_VOTES) -> None:
     """What a mesh file borrows from its most similar indexed models besides a class (in place; its label
-    is :func:`index.classify.classify_file`'s, which weighs those models with its names):
+    is :func:`index.classify.guess_class`'s of its name cues, which weighs those models with them):
 
     * a mounting height, when its name gave none (:func:`index.meshfiles.elevation_from_name`):
       when the ``votes`` most similar models scoring at least ``cutoff`` are all
@@ -323,6 +329,26 @@ def _mesh_proxy(index, item: Item, max_bands: int) -> CollisionProxy:
     return prox
 
 
+def _file_proxy(analysis, max_bands: int) -> CollisionProxy:
+    """The mesh proxy of a mesh-file item, built from its analysed mesh (a huge file's simplified one,
+    :meth:`index.analysis.FileAnalysis.analysis_mesh`) once and kept in the analysis cache beside the
+    file's analysis (same key, with the proxy kind: :func:`proxy_cache_kind`). An entry that does not
+    read as a proxy is rebuilt and replaced."""
+    cache = default_cache()
+    key = cache_key("proxy", analysis.key, proxy_cache_kind(max_bands)) if analysis.key else ""
+    got = cache.get(key) if key else None
+    if got is not None:
+        try:
+            return CollisionProxy.from_dict(got.meta["proxy"])
+        except (AssetError, ValueError, KeyError, TypeError):
+            pass  # damaged or foreign entry: rebuilt and replaced
+    v, f = analysis.analysis_mesh()
+    prox = proxy_from_mesh(v, f, max_bands=max_bands)
+    if key:
+        cache.put(key, CacheEntry(meta={"proxy": prox.to_dict()}))
+    return prox
+
+
 def _trimesh(mesh):
     import trimesh
 
@@ -363,7 +389,7 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
     out = []
     for spec in specs:
         spec = str(spec)
-        from_file, sizeless = False, False
+        from_file, sizeless, analysis = False, False, None
         indexed = index is not None and spec in index  # the catalogue says where it stands
         fspec = None if indexed else _file_spec(spec)
         if indexed:
@@ -379,13 +405,14 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
                 raise SynthesisError(f"item {spec!r}: no such file {fspec.path!r}")
             if index is None:
                 raise SynthesisError(f"item {spec!r}: a mesh file needs the shape index to find its pose and class")
-            asset = index.posed_query_asset(Path(fspec.path), up=fspec.up, front=fspec.front)
-            mesh = asset.load_mesh()
+            analysis = analyse_file(index, Path(fspec.path), up=fspec.up, front=fspec.front)
+            asset = analysis.asset
             label = asset.extra.get("label") or label_from_name(asset.name)
             item = Item(spec, spec, asset.name, label, np.asarray(asset.size, dtype=np.float64),
-                        mesh=(np.asarray(mesh.vertices), np.asarray(mesh.faces)), elevation=float(asset.elevation or 0.0),
-                        asset=asset, model=asset.mesh)
+                        mesh=analysis.full_mesh(), elevation=float(asset.elevation or 0.0), asset=asset, model=asset.mesh)
             item.extra["pose"] = asset.extra.get("pose", {})
+            if analysis.simplified:  # a huge file: posed, described and given its proxy simplified
+                item.extra["analysed_faces"] = [analysis.analysed_faces, analysis.faces]
             if item.elevation > 0:  # its name says it hangs ("kitchenUpperCabinet.obj"): index.meshfiles.elevation_from_name
                 item.extra["elevation_from"] = asset.extra.get("elevation_from")
             from_file = True
@@ -402,9 +429,9 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
                 item.size = size
             sizeless = size is None
         # a file's similar models, found once: they lend a class and maybe a label and a mounting height
-        matches = (index.similar(_trimesh(item.mesh), k=k, space=DONOR_SPACE) if len(index) else []) if from_file else None
+        matches = (index.similar(analysis, k=k, space=DONOR_SPACE) if len(index) else []) if from_file else None
         if from_file:  # the user's label, else every name the file carries weighed with its similar models
-            guess = given_class(fspec.label) if fspec.label else classify_file(fspec.path, matches)
+            guess = given_class(fspec.label) if fspec.label else guess_class(analysis.cues, matches)
             item.label = guess.label
             item.extra["class"] = dict(guess.as_dict(), warning=guess.warning(spec))
         item.key, item.key_source, item.donor = _class_key(item, priors, index, cutoff, k, matches=matches)
@@ -424,7 +451,9 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
             if height is not None:
                 item.elevation = height
                 item.extra.setdefault("borrowed", {})["elevation"] = item.key
-        if proxy == "mesh" and item.mesh is not None:
+        if proxy == "mesh" and analysis is not None:
+            item.proxy = _file_proxy(analysis, max_bands)
+        elif proxy == "mesh" and item.mesh is not None:
             item.proxy = _mesh_proxy(index, item, max_bands)
         else:
             item.proxy = box_proxy(item.size)
