@@ -50,6 +50,7 @@ from .asset import Asset, MeshRef, canonical_transform, mesh_content_sha
 from .cues import NameCue, file_cues
 from .errors import AssetError
 from .meshfiles import assets_from_path, parse_unit
+from .meshio import forget_last_mesh
 from .pose import CELL_GRID
 from .posing import check_axes, pose_for
 
@@ -229,7 +230,8 @@ def analyse_asset(index, asset: Asset, up=None, front=None, huge_faces: int = HU
     """The analysis of a mesh-file asset not yet posed (:func:`index.meshfiles.asset_from_file`'s), uncached.
 
     The file is loaded once (:func:`index.meshio.load_mesh_file` keeps the last mesh it read, so the
-    load that measured the asset is not repeated), simplified when huge (module docstring), and that
+    load that measured the asset is not repeated; a huge one is let go of once copied, for the peak
+    memory), simplified when huge (module docstring), and that
     mesh is what the pose vote, the descriptor and the cells see. ``keep_full``: keep the whole posed
     mesh in the analysis (:meth:`FileAnalysis.full_mesh`) when it was not simplified, for a caller that
     needs it next (an item to arrange).
@@ -244,12 +246,14 @@ def analyse_asset(index, asset: Asset, up=None, front=None, huge_faces: int = HU
 
     if asset.mesh is None or asset.mesh.member is not None:
         raise AssetError(f"asset {asset.id!r}: not a plain mesh file, nothing to analyse")
+    cues = tuple(file_cues(asset.mesh.path))  # before the pose vote holds its library (peak memory)
     raw = asset.mesh.load_raw()
     v_raw, f_raw = np.asarray(raw.vertices, dtype=np.float64), np.asarray(raw.faces, dtype=np.int64)
     del raw
     faces = len(f_raw)
     simplified = faces > int(huge_faces)
     if simplified:
+        forget_last_mesh()  # the kept copy of a huge mesh goes before pymeshlab takes its own (peak memory)
         v_raw, f_raw = simplify(v_raw, f_raw, max_faces=int(analysis_faces), name=str(asset.mesh.path))
     posed = pose_for(index, asset, up, front, raw=(v_raw, f_raw))
     ref = posed.mesh
@@ -264,7 +268,7 @@ def analyse_asset(index, asset: Asset, up=None, front=None, huge_faces: int = HU
     if simplified:
         extra["analysed_faces"] = str(len(f))
     posed = Asset(**{**_asset_fields(posed), "extra": extra})
-    return FileAnalysis(asset=posed, descriptor=vec, cells=cells, cues=tuple(file_cues(ref.path)),
+    return FileAnalysis(asset=posed, descriptor=vec, cells=cells, cues=cues,
                         content_sha=mesh_content_sha(posed) or "", faces=faces, analysed_faces=len(f),
                         mesh=(v, f) if simplified else None, _full=None if simplified or not keep_full else (v, f))
 

@@ -118,11 +118,17 @@ def canonical_transform(vertices, faces, rotation=None, unit=1.0, fit_size=None,
         raise AssetError(f"{name}: vertices must be (n, 3), got {vertices.shape}")
     if faces.ndim != 2 or faces.shape[1] != 3 or len(faces) == 0:
         raise AssetError(f"{name}: faces must be a non-empty (m, 3) array, got {faces.shape}")
-    used, inverse = np.unique(faces.ravel(), return_inverse=True)
-    if used.min() < 0 or used.max() >= len(vertices):
+    flat = faces.ravel()
+    if flat.min() < 0 or flat.max() >= len(vertices):
         raise AssetError(f"{name}: face indices out of range for {len(vertices)} vertices")
-    v = vertices[used]
-    f = inverse.reshape(-1, 3).astype(np.int64)
+    # the used vertices in index order and the faces re-indexed to them (np.unique's answer, in linear time)
+    mask = np.zeros(len(vertices), dtype=bool)
+    mask[flat] = True
+    if mask.all():
+        v, f = vertices, faces.copy()
+    else:
+        v = vertices[mask]
+        f = (np.cumsum(mask) - 1)[faces].astype(np.int64)
     if not np.isfinite(v).all():
         raise AssetError(f"{name}: vertices hold NaN or infinite values")
     lo, hi = v.min(axis=0), v.max(axis=0)
@@ -245,7 +251,9 @@ def mesh_content_sha(asset: Asset) -> str | None:
         return None
     h = hashlib.sha256()
     if ref.member is None:
-        h.update(Path(ref.path).read_bytes())
+        with open(ref.path, "rb") as fh:  # in blocks: a huge file is never all in memory
+            for block in iter(lambda: fh.read(1 << 22), b""):
+                h.update(block)
     else:
         from .meshio import open_zip
 

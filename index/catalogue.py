@@ -297,7 +297,8 @@ class Catalogue:
 
     # -- descriptors of models in wrong poses ------------------------------------
     def turned(self, rows, rots) -> dict:
-        """``{(row, rot): vector}`` stored for these rows and turn names."""
+        """``{(row, rot): vector}`` stored for these rows and turn names, each a read-only view of the stored
+        values in the storage type (half precision: half the memory of a float32 copy; exact in any wider type)."""
         out = {}
         rows = [int(r) for r in rows]
         for i in range(0, len(rows), 500):
@@ -305,7 +306,7 @@ class Catalogue:
             q = f"SELECT row, rot, vec FROM turned WHERE row IN ({','.join('?' * len(chunk))})"
             for row, rot, vec in self._db.execute(q, chunk).fetchall():
                 if rot in rots:
-                    out[(int(row), rot)] = self._decode(vec)
+                    out[(int(row), rot)] = np.frombuffer(vec, dtype=self.vector_dtype)
         return out
 
     def rows_with_turned(self, rot: str) -> set:

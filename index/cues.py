@@ -102,6 +102,17 @@ def mtl_cues(text: str) -> list:
     return out.cues
 
 
+def _lines(text: str, block: int = 1 << 20):
+    """``text.splitlines()`` one block of about ``block`` characters at a time (each cut just after a
+    ``"\\n"``, where splitlines would break too): the same lines, never a list of all of a huge file's."""
+    start = 0
+    while start < len(text):
+        cut = text.find("\n", start + block)
+        end = len(text) if cut < 0 else cut + 1
+        yield from text[start:end].splitlines()
+        start = end
+
+
 def obj_cues(text: str, folder: Path | None = None) -> list:
     """Cues of an OBJ file's text: ``o`` (object) and ``g`` (group) names, ``mtllib`` file stems and
     ``usemtl`` names; with ``folder`` (where the OBJ lies), the cues of each material library found
@@ -112,7 +123,7 @@ def obj_cues(text: str, folder: Path | None = None) -> list:
     """
     out = _Collector()
     libraries = []
-    for line in text.splitlines():
+    for line in _lines(text):
         if not line or line[0] not in "ogmu":  # v, vt, vn, f, # ...: the bulk of the file, skipped fast
             continue
         parts = line.split(None, 1)

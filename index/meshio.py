@@ -24,7 +24,7 @@ import numpy as np
 from .errors import AssetError
 from .safezip import SafeZip
 
-__all__ = ["MESH_SUFFIXES", "load_mesh_file", "load_mesh_bytes", "read_member", "open_zip"]
+__all__ = ["MESH_SUFFIXES", "load_mesh_file", "forget_last_mesh", "load_mesh_bytes", "read_member", "open_zip"]
 
 #: File suffixes read as meshes, mapped to trimesh file types.
 MESH_SUFFIXES = {".obj": "obj", ".glb": "glb", ".gltf": "gltf", ".ply": "ply", ".stl": "stl", ".off": "off"}
@@ -126,6 +126,12 @@ def load_mesh_file(path, file_type: str | None = None):
     loaded = _load_file(path, file_type)
     _LAST = (key, loaded)
     return trimesh.Trimesh(vertices=np.array(loaded.vertices), faces=np.array(loaded.faces), process=False)
+
+
+def forget_last_mesh() -> None:
+    """Let go of the mesh :func:`load_mesh_file` keeps (a huge one, once its caller has its own copy)."""
+    global _LAST
+    _LAST = None
 
 
 def _load_file(path: Path, file_type: str):

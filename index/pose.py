@@ -373,11 +373,14 @@ def turned_library(index, rotations, max_models: int = TURNED_MODELS, seed: int 
     keys = sorted(have)
     if not keys:
         return np.zeros((0, 0)), np.zeros(0, dtype=object)
-    vectors = np.stack([have[k] for k in keys]).astype(np.float32).astype(np.float64)
+    vectors = np.empty((len(keys), len(have[keys[0]])))  # filled row by row, each row's copy let go: half the peak memory
+    for i, k in enumerate(keys):
+        vectors[i] = np.asarray(have.pop(k), dtype=np.float32)  # as stored: float32 at most
     vectors.setflags(write=False)
     owners = np.array([owner[k[0]] for k in keys], dtype=object)
     # the generation read before the records: a later write invalidates it
-    index._turned_memo = {"key": key, "vectors": vectors, "owners": owners, "norms": (vectors**2).sum(1),
+    norms = np.concatenate([(vectors[i : i + 256] ** 2).sum(1) for i in range(0, len(vectors), 256)])  # no full-size temporary
+    index._turned_memo = {"key": key, "vectors": vectors, "owners": owners, "norms": norms,
                           "rows_turns": keys, "turns": turns, "cells": None}
     return vectors, owners
 

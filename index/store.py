@@ -273,6 +273,9 @@ class AssetIndex:
                 if progress is not None:
                     progress(asset.id)
         if staged:
+            # the write makes pose recovery's kept libraries stale (their key is the generation): let go of them
+            # before the rebuild, not after (a wrong-pose library is some 230 MB)
+            self._turned_memo = self._cells_memo = None
             with self._lock:
                 with self.catalogue.transaction():
                     row = self.catalogue.next_row()

@@ -248,10 +248,10 @@ def simplify(vertices, faces, max_faces: int = DEFAULT_MAX_FACES, name: str = "m
         return v, f
     import pymeshlab
 
+    diag = float(np.linalg.norm(v.max(axis=0) - v.min(axis=0)))
+    area = float(face_areas(v, f).sum())  # before pymeshlab holds its copy: its temporaries and that copy never add up
     ms = pymeshlab.MeshSet()
     ms.add_mesh(pymeshlab.Mesh(vertex_matrix=v, face_matrix=f.astype(np.int32)))
-    diag = float(np.linalg.norm(v.max(axis=0) - v.min(axis=0)))
-    area = float(face_areas(v, f).sum())
     if len(f) > 2 * max_faces:
         # a clustered closed surface keeps about 2 * area / cell**2 triangles
         cell = np.sqrt(2.0 * area / (_CLUSTER_TARGET * max_faces))
