@@ -12,9 +12,19 @@ Cases:
 * ``data status``: ``furnish data status``;
 * ``arrange bedroom``: ``furnish arrange`` of a Sweet Home 3D bedroom with nine
   catalogue ids (the demo's list), writing its JSON;
-* ``similar``: ``furnish similar`` of a catalogue bed, eight models.
+* ``similar``: ``furnish similar`` of a catalogue bed, eight models;
+* ``arrange bedroom, 3 new mesh files, first call``: that bedroom with three
+  mesh files nobody indexed (catalogue models written as z-up OBJ files) and a
+  catalogue chair, the analysis cache (:mod:`index.analysis_cache`) emptied
+  before each run; ``... second call``: the same, the cache kept;
+  ``arrange bedroom, the 3 files as ids``: the same list with the three files
+  added to a copy of the index first (``furnish add``) and given by their ids
+  (the same classes, so the same arrangement problem): the second call's
+  target is within 1.2 times this one.
 
-Writes ``benchmarks/results/cli_latency.json`` and prints a table.
+Every process imports this repository's packages (``PYTHONPATH``), whatever
+the environment's install points at. Writes ``benchmarks/results/cli_latency.json``
+and prints a table.
 """
 
 from __future__ import annotations
@@ -44,6 +54,12 @@ def _furnish() -> str:
     return str(here) if here.exists() else (shutil.which("furnish") or "furnish")
 
 
+#: the catalogue models written as new mesh files (file stem, asset id)
+NEW_FILES = (("bed", "eTeks#bed"), ("nightstand", "eTeks#bedsideTable"), ("wardrobe", "eTeks#wardrobe"))
+FILE_CASES = ("arrange bedroom, 3 new mesh files, first call", "arrange bedroom, 3 new mesh files, second call",
+              "arrange bedroom, the 3 files as ids")
+
+
 def cases(out_dir: Path) -> dict:
     """Name -> command line of each case (lists of str)."""
     f = _furnish()
@@ -55,10 +71,51 @@ def cases(out_dir: Path) -> dict:
     }
 
 
-def wall_seconds(cmd: list) -> float:
+def write_new_files(folder: Path) -> list:
+    """The :data:`NEW_FILES` catalogue models as z-up OBJ files in ``folder`` (pose recovery has work to do)."""
+    import trimesh
+
+    from index.store import AssetIndex
+
+    folder.mkdir(parents=True, exist_ok=True)
+    z_up = trimesh.transformations.rotation_matrix(np.pi / 2, [1, 0, 0])
+    out = []
+    with AssetIndex.open() as idx:
+        for stem, asset_id in NEW_FILES:
+            raw = idx.get(asset_id).mesh.load_raw()
+            raw.apply_transform(z_up)
+            raw.export(folder / f"{stem}.obj")
+            out.append(folder / f"{stem}.obj")
+    return out
+
+
+def file_cases(out_dir: Path) -> dict:
+    """The :data:`FILE_CASES`: name -> command line; writes the files and the index copy they are added to."""
+    from index.store import default_index_path
+
+    f = _furnish()
+    files = write_new_files(out_dir / "newfiles")
+    copy = out_dir / "index-with-files"
+    shutil.copytree(default_index_path(), copy, ignore=shutil.ignore_patterns(".lock", "*.part*"))
+    subprocess.run([f, "add", *map(str, files), "--index", str(copy)], check=True, capture_output=True, env=_env(out_dir))
+    tail = [BEDROOM[0], *map(str, files), "eTeks#chair", "--seed", "1", "--out", str(out_dir / "files.json")]
+    ids = [BEDROOM[0], *(f"newfiles#{stem}" for stem, _ in NEW_FILES), "eTeks#chair", "--seed", "1",
+           "--index", str(copy), "--out", str(out_dir / "ids.json")]
+    return {FILE_CASES[0]: [f, "arrange", *tail], FILE_CASES[1]: [f, "arrange", *tail], FILE_CASES[2]: [f, "arrange", *ids]}
+
+
+def _env(out_dir: Path | None = None) -> dict:
+    """This repository's packages first; the analysis cache in the scratch folder."""
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(REPO), os.environ.get("PYTHONPATH")])))
+    if out_dir is not None:
+        env["FURNISH_ANALYSIS_CACHE"] = str(out_dir / "analysis-cache")
+    return env
+
+
+def wall_seconds(cmd: list, env=None) -> float:
     """Seconds one process takes from start to exit (it must succeed)."""
     t = time.perf_counter()
-    done = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    done = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env or _env())
     took = time.perf_counter() - t
     if done.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} failed ({done.returncode}): {done.stderr[-2000:]}")
@@ -71,14 +128,19 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "cli_latency.json")
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
-        todo = cases(Path(tmp))
+        tmp = Path(tmp)
+        todo = cases(tmp)
+        todo.update(file_cases(tmp))
+        env = _env(tmp)
         for cmd in todo.values():  # one warm-up each: the OS file cache, the index's first open
-            wall_seconds(cmd)
+            wall_seconds(cmd, env)
         times = {name: [] for name in ["baseline", *todo]}
         for _ in range(args.runs):
             times["baseline"].append(wall_seconds(BASELINE))
             for name, cmd in todo.items():
-                times[name].append(wall_seconds(cmd))
+                if name == FILE_CASES[0]:
+                    shutil.rmtree(tmp / "analysis-cache", ignore_errors=True)  # a first call: nothing analysed yet
+                times[name].append(wall_seconds(cmd, env))
     base = float(np.median(times["baseline"]))
     rows, out = [], {}
     for name, ts in times.items():
@@ -86,6 +148,12 @@ def main(argv=None) -> int:
         out[name] = {"median_s": med, "runs_s": ts, "over_baseline": med / base}
         rows.append([name, med, float(min(ts)), float(max(ts)), med / base])
     print(format_table(["case", "median s", "min s", "max s", "x baseline"], rows, floatfmt="{:.2f}"))
+    second, as_ids = out[FILE_CASES[1]]["median_s"], out[FILE_CASES[2]]["median_s"]
+    ratios = [a / b for a, b in zip(times[FILE_CASES[1]], times[FILE_CASES[2]])]  # run by run, same moment
+    out["second call over ids"] = {"ratio_of_medians": second / as_ids, "median_of_ratios": float(np.median(ratios)),
+                                   "runs": ratios, "target": 1.2}
+    print(f"second call with 3 new mesh files / the same as ids: {second / as_ids:.2f} (run by run median "
+          f"{np.median(ratios):.2f}; target <= 1.2)")
     write_json(args.out, {"machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version()},
                           "runs": args.runs, "baseline": " ".join(BASELINE[1:]), "cases": out})
     print(f"wrote {args.out}")

@@ -15,6 +15,9 @@ def test_every_case_runs_the_environment_s_furnish(tmp_path):
     assert set(todo) == {"help", "data status", "arrange bedroom", "similar"}
     assert all(cmd[0].endswith("furnish") for cmd in todo.values())
     assert str(tmp_path / "bedroom.json") in todo["arrange bedroom"]  # its output goes to the scratch folder
+    assert len(C.FILE_CASES) == 3 and len(set(C.FILE_CASES)) == 3
+    env = C._env(tmp_path)
+    assert env["PYTHONPATH"].split(":")[0] == str(C.REPO) and env["FURNISH_ANALYSIS_CACHE"] == str(tmp_path / "analysis-cache")
 
 
 def test_a_process_is_timed_and_a_failing_one_stops_the_benchmark():
