@@ -1,12 +1,22 @@
-"""Shared by every test: the analysis cache of mesh files (index.analysis_cache) in a folder of this run's own,
-never the user's furnish home (a test that wants another sets FURNISH_ANALYSIS_CACHE itself)."""
+"""Shared by every test: the analysis cache of mesh files (index.analysis_cache) in a folder of this test run's
+own, never the user's furnish home (a test that wants another sets FURNISH_ANALYSIS_CACHE itself)."""
 
-import pytest
+import os
+import shutil
+import tempfile
+
+_KEPT = {}
 
 
-@pytest.fixture(autouse=True, scope="session")
-def _own_analysis_cache(tmp_path_factory):
-    mp = pytest.MonkeyPatch()
-    mp.setenv("FURNISH_ANALYSIS_CACHE", str(tmp_path_factory.mktemp("analysis-cache")))
-    yield
-    mp.undo()
+def pytest_configure(config):
+    _KEPT["before"] = os.environ.get("FURNISH_ANALYSIS_CACHE")
+    _KEPT["folder"] = tempfile.mkdtemp(prefix="furnish-analysis-cache-")
+    os.environ["FURNISH_ANALYSIS_CACHE"] = _KEPT["folder"]
+
+
+def pytest_unconfigure(config):
+    if _KEPT.get("before") is None:
+        os.environ.pop("FURNISH_ANALYSIS_CACHE", None)
+    else:
+        os.environ["FURNISH_ANALYSIS_CACHE"] = _KEPT["before"]
+    shutil.rmtree(_KEPT.get("folder", ""), ignore_errors=True)
