@@ -555,11 +555,11 @@ def arrange_cmd(
     proxy: str = typer.Option("mesh", help="Collision proxies: mesh (height bands of convex footprints) or box."),
     free_angles: bool = typer.Option(False, "--free-angles", help="Leave tables, sofas, beds... at the angles their "
                                      "templates give instead of square to their nearest wall."),
-    walled_draws: bool = typer.Option(True, "--walled-draws/--first-clean-draw", help="Draw again (at most 4 "
+    walled_draws: bool = typer.Option(False, "--walled-draws/--first-clean-draw", help="Draw again (at most 4 "
                                       "draws) while a clean draw leaves a bed, desk, wardrobe... with its back off every "
                                       "wall, or the view from a sofa to its TV blocked or not faced, keeping the clean "
-                                      "draw with the fewest; or keep the first clean draw (faster on long lists; see "
-                                      "docs/benchmarks.md, \"Arrangement\")."),
+                                      "draw with the fewest; or keep the first clean draw (the default: as human-like "
+                                      "and faster; see docs/benchmarks.md, \"Arrangement\")."),
     loose_relations: bool = typer.Option(False, "--loose-relations", help="Let every related pair tie its objects' "
                                          "groups together, as the paper's groups do; by default a relation whose "
                                          "templates spread the partner over more than 2 m of distance (iTHOR's dining "
@@ -631,7 +631,8 @@ def arrange_cmd(
     folder = index_path or default_index_path()
     idx = AssetIndex.open(folder) if folder.exists() else None  # boxes need no index
     arranger = Arranger(_load_priors(priors), idx, proxy=proxy, square=not free_angles, walled_draws=walled_draws,
-                        view_draws=walled_draws, loose_relations=loose_relations, access=access)
+                        view_draws=walled_draws, fault_draws=4 if walled_draws else 1, loose_relations=loose_relations,
+                        access=access)
     fixed = {}
     if keep:  # the room's own furniture first, where it stands; the new items after it
         from .online.keep import kept_items

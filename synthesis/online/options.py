@@ -147,7 +147,9 @@ class ArrangerOptions:
         Draws at most, of the ``restarts``, while the draws are clean but
         leave a wall-standing piece adrift (``walled_draws``) or a view
         faulty (``view_draws``); a draw that leaves an overlap is drawn
-        again up to ``restarts`` times whatever this is.
+        again up to ``restarts`` times whatever this is. The default, 1,
+        keeps the first clean draw (``walled_draws`` and ``view_draws`` act
+        from 2).
     lights : bool
         After solving, hang each ceiling light (``ceiling``) over the middle
         of its share of the room, or over a table standing in that share,
@@ -185,7 +187,7 @@ class ArrangerOptions:
     runs: bool = True
     lamps: bool = True
     lights: bool = True
-    fault_draws: int = 2
+    fault_draws: int = 1
 
     def __post_init__(self):
         if self.proxy not in PROXY_KINDS:

@@ -1361,32 +1361,46 @@ def test_walled_draws_bring_beds_back_to_the_walls(beds_out):
     # with these priors: 11 of 12 beds off the wall with the first clean draw, 5 of 12 with the walled draws
     assert sum(got[True]) < sum(got[False]) - 3
     assert all(a or not b for a, b in zip(got[False], got[True]))  # no bed that stood at a wall is taken from it
-    # by default a clean draw is drawn again at most once for a bed off its wall, and beds (a wall label)
-    # are drawn at their wall: fewer off it than with the walled draws of the prior alone
+    # by default the first clean draw is kept, and beds (a wall label) are drawn at their wall: fewer off
+    # it than with the walled draws of the prior alone
     arr = Arranger(pr)
     items = arr.resolve(["bed", "nightstand", "nightstand", "plant"])
     res = [arr.arrange(_room(), items, seed=s) for s in range(12)]
-    assert max(r.attempts for r in res) <= arr.options.fault_draws == 2
+    assert arr.options.fault_draws == 1 and all(r.attempts == 1 for r in res)
     assert sum(stranded(r) for r in res) < sum(got[True])
 
 
-def test_cli_arrange_walled_or_first_clean_draw(beds_out, tmp_path):
+def test_cli_arrange_walled_or_first_clean_draw(beds_out, tmp_path, monkeypatch):
     pdir = beds_out.save(tmp_path / "priors")
     room = tmp_path / "room.json"
     room.write_text(json.dumps({"format": "furnish-room", "id": "mine", "floor": [[0, 0], [5, 0], [5, 4.5], [0, 4.5]],
                                 "doors": [{"position": [2.5, 0, 0], "size": [0.9, 2.0, 0.1]}]}))
     items = ["bed", "nightstand", "nightstand", "plant"]
     base = ["arrange", str(room), *items, "--priors", str(pdir), "--index", str(tmp_path / "noindex"), "--seed", "2"]
+    made = []
+    init = Arranger.__init__
+
+    def recording(self, *args, **kwargs):
+        init(self, *args, **kwargs)
+        made.append(self.options)
+
+    monkeypatch.setattr(Arranger, "__init__", recording)
     got = {}
     for flag in ("--walled-draws", "--first-clean-draw"):
         res = CliRunner().invoke(app, base + [flag, "--out", str(tmp_path / f"{flag}.json")])
         assert res.exit_code == 0, res.output
         got[flag] = json.loads((tmp_path / f"{flag}.json").read_text())["arrangement"]
         again = flag == "--walled-draws"
-        api = Arranger(beds_out, walled_draws=again, view_draws=again).arrange(room_from_json(room), items, seed=2)
+        opts = made[-1]
+        assert (opts.walled_draws, opts.view_draws, opts.fault_draws) == ((True, True, 4) if again else (False, False, 1))
+        api = Arranger(beds_out, walled_draws=again, view_draws=again, fault_draws=4 if again else 1).arrange(
+            room_from_json(room), items, seed=2)
         np.testing.assert_allclose([o["position"] for o in got[flag]["objects"]], api.positions, atol=1e-3)
         assert got[flag]["attempts"] == api.attempts
-    assert got["--first-clean-draw"]["attempts"] == 1 and got["--walled-draws"]["attempts"] > 1  # seed 2 draws again
+    assert got["--first-clean-draw"]["attempts"] == 1
+    res = CliRunner().invoke(app, base + ["--out", str(tmp_path / "default.json")])
+    assert res.exit_code == 0, res.output
+    assert made[-1].fault_draws == 1 and not made[-1].walled_draws  # the first clean draw by default
 
 
 def test_the_report_counts_the_draw_s_iterations_when_a_later_pass_settled_again(priors, monkeypatch):
