@@ -58,7 +58,7 @@ import numpy as np
 from .asset import canonical_transform
 from .errors import AssetError, FurnishError
 
-__all__ = ["DEFAULT_UPS", "TURNED_MODELS", "POSE_K", "SURE_CONFIDENCE", "wrong_turns", "turned_library", "turned_norms", "turned_cells", "model_cells", "CELL_GRID", "CELL_WEIGHT", "AXES", "rotation_from_axes", "candidate_rotations", "Pose", "recover_pose", "upright_distances", "voted_unsure", "axes_of_rotation", "pose_is_right"]
+__all__ = ["SYMMETRY_WEIGHT", "RESTING_WEIGHT", "DEFAULT_UPS", "TURNED_MODELS", "POSE_K", "SURE_CONFIDENCE", "wrong_turns", "turned_library", "turned_norms", "turned_cells", "model_cells", "CELL_GRID", "CELL_WEIGHT", "AXES", "rotation_from_axes", "candidate_rotations", "Pose", "recover_pose", "upright_distances", "voted_unsure", "axes_of_rotation", "pose_is_right"]
 
 AXES = {
     "x": np.array([1.0, 0.0, 0.0]), "-x": np.array([-1.0, 0.0, 0.0]),
@@ -79,6 +79,10 @@ SURE_CONFIDENCE = 0.05
 CELL_GRID = 5
 #: weight of the surface-cell distance beside the full-descriptor distance in the vote (module docstring)
 CELL_WEIGHT = 1.0
+#: weight of the mirror-symmetry cost (:func:`index.upright.symmetry_costs`) added to each candidate's cost
+SYMMETRY_WEIGHT = 0.05
+#: cost added to a candidate whose up axis the mesh cannot rest on stably (:func:`index.upright.resting_axes`)
+RESTING_WEIGHT = 0.05
 #: name under which an indexed model's surface cells are kept in the catalogue's ``turned`` table
 CELLS_KEY = f"surface-cells-g{CELL_GRID}"
 
@@ -127,6 +131,7 @@ class Pose:
     confidence: float
     distance: float  # mean full-descriptor distance to the k nearest upright known models in that pose (no cells)
     neighbour: str  # asset id of the nearest known model in that pose
+    costs: tuple = ()  # ((up, front, cost), ...) of every candidate pose, the chosen one's the least
 
     @property
     def sure(self) -> bool:
@@ -145,7 +150,8 @@ def voted_unsure(info: dict) -> bool:
 
 
 def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exclude=(), ups=DEFAULT_UPS, shortlist: int = 32,
-                 turned_models: int = TURNED_MODELS, fronts=None, cell_weight: float = CELL_WEIGHT) -> Pose:
+                 turned_models: int = TURNED_MODELS, fronts=None, cell_weight: float = CELL_WEIGHT,
+                 symmetry_weight: float = SYMMETRY_WEIGHT, resting_weight: float = RESTING_WEIGHT, cues=None) -> Pose:
     """Choose the up axis and front of a raw mesh by matching against ``index``.
 
     For each candidate pose the mesh is turned, described, and its ``k``
@@ -158,7 +164,11 @@ def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exc
     poses (:func:`turned_library`), i.e. "does it look more like an upright
     model than like one lying on its side?" (shapesim's PoseScorer idea; on
     40 held-out catalogue models 30 poses right against 25 with ``d_up``
-    alone). The best-scoring pose wins.
+    alone). To that cost each pose adds what the mesh's own geometry says
+    (:mod:`index.upright`): ``symmetry_weight`` times its mirror-symmetry
+    cost (the up axis the least mirror-symmetric, the side axis the most)
+    and ``resting_weight`` when the mesh cannot rest stably on that up
+    axis's bottom. The least cost wins.
 
     Parameters
     ----------
@@ -193,6 +203,14 @@ def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exc
         alone). Only with a shapesim describer (whose
         blocks are scaled to comparable distances, as the weight was measured
         with); another describer votes by its descriptor alone.
+    symmetry_weight, resting_weight : float
+        Weights of the geometry's own cues (``SYMMETRY_WEIGHT``, ``RESTING_WEIGHT``; 0: the vote alone).
+        Measured once (outside ``benchmarks/``) on 123 files of four held-out Sweet Home 3D
+        libraries: the up axis right for 77 % of them by the vote alone, 82 % with the resting
+        term, 86 % with the symmetry term, 88 % with both; the pose 59 % -> 64 %.
+    cues : index.upright.AxisCues, optional
+        The mesh's cues when the caller has them (they do not depend on the unit); else computed
+        when a weight is not 0.
     """
     if len(index) == 0:
         raise AssetError("cannot recover a pose against an empty index; pass up and front explicitly")
@@ -235,6 +253,13 @@ def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exc
         cost = 1.0 - upright
     else:
         cost = dist
+    if symmetry_weight or resting_weight:
+        from .upright import axis_cues, symmetry_costs
+
+        cues = axis_cues(vertices, faces) if cues is None else cues
+        poses = [(c[0], c[1]) for c in cands]
+        cost = cost + symmetry_weight * symmetry_costs(cues, poses)
+        cost = cost + resting_weight * np.array([0.0 if cues.resting[u] else 1.0 for u, _ in poses])
     best = int(np.argmin(cost))
     # rivals: poses whose geometry differs from the best pose's (symmetry-aware)
     ref = shapes[best]
@@ -249,7 +274,8 @@ def recover_pose(index, vertices, faces, unit: float = 1.0, k: int = POSE_K, exc
         # the chosen pose's own shortlist (a search of its own: from the union of all the candidates'
         # shortlists, 1 of the unit benchmark's 399 files took another unit)
         distance = float(upright_distances(index, descs[best : best + 1], k=k, exclude=exclude, shortlist=shortlist)[0][0])
-    return Pose(up, front, tuple(rot.ravel().tolist()), conf, distance, nearest[best])
+    costs = tuple((c[0], c[1], float(x)) for c, x in zip(cands, cost))
+    return Pose(up, front, tuple(rot.ravel().tolist()), conf, distance, nearest[best], costs)
 
 
 def upright_distances(index, descs, k: int = POSE_K, exclude=(), shortlist: int = 32):

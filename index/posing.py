@@ -23,9 +23,11 @@ from .asset import Asset
 from .errors import AssetError
 from .meshfiles import UNITS
 from .pose import AXES, DEFAULT_UPS, axes_of_rotation, recover_pose, rotation_from_axes
+from .sizes import size_model, sized_unit
 from .units import POSED_PAIR, SURE_UNIT_MARGIN, plausible_units, vote_from_distances, vote_unit
+from .upright import axis_cues
 
-__all__ = ["posed_asset", "pose_for", "check_axes", "with_unit", "unit_line", "pose_line", "Y_UP_FILE_TYPES"]
+__all__ = ["posed_asset", "pose_for", "named_class", "check_axes", "with_unit", "unit_line", "pose_line", "Y_UP_FILE_TYPES"]
 
 
 def posed_asset(asset: Asset, rotation, pose_info: dict) -> Asset:
@@ -56,6 +58,20 @@ def check_axes(up, front) -> None:
             raise AssetError(f"{what}: expected one of {sorted(AXES)}, got {axis!r}")
     if up is not None and front is not None:
         rotation_from_axes(up, front)
+
+
+def named_class(asset: Asset) -> str | None:
+    """The class a plain mesh file's name cues say, when they say one surely
+    (:func:`index.classify.guess_class` of :func:`index.cues.file_cues` alone, not ``other``);
+    None for a zip member, a file without such names, or names that disagree."""
+    from .classify import guess_class
+    from .cues import file_cues
+    from .labels import OTHER
+
+    if asset.mesh.member is not None:
+        return None
+    guess = guess_class(file_cues(asset.mesh.path))
+    return guess.label if guess.label != OTHER and guess.sure else None
 
 
 def pose_for(index, asset: Asset, up=None, front=None, exclude=()) -> Asset:
@@ -106,13 +122,16 @@ def pose_for(index, asset: Asset, up=None, front=None, exclude=()) -> Asset:
 
     fixed_pose = up is not None and front is not None
     poses = {}  # metres per file unit -> (rotation, info, distance)
+    cues = []
 
     def recovered(metres):
         if metres not in poses:
             if fixed_pose:
                 poses[metres] = rot, given, None
             else:
-                pose = recover_pose(index, v, faces, unit=metres, ups=ups, fronts=fronts, exclude=exclude)
+                if not cues:
+                    cues.append(axis_cues(v, faces))  # the geometry's own cues, the same at every unit
+                pose = recover_pose(index, v, faces, unit=metres, ups=ups, fronts=fronts, exclude=exclude, cues=cues[0])
                 poses[metres] = np.asarray(pose.rotation).reshape(3, 3), dict(pose.as_dict(), method=method), pose.distance
         return poses[metres]
 
@@ -129,6 +148,13 @@ def pose_for(index, asset: Asset, up=None, front=None, exclude=()) -> Asset:
             record = dict(pair.as_dict(), decided_by="poses recovered at " + " and ".join(POSED_PAIR),
                           shape_vote=vote.as_dict())
             vote = pair
+        named = named_class(asset)
+        sized = sized_unit(size_model(index, exclude), named, np.ptp(v, axis=0), vote.unit, cands) if named else None
+        if sized is not None:
+            # the class its names say comes in another size: that unit (index.sizes)
+            record = dict(record, unit=sized[0], decided_by=f"the size of a {named}", voted=vote.unit,
+                          size_costs={u: round(c, 4) for u, c in sized[1].items()})
+            vote = replace(vote, unit=sized[0])
         if vote.unit != rule:
             asset = with_unit(asset, vote.unit)
         pose_rot, info, _ = recovered(UNITS[vote.unit])

@@ -171,6 +171,7 @@ class AssetIndex:
         self.stale_version = None
         self._turned_memo = None  # index.pose.turned_library's last answer, keyed by the catalogue generation
         self._cells_memo = None  # index.pose.model_cells's answers, keyed by the catalogue generation
+        self._size_memo = None  # index.sizes.size_model's answer, keyed by the catalogue generation
         if spec is None:
             from .labels import rules_digest
 
