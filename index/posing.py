@@ -8,7 +8,8 @@ and whether it counts as sure are stored with the asset (``extra["pose"]``).
 A file whose unit was left to ``"auto"`` and could be in more than one unit
 (metres, centimetres, millimetres, inches) gets the one under which its shape
 looks most like the indexed models (:mod:`index.units`), recorded in
-``extra["unit_vote"]``. :func:`pose_line` and :func:`unit_line` put both in
+``extra["unit_vote"]``; when the file's names say its class, the class's real
+size range (:mod:`index.sizes`) can overrule the vote. :func:`pose_line` and :func:`unit_line` put both in
 words. Used by ``furnish add`` (:mod:`index.importer`) and by queries with a
 mesh file (:meth:`index.store.AssetIndex.posed_query_asset`).
 """
@@ -91,8 +92,13 @@ def pose_for(index, asset: Asset, up=None, front=None, exclude=()) -> Asset:
     recovered pose is recovered again at the new one. Centimetres against inches
     (:data:`index.units.POSED_PAIR`), when the vote picks one of them and both are
     plausible, is decided by the pose recovered at each (``unit_vote["decided_by"]``,
-    the one-pose vote kept as ``unit_vote["shape_vote"]``). ``exclude``: asset ids
-    that vote neither the pose nor the unit (held-out tests).
+    the one-pose vote kept as ``unit_vote["shape_vote"]``). A file whose name cues say
+    its class (:func:`named_class`) then has that class's real size range judge the
+    unit (:func:`index.sizes.sized_unit`): when the voted unit makes it much less
+    like its class's models than another plausible unit does, that unit is taken
+    (``unit_vote["decided_by"]`` "the size of a ...", the voted one kept as
+    ``unit_vote["voted"]``). ``exclude``: asset ids that vote neither the pose nor the
+    unit (held-out tests).
     """
     check_axes(up, front)
     if up is not None and front is not None:
