@@ -24,7 +24,7 @@ from .asset import Asset
 from .errors import AssetError
 from .meshfiles import UNITS
 from .pose import AXES, DEFAULT_UPS, axes_of_rotation, recover_pose, rotation_from_axes
-from .sizes import size_model, sized_unit
+from .sizes import class_members, size_model, sized_unit
 from .units import POSED_PAIR, SURE_UNIT_MARGIN, plausible_units, vote_from_distances, vote_unit
 from .upright import axis_cues
 
@@ -127,6 +127,8 @@ def pose_for(index, asset: Asset, up=None, front=None, exclude=()) -> Asset:
     faces = np.asarray(raw.faces)
 
     fixed_pose = up is not None and front is not None
+    named = named_class(asset)  # the class its names say: its models vote the pose too, its sizes judge the unit
+    members = class_members(index, named, exclude) if named and not fixed_pose else []
     poses = {}  # metres per file unit -> (rotation, info, distance)
     cues = []
 
@@ -137,8 +139,10 @@ def pose_for(index, asset: Asset, up=None, front=None, exclude=()) -> Asset:
             else:
                 if not cues:
                     cues.append(axis_cues(v, faces))  # the geometry's own cues, the same at every unit
-                pose = recover_pose(index, v, faces, unit=metres, ups=ups, fronts=fronts, exclude=exclude, cues=cues[0])
-                poses[metres] = np.asarray(pose.rotation).reshape(3, 3), dict(pose.as_dict(), method=method), pose.distance
+                pose = recover_pose(index, v, faces, unit=metres, ups=ups, fronts=fronts, exclude=exclude, cues=cues[0],
+                                    class_models=members)
+                info = dict(pose.as_dict(), method=method, **({"class_vote": named} if members else {}))
+                poses[metres] = np.asarray(pose.rotation).reshape(3, 3), info, pose.distance
         return poses[metres]
 
     pose_rot, info, _ = recovered(float(asset.mesh.unit))
@@ -154,7 +158,6 @@ def pose_for(index, asset: Asset, up=None, front=None, exclude=()) -> Asset:
             record = dict(pair.as_dict(), decided_by="poses recovered at " + " and ".join(POSED_PAIR),
                           shape_vote=vote.as_dict())
             vote = pair
-        named = named_class(asset)
         sized = sized_unit(size_model(index, exclude), named, np.ptp(v, axis=0), vote.unit, cands) if named else None
         if sized is not None:
             # the class its names say comes in another size: that unit (index.sizes)

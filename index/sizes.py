@@ -36,7 +36,7 @@ from .errors import AssetError
 from .labels import OTHER
 from .meshfiles import UNITS
 
-__all__ = ["SIZE_SD_FLOOR", "SIZE_UNIT_MARGIN", "UNJUDGED", "ClassSize", "size_model", "size_cost", "unit_costs",
+__all__ = ["SIZE_SD_FLOOR", "SIZE_UNIT_MARGIN", "UNJUDGED", "ClassSize", "size_model", "class_members", "size_cost", "unit_costs",
            "sized_unit"]
 
 #: least spread (standard deviation of the log size) of a class, on each side
@@ -78,28 +78,42 @@ def _class_size(label: str, sizes: np.ndarray) -> ClassSize:
                      srt.mean(axis=0), np.maximum(srt.std(axis=0), SIZE_SD_FLOOR))
 
 
-def size_model(index, exclude=()) -> dict:
-    """``{label: ClassSize}`` of the index's labelled models (``extra["label"]``), ``exclude``
-    (asset ids) left out. Kept on the index object until its catalogue's generation changes
-    (without ``exclude``)."""
-    exclude = set(exclude)
+def _labelled(index) -> tuple:
+    """``({label: (n, 3) sizes}, {label: [(asset id, row)]})`` of the index's models, kept on the
+    index object until its catalogue's generation changes."""
     key = index.catalogue.get_meta("generation")
     memo = getattr(index, "_size_memo", None)
-    if not exclude and memo is not None and memo[0] == key:
-        return memo[1]
-    by = {}
+    if memo is not None and memo[0] == key:
+        return memo[1], memo[2]
+    sizes, members = {}, {}
     for rec in index.catalogue.records():
-        if rec["asset_id"] in exclude:
-            continue
         asset = index.catalogue.to_asset(rec)
         label = asset.extra.get("label") or OTHER
         size = np.asarray(asset.size, dtype=np.float64)
+        members.setdefault(label, []).append((rec["asset_id"], int(rec["row"])))
         if size.shape == (3,) and np.all(size > 0):
-            by.setdefault(label, []).append(size)
-    model = {label: _class_size(label, np.stack(v)) for label, v in sorted(by.items())}
-    if not exclude:
-        index._size_memo = (key, model)
-    return model
+            sizes.setdefault(label, []).append((rec["asset_id"], size))
+    index._size_memo = (key, sizes, members)
+    return sizes, members
+
+
+def size_model(index, exclude=()) -> dict:
+    """``{label: ClassSize}`` of the index's labelled models (``extra["label"]``), ``exclude``
+    (asset ids) left out."""
+    exclude = set(exclude)
+    sizes, _ = _labelled(index)
+    out = {}
+    for label, got in sorted(sizes.items()):
+        kept = [s for aid, s in got if aid not in exclude]
+        if kept:
+            out[label] = _class_size(label, np.stack(kept))
+    return out
+
+
+def class_members(index, label: str, exclude=()) -> list:
+    """``[(asset id, catalogue row)]`` of the indexed models labelled ``label``, ``exclude`` left out."""
+    exclude = set(exclude)
+    return [m for m in _labelled(index)[1].get(label, []) if m[0] not in exclude]
 
 
 def size_cost(cls: ClassSize, extents, posed: bool = True) -> float:

@@ -11,7 +11,7 @@ from index.errors import AssetError
 from index.meshfiles import UNITS, assets_from_path
 from index.pose import AXES, recover_pose, rotation_from_axes
 from index.posing import named_class, pose_for
-from index.sizes import SIZE_SD_FLOOR, size_cost, size_model, sized_unit, unit_costs
+from index.sizes import SIZE_SD_FLOOR, class_members, size_cost, size_model, sized_unit, unit_costs
 from index.store import AssetIndex
 from index.upright import axis_asymmetry, axis_cues, resting_axes, surface_samples, symmetry_costs
 
@@ -136,9 +136,10 @@ def test_class_sizes_learned_from_the_index(tmp_path):
     assert sized_unit(model, "sofa", bed / UNITS["in"], "cm", ["cm", "in"]) is None  # nothing known of it
     with pytest.raises(AssetError, match="unknown"):
         unit_costs(model["bed"], bed, ["cm", "furlong"])
-    assert size_model(idx) is size_model(idx)  # kept until the index changes
-    assert "bed2" not in str(size_model(idx, exclude={"known#bed2"})["bed"].models) and \
-        size_model(idx, exclude={"known#bed2"})["bed"].models == 1
+    assert size_model(idx, exclude={"known#bed2"})["bed"].models == 1
+    assert [m[0] for m in class_members(idx, "bed")] == ["known#bed", "known#bed2"]
+    assert [m[0] for m in class_members(idx, "bed", exclude={"known#bed"})] == ["known#bed2"]
+    assert class_members(idx, "sofa") == []
 
 
 def test_a_bed_in_inches_gets_inches_from_its_class_size(tmp_path):
@@ -161,3 +162,23 @@ def test_a_bed_in_inches_gets_inches_from_its_class_size(tmp_path):
     assert named.extra["unit"] == "in" and named.extra["unit_vote"]["decided_by"] == "the size of a bed"
     assert named.extra["unit_vote"]["voted"] == "cm"
     assert np.allclose(named.size, np.ptp(bed.vertices, axis=0), rtol=1e-6)
+
+
+def test_the_class_its_names_say_votes_the_pose(tmp_path):
+    """A plain 0.45 x 0.925 x 0.45 m box looks as much like an upright chair as like a bench of that
+    size lying lengthwise; its name says which it is, and that class's models decide the pose."""
+    chair = trimesh.creation.box(extents=[0.45, 0.925, 0.45])
+    bench = trimesh.creation.box(extents=[0.925, 0.45, 0.45])
+    idx = _index(tmp_path, {"chair": (chair, "chair"), "bench": (bench, "bench")})
+    folder = tmp_path / "new"
+    folder.mkdir()
+    standing = _in_pose(chair, "z", "x")  # 0.925 m along file z
+    got = {}
+    for stem in ("chair", "bench"):
+        standing.export(folder / f"{stem}.obj")
+        posed = pose_for(idx, assets_from_path(folder / f"{stem}.obj", unit="m").assets[0])
+        got[stem] = posed.extra["pose"]
+        assert got[stem]["class_vote"] == stem
+    assert got["chair"]["up"] == "z" and np.isclose(pose_for(idx, assets_from_path(folder / "chair.obj", unit="m")
+                                                               .assets[0]).size[1], 0.925)
+    assert got["bench"]["up"] == "y"
