@@ -184,6 +184,8 @@ def with_unit(asset: Asset, unit: str) -> Asset:
 def unit_line(extra: dict) -> str:
     """How an imported file's unit was chosen, in words ("" when it was given or fixed by the format)."""
     vote = extra.get("unit_vote")
+    if extra.get("unit_chosen") == "shape vote" and vote and str(vote.get("decided_by", "")).startswith("the size of"):
+        return f"unit {extra.get('unit')} by {vote['decided_by']} (the shape voted {vote.get('voted')})"
     if extra.get("unit_chosen") == "shape vote" and vote:
         line = f"unit {extra.get('unit')} by shape (runner-up {vote.get('runner_up')}"
         line += f", {vote['margin']:.0%} behind)" if vote.get("margin") is not None else ")"

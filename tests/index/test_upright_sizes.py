@@ -10,7 +10,7 @@ from index.asset import Asset, MeshRef
 from index.errors import AssetError
 from index.meshfiles import UNITS, assets_from_path
 from index.pose import AXES, recover_pose, rotation_from_axes
-from index.posing import named_class, pose_for
+from index.posing import named_class, pose_for, unit_line
 from index.sizes import SIZE_SD_FLOOR, class_members, size_cost, size_model, sized_unit, unit_costs
 from index.store import AssetIndex
 from index.upright import axis_asymmetry, axis_cues, resting_axes, surface_samples, symmetry_costs
@@ -161,6 +161,8 @@ def test_a_bed_in_inches_gets_inches_from_its_class_size(tmp_path):
     assert nameless.extra["unit"] == "cm"  # the toy's size: what the shape vote alone takes
     assert named.extra["unit"] == "in" and named.extra["unit_vote"]["decided_by"] == "the size of a bed"
     assert named.extra["unit_vote"]["voted"] == "cm"
+    assert unit_line(named.extra) == "unit in by the size of a bed (the shape voted cm)"
+    assert unit_line(nameless.extra).startswith("unit cm by shape")
     assert np.allclose(named.size, np.ptp(bed.vertices, axis=0), rtol=1e-6)
 
 
