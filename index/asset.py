@@ -13,7 +13,9 @@ so it can be stored in the index catalogue and rebuilt from it.
 
 from __future__ import annotations
 
+import hashlib
 import io
+import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -21,7 +23,7 @@ import numpy as np
 
 from .errors import AssetError
 
-__all__ = ["MeshRef", "Asset", "canonical_transform", "canonical_affine"]
+__all__ = ["MeshRef", "Asset", "canonical_transform", "canonical_affine", "mesh_content_sha"]
 
 
 @dataclass(frozen=True)
@@ -116,11 +118,17 @@ def canonical_transform(vertices, faces, rotation=None, unit=1.0, fit_size=None,
         raise AssetError(f"{name}: vertices must be (n, 3), got {vertices.shape}")
     if faces.ndim != 2 or faces.shape[1] != 3 or len(faces) == 0:
         raise AssetError(f"{name}: faces must be a non-empty (m, 3) array, got {faces.shape}")
-    used, inverse = np.unique(faces.ravel(), return_inverse=True)
-    if used.min() < 0 or used.max() >= len(vertices):
+    flat = faces.ravel()
+    if flat.min() < 0 or flat.max() >= len(vertices):
         raise AssetError(f"{name}: face indices out of range for {len(vertices)} vertices")
-    v = vertices[used]
-    f = inverse.reshape(-1, 3).astype(np.int64)
+    # the used vertices in index order and the faces re-indexed to them (np.unique's answer, in linear time)
+    mask = np.zeros(len(vertices), dtype=bool)
+    mask[flat] = True
+    if mask.all():
+        v, f = vertices, faces.copy()
+    else:
+        v = vertices[mask]
+        f = (np.cumsum(mask) - 1)[faces].astype(np.int64)
     if not np.isfinite(v).all():
         raise AssetError(f"{name}: vertices hold NaN or infinite values")
     lo, hi = v.min(axis=0), v.max(axis=0)
@@ -234,3 +242,22 @@ class Asset:
         if self.mesh is None:
             raise AssetError(f"asset {self.id!r} from {self.source!r} has no mesh")
         return self.mesh.load()
+
+
+def mesh_content_sha(asset: Asset) -> str | None:
+    """sha256 of the bytes the asset's mesh is read from (None without a mesh)."""
+    ref = asset.mesh
+    if ref is None:
+        return None
+    h = hashlib.sha256()
+    if ref.member is None:
+        with open(ref.path, "rb") as fh:  # in blocks: a huge file is never all in memory
+            for block in iter(lambda: fh.read(1 << 22), b""):
+                h.update(block)
+    else:
+        from .meshio import open_zip
+
+        h.update(open_zip(str(ref.path)).read(ref.member))
+    # the same bytes with another pose or size are another asset
+    h.update(json.dumps([ref.rotation, ref.unit, ref.fit_size, ref.mirrored]).encode())
+    return h.hexdigest()

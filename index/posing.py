@@ -61,21 +61,22 @@ def check_axes(up, front) -> None:
         rotation_from_axes(up, front)
 
 
-def named_class(asset: Asset) -> str | None:
+def named_class(asset: Asset, name_cues=None) -> str | None:
     """The class a plain mesh file's name cues say, when they say one surely
     (:func:`index.classify.guess_class` of :func:`index.cues.file_cues` alone, not ``other``);
-    None for a zip member, a file without such names, or names that disagree."""
+    None for a zip member, a file without such names, or names that disagree. ``name_cues``:
+    the file's cues when the caller has read them already."""
     from .classify import guess_class
     from .cues import file_cues
     from .labels import OTHER
 
     if asset.mesh.member is not None:
         return None
-    guess = guess_class(file_cues(asset.mesh.path))
+    guess = guess_class(file_cues(asset.mesh.path) if name_cues is None else name_cues)
     return guess.label if guess.label != OTHER and guess.sure else None
 
 
-def pose_for(index, asset: Asset, up=None, front=None, exclude=()) -> Asset:
+def pose_for(index, asset: Asset, up=None, front=None, exclude=(), raw=None, name_cues=None) -> Asset:
     """``asset`` turned into the pose given (``up``/``front``) or recovered against ``index``
     (an :class:`~index.store.AssetIndex`, only read: its models vote).
 
@@ -98,7 +99,10 @@ def pose_for(index, asset: Asset, up=None, front=None, exclude=()) -> Asset:
     like its class's models than another plausible unit does, that unit is taken
     (``unit_vote["decided_by"]`` "the size of a ...", the voted one kept as
     ``unit_vote["voted"]``). ``exclude``: asset ids that vote neither the pose nor the
-    unit (held-out tests).
+    unit (held-out tests). ``raw``: ``(vertices (n, 3), faces (m, 3))`` of the file as
+    stored, voted with instead of reading the file (its mesh already read, or a huge one
+    simplified: :mod:`index.analysis`). ``name_cues``: the file's name cues
+    (:func:`index.cues.file_cues`) when read already.
     """
     check_axes(up, front)
     if up is not None and front is not None:
@@ -122,12 +126,14 @@ def pose_for(index, asset: Asset, up=None, front=None, exclude=()) -> Asset:
         return posed_asset(asset, rot, {"up": u, "front": f, "confidence": 0.0, "method": "file axes (empty index)"})
     if up is not None and front is not None and asset.extra.get("unit_chosen") != "auto":
         return posed_asset(asset, rot, given)  # nothing to vote: no mesh read
-    raw = asset.mesh.load_raw()
-    v = np.asarray(raw.vertices, dtype=np.float64) @ np.asarray(asset.mesh.rotation, dtype=np.float64).reshape(3, 3).T
-    faces = np.asarray(raw.faces)
+    if raw is None:
+        got = asset.mesh.load_raw()
+        raw = (got.vertices, got.faces)
+    v = np.asarray(raw[0], dtype=np.float64) @ np.asarray(asset.mesh.rotation, dtype=np.float64).reshape(3, 3).T
+    faces = np.asarray(raw[1])
 
     fixed_pose = up is not None and front is not None
-    named = named_class(asset)  # the class its names say: its models vote the pose too, its sizes judge the unit
+    named = named_class(asset, name_cues)  # the class its names say: its models vote the pose too, its sizes judge the unit
     members = class_members(index, named, exclude) if named and not fixed_pose else []
     poses = {}  # metres per file unit -> (rotation, info, distance)
     cues = []
