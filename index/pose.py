@@ -49,8 +49,9 @@ Each candidate's cost also hears the mesh's own geometry (:mod:`index.upright`):
 ``SYMMETRY_WEIGHT`` times its mirror-symmetry cost (furniture is the same mirrored
 left to right, seldom upside down) and ``RESTING_WEIGHT`` when the mesh cannot rest
 stably on that up axis's bottom (its centre of mass outside the support polygon):
-on the five held-out Sweet Home 3D libraries the up axis went from 77 % to 88 %
-right (:func:`recover_pose`'s ``symmetry_weight``).
+on 123 files of the five held-out Sweet Home 3D libraries the up axis went from
+77 % to 88 % right (:func:`recover_pose`'s ``symmetry_weight``), on
+``benchmarks/unseen_libraries.py``'s 265 from 78 % to 86 % (with the class vote below).
 
 Axis names: ``"x"``, ``"-x"``, ``"y"``, ``"-y"``, ``"z"``, ``"-z"`` name
 directions in the file's own coordinates.
