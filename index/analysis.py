@@ -61,7 +61,7 @@ __all__ = ["ANALYSIS_VERSION", "HUGE_FACES", "ANALYSIS_FACES", "FileAnalysis", "
 #: recovery (index.posing, index.pose, index.units), the descriptor's input (this module), the
 #: name cues (index.cues), the simplification of huge meshes, the asset record (index.meshfiles).
 #: Entries of another version are never read again (they age out of the cache).
-ANALYSIS_VERSION = 1
+ANALYSIS_VERSION = 2  # 2: the pose hears symmetry, resting and the named class; the class size judges the unit
 #: a file of more faces than this is simplified before its pose, descriptor and cells are computed
 HUGE_FACES = 200_000
 #: the faces it is simplified to (shapesim's descriptor budget: the descriptor would simplify it so anyway)
@@ -255,7 +255,7 @@ def analyse_asset(index, asset: Asset, up=None, front=None, huge_faces: int = HU
     if simplified:
         forget_last_mesh()  # the kept copy of a huge mesh goes before pymeshlab takes its own (peak memory)
         v_raw, f_raw = simplify(v_raw, f_raw, max_faces=int(analysis_faces), name=str(asset.mesh.path))
-    posed = pose_for(index, asset, up, front, raw=(v_raw, f_raw))
+    posed = pose_for(index, asset, up, front, raw=(v_raw, f_raw), name_cues=cues)
     ref = posed.mesh
     v, f = canonical_transform(v_raw, f_raw, rotation=np.asarray(ref.rotation, dtype=np.float64).reshape(3, 3),
                                unit=ref.unit, fit_size=ref.fit_size, mirrored=ref.mirrored, name=str(ref.path))

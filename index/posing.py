@@ -8,7 +8,8 @@ and whether it counts as sure are stored with the asset (``extra["pose"]``).
 A file whose unit was left to ``"auto"`` and could be in more than one unit
 (metres, centimetres, millimetres, inches) gets the one under which its shape
 looks most like the indexed models (:mod:`index.units`), recorded in
-``extra["unit_vote"]``. :func:`pose_line` and :func:`unit_line` put both in
+``extra["unit_vote"]``; when the file's names say its class, the class's real
+size range (:mod:`index.sizes`) can overrule the vote. :func:`pose_line` and :func:`unit_line` put both in
 words. Used by ``furnish add`` (:mod:`index.importer`) and by queries with a
 mesh file (:meth:`index.store.AssetIndex.posed_query_asset`).
 """
@@ -23,9 +24,11 @@ from .asset import Asset
 from .errors import AssetError
 from .meshfiles import UNITS
 from .pose import AXES, DEFAULT_UPS, axes_of_rotation, recover_pose, rotation_from_axes
+from .sizes import class_members, size_model, sized_unit
 from .units import POSED_PAIR, SURE_UNIT_MARGIN, plausible_units, vote_from_distances, vote_unit
+from .upright import axis_cues
 
-__all__ = ["posed_asset", "pose_for", "check_axes", "with_unit", "unit_line", "pose_line", "Y_UP_FILE_TYPES"]
+__all__ = ["posed_asset", "pose_for", "named_class", "check_axes", "with_unit", "unit_line", "pose_line", "Y_UP_FILE_TYPES"]
 
 
 def posed_asset(asset: Asset, rotation, pose_info: dict) -> Asset:
@@ -58,7 +61,22 @@ def check_axes(up, front) -> None:
         rotation_from_axes(up, front)
 
 
-def pose_for(index, asset: Asset, up=None, front=None, exclude=(), raw=None) -> Asset:
+def named_class(asset: Asset, name_cues=None) -> str | None:
+    """The class a plain mesh file's name cues say, when they say one surely
+    (:func:`index.classify.guess_class` of :func:`index.cues.file_cues` alone, not ``other``);
+    None for a zip member, a file without such names, or names that disagree. ``name_cues``:
+    the file's cues when the caller has read them already."""
+    from .classify import guess_class
+    from .cues import file_cues
+    from .labels import OTHER
+
+    if asset.mesh.member is not None:
+        return None
+    guess = guess_class(file_cues(asset.mesh.path) if name_cues is None else name_cues)
+    return guess.label if guess.label != OTHER and guess.sure else None
+
+
+def pose_for(index, asset: Asset, up=None, front=None, exclude=(), raw=None, name_cues=None) -> Asset:
     """``asset`` turned into the pose given (``up``/``front``) or recovered against ``index``
     (an :class:`~index.store.AssetIndex`, only read: its models vote).
 
@@ -75,10 +93,16 @@ def pose_for(index, asset: Asset, up=None, front=None, exclude=(), raw=None) -> 
     recovered pose is recovered again at the new one. Centimetres against inches
     (:data:`index.units.POSED_PAIR`), when the vote picks one of them and both are
     plausible, is decided by the pose recovered at each (``unit_vote["decided_by"]``,
-    the one-pose vote kept as ``unit_vote["shape_vote"]``). ``exclude``: asset ids
-    that vote neither the pose nor the unit (held-out tests). ``raw``: ``(vertices (n, 3),
-    faces (m, 3))`` of the file as stored, voted with instead of reading the file (its mesh
-    already read, or a huge one simplified: :mod:`index.analysis`).
+    the one-pose vote kept as ``unit_vote["shape_vote"]``). A file whose name cues say
+    its class (:func:`named_class`) then has that class's real size range judge the
+    unit (:func:`index.sizes.sized_unit`): when the voted unit makes it much less
+    like its class's models than another plausible unit does, that unit is taken
+    (``unit_vote["decided_by"]`` "the size of a ...", the voted one kept as
+    ``unit_vote["voted"]``). ``exclude``: asset ids that vote neither the pose nor the
+    unit (held-out tests). ``raw``: ``(vertices (n, 3), faces (m, 3))`` of the file as
+    stored, voted with instead of reading the file (its mesh already read, or a huge one
+    simplified: :mod:`index.analysis`). ``name_cues``: the file's name cues
+    (:func:`index.cues.file_cues`) when read already.
     """
     check_axes(up, front)
     if up is not None and front is not None:
@@ -109,15 +133,22 @@ def pose_for(index, asset: Asset, up=None, front=None, exclude=(), raw=None) -> 
     faces = np.asarray(raw[1])
 
     fixed_pose = up is not None and front is not None
+    named = named_class(asset, name_cues)  # the class its names say: its models vote the pose too, its sizes judge the unit
+    members = class_members(index, named, exclude) if named and not fixed_pose else []
     poses = {}  # metres per file unit -> (rotation, info, distance)
+    cues = []
 
     def recovered(metres):
         if metres not in poses:
             if fixed_pose:
                 poses[metres] = rot, given, None
             else:
-                pose = recover_pose(index, v, faces, unit=metres, ups=ups, fronts=fronts, exclude=exclude)
-                poses[metres] = np.asarray(pose.rotation).reshape(3, 3), dict(pose.as_dict(), method=method), pose.distance
+                if not cues:
+                    cues.append(axis_cues(v, faces))  # the geometry's own cues, the same at every unit
+                pose = recover_pose(index, v, faces, unit=metres, ups=ups, fronts=fronts, exclude=exclude, cues=cues[0],
+                                    class_models=members)
+                info = dict(pose.as_dict(), method=method, **({"class_vote": named} if members else {}))
+                poses[metres] = np.asarray(pose.rotation).reshape(3, 3), info, pose.distance
         return poses[metres]
 
     pose_rot, info, _ = recovered(float(asset.mesh.unit))
@@ -133,6 +164,12 @@ def pose_for(index, asset: Asset, up=None, front=None, exclude=(), raw=None) -> 
             record = dict(pair.as_dict(), decided_by="poses recovered at " + " and ".join(POSED_PAIR),
                           shape_vote=vote.as_dict())
             vote = pair
+        sized = sized_unit(size_model(index, exclude), named, np.ptp(v, axis=0), vote.unit, cands) if named else None
+        if sized is not None:
+            # the class its names say comes in another size: that unit (index.sizes)
+            record = dict(record, unit=sized[0], decided_by=f"the size of a {named}", voted=vote.unit,
+                          size_costs={u: round(c, 4) for u, c in sized[1].items()})
+            vote = replace(vote, unit=sized[0])
         if vote.unit != rule:
             asset = with_unit(asset, vote.unit)
         pose_rot, info, _ = recovered(UNITS[vote.unit])
@@ -153,6 +190,8 @@ def with_unit(asset: Asset, unit: str) -> Asset:
 def unit_line(extra: dict) -> str:
     """How an imported file's unit was chosen, in words ("" when it was given or fixed by the format)."""
     vote = extra.get("unit_vote")
+    if extra.get("unit_chosen") == "shape vote" and vote and str(vote.get("decided_by", "")).startswith("the size of"):
+        return f"unit {extra.get('unit')} by {vote['decided_by']} (the shape voted {vote.get('voted')})"
     if extra.get("unit_chosen") == "shape vote" and vote:
         line = f"unit {extra.get('unit')} by shape (runner-up {vote.get('runner_up')}"
         line += f", {vote['margin']:.0%} behind)" if vote.get("margin") is not None else ")"
