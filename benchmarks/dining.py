@@ -4,7 +4,7 @@ Every indexed model labelled ``dining table``, ``table`` or ``desk`` is
 arranged with chairs (four at a table, one at a desk; the chair model cycles
 through the index's chair-sized models labelled ``chair``, so each table
 meets another one) in an empty 4.2 x 3.8 m room with a door, ``--seeds`` seeds each, by
-:class:`synthesis.online.arrange.Arranger` with the iTHOR/RoboTHOR priors
+:class:`synthesis.online.arrange.Arranger` with the default priors
 (``--priors``), once with mesh proxies (the default) and once with
 bounding-box proxies (the baseline). The home rooms of
 ``benchmarks/arrangement.py`` hold few of these tables; this one holds all
@@ -53,8 +53,11 @@ def _chair_sized(size) -> bool:
 
 
 def main(argv=None) -> int:
+    from synthesis import DEFAULT_SET
+
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--priors", default="ithor", help="priors set name or folder (default ithor)")
+    ap.add_argument("--priors", default=DEFAULT_SET, help=f"priors set name or folder (default {DEFAULT_SET}, as furnish "
+                    "arrange; its rooms are none of the homes', so no set is learned without one)")
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "dining.json")
     args = ap.parse_args(argv)

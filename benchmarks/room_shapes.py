@@ -74,8 +74,11 @@ def rooms() -> list:
 
 
 def main(argv=None) -> int:
+    from synthesis import DEFAULT_SET
+
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--priors", default="ithor", help="priors set name or folder (default ithor)")
+    ap.add_argument("--priors", default=DEFAULT_SET, help=f"priors set name or folder (default {DEFAULT_SET}, as furnish "
+                    "arrange; its rooms are none of the homes', so no set is learned without one)")
     ap.add_argument("--seeds", type=int, default=2, help="seeds per list and room")
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "room_shapes.json")
     args = ap.parse_args(argv)
