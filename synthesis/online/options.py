@@ -77,8 +77,9 @@ class ArrangerOptions:
         wall-standing object (:func:`~synthesis.online.wallmoves.adrift`: a
         bed, a desk, a wardrobe) with its back more than ``STRANDED_GAP`` from
         every wall; of the clean draws the one with the fewest such objects is
-        kept (within ``restarts``). The move back to the walls cannot move a
-        group's dominant, which only a new draw places elsewhere.
+        kept (within ``fault_draws``: by default 1, the first clean draw). The
+        move back to the walls cannot move a group's dominant, which only a new
+        draw places elsewhere.
     views : bool
         Keep the view from a sofa to the support of the TV it faces clear
         inside its own group too (:mod:`synthesis.online.groups` rule
@@ -93,7 +94,7 @@ class ArrangerOptions:
         Also draw again while the draws so far are clean and leave no
         wall-standing object adrift but leave a view from a sofa to its TV's
         support blocked or not faced (:func:`~synthesis.online.views.view_faults`);
-        of those the draw with the fewest faulty views is kept (within ``restarts``).
+        of those the draw with the fewest faulty views is kept (within ``fault_draws``).
     loose_relations : bool
         Let every related pair join its objects' groups (connected components
         of the related pairs). False: a related pair whose templates pin no
