@@ -324,7 +324,7 @@ def scene_features(layout: Layout) -> np.ndarray:
     import shapely
     from scipy import ndimage
 
-    from synthesis.learn.walls import nearest_wall
+    from synthesis.online.pbd import square_to_walls
     from synthesis.room import wrap_angle
 
     boxes, floor_standing = _boxes(layout)
@@ -351,10 +351,8 @@ def scene_features(layout: Layout) -> np.ndarray:
     out.append(float(np.bincount(parts.ravel())[1:].max() / free.sum()) if count else 0.0)
     on = np.flatnonzero(floor_standing)
     if len(on):
-        fl = np.asarray(layout.floor, dtype=np.float64)
-        _, _, headings = nearest_wall(layout.positions[on][:, [0, 2]], fl)
-        rel = wrap_angle(layout.yaws[on] - headings)
-        off = np.abs(wrap_angle(rel - np.round(rel / (np.pi / 2)) * (np.pi / 2)))
+        xz, yaws = layout.positions[on][:, [0, 2]], layout.yaws[on]
+        off = np.abs(wrap_angle(yaws - square_to_walls(xz, yaws, np.asarray(layout.floor, dtype=np.float64))))
         mine = boxes[on]
         area = np.maximum(shapely.area(mine), 1e-9)
         shared = shapely.area(shapely.intersection(mine[:, None], mine[None, :]))

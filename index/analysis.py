@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import hashlib
 import os
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -267,20 +267,13 @@ def analyse_asset(index, asset: Asset, up=None, front=None, huge_faces: int = HU
     extra = dict(posed.extra)
     if simplified:
         extra["analysed_faces"] = str(len(f))
-    posed = Asset(**{**_asset_fields(posed), "extra": extra})
+    posed = replace(posed, extra=extra)
     return FileAnalysis(asset=posed, descriptor=vec, cells=cells, cues=cues,
                         content_sha=mesh_content_sha(posed) or "", faces=faces, analysed_faces=len(f),
                         mesh=(v, f) if simplified else None, _full=None if simplified or not keep_full else (v, f))
 
 
 # -- the cache entry ---------------------------------------------------------------------------
-def _asset_fields(asset: Asset) -> dict:
-    return {"id": asset.id, "name": asset.name, "category": asset.category, "source": asset.source,
-            "licence": asset.licence, "size": asset.size, "mesh": asset.mesh, "creator": asset.creator,
-            "tags": asset.tags, "door_or_window": asset.door_or_window, "elevation": asset.elevation,
-            "extra": asset.extra}
-
-
 def _plain(obj):
     """JSON-able copy of what an asset's ``extra`` may hold (numpy scalars and arrays as Python values)."""
     if isinstance(obj, dict):
@@ -295,8 +288,8 @@ def _plain(obj):
 
 
 def _to_entry(an: FileAnalysis) -> CacheEntry:
-    fields = _asset_fields(an.asset)
-    record = dict(fields, size=[float(x) for x in an.asset.size], mesh=asdict(an.asset.mesh), tags=list(an.asset.tags),
+    record = {k.name: getattr(an.asset, k.name) for k in fields(Asset)}
+    record.update(size=[float(x) for x in an.asset.size], mesh=asdict(an.asset.mesh), tags=list(an.asset.tags),
                   extra=_plain(an.asset.extra))
     meta = {"asset": record, "cues": [[c.kind, c.text] for c in an.cues], "content_sha": an.content_sha,
             "faces": int(an.faces), "analysed_faces": int(an.analysed_faces)}

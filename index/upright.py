@@ -35,6 +35,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from shapesim.mesh import face_areas
+
 from .errors import AssetError
 
 __all__ = ["SYMMETRY_SAMPLES", "SUPPORT_TOL", "STABLE_MARGIN", "AxisCues", "surface_samples", "axis_asymmetry",
@@ -66,10 +68,6 @@ class AxisCues:
     resting: dict
 
 
-def _triangle_areas(tri: np.ndarray) -> np.ndarray:
-    return 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
-
-
 def surface_samples(vertices, faces, n: int = SYMMETRY_SAMPLES, seed: int = 0) -> np.ndarray:
     """``(n, 3)`` points drawn uniformly by area on the mesh's surface (seeded).
 
@@ -81,7 +79,7 @@ def surface_samples(vertices, faces, n: int = SYMMETRY_SAMPLES, seed: int = 0) -
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces, dtype=np.int64)
     tri = v[f]
-    area = _triangle_areas(tri) if len(f) else np.zeros(0)
+    area = face_areas(v, f) if len(f) else np.zeros(0)
     if not len(f) or area.sum() <= 0:
         raise AssetError("the mesh has no face of positive area to sample")
     rng = np.random.default_rng(seed)
@@ -117,7 +115,7 @@ def resting_axes(vertices, faces, tol: float = SUPPORT_TOL, margin: float = STAB
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces, dtype=np.int64)
     tri = v[f]
-    area = _triangle_areas(tri)
+    area = face_areas(v, f)
     centre = (tri.mean(axis=1) * area[:, None]).sum(axis=0) / max(float(area.sum()), 1e-12)
     ext = np.ptp(v, axis=0)
     out = {}
@@ -140,7 +138,7 @@ def axis_cues(vertices, faces, seed: int = 0) -> AxisCues:
     """:class:`AxisCues` of a mesh in file axes; a mesh without a face of positive area (nothing to
     measure) gets no preference: no asymmetry, resting on every axis."""
     v, f = np.asarray(vertices, dtype=np.float64), np.asarray(faces, dtype=np.int64)
-    if not len(f) or _triangle_areas(v[f]).sum() <= 0:
+    if not len(f) or face_areas(v, f).sum() <= 0:
         return AxisCues(np.zeros(3), {a: True for n in _INDEX for a in (n, "-" + n)})
     return AxisCues(axis_asymmetry(surface_samples(v, f, seed=seed)), resting_axes(v, f))
 

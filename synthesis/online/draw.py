@@ -151,6 +151,7 @@ def draw_once(room: Room, items: list, setup: Setup, priors, options: ArrangerOp
     heights = setup.mount.copy()
     heights[top] = heights[on[top]] + sizes[on[top], 1]  # a lamp on its nightstand: on its top
     layouts = []
+    labels = [it.label for it in items]
     for g in connected_groups(adj):
         floor_members = g[on[g] < 0] if (on[g] < 0).any() else g
         given = None
@@ -162,7 +163,7 @@ def draw_once(room: Room, items: list, setup: Setup, priors, options: ArrangerOp
         else:
             d = choose_anchor(floor_members, adj, sizes, rng)
             if options.wall_labels:
-                d = wall_anchor(d, floor_members, setup, [it.label for it in items])
+                d = wall_anchor(d, floor_members, setup, labels)
         # views inside the group kept clear (a plant or the dining table between the sofa and the TV's support)
         views = [(q, j, frozenset(int(i) for i in g if top[i] and on[i] in (q, j)))
                  for q, j in watch if q in g] if options.views else []

@@ -18,28 +18,28 @@ from index.upright import axis_asymmetry, axis_cues, resting_axes, surface_sampl
 from describers import SizedBoxDescriber
 
 
-def box_chair() -> trimesh.Trimesh:
-    """A chair of boxes, y up, its back at -z: seat 0.45 m wide and deep at 0.45 m, four legs, a back up to 0.925 m."""
-    parts = [((0.45, 0.05, 0.45), (0.0, 0.45, 0.0)), ((0.45, 0.45, 0.04), (0.0, 0.70, -0.205))]
-    parts += [((0.04, 0.425, 0.04), (x, 0.2125, z)) for x in (-0.2, 0.2) for z in (-0.2, 0.2)]
+def _of_boxes(parts) -> trimesh.Trimesh:
+    """One mesh of boxes ``[(extents, centre)]``."""
     boxes = []
     for ext, centre in parts:
         b = trimesh.creation.box(extents=ext)
         b.apply_translation(centre)
         boxes.append(b)
     return trimesh.util.concatenate(boxes)
+
+
+def box_chair() -> trimesh.Trimesh:
+    """A chair of boxes, y up, its back at -z: seat 0.45 m wide and deep at 0.45 m, four legs, a back up to 0.925 m."""
+    parts = [((0.45, 0.05, 0.45), (0.0, 0.45, 0.0)), ((0.45, 0.45, 0.04), (0.0, 0.70, -0.205))]
+    parts += [((0.04, 0.425, 0.04), (x, 0.2125, z)) for x in (-0.2, 0.2) for z in (-0.2, 0.2)]
+    return _of_boxes(parts)
 
 
 def box_bed() -> trimesh.Trimesh:
     """A bed of boxes, y up: a 1.6 x 0.3 x 2.0 m base on four short legs, a headboard at -z up to 1.0 m."""
     parts = [((1.6, 0.3, 2.0), (0.0, 0.25, 0.0)), ((1.6, 0.9, 0.06), (0.0, 0.55, -0.97))]
     parts += [((0.08, 0.1, 0.08), (x, 0.05, z)) for x in (-0.75, 0.75) for z in (-0.95, 0.95)]
-    boxes = []
-    for ext, centre in parts:
-        b = trimesh.creation.box(extents=ext)
-        b.apply_translation(centre)
-        boxes.append(b)
-    return trimesh.util.concatenate(boxes)
+    return _of_boxes(parts)
 
 
 def _in_pose(mesh: trimesh.Trimesh, up: str, front: str) -> trimesh.Trimesh:
