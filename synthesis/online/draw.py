@@ -41,6 +41,7 @@ from .resting import base_box
 from .state import Draw, Setup
 from .supports import attach_supported, carried_templates, loose_pairs, top_fallbacks
 from .views import SIGHT_HEIGHTS, faces, sight_line
+from .wallsnap import SNAPPED, snap_to_walls
 
 __all__ = ["ROOMY_SHARE", "ACCESS_SHARE", "choose_anchor", "wall_anchor", "prepare", "draw_once", "revisit"]
 
@@ -187,6 +188,10 @@ def draw_once(room: Room, items: list, setup: Setup, priors, options: ArrangerOp
     # what each placed group leaves the groups placed after it: its objects, access zones, views, wall constraints
     g_placed, g_zones, g_sights, g_walls = {}, {}, {}, {}
 
+    # floor members of a wall label, moved onto a wall where the placement puts their group (module wallsnap)
+    walled = np.array([options.wall_labels and lab in WALL_LABELS and on[i] < 0 and heights[i] <= 0.0 and not setup.hung[i]
+                       and not setup.ceiling[i] and not pinned[i] for i, lab in enumerate(labels)], dtype=bool)
+
     def others(store, gi):
         return [v for gj, vs in store.items() if gj != gi for v in vs]
 
@@ -204,7 +209,7 @@ def draw_once(room: Room, items: list, setup: Setup, priors, options: ArrangerOp
             p, y, _ = place_group(order, rel, prior, proxies, sizes, room, obstacles + others(g_sights, gi),
                                   others(g_placed, gi), rng, candidates=options.candidates,
                                   elevation=float(heights[lay.dominant]), passage=setup.passage,
-                                  access=access[order], zones=others(g_zones, gi), keep=keep)
+                                  access=access[order], zones=others(g_zones, gi), keep=keep, to_wall=walled[order])
         pos[order], yaw[order] = p, y
         # the groups placed after keep out of its members' access zones (and keep theirs free of it)
         g_zones[gi] = [(room.floor_y + ZONE_BOTTOM, room.floor_y + ZONE_TOP,
@@ -222,6 +227,11 @@ def draw_once(room: Room, items: list, setup: Setup, priors, options: ArrangerOp
             # there: the back on that wall (stiffness 1), along it where the templates pull
             g_walls[gi] += [WallConstraint(int(i), int(w), float(sizes[i, 2] / 2.0 + WALL_GAP), 0.0, stiffness=1.0)
                             for i, w in zip(hung, on_wall)]
+        snapped = order[walled[order] & (order != lay.dominant)] if not pinned[lay.dominant] else order[:0]
+        if len(snapped):  # members at a wall by their label that the placement moved onto one: kept there
+            _, _, on_wall, off = snap_to_walls(pos[snapped][:, [0, 2]], yaw[snapped], sizes[snapped], room.floor)
+            g_walls[gi] += [WallConstraint(int(i), int(w), float(sizes[i, 2] / 2.0 + WALL_GAP), 0.0, stiffness=1.0)
+                            for i, w, m in zip(snapped, on_wall, off) if m < SNAPPED]
         group_of[order] = gi
         g_placed[gi] = [(int(i), pos[i].copy(), float(yaw[i])) for i in order]
         if stands_against_wall(prior) and not setup.hung[lay.dominant] and not pinned[lay.dominant]:

@@ -19,6 +19,7 @@ import numpy as np
 
 from ..learn.walls import inward_normals, nearest_wall
 from .placement import back_gaps
+from .wallsnap import WALL_GAP
 
 __all__ = ["CEILING_LABELS", "CEILING_DISTANCE", "CEILING_REACH", "CEILING_PRIOR", "WALL_GAP", "mount_height", "wall_hung",
            "flush_to_wall", "off_wall"]
@@ -34,8 +35,6 @@ CEILING_PRIOR = {"against_wall": 0.0, "distance": {"values": [CEILING_DISTANCE],
 #: metres under the ceiling below which the top of a ceiling-labelled light with a mounting height of its own
 #: hangs it on a wall (:func:`wall_hung`)
 CEILING_REACH = 0.25
-#: metres between a wall and the back of an object hung on it
-WALL_GAP = 0.002
 
 
 def mount_height(item, room) -> float:

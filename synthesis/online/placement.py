@@ -47,6 +47,7 @@ from ..room import box_corners, quads_overlap, wrap_angle
 from .access import ACCESS_BATCHES, ACCESS_TOL, ACCESS_WEIGHT, front_zones, zone_intrusion
 from .collide import cross_penetration, near_boundary, rings_cross, room_penetrations
 from .groups import apply_relative
+from .wallsnap import SNAP_WEIGHT, snap_members
 
 __all__ = ["WallPose", "chord_walls", "sample_wall_poses", "wall_scan_poses", "place_group", "back_gaps", "draw_discrete", "AGAINST_WALL", "BACK_WEIGHT", "SIDE_WEIGHT", "side_gaps",
            "box_clean", "group_poses", "stands_against_wall", "WALL_LABELS", "labelled_wall_prior"]
@@ -436,7 +437,8 @@ def _zones_taken(positions, yaws, sizes, depth, zones, boxes, floor_y: float, fl
 
 def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstacles, placed, rng, candidates: int = 48,
                 back_weight: float = BACK_WEIGHT, elevation: float = 0.0, batches: int = 4,
-                side_weight: float = SIDE_WEIGHT, passage: float | None = None, access=None, zones=(), keep=None):
+                side_weight: float = SIDE_WEIGHT, passage: float | None = None, access=None, zones=(), keep=None,
+                to_wall=None):
     """Choose the pose of one group in the room.
 
     Parameters
@@ -495,6 +497,13 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
         first batch in place of one drawn candidate: a group placed again
         (the arranger's second look at blocked fronts) keeps its pose unless
         one drawn costs less.
+    to_wall : (k,) bool, optional
+        Members (never the dominant) that stand at a wall by their label:
+        in each candidate pose each is moved onto a wall near it where it
+        stands clear of the other members
+        (:func:`~synthesis.online.wallsnap.snap_members`), each metre moved
+        costing :data:`~synthesis.online.wallsnap.SNAP_WEIGHT`, each metre a
+        member could not move ``back_weight``.
 
     Returns
     -------
@@ -520,6 +529,8 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
     zone_depth = np.zeros(len(members)) if access is None else np.asarray(access, dtype=np.float64).reshape(-1)
     use_access = bool(len(zones)) or bool((zone_depth > 0).any())
     best_taken = 0.0
+    snap = np.zeros(len(members), dtype=bool) if to_wall is None else np.asarray(to_wall, dtype=bool).reshape(-1).copy()
+    snap[0] = False
     # a floor piece at a wall by its label (labelled_wall_prior): out in the room too where no wall pose is clear
     free = (dominant_prior or {}).get("free") if elevation <= 0 else None
     for b in range(max(1, batches)):
@@ -533,6 +544,9 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
             back = back + side_weight * side_gaps(cand.positions, cand.yaws, sizes[dom][0], room.floor, boxes[0])
         dom_pos = np.stack([cand.positions[:, 0], np.full(candidates, room.floor_y + elevation), cand.positions[:, 1]], axis=1)
         all_pos, all_yaw = group_poses(dom_pos, cand.yaws, relatives)  # (c, k, 3), (c, k)
+        if snap.any():  # the members at a wall by their label, onto one, each candidate
+            moved, left = snap_members(all_pos, all_yaw, np.asarray(sizes)[members], snap, room.floor)
+            back = back + SNAP_WEIGHT * moved + back_weight * left
         taken = np.zeros(candidates)
         if use_access:  # the access zones each pose would take (module synthesis.online.access)
             taken = _zones_taken(all_pos, all_yaw, np.asarray(sizes)[members], zone_depth, zones, boxes, room.floor_y,

@@ -150,3 +150,48 @@ def test_a_group_whose_anchor_stands_free_is_laid_out_from_its_wall_label():
     assert wall_anchor(1, [0, 1, 2, 3], setup, labels) == 1  # an anchor standing at a wall stays
     setup.hung[2] = True
     assert wall_anchor(0, [0, 1, 2, 3], setup, labels) == 1  # a hung piece is no anchor on the floor
+
+
+def test_snap_to_walls_sets_the_back_on_the_nearest_wall_facing_the_room():
+    from synthesis.online.wallsnap import WALL_GAP, snap_to_walls
+
+    room = np.array([[0.0, 0.0], [5.0, 0.0], [5.0, 4.0], [0.0, 4.0]])
+    sizes = np.array([[1.0, 0.8, 0.5], [1.0, 0.8, 0.5], [0.5, 0.6, 0.4]])
+    xz = np.array([[2.5, 1.2],  # 1.2 m from the wall z=0, facing anywhere: onto it, facing +z
+                   [0.2, 2.0],  # in the wall x=0: its centre kept along the wall, the back flush
+                   [4.9, 3.9]])  # in a corner, facing -x: the wall x=5 (within WALL_CHOICE of the nearest, its heading)
+    yaws = np.array([2.0, 0.3, -np.pi / 2])
+    pos, yaw, walls, moved = snap_to_walls(xz, yaws, sizes, room)
+    assert np.allclose(pos[0], [2.5, 0.25 + WALL_GAP]) and yaw[0] == pytest.approx(0.0) and walls[0] == 0
+    assert np.allclose(pos[1], [0.25 + WALL_GAP, 2.0]) and yaw[1] == pytest.approx(np.pi / 2)
+    assert walls[2] == 1 and yaw[2] == pytest.approx(-np.pi / 2)
+    assert np.allclose(pos[2], [5.0 - 0.2 - WALL_GAP, 4.0 - 0.25])  # its width kept on that wall, off the corner
+    assert moved[0] == pytest.approx(np.hypot(0.0, 1.2 - 0.25 - WALL_GAP))
+    back = back_gaps(pos, yaw, sizes[:, 2], room)
+    assert np.allclose(back, WALL_GAP)
+
+
+def _member_gaps(wall_labels: bool) -> np.ndarray:
+    """Back gaps of a dresser whose one template sample stands it 2 m before a 2 m wide bed, over 6 seeds."""
+    bed, dresser = "cat:bed", "cat:dresser"
+    pr = _handmade([(bed, dresser)], {(bed, dresser): (np.array([[0.0, 0.0, 2.2, 0.0]]), np.array([0]))},
+                   {bed: (1.6, 0.5, 2.0), dresser: (1.0, 0.8, 0.5)})
+    pr.corpus_ = "handmade"
+    a = Arranger(pr, wall_labels=wall_labels)
+    items = a.resolve(["bed:1.6x0.5x2.0", "dresser:1.0x0.8x0.5"])
+    room = Room("test/room", np.array([[0.0, 0.0], [5.0, 0.0], [5.0, 5.0], [0.0, 5.0]]))
+    out = []
+    for seed in range(6):
+        arr = a.arrange(room, items, seed=seed)
+        assert not arr.report.overlaps
+        o = next(o for o in arr.room.objects if o.category == "dresser")
+        out.append(back_gaps(np.array([[o.position[0], o.position[2]]]), np.array([o.yaw]), o.size[2], room.floor)[0])
+    return np.array(out)
+
+
+def test_a_group_member_of_a_wall_label_stands_at_a_wall_not_where_its_template_leaves_it():
+    assert _member_gaps(True).max() < 0.02
+
+
+def test_without_the_label_rule_the_member_stands_where_its_template_puts_it():
+    assert _member_gaps(False).min() > 0.3  # the test above can fail: 2.2 m before the bed's centre, out on the floor
