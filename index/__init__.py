@@ -13,7 +13,7 @@ import lazy_loader
 # names are imported on first use, so that a command imports only what it uses
 __getattr__, __dir__, __all__ = lazy_loader.attach(
     __name__,
-    submodules=['analysis', 'analysis_cache', 'asset', 'catalogue', 'classify', 'contact_sheet', 'cues', 'describer', 'errors', 'filespec', 'importer', 'javaprops', 'labels', 'materials', 'meshfiles', 'meshio', 'migrations', 'pose', 'posing', 'safezip', 'sh3d_catalog', 'sources', 'store', 'sizes', 'templates', 'textured', 'units', 'upright'],
+    submodules=['analysis', 'analysis_cache', 'asset', 'catalogue', 'classify', 'contact_sheet', 'cues', 'describer', 'errors', 'filespec', 'importer', 'javaprops', 'labels', 'materials', 'meshcache', 'meshfiles', 'meshio', 'migrations', 'pose', 'posing', 'safezip', 'sh3d_catalog', 'sources', 'store', 'sizes', 'templates', 'textured', 'units', 'upright'],
     submod_attrs={
         'analysis': ['FileAnalysis', 'analyse_file'],
         'asset': ['Asset', 'MeshRef', 'canonical_transform'],

@@ -367,6 +367,13 @@ class AssetIndex:
             raise KeyError(f"asset {asset_id!r} is not in the index at {self.path}")
         return Catalogue.to_asset(rec)
 
+    def content_sha(self, asset_id: str) -> str | None:
+        """The sha256 stored for an indexed asset's mesh bytes and pose (None: no mesh, or not stored)."""
+        rec = self.catalogue.record(asset_id)
+        if rec is None:
+            raise KeyError(f"asset {asset_id!r} is not in the index at {self.path}")
+        return rec.get("content_sha") or None
+
     def ids(self) -> list:
         return [r["asset_id"] for r in self.catalogue.records()]
 
@@ -575,8 +582,6 @@ class AssetIndex:
     # -- queries ---------------------------------------------------------------------
     def _query_vector(self, query):
         """(vector, size, own asset id or None) for an id, a mesh path or a mesh."""
-        import trimesh
-
         if isinstance(query, str) and not os.path.exists(query):
             vec = self.catalogue.vector(query)
             if vec is None:
@@ -595,6 +600,8 @@ class AssetIndex:
             # a file already indexed in the same pose is that asset: left out of its own results
             own = self.catalogue.id_of_sha(sha) if sha else None
             return self.descriptor(asset.load_mesh(), asset.size), asset.size, own
+        import trimesh  # only a mesh query needs it
+
         if isinstance(query, trimesh.Trimesh):
             size = query.extents if len(query.vertices) else None
             return self.descriptor(query), size, None

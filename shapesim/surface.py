@@ -23,6 +23,8 @@ Both are square-rooted by the descriptor (a Hellinger-style distance).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 __all__ = ["HORIZONTAL_COS", "icosphere_directions", "face_normals", "normal_histogram", "support_heights",
@@ -39,8 +41,13 @@ def icosphere_directions(subdivisions: int = 1):
     return np.asarray(trimesh.creation.icosphere(subdivisions=int(subdivisions)).vertices, dtype=np.float64)
 
 
-_ICO42 = icosphere_directions(1)
-_ICO42.setflags(write=False)
+@functools.cache
+def _ico42() -> np.ndarray:
+    """The 42 directions of :func:`icosphere_directions` ``(1)``, read-only, made on first use (trimesh is
+    imported only by what describes a mesh)."""
+    out = icosphere_directions(1)
+    out.setflags(write=False)
+    return out
 
 
 def face_normals(vertices, faces):
@@ -75,7 +82,7 @@ def normal_histogram(normals, areas, directions=None):
     (k,) float64
         Sums to 1.
     """
-    dirs = _ICO42 if directions is None else np.asarray(directions, dtype=np.float64)
+    dirs = _ico42() if directions is None else np.asarray(directions, dtype=np.float64)
     # einsum, not a BLAS product: tiny matrices, and BLAS threads only get in the way here
     b = np.abs(np.einsum("ij,kj->ik", np.asarray(normals, dtype=np.float64), dirs)).argmax(axis=1)
     hist = np.bincount(b, weights=np.asarray(areas, dtype=np.float64), minlength=len(dirs))

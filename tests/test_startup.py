@@ -67,3 +67,41 @@ def test_lazy_packages_export_every_name_and_module(package):
     if package == "synthesis.learn":  # graph's and walls' own __all__ are re-exported whole
         for sub in ("graph", "walls"):
             assert set(_all_of(folder / f"{sub}.py")) <= set(pkg.__all__)
+
+
+def test_arranging_indexed_ids_a_second_time_imports_no_mesh_reader(tmp_path):
+    """What stands on a top rests on its mesh without open3d; the meshes of indexed ids, read once, come
+    back from the analysis cache without trimesh."""
+    import os
+
+    import numpy as np
+    import trimesh
+
+    from index import AssetIndex
+    from index.importer import import_paths
+    from synthesis.learn.priors import LayoutPriors
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent / "synthesis"))
+    from test_online_groups import _rooms
+
+    lib = tmp_path / "lib"
+    lib.mkdir()
+    top = trimesh.creation.box((0.5, 0.05, 0.4)).apply_translation((0, 0.5, 0))
+    leg = trimesh.creation.box((0.05, 0.5, 0.05)).apply_translation((0, 0.25, 0))
+    trimesh.util.concatenate([top, leg]).export(lib / "nightstand.obj")
+    trimesh.creation.cylinder(0.08, 0.35).apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, [1, 0, 0])) \
+        .apply_translation((0, 0.175, 0)).export(lib / "desk lamp.obj")
+    trimesh.creation.box((1.6, 0.5, 2.0)).apply_translation((0, 0.25, 0)).export(lib / "bed.obj")
+    idx = AssetIndex.open(tmp_path / "idx")
+    import_paths([lib], index=idx, up="y", front="z", unit="m", log=lambda *a: None)
+    ids = idx.ids()
+    idx.close()
+    pdir = LayoutPriors(seed=0).fit(_rooms(), corpus="synthetic").save(tmp_path / "priors")
+    room = tmp_path / "room.json"
+    room.write_text(json.dumps({"format": "furnish-room", "id": "mine", "floor": [[0, 0], [4, 0], [4, 3.5], [0, 3.5]]}))
+    env = dict(os.environ, FURNISH_ANALYSIS_CACHE=str(tmp_path / "cache"))
+    args = ["arrange", str(room), *ids, "--priors", str(pdir), "--index", str(tmp_path / "idx"), "--out", str(tmp_path / "a.json")]
+    first = _imported(args, env=env)
+    assert (tmp_path / "a.json").exists() and "trimesh" in first  # the files were read, once
+    second = _imported(args, env=env)
+    assert not second & {"trimesh", "open3d", "pymeshlab"}, sorted(second & {"trimesh", "open3d", "pymeshlab"})

@@ -69,6 +69,7 @@ from index.errors import AssetError as _SpecError
 from index.filespec import parse_file_spec
 from index.labels import label_from_name
 from index.meshfiles import elevation_from_name
+from index.meshcache import canonical_mesh
 from index.meshio import MESH_SUFFIXES
 
 from ..errors import AssetError, SynthesisError
@@ -394,9 +395,8 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
         fspec = None if indexed else _file_spec(spec)
         if indexed:
             asset = index.get(spec)
-            mesh = asset.load_mesh()
             item = Item(spec, spec, asset.name, asset.extra.get("label") or "other", np.asarray(asset.size, dtype=np.float64),
-                        mesh=(np.asarray(mesh.vertices), np.asarray(mesh.faces)), elevation=float(asset.elevation or 0.0),
+                        mesh=canonical_mesh(index, asset), elevation=float(asset.elevation or 0.0),
                         asset=asset, model=asset.mesh)
             if asset.extra.get("pose"):  # a model added with `furnish add`: how its pose was found
                 item.extra["pose"] = asset.extra["pose"]

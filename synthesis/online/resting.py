@@ -6,10 +6,10 @@ not its highest point everywhere (a TV unit whose sides rise past its shelf,
 a nightstand with a raised rim) leaves the object floating above its real
 surface. :func:`resting_height` drops the object straight down onto it:
 through points covering the object's plan footprint (its convex hull in
-plan, hull corners and a grid inside), rays cast down onto the support's
-triangles give the support's surface and rays cast up onto the object's
-give the height of its underside (0 under its foot, more under a TV's
-screen); it stops where the first point meets, so nothing of the support is
+plan, hull corners and a grid inside), vertical lines through the
+support's triangles give the support's surface and through the object's
+the height of its underside (0 under its foot, more under a TV's screen;
+:mod:`synthesis.online.verticals`); it stops where the first point meets, so nothing of the support is
 inside it (a back rail under its foot holds it up; a side panel under a
 TV's screen, not reaching the screen, does not).
 
@@ -29,6 +29,7 @@ import numpy as np
 import shapely
 
 from .proxytypes import to_world
+from .verticals import PlanHeights
 
 __all__ = ["GRID", "BASE_HEIGHT", "base_box", "footprint_samples", "surface_heights", "resting_height", "over_share", "UNDER_DEPTH"]
 
@@ -36,6 +37,8 @@ __all__ = ["GRID", "BASE_HEIGHT", "base_box", "footprint_samples", "surface_heig
 GRID = 0.01
 #: at most this many grid points per footprint (the spacing grows beyond it)
 MAX_SAMPLES = 2500
+#: metres a footprint's hull corners are taken inside it (:func:`footprint_samples`)
+RIM = 1e-4
 #: metres above its lowest point within which a mesh's vertices make its base
 BASE_HEIGHT = 0.01
 
@@ -54,8 +57,10 @@ def base_box(vertices, size=None, height: float = BASE_HEIGHT) -> np.ndarray:
 
 
 def footprint_samples(vertices, spacing: float = GRID, max_samples: int = MAX_SAMPLES) -> np.ndarray:
-    """Plan points ``(m, 2)`` (x, z) covering a mesh's footprint: its plan convex hull's corners and
-    a grid of ``spacing`` metres inside it (coarser when it would exceed ``max_samples`` points)."""
+    """Plan points ``(m, 2)`` (x, z) covering a mesh's footprint: its plan convex hull's corners, each
+    :data:`RIM` towards the hull's centre (a foot whose edge is exactly over a step's edge stands on
+    the lower step, not on the line), and a grid of ``spacing`` metres inside it (coarser when it
+    would exceed ``max_samples`` points)."""
     v = np.asarray(vertices, dtype=np.float64)
     if v.ndim != 2 or v.shape[1] != 3 or not len(v):
         raise ValueError(f"vertices: expected (n, 3) with n > 0, found {v.shape}")
@@ -69,7 +74,10 @@ def footprint_samples(vertices, spacing: float = GRID, max_samples: int = MAX_SA
     gz = np.arange(lo[1] + spacing / 2.0, hi[1], spacing)
     grid = np.stack(np.meshgrid(gx, gz, indexing="ij"), axis=-1).reshape(-1, 2)
     inside = grid[shapely.contains_xy(hull, grid[:, 0], grid[:, 1])] if len(grid) else grid
-    return np.vstack([corners, inside])
+    centre = np.asarray(shapely.get_coordinates(hull.centroid), dtype=np.float64)[0]
+    out = corners - centre
+    out *= np.maximum(1.0 - RIM / np.maximum(np.linalg.norm(out, axis=1), 1e-12), 0.0)[:, None]
+    return np.vstack([centre + out, inside])
 
 
 def surface_heights(vertices, faces, points, scene=None, from_below: bool = False) -> np.ndarray:
@@ -77,18 +85,10 @@ def surface_heights(vertices, faces, points, scene=None, from_below: bool = Fals
     frame (``from_below``: its lowest surface); NaN where a vertical line through the point misses
     the mesh.
 
-    ``scene``: a :class:`shapesim.views.RayScene` of the mesh, to reuse one across calls."""
-    from shapesim.views import RayScene
-
-    v = np.asarray(vertices, dtype=np.float64)
-    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    ``scene``: a :class:`~synthesis.online.verticals.PlanHeights` of the mesh, to reuse one across calls."""
     if scene is None:
-        scene = RayScene(v, faces)
-    start = float(v[:, 1].min()) - 1.0 if from_below else float(v[:, 1].max()) + 1.0
-    rays = np.zeros((len(pts), 6))
-    rays[:, 0], rays[:, 1], rays[:, 2], rays[:, 4] = pts[:, 0], start, pts[:, 1], 1.0 if from_below else -1.0
-    t = scene.cast(rays)
-    return np.where(np.isfinite(t), start + t if from_below else start - t, np.nan)
+        scene = PlanHeights(vertices, faces)
+    return scene.heights(points, highest=not from_below)
 
 
 def _underside(obj, obj_scene=None) -> tuple:
@@ -112,8 +112,8 @@ def resting_height(support, obj, relative, scene=None, obj_scene=None):
         Canonical meshes (bottom at y = 0).
     relative : (3,) float
         ``(x, z, yaw)`` of the object in the support's frame.
-    scene, obj_scene : shapesim.views.RayScene, optional
-        The support's and the object's ray scenes, to reuse.
+    scene, obj_scene : synthesis.online.verticals.PlanHeights, optional
+        The support's and the object's, to reuse.
 
     Returns
     -------

@@ -15,6 +15,7 @@ from ..learn.graph import relative_transform
 from .collide import penetration_matrix
 from .poses import apply_relative
 from .resting import over_share, resting_height
+from .verticals import PlanHeights
 
 __all__ = ["RESTING_TOL", "SLIDE_STEPS", "SLIDE_TOL", "HELD_SHARE", "rest_on_surfaces", "sinks_into"]
 
@@ -50,8 +51,6 @@ def rest_on_surfaces(pos, yaw, items, supports) -> tuple:
     that share of its foot over j's top and its proxy overlaps no other object more than where it
     was; when there is none it stays where the solver put it, not lowered, among the second list
     (``Arrangement.problems`` names it)."""
-    from shapesim.views import RayScene
-
     scenes, out, unheld = {}, {}, []
     proxies = [it.proxy for it in items]
     for i, j in supports:
@@ -59,7 +58,7 @@ def rest_on_surfaces(pos, yaw, items, supports) -> tuple:
             continue
         for k in (i, j):
             if k not in scenes:
-                scenes[k] = RayScene(*items[k].mesh)
+                scenes[k] = PlanHeights(*items[k].mesh)
         rel = relative_transform(pos[j], yaw[j], pos[i], yaw[i])
 
         def rest_at(r):  # i's resting height on j at relative pose r (x, y, z, yaw in j's frame)

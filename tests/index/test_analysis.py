@@ -133,3 +133,24 @@ def test_a_huge_mesh_is_simplified_first_and_posed_and_described_as_the_whole(tm
     assert got[0].asset_id == near[0].asset_id and {m.label for m in got} == {"chair"}
     back = analyse_file(index, f, cache=cache, huge_faces=5000, analysis_faces=2500)
     assert back.cached and back.simplified and np.array_equal(back.mesh[1], small.mesh[1])
+
+
+def test_an_indexed_mesh_is_read_once_and_the_same_numbers_come_back(index, cache, monkeypatch):
+    from index.asset import Asset
+    from index.meshcache import canonical_mesh
+
+    asset = index.get(index.ids()[0])
+    v0, f0 = canonical_mesh(index, asset, cache=cache)
+    direct = asset.load_mesh()
+    assert np.array_equal(v0, np.asarray(direct.vertices, dtype=np.float64)) and np.array_equal(f0, direct.faces)
+    assert len(cache.entries()) == 1
+
+    def no_read(self):
+        raise AssertionError("read from the file again")
+
+    monkeypatch.setattr(Asset, "load_mesh", no_read)
+    v1, f1 = canonical_mesh(index, asset, cache=cache)
+    assert v1.dtype == np.float64 and f1.dtype == np.int64
+    assert np.array_equal(v0, v1) and np.array_equal(f0, f1)  # bit for bit: an arrangement is the same either way
+    with pytest.raises(AssertionError, match="again"):  # the test above can fail: a cache turned off reads the file
+        canonical_mesh(index, asset, cache=AnalysisCache(cache.root, max_mb=0))

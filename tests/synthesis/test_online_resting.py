@@ -38,6 +38,36 @@ def test_surface_heights_find_the_highest_surface_under_each_point():
     assert np.isnan(h[3])  # beside the unit: no surface
 
 
+def test_vertical_lines_meet_a_mesh_where_open3d_s_rays_do():
+    from shapesim.views import RayScene
+    from synthesis.online.verticals import PlanHeights
+
+    sphere = trimesh.creation.icosphere(3)
+    v, f = np.asarray(sphere.vertices)[:, [0, 2, 1]] * [0.4, 0.3, 0.5], np.asarray(sphere.faces)
+    pts = np.random.default_rng(0).uniform(-0.6, 0.6, (500, 2))
+    scene, plan = RayScene(v, f), PlanHeights(v, f)
+    for highest in (True, False):
+        start = v[:, 1].max() + 1.0 if highest else v[:, 1].min() - 1.0
+        rays = np.zeros((len(pts), 6))
+        rays[:, 0], rays[:, 1], rays[:, 2], rays[:, 4] = pts[:, 0], start, pts[:, 1], -1.0 if highest else 1.0
+        t = scene.cast(rays)
+        want = np.where(np.isfinite(t), start - t if highest else start + t, np.nan)
+        got = plan.heights(pts, highest=highest)
+        assert np.array_equal(np.isnan(got), np.isnan(want)) and np.isnan(got).any() and (~np.isnan(got)).any()
+        assert np.nanmax(np.abs(got - want)) < 1e-5  # open3d's are float32
+
+
+def test_a_point_on_an_edge_between_two_triangles_meets_the_surface():
+    from synthesis.online.verticals import PlanHeights
+
+    v, f = _canonical(_box(1.0, 0.5, 0.5))
+    on_edges = np.array([[0.0, 0.0], [0.25, 0.125], [0.5, 0.0], [-0.5, -0.25]])  # the top's diagonal, its rim, a corner
+    assert PlanHeights(v, f).heights(on_edges) == pytest.approx([0.5] * 4, abs=1e-9)
+    assert PlanHeights(v, f).heights(on_edges, highest=False) == pytest.approx([0.0] * 4, abs=1e-9)
+    assert np.isnan(PlanHeights(v, f).heights(np.array([[0.51, 0.0]]))).all()
+    assert np.isnan(PlanHeights(np.zeros((0, 3)), np.zeros((0, 3), dtype=int)).heights(on_edges)).all()
+
+
 def test_footprint_samples_cover_the_plan_hull():
     v, _ = _canonical(_box(0.3, 0.2, 0.1))
     pts = footprint_samples(v)
