@@ -10,7 +10,9 @@ same level (floor units, or units hung on the wall), are taken in order along
 that wall, and each one whose side is at most :data:`RUN_REACH` from the
 previous one's is slid along the wall up to it (with what stands on it),
 or the previous one to it, where the move stands clear of the room, the
-openings' clearances and every other object by bounding boxes.
+openings' clearances and every other object by bounding boxes; where it
+does not, as far as it does (:data:`SLIDE_STEPS`): up to the corner unit of
+the next wall, or a fridge standing in the way.
 """
 
 from __future__ import annotations
@@ -31,6 +33,10 @@ __all__ = ["RUN_LABELS", "RUN_REACH", "ON_WALL", "close_runs"]
 RUN_LABELS = frozenset({"kitchen cabinet", "cooker", "dishwasher", "fridge", "washing machine"})
 #: metres of gap between two units of a run along one wall beyond which they are left apart
 RUN_REACH = 0.6
+#: the slides tried for a unit that cannot go the whole way: that way in this many equal steps
+SLIDE_STEPS = 16
+#: metres under which a slide is not worth making
+MIN_SLIDE = 0.005
 #: metres from a unit's back to its wall within which it stands on that wall; radians off square
 ON_WALL, SQUARE = 0.05, np.radians(3.0)
 
@@ -71,8 +77,6 @@ def close_runs(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels, settl
     pos, yaw = pos.copy(), yaw.copy()
     sizes = setup.sizes
     for (e, _level), units in runs.items():
-        if len(units) < 2:
-            continue
         along = floor[(e + 1) % len(floor)] - floor[e]
         along = along / max(np.linalg.norm(along), 1e-12)
 
@@ -98,11 +102,16 @@ def close_runs(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels, settl
                 gap = span(k)[0] - span(prev)[1] if sign < 0 else span(prev)[0] - span(k)[1]
             if not (WALL_GAP < gap <= RUN_REACH):
                 continue
-            cxz = pos[k, [0, 2]][None] + sign * (gap - WALL_GAP) * along[None]
+            # the whole way first, else as far as it stands clear (up to what else is there: the corner
+            # unit of the next wall, a fridge, an opening's clearance)
+            slide = (gap - WALL_GAP) * np.linspace(1.0, 0.0, SLIDE_STEPS + 1)[:-1]
+            cxz = pos[k, [0, 2]][None] + sign * slide[:, None] * along[None]
             members, _, boxes, all_pos, all_yaw = carried_moves(pos, yaw, sizes, k, got.supports, cxz,
-                                                                np.array([yaw[k]]))
-            if box_clean(all_pos, all_yaw, sizes[members], floor, boxes, setup.obstacles)[0]:
-                pos[members], yaw[members] = all_pos[0], all_yaw[0]
+                                                                np.full(len(slide), yaw[k]))
+            clean = np.flatnonzero(box_clean(all_pos, all_yaw, sizes[members], floor, boxes, setup.obstacles)
+                                   & (slide >= MIN_SLIDE))
+            if len(clean):
+                pos[members], yaw[members] = all_pos[clean[0]], all_yaw[clean[0]]
                 moved.append(int(k))
     if moved and settle:  # else the caller settles once after every pass (``rep`` is then the state before)
         pos, yaw, rep = settled(room, setup, got, pos, yaw)

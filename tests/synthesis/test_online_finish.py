@@ -88,6 +88,25 @@ def test_units_too_far_apart_are_left_where_they_are():
     assert moved == [] and np.allclose(p, pos)
 
 
+def test_a_unit_that_cannot_go_the_whole_way_slides_up_to_what_stands_there():
+    room = Room("test/room", LONG)
+    specs = ["kitchen cabinet:0.6x0.85x0.6", "kitchen cabinet:0.6x0.85x0.6", "dresser:0.3x0.9x0.5"]
+    # on the wall z = 0: a dresser in the corner x = 0 (to x = 0.3), a unit from x = 0.55, another from 1.4
+    poses = [(0.85, 0.302, 0.0), (1.7, 0.302, 0.0), (0.15, 0.252, 0.0)]
+    items, setup, got, pos, yaw, rep = _state(_priors({}), room, specs, poses)
+    p, _, _, moved = close_runs(room, setup, got, pos, yaw, rep, [it.label for it in items])
+    assert sorted(moved) == [0, 1]  # the dresser is no run unit
+    assert 0.3 < p[0, 0] - 0.3 < 0.34  # up to the dresser's side, not into it (a sixteenth of the way short at most)
+    assert abs((p[1, 0] - 0.3) - (p[0, 0] + 0.3)) < 0.01  # and the next up to it
+
+
+def test_a_lone_unit_near_a_corner_goes_into_it():
+    room = Room("test/room", LONG)
+    items, setup, got, pos, yaw, rep = _state(_priors({}), room, ["fridge:0.6x1.8x0.6"], [(0.5, 0.302, 0.0)])
+    p, _, _, moved = close_runs(room, setup, got, pos, yaw, rep, [it.label for it in items])
+    assert moved == [0] and abs(p[0, 0] - 0.302) < 0.005
+
+
 def _lamp_on_nightstand(bed_side: float):
     """A nightstand on the wall z = 0 (facing +z) with a desk lamp on it, a bed beside it on ``bed_side``."""
     room = Room("test/room", SQUARE)
