@@ -228,7 +228,7 @@ class Arranger:
             pos, yaw, rep, back = to_walls(room, setup, best, pos, yaw, rep)
             moved = moved + [k for k in back if k not in moved]
         if self.options.flush:
-            pos, yaw, rep, _ = flush(room, setup, best, pos, yaw, rep)
+            pos, yaw, rep, _ = flush(room, setup, best, pos, yaw, rep, labels=[it.label for it in items])
         if self.options.square_up:
             pos, yaw, rep, _ = square_up(room, setup, best, pos, yaw, rep)
         labels, finished = [it.label for it in items], []  # the passes that only move pieces, settled once after

@@ -35,8 +35,8 @@ from .groups import TemplateLookup, adjacency, groups as connected_groups, layou
 from .mounting import CEILING_LABELS, CEILING_PRIOR, WALL_GAP, flush_to_wall, mount_height, wall_hung
 from .options import ArrangerOptions
 from .pbd import TemplateConstraint, WallConstraint, solve
-from .placement import (AGAINST_WALL, PASSAGE, WALL_LABELS, group_poses, labelled_wall_prior, place_group,
-                        stands_against_wall)
+from .placement import (AGAINST_WALL, LONE_WALL_LABELS, PASSAGE, WALL_LABELS, at_a_wall, group_poses,
+                        labelled_wall_prior, place_group, stands_against_wall)
 from .resting import base_box
 from .state import Draw, Setup
 from .supports import attach_supported, carried_templates, loose_pairs, top_fallbacks
@@ -192,6 +192,13 @@ def draw_once(room: Room, items: list, setup: Setup, priors, options: ArrangerOp
     walled = np.array([options.wall_labels and lab in WALL_LABELS and on[i] < 0 and heights[i] <= 0.0 and not setup.hung[i]
                        and not setup.ceiling[i] and not pinned[i] for i, lab in enumerate(labels)], dtype=bool)
 
+    # groups whose pieces on the floor are all of labels that then stand at a wall (placement.LONE_WALL_LABELS:
+    # a chair, or two, at no table; a ceiling light or a lamp on top of them does not count)
+    floor_piece = (on < 0) & (heights <= 0.0) & ~setup.hung & ~setup.ceiling
+    lone = [options.wall_labels and floor_piece[lay.dominant]
+            and all(labels[i] in LONE_WALL_LABELS for i in order if floor_piece[i])
+            for lay, order, _ in layouts]
+
     def others(store, gi):
         return [v for gj, vs in store.items() if gj != gi for v in vs]
 
@@ -200,6 +207,8 @@ def draw_once(room: Room, items: list, setup: Setup, priors, options: ArrangerOp
         prior = setup.walls[lay.dominant]
         if setup.ceiling[lay.dominant] and stands_against_wall(prior):
             prior = CEILING_PRIOR  # hangs from the ceiling: out in the room, not against a wall as its prior says
+        elif lone[gi]:  # a chair at no table: against a wall
+            prior = at_a_wall(prior)
         if pinned[lay.dominant]:  # around its fixed dominant; its other fixed members where they are given
             d = lay.dominant
             dom = np.array([[setup.fixed_pos[d, 0], room.floor_y + heights[d], setup.fixed_pos[d, 2]]])

@@ -47,10 +47,11 @@ from ..room import box_corners, quads_overlap, wrap_angle
 from .access import ACCESS_BATCHES, ACCESS_TOL, ACCESS_WEIGHT, front_zones, zone_intrusion
 from .collide import cross_penetration, near_boundary, rings_cross, room_penetrations
 from .groups import apply_relative
-from .wallsnap import SNAP_WEIGHT, snap_members
+from .wallsnap import SNAP_WEIGHT, STAY_WEIGHT, WALL_GAP, snap_members
 
 __all__ = ["WallPose", "chord_walls", "sample_wall_poses", "wall_scan_poses", "place_group", "back_gaps", "draw_discrete", "AGAINST_WALL", "BACK_WEIGHT", "SIDE_WEIGHT", "side_gaps",
-           "box_clean", "group_poses", "stands_against_wall", "WALL_LABELS", "labelled_wall_prior"]
+           "box_clean", "group_poses", "stands_against_wall", "WALL_LABELS", "labelled_wall_prior",
+           "at_a_wall", "LONE_WALL_LABELS"]
 
 #: share of a class's corpus objects within ``wall_gap`` of a wall above which it is placed against one
 AGAINST_WALL = 0.5
@@ -80,7 +81,7 @@ def labelled_wall_prior(prior: dict | None, label: str | None) -> dict | None:
     """``prior`` for a piece labelled ``label``: as it is, unless the label is one of :data:`WALL_LABELS`.
 
     Such a piece stands at a wall. When ``prior`` does not stand its class against a wall: against a
-    wall, facing the room, flush (the prior's distance, gap and orientation draws are those of the
+    wall, facing the room, flush (:data:`FLUSH_GAP`; the prior's distance, gap and orientation draws are those of the
     free-standing corpus objects), its hanging and top shares kept, marked ``"by_label": True``, the
     prior itself under ``"free"``: where no pose along the walls is clear (a crowded kitchen),
     :func:`place_group` draws from it too. When it does, its gap draws are kept to those of the corpus
@@ -97,11 +98,30 @@ def labelled_wall_prior(prior: dict | None, label: str | None) -> dict | None:
         keep = values < AT_WALL_GAP
         out = dict(prior)
         out["gap"] = ({**gap, "values": values[keep].tolist(), "weights": weights[keep].tolist()} if keep.any() and weights[keep].sum() > 0
-                      else None)
+                      else FLUSH_GAP)
         return out
+    return at_a_wall(prior)
+
+
+def at_a_wall(prior: dict | None) -> dict | None:
+    """``prior`` made to stand its piece against a wall, facing the room, flush (:func:`labelled_wall_prior`'s
+    rule for a class that does not stand there: its hanging and top shares kept, ``"by_label": True``,
+    the prior itself under ``"free"``); a prior that stands against a wall already, or None, as it is."""
+    if stands_against_wall(prior):
+        return prior
     out = {k: v for k, v in prior.items() if k not in ("distance", "gap", "orientation")}
-    out.update(against_wall=1.0, by_label=True, free=prior)
+    out.update(against_wall=1.0, by_label=True, free=prior, gap=FLUSH_GAP)
     return out
+
+
+#: the gap draw of a piece set flush against a wall (:func:`at_a_wall`): the wall gap of a piece set on a wall, so that
+#: its footprint is inside the room and a candidate pose there can be found clear by :func:`box_clean` (a footprint
+#: on the wall's line is not inside the room, and lost to the borrowed prior's draws out in the room)
+FLUSH_GAP = {"values": [WALL_GAP], "weights": [1.0]}
+#: labels of pieces that stand at a wall when the floor pieces of their group are all of these labels: a chair
+#: (or two) at no table or desk (the homes stand 63 % of theirs within 0.1 m of a wall; arranged by the chairs'
+#: prior, 14 %)
+LONE_WALL_LABELS = frozenset({"chair"})
 
 
 #: metres: floor edges shorter than this, in runs, may be a curved wall (:func:`chord_walls`)
@@ -503,7 +523,7 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
         stands clear of the other members
         (:func:`~synthesis.online.wallsnap.snap_members`), each metre moved
         costing :data:`~synthesis.online.wallsnap.SNAP_WEIGHT`, each metre a
-        member could not move ``back_weight``.
+        member could not move :data:`~synthesis.online.wallsnap.STAY_WEIGHT`.
 
     Returns
     -------
@@ -546,7 +566,7 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
         all_pos, all_yaw = group_poses(dom_pos, cand.yaws, relatives)  # (c, k, 3), (c, k)
         if snap.any():  # the members at a wall by their label, onto one, each candidate
             moved, left = snap_members(all_pos, all_yaw, np.asarray(sizes)[members], snap, room.floor)
-            back = back + SNAP_WEIGHT * moved + back_weight * left
+            back = back + SNAP_WEIGHT * moved + STAY_WEIGHT * left
         taken = np.zeros(candidates)
         if use_access:  # the access zones each pose would take (module synthesis.online.access)
             taken = _zones_taken(all_pos, all_yaw, np.asarray(sizes)[members], zone_depth, zones, boxes, room.floor_y,

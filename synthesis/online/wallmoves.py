@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..learn.walls import inward_normals
+from ..learn.walls import inward_normals, nearest_wall
 from ..room import Room, wrap_angle
 from .mounting import WALL_GAP
 from .moves import carried_moves, ray_hit, ray_to_walls, settled
@@ -19,7 +19,7 @@ from .placement import AGAINST_WALL, WallPose, back_gaps, box_clean, stands_agai
 from .state import Draw, Setup
 from .views import view_faults
 
-__all__ = ["STRANDED_GAP", "BACK_SHIFT", "FLUSH_MIN", "FLUSH_REACH", "FLUSH_ANGLE", "VIEW_BACK_SHIFT", "SNAP_ANGLE",
+__all__ = ["STRANDED_GAP", "BACK_SHIFT", "FLUSH_MIN", "FLUSH_REACH", "FLUSH_ANGLE", "ROUND_LABELS", "VIEW_BACK_SHIFT", "SNAP_ANGLE",
            "adrift", "to_walls", "flush", "square_up"]
 
 
@@ -31,6 +31,9 @@ BACK_SHIFT = 1.0
 #: a wall-standing piece whose back is more than FLUSH_MIN and at most FLUSH_REACH metres from the wall
 #: behind it, facing within FLUSH_ANGLE radians of its normal, is pushed onto it (:func:`flush`)
 FLUSH_MIN, FLUSH_REACH, FLUSH_ANGLE = 0.005, 0.3, np.radians(10.0)
+#: labels of pieces whose front nobody sees, pushed onto their nearest wall whichever way they face (:func:`flush`):
+#: the homes' plants stand 1 cm from a wall (median), the arranged 4 cm, often side-on to it
+ROUND_LABELS = frozenset({"plant"})
 #: the same for the far end of a view from a sofa (the TV's stand, which a sofa's template may put far
 #: from the wall behind it), whose distance from the sofa matters less than a member's from its partners
 #: (every member moved up to this far would break more template pairs)
@@ -134,7 +137,7 @@ def to_walls(room: Room, setup: Setup, got: Draw, pos, yaw, rep) -> tuple:
     return pos, yaw, rep, moved
 
 
-def flush(room: Room, setup: Setup, got: Draw, pos, yaw, rep) -> tuple:
+def flush(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels=None) -> tuple:
     """Push wall-standing pieces back onto the wall behind them, square to it, as people push furniture.
 
     A floor piece (not fixed, hung or on a top) whose class stands against a wall (its wall prior,
@@ -145,7 +148,9 @@ def flush(room: Room, setup: Setup, got: Draw, pos, yaw, rep) -> tuple:
     clear, only moved back), with what stands on it; only to a place clear of the room, the
     openings' clearances and every other object by bounding boxes, so nothing collides that did
     not. In the example homes a wall-standing piece's back is 1 cm from its wall (median); the
-    solver leaves them where the drawn gaps and the pushes put them. Returns ``(positions, yaws,
+    solver leaves them where the drawn gaps and the pushes put them. A piece whose front nobody sees
+    (``labels`` of :data:`ROUND_LABELS`: a potted plant) is pushed onto the wall nearest its centre
+    instead, turned to face away from it, whichever way it faced. Returns ``(positions, yaws,
     report, moved)``."""
     sizes = setup.sizes
     on = dict(got.supports)
@@ -157,18 +162,27 @@ def flush(room: Room, setup: Setup, got: Draw, pos, yaw, rep) -> tuple:
         if not stands_against_wall(setup.walls[k]):
             continue
         facing = np.array([np.sin(yaw[k]), np.cos(yaw[k])])
-        back = pos[k, [0, 2]] - sizes[k, 2] / 2.0 * facing
-        gap, e = ray_hit(back, -facing, room.floor)
-        if not (FLUSH_MIN < gap <= FLUSH_REACH):
-            continue
-        square = float(np.arctan2(normals[e, 0], normals[e, 1]))
-        if abs(float(wrap_angle(yaw[k] - square))) > FLUSH_ANGLE:
-            continue
-        along = float((pos[k, [0, 2]] - room.floor[e]) @ normals[e])
-        flush = pos[k, [0, 2]] + (sizes[k, 2] / 2.0 + WALL_GAP - along) * normals[e]
-        cxz = np.stack([flush, pos[k, [0, 2]] - (gap - WALL_GAP) * facing])
-        members, _, boxes, all_pos, all_yaw = carried_moves(pos, yaw, sizes, k, got.supports, cxz,
-                                                            np.array([square, yaw[k]]))
+        if labels is not None and labels[k] in ROUND_LABELS:  # onto the nearest wall, facing away from it
+            (e,), _, (square,) = nearest_wall(pos[k, [0, 2]][None], room.floor)
+            e, square = int(e), float(square)
+            gap = float((pos[k, [0, 2]] - room.floor[e]) @ normals[e]) - sizes[k, 2] / 2.0
+            if not (FLUSH_MIN < gap <= FLUSH_REACH):
+                continue
+            cxz = (pos[k, [0, 2]] - (gap - WALL_GAP) * normals[e])[None]
+            cyaw = np.array([square])
+        else:
+            back = pos[k, [0, 2]] - sizes[k, 2] / 2.0 * facing
+            gap, e = ray_hit(back, -facing, room.floor)
+            if not (FLUSH_MIN < gap <= FLUSH_REACH):
+                continue
+            square = float(np.arctan2(normals[e, 0], normals[e, 1]))
+            if abs(float(wrap_angle(yaw[k] - square))) > FLUSH_ANGLE:
+                continue
+            along = float((pos[k, [0, 2]] - room.floor[e]) @ normals[e])
+            flush = pos[k, [0, 2]] + (sizes[k, 2] / 2.0 + WALL_GAP - along) * normals[e]
+            cxz = np.stack([flush, pos[k, [0, 2]] - (gap - WALL_GAP) * facing])
+            cyaw = np.array([square, yaw[k]])
+        members, _, boxes, all_pos, all_yaw = carried_moves(pos, yaw, sizes, k, got.supports, cxz, cyaw)
         clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, boxes, setup.obstacles)
         if not clean.any():
             continue

@@ -18,7 +18,7 @@ candidate pose of a group, leaving a member where its template put it
 wherever the move would stand it in another member's box (a dresser
 snapped behind the head of the bed it belongs with); the placement weighs
 each candidate's moves (:data:`SNAP_WEIGHT`) and the moves it could not
-make (the back term's weight), and the solver holds each
+make (:data:`STAY_WEIGHT`), and the solver holds each
 member standing on its wall there (a wall constraint of stiffness 1) while
 the templates slide it along.
 """
@@ -30,7 +30,7 @@ import numpy as np
 from ..learn.walls import inward_normals, point_segment_distance
 from ..room import box_corners, quads_overlap, wrap_angle
 
-__all__ = ["WALL_GAP", "WALL_CHOICE", "SNAP_WEIGHT", "SNAPPED", "snap_to_walls", "snap_members"]
+__all__ = ["WALL_GAP", "WALL_CHOICE", "SNAP_WEIGHT", "STAY_WEIGHT", "SNAPPED", "snap_to_walls", "snap_members"]
 
 #: metres between a wall and the back of an object set on it
 WALL_GAP = 0.002
@@ -38,6 +38,8 @@ WALL_GAP = 0.002
 WALL_CHOICE = 0.3
 #: cost per metre a group member is moved onto a wall, beside the placement's penetration metres
 SNAP_WEIGHT = 0.2
+#: cost per metre a group member would have moved onto a wall but stays (the move stood it in another member)
+STAY_WEIGHT = 0.5
 #: metres from its pose on its wall within which a member stands on it (and is held there)
 SNAPPED = 0.01
 

@@ -20,7 +20,8 @@ FREE = {"n": 20, "against_wall": 0.2, "hung": 0.0, "on_top": 0.0,
 def test_labelled_wall_prior_stands_wall_labels_against_a_wall():
     got = labelled_wall_prior(FREE, "dishwasher")
     assert stands_against_wall(got) and got["by_label"] is True
-    assert not {"distance", "gap", "orientation"} & set(got)  # the free-standing draws are not the wall ones
+    assert not {"distance", "orientation"} & set(got)  # the free-standing draws are not the wall ones
+    assert got["gap"] == {"values": [0.002], "weights": [1.0]}  # flush: inside the room by a hung piece's gap
     assert got["hung"] == 0.0 and got["n"] == 20 and got["free"] is FREE  # drawn from too where no wall pose is clear
     assert FREE["against_wall"] == 0.2  # the priors' own dict is not changed
     assert labelled_wall_prior(FREE, "chair") is FREE  # not a wall label: as it is
@@ -38,7 +39,7 @@ def test_a_wall_label_standing_against_a_wall_draws_only_the_gaps_at_a_wall():
     assert got["orientation"] is mixed["orientation"] and got["distance"] is mixed["distance"]  # its own draws
     assert "by_label" not in got and len(mixed["gap"]["values"]) == 4  # the priors' own dict is not changed
     off = dict(mixed, gap={"values": [0.5, 1.3], "weights": [1.0, 1.0]})
-    assert labelled_wall_prior(off, "bed")["gap"] is None  # no gap at a wall among them: flush
+    assert labelled_wall_prior(off, "bed")["gap"]["values"] == [0.002]  # no gap at a wall among them: flush
     import shapely
 
     from synthesis.online.placement import sample_wall_poses
@@ -78,7 +79,11 @@ def test_a_dishwasher_borrowing_a_free_standing_class_stands_at_a_wall():
     assert _gaps(True, "dishwasher").max() < 0.05
 
 
-@pytest.mark.parametrize("case", [(False, "dishwasher"), (True, "other")])
+def test_a_chair_at_no_table_stands_at_a_wall():
+    assert _gaps(True, "chair").max() < 0.05  # alone in its group: against a wall, as the homes' spare chairs
+
+
+@pytest.mark.parametrize("case", [(False, "dishwasher"), (True, "other"), (False, "chair")])
 def test_without_the_label_rule_it_stands_out_in_the_room(case):
     # the test above can fail: the borrowed prior alone (or a label not in WALL_LABELS) puts it 1.2 m out
     assert _gaps(*case).min() > 0.5
@@ -195,3 +200,27 @@ def test_a_group_member_of_a_wall_label_stands_at_a_wall_not_where_its_template_
 
 def test_without_the_label_rule_the_member_stands_where_its_template_puts_it():
     assert _member_gaps(False).min() > 0.3  # the test above can fail: 2.2 m before the bed's centre, out on the floor
+
+
+def test_a_plant_side_on_to_its_wall_is_pushed_onto_it_whichever_way_it_faces():
+    from synthesis.online.draw import draw_once, prepare
+    from synthesis.online.moves import settled
+    from synthesis.online.seeds import make_rng
+    from synthesis.online.wallmoves import flush
+
+    pr = _handmade([], {}, {"cat:plant": (0.4, 1.0, 0.4)})
+    pr.corpus_ = "handmade"
+    pr.walls_ = {"cat:plant": dict(OFF)}
+    a = Arranger(pr)
+    items = a.resolve(["plant:0.4x1.0x0.4"])
+    room = Room("test/room", np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]]))
+    setup = prepare(room, items, pr, a.options)
+    got = draw_once(room, items, setup, pr, a.options, make_rng(0))
+    pos, yaw = got.pos.copy(), got.yaw.copy()
+    pos[0, [0, 2]], yaw[0] = (2.0, 0.35), np.pi / 2  # 15 cm off the wall z = 0, side-on to it
+    pos, yaw, rep = settled(room, setup, got, pos, yaw)
+    _, _, _, moved = flush(room, setup, got, pos, yaw, rep)
+    assert moved == []  # the test below can fail: its back is toward no wall within reach
+    p, y, _, moved = flush(room, setup, got, pos, yaw, rep, labels=["plant"])
+    assert moved == [0] and p[0, 2] == pytest.approx(0.2 + 0.002, abs=1e-6) and p[0, 0] == pytest.approx(2.0)
+    assert y[0] == pytest.approx(0.0, abs=1e-9)  # facing away from that wall
