@@ -180,13 +180,14 @@ def _adj(adj) -> np.ndarray:
 def groups(adj) -> list:
     """Connected components of ``adj``: a list of sorted ``(k,) int64`` index arrays,
     ordered by smallest member; single objects are groups of their own."""
-    import networkx as nx
+    from scipy.sparse import csr_array
+    from scipy.sparse.csgraph import connected_components
 
     a = _adj(adj)
-    g = nx.Graph()
-    g.add_nodes_from(range(len(a)))
-    g.add_edges_from(zip(*np.nonzero(np.triu(a))))
-    comps = [np.array(sorted(int(i) for i in c), dtype=np.int64) for c in nx.connected_components(g)]
+    if not len(a):
+        return []
+    _, label = connected_components(csr_array(a), directed=False)
+    comps = [np.flatnonzero(label == k).astype(np.int64) for k in np.unique(label)]
     return sorted(comps, key=lambda c: int(c[0]))
 
 
