@@ -362,17 +362,18 @@ class AssetIndex:
 
     def get(self, asset_id: str) -> Asset:
         """The indexed :class:`Asset` with this id (``KeyError`` when absent)."""
-        rec = self.catalogue.record(asset_id)
-        if rec is None:
-            raise KeyError(f"asset {asset_id!r} is not in the index at {self.path}")
-        return Catalogue.to_asset(rec)
+        return Catalogue.to_asset(self._record(asset_id))
 
     def content_sha(self, asset_id: str) -> str | None:
         """The sha256 stored for an indexed asset's mesh bytes and pose (None: no mesh, or not stored)."""
+        return self._record(asset_id).get("content_sha") or None
+
+    def _record(self, asset_id: str) -> dict:
+        """The catalogue record of an indexed asset (``KeyError`` when absent)."""
         rec = self.catalogue.record(asset_id)
         if rec is None:
             raise KeyError(f"asset {asset_id!r} is not in the index at {self.path}")
-        return rec.get("content_sha") or None
+        return rec
 
     def ids(self) -> list:
         return [r["asset_id"] for r in self.catalogue.records()]

@@ -188,19 +188,21 @@ def draw_once(room: Room, items: list, setup: Setup, priors, options: ArrangerOp
     # what each placed group leaves the groups placed after it: its objects, access zones, views, wall constraints
     g_placed, g_zones, g_sights, g_walls = {}, {}, {}, {}
 
+    floor_piece = (on < 0) & (heights <= 0.0) & ~setup.hung & ~setup.ceiling
     # floor members of a wall label, moved onto a wall where the placement puts their group (module wallsnap)
-    walled = np.array([options.wall_labels and lab in WALL_LABELS and on[i] < 0 and heights[i] <= 0.0 and not setup.hung[i]
-                       and not setup.ceiling[i] and not pinned[i] for i, lab in enumerate(labels)], dtype=bool)
-
+    walled = floor_piece & ~pinned & np.array([options.wall_labels and lab in WALL_LABELS for lab in labels], dtype=bool)
     # groups whose pieces on the floor are all of labels that then stand at a wall (placement.LONE_WALL_LABELS:
     # a chair, or two, at no table; a ceiling light or a lamp on top of them does not count)
-    floor_piece = (on < 0) & (heights <= 0.0) & ~setup.hung & ~setup.ceiling
     lone = [options.wall_labels and floor_piece[lay.dominant]
             and all(labels[i] in LONE_WALL_LABELS for i in order if floor_piece[i])
             for lay, order, _ in layouts]
 
     def others(store, gi):
         return [v for gj, vs in store.items() if gj != gi for v in vs]
+
+    def held_on(ids, walls):  # each object's back on its wall (stiffness 1), free to slide along it
+        return [WallConstraint(int(i), int(w), float(sizes[i, 2] / 2.0 + WALL_GAP), 0.0, stiffness=1.0)
+                for i, w in zip(ids, walls)]
 
     def place(gi, keep=None):
         lay, order, rel = layouts[gi]
@@ -234,13 +236,11 @@ def draw_once(room: Room, items: list, setup: Setup, priors, options: ArrangerOp
             xz, yaw[hung], on_wall = flush_to_wall(pos[hung][:, [0, 2]], sizes[hung, 2], room.floor)
             pos[hung, 0], pos[hung, 2] = xz[:, 0], xz[:, 1]
             # there: the back on that wall (stiffness 1), along it where the templates pull
-            g_walls[gi] += [WallConstraint(int(i), int(w), float(sizes[i, 2] / 2.0 + WALL_GAP), 0.0, stiffness=1.0)
-                            for i, w in zip(hung, on_wall)]
+            g_walls[gi] += held_on(hung, on_wall)
         snapped = order[walled[order] & (order != lay.dominant)] if not pinned[lay.dominant] else order[:0]
         if len(snapped):  # members at a wall by their label that the placement moved onto one: kept there
             _, _, on_wall, off = snap_to_walls(pos[snapped][:, [0, 2]], yaw[snapped], sizes[snapped], room.floor)
-            g_walls[gi] += [WallConstraint(int(i), int(w), float(sizes[i, 2] / 2.0 + WALL_GAP), 0.0, stiffness=1.0)
-                            for i, w, m in zip(snapped, on_wall, off) if m < SNAPPED]
+            g_walls[gi] += held_on(snapped[off < SNAPPED], on_wall[off < SNAPPED])
         group_of[order] = gi
         g_placed[gi] = [(int(i), pos[i].copy(), float(yaw[i])) for i in order]
         if stands_against_wall(prior) and not setup.hung[lay.dominant] and not pinned[lay.dominant]:

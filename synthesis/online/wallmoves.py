@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..learn.walls import inward_normals, nearest_wall
+from ..learn.walls import inward_normals
 from ..room import Room, wrap_angle
-from .mounting import WALL_GAP
+from .mounting import WALL_GAP, flush_to_wall
 from .moves import carried_moves, ray_hit, ray_to_walls, settled
 from .placement import AGAINST_WALL, WallPose, back_gaps, box_clean, stands_against_wall, wall_scan_poses
 from .state import Draw, Setup
@@ -161,16 +161,13 @@ def flush(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels=None) -> tu
             continue
         if not stands_against_wall(setup.walls[k]):
             continue
-        facing = np.array([np.sin(yaw[k]), np.cos(yaw[k])])
         if labels is not None and labels[k] in ROUND_LABELS:  # onto the nearest wall, facing away from it
-            (e,), _, (square,) = nearest_wall(pos[k, [0, 2]][None], room.floor)
-            e, square = int(e), float(square)
-            gap = float((pos[k, [0, 2]] - room.floor[e]) @ normals[e]) - sizes[k, 2] / 2.0
+            cxz, cyaw, (e,) = flush_to_wall(pos[k, [0, 2]][None], sizes[k, 2:3], room.floor)
+            gap = float((pos[k, [0, 2]] - cxz[0]) @ normals[e]) + WALL_GAP  # its back's gap to that wall
             if not (FLUSH_MIN < gap <= FLUSH_REACH):
                 continue
-            cxz = (pos[k, [0, 2]] - (gap - WALL_GAP) * normals[e])[None]
-            cyaw = np.array([square])
         else:
+            facing = np.array([np.sin(yaw[k]), np.cos(yaw[k])])
             back = pos[k, [0, 2]] - sizes[k, 2] / 2.0 * facing
             gap, e = ray_hit(back, -facing, room.floor)
             if not (FLUSH_MIN < gap <= FLUSH_REACH):
