@@ -23,7 +23,8 @@ Cases:
   target is within 1.2 times this one.
 
 Every process imports this repository's packages (``PYTHONPATH``), whatever
-the environment's install points at. Writes ``benchmarks/results/cli_latency.json``
+the environment's install points at, their byte code compiled first as an
+install has it. Writes ``benchmarks/results/cli_latency.json``
 and prints a table.
 """
 
@@ -47,6 +48,12 @@ from _common import REPO, format_table, write_json  # noqa: E402
 BEDROOM = ["2BedroomApartment/0-bedroom", "eTeks#bed", "eTeks#bedsideTable", "Blend Swap CC-BY#bedsideTable", "eTeks#workLamp",
            "eTeks#workLamp", "eTeks#wardrobe", "eTeks#squareTable", "eTeks#chair"]
 BASELINE = [sys.executable, "-c", "import numpy, scipy.spatial, trimesh"]
+
+
+def _version(package: str) -> str:
+    from importlib.metadata import version
+
+    return version(package)
 
 
 def _furnish() -> str:
@@ -127,6 +134,10 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", type=int, default=5, help="processes per case (medians)")
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "cli_latency.json")
     args = ap.parse_args(argv)
+    # furnish's own byte code compiled first, as an install has it (scripts/bootstrap.sh does the same):
+    # where PYTHONDONTWRITEBYTECODE is set, an editable install would otherwise compile every module anew in
+    # each process
+    subprocess.run([sys.executable, "-m", "compileall", "-q", "shapesim", "index", "synthesis"], cwd=REPO, check=True)
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         todo = cases(tmp)
@@ -155,7 +166,8 @@ def main(argv=None) -> int:
     print(f"second call with 3 new mesh files / the same as ids: {second / as_ids:.2f} (run by run median "
           f"{np.median(ratios):.2f}; target <= 1.2)")
     write_json(args.out, {"machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version()},
-                          "runs": args.runs, "baseline": " ".join(BASELINE[1:]), "cases": out})
+                          "runs": args.runs, "baseline": " ".join(BASELINE[1:]), "byte_code": "compiled first (python -m compileall)",
+                          "typer": _version("typer"), "cases": out})
     print(f"wrote {args.out}")
     return 0
 

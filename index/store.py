@@ -80,10 +80,23 @@ SPACES = ("blend", "shape")
 DERIVED_FORMAT = 3
 
 
+def _faiss():
+    """The faiss module, imported on first use (an arrangement of catalogue ids never searches, and the
+    import costs ~40 ms), its OpenMP threads set then: one query at a time is the common case, where
+    threads only add start-up and contention (22 ms instead of 0.03 ms per query on a busy 2-core
+    machine); ``FURNISH_FAISS_THREADS`` overrides."""
+    import faiss
+
+    if not getattr(_faiss, "threads_set", False):
+        faiss.omp_set_num_threads(int(os.environ.get("FURNISH_FAISS_THREADS", "1")))
+        _faiss.threads_set = True
+    return faiss
+
+
 def _faiss_over(rows: np.ndarray, x: np.ndarray):
     """A faiss index of vectors ``x`` ``(n, d) float32`` under ids ``rows``: exact L2 up to
     ``IVF_THRESHOLD`` entries, an inverted file above."""
-    import faiss
+    faiss = _faiss()
 
     d = x.shape[1]
     if len(rows) > IVF_THRESHOLD:
@@ -167,12 +180,6 @@ class AssetIndex:
                     "keeping the catalogue) or rebuild it with 'furnish index build --force'"
                 )
             self.stale_version = spec["version"]
-        import faiss
-
-        # one query at a time is the common case: OpenMP threads only add
-        # start-up and contention there (22 ms instead of 0.03 ms per query
-        # on a busy 2-core machine); FURNISH_FAISS_THREADS overrides
-        faiss.omp_set_num_threads(int(os.environ.get("FURNISH_FAISS_THREADS", "1")))
         self._faiss = None
         self._faiss_gen = None
         self._proj = None
@@ -411,7 +418,7 @@ class AssetIndex:
     # -- faiss -----------------------------------------------------------------------
     def faiss_type(self) -> str | None:
         """Name of the faiss index under the id map (``IndexFlatL2``, ``IndexIVFFlat``)."""
-        import faiss
+        faiss = _faiss()
 
         self._ensure_faiss()
         if self._faiss is None:
@@ -500,9 +507,9 @@ class AssetIndex:
 
         The rebuilt state is in use before it is written, so a failed write (an
         ``OSError``, raised on) leaves this object working and the folder as it was."""
-        import faiss
-
         from .sources import atomic_write_text
+
+        faiss = _faiss()
 
         index, blend, gen, entries = self._derive()
         for name, built in (("vectors.faiss", index), ("blend.faiss", blend)):
@@ -543,7 +550,7 @@ class AssetIndex:
             )
 
     def _ensure_faiss(self) -> None:
-        import faiss
+        faiss = _faiss()
 
         self._check_current()
 

@@ -62,6 +62,10 @@ if [ "$want" != "$have" ] || ! "$VENV/bin/python" -c 'import synthesis, index, s
     || die "pip could not install the dependencies; check that the package index is reachable (pip config list)"
   echo "$want" > "$STAMP"
 fi
+# byte code of furnish's own modules, as a wheel install has it: an editable install compiles them on first
+# import only where Python may write it (PYTHONDONTWRITEBYTECODE unset); uncompiled, each command spends
+# ~0.2 s compiling (docs/design.md, "Start-up"). Quick when up to date.
+"$VENV/bin/python" -m compileall -q shapesim index synthesis >/dev/null || die "could not compile furnish's modules (python -m compileall shapesim index synthesis)"
 "$VENV/bin/python" -c 'import open3d' 2>/dev/null || die "open3d does not import; run: $VENV/bin/python -c 'import open3d' to see why"
 
 # 4. npm packages, into the gitignored .node/, installed together in one npm call (an install of one

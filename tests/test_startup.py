@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-HEAVY = ("trimesh", "open3d", "pymeshlab", "faiss", "scipy", "matplotlib", "shapely", "networkx", "sklearn")
+HEAVY = ("trimesh", "open3d", "pymeshlab", "faiss", "scipy", "matplotlib", "shapely", "networkx", "sklearn", "pydantic")
 
 RUN = """
 import json, sys
@@ -104,4 +104,5 @@ def test_arranging_indexed_ids_a_second_time_imports_no_mesh_reader(tmp_path):
     first = _imported(args, env=env)
     assert (tmp_path / "a.json").exists() and "trimesh" in first  # the files were read, once
     second = _imported(args, env=env)
-    assert not second & {"trimesh", "open3d", "pymeshlab"}, sorted(second & {"trimesh", "open3d", "pymeshlab"})
+    unused = {"trimesh", "open3d", "pymeshlab", "pydantic"}  # options are parsed without pydantic
+    assert not second & unused, sorted(second & unused)
