@@ -35,7 +35,7 @@ from .groups import TemplateLookup, adjacency, groups as connected_groups, layou
 from .mounting import CEILING_LABELS, CEILING_PRIOR, WALL_GAP, flush_to_wall, mount_height, wall_hung
 from .options import ArrangerOptions
 from .pbd import TemplateConstraint, WallConstraint, solve
-from .placement import (AGAINST_WALL, LONE_WALL_LABELS, PASSAGE, WALL_LABELS, at_a_wall, group_poses,
+from .placement import (AGAINST_WALL, LONE_WALL_LABELS, PASSAGE, SIDELESS_LABELS, WALL_LABELS, at_a_wall, group_poses,
                         labelled_wall_prior, place_group, stands_against_wall)
 from .resting import base_box
 from .state import Draw, Setup
@@ -220,7 +220,8 @@ def draw_once(room: Room, items: list, setup: Setup, priors, options: ArrangerOp
             p, y, _ = place_group(order, rel, prior, proxies, sizes, room, obstacles + others(g_sights, gi),
                                   others(g_placed, gi), rng, candidates=options.candidates,
                                   elevation=float(heights[lay.dominant]), passage=setup.passage,
-                                  access=access[order], zones=others(g_zones, gi), keep=keep, to_wall=walled[order])
+                                  access=access[order], zones=others(g_zones, gi), keep=keep, to_wall=walled[order],
+                                  any_side=labels[lay.dominant] in SIDELESS_LABELS)
         pos[order], yaw[order] = p, y
         # the groups placed after keep out of its members' access zones (and keep theirs free of it)
         g_zones[gi] = [(room.floor_y + ZONE_BOTTOM, room.floor_y + ZONE_TOP,

@@ -21,10 +21,13 @@ a bed drawn with its long side against a wall would otherwise as often
 stand with its head in the open room as in the corner; the back term makes
 the corner (head against the other wall) win among the candidates without
 changing the orientation distribution drawn; and ``side_weight`` times the
-gap between its nearer side edge and a wall or a piece already placed, so
-that wall furniture packs side by side and into corners as people put it
-(free wall left in one run, not in scraps: a small bedroom's two wardrobes,
-bookcase and bed only fit that way); and, with the access zones
+gap between its nearer side edge and a wall, so that wall furniture stands
+into corners as people put it (a small bedroom's two wardrobes, bookcase
+and bed only fit that way), but not side by side with what was placed
+before it: in the example homes a wardrobe's nearest piece stands 0.41 m
+away (median), a dresser's 0.27 m (docs/design.md); a piece with no back (a
+table, :data:`SIDELESS_LABELS`) measures its nearest edge instead of its
+back, and has no side term; and, with the access zones
 (:mod:`synthesis.online.access`), the depth of the floor
 before the pieces used from the front that the pose takes or leaves taken.
 A piece whose own label stands against a wall (:data:`WALL_LABELS`) is
@@ -51,7 +54,7 @@ from .wallsnap import SNAP_WEIGHT, STAY_WEIGHT, WALL_GAP, snap_members
 
 __all__ = ["WallPose", "chord_walls", "sample_wall_poses", "wall_scan_poses", "place_group", "back_gaps", "draw_discrete", "AGAINST_WALL", "BACK_WEIGHT", "SIDE_WEIGHT", "side_gaps",
            "box_clean", "group_poses", "stands_against_wall", "WALL_LABELS", "labelled_wall_prior",
-           "at_a_wall", "LONE_WALL_LABELS"]
+           "at_a_wall", "LONE_WALL_LABELS", "SIDELESS_LABELS", "edge_gaps"]
 
 #: share of a class's corpus objects within ``wall_gap`` of a wall above which it is placed against one
 AGAINST_WALL = 0.5
@@ -122,6 +125,8 @@ FLUSH_GAP = {"values": [WALL_GAP], "weights": [1.0]}
 #: (or two) at no table or desk (the homes stand 63 % of theirs within 0.1 m of a wall; arranged by the chairs'
 #: prior, 14 %)
 LONE_WALL_LABELS = frozenset({"chair"})
+#: labels of pieces with no back: at a wall, any of their sides may stand on it (:func:`edge_gaps`)
+SIDELESS_LABELS = frozenset({"dining table", "coffee table"})
 
 
 #: metres: floor edges shorter than this, in runs, may be a curved wall (:func:`chord_walls`)
@@ -349,11 +354,28 @@ def back_gaps(positions, yaws, depth, floor) -> np.ndarray:
     return dist.min(axis=1)
 
 
-def side_gaps(positions, yaws, width: float, floor, placed_corners) -> np.ndarray:
-    """``(n,)`` the smaller of the two gaps between a footprint's side edges and the nearest wall or placed footprint.
+def edge_gaps(positions, yaws, size, floor) -> np.ndarray:
+    """``(n,)`` distance from the nearest of each footprint's four edge middles to the nearest wall, metres:
+    :func:`back_gaps` for a piece with no back (a table stands at a wall by any of its sides).
 
-    ``positions (n, 2)`` (x, z), ``yaws (n,)``, ``width`` the footprint width,
-    ``placed_corners (p, 4, 2)`` the footprints already placed.
+    ``positions (n, 2)`` (x, z), ``yaws (n,)``, ``size`` its (w, h, d).
+    """
+    yaws = np.asarray(yaws, dtype=np.float64)
+    pos = np.asarray(positions, dtype=np.float64).reshape(-1, 2)
+    front = np.stack([np.sin(yaws), np.cos(yaws)], axis=1)
+    side = np.stack([np.cos(yaws), -np.sin(yaws)], axis=1)
+    w, d = float(size[0]) / 2.0, float(size[2]) / 2.0
+    mids = np.concatenate([pos + d * front, pos - d * front, pos + w * side, pos - w * side])  # (4n, 2)
+    floor = np.asarray(floor, dtype=np.float64)
+    dist, _ = point_segment_distance(mids, floor, np.roll(floor, -1, axis=0))
+    return dist.min(axis=1).reshape(4, -1).min(axis=0)
+
+
+def side_gaps(positions, yaws, width: float, floor, placed_corners=None) -> np.ndarray:
+    """``(n,)`` the smaller of the two gaps between a footprint's side edges and the nearest wall (or,
+    given ``placed_corners (p, 4, 2)``, the nearest of those footprints too).
+
+    ``positions (n, 2)`` (x, z), ``yaws (n,)``, ``width`` the footprint width.
     """
     import shapely
 
@@ -364,7 +386,7 @@ def side_gaps(positions, yaws, width: float, floor, placed_corners) -> np.ndarra
     floor = np.asarray(floor, dtype=np.float64)
     dist, _ = point_segment_distance(pts, floor, np.roll(floor, -1, axis=0))
     gap = dist.min(axis=1)
-    if len(placed_corners):
+    if placed_corners is not None and len(placed_corners):
         polys = shapely.polygons(np.asarray(placed_corners))
         d = shapely.distance(shapely.points(pts)[:, None], polys[None, :]).min(axis=1)
         gap = np.minimum(gap, d)
@@ -458,7 +480,7 @@ def _zones_taken(positions, yaws, sizes, depth, zones, boxes, floor_y: float, fl
 def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstacles, placed, rng, candidates: int = 48,
                 back_weight: float = BACK_WEIGHT, elevation: float = 0.0, batches: int = 4,
                 side_weight: float = SIDE_WEIGHT, passage: float | None = None, access=None, zones=(), keep=None,
-                to_wall=None):
+                to_wall=None, any_side: bool = False):
     """Choose the pose of one group in the room.
 
     Parameters
@@ -488,7 +510,7 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
         Height of the dominant's bottom above the floor (a wall cabinet).
     side_weight : float
         Cost per metre between a wall-standing dominant's nearer side edge
-        and the nearest wall or placed footprint (module docstring).
+        and the nearest wall (module docstring).
     batches : int
         Further batches of ``candidates`` drawn while no candidate so far is
         free of penetration (a crowded room), at most this many in all. For
@@ -524,6 +546,11 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
         (:func:`~synthesis.online.wallsnap.snap_members`), each metre moved
         costing :data:`~synthesis.online.wallsnap.SNAP_WEIGHT`, each metre a
         member could not move :data:`~synthesis.online.wallsnap.STAY_WEIGHT`.
+    any_side : bool
+        The dominant has no back (:data:`SIDELESS_LABELS`): a wall-standing
+        one's back term measures its nearest edge to the wall
+        (:func:`edge_gaps`), so that it stands at a wall along its length or
+        by its end as its orientation draw says, and it has no side term.
 
     Returns
     -------
@@ -559,9 +586,14 @@ def place_group(members, relatives, dominant_prior, proxies, sizes, room, obstac
         if keep is not None and b == 0:
             cand.positions[0], cand.yaws[0] = np.asarray(keep[0], dtype=np.float64), float(keep[1])
         walled = against and not from_free  # the free draws of a piece at a wall by its label: no back term
-        back = back_weight * back_gaps(cand.positions, cand.yaws, sizes[dom][2], room.floor) if walled else np.zeros(candidates)
-        if walled and side_weight > 0:
-            back = back + side_weight * side_gaps(cand.positions, cand.yaws, sizes[dom][0], room.floor, boxes[0])
+        if not walled:
+            back = np.zeros(candidates)
+        elif any_side:
+            back = back_weight * edge_gaps(cand.positions, cand.yaws, sizes[dom], room.floor)
+        else:
+            back = back_weight * back_gaps(cand.positions, cand.yaws, sizes[dom][2], room.floor)
+            if side_weight > 0:
+                back = back + side_weight * side_gaps(cand.positions, cand.yaws, sizes[dom][0], room.floor)
         dom_pos = np.stack([cand.positions[:, 0], np.full(candidates, room.floor_y + elevation), cand.positions[:, 1]], axis=1)
         all_pos, all_yaw = group_poses(dom_pos, cand.yaws, relatives)  # (c, k, 3), (c, k)
         if snap.any():  # the members at a wall by their label, onto one, each candidate

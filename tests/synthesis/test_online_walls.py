@@ -224,3 +224,49 @@ def test_a_plant_side_on_to_its_wall_is_pushed_onto_it_whichever_way_it_faces():
     p, y, _, moved = flush(room, setup, got, pos, yaw, rep, labels=["plant"])
     assert moved == [0] and p[0, 2] == pytest.approx(0.2 + 0.002, abs=1e-6) and p[0, 0] == pytest.approx(2.0)
     assert y[0] == pytest.approx(0.0, abs=1e-9)  # facing away from that wall
+
+
+def test_edge_gaps_measure_a_table_at_a_wall_by_any_of_its_sides():
+    from synthesis.online.placement import edge_gaps
+
+    room = np.array([[0.0, 0.0], [5.0, 0.0], [5.0, 4.0], [0.0, 4.0]])
+    size = np.array([2.0, 0.75, 1.0])  # 2 m wide (local x), 1 m deep
+    # along the wall z = 0 facing in (yaw 0: front +z, back on the wall), then end on (yaw pi/2: its width
+    # runs across the room, one end on the wall), then out in the room
+    pos = np.array([[2.5, 0.5], [2.5, 1.0], [2.5, 2.0]])
+    yaw = np.array([0.0, np.pi / 2, 0.0])
+    np.testing.assert_allclose(edge_gaps(pos, yaw, size, room), [0.0, 0.0, 1.5], atol=1e-9)
+    # a back is only a back: end on, the back edge's middle is a metre from that wall
+    back = back_gaps(pos, yaw, size[2], room)
+    assert back[1] > 0.4 and back[0] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_table_at_a_wall_stands_end_on_as_its_draw_says():
+    """A wall-standing table drawn end on to its wall costs nothing there (any_side); a piece with a back
+    drawn so pays its back's distance (the least near a corner, its back toward the other wall)."""
+    from synthesis.online.placement import place_group
+    from synthesis.online.proxy import box_proxy
+
+    room = Room("test/empty", np.array([[0.0, 0.0], [5.0, 0.0], [5.0, 4.0], [0.0, 4.0]]))
+    sizes = np.array([[2.0, 0.75, 1.0]])
+    proxies = [box_proxy(s) for s in sizes]
+    end_on = {"n": 20, "against_wall": 0.9, "hung": 0.0, "on_top": 0.0, "gap": {"values": [0.0], "weights": [1.0]},
+              "orientation": {"values": [np.pi / 2], "weights": [1.0]}}
+    costs = {}
+    for any_side in (False, True):
+        _, _, costs[any_side] = place_group([0], np.zeros((1, 4)), end_on, proxies, sizes, room, [], [],
+                                            np.random.default_rng(0), any_side=any_side)
+    assert costs[True] == pytest.approx(0.0, abs=1e-6)
+    assert costs[False] > 0.005  # the back edge off every wall, weighed
+
+
+def test_the_side_term_pulls_into_corners_not_beside_placed_furniture():
+    from synthesis.online.placement import side_gaps
+    from synthesis.room import box_corners
+
+    room = np.array([[0.0, 0.0], [5.0, 0.0], [5.0, 4.0], [0.0, 4.0]])
+    placed = box_corners(np.array([[2.0, 0.0, 0.3]]), np.zeros(1), np.array([[1.0, 1.0, 0.6]]))  # x 1.5 - 2.5
+    pos, yaw = np.array([[3.0, 0.3], [0.5, 0.3]]), np.zeros(2)  # beside the placed piece; in the corner
+    alone = side_gaps(pos, yaw, 1.0, room)
+    np.testing.assert_allclose(alone, [0.3, 0.0], atol=1e-9)  # the walls only, by default (the back wall 0.3 m)
+    np.testing.assert_allclose(side_gaps(pos, yaw, 1.0, room, placed), [0.0, 0.0], atol=1e-9)
