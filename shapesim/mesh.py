@@ -217,6 +217,10 @@ def _from_meshset(ms):
     return np.asarray(m.vertex_matrix(), dtype=np.float64), np.asarray(m.face_matrix(), dtype=np.int64)
 
 
+#: faces above which :func:`simplify` estimates the surface area from a regular sample of this many
+AREA_SAMPLE = 100_000
+
+
 def simplify(vertices, faces, max_faces: int = DEFAULT_MAX_FACES, name: str = "mesh"):
     """Simplify a mesh to at most ``max_faces`` triangles (pymeshlab).
 
@@ -249,7 +253,11 @@ def simplify(vertices, faces, max_faces: int = DEFAULT_MAX_FACES, name: str = "m
     import pymeshlab
 
     diag = float(np.linalg.norm(v.max(axis=0) - v.min(axis=0)))
-    area = float(face_areas(v, f).sum())  # before pymeshlab holds its copy: its temporaries and that copy never add up
+    # the surface area only sets the first clustering cell (the loop below widens it until the budget is met),
+    # so above AREA_SAMPLE faces it is estimated from every k-th face: on a 1.35 M-face mesh the full sum
+    # took 0.8 s and 0.3 GB of temporaries, before pymeshlab holds its copy
+    step = max(1, len(f) // AREA_SAMPLE)
+    area = float(face_areas(v, f[::step]).sum()) * (len(f) / len(f[::step]))
     ms = pymeshlab.MeshSet()
     ms.add_mesh(pymeshlab.Mesh(vertex_matrix=v, face_matrix=f.astype(np.int32)))
     if len(f) > 2 * max_faces:

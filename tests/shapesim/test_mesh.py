@@ -111,3 +111,14 @@ def test_simplify_leaves_small_meshes_alone_and_reaches_a_moderate_budget():
     assert np.allclose(np.linalg.norm(v, axis=1), 1.0, atol=0.1)
     with pytest.raises(MeshError, match="max_faces"):
         simplify(m.vertices, m.faces, max_faces=2)
+
+
+def test_simplify_reaches_the_budget_from_a_sampled_surface_area(monkeypatch):
+    import shapesim.mesh as mesh_module
+
+    m = trimesh.creation.icosphere(subdivisions=5)  # 20480 faces
+    exact = simplify(m.vertices, m.faces, max_faces=1000)
+    monkeypatch.setattr(mesh_module, "AREA_SAMPLE", 50)  # every 409th face gives the area's estimate
+    v, f = simplify(m.vertices, m.faces, max_faces=1000)
+    assert 0 < len(f) <= 1000 and abs(len(f) - len(exact[1])) <= 100
+    assert np.allclose(np.linalg.norm(v, axis=1), 1.0, atol=0.1)
