@@ -13,7 +13,7 @@ test: setup
 
 # every benchmark script in benchmarks/ (docs/benchmarks.md); make_labels.py is the labelling tool of the
 # retrieval set, not a benchmark. About an hour on 2 cores (priors_speed.py is most of it)
-BENCHMARKS = benchmarks/retrieval.py benchmarks/pose_recovery.py benchmarks/unit_recovery.py benchmarks/index_speed.py benchmarks/priors.py benchmarks/priors_speed.py benchmarks/arrangement.py benchmarks/stress.py benchmarks/dining.py benchmarks/unseen.py benchmarks/unseen_libraries.py benchmarks/keep.py benchmarks/room_shapes.py benchmarks/wall_labels.py benchmarks/plausibility.py benchmarks/cli_latency.py benchmarks/huge_mesh.py benchmarks/strength.py benchmarks/html_page.py benchmarks/glb_export.py benchmarks/batch_throughput.py
+BENCHMARKS = benchmarks/retrieval.py benchmarks/pose_recovery.py benchmarks/unit_recovery.py benchmarks/index_speed.py benchmarks/priors.py benchmarks/priors_speed.py benchmarks/arrangement.py benchmarks/stress.py benchmarks/dining.py benchmarks/unseen.py benchmarks/unseen_libraries.py benchmarks/keep.py benchmarks/room_shapes.py benchmarks/wall_labels.py benchmarks/plausibility.py benchmarks/cli_latency.py benchmarks/speed.py benchmarks/huge_mesh.py benchmarks/strength.py benchmarks/html_page.py benchmarks/glb_export.py benchmarks/batch_throughput.py
 
 bench: setup
 	@for b in $(BENCHMARKS); do .venv/bin/python $$b || exit 1; done
