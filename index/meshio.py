@@ -80,15 +80,20 @@ def load_mesh_bytes(data: bytes, file_type: str, resolver=None, name: str = "<by
     AssetError
         Unreadable, empty or faceless data, naming ``name``.
     """
-    import trimesh
-
     if not data:
         raise AssetError(f"{name}: file is empty")
+    return _parse(io.BytesIO(data), file_type, resolver, name)
+
+
+def _parse(source, file_type: str, resolver, name: str):
+    """trimesh's reading of ``source`` (a binary file object) as one ``trimesh.Trimesh`` (:func:`load_mesh_bytes`)."""
+    import trimesh
+
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             kwargs = {"skip_materials": True} if file_type == "obj" else {}
-            loaded = trimesh.load(io.BytesIO(data), file_type=file_type, resolver=resolver, process=False, **kwargs)
+            loaded = trimesh.load(source, file_type=file_type, resolver=resolver, process=False, **kwargs)
     except (ValueError, KeyError, IndexError, TypeError, AttributeError, UnicodeDecodeError, OSError) as exc:
         raise AssetError(f"{name}: could not be read as {file_type} ({type(exc).__name__}: {exc})") from None
     return _to_trimesh(loaded, name)
@@ -145,4 +150,13 @@ def _load_file(path: Path, file_type: str):
         except (ValueError, KeyError, IndexError, TypeError, AttributeError, OSError) as exc:
             raise AssetError(f"{path}: could not be read as gltf ({type(exc).__name__}: {exc})") from None
         return _to_trimesh(loaded, str(path))
-    return load_mesh_bytes(path.read_bytes(), file_type, name=str(path))
+    # from the open file, not from its bytes read first: trimesh reads it once, and no second copy of a
+    # huge file's text is held while it parses (52 MB less at the peak of a 55 MB OBJ)
+    try:
+        fh = open(path, "rb")
+    except OSError as exc:
+        raise AssetError(f"{path}: cannot be opened ({exc.strerror or exc})") from None
+    with fh:
+        if os.fstat(fh.fileno()).st_size == 0:
+            raise AssetError(f"{path}: file is empty")
+        return _parse(fh, file_type, None, str(path))

@@ -204,3 +204,18 @@ def test_missing_path_raises(tmp_path):
 def test_empty_folder_gives_an_empty_result(tmp_path):
     result = assets_from_path(tmp_path)
     assert result.assets == [] and result.failed == []
+
+
+def test_a_mesh_file_read_from_disk_equals_its_bytes_read_and_an_empty_one_is_named(tmp_path):
+    from index.meshio import forget_last_mesh, load_mesh_bytes, load_mesh_file
+
+    path = tmp_path / "box.obj"
+    trimesh.creation.box((1.0, 2.0, 0.5)).export(path)
+    forget_last_mesh()
+    on_disk = load_mesh_file(path)
+    from_bytes = load_mesh_bytes(path.read_bytes(), "obj", name=str(path))
+    assert np.array_equal(on_disk.vertices, from_bytes.vertices) and np.array_equal(on_disk.faces, from_bytes.faces)
+    empty = tmp_path / "empty.obj"
+    empty.write_bytes(b"")
+    with pytest.raises(AssetError, match="empty.obj: file is empty"):
+        load_mesh_file(empty)
