@@ -58,7 +58,9 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None, walled=None
     a wall radiator whose templates, borrowed from a wall TV, put it on a
     dresser stays on its wall), its footprint fits on the support's top and the
     objects already there leave room (:data:`TOP_FILL` of the top area,
-    and all of them side by side in a row across the top: :func:`fit_in_a_row`);
+    and all of them side by side in a row across the top: :func:`fit_in_a_row`;
+    the supported objects are attached largest footprint first, so a TV that
+    fits a dresser only alone claims it before a plant);
     otherwise it stands on the floor beside the support it was attached to
     (eight plants drawn to one bedside table would pile up on it). Floor
     objects keep their relations to each other.
@@ -117,7 +119,9 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None, walled=None
     free_top = sizes[:, 0] * sizes[:, 2] * TOP_FILL  # top area still free on each object
     tops = {}  # j -> footprints of the objects put on j so far
     carry = []  # (partner, support): candidate carried relations
-    for i in np.flatnonzero(supported):
+    # the largest first: a TV claims the dresser's top before the plant that would leave it no room
+    # (and stand the TV on the floor beside the sofa); the plant then stands beside the dresser
+    for i in sorted(np.flatnonzero(supported), key=lambda k: -float(sizes[k][0] * sizes[k][2])):
         floor_nb = np.flatnonzero(adj[i] & ~supported)
         if not len(floor_nb):
             continue  # related only to other supported objects: a group of its own

@@ -738,6 +738,23 @@ def test_a_tv_a_little_wider_than_its_stand_stands_on_it_centred():
     assert not top[2] and on[2] == 1
 
 
+def test_the_larger_of_two_loads_claims_a_top_first():
+    """A pot listed before a TV that only fits the stand alone (it overhangs): the TV goes on the top,
+    the pot on the floor, whatever the list order."""
+    from synthesis.online.supports import attach_supported
+    from synthesis.online.groups import TemplateLookup, adjacency
+
+    pr = _lamp_priors()
+    keys = ["cat:bed", "cat:nightstand", "cat:lamp", "cat:lamp"]
+    sizes = np.array([pr.typical_size(k) for k in keys])
+    sizes[1], sizes[2], sizes[3] = [1.01, 0.75, 0.39], [0.24, 0.49, 0.22], [1.14, 0.81, 0.32]  # stand, pot, TV
+    look = TemplateLookup(keys, pr, {i: sizes[i] for i in range(4)}, None)
+    for seed in range(3):
+        _, on, top = attach_supported(adjacency(keys, pr), sizes, look, np.random.default_rng(seed))
+        assert top[3] and on[3] == 1  # the TV on the stand
+        assert not top[2]  # the pot on the floor (beside the stand or the bed, the one with less on it)
+
+
 def test_a_wall_standing_object_with_no_top_for_it_is_a_group_of_its_own():
     # two pots, one 0.38 m table: the second pot finds no room on the top; a pot whose class stands against a
     # wall (walled) is then not attached beside the table but left to its own wall prior
