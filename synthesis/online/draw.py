@@ -35,10 +35,12 @@ from .groups import TemplateLookup, adjacency, groups as connected_groups, layou
 from .mounting import CEILING_LABELS, CEILING_PRIOR, WALL_GAP, flush_to_wall, mount_height, wall_hung
 from .options import ArrangerOptions
 from .pbd import TemplateConstraint, WallConstraint, solve
-from .placement import (AGAINST_WALL, LONE_WALL_LABELS, PASSAGE, SIDELESS_LABELS, WALL_LABELS, at_a_wall, group_poses,
+from .placement import (AGAINST_WALL, LONE_WALL_LABELS, PASSAGE, SEAT_LABELS, SEATLESS_WALL_LABELS, SIDELESS_LABELS,
+                        WALL_LABELS, at_a_wall, group_poses,
                         labelled_wall_prior, place_group, stands_against_wall)
 from .resting import base_box
 from .state import Draw, Setup
+from .tables import share_seats
 from .supports import attach_supported, carried_templates, loose_pairs, top_fallbacks
 from .views import SIGHT_HEIGHTS, faces, sight_line
 from .wallsnap import SNAPPED, snap_to_walls
@@ -114,6 +116,8 @@ def prepare(room: Room, items: list, priors, options: ArrangerOptions, fixed=Non
     look = TemplateLookup(keys, priors, by_size, extra)  # before the carried templates join it
     if not options.loose_relations:  # loose relations tie no groups together (a dining set to the sofa's TV stand)
         adj = adj & ~loose_pairs(adj, look, sizes, rest)
+    if options.share_seats:  # each chair at one table (two tables and their chairs are not one group)
+        adj = share_seats(adj, [it.label for it in items], sizes, skip=mount > 0)
     carried = {}
     if options.carry:
         carried = carried_templates(keys, sizes, adj, look, rest, mounted=mount > 0)
@@ -193,8 +197,11 @@ def draw_once(room: Room, items: list, setup: Setup, priors, options: ArrangerOp
     walled = floor_piece & ~pinned & np.array([options.wall_labels and lab in WALL_LABELS for lab in labels], dtype=bool)
     # groups whose pieces on the floor are all of labels that then stand at a wall (placement.LONE_WALL_LABELS:
     # a chair, or two, at no table; a ceiling light or a lamp on top of them does not count)
+    # and groups of a table at no seat (placement.SEATLESS_WALL_LABELS: a dining table with no chair is a console)
     lone = [options.wall_labels and floor_piece[lay.dominant]
-            and all(labels[i] in LONE_WALL_LABELS for i in order if floor_piece[i])
+            and (all(labels[i] in LONE_WALL_LABELS for i in order if floor_piece[i])
+                 or labels[lay.dominant] in SEATLESS_WALL_LABELS
+                 and not any(labels[i] in SEAT_LABELS for i in order if floor_piece[i]))
             for lay, order, _ in layouts]
 
     def others(store, gi):
@@ -209,7 +216,7 @@ def draw_once(room: Room, items: list, setup: Setup, priors, options: ArrangerOp
         prior = setup.walls[lay.dominant]
         if setup.ceiling[lay.dominant] and stands_against_wall(prior):
             prior = CEILING_PRIOR  # hangs from the ceiling: out in the room, not against a wall as its prior says
-        elif lone[gi]:  # a chair at no table: against a wall
+        elif lone[gi]:  # a chair at no table, a table at no chair: against a wall
             prior = at_a_wall(prior)
         if pinned[lay.dominant]:  # around its fixed dominant; its other fixed members where they are given
             d = lay.dominant

@@ -144,6 +144,11 @@ class ArrangerOptions:
         After solving, set each desk lamp on a top that stands against a
         wall at the back of that top, turned toward the room, where it is
         clear (:func:`~synthesis.online.lamps.set_lamps`).
+    share_seats : bool
+        Give each chair or stool related to several tables of the list to one of
+        them, so that every table is seated and each forms its own group
+        (:func:`~synthesis.online.tables.share_seats`). False: every seat related to
+        every table, the tables and their seats one group.
     fault_draws : int
         Draws at most, of the ``restarts``, while the draws are clean but
         leave a wall-standing piece adrift (``walled_draws``) or a view
@@ -188,6 +193,7 @@ class ArrangerOptions:
     runs: bool = True
     lamps: bool = True
     lights: bool = True
+    share_seats: bool = True
     fault_draws: int = 1
 
     def __post_init__(self):

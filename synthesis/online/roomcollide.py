@@ -25,7 +25,7 @@ from ..room import normalise_polygon, shoelace_area
 from .pairs import check_objects, world_bands
 from .sat import check_polygon, convex_penetration, pad_polygons, sat
 
-__all__ = ["EXIT_BISECTIONS", "THIN_MARGIN", "outside_depth", "room_penetration", "room_penetrations", "rings_cross",
+__all__ = ["EXIT_BISECTIONS", "THIN_MARGIN", "WALK_OUT_SILL", "WALK_OUT_TOP", "outside_depth", "room_penetration", "room_penetrations", "rings_cross",
            "near_boundary", "obstacles_for_room"]
 
 
@@ -254,6 +254,9 @@ def room_penetrations(proxies, positions, yaws, floor, obstacles=(), min_overlap
     return depth, push
 
 
+#: metres above the floor up to which a window's sill, and from which its top, make it a way out (a French window;
+#: not the low glazing of a balcony's rail), kept clear as a door (:func:`obstacles_for_room`)
+WALK_OUT_SILL, WALK_OUT_TOP = 0.3, 1.8
 #: metres by which a piece of wall through a band hull must outreach the floor vertices inside it to be measured instead
 THIN_MARGIN = 1e-4
 
@@ -446,7 +449,10 @@ def obstacles_for_room(room, door_clearance: float = 0.8, window_depth: float = 
     A door keeps a rectangle of its width clear, ``door_clearance`` metres
     into the room from its wall line, from the floor to the door's top (its
     swing and a walkway). A window keeps a rectangle of its width,
-    ``window_depth`` deep, from its sill (``position[1]``) to its top. "Into
+    ``window_depth`` deep, from its sill (``position[1]``) to its top; one
+    whose sill is at most :data:`WALK_OUT_SILL` above the floor and whose
+    top at least :data:`WALK_OUT_TOP` (a French window, a balcony's sliding
+    window: people walk through it) is kept as a door is. "Into
     the room" is the side of the opening's centre line where the floor is: the
     side whose rectangle centre lies inside the floor polygon (when both or
     neither do, the side whose rectangle overlaps the floor more); the
@@ -468,8 +474,12 @@ def obstacles_for_room(room, door_clearance: float = 0.8, window_depth: float = 
             raise RoomError(f"obstacles_for_room {name}: expected positive metres, found {val!r}")
     floor = shapely.Polygon(normalise_polygon(room.floor, name=f"room {room.id!r} floor"))
     out = []
-    for kind, openings, depth in (("door", room.doors, door_clearance), ("window", room.windows, window_depth)):
+    for kind, openings, depth0 in (("door", room.doors, door_clearance), ("window", room.windows, window_depth)):
         for o in openings:
+            # a window down to the floor (a French window, a balcony's slider) is a way out: kept as a door is
+            sill = float(o.position[1]) - float(room.floor_y)
+            walk = kind == "window" and sill <= WALK_OUT_SILL and sill + float(o.size[1]) >= WALK_OUT_TOP
+            depth = door_clearance if walk else depth0
             c = o.position[[0, 2]]
             co, si = np.cos(o.yaw), np.sin(o.yaw)
             u = np.array([co, -si])  # local x (along the wall)
@@ -486,7 +496,7 @@ def obstacles_for_room(room, door_clearance: float = 0.8, window_depth: float = 
             else:
                 over = [floor.intersection(shapely.Polygon(r)).area for r in rects]
                 rect = rects[0] if over[0] >= over[1] else rects[1]
-            if kind == "door":
+            if kind == "door" or walk:
                 y0, y1 = float(room.floor_y), float(o.position[1] + o.size[1])
             else:
                 y0, y1 = float(o.position[1]), float(o.position[1] + o.size[1])

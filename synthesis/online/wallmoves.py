@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..learn.walls import inward_normals
+from ..learn.walls import inward_normals, nearest_wall
 from ..room import Room, wrap_angle
-from .mounting import WALL_GAP, flush_to_wall
+from .mounting import WALL_GAP
 from .moves import carried_moves, ray_hit, ray_to_walls, settled
 from .placement import AGAINST_WALL, WallPose, back_gaps, box_clean, stands_against_wall, wall_scan_poses
 from .state import Draw, Setup
@@ -150,7 +150,7 @@ def flush(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels=None) -> tu
     not. In the example homes a wall-standing piece's back is 1 cm from its wall (median); the
     solver leaves them where the drawn gaps and the pushes put them. A piece whose front nobody sees
     (``labels`` of :data:`ROUND_LABELS`: a potted plant) is pushed onto the wall nearest its centre
-    instead, turned to face away from it, whichever way it faced. Returns ``(positions, yaws,
+    instead, keeping the turn it was drawn with (its box's edge nearest the wall on it). Returns ``(positions, yaws,
     report, moved)``."""
     sizes = setup.sizes
     on = dict(got.supports)
@@ -161,11 +161,16 @@ def flush(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels=None) -> tu
             continue
         if not stands_against_wall(setup.walls[k]):
             continue
-        if labels is not None and labels[k] in ROUND_LABELS:  # onto the nearest wall, facing away from it
-            cxz, cyaw, (e,) = flush_to_wall(pos[k, [0, 2]][None], sizes[k, 2:3], room.floor)
-            gap = float((pos[k, [0, 2]] - cxz[0]) @ normals[e]) + WALL_GAP  # its back's gap to that wall
+        if labels is not None and labels[k] in ROUND_LABELS:  # onto the nearest wall, turned as it was drawn
+            (e,), _, (heading,) = nearest_wall(pos[k, [0, 2]][None], room.floor)
+            rel = float(yaw[k] - heading)
+            reach = (abs(np.sin(rel)) * sizes[k, 0] + abs(np.cos(rel)) * sizes[k, 2]) / 2.0  # its box along the normal
+            along = float((pos[k, [0, 2]] - room.floor[e]) @ normals[e])
+            gap = along - reach  # its box's gap to that wall
             if not (FLUSH_MIN < gap <= FLUSH_REACH):
                 continue
+            cxz = (pos[k, [0, 2]] - (gap - WALL_GAP) * normals[e])[None]
+            cyaw = np.array([yaw[k]])
         else:
             facing = np.array([np.sin(yaw[k]), np.cos(yaw[k])])
             back = pos[k, [0, 2]] - sizes[k, 2] / 2.0 * facing

@@ -611,6 +611,22 @@ def test_obstacles_for_room_point_into_the_room():
     assert _same(obstacles_for_room(room)[0][2], door)
 
 
+def test_a_window_down_to_the_floor_is_kept_clear_as_a_door():
+    room = _room_with_door()
+    room.floor_y = 1.0  # an upper storey: sills are measured from its floor
+    room.windows[0].position = np.array([4.0, 1.1, 1.5])  # 0.1 to 2.2 m up: a French window
+    room.windows[0].size = np.array([1.2, 2.1, 0.1])
+    room.windows.append(Opening("window", position=np.array([0.0, 1.9, 1.5]), yaw=np.pi / 2,
+                                size=np.array([1.2, 1.2, 0.1])))  # sill 0.9 m up: a window
+    room.windows.append(Opening("window", position=np.array([2.0, 1.1, 3.0]), yaw=0.0,
+                                size=np.array([1.2, 0.8, 0.1])))  # 0.1 to 0.9 m up: low glazing, no way out
+    room.doors[0].position = np.array([2.0, 1.0, 0.0])
+    _, (f0, f1, french), (w0, _, win), (_, _, low) = obstacles_for_room(room, door_clearance=0.8, window_depth=0.4)
+    assert (f0, f1) == pytest.approx((1.0, 3.2)) and shapely.Polygon(french).bounds == pytest.approx((3.2, 0.9, 4.0, 2.1))
+    assert w0 == pytest.approx(1.9) and shapely.Polygon(win).bounds == pytest.approx((0.0, 0.9, 0.4, 2.1))
+    assert shapely.Polygon(low).bounds == pytest.approx((1.4, 2.6, 2.6, 3.0))
+
+
 def test_room_penetration_against_a_door_and_a_window():
     room = _room_with_door()
     obs = obstacles_for_room(room)

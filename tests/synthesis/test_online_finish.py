@@ -1,5 +1,7 @@
 """The passes after solving that set pieces as people do: ceiling lights, kitchen runs, desk lamps."""
 
+import dataclasses
+
 import numpy as np
 
 from synthesis.online.arrange import Arranger
@@ -126,6 +128,23 @@ def test_a_desk_lamp_goes_to_the_back_of_its_top_turned_toward_the_bed():
         front = np.array([np.sin(y[1]), np.cos(y[1])])
         assert p[1, 2] < 0.3 and front[1] > 0.7 and np.sign(front[0]) == side  # back of the top, toward the bed
         assert 0.0 < p[1, 2] - 0.1 < 0.2  # on the top, which spans z 0.002-0.452
+
+
+def test_a_desk_lamp_on_a_table_goes_to_the_edge_the_table_has_at_a_wall():
+    room = Room("test/room", SQUARE)
+    specs = ["dining table:1.2x0.75x0.8", "desk lamp:0.15x0.45x0.2"]
+    # the table end-on to the wall x = 0: its back (z = 1.6) 1.6 m from a wall, its end x = 0.002 on one
+    items, setup, got, pos, yaw, rep = _state(_priors({}), room, specs, [(0.602, 2.0, 0.0), (None, None, None)])
+    pos[1, [0, 2]], yaw[1], pos[1, 1] = [0.6, 2.2], 0.0, 0.75  # on the table's top, out in its middle
+    got = Draw(**{**got.__dict__, "supports": [(1, 0)]})
+    p, y, _, moved = set_lamps(room, setup, got, pos, yaw, rep, [it.label for it in items])
+    assert moved == [1]
+    front = np.array([np.sin(y[1]), np.cos(y[1])])
+    assert 0.0 < p[1, 0] - 0.002 < 0.3 and front[0] > 0.7  # at the wall end, turned into the room
+    assert 1.4 < p[1, 2] < 2.6  # still on the top
+    tall = dataclasses.replace(items[0], label="dresser")
+    _, _, _, moved = set_lamps(room, setup, got, pos, yaw, rep, [tall.label, items[1].label])
+    assert moved == []  # the test above can fail: a dresser's back (out in the room here) is its only back
 
 
 def test_the_finishing_passes_can_be_switched_off():

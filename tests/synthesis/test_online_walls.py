@@ -202,28 +202,28 @@ def test_without_the_label_rule_the_member_stands_where_its_template_puts_it():
     assert _member_gaps(False).min() > 0.3  # the test above can fail: 2.2 m before the bed's centre, out on the floor
 
 
-def test_a_plant_side_on_to_its_wall_is_pushed_onto_it_whichever_way_it_faces():
+def test_a_plant_side_on_to_its_wall_is_pushed_onto_it_keeping_its_turn():
     from synthesis.online.draw import draw_once, prepare
     from synthesis.online.moves import settled
     from synthesis.online.seeds import make_rng
     from synthesis.online.wallmoves import flush
 
-    pr = _handmade([], {}, {"cat:plant": (0.4, 1.0, 0.4)})
+    pr = _handmade([], {}, {"cat:plant": (0.6, 1.0, 0.4)})
     pr.corpus_ = "handmade"
     pr.walls_ = {"cat:plant": dict(OFF)}
     a = Arranger(pr)
-    items = a.resolve(["plant:0.4x1.0x0.4"])
+    items = a.resolve(["plant:0.6x1.0x0.4"])
     room = Room("test/room", np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]]))
     setup = prepare(room, items, pr, a.options)
     got = draw_once(room, items, setup, pr, a.options, make_rng(0))
     pos, yaw = got.pos.copy(), got.yaw.copy()
-    pos[0, [0, 2]], yaw[0] = (2.0, 0.35), np.pi / 2  # 15 cm off the wall z = 0, side-on to it
+    pos[0, [0, 2]], yaw[0] = (2.0, 0.45), np.pi / 2  # its box 15 cm off the wall z = 0 (0.6 m across it), side-on to it
     pos, yaw, rep = settled(room, setup, got, pos, yaw)
     _, _, _, moved = flush(room, setup, got, pos, yaw, rep)
     assert moved == []  # the test below can fail: its back is toward no wall within reach
     p, y, _, moved = flush(room, setup, got, pos, yaw, rep, labels=["plant"])
-    assert moved == [0] and p[0, 2] == pytest.approx(0.2 + 0.002, abs=1e-6) and p[0, 0] == pytest.approx(2.0)
-    assert y[0] == pytest.approx(0.0, abs=1e-9)  # facing away from that wall
+    assert moved == [0] and p[0, 2] == pytest.approx(0.3 + 0.002, abs=1e-6) and p[0, 0] == pytest.approx(2.0)
+    assert y[0] == pytest.approx(np.pi / 2, abs=1e-9)  # turned as it was: a plant has no front
 
 
 def test_edge_gaps_measure_a_table_at_a_wall_by_any_of_its_sides():
