@@ -383,12 +383,14 @@ def turned_library(index, rotations, max_models: int = TURNED_MODELS, seed: int 
     (:func:`turned_norms`), until the catalogue's generation changes, so a
     process posing many files reads and decodes it once (0.5 s of a 0.8 s
     pose recovery on the 912-model index) and converts it once (0.1 s more;
-    float64, exact for the stored half-precision values; about 230 MB for the
-    default 250 models of 6,067-d descriptors in 19 turns).
+    float32, exact for the stored half-precision values; about 115 MB for the
+    default 250 models of 6,067-d descriptors in 19 turns, half what float64
+    took: the peak memory of adding a huge mesh file; distances are taken in
+    float64, a block of rows at a time).
 
     Returns
     -------
-    vectors : (m, d) float64, read-only
+    vectors : (m, d) float32, read-only
         The kept array itself, not a copy.
     owners : (m,) object
         Asset id each row belongs to.
@@ -428,13 +430,13 @@ def turned_library(index, rotations, max_models: int = TURNED_MODELS, seed: int 
     keys = sorted(have)
     if not keys:
         return np.zeros((0, 0)), np.zeros(0, dtype=object)
-    vectors = np.empty((len(keys), len(have[keys[0]])))  # filled row by row, each row's copy let go: half the peak memory
+    vectors = np.empty((len(keys), len(have[keys[0]])), dtype=np.float32)  # filled row by row, each row's copy let go
     for i, k in enumerate(keys):
         vectors[i] = np.asarray(have.pop(k), dtype=np.float32)  # as stored: float32 at most
     vectors.setflags(write=False)
     owners = np.array([owner[k[0]] for k in keys], dtype=object)
     # the generation read before the records: a later write invalidates it
-    norms = np.concatenate([(vectors[i : i + 256] ** 2).sum(1) for i in range(0, len(vectors), 256)])  # no full-size temporary
+    norms = np.concatenate([(vectors[i : i + 256].astype(np.float64) ** 2).sum(1) for i in range(0, len(vectors), 256)])  # no full-size temporary
     index._turned_memo = {"key": key, "vectors": vectors, "owners": owners, "norms": norms,
                           "rows_turns": keys, "turns": turns, "cells": None}
     return vectors, owners
@@ -449,12 +451,31 @@ def turned_norms(index, vectors) -> np.ndarray:
     return (np.asarray(vectors, dtype=np.float64) ** 2).sum(1)
 
 
+#: rows of a float32 ``b`` :func:`_products` converts to float64 at a time, into one buffer (25 MB of the library's)
+_DISTANCE_BLOCK = 512
+
+
+def _products(a, b) -> np.ndarray:
+    """``a @ b.T`` ``(n, m)`` in float64 of ``a`` ``(n, d)`` float64 and ``b`` ``(m, d)``: a float32 ``b`` (the
+    wrong-pose library) is converted :data:`_DISTANCE_BLOCK` rows at a time into one reused buffer, never
+    whole (no 230 MB float64 copy; the products agree with a copy's to 1e-15, and take no longer)."""
+    if b.dtype == np.float64:
+        return a @ b.T
+    out = np.empty((len(b), len(a)))
+    rows = np.empty((min(_DISTANCE_BLOCK, len(b)), b.shape[1]))
+    for i in range(0, len(b), _DISTANCE_BLOCK):
+        n = min(_DISTANCE_BLOCK, len(b) - i)
+        np.copyto(rows[:n], b[i : i + n])
+        np.matmul(rows[:n], a.T, out=out[i : i + n])
+    return out.T
+
+
 def _distances(a, b, b_sq=None) -> np.ndarray:
-    """Euclidean distances ``(len(a), len(b))`` between the rows of two arrays; ``b_sq``: the squared
-    norms of ``b``'s rows when the caller keeps them (the wrong-pose library's, :func:`turned_norms`)."""
-    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
-    b_sq = (b**2).sum(1) if b_sq is None else b_sq
-    return np.sqrt(np.maximum((a**2).sum(1)[:, None] + b_sq[None, :] - 2.0 * a @ b.T, 0.0))
+    """Euclidean distances ``(len(a), len(b))`` between the rows of two arrays, in float64; ``b_sq``: the
+    squared norms of ``b``'s rows when the caller keeps them (the wrong-pose library's, :func:`turned_norms`)."""
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b)
+    b_sq = (np.asarray(b, dtype=np.float64) ** 2).sum(1) if b_sq is None else b_sq
+    return np.sqrt(np.maximum((a**2).sum(1)[:, None] + b_sq[None, :] - 2.0 * _products(a, b), 0.0))
 
 
 def model_cells(index, rows) -> np.ndarray:

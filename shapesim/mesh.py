@@ -27,6 +27,13 @@ from the surface area, repeated with a coarser cell while still over budget,
 then quadric edge collapse down to the budget when the clustered mesh is
 still above it. The descriptors are coarse (32 x 32 views, 16^3 voxels), so
 the clustering's loss of detail does not show in them.
+
+Above :data:`PRE_CLUSTER_FACES` faces (a million-face scan or subdivided
+model) the vertices are first merged in numpy on a grid of a quarter of
+that first cell (:func:`cluster_vertices`), so that pymeshlab copies (some
+200 bytes a face, twice over) a mesh a tenth the size: 1.35 M faces cost it
+0.3 GB at the peak of a file's analysis. Smaller meshes go to pymeshlab as
+they are, and come out as before.
 """
 
 from __future__ import annotations
@@ -43,6 +50,7 @@ __all__ = [
     "MeshReport",
     "as_arrays",
     "check_mesh",
+    "cluster_vertices",
     "face_areas",
     "simplify",
     "prepare_mesh",
@@ -54,6 +62,10 @@ AREA_EPS = 1e-12
 DEFAULT_MAX_FACES = 100_000
 #: Target of the clustering step, as a fraction of the face budget.
 _CLUSTER_TARGET = 0.8
+#: Meshes above this many faces (and above twice the budget) are merged on a grid in numpy before pymeshlab.
+PRE_CLUSTER_FACES = 500_000
+#: The cell of that merge, as a fraction of pymeshlab's first clustering cell.
+_PRE_CELL = 0.25
 
 
 @dataclass(frozen=True)
@@ -212,6 +224,47 @@ def check_mesh(vertices, faces=None, name: str = "mesh", report: bool = False):
     return v_out, f_out, rep
 
 
+def cluster_vertices(vertices, faces, cell: float):
+    """Vertex clustering on a grid of cubes of side ``cell`` (numpy, as pymeshlab's first step does).
+
+    The vertices in each cube become one, at the mean of the face corners in
+    it (pymeshlab's placement); faces with two corners in one cube are
+    dropped, faces repeated with the same orientation kept once, and cubes no
+    face is left in dropped.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float64
+    faces : (m, 3) int64
+    cell : float
+        Side of the cubes, positive.
+
+    Returns
+    -------
+    vertices : (k, 3) float64
+    faces : (p, 3) int64
+    """
+    lo, hi = vertices.min(axis=0), vertices.max(axis=0)
+    cell = max(float(cell), 1e-5 * float(np.linalg.norm(hi - lo)))  # at most 1e5 cubes a side: the key fits in int64
+    q = np.floor((vertices - lo) / cell).astype(np.int64)
+    dims = q.max(axis=0) + 1
+    _, cube = np.unique((q[:, 0] * dims[1] + q[:, 1]) * dims[2] + q[:, 2], return_inverse=True)
+    del q
+    corners = cube.reshape(-1)[faces]  # (m, 3)
+    flat = corners.reshape(-1)
+    count = np.maximum(np.bincount(flat), 1)
+    v = np.stack([np.bincount(flat, weights=vertices[:, j][faces].reshape(-1)) / count for j in range(3)], axis=1)
+    del flat, count
+    keep = (corners[:, 0] != corners[:, 1]) & (corners[:, 1] != corners[:, 2]) & (corners[:, 2] != corners[:, 0])
+    f = corners[keep]
+    del corners, keep
+    first = np.argmin(f, axis=1)[:, None]  # each face from its lowest corner, its orientation kept
+    f = np.unique(np.take_along_axis(f, (first + np.arange(3)) % 3, axis=1), axis=0)
+    used = np.zeros(len(v), dtype=bool)
+    used[f.reshape(-1)] = True
+    return v[used], (np.cumsum(used) - 1)[f]
+
+
 def _from_meshset(ms):
     m = ms.current_mesh()
     return np.asarray(m.vertex_matrix(), dtype=np.float64), np.asarray(m.face_matrix(), dtype=np.int64)
@@ -225,8 +278,11 @@ def simplify(vertices, faces, max_faces: int = DEFAULT_MAX_FACES, name: str = "m
     """Simplify a mesh to at most ``max_faces`` triangles (pymeshlab).
 
     Vertex clustering first (fast), then quadric edge collapse to reach the
-    budget exactly when clustering alone did not. A mesh already within the
-    budget is returned unchanged (the same arrays).
+    budget exactly when clustering alone did not. A mesh above
+    :data:`PRE_CLUSTER_FACES` faces is first merged on a grid a quarter of
+    the first clustering cell (:func:`cluster_vertices`), so that pymeshlab
+    copies a fraction of it. A mesh already within the budget is returned
+    unchanged (the same arrays).
 
     Parameters
     ----------
@@ -252,17 +308,20 @@ def simplify(vertices, faces, max_faces: int = DEFAULT_MAX_FACES, name: str = "m
         return v, f
     import pymeshlab
 
-    diag = float(np.linalg.norm(v.max(axis=0) - v.min(axis=0)))
     # the surface area only sets the first clustering cell (the loop below widens it until the budget is met),
     # so above AREA_SAMPLE faces it is estimated from every k-th face: on a 1.35 M-face mesh the full sum
     # took 0.8 s and 0.3 GB of temporaries, before pymeshlab holds its copy
     step = max(1, len(f) // AREA_SAMPLE)
     area = float(face_areas(v, f[::step]).sum()) * (len(f) / len(f[::step]))
+    # a clustered closed surface keeps about 2 * area / cell**2 triangles
+    cell = np.sqrt(2.0 * area / (_CLUSTER_TARGET * max_faces))
+    cluster = len(f) > 2 * max_faces
+    if cluster and len(f) > PRE_CLUSTER_FACES:
+        v, f = cluster_vertices(v, f, _PRE_CELL * cell)
+    diag = float(np.linalg.norm(v.max(axis=0) - v.min(axis=0)))  # pymeshlab's cell is a fraction of the diagonal it holds
     ms = pymeshlab.MeshSet()
     ms.add_mesh(pymeshlab.Mesh(vertex_matrix=v, face_matrix=f.astype(np.int32)))
-    if len(f) > 2 * max_faces:
-        # a clustered closed surface keeps about 2 * area / cell**2 triangles
-        cell = np.sqrt(2.0 * area / (_CLUSTER_TARGET * max_faces))
+    if cluster:
         for _ in range(8):
             pct = float(np.clip(100.0 * cell / diag, 0.01, 50.0))
             ms.meshing_decimation_clustering(threshold=pymeshlab.PercentageValue(pct))

@@ -115,14 +115,15 @@ def test_turned_library_read_once_per_generation(library, monkeypatch):
     monkeypatch.setattr(idx.catalogue, "turned", lambda *a, **k: calls.append(1) or real(*a, **k))
     again, owners2 = turned_library(idx, rots, max_models=20)
     assert calls == [] and np.array_equal(first, again) and list(owners) == list(owners2)
-    assert first.dtype == np.float64 and len(first) > 0
+    assert first.dtype == np.float32 and len(first) > 0  # exact for the stored half-precision values, half float64's memory
     # kept converted, with the rows' squared norms, and handed out as is: read-only, never copied
     assert again is first and not first.flags.writeable
     from index.pose import turned_norms
 
     assert turned_norms(idx, first) is turned_norms(idx, again)
-    assert np.array_equal(turned_norms(idx, first), (first**2).sum(1))
-    assert np.array_equal(turned_norms(idx, first.copy()), (first**2).sum(1))  # not the kept array: computed
+    exact = (first.astype(np.float64) ** 2).sum(1)  # in float64
+    assert np.array_equal(turned_norms(idx, first), exact)
+    assert np.array_equal(turned_norms(idx, first.copy()), exact)  # not the kept array: computed
     turned_library(idx, rots, max_models=30)  # another sample size: read again
     assert calls == [1]
     gen = idx.catalogue.get_meta("generation")

@@ -7,7 +7,7 @@ import pytest
 import trimesh
 
 from shapesim import MeshError, check_mesh, prepare_mesh, simplify
-from shapesim.mesh import face_areas
+from shapesim.mesh import cluster_vertices, face_areas
 
 
 def _tetra():
@@ -121,4 +121,31 @@ def test_simplify_reaches_the_budget_from_a_sampled_surface_area(monkeypatch):
     monkeypatch.setattr(mesh_module, "AREA_SAMPLE", 50)  # every 409th face gives the area's estimate
     v, f = simplify(m.vertices, m.faces, max_faces=1000)
     assert 0 < len(f) <= 1000 and abs(len(f) - len(exact[1])) <= 100
+    assert np.allclose(np.linalg.norm(v, axis=1), 1.0, atol=0.1)
+
+
+def test_cluster_vertices_merges_on_a_grid_keeping_the_surface_and_its_orientation():
+    m = trimesh.creation.icosphere(subdivisions=5)  # 20480 faces, outward
+    v, f = cluster_vertices(np.asarray(m.vertices), np.asarray(m.faces, dtype=np.int64), 0.1)
+    assert 500 < len(f) < 5000 and f.min() == 0 and f.max() == len(v) - 1  # every vertex used
+    assert (f[:, 0] != f[:, 1]).all() and (f[:, 1] != f[:, 2]).all() and (f[:, 2] != f[:, 0]).all()
+    assert len(np.unique(f, axis=0)) == len(f)  # each face once
+    assert np.allclose(np.linalg.norm(v, axis=1), 1.0, atol=0.05)
+    tri = v[f]
+    outward = (np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]) * tri.mean(1)).sum(1) > 0
+    assert outward.mean() > 0.95
+
+
+def test_only_a_huge_mesh_is_merged_in_numpy_before_pymeshlab(monkeypatch):
+    import shapesim.mesh as mesh_module
+
+    m = trimesh.creation.icosphere(subdivisions=5)  # 20480 faces
+    calls = []
+    real = mesh_module.cluster_vertices
+    monkeypatch.setattr(mesh_module, "cluster_vertices", lambda *a: calls.append(len(a[1])) or real(*a))
+    alone = simplify(m.vertices, m.faces, max_faces=1000)
+    assert calls == []  # below PRE_CLUSTER_FACES: pymeshlab's clustering of the mesh as it is
+    monkeypatch.setattr(mesh_module, "PRE_CLUSTER_FACES", 10_000)
+    v, f = simplify(m.vertices, m.faces, max_faces=1000)
+    assert calls == [20480] and 0 < len(f) <= 1000 and abs(len(f) - len(alone[1])) <= 0.1 * len(alone[1])
     assert np.allclose(np.linalg.norm(v, axis=1), 1.0, atol=0.1)
