@@ -35,12 +35,11 @@ from .groups import TemplateLookup, adjacency, groups as connected_groups, layou
 from .mounting import CEILING_LABELS, CEILING_PRIOR, WALL_GAP, flush_to_wall, mount_height, wall_hung
 from .options import ArrangerOptions
 from .pbd import TemplateConstraint, WallConstraint, solve
-from .placement import (AGAINST_WALL, LONE_WALL_LABELS, PASSAGE, SEAT_LABELS, SEATLESS_WALL_LABELS, SIDELESS_LABELS,
-                        WALL_LABELS, at_a_wall, group_poses,
-                        labelled_wall_prior, place_group, stands_against_wall)
+from .placement import (AGAINST_WALL, LONE_WALL_LABELS, PASSAGE, SEATLESS_WALL_LABELS, SIDELESS_LABELS, WALL_LABELS,
+                        at_a_wall, group_poses, labelled_wall_prior, place_group, stands_against_wall)
 from .resting import base_box
 from .state import Draw, Setup
-from .tables import share_seats
+from .tables import SITTING_LABELS, share_seats
 from .supports import attach_supported, carried_templates, loose_pairs, top_fallbacks
 from .views import SIGHT_HEIGHTS, faces, sight_line
 from .wallsnap import SNAPPED, snap_to_walls
@@ -117,7 +116,7 @@ def prepare(room: Room, items: list, priors, options: ArrangerOptions, fixed=Non
     if not options.loose_relations:  # loose relations tie no groups together (a dining set to the sofa's TV stand)
         adj = adj & ~loose_pairs(adj, look, sizes, rest)
     if options.share_seats:  # each chair at one table (two tables and their chairs are not one group)
-        adj = share_seats(adj, [it.label for it in items], sizes, skip=mount > 0)
+        adj = share_seats(adj, [it.label for it in items], sizes, skip=(mount > 0) | pinned)
     carried = {}
     if options.carry:
         carried = carried_templates(keys, sizes, adj, look, rest, mounted=mount > 0)
@@ -201,7 +200,7 @@ def draw_once(room: Room, items: list, setup: Setup, priors, options: ArrangerOp
     lone = [options.wall_labels and floor_piece[lay.dominant]
             and (all(labels[i] in LONE_WALL_LABELS for i in order if floor_piece[i])
                  or labels[lay.dominant] in SEATLESS_WALL_LABELS
-                 and not any(labels[i] in SEAT_LABELS for i in order if floor_piece[i]))
+                 and not any(labels[i] in SITTING_LABELS for i in order if floor_piece[i]))
             for lay, order, _ in layouts]
 
     def others(store, gi):

@@ -54,7 +54,7 @@ from .wallsnap import SNAP_WEIGHT, STAY_WEIGHT, WALL_GAP, snap_members
 
 __all__ = ["WallPose", "chord_walls", "sample_wall_poses", "wall_scan_poses", "place_group", "back_gaps", "draw_discrete", "AGAINST_WALL", "BACK_WEIGHT", "SIDE_WEIGHT", "side_gaps",
            "box_clean", "group_poses", "stands_against_wall", "WALL_LABELS", "labelled_wall_prior",
-           "at_a_wall", "LONE_WALL_LABELS", "SEATLESS_WALL_LABELS", "SEAT_LABELS", "SIDELESS_LABELS", "edge_gaps"]
+           "at_a_wall", "LONE_WALL_LABELS", "SEATLESS_WALL_LABELS", "SIDELESS_LABELS", "edge_gaps"]
 
 #: share of a class's corpus objects within ``wall_gap`` of a wall above which it is placed against one
 AGAINST_WALL = 0.5
@@ -125,11 +125,10 @@ FLUSH_GAP = {"values": [WALL_GAP], "weights": [1.0]}
 #: (or two) at no table or desk (the homes stand 63 % of theirs within 0.1 m of a wall; arranged by the chairs'
 #: prior, 14 %)
 LONE_WALL_LABELS = frozenset({"chair"})
-#: labels of tables that stand at a wall when no floor piece of their group is a seat (:data:`SEAT_LABELS`): a
-#: dining table at no chair is a console or a desk to people (the homes stand 14 of their 15 within 0.1 m of a wall)
+#: labels of tables that stand at a wall when no floor piece of their group is a seat
+#: (:data:`synthesis.online.tables.SITTING_LABELS`): a dining table at no chair is a console or a desk to people (the
+#: homes stand 14 of their 15 within 0.1 m of a wall)
 SEATLESS_WALL_LABELS = frozenset({"dining table"})
-#: labels of the pieces people sit on at a table
-SEAT_LABELS = frozenset({"chair", "stool", "armchair", "sofa", "bench"})
 #: labels of pieces with no back: at a wall, any of their sides may stand on it (:func:`edge_gaps`)
 SIDELESS_LABELS = frozenset({"dining table", "coffee table"})
 

@@ -15,11 +15,13 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["SEAT_LABELS", "TABLE_LABELS", "share_seats"]
+__all__ = ["SEAT_LABELS", "SITTING_LABELS", "TABLE_LABELS", "share_seats"]
 
 
 #: labels of the pieces people sit on at a table
 SEAT_LABELS = frozenset({"chair", "office chair", "stool", "bench"})
+#: labels of every piece a person sits on: a table with one in its group is sat at
+SITTING_LABELS = SEAT_LABELS | {"armchair", "sofa"}
 #: labels of the tables seats are shared among
 TABLE_LABELS = frozenset({"dining table", "desk"})
 
@@ -35,7 +37,7 @@ def share_seats(adj, labels, sizes, skip=None) -> np.ndarray:
     sizes : (n, 3) float
         (w, h, d) of each item.
     skip : (n,) bool, optional
-        Items neither shared nor sharing (mounted ones, on no floor).
+        Items neither shared nor sharing (mounted ones, on no floor; fixed ones, where they are given).
 
     Returns
     -------
