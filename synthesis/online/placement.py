@@ -375,14 +375,12 @@ def edge_gaps(positions, yaws, size, floor) -> np.ndarray:
     return dist.min(axis=1).reshape(4, -1).min(axis=0)
 
 
-def side_gaps(positions, yaws, width: float, floor, placed_corners=None) -> np.ndarray:
-    """``(n,)`` the smaller of the two gaps between a footprint's side edges and the nearest wall (or,
-    given ``placed_corners (p, 4, 2)``, the nearest of those footprints too).
+def side_gaps(positions, yaws, width: float, floor) -> np.ndarray:
+    """``(n,)`` the smaller of the two gaps between a footprint's side edges and the nearest wall (the
+    walls only: measured to furniture placed before, it packed wall pieces side by side).
 
     ``positions (n, 2)`` (x, z), ``yaws (n,)``, ``width`` the footprint width.
     """
-    import shapely
-
     yaws = np.asarray(yaws, dtype=np.float64)
     side = 0.5 * width * np.stack([np.cos(yaws), -np.sin(yaws)], axis=1)  # local +x in (x, z)
     pos = np.asarray(positions, dtype=np.float64).reshape(-1, 2)
@@ -390,10 +388,6 @@ def side_gaps(positions, yaws, width: float, floor, placed_corners=None) -> np.n
     floor = np.asarray(floor, dtype=np.float64)
     dist, _ = point_segment_distance(pts, floor, np.roll(floor, -1, axis=0))
     gap = dist.min(axis=1)
-    if placed_corners is not None and len(placed_corners):
-        polys = shapely.polygons(np.asarray(placed_corners))
-        d = shapely.distance(shapely.points(pts)[:, None], polys[None, :]).min(axis=1)
-        gap = np.minimum(gap, d)
     n = len(pos)
     return np.minimum(gap[:n], gap[n:])
 

@@ -262,11 +262,8 @@ def test_a_table_at_a_wall_stands_end_on_as_its_draw_says():
 
 def test_the_side_term_pulls_into_corners_not_beside_placed_furniture():
     from synthesis.online.placement import side_gaps
-    from synthesis.room import box_corners
 
     room = np.array([[0.0, 0.0], [5.0, 0.0], [5.0, 4.0], [0.0, 4.0]])
-    placed = box_corners(np.array([[2.0, 0.0, 0.3]]), np.zeros(1), np.array([[1.0, 1.0, 0.6]]))  # x 1.5 - 2.5
-    pos, yaw = np.array([[3.0, 0.3], [0.5, 0.3]]), np.zeros(2)  # beside the placed piece; in the corner
-    alone = side_gaps(pos, yaw, 1.0, room)
-    np.testing.assert_allclose(alone, [0.3, 0.0], atol=1e-9)  # the walls only, by default (the back wall 0.3 m)
-    np.testing.assert_allclose(side_gaps(pos, yaw, 1.0, room, placed), [0.0, 0.0], atol=1e-9)
+    pos, yaw = np.array([[3.0, 0.3], [0.5, 0.3], [4.7, 2.0]]), np.array([0.0, 0.0, np.pi / 2])
+    # mid-wall (its sides 0.3 m from the back wall), in the corner, and turned, its sides 0.3 m from the east wall
+    np.testing.assert_allclose(side_gaps(pos, yaw, 1.0, room), [0.3, 0.0, 0.3], atol=1e-9)
