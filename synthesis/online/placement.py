@@ -54,7 +54,7 @@ from .wallsnap import SNAP_WEIGHT, STAY_WEIGHT, WALL_GAP, snap_members
 
 __all__ = ["WallPose", "chord_walls", "sample_wall_poses", "wall_scan_poses", "place_group", "back_gaps", "draw_discrete", "AGAINST_WALL", "BACK_WEIGHT", "SIDE_WEIGHT", "side_gaps",
            "box_clean", "group_poses", "stands_against_wall", "WALL_LABELS", "labelled_wall_prior",
-           "at_a_wall", "LONE_WALL_LABELS", "SEATLESS_WALL_LABELS", "SIDELESS_LABELS", "edge_gaps"]
+           "at_a_wall", "half_extents", "LONE_WALL_LABELS", "SEATLESS_WALL_LABELS", "SIDELESS_LABELS", "edge_gaps"]
 
 #: share of a class's corpus objects within ``wall_gap`` of a wall above which it is placed against one
 AGAINST_WALL = 0.5
@@ -227,6 +227,13 @@ def chord_walls(floor, short: float = SHORT_EDGE, tol: float = CHORD_TOL) -> np.
     return out
 
 
+def half_extents(size, turn):
+    """A footprint's half extents along a wall's normal and along the wall, ``size`` its (w, h, d) and
+    ``turn`` (float or ``(n,)``) radians from facing along the normal: ``(half_normal, half_along)``."""
+    c, s = np.abs(np.cos(turn)), np.abs(np.sin(turn))
+    return 0.5 * (c * size[2] + s * size[0]), 0.5 * (c * size[0] + s * size[2])
+
+
 def sample_wall_poses(prior: dict | None, floor, size, n: int, rng) -> WallPose:
     """``n`` candidate poses for an object of ``size`` (w, h, d) from its wall prior.
 
@@ -250,9 +257,7 @@ def sample_wall_poses(prior: dict | None, floor, size, n: int, rng) -> WallPose:
     normal = inward_normals(floor)
     size = np.asarray(size, dtype=np.float64)
     orient = wrap_angle(draw_discrete((prior or {}).get("orientation"), n, rng, 0.0))
-    c, s = np.abs(np.cos(orient)), np.abs(np.sin(orient))
-    half_normal = 0.5 * (c * size[2] + s * size[0])  # footprint half extent along the wall normal
-    half_along = 0.5 * (c * size[0] + s * size[2])
+    half_normal, half_along = half_extents(size, orient)
     against = stands_against_wall(prior)
     if against:
         off = half_normal + np.maximum(draw_discrete((prior or {}).get("gap"), n, rng, 0.0), 0.0)
@@ -317,9 +322,7 @@ def wall_scan_poses(prior: dict | None, floor, size, step: float = 0.05, gap: fl
         orients = np.radians(np.flatnonzero(share >= 0.1)).tolist() or [float(np.radians(np.argmax(share)))]
     pos, yaws, walls = [], [], []
     for o in orients:
-        c, s = abs(np.cos(o)), abs(np.sin(o))
-        half_normal = 0.5 * (c * size[2] + s * size[0])
-        half_along = 0.5 * (c * size[0] + s * size[2])
+        half_normal, half_along = half_extents(size, o)
         for k in np.flatnonzero(length >= 2.0 * half_along):
             span = length[k] - 2.0 * half_along
             along = half_along + np.linspace(0.0, span, int(np.ceil(span / step)) + 1)

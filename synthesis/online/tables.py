@@ -49,14 +49,17 @@ def share_seats(adj, labels, sizes, skip=None) -> np.ndarray:
     off = np.zeros(n, dtype=bool) if skip is None else np.asarray(skip, dtype=bool).reshape(n)
     tables = np.array([labels[i] in TABLE_LABELS and not off[i] for i in range(n)], dtype=bool)
     seats = np.array([labels[i] in SEAT_LABELS and not off[i] for i in range(n)], dtype=bool)
-    shared = [int(s) for s in np.flatnonzero(seats) if (a[s] & tables).sum() > 1]
+    at = a & tables[None, :]  # (n, n): each item's related tables
+    count = at.sum(axis=1)
+    shared = [int(s) for s in np.flatnonzero(seats & (count > 1))]
     if not shared:
         return a
     sizes = np.asarray(sizes, dtype=np.float64)
     perimeter = 2.0 * (sizes[:, 0] + sizes[:, 2])
     area = sizes[:, 0] * sizes[:, 2]
-    given = np.full(n, -1)  # the table each seat sits at (-1: at none)
-    load = {int(t): int(np.sum(a[t] & seats & (np.sum(a & tables[None, :], axis=1) == 1))) for t in np.flatnonzero(tables)}
+    # the table each seat sits at (-1: at none); a seat related to one table sits at it
+    given = np.where(seats & (count == 1), at.argmax(axis=1), -1)
+    load = np.bincount(given[given >= 0], minlength=n)
     for s in sorted(shared, key=lambda s: (-area[s], s)):
         near = [int(t) for t in np.flatnonzero(a[s] & tables)]
         t = max(near, key=lambda t: (perimeter[t] / (load[t] + 1), area[t], -t))
@@ -65,9 +68,6 @@ def share_seats(adj, labels, sizes, skip=None) -> np.ndarray:
         for u in near:
             if u != t:
                 a[s, u] = a[u, s] = False
-    for s in np.flatnonzero(seats):  # the others sit at their only table, if any
-        if given[s] < 0 and (a[s] & tables).any():
-            given[s] = int(np.flatnonzero(a[s] & tables)[0])
     for s in shared:  # seats at different tables are no longer related
         for r in np.flatnonzero(seats):
             if r != s and given[r] >= 0 and given[r] != given[s]:

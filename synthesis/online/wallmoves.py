@@ -15,7 +15,7 @@ from ..learn.walls import inward_normals, nearest_wall
 from ..room import Room, wrap_angle
 from .mounting import WALL_GAP
 from .moves import carried_moves, ray_hit, ray_to_walls, settled
-from .placement import AGAINST_WALL, WallPose, back_gaps, box_clean, stands_against_wall, wall_scan_poses
+from .placement import AGAINST_WALL, WallPose, back_gaps, box_clean, half_extents, stands_against_wall, wall_scan_poses
 from .state import Draw, Setup
 from .views import view_faults
 
@@ -164,7 +164,7 @@ def flush(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels=None) -> tu
         if labels is not None and labels[k] in ROUND_LABELS:  # onto the nearest wall, turned as it was drawn
             (e,), _, (heading,) = nearest_wall(pos[k, [0, 2]][None], room.floor)
             rel = float(yaw[k] - heading)
-            reach = (abs(np.sin(rel)) * sizes[k, 0] + abs(np.cos(rel)) * sizes[k, 2]) / 2.0  # its box along the normal
+            reach = float(half_extents(sizes[k], rel)[0])  # its box along the normal
             along = float((pos[k, [0, 2]] - room.floor[e]) @ normals[e])
             gap = along - reach  # its box's gap to that wall
             if not (FLUSH_MIN < gap <= FLUSH_REACH):
