@@ -50,7 +50,7 @@ from .options import ArrangerOptions
 from .repair import DISPLACE_SHARE, REPAIR_CANDIDATES, repair
 from .result import Arrangement
 from .runs import close_runs
-from .seeds import make_rng
+from .seeds import floor_key, make_rng
 from .state import Draw, Setup
 from .supports import (CARRY_REACH, CARRY_TURN, LOOSE_SPREAD, OVERHANG, SUPPORTED_HEIGHT, TOP_FILL, attach_supported,
                        carried_templates, loose_pairs, top_fallbacks)
@@ -236,7 +236,8 @@ class Arranger:
             pos, yaw, _, got_moved = close_runs(room, setup, best, pos, yaw, rep, labels, settle=False)
             finished += got_moved
         if self.options.lamps:
-            pos, yaw, _, got_moved = set_lamps(room, setup, best, pos, yaw, rep, labels, settle=False)
+            pos, yaw, _, got_moved = set_lamps(room, setup, best, pos, yaw, rep, labels, settle=False,
+                                               rng=make_rng([seed, 8, floor_key(room.floor)]))
             finished += got_moved
         if self.options.lights:
             pos, yaw, _, got_moved = hang_lights(room, setup, best, pos, yaw, rep, labels, make_rng([seed, 7]), settle=False)

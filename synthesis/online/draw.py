@@ -148,7 +148,8 @@ def draw_once(room: Room, items: list, setup: Setup, priors, options: ArrangerOp
     keys, sizes, proxies, look, obstacles = setup.keys, setup.sizes, setup.proxies, setup.look, setup.obstacles
     pinned = setup.fixed
     adj, on, top = attach_supported(setup.adj, sizes, look, rng, mounted=(setup.mount > 0) | pinned,
-                                    rest=setup.rest, walled=setup.walled)
+                                    rest=setup.rest, walled=setup.walled, keys=keys,
+                                    carriers=np.isin(keys, sorted(priors.support_classes())))
     # the views: q (a sofa) watches j (the support of the TV it faces), row-major
     watch = [(int(q), int(j)) for q, j in zip(*np.nonzero(adj)) if (keys[q], keys[j]) in setup.watched]
     # every bottom's height above the floor is known: floor 0, mounted (catalogue elevation), on a top

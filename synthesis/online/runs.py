@@ -29,10 +29,12 @@ from .state import Draw, Setup
 __all__ = ["RUN_LABELS", "RUN_REACH", "ON_WALL", "close_runs"]
 
 
-#: labels of the units that stand side by side in a run along a wall
-RUN_LABELS = frozenset({"kitchen cabinet", "cooker", "dishwasher", "fridge", "washing machine"})
-#: metres of gap between two units of a run along one wall beyond which they are left apart
-RUN_REACH = 0.6
+#: labels of the units that stand side by side in a run along a wall (a washbasin: the homes' kitchen sink
+#: units and bathroom vanities stand in their runs)
+RUN_LABELS = frozenset({"kitchen cabinet", "cooker", "dishwasher", "fridge", "washing machine", "washbasin"})
+#: metres of gap between two units of a run along one wall beyond which they are left apart (0.6 m left the
+#: arranged units' second nearest neighbour 11 cm away, the homes' 0 cm)
+RUN_REACH = 1.0
 #: the slides tried for a unit that cannot go the whole way: that way in this many equal steps
 SLIDE_STEPS = 16
 #: metres under which a slide is not worth making

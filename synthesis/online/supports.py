@@ -41,7 +41,7 @@ CARRY_TURN = np.radians(30.0)
 LOOSE_SPREAD = 2.0
 
 
-def attach_supported(adj, sizes, look, rng, mounted=None, rest=None, walled=None):
+def attach_supported(adj, sizes, look, rng, mounted=None, rest=None, walled=None, keys=None, carriers=None):
     """Make objects that stand on furniture leaves of one floor object.
 
     ``M_adj`` relates classes, so two desk lamps are adjacent to the bed,
@@ -84,6 +84,17 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None, walled=None
         support but left a group of its own, placed by its wall prior (beside
         a dining table or a sofa out in the room, a floor plant stood a metre
         from the walls the homes put theirs against).
+    keys : list of str, optional
+        Each object's class key. With ``carriers``: an object whose tops
+        all carry one of its class already (a second desk lamp, the room's
+        one nightstand holding the first) goes instead on another related
+        carrier whose template puts it at a top's height and whose top holds
+        none of its class (the desk; related or not, since a loose relation
+        is dropped before), where there is one: two lamps side by
+        side on one nightstand, neither turned, is what the homes never do.
+    carriers : (n,) bool, optional
+        Objects whose class carries others in the corpus
+        (:meth:`~synthesis.learn.priors.LayoutPriors.support_classes`).
 
     Returns
     -------
@@ -110,6 +121,8 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None, walled=None
             if np.median(t.samples[:, 1]) >= SUPPORTED_HEIGHT:
                 supported[i] = True
                 rests[i, j] |= puts_on_top(t.samples, sizes[j])
+    spread = keys is not None and carriers is not None
+    carriers = np.zeros(n, dtype=bool) if carriers is None else np.asarray(carriers, dtype=bool)
     out = adj.copy()
     out[supported] = False
     out[:, supported] = False
@@ -118,6 +131,7 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None, walled=None
     load = np.zeros(n)
     free_top = sizes[:, 0] * sizes[:, 2] * TOP_FILL  # top area still free on each object
     tops = {}  # j -> footprints of the objects put on j so far
+    classes_on = {}  # j -> class keys of the objects put on j so far
     carry = []  # (partner, support): candidate carried relations
     # the largest first: a TV claims the dresser's top before the plant that would leave it no room
     # (and stand the TV on the floor beside the sofa); the plant then stands beside the dresser
@@ -130,6 +144,17 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None, walled=None
                          (fits_on(sizes[i], sizes[j], 1.0) and free_top[j] >= sizes[i][0] * sizes[i][2]
                           and fit_in_a_row(tops[int(j)] + [sizes[i]], sizes[j])) for j in floor_nb])
         room = rests[i, floor_nb] & fits & ~mounted[i]
+        if spread and room.any() and not mounted[i] and all(keys[i] in classes_on.get(int(j), ()) for j in floor_nb[room]):
+            # its tops all hold one of its class: another carrier whose template puts it at a top's height
+            # (a desk whose relation to lamps loose_pairs dropped: a lamp may stand anywhere on it)
+            other = [int(j) for j in np.flatnonzero(carriers & ~supported) if j != i and keys[i] not in classes_on.get(int(j), ())
+                     and _puts_high(look(int(j), int(i))) and fits_on(sizes[i], sizes[j], 1.0 if tops.get(int(j)) else OVERHANG)
+                     and (not tops.get(int(j)) or (free_top[j] >= sizes[i][0] * sizes[i][2]
+                                                   and fit_in_a_row(tops[int(j)] + [sizes[i]], sizes[j])))]
+            if other:
+                floor_nb = np.asarray(other)
+                room = np.ones(len(floor_nb), dtype=bool)
+                rests[i, floor_nb] = True
         if walled[i] and not mounted[i] and not room.any():
             continue  # no top for it: on the floor by its own wall prior, not beside the support
         near = rests[i, floor_nb] if mounted[i] else room  # a mounted object still goes with what it hangs over
@@ -142,6 +167,8 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None, walled=None
         if top[i]:
             free_top[j] -= sizes[i][0] * sizes[i][2]
             tops.setdefault(j, []).append(sizes[i])
+            if spread:
+                classes_on.setdefault(j, set()).add(keys[i])
             carry += [(int(q), j) for q in floor_nb if q != j]
         load[j] += 1
     # what an object on a top was related to besides its support now relates to the support (a sofa to the
@@ -152,6 +179,11 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None, walled=None
         if j not in hangs_by and not out[q, j] and look(q, j) is not None:
             out[q, j] = out[j, q] = True
     return out, on, top
+
+
+def _puts_high(t) -> bool:
+    """Whether template ``t`` (or None) puts its member at a top's height (median, :data:`SUPPORTED_HEIGHT`)."""
+    return t is not None and len(t.samples) > 0 and float(np.median(t.samples[:, 1])) >= SUPPORTED_HEIGHT
 
 
 def may_stand_on(i, j, sizes, rest, look) -> bool:

@@ -697,6 +697,39 @@ def test_lamps_become_leaves_on_nightstands_and_the_bed_anchors():
         assert not top_m.any() and sorted(on_m[3:].tolist()) == [1, 2]
 
 
+def test_a_second_lamp_goes_to_the_desk_not_beside_the_first_on_the_one_nightstand():
+    from test_online_groups import _handmade
+
+    from synthesis.online.groups import TemplateLookup, adjacency
+    from synthesis.online.supports import attach_supported
+
+    # a desk the lamps are not related to (a loose relation, dropped), its template a lamp on its top
+    lamp_on_desk = np.array([[-0.4, 0.75, 0.0, 0.0], [0.4, 0.75, 0.1, 0.0]] * 5)
+    ns_side = np.array([[-1.1, 0.0, -0.75, 0.0], [1.1, 0.0, -0.75, 0.0]] * 6)
+    templates = {("cat:bed", "cat:nightstand"): (ns_side, np.zeros(12, dtype=int)),
+                 ("cat:nightstand", "cat:lamp"): (np.array([[0.0, 0.5, 0.0, 0.0]] * 10), np.zeros(10, dtype=int)),
+                 ("cat:desk", "cat:lamp"): (lamp_on_desk, np.zeros(10, dtype=int))}
+    related = [("cat:bed", "cat:nightstand"), ("cat:nightstand", "cat:lamp")]
+    pr = _handmade(related, templates, {"cat:bed": (1.6, 0.5, 2.0), "cat:nightstand": (0.45, 0.5, 0.45),
+                                        "cat:lamp": (0.15, 0.4, 0.15), "cat:desk": (1.2, 0.75, 0.6)})
+    keys = ["cat:bed", "cat:nightstand", "cat:lamp", "cat:lamp", "cat:desk"]
+    sizes = np.array([pr.typical_size(k) for k in keys])
+    look = TemplateLookup(keys, pr, {i: sizes[i] for i in range(5)}, None)
+    carriers = np.array([False, True, False, False, True])
+    for seed in range(4):
+        _, on, top = attach_supported(adjacency(keys, pr), sizes, look, np.random.default_rng(seed))
+        assert top[2:4].all() and (on[2:4] == 1).all()  # without the keys: both on the nightstand
+        _, on, top = attach_supported(adjacency(keys, pr), sizes, look, np.random.default_rng(seed), keys=keys,
+                                      carriers=carriers)
+        assert top[2:4].all() and sorted(on[2:4].tolist()) == [1, 4]  # one on the nightstand, one on the desk
+    # with no desk the second lamp stays with the first
+    keys3, sizes3 = keys[:4], sizes[:4]
+    look3 = TemplateLookup(keys3, pr, {i: sizes3[i] for i in range(4)}, None)
+    _, on, top = attach_supported(adjacency(keys3, pr), sizes3, look3, np.random.default_rng(0), keys=keys3,
+                                  carriers=carriers[:4])
+    assert top[2:4].all() and (on[2:4] == 1).all()
+
+
 def test_two_pots_do_not_share_a_small_bedside_table():
     from synthesis.online.supports import attach_supported, fit_in_a_row
     from synthesis.online.groups import TemplateLookup, adjacency

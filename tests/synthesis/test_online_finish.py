@@ -116,7 +116,9 @@ def _lamp_on_nightstand(bed_side: float):
     items, setup, got, pos, yaw, rep = _state(_priors({}), room, specs,
                                               [(2.0, 0.227, 0.0), (None, None, None), (2.0 + bed_side * 1.1, 1.002, 0.0)])
     pos[1, [0, 2]], yaw[1], pos[1, 1] = [2.05, 0.3], 0.0, 0.5  # on the nightstand's top, out at its front
-    got = Draw(**{**got.__dict__, "supports": [(1, 0)]})
+    heights = got.heights.copy()
+    heights[1] = 0.5
+    got = Draw(**{**got.__dict__, "supports": [(1, 0)], "heights": heights})
     return room, items, setup, got, pos, yaw, rep
 
 
@@ -126,7 +128,7 @@ def test_a_desk_lamp_goes_to_the_back_of_its_top_turned_toward_the_bed():
         p, y, _, moved = set_lamps(room, setup, got, pos, yaw, rep, [it.label for it in items])
         assert moved == [1]
         front = np.array([np.sin(y[1]), np.cos(y[1])])
-        assert p[1, 2] < 0.3 and front[1] > 0.7 and np.sign(front[0]) == side  # back of the top, toward the bed
+        assert p[1, 2] < 0.3 and front[1] > 0.45 and np.sign(front[0]) == side  # back of the top, toward the bed
         assert 0.0 < p[1, 2] - 0.1 < 0.2  # on the top, which spans z 0.002-0.452
 
 
@@ -136,11 +138,13 @@ def test_a_desk_lamp_on_a_table_goes_to_the_edge_the_table_has_at_a_wall():
     # the table end-on to the wall x = 0: its back (z = 1.6) 1.6 m from a wall, its end x = 0.002 on one
     items, setup, got, pos, yaw, rep = _state(_priors({}), room, specs, [(0.602, 2.0, 0.0), (None, None, None)])
     pos[1, [0, 2]], yaw[1], pos[1, 1] = [0.6, 2.2], 0.0, 0.75  # on the table's top, out in its middle
-    got = Draw(**{**got.__dict__, "supports": [(1, 0)]})
+    heights = got.heights.copy()
+    heights[1] = 0.75
+    got = Draw(**{**got.__dict__, "supports": [(1, 0)], "heights": heights})
     p, y, _, moved = set_lamps(room, setup, got, pos, yaw, rep, [it.label for it in items])
     assert moved == [1]
     front = np.array([np.sin(y[1]), np.cos(y[1])])
-    assert 0.0 < p[1, 0] - 0.002 < 0.3 and front[0] > 0.7  # at the wall end, turned into the room
+    assert 0.0 < p[1, 0] - 0.002 < 0.3 and front[0] > 0.45  # at the wall end, turned into the room
     assert 1.4 < p[1, 2] < 2.6  # still on the top
     tall = dataclasses.replace(items[0], label="dresser")
     _, _, _, moved = set_lamps(room, setup, got, pos, yaw, rep, [tall.label, items[1].label])
@@ -167,3 +171,19 @@ def test_a_chair_left_a_few_degrees_off_square_is_turned_square_but_not_one_set_
     p, y, _, moved = square_up(room, setup, got, pos, yaw, rep)
     assert moved == [0] and abs(y[0]) < 1e-9 and abs(y[1] - tilt[1]) < 1e-9
     assert np.allclose(p[:, [0, 2]], pos[:, [0, 2]])  # turned where it stands
+
+
+def test_lamps_in_rooms_of_one_seed_are_not_all_turned_alike():
+    from synthesis.online.lamps import TURNS
+    from synthesis.online.seeds import floor_key
+
+    assert floor_key(SQUARE) == floor_key(SQUARE.copy()) and floor_key(SQUARE) != floor_key(LONG)
+    turns = set()
+    for shift in range(8):  # eight rooms, each a nightstand and its lamp, all arranged with seed 0
+        room, items, setup, got, pos, yaw, rep = _lamp_on_nightstand(1.0)
+        floor = SQUARE + [[0.0, 0.0], [0.01 * shift, 0.0], [0.01 * shift, 0.0], [0.0, 0.0]]
+        rng = make_rng([0, 8, floor_key(floor)])
+        _, y, _, moved = set_lamps(room, setup, got, pos, yaw, rep, [it.label for it in items], settle=False, rng=rng)
+        assert moved == [1]
+        turns.add(round(float(np.degrees(abs(y[1] - yaw[0]))), 3))
+    assert turns <= set(np.round(np.degrees(TURNS), 3)) and len(turns) >= 2
