@@ -10,7 +10,9 @@ the floor is split into as many parts as there are such lights (k-means over
 a grid of the floor, seeded), each light goes to the middle of its part, or
 over the middle of a table standing in that part (:data:`TABLE_LABELS`), at the
 nearest place clear of every other object by bounding boxes, square to the
-walls as a person inserts it.
+walls as a person inserts it; a light not over a table goes to the nearest such
+place over open floor (:data:`FLOOR_CLEAR` from every floor piece in plan)
+where its search finds one.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from .pbd import square_to_walls
 from .placement import box_clean
 from .state import Draw, Setup
 
-__all__ = ["TABLE_LABELS", "TABLE_WALL_GAP", "GRID", "SEARCH", "light_spots", "hang_lights"]
+__all__ = ["TABLE_LABELS", "TABLE_WALL_GAP", "GRID", "SEARCH", "FLOOR_CLEAR", "light_spots", "hang_lights"]
 
 
 #: labels of the tables a ceiling light hangs over when one stands in its part of the room
@@ -35,6 +37,10 @@ TABLE_WALL_GAP = 0.3
 GRID = 0.1
 #: metres around its spot within which a light looks for a clear place
 SEARCH = 0.8
+#: metres of plan clearance from every floor piece a light not over a table keeps where its search finds
+#: one (the homes' lights hang 0.23 m from the nearest piece in plan, median; the middle of a bedroom's floor
+#: is often the edge of its bed)
+FLOOR_CLEAR = 0.2
 #: Lloyd iterations of the k-means
 ROUNDS = 25
 
@@ -105,6 +111,7 @@ def hang_lights(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels, rng,
     # square to the nearest wall, the quarter turn nearest yaw 0 (as a light is inserted)
     turns = square_to_walls(spots, np.zeros(len(spots)), floor)
     offsets = _search_offsets()
+    over_table = {c for c in range(len(spots)) if tables and any(np.allclose(spots[c], pos[t, [0, 2]]) for t in tables)}
     for r, c in zip(rows, cols):
         k = lights[r]
         cand = spots[c][None] + offsets
@@ -113,12 +120,36 @@ def hang_lights(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels, rng,
         clean = box_clean(all_pos, all_yaw, setup.sizes[members], floor, boxes, setup.obstacles)
         if not clean.any():
             continue
+        if c not in over_table:  # over open floor, not straddling the edge of a bed or a sofa, where it can
+            clear = clean & (_plan_clearance(cand, turns[c], setup.sizes[k], pos, yaw, setup.sizes,
+                                             _floor_pieces(setup, got, k)) >= FLOOR_CLEAR)
+            clean = clear if clear.any() else clean
         first = int(np.flatnonzero(clean)[0])
         pos[members], yaw[members] = all_pos[first], all_yaw[first]
         moved.append(int(k))
     if moved and settle:  # else the caller settles once after every pass (``rep`` is then the state before)
         pos, yaw, rep = settled(room, setup, got, pos, yaw)
     return pos, yaw, rep, moved
+
+
+def _floor_pieces(setup: Setup, got: Draw, light: int) -> np.ndarray:
+    """Indices of the pieces standing on the floor (not hung, not on a top, not the light)."""
+    on = dict(got.supports)
+    return np.array([i for i in range(len(setup.sizes)) if i != light and i not in on and setup.mount[i] <= 0.0
+                     and not setup.hung[i] and not setup.ceiling[i]], dtype=int)
+
+
+def _plan_clearance(cand, turn: float, size, pos, yaw, sizes, pieces) -> np.ndarray:
+    """``(c,)`` metres in plan from a light's footprint at each candidate centre ``cand (c, 2)`` (turned
+    ``turn``, ``size (3,)``) to the nearest footprint of ``pieces`` (inf when there are none)."""
+    import shapely
+
+    if not len(pieces):
+        return np.full(len(cand), np.inf)
+    mine = shapely.polygons(box_corners(np.column_stack([cand[:, 0], np.zeros(len(cand)), cand[:, 1]]),
+                                        np.full(len(cand), turn), np.broadcast_to(size, (len(cand), 3))))
+    theirs = shapely.union_all(shapely.polygons(box_corners(pos[pieces], yaw[pieces], sizes[pieces])))
+    return shapely.distance(mine, theirs)
 
 
 def _wall_gap(p, yaw, size, floor) -> float:

@@ -67,6 +67,20 @@ def test_a_light_hangs_over_a_table_out_in_the_room_but_not_over_one_at_a_wall()
         assert at_table == over
 
 
+def test_a_light_hangs_over_open_floor_not_over_the_edge_of_the_bed():
+    from synthesis.online.ceiling import FLOOR_CLEAR, SEARCH
+
+    room = Room("test/room", SQUARE)
+    specs = ["ceiling light:0.5x0.6x0.5", "bed:1.6x0.5x2.0"]
+    # the bed against the wall z = 0, its side edge at x = 2.1: the middle of the floor is over its edge
+    items, setup, got, pos, yaw, rep = _state(_priors({}), room, specs, [(0.5, 0.5, 0.0), (2.9, 1.002, 0.0)])
+    p, _, _, moved = hang_lights(room, setup, got, pos, yaw, rep, [it.label for it in items], make_rng(0))
+    assert moved == [0]
+    gap_x = 2.1 - (p[0, 0] + 0.25)  # the light's footprint to the left of the bed's edge
+    assert gap_x >= FLOOR_CLEAR - 1e-6 or p[0, 2] - 0.25 >= 2.002 + FLOOR_CLEAR - 1e-6  # clear of the bed in plan
+    assert np.hypot(p[0, 0] - 2.0, p[0, 2] - 2.0) <= SEARCH + 1e-6  # still near the middle
+
+
 def _cabinets(gap, door=False):
     room = Room("test/room", LONG)
     specs = ["kitchen cabinet:0.6x0.85x0.6", "kitchen cabinet:0.6x0.85x0.6", "kitchen cabinet:0.6x0.85x0.6"]
