@@ -36,6 +36,7 @@ import numpy as np
 from ..errors import SynthesisError
 from ..room import PlacedObject, Room
 from .access import access_depths, front_report
+from .angles import turn_armchairs
 from .collide import room_penetrations
 from .ceiling import hang_lights
 from .diagnostics import (CLEAN_TOL, CROWDED_SHARE, badness, crowding_warnings, in_trouble, least_needed, pose_warnings,
@@ -238,6 +239,9 @@ class Arranger:
         if self.options.lamps:
             pos, yaw, _, got_moved = set_lamps(room, setup, best, pos, yaw, rep, labels, settle=False,
                                                rng=make_rng([seed, 8, floor_key(room.floor)]))
+            finished += got_moved
+        if self.options.armchairs:
+            pos, yaw, _, got_moved = turn_armchairs(room, setup, best, pos, yaw, rep, labels, settle=False)
             finished += got_moved
         if self.options.lights:
             pos, yaw, _, got_moved = hang_lights(room, setup, best, pos, yaw, rep, labels, make_rng([seed, 7]), settle=False)

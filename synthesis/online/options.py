@@ -144,6 +144,10 @@ class ArrangerOptions:
         After solving, set each desk lamp on a top that stands against a
         wall at the back of that top, turned toward the room, where it is
         clear (:func:`~synthesis.online.lamps.set_lamps`).
+    armchairs : bool
+        After solving, turn each armchair toward the other floor pieces of
+        its group (or the middle of the floor), where the turn is clear
+        (:func:`~synthesis.online.angles.turn_armchairs`).
     share_seats : bool
         Give each chair or stool related to several tables of the list to one of
         them, so that every table is seated and each forms its own group
@@ -193,6 +197,7 @@ class ArrangerOptions:
     runs: bool = True
     lamps: bool = True
     lights: bool = True
+    armchairs: bool = True
     share_seats: bool = True
     fault_draws: int = 1
 

@@ -201,3 +201,25 @@ def test_lamps_in_rooms_of_one_seed_are_not_all_turned_alike():
         assert moved == [1]
         turns.add(round(float(np.degrees(abs(y[1] - yaw[0]))), 3))
     assert turns <= set(np.round(np.degrees(TURNS), 3)) and len(turns) >= 2
+
+
+def test_an_armchair_turns_toward_its_group_or_into_the_room():
+    from synthesis.online.angles import MAX_TURN, turn_armchairs
+
+    room = Room("test/room", SQUARE)
+    # alone in a corner, facing along the wall x = 0: turned toward the middle of the floor, 45 degrees
+    items, setup, got, pos, yaw, rep = _state(_priors({}), room, ["armchair:0.8x0.9x0.8"], [(0.7, 0.7, 0.0)])
+    p, y, _, moved = turn_armchairs(room, setup, got, pos, yaw, rep, [it.label for it in items])
+    assert moved == [0] and abs(np.degrees(y[0]) - 45.0) < 1e-6 and np.allclose(p[0], pos[0])
+    # beside a sofa and its coffee table, facing the table's end square: turned to face them both
+    specs = ["sofa:2.0x0.8x0.9", "coffee table:1.0x0.45x0.6", "armchair:0.8x0.9x0.8"]
+    items, setup, got, pos, yaw, rep = _state(_priors({}), room, specs,
+                                              [(2.0, 0.452, 0.0), (2.0, 1.6, 0.0), (3.4, 1.6, -np.pi / 2)])
+    got = Draw(**{**got.__dict__, "group_of": np.zeros(3, dtype=int)})
+    p, y, _, moved = turn_armchairs(room, setup, got, pos, yaw, rep, [it.label for it in items])
+    front = np.array([np.sin(y[2]), np.cos(y[2])])
+    to = np.array([2.0, (0.452 + 1.6) / 2]) - p[2, [0, 2]]
+    assert moved == [2] and abs(y[2] - yaw[2]) <= MAX_TURN + 1e-9
+    assert front @ to / np.linalg.norm(to) > np.cos(np.radians(1.0))  # it was 22 degrees off them
+    a = Arranger(_priors({}), armchairs=False)
+    assert not a.options.armchairs
