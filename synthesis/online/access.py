@@ -34,7 +34,7 @@ import numpy as np
 
 from ..room import box_corners, front_vector, quads_overlap
 
-__all__ = ["ACCESS_DEPTH", "ZONE_BOTTOM", "ZONE_TOP", "ACCESS_WEIGHT", "ACCESS_TOL", "ACCESS_BATCHES", "access_depths", "front_zones",
+__all__ = ["ACCESS_DEPTH", "HUNG_ACCESS", "ZONE_BOTTOM", "ZONE_TOP", "ACCESS_WEIGHT", "ACCESS_TOL", "ACCESS_BATCHES", "access_depths", "front_zones",
            "zone_intrusion", "front_report", "BLOCKED_SHARE"]
 
 #: metres of floor kept free before the front of a piece with this label (index.labels' vocabulary)
@@ -42,7 +42,11 @@ ACCESS_DEPTH = {
     "wardrobe": 0.6, "dresser": 0.5, "cabinet": 0.5, "kitchen cabinet": 0.6, "tv unit": 0.4, "bookcase": 0.4,
     "fridge": 0.6, "cooker": 0.6, "dishwasher": 0.6, "washing machine": 0.6, "toilet": 0.5, "washbasin": 0.5,
     "bathtub": 0.5, "shower": 0.5, "piano": 0.5, "fireplace": 0.5, "desk": 0.5, "sofa": 0.4, "armchair": 0.4,
+    "radiator": 0.5,
 }
+#: labels of wall-hung pieces that keep a zone too (the homes leave 1.5 m of free floor before a radiator,
+#: median; arranged without a zone, 0.8 m: a chest or a sofa stood against it)
+HUNG_ACCESS = frozenset({"radiator"})
 #: metres above the floor between which a zone is kept free (a rug passes under, a wall cabinet above)
 ZONE_BOTTOM = 0.05
 ZONE_TOP = 1.0
@@ -56,8 +60,10 @@ ACCESS_BATCHES = 2
 
 def access_depths(labels, floor) -> np.ndarray:
     """``(n,)`` metres of access zone of each object: :data:`ACCESS_DEPTH` by its label where ``floor (n,)``
-    bool (standing on the floor itself: not hung, not on a top), else 0."""
-    return np.array([ACCESS_DEPTH.get(str(lab), 0.0) if f else 0.0 for lab, f in zip(labels, floor)], dtype=np.float64)
+    bool (standing on the floor itself: not hung, not on a top) or the label is one of :data:`HUNG_ACCESS`,
+    else 0."""
+    return np.array([ACCESS_DEPTH.get(str(lab), 0.0) if f or lab in HUNG_ACCESS else 0.0 for lab, f in zip(labels, floor)],
+                    dtype=np.float64)
 
 
 def front_zones(positions, yaws, sizes, depths) -> np.ndarray:

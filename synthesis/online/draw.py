@@ -28,7 +28,7 @@ import numpy as np
 from ..learn.graph import relative_transform
 from ..learn.walls import nearest_wall
 from ..room import Room, wrap_angle
-from .access import ZONE_BOTTOM, ZONE_TOP, access_depths, front_report, front_zones
+from .access import HUNG_ACCESS, ZONE_BOTTOM, ZONE_TOP, access_depths, front_report, front_zones
 from .collide import obstacles_for_room
 from .fixed import fixed_poses, fixed_supports
 from .groups import TemplateLookup, adjacency, groups as connected_groups, layout_group
@@ -186,7 +186,8 @@ def draw_once(room: Room, items: list, setup: Setup, priors, options: ArrangerOp
     pos = np.zeros((n, 3))
     yaw = np.zeros(n)
     access = setup.access.copy()
-    access[top | setup.ceiling | setup.hung] = 0.0  # on a top or hung: no floor of its own to keep free
+    # on a top or hung: no floor of its own to keep free (but before a radiator: access.HUNG_ACCESS)
+    access[top | setup.ceiling | (setup.hung & ~np.isin(labels, sorted(HUNG_ACCESS)))] = 0.0
     watched = set(watch)
     group_of = np.zeros(n, dtype=int)
     # what each placed group leaves the groups placed after it: its objects, access zones, views, wall constraints

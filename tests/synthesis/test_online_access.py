@@ -22,9 +22,13 @@ def test_front_zones_lie_before_the_front_edge():
     assert shapely.Polygon(z[0]).exterior.is_ccw == shapely.Polygon(box_corners(np.zeros(3), 0.0, np.ones(3))).exterior.is_ccw
 
 
-def test_access_depths_by_label_for_floor_pieces_only():
+def test_access_depths_by_label_for_floor_pieces_and_radiators():
     got = access_depths(["wardrobe", "plant", "toilet", "wardrobe"], [True, True, True, False])
     np.testing.assert_allclose(got, [ACCESS_DEPTH["wardrobe"], 0.0, ACCESS_DEPTH["toilet"], 0.0])
+    # a radiator hung on its wall keeps the floor before it free too; a painting does not
+    got = access_depths(["radiator", "painting"], [False, False])
+    np.testing.assert_allclose(got, [ACCESS_DEPTH["radiator"], 0.0])
+    assert ACCESS_DEPTH["radiator"] > 0.0
 
 
 def _one(pos, yaw, size):
