@@ -37,7 +37,7 @@ from it. Variants:
   borrowed class's wall prior alone, not against a wall by its own label
   (``Arranger(wall_labels=False)``);
 * ``baseline: ithor priors, no finishing passes``: the arranger before the
-  passes after solving (``square_up``, ``runs``, ``lamps``, ``lights``) with
+  passes after solving (``square_up``, ``runs``, ``lamps``, ``armchairs``, ``lights``) with
   the iTHOR-only priors, the time baseline of the default (same run);
 * ``no-pbd``: mesh proxies, group placement only (no template matching, no
   restarts, no repair, no move back to the walls).
@@ -467,7 +467,8 @@ def main(argv=None) -> int:
                 "mesh, no wall labels": dict(proxy="mesh", wall_labels=False),
                 "no-pbd": dict(proxy="mesh", iterations=0, settle=0, settle_extra=0, restarts=1, repair=False, to_walls=False),
                 # the arranger as it was before the finishing passes and the both-corpora default: the time baseline
-                BASELINE: dict(proxy="mesh", square_up=False, runs=False, lamps=False, lights=False, fault_draws=4)}
+                BASELINE: dict(proxy="mesh", square_up=False, runs=False, lamps=False, lights=False, armchairs=False,
+                               fault_draws=4)}
     if args.variants:
         unknown = [v for v in args.variants if v not in variants]
         if unknown or "mesh" not in args.variants:
