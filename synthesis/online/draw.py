@@ -32,6 +32,7 @@ from .access import HUNG_ACCESS, ZONE_BOTTOM, ZONE_TOP, access_depths, front_rep
 from .collide import obstacles_for_room
 from .fixed import fixed_poses, fixed_supports
 from .groups import TemplateLookup, adjacency, groups as connected_groups, layout_group
+from .lamps import LAMP_LABELS
 from .mounting import CEILING_LABELS, CEILING_PRIOR, WALL_GAP, flush_to_wall, mount_height, wall_hung
 from .options import ArrangerOptions
 from .pbd import TemplateConstraint, WallConstraint, solve
@@ -149,7 +150,8 @@ def draw_once(room: Room, items: list, setup: Setup, priors, options: ArrangerOp
     pinned = setup.fixed
     adj, on, top = attach_supported(setup.adj, sizes, look, rng, mounted=(setup.mount > 0) | pinned,
                                     rest=setup.rest, walled=setup.walled, keys=keys,
-                                    carriers=np.isin(keys, sorted(priors.support_classes())))
+                                    carriers=np.isin(keys, sorted(priors.support_classes())),
+                                    spread=np.isin([it.label for it in items], sorted(LAMP_LABELS)))
     # the views: q (a sofa) watches j (the support of the TV it faces), row-major
     watch = [(int(q), int(j)) for q, j in zip(*np.nonzero(adj)) if (keys[q], keys[j]) in setup.watched]
     # every bottom's height above the floor is known: floor 0, mounted (catalogue elevation), on a top

@@ -41,7 +41,7 @@ CARRY_TURN = np.radians(30.0)
 LOOSE_SPREAD = 2.0
 
 
-def attach_supported(adj, sizes, look, rng, mounted=None, rest=None, walled=None, keys=None, carriers=None):
+def attach_supported(adj, sizes, look, rng, mounted=None, rest=None, walled=None, keys=None, carriers=None, spread=None):
     """Make objects that stand on furniture leaves of one floor object.
 
     ``M_adj`` relates classes, so two desk lamps are adjacent to the bed,
@@ -95,6 +95,9 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None, walled=None
     carriers : (n,) bool, optional
         Objects whose class carries others in the corpus
         (:meth:`~synthesis.learn.priors.LayoutPriors.support_classes`).
+    spread : (n,) bool, optional
+        The objects that rule applies to (default all; the arranger: desk
+        lamps, the class it was measured on).
 
     Returns
     -------
@@ -121,7 +124,8 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None, walled=None
             if np.median(t.samples[:, 1]) >= SUPPORTED_HEIGHT:
                 supported[i] = True
                 rests[i, j] |= puts_on_top(t.samples, sizes[j])
-    spread = keys is not None and carriers is not None
+    spreads = np.zeros(n, dtype=bool) if keys is None or carriers is None else (
+        np.ones(n, dtype=bool) if spread is None else np.asarray(spread, dtype=bool))
     carriers = np.zeros(n, dtype=bool) if carriers is None else np.asarray(carriers, dtype=bool)
     out = adj.copy()
     out[supported] = False
@@ -144,7 +148,7 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None, walled=None
                          (fits_on(sizes[i], sizes[j], 1.0) and free_top[j] >= sizes[i][0] * sizes[i][2]
                           and fit_in_a_row(tops[int(j)] + [sizes[i]], sizes[j])) for j in floor_nb])
         room = rests[i, floor_nb] & fits & ~mounted[i]
-        if spread and room.any() and not mounted[i] and all(keys[i] in classes_on.get(int(j), ()) for j in floor_nb[room]):
+        if spreads[i] and room.any() and not mounted[i] and all(keys[i] in classes_on.get(int(j), ()) for j in floor_nb[room]):
             # its tops all hold one of its class: another carrier whose template puts it at a top's height
             # (a desk whose relation to lamps loose_pairs dropped: a lamp may stand anywhere on it)
             other = [int(j) for j in np.flatnonzero(carriers & ~supported) if j != i and keys[i] not in classes_on.get(int(j), ())
@@ -167,7 +171,7 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None, walled=None
         if top[i]:
             free_top[j] -= sizes[i][0] * sizes[i][2]
             tops.setdefault(j, []).append(sizes[i])
-            if spread:
+            if keys is not None:
                 classes_on.setdefault(j, set()).add(keys[i])
             carry += [(int(q), j) for q in floor_nb if q != j]
         load[j] += 1

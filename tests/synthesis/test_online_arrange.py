@@ -722,6 +722,9 @@ def test_a_second_lamp_goes_to_the_desk_not_beside_the_first_on_the_one_nightsta
         _, on, top = attach_supported(adjacency(keys, pr), sizes, look, np.random.default_rng(seed), keys=keys,
                                       carriers=carriers)
         assert top[2:4].all() and sorted(on[2:4].tolist()) == [1, 4]  # one on the nightstand, one on the desk
+        _, on, top = attach_supported(adjacency(keys, pr), sizes, look, np.random.default_rng(seed), keys=keys,
+                                      carriers=carriers, spread=np.zeros(5, dtype=bool))
+        assert (on[2:4] == 1).all()  # the rule only for the objects it is asked for
     # with no desk the second lamp stays with the first
     keys3, sizes3 = keys[:4], sizes[:4]
     look3 = TemplateLookup(keys3, pr, {i: sizes3[i] for i in range(4)}, None)
