@@ -18,8 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..room import Room, wrap_angle
-from .moves import carried_moves, settled
-from .placement import box_clean
+from .moves import clear_moves, settled
 from .state import Draw, Setup
 
 __all__ = ["ANGLED_LABELS", "MAX_TURN", "MIN_TURN", "turn_armchairs"]
@@ -61,9 +60,9 @@ def turn_armchairs(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels, s
         if abs(turn) < MIN_TURN:
             continue
         cyaw = yaw[k] + turn * np.asarray(SHARES)
-        members, _, boxes, all_pos, all_yaw = carried_moves(pos, yaw, sizes, k, got.supports,
-                                                            np.repeat(pos[k, [0, 2]][None], len(cyaw), axis=0), cyaw)
-        clean = np.flatnonzero(box_clean(all_pos, all_yaw, sizes[members], floor, boxes, setup.obstacles))
+        members, all_pos, all_yaw, clean = clear_moves(pos, yaw, setup, got.supports, k,
+                                                       np.repeat(pos[k, [0, 2]][None], len(cyaw), axis=0), cyaw, floor)
+        clean = np.flatnonzero(clean)
         if len(clean):
             pos[members], yaw[members] = all_pos[clean[0]], all_yaw[clean[0]]
             moved.append(int(k))

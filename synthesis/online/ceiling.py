@@ -20,9 +20,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..room import Room, box_corners
-from .moves import carried_moves, settled
+from .moves import clear_moves, settled
 from .pbd import square_to_walls
-from .placement import box_clean
 from .state import Draw, Setup
 
 __all__ = ["TABLE_LABELS", "TABLE_WALL_GAP", "GRID", "SEARCH", "FLOOR_CLEAR", "light_spots", "hang_lights"]
@@ -115,9 +114,8 @@ def hang_lights(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels, rng,
     for r, c in zip(rows, cols):
         k = lights[r]
         cand = spots[c][None] + offsets
-        members, _, boxes, all_pos, all_yaw = carried_moves(pos, yaw, setup.sizes, k, got.supports, cand,
-                                                            np.full(len(cand), turns[c]))
-        clean = box_clean(all_pos, all_yaw, setup.sizes[members], floor, boxes, setup.obstacles)
+        members, all_pos, all_yaw, clean = clear_moves(pos, yaw, setup, got.supports, k, cand,
+                                                       np.full(len(cand), turns[c]), floor)
         if not clean.any():
             continue
         if c not in over_table:  # over open floor, not straddling the edge of a bed or a sofa, where it can

@@ -148,17 +148,17 @@ def draw_once(room: Room, items: list, setup: Setup, priors, options: ArrangerOp
     t1 = time.perf_counter()
     keys, sizes, proxies, look, obstacles = setup.keys, setup.sizes, setup.proxies, setup.look, setup.obstacles
     pinned = setup.fixed
+    labels = [it.label for it in items]
     adj, on, top = attach_supported(setup.adj, sizes, look, rng, mounted=(setup.mount > 0) | pinned,
                                     rest=setup.rest, walled=setup.walled, keys=keys,
                                     carriers=np.isin(keys, sorted(priors.support_classes())),
-                                    spread=np.isin([it.label for it in items], sorted(LAMP_LABELS)))
+                                    spread=np.isin(labels, sorted(LAMP_LABELS)))
     # the views: q (a sofa) watches j (the support of the TV it faces), row-major
     watch = [(int(q), int(j)) for q, j in zip(*np.nonzero(adj)) if (keys[q], keys[j]) in setup.watched]
     # every bottom's height above the floor is known: floor 0, mounted (catalogue elevation), on a top
     heights = setup.mount.copy()
     heights[top] = heights[on[top]] + sizes[on[top], 1]  # a lamp on its nightstand: on its top
     layouts = []
-    labels = [it.label for it in items]
     for g in connected_groups(adj):
         floor_members = g[on[g] < 0] if (on[g] < 0).any() else g
         given = None

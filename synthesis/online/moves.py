@@ -13,10 +13,10 @@ import numpy as np
 from ..learn.graph import relative_transform
 from ..room import Room, box_corners
 from .pbd import solve
-from .placement import group_poses
+from .placement import box_clean, group_poses
 from .state import Draw, Setup
 
-__all__ = ["ray_to_walls", "ray_hit", "carried_moves", "settled"]
+__all__ = ["ray_to_walls", "ray_hit", "carried_moves", "clear_moves", "settled"]
 
 
 def ray_to_walls(point, direction, floor) -> float:
@@ -55,6 +55,15 @@ def carried_moves(pos, yaw, sizes, k, supports, cxz, cyaw) -> tuple:
     dom = np.stack([cxz[:, 0], np.full(len(cxz), pos[k, 1]), cxz[:, 1]], axis=1)
     all_pos, all_yaw = group_poses(dom, cyaw, rel)
     return members, others, boxes, all_pos, all_yaw
+
+
+def clear_moves(pos, yaw, setup: Setup, supports, k, cxz, cyaw, floor) -> tuple:
+    """:func:`carried_moves` of object ``k`` to each candidate (``cxz (c, 2)``, ``cyaw (c,)``) and which of
+    them stand clear of the room ``floor``, the openings' clearances and every other object by bounding
+    boxes (:func:`~synthesis.online.placement.box_clean`). Returns ``members (m,)``, ``all_pos (c, m, 3)``,
+    ``all_yaw (c, m)`` and ``clean (c,)`` bool."""
+    members, _, boxes, all_pos, all_yaw = carried_moves(pos, yaw, setup.sizes, k, supports, cxz, cyaw)
+    return members, all_pos, all_yaw, box_clean(all_pos, all_yaw, setup.sizes[members], floor, boxes, setup.obstacles)
 
 
 def settled(room: Room, setup: Setup, got: Draw, pos, yaw, walls_hold: bool = False) -> tuple:

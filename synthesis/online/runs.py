@@ -22,8 +22,7 @@ import numpy as np
 from ..learn.walls import inward_normals
 from ..room import Room
 from .mounting import WALL_GAP
-from .moves import carried_moves, ray_hit, settled
-from .placement import box_clean
+from .moves import clear_moves, ray_hit, settled
 from .state import Draw, Setup
 
 __all__ = ["RUN_LABELS", "RUN_REACH", "ON_WALL", "close_runs"]
@@ -108,10 +107,9 @@ def close_runs(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels, settl
             # unit of the next wall, a fridge, an opening's clearance)
             slide = (gap - WALL_GAP) * np.linspace(1.0, 0.0, SLIDE_STEPS + 1)[:-1]
             cxz = pos[k, [0, 2]][None] + sign * slide[:, None] * along[None]
-            members, _, boxes, all_pos, all_yaw = carried_moves(pos, yaw, sizes, k, got.supports, cxz,
-                                                                np.full(len(slide), yaw[k]))
-            clean = np.flatnonzero(box_clean(all_pos, all_yaw, sizes[members], floor, boxes, setup.obstacles)
-                                   & (slide >= MIN_SLIDE))
+            members, all_pos, all_yaw, clean = clear_moves(pos, yaw, setup, got.supports, k, cxz,
+                                                           np.full(len(slide), yaw[k]), floor)
+            clean = np.flatnonzero(clean & (slide >= MIN_SLIDE))
             if len(clean):
                 pos[members], yaw[members] = all_pos[clean[0]], all_yaw[clean[0]]
                 moved.append(int(k))

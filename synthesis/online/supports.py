@@ -137,24 +137,26 @@ def attach_supported(adj, sizes, look, rng, mounted=None, rest=None, walled=None
     tops = {}  # j -> footprints of the objects put on j so far
     classes_on = {}  # j -> class keys of the objects put on j so far
     carry = []  # (partner, support): candidate carried relations
+    def fits_top(i: int, j: int) -> bool:
+        # alone on a top it may overhang a little (centred); beside others it must fit their row and the free area
+        if not tops.get(j):
+            return fits_on(sizes[i], sizes[j])
+        return (fits_on(sizes[i], sizes[j], 1.0) and free_top[j] >= sizes[i][0] * sizes[i][2]
+                and fit_in_a_row(tops[j] + [sizes[i]], sizes[j]))
+
     # the largest first: a TV claims the dresser's top before the plant that would leave it no room
     # (and stand the TV on the floor beside the sofa); the plant then stands beside the dresser
     for i in sorted(np.flatnonzero(supported), key=lambda k: -float(sizes[k][0] * sizes[k][2])):
         floor_nb = np.flatnonzero(adj[i] & ~supported)
         if not len(floor_nb):
             continue  # related only to other supported objects: a group of its own
-        # alone on a top it may overhang a little (centred); beside others it must fit their row and the free area
-        fits = np.array([fits_on(sizes[i], sizes[j]) if not tops.get(int(j)) else
-                         (fits_on(sizes[i], sizes[j], 1.0) and free_top[j] >= sizes[i][0] * sizes[i][2]
-                          and fit_in_a_row(tops[int(j)] + [sizes[i]], sizes[j])) for j in floor_nb])
+        fits = np.array([fits_top(int(i), int(j)) for j in floor_nb])
         room = rests[i, floor_nb] & fits & ~mounted[i]
         if spreads[i] and room.any() and not mounted[i] and all(keys[i] in classes_on.get(int(j), ()) for j in floor_nb[room]):
             # its tops all hold one of its class: another carrier whose template puts it at a top's height
             # (a desk whose relation to lamps loose_pairs dropped: a lamp may stand anywhere on it)
             other = [int(j) for j in np.flatnonzero(carriers & ~supported) if j != i and keys[i] not in classes_on.get(int(j), ())
-                     and _puts_high(look(int(j), int(i))) and fits_on(sizes[i], sizes[j], 1.0 if tops.get(int(j)) else OVERHANG)
-                     and (not tops.get(int(j)) or (free_top[j] >= sizes[i][0] * sizes[i][2]
-                                                   and fit_in_a_row(tops[int(j)] + [sizes[i]], sizes[j])))]
+                     and _puts_high(look(int(j), int(i))) and fits_top(int(i), int(j))]
             if other:
                 floor_nb = np.asarray(other)
                 room = np.ones(len(floor_nb), dtype=bool)

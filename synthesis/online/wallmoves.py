@@ -14,7 +14,7 @@ import numpy as np
 from ..learn.walls import inward_normals, nearest_wall
 from ..room import Room, wrap_angle
 from .mounting import WALL_GAP
-from .moves import carried_moves, ray_hit, ray_to_walls, settled
+from .moves import carried_moves, clear_moves, ray_hit, ray_to_walls, settled
 from .placement import AGAINST_WALL, WallPose, back_gaps, box_clean, half_extents, stands_against_wall, wall_scan_poses
 from .state import Draw, Setup
 from .views import view_faults
@@ -117,8 +117,8 @@ def to_walls(room: Room, setup: Setup, got: Draw, pos, yaw, rep) -> tuple:
             scan = wall_scan_poses(prior, room.floor, sizes[k])
         if not len(scan.positions):
             continue
-        members, _, boxes, all_pos, all_yaw = carried_moves(pos, yaw, sizes, k, got.supports, scan.positions, scan.yaws)
-        clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, boxes, setup.obstacles)
+        members, all_pos, all_yaw, clean = clear_moves(pos, yaw, setup, got.supports, k, scan.positions, scan.yaws,
+                                                       room.floor)
         if not clean.any():
             continue
         ok = np.flatnonzero(clean)
@@ -184,8 +184,7 @@ def flush(room: Room, setup: Setup, got: Draw, pos, yaw, rep, labels=None) -> tu
             flush = pos[k, [0, 2]] + (sizes[k, 2] / 2.0 + WALL_GAP - along) * normals[e]
             cxz = np.stack([flush, pos[k, [0, 2]] - (gap - WALL_GAP) * facing])
             cyaw = np.array([square, yaw[k]])
-        members, _, boxes, all_pos, all_yaw = carried_moves(pos, yaw, sizes, k, got.supports, cxz, cyaw)
-        clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, boxes, setup.obstacles)
+        members, all_pos, all_yaw, clean = clear_moves(pos, yaw, setup, got.supports, k, cxz, cyaw, room.floor)
         if not clean.any():
             continue
         c = int(np.flatnonzero(clean)[0])
