@@ -25,7 +25,8 @@ not see the zones; nothing is dropped or warned for a zone that stays taken
 
 The depths are a designer's minimum for reaching in, below the 0.75-0.9 m
 that planning guides give for walking past an open door, since a zone is
-a preference weighed against the rest of the layout.
+a preference weighed against the rest of the layout. A bed's is the floor
+at its foot (its front), where the homes leave 1.4 m free (median).
 """
 
 from __future__ import annotations
@@ -42,7 +43,7 @@ ACCESS_DEPTH = {
     "wardrobe": 0.6, "dresser": 0.5, "cabinet": 0.5, "kitchen cabinet": 0.6, "tv unit": 0.4, "bookcase": 0.4,
     "fridge": 0.6, "cooker": 0.6, "dishwasher": 0.6, "washing machine": 0.6, "toilet": 0.5, "washbasin": 0.5,
     "bathtub": 0.5, "shower": 0.5, "piano": 0.5, "fireplace": 0.5, "desk": 0.5, "sofa": 0.4, "armchair": 0.4,
-    "radiator": 0.5,
+    "radiator": 0.5, "bed": 0.6, "bunk bed": 0.6,
 }
 #: labels of wall-hung pieces that keep a zone too (the homes leave 1.5 m of free floor before a radiator,
 #: median; arranged without a zone, 0.8 m: a chest or a sofa stood against it)

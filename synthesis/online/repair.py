@@ -21,11 +21,14 @@ from .pbd import keep_on_top
 from .placement import box_clean, sample_wall_poses, wall_scan_poses
 from .state import Draw, Setup
 
-__all__ = ["DISPLACE_SHARE", "REPAIR_CANDIDATES", "repair", "turn_on_support"]
+__all__ = ["DISPLACE_SHARE", "REPAIR_CANDIDATES", "WALL_DISPLACE", "repair", "turn_on_support"]
 
 
 #: the repair may displace floor objects whose footprint is below this share of the one it moves
 DISPLACE_SHARE = 1.0
+#: metres through a wall beyond which an object with no place inside the walls displaces smaller ones to take one
+#: (a few centimetres in a wall do less harm than the clearance of a door it would be moved into)
+WALL_DISPLACE = 0.1
 #: poses tried per object moved by the repair step (from its wall prior, and as many anywhere in the room)
 REPAIR_CANDIDATES = 200
 
@@ -76,7 +79,9 @@ def repair(room: Room, items: list, setup: Setup, got: Draw, rng, displace: bool
     by boxes takes one clear of the walls and the furniture that stands in
     a door's or window's clearance, where there is one (a shower in a
     tiny bathroom: in the door's swing rather than through the wall; said
-    in ``problems``), and the settling after each move pushes
+    in ``problems``); one more than :data:`WALL_DISPLACE` through a wall
+    with none of those takes one clear of the walls and the larger
+    furniture, the smaller moving on; and the settling after each move pushes
     nothing out of a clearance through a wall (``walls_hold``). An
     object in trouble on the top of a fixed item, which cannot move, is
     first turned to the quarter turn of its support nearest its yaw that
@@ -144,6 +149,9 @@ def repair(room: Room, items: list, setup: Setup, got: Draw, rng, displace: bool
         if not clean.any() and walls[k] > CLEAN_TOL:
             # through a wall and no free spot: one inside the walls, if only in a door's or window's clearance
             clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, boxes, ())
+            if not clean.any() and displace and movable.any() and walls[k] > WALL_DISPLACE:
+                # deep in a wall: clear of the larger furniture only (the smaller moves on)
+                clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, tuple(x[~movable] for x in boxes), ())
         if not clean.any():
             continue
         ok = np.flatnonzero(clean)

@@ -23,8 +23,9 @@ def test_front_zones_lie_before_the_front_edge():
 
 
 def test_access_depths_by_label_for_floor_pieces_and_radiators():
-    got = access_depths(["wardrobe", "plant", "toilet", "wardrobe"], [True, True, True, False])
-    np.testing.assert_allclose(got, [ACCESS_DEPTH["wardrobe"], 0.0, ACCESS_DEPTH["toilet"], 0.0])
+    got = access_depths(["wardrobe", "plant", "toilet", "wardrobe", "bed"], [True, True, True, False, True])
+    np.testing.assert_allclose(got, [ACCESS_DEPTH["wardrobe"], 0.0, ACCESS_DEPTH["toilet"], 0.0, ACCESS_DEPTH["bed"]])
+    assert ACCESS_DEPTH["bed"] > 0.0
     # a radiator hung on its wall keeps the floor before it free too; a painting does not
     got = access_depths(["radiator", "painting"], [False, False])
     np.testing.assert_allclose(got, [ACCESS_DEPTH["radiator"], 0.0])
@@ -164,10 +165,11 @@ def test_arrangement_reports_each_front():
     a = Arranger(_bedroom_priors(), access=False)
     items = a.resolve(["bed:1.6x0.5x2.0", "wardrobe:1.2x2.0x0.6"])
     worst = max((a.arrange(_small_bedroom(), items, seed=s) for s in range(6)), key=_blocked)
-    (f,) = worst.fronts  # the wardrobe: the bed has no zone
-    assert f["object"] == 1 and f["blocked"]
+    assert sorted(f["object"] for f in worst.fronts) == [0, 1]  # the bed keeps the floor before its foot too
+    (f,) = [f for f in worst.fronts if f["object"] == 1]  # the wardrobe
+    assert f["blocked"]
     np.testing.assert_allclose(f["taken"], _blocked(worst), atol=1e-4)  # rounded to 4 places
-    assert worst.summary()["fronts"][0]["object"] == 1
+    assert [g["object"] for g in worst.summary()["fronts"]] == [f["object"] for f in worst.fronts]
 
 
 def test_a_second_look_frees_fronts_the_order_left_blocked():

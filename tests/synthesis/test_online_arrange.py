@@ -257,6 +257,28 @@ def test_repair_takes_a_door_clearance_rather_than_a_wall(priors):
     assert both[0] > 0.1  # in the door's clearance (there is no other place), which problems still names
 
 
+def test_repair_displaces_furniture_to_bring_an_object_back_inside_the_walls(priors):
+    # a 2.0 x 1.1 m room whose 1.0 m door keeps 0.8 m before it clear: every pose of a 1.9 m sofa inside the
+    # walls reaches into the clearance and over a 0.2 m cube beside it; the draw left the sofa turned across
+    # the room, 0.4 m through both walls. The cube is displaced rather than the sofa left in the walls
+    from synthesis.online.collide import room_penetrations
+
+    arr = Arranger(priors)
+    room = _room(((0, 0), (2.0, 0), (2.0, 1.1), (0, 1.1)), door=False)
+    room.doors.append(Opening("door", [1.0, 0.0, 0.0], 0.0, [1.0, 2.0, 0.1]))
+    items = arr.resolve(["sofa:1.9x0.9x0.8", "cube:0.2x0.5x0.2"])
+    setup = arr.prepare(room, items)
+    pos, yaw = np.array([[1.0, 0.0, 0.55], [0.3, 0.0, 0.55]]), np.array([np.pi / 2, 0.0])
+    _, _, rep = solve(pos, yaw, setup.proxies, room.floor, setup.obstacles, iterations=0, settle=0, max_extra=0)
+    got = Draw(pos, yaw, rep, np.zeros(2))
+    assert room_penetrations(setup.proxies, pos, yaw, room.floor, (), pushes=False)[0][0] > 0.3
+    p, y, rep2, moved = repair(room, items, setup, got, np.random.default_rng(0))
+    walls = room_penetrations(setup.proxies, p, y, room.floor, (), pushes=False)[0]
+    assert moved[:1] == [0] and walls.max() <= CLEAN_TOL and not rep2.overlaps  # both inside the walls, apart
+    _, _, _, moved = repair(room, items, setup, got, np.random.default_rng(0), displace=False)
+    assert 0 not in moved  # not displacing (a crowded list), no pose inside the walls is clear of the cube
+
+
 def test_wall_scan_poses_cover_every_wall_into_both_corners():
     from synthesis.online.placement import wall_scan_poses
 
