@@ -3,7 +3,10 @@
 An item is given as one of
 
 - an asset id of the shape index (``"eTeks#bed140x190"``): its canonical
-  mesh and real size come from the index;
+  mesh and real size come from the index; ``"ID:WxHxD"``
+  (``"eTeks#squareTable:1.2x0.74x0.65"``, metres) stretches that model to
+  the size given, as a Sweet Home 3D home stretches its models
+  (:func:`resize_item`; ``Item.extra["resized_from"]`` keeps the real size);
 - a mesh file (``chair.obj``): a model nobody has seen; the index recovers
   its pose and finds its similar known models, and its label is guessed from
   every name it carries and those models (:func:`index.classify.guess_class`:
@@ -193,6 +196,23 @@ def parse_box(spec: str) -> tuple:
     if not (np.isfinite(size).all() and (size > 0).all()):
         raise SynthesisError(f"item {spec!r}: sizes must be positive metres, got {size.tolist()}")
     return label, size
+
+
+def _sized_id(spec: str, index) -> tuple | None:
+    """``(asset id, size (3,))`` of an ``"ID:WxHxD"`` item whose ID the ``index`` holds (``spec`` itself not
+    being one), else None; a bad size after an indexed id is an error naming it."""
+    head, sep, tail = spec.rpartition(":")
+    if not sep or index is None or spec in index or head not in index:
+        return None
+    bad = SynthesisError(f"item {spec!r}: {head!r} is an indexed asset; a size after it must be WxHxD in positive "
+                         f"metres (like {head}:1.2x0.74x0.65), found {tail!r}")
+    try:
+        _, size = parse_box(f"x:{tail}")
+    except SynthesisError:
+        raise bad from None
+    if size is None:
+        raise bad
+    return head, size
 
 
 #: suffixes of files a user may name as an item: the mesh formats furnish reads and the common ones it does not
@@ -390,6 +410,13 @@ def resolve_items(specs, priors, index=None, cutoff: float = 0.95, k: int = 10, 
     out = []
     for spec in specs:
         spec = str(spec)
+        sized = _sized_id(spec, index)
+        if sized is not None:  # an indexed model at a size of the user's: resolved as the id, then stretched
+            item = resolve_items([sized[0]], priors, index, cutoff=cutoff, k=k, proxy=proxy, max_bands=max_bands)[0]
+            item = resize_item(item, sized[1], proxy=proxy, max_bands=max_bands)
+            item.spec = spec
+            out.append(item)
+            continue
         from_file, sizeless, analysis = False, False, None
         indexed = index is not None and spec in index  # the catalogue says where it stands
         fspec = None if indexed else _file_spec(spec)

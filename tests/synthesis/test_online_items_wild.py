@@ -118,3 +118,20 @@ def test_arrange_says_an_unsure_class_first_among_its_warnings(priors):
     room = Room("test/room", np.array([[0, 0], [4.5, 0], [4.5, 4.0], [0, 4.0]], dtype=float))
     got = arranger.arrange(room, items, seed=0)
     assert got.warnings[0] == "ns.obj: taken for a nightstand, or perhaps a dresser"
+
+
+def test_an_indexed_id_with_a_size_is_that_model_stretched(priors, index):  # noqa: F811
+    rid = sorted(index.ids())[0]
+    plain = resolve_items([rid], priors, index)[0]
+    wide = resolve_items([f"{rid}:1.5x0.5x0.2"], priors, index)[0]
+    assert wide.spec == f"{rid}:1.5x0.5x0.2" and wide.asset_key == plain.asset_key and wide.label == plain.label
+    assert wide.size.tolist() == [1.5, 0.5, 0.2] and wide.extra["resized_from"] == [round(float(x), 4) for x in plain.size]
+    lo, hi = wide.mesh[0].min(axis=0), wide.mesh[0].max(axis=0)
+    assert np.allclose(hi - lo, [1.5, 0.5, 0.2], atol=1e-6)  # the mesh stretched, and its proxy with it
+    foot = wide.proxy.footprint()
+    assert np.allclose(foot.max(axis=0) - foot.min(axis=0), [1.5, 0.2], atol=1e-3)
+    for bad in (f"{rid}:1.5x0x0.2", f"{rid}:wide"):  # an indexed id with no size a person could mean: said so
+        with pytest.raises(SynthesisError, match="is an indexed asset; a size after it must be WxHxD"):
+            resolve_items([bad], priors, index)
+    box = resolve_items(["radiator:0.5x0.6x0.1"], priors, index)[0]  # a label with a size is still a box
+    assert box.asset_key == "box:radiator" and box.mesh is None and box.size.tolist() == [0.5, 0.6, 0.1]
