@@ -42,6 +42,10 @@ from it. Variants:
 * ``no-pbd``: mesh proxies, group placement only (no template matching, no
   restarts, no repair, no move back to the walls).
 
+``--home-sizes`` gives each piece at the size its home stretched it to
+(``ID:WxHxD``: the lists as a Sweet Home 3D user has them) rather than at
+its catalogue size.
+
 Every result is judged by code that shares nothing with the optimiser
 (:mod:`synthesis.online.meshcheck`: fcl on the triangles, its own room test):
 
@@ -138,13 +142,15 @@ BASELINE = "baseline: ithor priors, no finishing passes"
 SIZE_BINS = ((1, 7), (8, 12), (13, 19), (20, 999))
 
 
-def rooms_with_catalogue_furniture(index, min_objects: int):
-    """``[(room, [asset ids])]``: emptied SH3D rooms and their furniture that the index holds."""
+def rooms_with_catalogue_furniture(index, min_objects: int, home_sizes: bool = False):
+    """``[(room, [asset ids])]``: emptied SH3D rooms and their furniture that the index holds; with
+    ``home_sizes``, each id as ``ID:WxHxD`` at the size the home stretched it to."""
     from synthesis.corpus import load_rooms
 
     out, skipped = [], 0
     for room in load_rooms("sh3d-homes").rooms:
-        ids = [o.asset_key for o in room.objects if o.asset_key in index and o.size[1] > 0.03 and not _primitive(o.asset_key)]
+        kept = [o for o in room.objects if o.asset_key in index and o.size[1] > 0.03 and not _primitive(o.asset_key)]
+        ids = [f"{o.asset_key}:{'x'.join(f'{float(v):.4f}' for v in o.size)}" if home_sizes else o.asset_key for o in kept]
         skipped += len(room.objects) - len(ids)
         if len(ids) >= min_objects:
             out.append((room, ids))
@@ -447,13 +453,15 @@ def main(argv=None) -> int:
     ap.add_argument("--rooms", type=int, default=0, help="at most this many rooms (0: all)")
     ap.add_argument("--variants", nargs="+", default=None, metavar="NAME",
                     help="only these variants (names as in the table; default all)")
+    ap.add_argument("--home-sizes", action="store_true",
+                    help="give each piece at the size its home stretched it to (ID:WxHxD), not its catalogue size")
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "arrangement.json")
     args = ap.parse_args(argv)
 
     from synthesis.online.arrange import Arranger
 
     index, pdir, priors = index_and_priors(args.priors)
-    rooms, skipped = rooms_with_catalogue_furniture(index, args.min_objects)
+    rooms, skipped = rooms_with_catalogue_furniture(index, args.min_objects, home_sizes=args.home_sizes)
     if args.rooms:
         rooms = rooms[: args.rooms]
     print(f"{len(rooms)} rooms, {sum(len(i) for _, i in rooms)} pieces ({skipped} pieces not in the index left out)", flush=True)
@@ -554,6 +562,7 @@ def main(argv=None) -> int:
     result = {
         "machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version()},
         "priors": str(pdir), "priors_without_each_home": held_out, "seeds": args.seeds, "rooms": len(rooms),
+        "home_sizes": bool(args.home_sizes),
         "pieces_left_out": skipped,
         "variants": {name: summary(rs) for name, rs in rows.items()},
         "mesh_ms_by_list_size": by_size(rows["mesh"]),
