@@ -20,6 +20,7 @@ bench: setup
 	@.venv/bin/python benchmarks/stress.py --priors sh3d --out benchmarks/results/stress_sh3d.json
 	@.venv/bin/python benchmarks/stress.py --drop-unfit
 	@.venv/bin/python benchmarks/arrangement.py --home-sizes --variants mesh --out benchmarks/results/arrangement_home_sizes.json
+	@.venv/bin/python benchmarks/plausibility.py --home-sizes --out benchmarks/results/plausibility_home_sizes.json
 	@.venv/bin/python benchmarks/plausibility.py --priors ithor --pictures out/plausibility-ithor --out benchmarks/results/plausibility_ithor.json
 
 clean-venv:

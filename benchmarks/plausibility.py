@@ -642,6 +642,8 @@ def main(argv=None) -> int:
                     "(no arranging: for trying the classifiers' features), else written after arranging")
     ap.add_argument("--noise-draws", type=int, default=NOISE_DRAWS,
                     help=f"draws of the noise each cell is scored over, verdicts averaged (default {NOISE_DRAWS})")
+    ap.add_argument("--home-sizes", action="store_true",
+                    help="arrange each piece at the size its home stretched it to (ID:WxHxD): both sides at the homes' sizes")
     ap.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "plausibility.json")
     args = ap.parse_args(argv)
     if args.noise_draws < 1:
@@ -661,7 +663,7 @@ def main(argv=None) -> int:
             arrangers[home] = Arranger(priors_for(home), index, **options)
         return arrangers[home]
 
-    rooms, _ = rooms_with_catalogue_furniture(index, args.min_objects)
+    rooms, _ = rooms_with_catalogue_furniture(index, args.min_objects, home_sizes=args.home_sizes)
     if args.rooms:
         rooms = rooms[: args.rooms]
     print(f"{len(rooms)} rooms of {len({home_of(r.id) for r, _ in rooms})} homes, "
@@ -712,6 +714,7 @@ def main(argv=None) -> int:
     result = {
         "machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version()},
         "priors": str(pdir), "priors_without_each_home": held_out, "arranger": {k: repr(v) for k, v in options.items()}, "seeds": args.seeds,
+        "home_sizes": bool(args.home_sizes),
         "rooms": len(rooms), "homes": len({lay.home for lay in human.values()}),
         "pieces": int(sum(len(lay.labels) for lay in human.values())),
         "noise": {"metres": NOISE_M, "degrees": NOISE_DEG, "draws": args.noise_draws},
