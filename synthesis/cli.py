@@ -540,7 +540,8 @@ def arrange_cmd(
                                "--room), or a corpus room id (its furniture is ignored unless --keep; see 'furnish "
                                "corpus rooms')."),
     items: Optional[List[str]] = typer.Argument(None, help="Furniture: indexed asset ids (ID:WxHxD stretches that model to "
-                                                "the size, metres), mesh files, or LABEL[:WxHxD] boxes (metres). A mesh file as FILE=LABEL (model.obj=chair; a label of "
+                                                "the size, metres), mesh files, or LABEL[:WxHxD] boxes (metres). "
+                                                "A mesh file as FILE=LABEL (model.obj=chair; a label of "
                                                 "index/data/labels.json) or FILE=LABEL:up=z,front=-x takes that class "
                                                 "and those axes; else its class is guessed from its names and shape, "
                                                 "with a warning naming the runner-up when unsure."),

@@ -142,16 +142,17 @@ def repair(room: Room, items: list, setup: Setup, got: Draw, rng, displace: bool
         # smaller floor objects may be displaced (each is repaired in its turn, again if it was already)
         movable = np.array([under.get(o, o) == o and area[o] < DISPLACE_SHARE * area[k] and not setup.fixed[o]
                             for o in others], dtype=bool)
+        larger = tuple(x[~movable] for x in boxes)  # what it may not displace
+        may_displace = displace and movable.any()
         clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, boxes, obstacles)
-        if not clean.any() and displace and movable.any():  # no free spot: one clear of the room and the larger furniture
-            fixed = ~movable
-            clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, tuple(x[fixed] for x in boxes), obstacles)
+        if not clean.any() and may_displace:  # no free spot: one clear of the room and the larger furniture
+            clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, larger, obstacles)
         if not clean.any() and walls[k] > CLEAN_TOL:
             # through a wall and no free spot: one inside the walls, if only in a door's or window's clearance
             clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, boxes, ())
-            if not clean.any() and displace and movable.any() and walls[k] > WALL_DISPLACE:
+            if not clean.any() and may_displace and walls[k] > WALL_DISPLACE:
                 # deep in a wall: clear of the larger furniture only (the smaller moves on)
-                clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, tuple(x[~movable] for x in boxes), ())
+                clean = box_clean(all_pos, all_yaw, sizes[members], room.floor, larger, ())
         if not clean.any():
             continue
         ok = np.flatnonzero(clean)
